@@ -1,0 +1,149 @@
+cmake_minimum_required(VERSION 3.25)
+project(varimp VERSION 0.1.0 LANGUAGES C CXX)
+
+# The Makefile passes the project venv's python (tools/install-deps.sh makes it).
+set(VARIMP_PYTHON "${CMAKE_SOURCE_DIR}/.venv/bin/python" CACHE FILEPATH "python of the project venv")
+option(VARIMP_SANITIZE "build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
+
+set(VARIMP_STRICT -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wdouble-promotion -Werror)
+# lcm-gen's C and LCM's own headers are clean for these, not for -Wconversion
+set(VARIMP_GENERATED_WARNINGS -Wall -Wextra -Wpedantic -Werror)
+if(VARIMP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GLIB REQUIRED IMPORTED_TARGET glib-2.0)
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(urdfdom REQUIRED)
+
+# ---- LCM (PyPI lcm 1.5.3 in the venv: lcm-gen, headers, static library) ----
+execute_process(COMMAND "${VARIMP_PYTHON}" -c "import sysconfig; print(sysconfig.get_paths()['purelib'])"
+                OUTPUT_VARIABLE VARIMP_SITE OUTPUT_STRIP_TRAILING_WHITESPACE COMMAND_ERROR_IS_FATAL ANY)
+set(LCM_GEN "${VARIMP_SITE}/bin/lcm-gen")
+if(NOT EXISTS "${LCM_GEN}")
+  message(FATAL_ERROR "lcm-gen not found at ${LCM_GEN}: run tools/install-deps.sh (make does)")
+endif()
+add_library(lcm_static STATIC IMPORTED)
+set_target_properties(lcm_static PROPERTIES IMPORTED_LOCATION "${VARIMP_SITE}/lib/liblcm.a")
+target_include_directories(lcm_static SYSTEM INTERFACE "${VARIMP_SITE}/include")
+target_link_libraries(lcm_static INTERFACE PkgConfig::GLIB)
+
+set(GEN "${CMAKE_BINARY_DIR}/gen")
+file(GLOB LCM_TYPES CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/lcm_types/*.lcm")
+set(LCM_C_SOURCES "")
+set(LCM_OUTPUTS "")
+foreach(t ${LCM_TYPES})
+  get_filename_component(stem ${t} NAME_WE)        # varimp_telemetry_t
+  string(REGEX REPLACE "^varimp_" "" short ${stem})  # telemetry_t
+  list(APPEND LCM_C_SOURCES "${GEN}/lcm/c/${stem}.c")
+  list(APPEND LCM_OUTPUTS "${GEN}/lcm/c/${stem}.c" "${GEN}/lcm/c/${stem}.h"
+       "${GEN}/lcm/cpp/varimp/${short}.hpp" "${GEN}/lcm/python/varimp/${short}.py")
+endforeach()
+add_custom_command(
+  OUTPUT ${LCM_OUTPUTS}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN}/lcm/c ${GEN}/lcm/cpp ${GEN}/lcm/python
+  COMMAND "${LCM_GEN}" --lazy -c --c-cpath ${GEN}/lcm/c --c-hpath ${GEN}/lcm/c
+          -x --cpp-hpath ${GEN}/lcm/cpp -p --ppath ${GEN}/lcm/python ${LCM_TYPES}
+  DEPENDS ${LCM_TYPES}
+  COMMENT "lcm-gen: C, C++ and Python types from lcm_types/")
+add_library(varimp_lcmtypes STATIC ${LCM_C_SOURCES})
+target_include_directories(varimp_lcmtypes SYSTEM PUBLIC ${GEN}/lcm/c ${GEN}/lcm/cpp)
+target_link_libraries(varimp_lcmtypes PUBLIC lcm_static)
+target_compile_options(varimp_lcmtypes PRIVATE ${VARIMP_GENERATED_WARNINGS})
+
+# ---- CAN protocol: C codec generated from the DBC by cantools, plus its signal table ----
+set(DBC "${CMAKE_SOURCE_DIR}/firmware/protocol/varimp.dbc")
+add_custom_command(
+  OUTPUT ${GEN}/protocol/varimp_dbc.c ${GEN}/protocol/varimp_dbc.h ${GEN}/protocol/varimp_dbc_table.c
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN}/protocol
+  COMMAND "${VARIMP_PYTHON}" -m cantools generate_c_source --use-round --database-name varimp_dbc
+          -o ${GEN}/protocol ${DBC} > /dev/null
+  COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/tools
+          "${VARIMP_PYTHON}" -m varimp_tools.dbc_ctable ${DBC} ${GEN}/protocol/varimp_dbc_table.c
+  DEPENDS ${DBC} ${CMAKE_SOURCE_DIR}/tools/varimp_tools/dbc_ctable.py
+  COMMENT "cantools: C codec from varimp.dbc")
+
+add_library(varimp_common STATIC firmware/common/vi_error.c)
+target_include_directories(varimp_common PUBLIC firmware)
+target_compile_options(varimp_common PRIVATE ${VARIMP_STRICT})
+
+add_library(varimp_protocol STATIC
+  ${GEN}/protocol/varimp_dbc.c ${GEN}/protocol/varimp_dbc_table.c
+  firmware/protocol/dbc_table.c firmware/protocol/frame_guard.c firmware/protocol/frame_codec.c)
+target_include_directories(varimp_protocol PUBLIC firmware ${GEN}/protocol)
+target_link_libraries(varimp_protocol PUBLIC varimp_common m)
+target_compile_options(varimp_protocol PRIVATE ${VARIMP_STRICT})
+
+add_library(varimp_io STATIC
+  firmware/io/can_link.c firmware/io/can_socketcan.c firmware/io/can_udpmc.c firmware/io/udpmc_codec.c)
+target_include_directories(varimp_io PUBLIC firmware)
+target_link_libraries(varimp_io PUBLIC varimp_common m)
+target_compile_options(varimp_io PRIVATE ${VARIMP_STRICT})
+
+# ---- programs ----
+add_executable(varimp_canprobe firmware/app/varimp_canprobe.c)
+target_link_libraries(varimp_canprobe PRIVATE varimp_io varimp_protocol)
+target_compile_options(varimp_canprobe PRIVATE ${VARIMP_STRICT})
+
+add_executable(varimp_ctrl firmware/app/varimp_ctrl_main.c firmware/app/heartbeat.c)
+target_link_libraries(varimp_ctrl PRIVATE varimp_io varimp_protocol varimp_lcmtypes)
+target_compile_options(varimp_ctrl PRIVATE ${VARIMP_STRICT})
+
+add_executable(varimp_plant sim_plant/varimp_plant_main.cpp firmware/app/heartbeat.c)
+target_link_libraries(varimp_plant PRIVATE varimp_io varimp_protocol varimp_lcmtypes PkgConfig::ODE urdfdom::urdfdom_model Eigen3::Eigen)
+target_compile_options(varimp_plant PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${VARIMP_STRICT}> $<$<COMPILE_LANGUAGE:C>:${VARIMP_STRICT}>)
+
+# ---- tests ----
+enable_testing()
+set(DBC_VECTORS "${GEN}/tests/dbc_vectors.txt")
+add_custom_command(
+  OUTPUT ${DBC_VECTORS}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN}/tests
+  COMMAND "${VARIMP_PYTHON}" ${CMAKE_SOURCE_DIR}/tests/c/gen_dbc_vectors.py ${DBC} ${DBC_VECTORS}
+  DEPENDS ${DBC} ${CMAKE_SOURCE_DIR}/tests/c/gen_dbc_vectors.py
+  COMMENT "cantools: codec test vectors")
+add_custom_target(dbc_vectors ALL DEPENDS ${DBC_VECTORS})
+
+function(varimp_c_test name)
+  add_executable(${name} tests/c/${name}.c)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
+  target_link_libraries(${name} PRIVATE PkgConfig::CMOCKA ${ARGN})
+  target_compile_options(${name} PRIVATE ${VARIMP_STRICT})
+  add_test(NAME ${name} COMMAND ${name})
+endfunction()
+
+varimp_c_test(test_frame_guard varimp_protocol)
+varimp_c_test(test_udpmc_codec varimp_io)
+varimp_c_test(test_dbc_codec varimp_protocol)
+add_dependencies(test_dbc_codec dbc_vectors)
+set_tests_properties(test_dbc_codec PROPERTIES ENVIRONMENT "VARIMP_DBC_VECTORS=${DBC_VECTORS}")
+varimp_c_test(test_lcm_memq varimp_lcmtypes)
+
+add_executable(lcm_telemetry_pub tests/c/lcm_telemetry_pub.c)
+set_target_properties(lcm_telemetry_pub PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
+target_link_libraries(lcm_telemetry_pub PRIVATE varimp_lcmtypes)
+target_compile_options(lcm_telemetry_pub PRIVATE ${VARIMP_STRICT})
+
+# LD_PRELOAD shim that lets Debian's User-Mode Linux start on hosts with a large XSAVE area (AMX);
+# used by tests/uml/run_in_uml.sh. Never sanitized: it is loaded into linux.uml.
+if(NOT VARIMP_SANITIZE)
+  add_library(ptrace_xstate_shim SHARED tests/uml/ptrace_xstate_shim.c)
+  set_target_properties(ptrace_xstate_shim PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY "${CMAKE_SOURCE_DIR}/build/uml")
+  target_compile_options(ptrace_xstate_shim PRIVATE -Wall -Wextra -Werror)
+  target_link_libraries(ptrace_xstate_shim PRIVATE dl)
+endif()

@@ -1,0 +1,56 @@
+# varimp: build, test, benchmark. The first run installs what is missing (tools/install-deps.sh).
+#   make          build everything into build/
+#   make test     every test suite: C unit tests, Python tests, and the bus tests on real SocketCAN
+#                 (inside User-Mode Linux where the kernel has no CAN) and udp_multicast (network namespace)
+#   make bench    the benchmarks; JSON results under out/bench/
+#   make asan     the C tests under AddressSanitizer and UndefinedBehaviorSanitizer (build/asan/)
+#   make clean    remove build/ (keeps .venv)
+
+SHELL := /bin/bash
+.SHELLFLAGS := -euo pipefail -c
+JOBS ?= $(shell nproc)
+VENV_PY := $(CURDIR)/.venv/bin/python
+PYTHONPATH_TOOLS := $(CURDIR)/tools:$(CURDIR)/build/gen/lcm/python
+export PYTHONPATH := $(PYTHONPATH_TOOLS)
+
+.PHONY: all deps build test test-c test-py test-bus bench asan clean
+
+all: build
+
+deps:
+	@tools/install-deps.sh
+
+build/build.ninja build/Makefile: CMakeLists.txt | deps
+	@cmake -S . -B build -DVARIMP_PYTHON=$(VENV_PY) > build/cmake.log 2>&1 || { cat build/cmake.log; exit 1; }
+
+build: deps build/Makefile
+	@cmake --build build -j $(JOBS) > build/build.log 2>&1 || { cat build/build.log; echo "make: build failed (log: build/build.log)"; exit 1; }
+
+test: build test-c test-py test-bus
+
+test-c:
+	@echo "== C unit tests (ctest)"
+	@ctest --test-dir build --output-on-failure
+
+test-py:
+	@echo "== Python tests (pytest, host)"
+	@$(VENV_PY) -m pytest -q tests/py
+
+test-bus:
+	@echo "== bus tests: udp_multicast and LCM udpm in a network namespace"
+	@tests/run_isolated.sh --netns -- $(VENV_PY) -m pytest -q -p no:cacheprovider --color=no tests/bus -m "not socketcan"
+	@echo "== bus tests: SocketCAN vcan0 (User-Mode Linux unless the host has vcan), udp_multicast, LCM udpm"
+	@tests/run_isolated.sh --vcan -- $(VENV_PY) -m pytest -q -p no:cacheprovider --color=no tests/bus
+
+bench: build
+	@mkdir -p out/bench
+	@$(VENV_PY) -m varimp_tools.busload firmware/protocol/varimp.dbc --json out/bench/busload.json
+
+asan: deps
+	@cmake -S . -B build/asan -DVARIMP_PYTHON=$(VENV_PY) -DVARIMP_SANITIZE=ON > build/asan-cmake.log 2>&1 || { cat build/asan-cmake.log; exit 1; }
+	@cmake --build build/asan -j $(JOBS) > build/asan/build.log 2>&1 || { cat build/asan/build.log; echo "make: asan build failed"; exit 1; }
+	@ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	 ctest --test-dir build/asan --output-on-failure
+
+clean:
+	rm -rf build

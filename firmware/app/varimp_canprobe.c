@@ -1,0 +1,225 @@
+/* varimp_canprobe: send and receive varimp DBC frames through the C CAN link, for scripts and tests.
+ *
+ *   send: packs every DBC message (or the --messages chosen) with seeded values inside each signal's range,
+ *         seals it (counter, CRC) and sends it; prints one JSON line per frame with the values packed.
+ *   recv: prints {"ready": URI} once the link is open, then receives, checks ID, length, CRC and counter,
+ *         and prints one JSON line per accepted frame with its decoded values ({"rejected": ...} for the
+ *         others); at the end one JSON line {"stats": ...} with link and rejection counts. */
+#define _GNU_SOURCE
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "common/vi_error.h"
+#include "io/can_link.h"
+#include "protocol/frame_codec.h"
+
+static volatile sig_atomic_t running = 1;
+static void on_signal(int sig) { (void)sig; running = 0; }
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "usage: varimp_canprobe --can URI send [--count N] [--period-us US] [--seed S] [--messages A,B]\n"
+            "       varimp_canprobe --can URI recv [--count N] [--timeout-ms MS]\n"
+            "  --can URI        %s\n"
+            "  send             send N rounds (default 1) of the chosen DBC messages (default all), one every\n"
+            "                   --period-us microseconds (default 1000); values seeded by --seed (default 1)\n"
+            "  recv             receive until N frames are accepted (default: until --timeout-ms passes)\n"
+            "  --timeout-ms MS  recv gives up after MS milliseconds in all (default 5000)\n"
+            "Output: JSON lines. Exit status 0 on success, 1 on a link error, 2 on bad arguments.\n",
+            vi_can_uri_help());
+}
+
+/* xorshift64*: reproducible values without libc's rand state */
+static uint64_t rng_state;
+static double rng_uniform(void)
+{
+    rng_state ^= rng_state >> 12;
+    rng_state ^= rng_state << 25;
+    rng_state ^= rng_state >> 27;
+    return (double)((rng_state * 0x2545F4914F6CDD1DULL) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static void print_values(const vi_dbc_message *m, const double *v)
+{
+    printf("\"values\": {");
+    for (int i = 0; i < m->n_signals; ++i) printf("%s\"%s\": %.17g", i ? ", " : "", m->signals[i].name, v[i]);
+    printf("}");
+}
+
+static void print_frame_head(const vi_dbc_message *m, const vi_can_frame *f)
+{
+    printf("{\"name\": \"%s\", \"id\": %u, \"len\": %u, \"fd\": %d, \"counter\": %u, \"data\": \"", m->name, f->id,
+           f->len, (f->flags & VI_CAN_FLAG_FD) ? 1 : 0, vi_frame_counter(f));
+    for (unsigned i = 0; i < f->len; ++i) printf("%02x", f->data[i]);
+    printf("\", ");
+}
+
+static int selected(const char *list, const char *name)
+{
+    if (!list) return 1;
+    const size_t n = strlen(name);
+    for (const char *p = list; (p = strstr(p, name)) != NULL; p += n)
+        if ((p == list || p[-1] == ',') && (p[n] == ',' || p[n] == '\0')) return 1;
+    return 0;
+}
+
+static void sleep_until(struct timespec *t, long period_us)
+{
+    t->tv_nsec += period_us * 1000L;
+    while (t->tv_nsec >= 1000000000L) { t->tv_nsec -= 1000000000L; t->tv_sec++; }
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, t, NULL) == EINTR && running) {}
+}
+
+static int do_send(vi_can_link *link, long count, long period_us, const char *messages)
+{
+    uint8_t counters[VI_FRAME_MAX_MESSAGES] = {0};
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    for (long round = 0; round < count && running; ++round) {
+        for (size_t k = 0; k < vi_dbc_message_count; ++k) {
+            const vi_dbc_message *m = &vi_dbc_messages[k];
+            if (!selected(messages, m->name)) continue;
+            double v[VI_DBC_MAX_SIGNALS];
+            for (int i = 0; i < m->n_signals; ++i) {
+                const vi_dbc_signal *s = &m->signals[i];
+                v[i] = s->minimum + (s->maximum - s->minimum) * rng_uniform();
+                if (s->scale == 1.0 && s->offset == 0.0) v[i] = floor(v[i]); /* integer signals */
+            }
+            vi_can_frame f;
+            int rc = vi_frame_pack(m, v, counters[k], &f);
+            if (rc != VI_OK) { fprintf(stderr, "varimp_canprobe: packing %s: %s\n", m->name, vi_strerror(rc)); return 1; }
+            v[0] = (double)(f.data[0] | (f.data[1] << 8));
+            v[1] = counters[k]++;
+            rc = vi_can_send(link, &f);
+            if (rc != VI_OK) {
+                fprintf(stderr, "varimp_canprobe: sending %s on %s: %s (%s)\n", m->name, link->uri, vi_strerror(rc),
+                        rc == VI_E_SYS ? strerror(errno) : "frame refused");
+                return 1;
+            }
+            print_frame_head(m, &f);
+            print_values(m, v);
+            printf("}\n");
+        }
+        fflush(stdout);
+        if (period_us > 0) sleep_until(&t, period_us);
+    }
+    return 0;
+}
+
+static int do_recv(vi_can_link *link, long count, long timeout_ms)
+{
+    vi_frame_rx rx;
+    vi_frame_rx_init(&rx, 16, 8);
+    struct timespec start, now;
+    clock_gettime(CLOCK_MONOTONIC, &start);
+    printf("{\"ready\": \"%s\"}\n", link->uri); /* the link is open: peers may send now */
+    fflush(stdout);
+    int status = 0;
+    while (running && (count <= 0 || (long)rx.stats.accepted < count)) {
+        clock_gettime(CLOCK_MONOTONIC, &now);
+        const int64_t elapsed_us = (int64_t)(now.tv_sec - start.tv_sec) * 1000000 + (now.tv_nsec - start.tv_nsec) / 1000;
+        const int64_t left_us = timeout_ms * 1000 - elapsed_us;
+        if (left_us <= 0) break;
+        vi_can_frame f;
+        const int got = vi_can_recv(link, &f, left_us);
+        if (got < 0) { fprintf(stderr, "varimp_canprobe: receiving on %s: %s (%s)\n", link->uri, vi_strerror(got), strerror(errno)); status = 1; break; }
+        if (got == 0) continue;
+        const vi_dbc_message *m;
+        double v[VI_DBC_MAX_SIGNALS];
+        const int rc = vi_frame_accept(&rx, &f, &m, v);
+        if (rc != VI_OK) {
+            printf("{\"rejected\": \"%s\", \"id\": %u, \"len\": %u}\n", vi_strerror(rc), f.id, f.len);
+            continue;
+        }
+        print_frame_head(m, &f);
+        print_values(m, v);
+        printf("}\n");
+        fflush(stdout);
+    }
+    const vi_frame_rx_stats *s = &rx.stats;
+    const vi_can_link_stats *l = &link->stats;
+    printf("{\"stats\": {\"accepted\": %llu, \"unknown_id\": %llu, \"bad_length\": %llu, \"bad_crc\": %llu, "
+           "\"bad_counter\": %llu, \"lost\": %llu, \"link\": {\"rx_frames\": %llu, \"rx_malformed\": %llu, "
+           "\"rx_unsupported\": %llu, \"rx_own_echo\": %llu, \"tx_frames\": %llu}}}\n",
+           (unsigned long long)s->accepted, (unsigned long long)s->unknown_id, (unsigned long long)s->bad_length,
+           (unsigned long long)s->bad_crc, (unsigned long long)s->bad_counter, (unsigned long long)s->lost,
+           (unsigned long long)l->rx_frames, (unsigned long long)l->rx_malformed,
+           (unsigned long long)l->rx_unsupported, (unsigned long long)l->rx_own_echo, (unsigned long long)l->tx_frames);
+    return status;
+}
+
+static int parse_long(const char *opt, const char *text, long lo, long hi, long *out)
+{
+    char *end = NULL;
+    errno = 0;
+    const long v = strtol(text, &end, 10);
+    if (errno || end == text || *end != '\0' || v < lo || v > hi) {
+        fprintf(stderr, "varimp_canprobe: %s must be an integer in [%ld, %ld], got '%s'\n", opt, lo, hi, text);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    static const struct option options[] = {
+        {"can", required_argument, NULL, 'c'},       {"count", required_argument, NULL, 'n'},
+        {"period-us", required_argument, NULL, 'p'}, {"seed", required_argument, NULL, 's'},
+        {"messages", required_argument, NULL, 'm'},  {"timeout-ms", required_argument, NULL, 't'},
+        {"help", no_argument, NULL, 'h'},            {NULL, 0, NULL, 0}};
+    const char *uri = NULL, *messages = NULL;
+    long count = -1, period_us = 1000, seed = 1, timeout_ms = 5000;
+    int c;
+    while ((c = getopt_long(argc, argv, "h", options, NULL)) != -1) {
+        int bad = 0;
+        switch (c) {
+        case 'c': uri = optarg; break;
+        case 'n': bad = parse_long("--count", optarg, 0, 100000000L, &count); break;
+        case 'p': bad = parse_long("--period-us", optarg, 0, 10000000L, &period_us); break;
+        case 's': bad = parse_long("--seed", optarg, 1, 0x7FFFFFFFL, &seed); break;
+        case 'm': messages = optarg; break;
+        case 't': bad = parse_long("--timeout-ms", optarg, 0, 86400000L, &timeout_ms); break;
+        case 'h': usage(stdout); return 0;
+        default: usage(stderr); return 2;
+        }
+        if (bad) return 2;
+    }
+    if (!uri || optind != argc - 1 || (strcmp(argv[optind], "send") != 0 && strcmp(argv[optind], "recv") != 0)) {
+        usage(stderr);
+        return 2;
+    }
+    if (messages) {
+        for (const char *p = messages; *p;) {
+            const char *e = strchr(p, ',');
+            const size_t n = e ? (size_t)(e - p) : strlen(p);
+            int known = 0;
+            for (size_t k = 0; k < vi_dbc_message_count; ++k)
+                known |= strlen(vi_dbc_messages[k].name) == n && strncmp(vi_dbc_messages[k].name, p, n) == 0;
+            if (!known) { fprintf(stderr, "varimp_canprobe: --messages: '%.*s' is not a DBC message\n", (int)n, p); return 2; }
+            p += n + (e ? 1 : 0);
+        }
+    }
+    rng_state = 0x9E3779B97F4A7C15ULL ^ (uint64_t)seed;
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+
+    vi_can_link link;
+    const int rc = vi_can_open(&link, uri);
+    if (rc != VI_OK) {
+        if (rc == VI_E_SYS) fprintf(stderr, "varimp_canprobe: cannot open --can %s: %s\n", uri, strerror(errno));
+        else fprintf(stderr, "varimp_canprobe: cannot open --can %s: %s (expected %s)\n", uri, vi_strerror(rc), vi_can_uri_help());
+        return rc == VI_E_ARG ? 2 : 1;
+    }
+    const int status = strcmp(argv[optind], "send") == 0 ? do_send(&link, count < 0 ? 1 : count, period_us, messages)
+                                                         : do_recv(&link, count, timeout_ms);
+    vi_can_close(&link);
+    return status;
+}

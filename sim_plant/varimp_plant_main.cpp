@@ -1,0 +1,105 @@
+// varimp_plant: the simulated Panda. For now it joins the bus and exchanges status heartbeats with the
+// controller (PlantStatus out every 10 ms, CtrlStatus in), and checks that ODE initialises and that a URDF
+// given with --urdf parses; the ODE world built from the URDF comes with the plant issue.
+#include <getopt.h>
+
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include <ode/ode.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include "app/heartbeat.h"
+#include "common/vi_error.h"
+
+namespace {
+
+volatile sig_atomic_t running = 1;
+void on_signal(int) { running = 0; }
+
+void usage(FILE *out)
+{
+    std::fprintf(out,
+                 "usage: varimp_plant --can URI [--duration-s S]\n"
+                 "       varimp_plant --urdf FILE\n"
+                 "  --can URI         CAN link: %s\n"
+                 "  --duration-s S    stop after S seconds (default: run until SIGINT/SIGTERM)\n"
+                 "  --urdf FILE       parse FILE with urdfdom, print its links and joints, exit\n",
+                 vi_can_uri_help());
+}
+
+int check_urdf(const char *path)
+{
+    urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(path);
+    if (!model) {
+        std::fprintf(stderr, "varimp_plant: %s: not a valid URDF (urdfdom refused it)\n", path);
+        return 1;
+    }
+    std::printf("{\"urdf\": \"%s\", \"name\": \"%s\", \"links\": %zu, \"joints\": %zu}\n", path, model->getName().c_str(),
+                model->links_.size(), model->joints_.size());
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char **argv)
+{
+    static const option options[] = {{"can", required_argument, nullptr, 'c'},
+                                     {"duration-s", required_argument, nullptr, 'd'},
+                                     {"urdf", required_argument, nullptr, 'u'},
+                                     {"help", no_argument, nullptr, 'h'},
+                                     {nullptr, 0, nullptr, 0}};
+    const char *uri = nullptr, *urdf_path = nullptr;
+    double duration_s = -1.0;
+    int c;
+    while ((c = getopt_long(argc, argv, "h", options, nullptr)) != -1) {
+        char *end = nullptr;
+        switch (c) {
+        case 'c': uri = optarg; break;
+        case 'u': urdf_path = optarg; break;
+        case 'd':
+            duration_s = std::strtod(optarg, &end);
+            if (end == optarg || *end || !(duration_s > 0.0 && duration_s <= 1e6)) {
+                std::fprintf(stderr, "varimp_plant: --duration-s must be a number of seconds in (0, 1e6], got '%s'\n", optarg);
+                return 2;
+            }
+            break;
+        case 'h': usage(stdout); return 0;
+        default: usage(stderr); return 2;
+        }
+    }
+    if (optind != argc || (!uri && !urdf_path)) { usage(stderr); return 2; }
+    if (urdf_path) return check_urdf(urdf_path);
+
+    if (!dInitODE2(0)) {
+        std::fprintf(stderr, "varimp_plant: ODE failed to initialise\n");
+        return 1;
+    }
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    vi_can_link link;
+    int rc = vi_can_open(&link, uri);
+    if (rc != VI_OK) {
+        std::fprintf(stderr, "varimp_plant: cannot open --can %s: %s\n", uri,
+                     rc == VI_E_SYS ? std::strerror(errno) : vi_can_uri_help());
+        dCloseODE();
+        return rc == VI_E_ARG ? 2 : 1;
+    }
+    // PlantStatus: Crc, Counter, State (0 init), Faults, Step, CmdAge [ms]
+    const double status[6] = {0, 0, 0, 0, 0, 0};
+    vi_heartbeat_result r;
+    rc = vi_heartbeat_run(&link, "PlantStatus", status, "CtrlStatus", 10000,
+                          duration_s < 0 ? -1 : static_cast<int64_t>(duration_s * 1e6), &running, &r);
+    vi_can_close(&link);
+    dCloseODE();
+    if (rc != VI_OK) {
+        std::fprintf(stderr, "varimp_plant: link %s failed: %s (%s)\n", uri, vi_strerror(rc), std::strerror(errno));
+        return 1;
+    }
+    std::printf("{\"sent\": %llu, \"peer_accepted\": %llu}\n", static_cast<unsigned long long>(r.sent),
+                static_cast<unsigned long long>(r.peer_accepted));
+    return 0;
+}

@@ -1,0 +1,1 @@
+"""varimp tools: protocol, bus load, teaching, experiments. Run each module with --help."""

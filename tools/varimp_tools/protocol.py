@@ -1,0 +1,41 @@
+"""The varimp CAN protocol in Python: the DBC through cantools, plus the frame guard of every frame
+(Crc over the ID and bytes 2.., Counter in byte 2; see firmware/protocol/frame_guard.h).
+The CRC is crccheck's CRC-16/CCITT-FALSE, independent of the firmware's implementation."""
+import pathlib
+
+import cantools
+from crccheck.crc import Crc16CcittFalse
+
+DBC_PATH = pathlib.Path(__file__).resolve().parents[2] / "firmware" / "protocol" / "varimp.dbc"
+
+
+def load_dbc(path=DBC_PATH):
+    return cantools.database.load_file(str(path))
+
+
+def frame_crc(frame_id, data):
+    """CRC-16/CCITT-FALSE over the ID as two little-endian bytes, then data[2:]."""
+    return Crc16CcittFalse.calc(bytes([frame_id & 0xFF, (frame_id >> 8) & 0xFF]) + bytes(data[2:]))
+
+
+def seal(frame_id, data, counter):
+    """data with Counter = counter and the matching Crc written in (returns a new bytes object)."""
+    b = bytearray(data)
+    b[2] = counter & 0xFF
+    crc = frame_crc(frame_id, b)
+    b[0], b[1] = crc & 0xFF, crc >> 8
+    return bytes(b)
+
+
+def crc_ok(frame_id, data):
+    return len(data) >= 3 and (data[0] | (data[1] << 8)) == frame_crc(frame_id, data)
+
+
+def encode(db, name, values, counter):
+    """Sealed payload of message `name` with the given physical values (missing signals are 0)."""
+    m = db.get_message_by_name(name)
+    full = {s.name: 0 for s in m.signals}
+    full.update(values)
+    full["Crc"] = 0
+    full["Counter"] = 0
+    return seal(m.frame_id, m.encode(full, scaling=True, strict=True), counter)
