@@ -9,6 +9,9 @@
 SHELL := /bin/bash
 .SHELLFLAGS := -euo pipefail -c
 JOBS ?= $(shell nproc)
+# sanitizer reports fail the run; leaks are reported at exit
+export ASAN_OPTIONS := detect_leaks=1:abort_on_error=1
+export UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1
 VENV_PY := $(CURDIR)/.venv/bin/python
 PYTHONPATH_TOOLS := $(CURDIR)/tools:$(CURDIR)/build/gen/lcm/python
 export PYTHONPATH := $(PYTHONPATH_TOOLS)
@@ -49,8 +52,13 @@ bench: build
 asan: deps
 	@cmake -S . -B build/asan -DVARIMP_PYTHON=$(VENV_PY) -DVARIMP_SANITIZE=ON > build/asan-cmake.log 2>&1 || { cat build/asan-cmake.log; exit 1; }
 	@cmake --build build/asan -j $(JOBS) > build/asan/build.log 2>&1 || { cat build/asan/build.log; echo "make: asan build failed"; exit 1; }
-	@ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	 ctest --test-dir build/asan --output-on-failure
+	@echo "== C unit tests under ASan + UBSan"
+	@ctest --test-dir build/asan --output-on-failure
+	@echo "== bus tests with the sanitized programs (udp_multicast and LCM in a network namespace)"
+	@# ASan cannot map its shadow memory inside User-Mode Linux, so the socketcan backend runs sanitized
+	@# only where the host kernel has vcan (run_isolated.sh --vcan stays in a namespace there).
+	@VARIMP_BIN_DIR=$(CURDIR)/build/asan/bin VARIMP_TESTBIN_DIR=$(CURDIR)/build/asan/tests \
+	 tests/run_isolated.sh --netns -- $(VENV_PY) -m pytest -q -p no:cacheprovider --color=no tests/bus -m "not socketcan"
 
 clean:
 	rm -rf build

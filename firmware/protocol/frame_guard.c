@@ -4,12 +4,13 @@
 
 uint16_t vi_crc16_ccitt(uint16_t crc, const uint8_t *data, size_t n)
 {
+    uint32_t r = crc;
     for (size_t i = 0; i < n; ++i) {
-        crc = (uint16_t)(crc ^ (uint16_t)(data[i] << 8));
-        for (int b = 0; b < 8; ++b)
-            crc = (crc & 0x8000u) ? (uint16_t)((crc << 1) ^ 0x1021u) : (uint16_t)(crc << 1);
+        r ^= (uint32_t)data[i] << 8;
+        for (int b = 0; b < 8; ++b) r = (r & 0x8000u) ? ((r << 1) ^ 0x1021u) : (r << 1);
+        r &= 0xFFFFu;
     }
-    return crc;
+    return (uint16_t)r;
 }
 
 uint16_t vi_frame_crc(const vi_can_frame *f)

@@ -15,8 +15,9 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tools"))
 sys.path.insert(0, str(ROOT / "build" / "gen" / "lcm" / "python"))
-BIN = ROOT / "build" / "bin"
-TESTBIN = ROOT / "build" / "tests"
+# make asan points these at the sanitized build
+BIN = pathlib.Path(os.environ.get("VARIMP_BIN_DIR", ROOT / "build" / "bin"))
+TESTBIN = pathlib.Path(os.environ.get("VARIMP_TESTBIN_DIR", ROOT / "build" / "tests"))
 
 GROUP, PORT = "239.74.163.2", 43113
 URIS = {"socketcan": "socketcan:vcan0", "udpmc": f"udpmc:{GROUP}:{PORT}"}

@@ -52,7 +52,7 @@ ln -s "$moddir" "$job/modroot/lib/modules/$kver"
     printf 'VARIMP_UML_TREE=%q\n' "$tree"
     printf 'export VARIMP_IN_UML=1\n'
     printf 'export HOME=/tmp\n'
-    for v in PATH VIRTUAL_ENV PYTHONPATH LD_LIBRARY_PATH LCM_DEFAULT_URL VARIMP_ISOLATION; do
+    for v in PATH VIRTUAL_ENV PYTHONPATH LD_LIBRARY_PATH LCM_DEFAULT_URL VARIMP_ISOLATION VARIMP_BIN_DIR VARIMP_TESTBIN_DIR ASAN_OPTIONS UBSAN_OPTIONS; do
         [ -n "${!v:-}" ] && printf 'export %s=%q\n' "$v" "${!v}"
     done
 } > "$job/env.sh"
