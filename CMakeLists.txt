@@ -147,3 +147,9 @@ if(NOT VARIMP_SANITIZE)
   target_compile_options(ptrace_xstate_shim PRIVATE -Wall -Wextra -Werror)
   target_link_libraries(ptrace_xstate_shim PRIVATE dl)
 endif()
+
+# ---- benchmarks (make bench) ----
+add_executable(bench_codec tests/bench/bench_codec.c)
+set_target_properties(bench_codec PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
+target_link_libraries(bench_codec PRIVATE varimp_protocol varimp_io)
+target_compile_options(bench_codec PRIVATE ${VARIMP_STRICT})

@@ -48,6 +48,9 @@ test-bus:
 bench: build
 	@mkdir -p out/bench
 	@$(VENV_PY) -m varimp_tools.busload firmware/protocol/varimp.dbc --json out/bench/busload.json
+	@build/bench/bench_codec > out/bench/codec.json.tmp && mv out/bench/codec.json.tmp out/bench/codec.json
+	@cat out/bench/codec.json
+	@echo "bench: results in out/bench/busload.json, out/bench/codec.json"
 
 asan: deps
 	@cmake -S . -B build/asan -DVARIMP_PYTHON=$(VENV_PY) -DVARIMP_SANITIZE=ON > build/asan-cmake.log 2>&1 || { cat build/asan-cmake.log; exit 1; }

@@ -16,7 +16,7 @@
 extern "C" {
 #endif
 
-enum { VI_UDPMC_MAX_DATAGRAM = 256 }; /* an encoded 64-byte frame is 216 bytes */
+enum { VI_UDPMC_MAX_DATAGRAM = 256 }; /* an encoded 64-byte frame is at most 220 bytes */
 
 /* Encodes f into buf[cap]; returns the datagram length or VI_E_ARG / VI_E_MALFORMED (invalid frame). */
 int vi_udpmc_encode(const vi_can_frame *f, double timestamp_s, uint8_t *buf, size_t cap);

@@ -12,6 +12,7 @@ job="$VARIMP_UML_JOB"
 rc=125
 if [ -r "$job/env.sh" ]; then
     . "$job/env.sh"
+    mkdir -p "$VARIMP_UML_TREE" 2>/dev/null  # a tree under /tmp lies below the guest's own tmpfs
     mount -t hostfs -o "$VARIMP_UML_TREE" none "$VARIMP_UML_TREE"
     if modprobe -d "$job/modroot" vcan && modprobe -d "$job/modroot" can-raw \
         && ip link add dev vcan0 type vcan && ip link set vcan0 mtu 72 && ip link set vcan0 up \
