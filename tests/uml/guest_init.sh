@@ -10,10 +10,11 @@ mount -t tmpfs tmp /tmp
 mount -t tmpfs run /run
 job="$VARIMP_UML_JOB"
 rc=125
+# The work tree (and the job inside it) first: a tree under /tmp lies below the guest's own tmpfs.
+mkdir -p "$VARIMP_UML_TREE" 2>/dev/null
+mount -t hostfs -o "$VARIMP_UML_TREE" none "$VARIMP_UML_TREE"
 if [ -r "$job/env.sh" ]; then
     . "$job/env.sh"
-    mkdir -p "$VARIMP_UML_TREE" 2>/dev/null  # a tree under /tmp lies below the guest's own tmpfs
-    mount -t hostfs -o "$VARIMP_UML_TREE" none "$VARIMP_UML_TREE"
     if modprobe -d "$job/modroot" vcan && modprobe -d "$job/modroot" can-raw \
         && ip link add dev vcan0 type vcan && ip link set vcan0 mtu 72 && ip link set vcan0 up \
         && ip link set lo up && ip route add 224.0.0.0/4 dev lo; then

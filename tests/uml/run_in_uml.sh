@@ -34,6 +34,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 tree=${VARIMP_UML_TREE:-$(git -C "$PWD" rev-parse --show-toplevel 2>/dev/null || pwd)}
 tree=$(cd "$tree" && pwd)
 case "$PWD/" in "$tree"/*) ;; *) echo "run_in_uml: \$PWD ($PWD) is outside the tree $tree mounted in the guest" >&2; exit 2 ;; esac
+case "$tree" in *[[:space:]]*) echo "run_in_uml: the tree path '$tree' holds whitespace; the guest kernel command line cannot carry it" >&2; exit 2 ;; esac
 
 uml=$(command -v linux.uml || true)
 [ -n "$uml" ] || { echo "run_in_uml: linux.uml not found (apt-get install user-mode-linux)" >&2; exit 2; }
@@ -49,7 +50,6 @@ trap 'rm -rf "$job"' EXIT
 mkdir -p "$job/modroot/lib/modules" "$job/umldir"
 ln -s "$moddir" "$job/modroot/lib/modules/$kver"
 {
-    printf 'VARIMP_UML_TREE=%q\n' "$tree"
     printf 'export VARIMP_IN_UML=1\n'
     printf 'export HOME=/tmp\n'
     for v in PATH VIRTUAL_ENV PYTHONPATH LD_LIBRARY_PATH LCM_DEFAULT_URL VARIMP_ISOLATION VARIMP_BIN_DIR VARIMP_TESTBIN_DIR ASAN_OPTIONS UBSAN_OPTIONS; do
@@ -66,7 +66,7 @@ boot_noise='^(SELinux: |mmapper_init - find_iomem failed|Failed to initialize ub
 set +e
 LD_PRELOAD="$shim" "$uml" mem="${mem_mib}M" root=/dev/root rootfstype=hostfs rootflags=/ ro \
     init="$here/guest_init.sh" uml_dir="$job/umldir" con=null con0=null,fd:1 quiet \
-    VARIMP_UML_JOB="$job" </dev/null | { grep --line-buffered -vE "$boot_noise" || true; }
+    VARIMP_UML_TREE="$tree" VARIMP_UML_JOB="$job" </dev/null | { grep --line-buffered -vE "$boot_noise" || true; }
 rc=${PIPESTATUS[0]}
 set -e
 exit $rc
