@@ -13,6 +13,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include "app/heartbeat.h"
+#include "common/vi_args.h"
 #include "common/vi_error.h"
 
 namespace {
@@ -56,16 +57,11 @@ int main(int argc, char **argv)
     double duration_s = -1.0;
     int c;
     while ((c = getopt_long(argc, argv, "h", options, nullptr)) != -1) {
-        char *end = nullptr;
         switch (c) {
         case 'c': uri = optarg; break;
         case 'u': urdf_path = optarg; break;
         case 'd':
-            duration_s = std::strtod(optarg, &end);
-            if (end == optarg || *end || !(duration_s > 0.0 && duration_s <= 1e6)) {
-                std::fprintf(stderr, "varimp_plant: --duration-s must be a number of seconds in (0, 1e6], got '%s'\n", optarg);
-                return 2;
-            }
+            if (vi_parse_double("varimp_plant", "--duration-s", optarg, 1e-3, 1e6, &duration_s)) return 2;
             break;
         case 'h': usage(stdout); return 0;
         default: usage(stderr); return 2;
@@ -83,7 +79,8 @@ int main(int argc, char **argv)
     vi_can_link link;
     int rc = vi_can_open(&link, uri);
     if (rc != VI_OK) {
-        std::fprintf(stderr, "varimp_plant: cannot open --can %s: %s\n", uri,
+        std::fprintf(stderr, "varimp_plant: cannot open --can %s: %s%s\n", uri,
+                     rc == VI_E_SYS ? "" : "unknown URI form, expected ",
                      rc == VI_E_SYS ? std::strerror(errno) : vi_can_uri_help());
         dCloseODE();
         return rc == VI_E_ARG ? 2 : 1;

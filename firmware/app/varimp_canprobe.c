@@ -15,6 +15,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "common/vi_args.h"
 #include "common/vi_error.h"
 #include "io/can_link.h"
 #include "protocol/frame_codec.h"
@@ -155,19 +156,6 @@ static int do_recv(vi_can_link *link, long count, long timeout_ms)
     return status;
 }
 
-static int parse_long(const char *opt, const char *text, long lo, long hi, long *out)
-{
-    char *end = NULL;
-    errno = 0;
-    const long v = strtol(text, &end, 10);
-    if (errno || end == text || *end != '\0' || v < lo || v > hi) {
-        fprintf(stderr, "varimp_canprobe: %s must be an integer in [%ld, %ld], got '%s'\n", opt, lo, hi, text);
-        return -1;
-    }
-    *out = v;
-    return 0;
-}
-
 int main(int argc, char **argv)
 {
     static const struct option options[] = {
@@ -182,11 +170,11 @@ int main(int argc, char **argv)
         int bad = 0;
         switch (c) {
         case 'c': uri = optarg; break;
-        case 'n': bad = parse_long("--count", optarg, 0, 100000000L, &count); break;
-        case 'p': bad = parse_long("--period-us", optarg, 0, 10000000L, &period_us); break;
-        case 's': bad = parse_long("--seed", optarg, 1, 0x7FFFFFFFL, &seed); break;
+        case 'n': bad = vi_parse_long("varimp_canprobe", "--count", optarg, 0, 100000000L, &count); break;
+        case 'p': bad = vi_parse_long("varimp_canprobe", "--period-us", optarg, 0, 10000000L, &period_us); break;
+        case 's': bad = vi_parse_long("varimp_canprobe", "--seed", optarg, 1, 0x7FFFFFFFL, &seed); break;
         case 'm': messages = optarg; break;
-        case 't': bad = parse_long("--timeout-ms", optarg, 0, 86400000L, &timeout_ms); break;
+        case 't': bad = vi_parse_long("varimp_canprobe", "--timeout-ms", optarg, 0, 86400000L, &timeout_ms); break;
         case 'h': usage(stdout); return 0;
         default: usage(stderr); return 2;
         }

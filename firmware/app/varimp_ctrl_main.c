@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "app/heartbeat.h"
+#include "common/vi_args.h"
 #include "common/vi_error.h"
 
 static volatile sig_atomic_t running = 1;
@@ -34,15 +35,10 @@ int main(int argc, char **argv)
     double duration_s = -1.0;
     int c;
     while ((c = getopt_long(argc, argv, "h", options, NULL)) != -1) {
-        char *end = NULL;
         switch (c) {
         case 'c': uri = optarg; break;
         case 'd':
-            duration_s = strtod(optarg, &end);
-            if (end == optarg || *end || !(duration_s > 0.0 && duration_s <= 1e6)) {
-                fprintf(stderr, "varimp_ctrl: --duration-s must be a number of seconds in (0, 1e6], got '%s'\n", optarg);
-                return 2;
-            }
+            if (vi_parse_double("varimp_ctrl", "--duration-s", optarg, 1e-3, 1e6, &duration_s)) return 2;
             break;
         case 'h': usage(stdout); return 0;
         default: usage(stderr); return 2;
@@ -55,8 +51,8 @@ int main(int argc, char **argv)
     vi_can_link link;
     int rc = vi_can_open(&link, uri);
     if (rc != VI_OK) {
-        fprintf(stderr, "varimp_ctrl: cannot open --can %s: %s\n", uri,
-                rc == VI_E_SYS ? strerror(errno) : vi_can_uri_help());
+        fprintf(stderr, "varimp_ctrl: cannot open --can %s: %s%s\n", uri,
+                rc == VI_E_SYS ? "" : "unknown URI form, expected ", rc == VI_E_SYS ? strerror(errno) : vi_can_uri_help());
         return rc == VI_E_ARG ? 2 : 1;
     }
     /* CtrlStatus: Crc, Counter, State, Mode, Faults, Overruns, TankEnergy [J], StepTime [us] */

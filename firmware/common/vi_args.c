@@ -1,0 +1,32 @@
+#include "common/vi_args.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+int vi_parse_long(const char *prog, const char *opt, const char *text, long lo, long hi, long *out)
+{
+    char *end = NULL;
+    errno = 0;
+    const long v = strtol(text, &end, 10);
+    if (errno || end == text || *end != '\0' || v < lo || v > hi) {
+        fprintf(stderr, "%s: %s must be an integer in [%ld, %ld], got '%s'\n", prog, opt, lo, hi, text);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+int vi_parse_double(const char *prog, const char *opt, const char *text, double lo, double hi, double *out)
+{
+    char *end = NULL;
+    errno = 0;
+    const double v = strtod(text, &end);
+    if (errno || end == text || *end != '\0' || !isfinite(v) || v < lo || v > hi) {
+        fprintf(stderr, "%s: %s must be a number in [%g, %g], got '%s'\n", prog, opt, lo, hi, text);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
