@@ -36,7 +36,8 @@ static inline uint8_t vi_frame_counter(const vi_can_frame *f) { return f->data[2
 /* Rolling-counter acceptance for one sender and ID.
  * Forward steps of 1..max_gap are accepted (gap - 1 frames were lost); a repeat (step 0) or a step
  * beyond max_gap (a stale or reordered frame, or a restarted sender) is refused with VI_E_COUNTER.
- * The first frame after init or after max_refused consecutive refusals resynchronises. */
+ * The first frame after init is taken as it comes; after max_refused consecutive refusals the last refused
+ * counter becomes the reference, so a restarted sender is followed again from its next frame. */
 typedef struct vi_counter_guard {
     uint8_t max_gap;       /* largest accepted forward step, 1..127 */
     uint8_t max_refused;   /* consecutive refusals after which the next frame resynchronises */
