@@ -95,7 +95,18 @@ target_include_directories(varimp_io PUBLIC firmware)
 target_link_libraries(varimp_io PUBLIC varimp_common m)
 target_compile_options(varimp_io PRIVATE ${VARIMP_STRICT})
 
+# ---- control math (C++17 subset: Eigen fixed-size types, no exceptions, no RTTI, no heap) ----
+set(VARIMP_FIRMWARE_CXX -fno-exceptions -fno-rtti)
+add_library(varimp_robot STATIC firmware/robot/panda_kinematics.cpp)
+target_include_directories(varimp_robot PUBLIC firmware)
+target_link_libraries(varimp_robot PUBLIC Eigen3::Eigen)
+target_compile_options(varimp_robot PRIVATE ${VARIMP_STRICT} ${VARIMP_FIRMWARE_CXX})
+
 # ---- programs ----
+add_executable(varimp_math firmware/app/varimp_math.cpp)
+target_link_libraries(varimp_math PRIVATE varimp_robot)
+target_compile_options(varimp_math PRIVATE ${VARIMP_STRICT})
+
 add_executable(varimp_canprobe firmware/app/varimp_canprobe.c)
 target_link_libraries(varimp_canprobe PRIVATE varimp_io varimp_protocol)
 target_compile_options(varimp_canprobe PRIVATE ${VARIMP_STRICT})
@@ -133,6 +144,7 @@ varimp_c_test(test_dbc_codec varimp_protocol)
 add_dependencies(test_dbc_codec dbc_vectors)
 set_tests_properties(test_dbc_codec PROPERTIES ENVIRONMENT "VARIMP_DBC_VECTORS=${DBC_VECTORS}")
 varimp_c_test(test_lcm_memq varimp_lcmtypes)
+varimp_c_test(test_panda_kinematics varimp_robot)
 
 add_executable(lcm_telemetry_pub tests/c/lcm_telemetry_pub.c)
 set_target_properties(lcm_telemetry_pub PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
