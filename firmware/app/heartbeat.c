@@ -13,17 +13,10 @@ static int64_t monotonic_us(void)
     return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
 }
 
-static const vi_dbc_message *find_by_name(const char *name)
-{
-    for (size_t i = 0; i < vi_dbc_message_count; ++i)
-        if (strcmp(vi_dbc_messages[i].name, name) == 0) return &vi_dbc_messages[i];
-    return NULL;
-}
-
 int vi_heartbeat_run(vi_can_link *link, const char *own_message, const double *own_values, const char *peer_message,
                      int64_t period_us, int64_t duration_us, volatile sig_atomic_t *running, vi_heartbeat_result *out)
 {
-    const vi_dbc_message *own = find_by_name(own_message), *peer = find_by_name(peer_message);
+    const vi_dbc_message *own = vi_dbc_find_name(own_message), *peer = vi_dbc_find_name(peer_message);
     if (!own || !peer || period_us <= 0) return VI_E_ARG;
     vi_frame_rx rx;
     vi_frame_rx_init(&rx, 16, 8);

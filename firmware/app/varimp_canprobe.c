@@ -188,10 +188,9 @@ int main(int argc, char **argv)
         for (const char *p = messages; *p;) {
             const char *e = strchr(p, ',');
             const size_t n = e ? (size_t)(e - p) : strlen(p);
-            int known = 0;
-            for (size_t k = 0; k < vi_dbc_message_count; ++k)
-                known |= strlen(vi_dbc_messages[k].name) == n && strncmp(vi_dbc_messages[k].name, p, n) == 0;
-            if (!known) { fprintf(stderr, "varimp_canprobe: --messages: '%.*s' is not a DBC message\n", (int)n, p); return 2; }
+            char name[64];
+            snprintf(name, sizeof name, "%.*s", (int)n, p);
+            if (n >= sizeof name || !vi_dbc_find_name(name)) { fprintf(stderr, "varimp_canprobe: --messages: '%.*s' is not a DBC message\n", (int)n, p); return 2; }
             p += n + (e ? 1 : 0);
         }
     }

@@ -39,6 +39,9 @@ extern const size_t vi_dbc_message_count;
 /* The message with this ID, or NULL. */
 const vi_dbc_message *vi_dbc_find(uint32_t id);
 
+/* The message with this name (as in the DBC), or NULL. */
+const vi_dbc_message *vi_dbc_find_name(const char *name);
+
 /* Index of the named signal in m->signals, or -1. */
 int vi_dbc_signal_index(const vi_dbc_message *m, const char *name);
 

@@ -15,13 +15,6 @@
 #include "common/vi_error.h"
 #include "protocol/dbc_table.h"
 
-static const vi_dbc_message *by_name(const char *name)
-{
-    for (size_t i = 0; i < vi_dbc_message_count; ++i)
-        if (strcmp(vi_dbc_messages[i].name, name) == 0) return &vi_dbc_messages[i];
-    return NULL;
-}
-
 static int hex_to_bytes(const char *hex, uint8_t *out, size_t cap)
 {
     const size_t n = strlen(hex);
@@ -46,7 +39,7 @@ static void test_codec_matches_cantools(void **state)
     char name[64], hex[256];
     int n;
     while (fscanf(f, "%63s %d", name, &n) == 2) {
-        const vi_dbc_message *m = by_name(name);
+        const vi_dbc_message *m = vi_dbc_find_name(name);
         assert_non_null(m);
         assert_int_equal(n, m->n_signals);
         double in[VI_DBC_MAX_SIGNALS], out_ref[VI_DBC_MAX_SIGNALS], out_c[VI_DBC_MAX_SIGNALS];
@@ -83,7 +76,7 @@ static void test_codec_matches_cantools(void **state)
 static void test_pack_refuses_out_of_range_and_nonfinite(void **state)
 {
     (void)state;
-    const vi_dbc_message *m = by_name("JointState");
+    const vi_dbc_message *m = vi_dbc_find_name("JointState");
     assert_non_null(m);
     double v[VI_DBC_MAX_SIGNALS] = {0};
     uint8_t buf[64];

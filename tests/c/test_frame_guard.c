@@ -81,17 +81,10 @@ static void test_counter_guard(void **state)
     assert_int_equal(g.refused, 5u);
 }
 
-static const vi_dbc_message *msg(const char *name)
-{
-    for (size_t i = 0; i < vi_dbc_message_count; ++i)
-        if (strcmp(vi_dbc_messages[i].name, name) == 0) return &vi_dbc_messages[i];
-    return NULL;
-}
-
 static void test_pack_then_accept(void **state)
 {
     (void)state;
-    const vi_dbc_message *js = msg("JointState"), *es = msg("EmergencyStop");
+    const vi_dbc_message *js = vi_dbc_find_name("JointState"), *es = vi_dbc_find_name("EmergencyStop");
     assert_non_null(js);
     assert_non_null(es);
     double v[VI_DBC_MAX_SIGNALS] = {0}, back[VI_DBC_MAX_SIGNALS];
