@@ -101,10 +101,14 @@ add_library(varimp_robot STATIC firmware/robot/panda_kinematics.cpp)
 target_include_directories(varimp_robot PUBLIC firmware)
 target_link_libraries(varimp_robot PUBLIC Eigen3::Eigen)
 target_compile_options(varimp_robot PRIVATE ${VARIMP_STRICT} ${VARIMP_FIRMWARE_CXX})
+add_library(varimp_laws STATIC firmware/laws/lqr_gains.cpp)
+target_include_directories(varimp_laws PUBLIC firmware)
+target_link_libraries(varimp_laws PUBLIC varimp_common Eigen3::Eigen)
+target_compile_options(varimp_laws PRIVATE ${VARIMP_STRICT} ${VARIMP_FIRMWARE_CXX})
 
 # ---- programs ----
 add_executable(varimp_math firmware/app/varimp_math.cpp)
-target_link_libraries(varimp_math PRIVATE varimp_robot)
+target_link_libraries(varimp_math PRIVATE varimp_robot varimp_laws)
 target_compile_options(varimp_math PRIVATE ${VARIMP_STRICT})
 
 add_executable(varimp_canprobe firmware/app/varimp_canprobe.c)
@@ -145,6 +149,7 @@ add_dependencies(test_dbc_codec dbc_vectors)
 set_tests_properties(test_dbc_codec PROPERTIES ENVIRONMENT "VARIMP_DBC_VECTORS=${DBC_VECTORS}")
 varimp_c_test(test_lcm_memq varimp_lcmtypes)
 varimp_c_test(test_panda_kinematics varimp_robot)
+varimp_c_test(test_lqr_gains varimp_laws)
 
 add_executable(lcm_telemetry_pub tests/c/lcm_telemetry_pub.c)
 set_target_properties(lcm_telemetry_pub PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")

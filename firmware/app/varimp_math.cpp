@@ -6,6 +6,9 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "common/vi_args.h"
+#include "common/vi_error.h"
+#include "laws/lqr_gains.h"
 #include "robot/panda_kinematics.h"
 
 namespace {
@@ -16,6 +19,8 @@ void usage(FILE *out)
                  "usage: varimp_math fk [--tcp]        in: q1..q7 [rad]; out: px py pz [m] and R (3x3 row-major)\n"
                  "       varimp_math jacobian [--tcp]  in: q1..q7 [rad]; out: 6x7 geometric Jacobian, row-major,\n"
                  "                                     linear rows first\n"
+                 "       varimp_math lqr --r R --dt DT in: q11 q12 q13 q22 q23 q33 of an SPD Q; out: K then D,\n"
+                 "                                     each 3x3 row-major, from the LQR gain table for r, dt [s]\n"
                  "Frames: the flange (or with --tcp the TCP) in the robot base frame O.\n"
                  "One case per stdin line; a bad line is reported on stderr with its number, exit status 1.\n");
 }
@@ -52,6 +57,40 @@ void print_row(const double *v, int n)
     std::printf("\n");
 }
 
+enum class Command { Fk, Jacobian, Lqr };
+
+struct Options {
+    Command command = Command::Fk;
+    vi_panda_frame frame = VI_PANDA_FLANGE;
+    double r = 1e-6, dt_s = 1e-3;
+};
+
+// 0 ok, 2 bad arguments (message printed)
+int parse_options(int argc, char **argv, Options &o)
+{
+    if (!std::strcmp(argv[1], "fk")) o.command = Command::Fk;
+    else if (!std::strcmp(argv[1], "jacobian")) o.command = Command::Jacobian;
+    else if (!std::strcmp(argv[1], "lqr")) o.command = Command::Lqr;
+    else {
+        std::fprintf(stderr, "varimp_math: unknown command '%s'\n", argv[1]);
+        return 2;
+    }
+    for (int i = 2; i < argc; ++i) {
+        const bool kinematic = o.command != Command::Lqr;
+        if (kinematic && !std::strcmp(argv[i], "--tcp")) {
+            o.frame = VI_PANDA_TCP;
+        } else if (!kinematic && i + 1 < argc && !std::strcmp(argv[i], "--r")) {
+            if (vi_parse_double("varimp_math", "--r", argv[++i], 1e-12, 1e6, &o.r)) return 2;
+        } else if (!kinematic && i + 1 < argc && !std::strcmp(argv[i], "--dt")) {
+            if (vi_parse_double("varimp_math", "--dt", argv[++i], 1e-7, 1.0, &o.dt_s)) return 2;
+        } else {
+            std::fprintf(stderr, "varimp_math %s: unknown or incomplete option '%s'\n", argv[1], argv[i]);
+            return 2;
+        }
+    }
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char **argv)
@@ -60,17 +99,20 @@ int main(int argc, char **argv)
         usage(stdout);
         return 0;
     }
-    if (argc < 2 || argc > 3 || (argc == 3 && std::strcmp(argv[2], "--tcp") != 0)) {
+    Options o;
+    if (argc < 2 || parse_options(argc, argv, o) != 0) {
         usage(stderr);
         return 2;
     }
-    const bool fk = !std::strcmp(argv[1], "fk");
-    if (!fk && std::strcmp(argv[1], "jacobian") != 0) {
-        std::fprintf(stderr, "varimp_math: unknown command '%s'\n", argv[1]);
-        usage(stderr);
-        return 2;
+    static vi_lqr_table table;  // ~32 KiB: static storage, not the stack
+    if (o.command == Command::Lqr) {
+        const int rc = vi_lqr_table_init(&table, o.dt_s, 1.0, 1e12, 1201);
+        if (rc != VI_OK) {
+            std::fprintf(stderr, "varimp_math lqr: the gain table for dt = %g s failed: %s\n", o.dt_s, vi_strerror(rc));
+            return 1;
+        }
     }
-    const vi_panda_frame frame = argc == 3 ? VI_PANDA_TCP : VI_PANDA_FLANGE;
+    const int n_in = o.command == Command::Lqr ? 6 : VI_PANDA_DOF;
     char line[4096], why[128];
     long line_no = 0;
     while (std::fgets(line, sizeof line, stdin)) {
@@ -79,19 +121,37 @@ int main(int argc, char **argv)
             std::fprintf(stderr, "varimp_math: stdin line %ld: longer than %zu characters\n", line_no, sizeof line - 1);
             return 1;
         }
-        double q[VI_PANDA_DOF];
-        if (!parse_numbers(line, q, VI_PANDA_DOF, why, sizeof why)) {
+        double in[VI_PANDA_DOF];
+        if (!parse_numbers(line, in, n_in, why, sizeof why)) {
             std::fprintf(stderr, "varimp_math %s: stdin line %ld: %s\n", argv[1], line_no, why);
             return 1;
         }
-        if (fk) {
+        switch (o.command) {
+        case Command::Fk: {
             double out[12];
-            vi_panda_fk(q, frame, out, out + 3);
+            vi_panda_fk(in, o.frame, out, out + 3);
             print_row(out, 12);
-        } else {
+            break;
+        }
+        case Command::Jacobian: {
             double J[6 * VI_PANDA_DOF];
-            vi_panda_jacobian(q, frame, J);
+            vi_panda_jacobian(in, o.frame, J);
             print_row(J, 6 * VI_PANDA_DOF);
+            break;
+        }
+        case Command::Lqr: {
+            const double Q[9] = {in[0], in[1], in[2], in[1], in[3], in[4], in[2], in[4], in[5]};
+            double KD[18];
+            const int rc = vi_lqr_gains(&table, Q, o.r, KD, KD + 9);
+            if (rc != VI_OK) {
+                std::fprintf(stderr, "varimp_math lqr: stdin line %ld: %s\n", line_no,
+                             rc == VI_E_RANGE ? "Q is not SPD or an eigenvalue / r lies outside the table [1, 1e12]"
+                                              : vi_strerror(rc));
+                return 1;
+            }
+            print_row(KD, 18);
+            break;
+        }
         }
     }
     return 0;
