@@ -101,10 +101,10 @@ add_library(varimp_robot STATIC firmware/robot/panda_kinematics.cpp)
 target_include_directories(varimp_robot PUBLIC firmware)
 target_link_libraries(varimp_robot PUBLIC Eigen3::Eigen)
 target_compile_options(varimp_robot PRIVATE ${VARIMP_STRICT} ${VARIMP_FIRMWARE_CXX})
-add_library(varimp_laws STATIC firmware/laws/lqr_gains.cpp)
+add_library(varimp_laws STATIC firmware/laws/lqr_gains.cpp firmware/laws/gmr.cpp firmware/laws/gmr_model.c)
 target_include_directories(varimp_laws PUBLIC firmware)
 target_link_libraries(varimp_laws PUBLIC varimp_common Eigen3::Eigen)
-target_compile_options(varimp_laws PRIVATE ${VARIMP_STRICT} ${VARIMP_FIRMWARE_CXX})
+target_compile_options(varimp_laws PRIVATE ${VARIMP_STRICT} $<$<COMPILE_LANGUAGE:CXX>:${VARIMP_FIRMWARE_CXX}>)
 
 # ---- programs ----
 add_executable(varimp_math firmware/app/varimp_math.cpp)

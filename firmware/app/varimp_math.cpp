@@ -8,6 +8,7 @@
 
 #include "common/vi_args.h"
 #include "common/vi_error.h"
+#include "laws/gmr_model.h"
 #include "laws/lqr_gains.h"
 #include "robot/panda_kinematics.h"
 
@@ -21,6 +22,9 @@ void usage(FILE *out)
                  "                                     linear rows first\n"
                  "       varimp_math lqr --r R --dt DT in: q11 q12 q13 q22 q23 q33 of an SPD Q; out: K then D,\n"
                  "                                     each 3x3 row-major, from the LQR gain table for r, dt [s]\n"
+                 "       varimp_math gmr --model FILE  in: the model's input vector; out: CDS 3x3 row-major\n"
+                 "       varimp_math gmr-raw --model FILE   in: as gmr; out: the 6 regressed Cholesky entries\n"
+                 "                                     before the SPD floors, then the K weights h_k\n"
                  "Frames: the flange (or with --tcp the TCP) in the robot base frame O.\n"
                  "One case per stdin line; a bad line is reported on stderr with its number, exit status 1.\n");
 }
@@ -57,12 +61,13 @@ void print_row(const double *v, int n)
     std::printf("\n");
 }
 
-enum class Command { Fk, Jacobian, Lqr };
+enum class Command { Fk, Jacobian, Lqr, Gmr, GmrRaw };
 
 struct Options {
     Command command = Command::Fk;
     vi_panda_frame frame = VI_PANDA_FLANGE;
     double r = 1e-6, dt_s = 1e-3;
+    const char *model = nullptr;
 };
 
 // 0 ok, 2 bad arguments (message printed)
@@ -71,22 +76,31 @@ int parse_options(int argc, char **argv, Options &o)
     if (!std::strcmp(argv[1], "fk")) o.command = Command::Fk;
     else if (!std::strcmp(argv[1], "jacobian")) o.command = Command::Jacobian;
     else if (!std::strcmp(argv[1], "lqr")) o.command = Command::Lqr;
+    else if (!std::strcmp(argv[1], "gmr")) o.command = Command::Gmr;
+    else if (!std::strcmp(argv[1], "gmr-raw")) o.command = Command::GmrRaw;
     else {
         std::fprintf(stderr, "varimp_math: unknown command '%s'\n", argv[1]);
         return 2;
     }
     for (int i = 2; i < argc; ++i) {
-        const bool kinematic = o.command != Command::Lqr;
+        const bool kinematic = o.command == Command::Fk || o.command == Command::Jacobian;
+        const bool gmr = o.command == Command::Gmr || o.command == Command::GmrRaw;
         if (kinematic && !std::strcmp(argv[i], "--tcp")) {
             o.frame = VI_PANDA_TCP;
-        } else if (!kinematic && i + 1 < argc && !std::strcmp(argv[i], "--r")) {
+        } else if (gmr && i + 1 < argc && !std::strcmp(argv[i], "--model")) {
+            o.model = argv[++i];
+        } else if (o.command == Command::Lqr && i + 1 < argc && !std::strcmp(argv[i], "--r")) {
             if (vi_parse_double("varimp_math", "--r", argv[++i], 1e-12, 1e6, &o.r)) return 2;
-        } else if (!kinematic && i + 1 < argc && !std::strcmp(argv[i], "--dt")) {
+        } else if (o.command == Command::Lqr && i + 1 < argc && !std::strcmp(argv[i], "--dt")) {
             if (vi_parse_double("varimp_math", "--dt", argv[++i], 1e-7, 1.0, &o.dt_s)) return 2;
         } else {
             std::fprintf(stderr, "varimp_math %s: unknown or incomplete option '%s'\n", argv[1], argv[i]);
             return 2;
         }
+    }
+    if ((o.command == Command::Gmr || o.command == Command::GmrRaw) && !o.model) {
+        std::fprintf(stderr, "varimp_math %s: --model FILE is required\n", argv[1]);
+        return 2;
     }
     return 0;
 }
@@ -112,7 +126,16 @@ int main(int argc, char **argv)
             return 1;
         }
     }
-    const int n_in = o.command == Command::Lqr ? 6 : VI_PANDA_DOF;
+    static vi_gmr_model model;
+    if (o.model) {
+        char err[256];
+        const int rc = vi_gmr_model_load(o.model, &model, err, sizeof err);
+        if (rc != VI_OK) {
+            std::fprintf(stderr, "varimp_math %s: %s\n", argv[1], err);
+            return 1;
+        }
+    }
+    const int n_in = o.command == Command::Lqr ? 6 : o.model ? model.input_dim : VI_PANDA_DOF;
     char line[4096], why[128];
     long line_no = 0;
     while (std::fgets(line, sizeof line, stdin)) {
@@ -150,6 +173,20 @@ int main(int argc, char **argv)
                 return 1;
             }
             print_row(KD, 18);
+            break;
+        }
+        case Command::Gmr: {
+            double cds[9];
+            vi_gmr_cds(&model, in, cds, nullptr);
+            print_row(cds, 9);
+            break;
+        }
+        case Command::GmrRaw: {
+            double out[VI_GMR_OUTPUT + VI_GMR_MAX_COMPONENTS];
+            vi_gmr_regress(&model, in, out);
+            double cds[9];
+            vi_gmr_cds(&model, in, cds, out + VI_GMR_OUTPUT);
+            print_row(out, VI_GMR_OUTPUT + model.components);
             break;
         }
         }
