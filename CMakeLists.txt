@@ -101,7 +101,8 @@ add_library(varimp_robot STATIC firmware/robot/panda_kinematics.cpp)
 target_include_directories(varimp_robot PUBLIC firmware)
 target_link_libraries(varimp_robot PUBLIC Eigen3::Eigen)
 target_compile_options(varimp_robot PRIVATE ${VARIMP_STRICT} ${VARIMP_FIRMWARE_CXX})
-add_library(varimp_laws STATIC firmware/laws/lqr_gains.cpp firmware/laws/gmr.cpp firmware/laws/gmr_model.c)
+add_library(varimp_laws STATIC firmware/laws/lqr_gains.cpp firmware/laws/gmr.cpp firmware/laws/gmr_model.c
+  firmware/laws/energy_tank.c)
 target_include_directories(varimp_laws PUBLIC firmware)
 target_link_libraries(varimp_laws PUBLIC varimp_common Eigen3::Eigen)
 target_compile_options(varimp_laws PRIVATE ${VARIMP_STRICT} $<$<COMPILE_LANGUAGE:CXX>:${VARIMP_FIRMWARE_CXX}>)
@@ -150,6 +151,7 @@ set_tests_properties(test_dbc_codec PROPERTIES ENVIRONMENT "VARIMP_DBC_VECTORS=$
 varimp_c_test(test_lcm_memq varimp_lcmtypes)
 varimp_c_test(test_panda_kinematics varimp_robot)
 varimp_c_test(test_lqr_gains varimp_laws)
+varimp_c_test(test_energy_tank varimp_laws)
 
 add_executable(lcm_telemetry_pub tests/c/lcm_telemetry_pub.c)
 set_target_properties(lcm_telemetry_pub PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
