@@ -1,0 +1,54 @@
+#include "laws/cartesian_impedance.h"
+
+#include <cmath>
+
+#include <Eigen/Dense>
+
+#include "common/vi_error.h"
+#include "robot/panda_kinematics.h"
+
+namespace {
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Vec7 = Eigen::Matrix<double, 7, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6, Eigen::RowMajor>;
+using Mat7 = Eigen::Matrix<double, 7, 7>;
+using Jac = Eigen::Matrix<double, 6, 7, Eigen::RowMajor>;
+
+template <int N>
+bool finite(const double (&a)[N])
+{
+    for (double v : a)
+        if (!std::isfinite(v)) return false;
+    return true;
+}
+
+}  // namespace
+
+extern "C" int vi_impedance_step(const vi_impedance_params *p, const vi_impedance_input *in, vi_impedance_output *out)
+{
+    *out = vi_impedance_output{};
+    if (!finite(in->q_rad) || !finite(in->dq_rad_s) || !finite(in->O_p_d_m) || !finite(in->O_R_d) ||
+        !finite(in->O_v_d) || !finite(in->K) || !finite(in->D) || !finite(p->q_ns_rad) ||
+        !std::isfinite(p->k_ns_Nm_rad) || !std::isfinite(p->d_ns_Nms_rad) || !std::isfinite(p->pinv_damping))
+        return VI_E_NONFINITE;
+
+    vi_panda_fk(in->q_rad, VI_PANDA_TCP, out->O_p_m, out->O_R);
+    Jac J;
+    vi_panda_jacobian(in->q_rad, VI_PANDA_TCP, J.data());
+    const Eigen::Map<const Vec7> q(in->q_rad), dq(in->dq_rad_s), q_ns(p->q_ns_rad);
+
+    Eigen::Map<Vec6> e(out->e), v_err(out->v_err), F(out->O_F);
+    for (int i = 0; i < 3; ++i) e(i) = in->O_p_d_m[i] - out->O_p_m[i];
+    vi_orientation_error(in->O_R_d, out->O_R, out->e + 3);
+    v_err = Eigen::Map<const Vec6>(in->O_v_d) - J * dq;
+    F = Eigen::Map<const Mat6>(in->K) * e + Eigen::Map<const Mat6>(in->D) * v_err;
+
+    // nullspace projector I - J^T J#^T with the damped pseudo-inverse J# = J^T (J J^T + l^2 I)^-1
+    const Mat6 JJt = J * J.transpose() + p->pinv_damping * p->pinv_damping * Mat6::Identity();
+    const Eigen::Matrix<double, 7, 6> J_pinv = J.transpose() * JJt.ldlt().solve(Mat6::Identity());
+    const Mat7 N = Mat7::Identity() - J.transpose() * J_pinv.transpose();
+    const Vec7 tau_ns = N * (p->k_ns_Nm_rad * (q_ns - q) - p->d_ns_Nms_rad * dq);
+    Eigen::Map<Vec7>(out->tau_Nm) = J.transpose() * F + tau_ns;
+    return VI_OK;
+}
