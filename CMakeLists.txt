@@ -103,7 +103,7 @@ target_link_libraries(varimp_robot PUBLIC Eigen3::Eigen)
 target_compile_options(varimp_robot PRIVATE ${VARIMP_STRICT} ${VARIMP_FIRMWARE_CXX})
 add_library(varimp_laws STATIC firmware/laws/lqr_gains.cpp firmware/laws/gmr.cpp firmware/laws/gmr_model.c
   firmware/laws/energy_tank.c firmware/laws/cartesian_impedance.cpp
-  firmware/laws/output_chain.c)
+  firmware/laws/output_chain.c firmware/laws/guided_laws.c)
 target_include_directories(varimp_laws PUBLIC firmware)
 target_link_libraries(varimp_laws PUBLIC varimp_robot varimp_common Eigen3::Eigen)
 target_compile_options(varimp_laws PRIVATE ${VARIMP_STRICT} $<$<COMPILE_LANGUAGE:CXX>:${VARIMP_FIRMWARE_CXX}>)
@@ -155,6 +155,9 @@ varimp_c_test(test_lqr_gains varimp_laws)
 varimp_c_test(test_energy_tank varimp_laws)
 varimp_c_test(test_cartesian_impedance varimp_laws)
 varimp_c_test(test_output_chain varimp_laws)
+varimp_c_test(test_guided_laws varimp_laws)
+target_sources(test_guided_laws PRIVATE tests/c/guided_sim.c)
+target_include_directories(test_guided_laws PRIVATE tests/c)
 
 add_executable(lcm_telemetry_pub tests/c/lcm_telemetry_pub.c)
 set_target_properties(lcm_telemetry_pub PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")

@@ -1,0 +1,173 @@
+#include "laws/guided_laws.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/vi_error.h"
+
+enum { N = VI_GUIDED_DIM };
+
+static int all_finite(const double *v, int n)
+{
+    for (int i = 0; i < n; ++i)
+        if (!isfinite(v[i])) return 0;
+    return 1;
+}
+
+static int positive(const double *v, int n)
+{
+    for (int i = 0; i < n; ++i)
+        if (!(v[i] > 0.0) || !isfinite(v[i])) return 0;
+    return 1;
+}
+
+/* ---- admittance reference ---- */
+
+int vi_admittance_init(vi_admittance_state *s, const vi_admittance_params *p, const double x0_m[N],
+                       const double v0_m_s[N])
+{
+    if (!positive(p->M_kg, N) || !(p->dt_s > 0.0) || !all_finite(x0_m, N) || (v0_m_s && !all_finite(v0_m_s, N))) return VI_E_ARG;
+    for (int i = 0; i < N; ++i) {
+        if (!(p->B_Ns_m[i] >= 0.0) || !isfinite(p->B_Ns_m[i])) return VI_E_ARG;
+        s->x_r1[i] = x0_m[i];
+        s->x_r2[i] = x0_m[i] - (v0_m_s ? v0_m_s[i] * p->dt_s : 0.0);
+    }
+    return VI_OK;
+}
+
+int vi_admittance_step(vi_admittance_state *s, const vi_admittance_params *p, const double f_h_N[N], double x_r_m[N],
+                       double dx_r_m_s[N])
+{
+    if (!all_finite(f_h_N, N)) return VI_E_NONFINITE;
+    const double dt = p->dt_s;
+    for (int i = 0; i < N; ++i) {
+        const double M = p->M_kg[i], B = p->B_Ns_m[i];
+        const double x = (dt * dt * f_h_N[i] - M * s->x_r2[i] + (B * dt + 2.0 * M) * s->x_r1[i]) / (M + B * dt);
+        dx_r_m_s[i] = (x - s->x_r1[i]) / dt;
+        x_r_m[i] = x;
+        s->x_r2[i] = s->x_r1[i];
+        s->x_r1[i] = x;
+    }
+    return VI_OK;
+}
+
+/* ---- velocity-based baseline ---- */
+
+int vi_velocity_law_step(const vi_velocity_law_params *p, const double dx_m_s[N], double u_N[N])
+{
+    if (!all_finite(dx_m_s, N)) return VI_E_NONFINITE;
+    for (int i = 0; i < N; ++i) u_N[i] = -fmin(p->a[i] * exp(-p->b[i] * fabs(dx_m_s[i])), p->c[i]) * dx_m_s[i];
+    return VI_OK;
+}
+
+/* ---- shared by the adaptive and the iterative law ---- */
+
+/* u = -K x - K_v x' - k_p - K_e e' and d^ = K x + K_v x' + k_p, with e' = x' - x_r' into de. */
+static void command(const vi_guided_gains *g, const double K_e[N], const vi_guided_input *in, double de[N],
+                    vi_guided_output *out)
+{
+    for (int i = 0; i < N; ++i) {
+        double d = g->k_p[i];
+        for (int j = 0; j < N; ++j) d += g->K[N * i + j] * in->x_m[j] + g->K_v[N * i + j] * in->dx_m_s[j];
+        de[i] = in->dx_m_s[i] - in->dx_r_m_s[i];
+        out->d_hat_N[i] = d;
+        out->u_N[i] = -d - K_e[i] * de[i];
+    }
+}
+
+/* g += scale * (e' x^T A_x W, e' x'^T A_v W, A_p W e'), W = diag(w) */
+static void learn(vi_guided_gains *g, const double de[N], const double x[N], const double dx[N], const double A_x[N],
+                  const double A_v[N], const double A_p[N], const double w[N], double scale)
+{
+    for (int i = 0; i < N; ++i) {
+        for (int j = 0; j < N; ++j) {
+            g->K[N * i + j] += scale * de[i] * x[j] * A_x[j] * w[j];
+            g->K_v[N * i + j] += scale * de[i] * dx[j] * A_v[j] * w[j];
+        }
+        g->k_p[i] += scale * A_p[i] * w[i] * de[i];
+    }
+}
+
+static int input_finite(const vi_guided_input *in)
+{
+    return all_finite(in->x_m, N) && all_finite(in->dx_m_s, N) && all_finite(in->x_r_m, N) && all_finite(in->dx_r_m_s, N);
+}
+
+/* ---- adaptive impedance learning ---- */
+
+int vi_adaptive_init(vi_guided_gains *s, const vi_guided_gains *initial)
+{
+    if (initial) {
+        if (!all_finite(initial->K, N * N) || !all_finite(initial->K_v, N * N) || !all_finite(initial->k_p, N)) return VI_E_ARG;
+        *s = *initial;
+    } else {
+        memset(s, 0, sizeof *s);
+    }
+    return VI_OK;
+}
+
+int vi_adaptive_step(vi_guided_gains *s, const vi_adaptive_params *p, const vi_guided_input *in, vi_guided_output *out)
+{
+    if (!input_finite(in)) {
+        memset(out, 0, sizeof *out);
+        return VI_E_NONFINITE;
+    }
+    double de[N];
+    command(s, p->K_e, in, de, out);
+    static const double ones[N] = {1.0, 1.0, 1.0};
+    learn(s, de, in->x_m, in->dx_m_s, p->A_f, p->A_d, p->A_c, ones, p->dt_s);
+    return VI_OK;
+}
+
+/* ---- iterative impedance learning ---- */
+
+int vi_ilc_init(vi_ilc_state *s, const vi_ilc_params *p)
+{
+    memset(s, 0, sizeof *s);
+    if (!(p->dt_s > 0.0) || !(p->T_bar_s >= p->dt_s) || !(p->T_bar_s / p->dt_s < 1e7) || !(p->eta_m_s > 0.0) ||
+        !(p->mu_m_s > 0.0))
+        return VI_E_ARG;
+    s->samples = (size_t)ceil(p->T_bar_s / p->dt_s) + 1;
+    s->profile = calloc(s->samples, sizeof *s->profile);
+    if (!s->profile) {
+        s->samples = 0;
+        return VI_E_SYS;
+    }
+    return VI_OK;
+}
+
+void vi_ilc_free(vi_ilc_state *s)
+{
+    free(s->profile);
+    memset(s, 0, sizeof *s);
+}
+
+void vi_ilc_begin_iteration(vi_ilc_state *s)
+{
+    s->k = 0;
+    s->iteration++;
+}
+
+int vi_ilc_step(vi_ilc_state *s, const vi_ilc_params *p, const vi_guided_input *in, vi_guided_output *out)
+{
+    if (!s->profile) return VI_E_ARG;
+    if (!input_finite(in)) {
+        memset(out, 0, sizeof *out);
+        return VI_E_NONFINITE;
+    }
+    const int learning = s->k < s->samples;
+    vi_guided_gains *g = &s->profile[learning ? s->k : s->samples - 1];
+    double de[N];
+    command(g, p->K_e, in, de, out);  /* gains of the previous iteration at this t */
+    if (learning) {
+        double lambda[N];
+        for (int j = 0; j < N; ++j) {
+            const double v = fabs(in->dx_m_s[j]);
+            lambda[j] = v >= p->mu_m_s ? 1.0 / v : 1.0 / (v + p->eta_m_s);
+        }
+        learn(g, de, in->x_m, in->dx_m_s, p->A, p->A_v, p->A_p, lambda, 1.0);
+        s->k++;
+    }
+    return VI_OK;
+}

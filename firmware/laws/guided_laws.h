@@ -1,0 +1,96 @@
+/* The laws of paper 2 for a robot guided by a human in contact with an unknown environment, in
+ * n = 3 Cartesian directions (translation of the TCP, O frame). Each is a pure step over its state:
+ *
+ *  - admittance reference (eq. 5, backward differences): M xr'' + B xr' = f_h, i.e.
+ *      x_r(t) = [dt^2 f_h - M x_r(t-2dt) + (B dt + 2M) x_r(t-dt)] (M + B dt)^-1
+ *  - control off: u = 0
+ *  - velocity-based baseline (eq. 24): u_j = -min(a_j exp(-b_j |x'_j|), c_j) x'_j
+ *  - adaptive impedance learning (eqs. 11-12), e = x - x_r, explicit Euler at dt:
+ *      u = -K^ x - K^_v x' - k^_p - K_e e',  K^' = e' x^T A_f,  K^_v' = e' x'^T A_d,  k^_p' = A_c e'
+ *  - iterative impedance learning (eqs. 20-21): the same u with time-indexed K^(t), K^_v(t), k^_p(t)
+ *    learned from iteration to iteration, K^_i(t) = K^_(i-1)(t) + e'_i x_i^T A Lambda for t <= T_i (the
+ *    iteration's length) and kept for t in (T_i, T_bar]; Lambda = diag(lambda_j) with
+ *    lambda_j = 1/|v_j| if |v_j| >= mu, else 1/(|v_j| + eta) (the guard against v -> 0).
+ *
+ * Positions x are relative to the task origin the caller chooses (the field's rest position); u is the
+ * force on the TCP [N] on top of gravity compensation; the learned disturbance is d^ = K^ x + K^_v x' + k^_p. */
+#ifndef VI_GUIDED_LAWS_H
+#define VI_GUIDED_LAWS_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+enum { VI_GUIDED_DIM = 3 };
+
+/* ---- admittance reference (eq. 5) ---- */
+typedef struct vi_admittance_params {
+    double M_kg[VI_GUIDED_DIM];     /* diagonal of M */
+    double B_Ns_m[VI_GUIDED_DIM];   /* diagonal of B */
+    double dt_s;
+} vi_admittance_params;
+typedef struct vi_admittance_state {
+    double x_r1[VI_GUIDED_DIM], x_r2[VI_GUIDED_DIM];  /* x_r(t - dt), x_r(t - 2 dt) */
+} vi_admittance_state;
+/* Starts at x0 moving at v0 (NULL: at rest). */
+int vi_admittance_init(vi_admittance_state *s, const vi_admittance_params *p, const double x0_m[VI_GUIDED_DIM],
+                       const double v0_m_s[VI_GUIDED_DIM]);
+/* x_r(t) and x_r'(t) = (x_r(t) - x_r(t - dt)) / dt from the human force f_h [N]. */
+int vi_admittance_step(vi_admittance_state *s, const vi_admittance_params *p, const double f_h_N[VI_GUIDED_DIM],
+                       double x_r_m[VI_GUIDED_DIM], double dx_r_m_s[VI_GUIDED_DIM]);
+
+/* ---- velocity-based baseline (eq. 24) ---- */
+typedef struct vi_velocity_law_params {
+    double a[VI_GUIDED_DIM], b[VI_GUIDED_DIM], c[VI_GUIDED_DIM];  /* [Ns/m], [s/m], [Ns/m], all > 0 */
+} vi_velocity_law_params;
+int vi_velocity_law_step(const vi_velocity_law_params *p, const double dx_m_s[VI_GUIDED_DIM], double u_N[VI_GUIDED_DIM]);
+
+/* ---- adaptive impedance learning (eqs. 11-12) ---- */
+typedef struct vi_adaptive_params {
+    double A_f[VI_GUIDED_DIM], A_d[VI_GUIDED_DIM], A_c[VI_GUIDED_DIM];  /* diagonal learning rates */
+    double K_e[VI_GUIDED_DIM];                                          /* diagonal assistive damping [Ns/m] */
+    double dt_s;
+} vi_adaptive_params;
+typedef struct vi_guided_gains {
+    double K[VI_GUIDED_DIM * VI_GUIDED_DIM];   /* K^ [N/m], row-major */
+    double K_v[VI_GUIDED_DIM * VI_GUIDED_DIM]; /* K^_v [Ns/m], row-major */
+    double k_p[VI_GUIDED_DIM];                 /* k^_p [N] */
+} vi_guided_gains;
+typedef struct vi_guided_input {
+    double x_m[VI_GUIDED_DIM], dx_m_s[VI_GUIDED_DIM];      /* TCP position (task origin) and velocity */
+    double x_r_m[VI_GUIDED_DIM], dx_r_m_s[VI_GUIDED_DIM];  /* reference and its velocity (eq. 5) */
+} vi_guided_input;
+typedef struct vi_guided_output {
+    double u_N[VI_GUIDED_DIM];      /* command force */
+    double d_hat_N[VI_GUIDED_DIM];  /* learned disturbance K^ x + K^_v x' + k^_p (eq. 26) */
+} vi_guided_output;
+int vi_adaptive_init(vi_guided_gains *s, const vi_guided_gains *initial); /* initial NULL: zero */
+int vi_adaptive_step(vi_guided_gains *s, const vi_adaptive_params *p, const vi_guided_input *in, vi_guided_output *out);
+
+/* ---- iterative impedance learning (eqs. 20-21) ---- */
+typedef struct vi_ilc_params {
+    double A[VI_GUIDED_DIM], A_v[VI_GUIDED_DIM], A_p[VI_GUIDED_DIM];  /* diagonal learning rates */
+    double K_e[VI_GUIDED_DIM];                                        /* diagonal assistive damping */
+    double eta_m_s, mu_m_s;                                           /* the lambda guard, > 0 */
+    double T_bar_s, dt_s;                                             /* max iteration period, step */
+} vi_ilc_params;
+typedef struct vi_ilc_state {
+    vi_guided_gains *profile;  /* T_bar / dt + 1 samples, allocated by vi_ilc_init */
+    size_t samples;            /* profile length */
+    size_t k;                  /* sample index within the current iteration */
+    unsigned iteration;        /* iterations begun */
+} vi_ilc_state;
+/* Sizes and zeroes the profile (the only allocation). VI_OK, VI_E_ARG, VI_E_SYS (out of memory). */
+int vi_ilc_init(vi_ilc_state *s, const vi_ilc_params *p);
+void vi_ilc_free(vi_ilc_state *s);
+/* Starts iteration i + 1 at t = 0 (the caller detects iterations: paper 2, speed below a threshold). */
+void vi_ilc_begin_iteration(vi_ilc_state *s);
+/* One step at t = k dt of the current iteration; past T_bar the last sample's gains hold, unlearned. */
+int vi_ilc_step(vi_ilc_state *s, const vi_ilc_params *p, const vi_guided_input *in, vi_guided_output *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

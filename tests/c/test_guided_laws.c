@@ -1,0 +1,159 @@
+/* Paper 2's laws: the admittance reference, the velocity-based baseline and the learning updates by hand;
+ * in closed loop on a simulated point mass guided by a simulated human (guided_sim.c) the adaptive law
+ * identifies d = 20 x + 4 x' and the iterative law improves over iterations of different lengths. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "common/vi_error.h"
+#include "guided_sim.h"
+#include "laws/guided_laws.h"
+
+static void assert_near(double a, double b, double tol)
+{
+    if (!(fabs(a - b) <= tol)) fail_msg("%.15g != %.15g (tol %g)", a, b, tol);
+}
+
+static void test_admittance_reference_by_hand(void **state)
+{
+    (void)state;
+    const vi_admittance_params p = {{2, 2, 2}, {5, 5, 5}, 1e-3};
+    vi_admittance_state s;
+    const double x0[3] = {0.1, 0, 0}, f[3] = {10, 0, -5};
+    assert_int_equal(vi_admittance_init(&s, &p, x0, NULL), VI_OK);
+    double xr[3], vr[3];
+    assert_int_equal(vi_admittance_step(&s, &p, f, xr, vr), VI_OK);
+    /* x_r = [dt^2 f - M x0 + (B dt + 2M) x0] / (M + B dt) = x0 + dt^2 f / (M + B dt) */
+    assert_near(xr[0], 0.1 + 1e-6 * 10 / (2 + 5e-3), 1e-15);
+    assert_near(vr[2], 1e-3 * -5 / (2 + 5e-3), 1e-15);
+    for (int k = 0; k < 20000; ++k) vi_admittance_step(&s, &p, f, xr, vr);
+    assert_near(vr[0], 10.0 / 5.0, 1e-6); /* steady state: B v = f */
+    assert_near(vr[1], 0.0, 1e-15);
+    const double bad[3] = {NAN, 0, 0};
+    assert_int_equal(vi_admittance_step(&s, &p, bad, xr, vr), VI_E_NONFINITE);
+    const vi_admittance_params no_mass = {{0, 2, 2}, {5, 5, 5}, 1e-3};
+    assert_int_equal(vi_admittance_init(&s, &no_mass, x0, NULL), VI_E_ARG);
+}
+
+static void test_velocity_law_by_hand(void **state)
+{
+    (void)state;
+    const vi_velocity_law_params p = {{500, 500, 500}, {3, 3, 3}, {50, 50, 50}};
+    const double v[3] = {0.1, -1.0, 0.0};
+    double u[3];
+    assert_int_equal(vi_velocity_law_step(&p, v, u), VI_OK);
+    assert_near(u[0], -50.0 * 0.1, 1e-12);                    /* 500 e^-0.3 = 370 > c: capped at 50 */
+    assert_near(u[1], -500.0 * exp(-3.0) * -1.0, 1e-12);      /* 500 e^-3 = 24.9 < c */
+    assert_near(u[2], 0.0, 0.0);
+}
+
+static void test_adaptive_update_by_hand(void **state)
+{
+    (void)state;
+    const vi_adaptive_params p = {{2, 2, 2}, {3, 3, 3}, {4, 4, 4}, {0.5, 0.5, 0.5}, 0.01};
+    vi_guided_gains g;
+    vi_adaptive_init(&g, NULL);
+    g.K[0] = 10.0; /* K^_xx */
+    g.k_p[1] = 1.0;
+    const vi_guided_input in = {{0.1, 0.2, 0}, {0.3, 0, 0}, {0, 0, 0}, {0.1, 0.05, 0}};
+    vi_guided_output out;
+    assert_int_equal(vi_adaptive_step(&g, &p, &in, &out), VI_OK);
+    /* e' = (0.2, -0.05, 0); d^ = (10 * 0.1, 1, 0); u = -d^ - 0.5 e' */
+    assert_near(out.d_hat_N[0], 1.0, 1e-15);
+    assert_near(out.u_N[0], -1.0 - 0.1, 1e-15);
+    assert_near(out.u_N[1], -1.0 + 0.025, 1e-15);
+    /* K^ += e' x^T A_f dt: K_xy += 0.2 * 0.2 * 2 * 0.01; K_v,xx += 0.2 * 0.3 * 3 * 0.01; k_p,y += 4 * -0.05 * 0.01 */
+    assert_near(g.K[1], 0.2 * 0.2 * 2 * 0.01, 1e-15);
+    assert_near(g.K[0], 10.0 + 0.2 * 0.1 * 2 * 0.01, 1e-14);
+    assert_near(g.K_v[0], 0.2 * 0.3 * 3 * 0.01, 1e-15);
+    assert_near(g.k_p[1], 1.0 - 4 * 0.05 * 0.01, 1e-15);
+}
+
+static void test_ilc_update_guard_and_hold(void **state)
+{
+    (void)state;
+    const vi_ilc_params p = {{1, 1, 1}, {0.5, 0.5, 0.5}, {0.2, 0.2, 0.2}, {0.1, 0.1, 0.1}, 1.0, 0.01, 0.005, 1e-3};
+    vi_ilc_state s;
+    assert_int_equal(vi_ilc_init(&s, &p), VI_OK);
+    assert_int_equal(s.samples, 6u); /* T_bar / dt + 1 */
+    vi_ilc_begin_iteration(&s);
+    /* |v_x| = 0.2 >= mu: lambda = 5; |v_y| = 0.005 < mu: lambda = 1 / (0.005 + eta) */
+    const vi_guided_input in = {{0.1, 0.2, 0}, {0.2, 0.005, 0}, {0, 0, 0}, {0.1, 0.0, 0}};
+    vi_guided_output out;
+    assert_int_equal(vi_ilc_step(&s, &p, &in, &out), VI_OK);
+    assert_near(out.d_hat_N[0], 0.0, 0.0); /* the first iteration starts from zero gains */
+    const double de_x = 0.1, lam_x = 5.0, lam_y = 1.0 / 1.005;
+    assert_near(s.profile[0].K[0], de_x * 0.1 * 1 * lam_x, 1e-15);           /* e'_x x_x A lambda_x */
+    assert_near(s.profile[0].K[1], de_x * 0.2 * 1 * lam_y, 1e-15);           /* e'_x x_y A lambda_y */
+    assert_near(s.profile[0].K_v[0], de_x * 0.2 * 0.5 * lam_x, 1e-15);
+    assert_near(s.profile[0].k_p[1], 0.2 * lam_y * 0.005, 1e-15);            /* A_p lambda_y e'_y */
+    for (int k = 1; k < 10; ++k) assert_int_equal(vi_ilc_step(&s, &p, &in, &out), VI_OK);
+    /* past T_bar the last sample's gains hold and nothing more is learned */
+    const double last = s.profile[5].K[0];
+    assert_near(last, de_x * 0.1 * lam_x, 1e-15);
+    vi_ilc_begin_iteration(&s); /* iteration 2 uses iteration 1's profile at t = 0 */
+    const vi_guided_gains g1 = s.profile[0];
+    assert_int_equal(vi_ilc_step(&s, &p, &in, &out), VI_OK);
+    double want = g1.k_p[0];
+    for (int j = 0; j < 3; ++j) want += g1.K[j] * in.x_m[j] + g1.K_v[j] * in.dx_m_s[j];
+    assert_near(out.d_hat_N[0], want, 1e-15);
+    assert_near(out.u_N[0], -want - 0.1 * de_x, 1e-15);
+    assert_near(s.profile[0].K[0], 2.0 * de_x * 0.1 * lam_x, 1e-15); /* learned again on top */
+    assert_int_equal(s.iteration, 2u);
+    vi_ilc_free(&s);
+    const vi_ilc_params bad = {{1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, 0.0, 0.01, 1.0, 1e-3};
+    assert_int_equal(vi_ilc_init(&s, &bad), VI_E_ARG); /* eta must be > 0 */
+}
+
+static void test_adaptive_identifies_the_field_in_one_trial(void **state)
+{
+    (void)state;
+    const sim_task task = {.radius_m = 0.1, .period_s = 4.0, .duration_s = 8.0};
+    const sim_field field = {.k_N_m = 20, .b_Ns_m = 4};
+    const vi_adaptive_params ap = {{20000, 20000, 20000}, {2000, 2000, 2000}, {200, 200, 200}, {5, 5, 5}, 1e-3};
+    const vi_velocity_law_params vp = {{500, 500, 500}, {3, 3, 3}, {50, 50, 50}};
+    const sim_result off = sim_run(LAW_OFF, &task, &field, &ap, NULL, &vp);
+    const sim_result vel = sim_run(LAW_VELOCITY, &task, &field, &ap, NULL, &vp);
+    const sim_result ad = sim_run(LAW_ADAPTIVE, &task, &field, &ap, NULL, &vp);
+    printf("circle, d = 20 x + 4 x': RMS error off %.2f mm, velocity-based %.2f mm, adaptive %.2f mm; "
+           "learned disturbance error %.1f %%\n",
+           1e3 * off.rms_error_m, 1e3 * vel.rms_error_m, 1e3 * ad.rms_error_m, 100 * ad.rms_d_err_rel);
+    assert_true(ad.rms_d_err_rel < 0.10);
+    assert_true(ad.rms_error_m < 0.5 * off.rms_error_m);
+}
+
+static void test_ilc_improves_over_iterations_of_different_lengths(void **state)
+{
+    (void)state;
+    const sim_task task = {.radius_m = 0.15, .iterations = 8, .iteration_s = {4.0, 4.5, 3.6, 4.2, 4.0, 4.4, 3.8, 4.1}};
+    const sim_field field = {.k_N_m = 20, .b_Ns_m = 4, .periodic_N = 5, .wavelength_m = 0.05};
+    const vi_ilc_params ip = {{2, 2, 2}, {0.1, 0.1, 0.1}, {0.1, 0.1, 0.1}, {5, 5, 5}, 1.0, 0.01, 6.0, 1e-3};
+    const sim_result off = sim_run(LAW_OFF, &task, &field, NULL, &ip, NULL);
+    const sim_result il = sim_run(LAW_ILC, &task, &field, NULL, &ip, NULL);
+    printf("arc x8 (3.6..4.5 s): RMS error off %.2f -> %.2f mm, ILC %.2f -> %.2f mm; learned disturbance error "
+           "%.0f %% -> %.0f %%\n",
+           1e3 * off.rms_first_iter_m, 1e3 * off.rms_last_iter_m, 1e3 * il.rms_first_iter_m, 1e3 * il.rms_last_iter_m,
+           100 * il.d_err_first_iter, 100 * il.d_err_last_iter);
+    assert_true(il.rms_last_iter_m < 0.9 * il.rms_first_iter_m);
+    assert_true(il.d_err_last_iter < 0.9 * il.d_err_first_iter);
+    assert_true(off.rms_last_iter_m > 0.95 * off.rms_first_iter_m); /* without learning nothing improves */
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_admittance_reference_by_hand),
+        cmocka_unit_test(test_velocity_law_by_hand),
+        cmocka_unit_test(test_adaptive_update_by_hand),
+        cmocka_unit_test(test_ilc_update_guard_and_hold),
+        cmocka_unit_test(test_adaptive_identifies_the_field_in_one_trial),
+        cmocka_unit_test(test_ilc_improves_over_iterations_of_different_lengths),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
