@@ -107,6 +107,9 @@ add_library(varimp_laws STATIC firmware/laws/lqr_gains.cpp firmware/laws/gmr.cpp
 target_include_directories(varimp_laws PUBLIC firmware)
 target_link_libraries(varimp_laws PUBLIC varimp_robot varimp_common Eigen3::Eigen)
 target_compile_options(varimp_laws PRIVATE ${VARIMP_STRICT} $<$<COMPILE_LANGUAGE:CXX>:${VARIMP_FIRMWARE_CXX}>)
+add_library(varimp_control STATIC firmware/app/control_step.c)
+target_link_libraries(varimp_control PUBLIC varimp_laws)
+target_compile_options(varimp_control PRIVATE ${VARIMP_STRICT})
 
 # ---- programs ----
 add_executable(varimp_math firmware/app/varimp_math.cpp)
@@ -156,6 +159,7 @@ varimp_c_test(test_energy_tank varimp_laws)
 varimp_c_test(test_cartesian_impedance varimp_laws)
 varimp_c_test(test_output_chain varimp_laws)
 varimp_c_test(test_guided_laws varimp_laws)
+varimp_c_test(test_control_step varimp_control)
 target_sources(test_guided_laws PRIVATE tests/c/guided_sim.c)
 target_include_directories(test_guided_laws PRIVATE tests/c)
 

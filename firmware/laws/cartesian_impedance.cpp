@@ -34,8 +34,8 @@ extern "C" int vi_impedance_step(const vi_impedance_params *p, const vi_impedanc
         return VI_E_NONFINITE;
 
     vi_panda_fk(in->q_rad, VI_PANDA_TCP, out->O_p_m, out->O_R);
-    Jac J;
-    vi_panda_jacobian(in->q_rad, VI_PANDA_TCP, J.data());
+    vi_panda_jacobian(in->q_rad, VI_PANDA_TCP, out->O_J);
+    const Eigen::Map<const Jac> J(out->O_J);
     const Eigen::Map<const Vec7> q(in->q_rad), dq(in->dq_rad_s), q_ns(p->q_ns_rad);
 
     Eigen::Map<Vec6> e(out->e), v_err(out->v_err), F(out->O_F);

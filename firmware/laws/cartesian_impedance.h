@@ -34,6 +34,7 @@ typedef struct vi_impedance_output {
     double v_err[6];         /* v_d - J dq */
     double O_F[6];           /* task wrench K e + D v_err [N, Nm] */
     double O_p_m[3], O_R[9]; /* current TCP pose */
+    double O_J[42];          /* TCP Jacobian used, 6x7 row-major */
 } vi_impedance_output;
 
 /* VI_OK or VI_E_NONFINITE (a non-finite input; output zeroed). */

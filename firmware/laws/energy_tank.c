@@ -31,7 +31,7 @@ int vi_tank_step(vi_tank_state *s, const vi_tank_params *p, const vi_tank_input 
     /* delivered power = -(K_v e)' v~ = -v~' K_v e */
     const double delivered_W = -quad6(in->v_err, in->K_var, in->e);
     out->varying_on = 0;
-    out->stored_J = out->delivered_J = 0.0;
+    out->stored_J = out->delivered_J = out->spilled_J = 0.0;
     if (!isfinite(dissipation_W) || !isfinite(delivered_W)) return VI_E_NONFINITE;
 
     double W_v = p->dt_s * delivered_W;
@@ -41,14 +41,16 @@ int vi_tank_step(vi_tank_state *s, const vi_tank_params *p, const vi_tank_input 
         W_v = 0.0;
         s->cuts++;
     }
-    const double after = s->T_J - W_v;
     const double E_d = p->dt_s * fmax(dissipation_W, 0.0); /* D is PSD; rounding may give -0 */
-    const double room = fmax(0.0, p->T_high_J - after);
-    const double stored = fmin(E_d, room);
-    s->T_J = after + stored;
-    s->stored_J += stored;
+    const double wanted = s->T_J - W_v + E_d;
+    const double T_new = fmin(wanted, fmax(p->T_high_J, s->T_J));
+    const double spilled = wanted - T_new; /* inflow refused above T_u */
+    s->T_J = T_new;
+    s->stored_J += E_d;
     s->delivered_J += W_v;
-    out->stored_J = stored;
+    s->spilled_J += spilled;
+    out->stored_J = E_d;
     out->delivered_J = W_v;
+    out->spilled_J = spilled;
     return VI_OK;
 }

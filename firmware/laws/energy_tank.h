@@ -8,9 +8,11 @@
  *   dissipated  E_d = dt v~' D v~                       (>= 0), stored only up to T_u   (sigma, eq. 27)
  *   delivered   W_v = -dt (K_v e)' v~                   energy the varying stiffness takes from the tank
  *   if T - W_v < T_l and W_v > 0: the varying stiffness is cut for this step (omega = 0), W_v = 0
- *   T' = T - W_v + min(E_d, max(0, T_u - (T - W_v)))
+ *   T' = min(T - W_v + E_d, max(T_u, T))   inflow beyond T_u (dissipation, or energy the varying
+ *                                          stiffness gives back) is spilled, not stored
  *
- * so T' = T + stored - delivered exactly, and T never falls below T_l by the tank's own doing. */
+ * so T' = T + dissipated - delivered - spilled exactly; T never falls below T_l by the tank's own
+ * doing and never rises above T_u (or above its initial level, if that was higher). */
 #ifndef VI_ENERGY_TANK_H
 #define VI_ENERGY_TANK_H
 
@@ -26,8 +28,9 @@ typedef struct vi_tank_params {
 
 typedef struct vi_tank_state {
     double T_J;             /* tank energy */
-    double stored_J;        /* total dissipated energy stored since init */
-    double delivered_J;     /* total energy delivered to the varying stiffness (may be negative) */
+    double stored_J;        /* total dissipated energy offered to the tank since init */
+    double delivered_J;     /* total energy delivered to the varying stiffness (negative: given back) */
+    double spilled_J;       /* total inflow refused above T_u */
     unsigned long cuts;     /* steps in which the varying stiffness was cut */
 } vi_tank_state;
 
@@ -40,8 +43,9 @@ typedef struct vi_tank_input {
 
 typedef struct vi_tank_output {
     int varying_on;         /* 1: apply K_c + K_var this step; 0: K_c only */
-    double stored_J;        /* this step */
-    double delivered_J;     /* this step */
+    double stored_J;        /* dissipation offered this step (spilled_J of it was refused) */
+    double delivered_J;     /* this step; negative when the varying stiffness gave energy back */
+    double spilled_J;       /* this step */
 } vi_tank_output;
 
 /* VI_OK or VI_E_ARG (0 <= T_l < T_u, dt > 0, T0 finite and >= 0 required). */

@@ -69,10 +69,17 @@ static void test_no_storing_above_T_high(void **state)
     in.v_err[2] = 1.0; /* would store 1 J this step */
     vi_tank_output out;
     assert_int_equal(vi_tank_step(&s, &params, &in, &out), VI_OK);
-    assert_true(fabs(out.stored_J - 1e-4) < 1e-15);
+    assert_true(fabs(out.spilled_J - (1.0 - 1e-4)) < 1e-12); /* all but 1e-4 J refused */
     assert_true(fabs(s.T_J - 2.0) < 1e-15);
     assert_int_equal(vi_tank_step(&s, &params, &in, &out), VI_OK);
-    assert_true(out.stored_J == 0.0);
+    assert_true(out.spilled_J == out.stored_J && s.T_J == 2.0);
+    /* energy the varying stiffness gives back is refused above T_u too */
+    memset(in.D, 0, sizeof in.D);
+    diag6(in.K_var, 1000.0);
+    in.e[2] = 0.1; /* delivered = -dt * (1000 * 0.1) * 1.0 = -0.1 J: given back */
+    assert_int_equal(vi_tank_step(&s, &params, &in, &out), VI_OK);
+    assert_true(out.varying_on == 1 && fabs(out.delivered_J + 0.1) < 1e-15 && fabs(out.spilled_J - 0.1) < 1e-15);
+    assert_true(s.T_J == 2.0);
 }
 
 static void test_long_random_runs_balance_and_respect_T_low(void **state)
@@ -98,10 +105,11 @@ static void test_long_random_runs_balance_and_respect_T_low(void **state)
             diag6(in.D, (run % 2 ? 0.5 : 5.0) * (RAND() + 1.0));
             vi_tank_output out;
             assert_int_equal(vi_tank_step(&s, &params, &in, &out), VI_OK);
-            assert_true(s.T_J >= params.T_low_J - 1e-12); /* T0 >= T_l in every run */
+            assert_true(s.T_J >= params.T_low_J - 1e-12 && s.T_J <= params.T_high_J + 1e-12); /* T_l <= T0 <= T_u */
         }
-        const double balance = T0 + s.stored_J - s.delivered_J;
+        const double balance = T0 + s.stored_J - s.delivered_J - s.spilled_J;
         assert_true(fabs(s.T_J - balance) <= 1e-9 * (1.0 + fabs(s.stored_J) + fabs(s.delivered_J)));
+        assert_true(s.T_J <= params.T_high_J + 1e-12);
         if (run % 2) assert_true(s.cuts > 0); /* the cut was exercised */
     }
 #undef RAND

@@ -1,0 +1,229 @@
+/* The full door-mode controller step: zero heap allocations over 100,000 steps in every impedance case
+ * (malloc and friends are interposed and counted), every command finite and within the Panda's limits,
+ * Case 1 gains equal to the LQR of the GMR's CDS, and the tank's cut taking the varying torque out. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "app/control_step.h"
+#include "common/vi_faults.h"
+#include "common/vi_error.h"
+#include "robot/panda_kinematics.h"
+
+/* ---- allocation counter: this executable's malloc family wraps glibc's ---- */
+extern void *__libc_malloc(size_t);
+extern void *__libc_calloc(size_t, size_t);
+extern void *__libc_realloc(void *, size_t);
+extern void *__libc_memalign(size_t, size_t);
+extern void __libc_free(void *);
+static volatile int counting;
+static volatile long allocations;
+void *malloc(size_t n) { if (counting) allocations++; return __libc_malloc(n); }
+void *calloc(size_t a, size_t b) { if (counting) allocations++; return __libc_calloc(a, b); }
+void *realloc(void *p, size_t n) { if (counting) allocations++; return __libc_realloc(p, n); }
+void *memalign(size_t a, size_t n) { if (counting) allocations++; return __libc_memalign(a, n); }
+void *aligned_alloc(size_t a, size_t n) { if (counting) allocations++; return __libc_memalign(a, n); }
+int posix_memalign(void **out, size_t a, size_t n)
+{
+    if (counting) allocations++;
+    *out = __libc_memalign(a, n);
+    return *out ? 0 : 12;
+}
+void free(void *p) { __libc_free(p); }
+
+static vi_gmr_model gmr;
+static vi_lqr_table lqr;
+static const double q0[7] = {0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785};
+
+/* Two components along x; outputs: a Cholesky factor varying along x. */
+static void make_gmr(void)
+{
+    static vi_gmr_params p;
+    memset(&p, 0, sizeof p);
+    p.components = 2;
+    p.input_dim = 3;
+    p.l_diag_min = 1e-2;
+    p.cond_max = 1e3;
+    p.eig_max = 10.0;
+    const double chol[2][6] = {{0.9, 0.1, 0.5, 0.0, 0.1, 0.3}, {0.4, -0.1, 0.8, 0.05, 0.0, 0.5}};
+    for (int k = 0; k < 2; ++k) {
+        p.weight[k] = 0.5;
+        p.mean[k][0] = 0.3 + 0.3 * k;
+        p.mean[k][2] = 0.5;
+        for (int i = 0; i < 6; ++i) p.mean[k][3 + i] = chol[k][i];
+        for (int i = 0; i < 9; ++i) p.cov[k][9 * i + i] = i < 3 ? 0.01 : 0.001;
+        p.cov[k][9 * 0 + 3] = p.cov[k][9 * 3 + 0] = 0.002 * (k ? -1 : 1); /* L11 varies with x */
+    }
+    int bad;
+    assert_int_equal(vi_gmr_init(&gmr, &p, &bad), VI_OK);
+}
+
+static void make_params(vi_door_params *p, vi_impedance_case c)
+{
+    memset(p, 0, sizeof *p);
+    p->impedance_case = c;
+    p->r = 1e-6;
+    p->scale = 1040.37;
+    p->zeta = 1.0 / sqrt(2.0);
+    const double Q[9] = {0.5, 0, 0, 0, 0.3, 0, 0, 0, 0.4};
+    memcpy(p->Q_const, Q, sizeof Q);
+    for (int i = 0; i < 3; ++i) p->q_rot[i] = 1e-4;
+    for (int i = 0; i < 3; ++i) p->K_c[7 * i] = 300.0;
+    for (int i = 3; i < 6; ++i) p->K_c[7 * i] = 5.0;
+    p->impedance.k_ns_Nm_rad = 10.0;
+    p->impedance.d_ns_Nms_rad = 2.0 * sqrt(10.0);
+    memcpy(p->impedance.q_ns_rad, q0, sizeof q0);
+    p->impedance.pinv_damping = 1e-3;
+    p->tank = (vi_tank_params){.T_low_J = 0.2, .T_high_J = 5.0, .dt_s = 1e-3};
+    vi_output_chain_panda(&p->chain, 1e-3);
+}
+
+static void init_state(vi_door_state *s, const vi_door_params *p, double T0)
+{
+    memset(s, 0, sizeof *s);
+    s->gmr = &gmr;
+    s->lqr = &lqr;
+    vi_output_chain_init(&s->chain);
+    assert_int_equal(vi_tank_init(&s->tank, &p->tank, T0), VI_OK);
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    make_gmr();
+    return vi_lqr_table_init(&lqr, 1e-3, 1.0, 1e12, 1201) == VI_OK ? 0 : -1;
+}
+
+static void test_no_allocation_in_100k_steps_of_every_case(void **state)
+{
+    (void)state;
+    for (int c = 1; c <= 3; ++c) {
+        vi_door_params p;
+        make_params(&p, (vi_impedance_case)c);
+        vi_door_state s;
+        init_state(&s, &p, 1.0);
+        vi_door_input in;
+        memset(&in, 0, sizeof in);
+        double prev[7] = {0};
+        allocations = 0;
+        counting = 1;
+        for (long k = 0; k < 100000; ++k) {
+            const double t = 1e-3 * (double)k;
+            for (int i = 0; i < 7; ++i) {
+                in.q_rad[i] = q0[i] + 0.2 * sin(0.7 * t + i);
+                in.dq_rad_s[i] = 0.14 * cos(0.7 * t + i);
+            }
+            double R[9];
+            vi_panda_fk(q0, VI_PANDA_TCP, in.O_p_d_m, R);
+            memcpy(in.O_R_d, R, sizeof R);
+            in.O_p_d_m[0] += 0.05 * sin(0.3 * t);
+            in.gmr_frozen = (int)((k / 5000) % 2);
+            vi_door_output out;
+            vi_door_step(&s, &p, &in, &out);
+            for (int i = 0; i < 7; ++i) {
+                if (!(isfinite(out.tau_Nm[i]) && fabs(out.tau_Nm[i]) <= p.chain.tau_max_Nm[i] &&
+                      fabs(out.tau_Nm[i] - prev[i]) <= 1.0 + 1e-12))
+                    fail_msg("case %d step %ld joint %d: %g", c, k, i, out.tau_Nm[i]);
+                prev[i] = out.tau_Nm[i];
+            }
+        }
+        counting = 0;
+        printf("case %d: %ld allocations in 100000 steps, tank %.3f J, chain faults 0x%x\n", c, allocations, s.tank.T_J,
+               s.chain.faults);
+        assert_int_equal(allocations, 0);
+    }
+    /* the counter itself works */
+    counting = 1;
+    void *volatile probe = malloc(16);
+    counting = 0;
+    free(probe);
+    assert_int_equal(allocations, 1);
+}
+
+static void test_case1_gains_are_the_lqr_of_the_gmr_cds(void **state)
+{
+    (void)state;
+    vi_door_params p;
+    make_params(&p, VI_CASE_GMR_LQR);
+    vi_door_state s;
+    init_state(&s, &p, 1.0);
+    vi_door_input in;
+    memset(&in, 0, sizeof in);
+    memcpy(in.q_rad, q0, sizeof q0);
+    vi_panda_fk(q0, VI_PANDA_TCP, in.O_p_d_m, in.O_R_d);
+    vi_door_output out;
+    assert_int_equal(vi_door_step(&s, &p, &in, &out), VI_OK);
+    double cds[9], K[9], D[9];
+    assert_int_equal(vi_gmr_cds(&gmr, in.O_p_d_m, cds, NULL), VI_OK);
+    assert_int_equal(vi_lqr_gains(&lqr, cds, 1e-6, K, D), VI_OK);
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            assert_true(fabs(out.K[6 * i + j] - K[3 * i + j]) < 1e-9);
+            assert_true(fabs(out.D[6 * i + j] - D[3 * i + j]) < 1e-9);
+        }
+    /* Case 2 on the same CDS: K = 1040.37 CDS */
+    make_params(&p, VI_CASE_GMR_SCALED);
+    init_state(&s, &p, 1.0);
+    assert_int_equal(vi_door_step(&s, &p, &in, &out), VI_OK);
+    assert_true(fabs(out.K[0] - 1040.37 * cds[0]) < 1e-9 && fabs(out.K[1] - 1040.37 * cds[1]) < 1e-9);
+}
+
+static void test_empty_tank_takes_the_varying_torque_out(void **state)
+{
+    (void)state;
+    vi_door_params p;
+    make_params(&p, VI_CASE_GMR_LQR);
+    vi_door_state s;
+    init_state(&s, &p, 0.2); /* at T_l: nothing to pay with */
+    vi_door_input in;
+    memset(&in, 0, sizeof in);
+    memcpy(in.q_rad, q0, sizeof q0);
+    /* move the TCP along +x (the joint with the largest x-effect) towards a target further along +x:
+     * the varying spring then does positive work on the robot, which the empty tank cannot pay */
+    double J[42];
+    vi_panda_jacobian(q0, VI_PANDA_TCP, J);
+    int best = 0;
+    for (int j = 1; j < 7; ++j)
+        if (fabs(J[j]) > fabs(J[best])) best = j;
+    in.dq_rad_s[best] = J[best] > 0 ? 0.2 : -0.2;
+    vi_panda_fk(q0, VI_PANDA_TCP, in.O_p_d_m, in.O_R_d);
+    in.O_p_d_m[0] += 0.03;
+    vi_door_output out;
+    int cut_seen = 0;
+    for (int k = 0; k < 50 && !cut_seen; ++k) {
+        vi_door_step(&s, &p, &in, &out);
+        cut_seen = !out.tank.varying_on;
+    }
+    assert_true(cut_seen);
+    assert_true(out.faults & VI_FAULT_TANK_DEPLETED);
+    assert_true(out.K[0] == p.K_c[0]);
+    /* the torque before the chain equals the impedance with K_c alone */
+    vi_impedance_input imp;
+    memset(&imp, 0, sizeof imp);
+    memcpy(imp.q_rad, in.q_rad, sizeof imp.q_rad);
+    memcpy(imp.dq_rad_s, in.dq_rad_s, sizeof imp.dq_rad_s);
+    memcpy(imp.O_p_d_m, in.O_p_d_m, sizeof imp.O_p_d_m);
+    memcpy(imp.O_R_d, in.O_R_d, sizeof imp.O_R_d);
+    memcpy(imp.K, p.K_c, sizeof imp.K);
+    memcpy(imp.D, out.D, sizeof imp.D);
+    vi_impedance_output ref;
+    assert_int_equal(vi_impedance_step(&p.impedance, &imp, &ref), VI_OK);
+    for (int j = 0; j < 7; ++j) assert_true(fabs(out.impedance.tau_Nm[j] - ref.tau_Nm[j]) < 1e-9);
+    assert_true(s.tank.T_J >= 0.2 - 1e-12);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_no_allocation_in_100k_steps_of_every_case),
+        cmocka_unit_test(test_case1_gains_are_the_lqr_of_the_gmr_cds),
+        cmocka_unit_test(test_empty_tank_takes_the_varying_torque_out),
+    };
+    return cmocka_run_group_tests(tests, setup, NULL);
+}
