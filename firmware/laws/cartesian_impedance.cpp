@@ -33,8 +33,7 @@ extern "C" int vi_impedance_step(const vi_impedance_params *p, const vi_impedanc
         !std::isfinite(p->k_ns_Nm_rad) || !std::isfinite(p->d_ns_Nms_rad) || !std::isfinite(p->pinv_damping))
         return VI_E_NONFINITE;
 
-    vi_panda_fk(in->q_rad, VI_PANDA_TCP, out->O_p_m, out->O_R);
-    vi_panda_jacobian(in->q_rad, VI_PANDA_TCP, out->O_J);
+    vi_panda_fk_jacobian(in->q_rad, VI_PANDA_TCP, out->O_p_m, out->O_R, out->O_J);
     const Eigen::Map<const Jac> J(out->O_J);
     const Eigen::Map<const Vec7> q(in->q_rad), dq(in->dq_rad_s), q_ns(p->q_ns_rad);
 

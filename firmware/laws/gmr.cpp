@@ -136,7 +136,8 @@ extern "C" int vi_gmr_cds(const vi_gmr_model *m, const double *x, double cds[9],
     L(2, 2) = y(5);
     for (int i = 0; i < 3; ++i) L(i, i) = std::fmax(L(i, i), m->l_diag_min);
     const Mat3 C = L * L.transpose();
-    Eigen::SelfAdjointEigenSolver<Mat3> es(C);
+    Eigen::SelfAdjointEigenSolver<Mat3> es;
+    es.computeDirect(C);  // closed form for 3x3: fixed cost, no iteration
     const Eigen::Vector3d raw = es.eigenvalues();
     Eigen::Vector3d lambda = raw.cwiseMin(m->eig_max);
     lambda = lambda.cwiseMax(lambda.maxCoeff() / m->cond_max);

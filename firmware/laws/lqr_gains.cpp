@@ -27,7 +27,8 @@ bool finite9(const double *m)
 bool spd_eigen(const double Q[9], Vec3 &lambda, Mat3 &V)
 {
     const Mat3 q = Eigen::Map<const RowMat3>(Q);
-    Eigen::SelfAdjointEigenSolver<Mat3> es(0.5 * (q + q.transpose()));
+    Eigen::SelfAdjointEigenSolver<Mat3> es;
+    es.computeDirect(0.5 * (q + q.transpose()));  // closed form for 3x3: fixed cost, no iteration
     if (es.info() != Eigen::Success) return false;
     lambda = es.eigenvalues();
     V = es.eigenvectors();

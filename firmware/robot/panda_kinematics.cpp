@@ -1,5 +1,7 @@
 #include "robot/panda_kinematics.h"
 
+#include <cmath>
+
 #include <Eigen/Dense>
 
 namespace {
@@ -10,26 +12,28 @@ using Iso3 = Eigen::Isometry3d;
 using RowMat3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 
 struct DhRow {
-    double a_m, d_m, alpha_rad;
+    double a_m, d_m, cos_alpha, sin_alpha;  // alpha(i-1) as its cosine and sine (exact for 0, +-pi/2)
 };
 
 // Craig DH of Franka's documentation: a(i-1), d(i), alpha(i-1) for joints 1..7.
 constexpr double kPi = 3.14159265358979323846;
 constexpr DhRow kDh[VI_PANDA_DOF] = {
-    {0.0, 0.333, 0.0},        {0.0, 0.0, -kPi / 2},   {0.0, 0.316, kPi / 2}, {0.0825, 0.0, kPi / 2},
-    {-0.0825, 0.384, -kPi / 2}, {0.0, 0.0, kPi / 2}, {0.088, 0.0, kPi / 2},
+    {0.0, 0.333, 1, 0},        {0.0, 0.0, 0, -1},   {0.0, 0.316, 0, 1}, {0.0825, 0.0, 0, 1},
+    {-0.0825, 0.384, 0, -1},   {0.0, 0.0, 0, 1},    {0.088, 0.0, 0, 1},
 };
 constexpr double kFlangeD_m = 0.107;
 constexpr double kHandYaw_rad = -kPi / 4;
 constexpr double kTcpD_m = 0.1034;
 
+// RotX(alpha) TransX(a) RotZ(q) TransZ(d), written out (the loop runs it 7 times per step)
 Iso3 dh_transform(const DhRow &row, double q)
 {
-    Iso3 t = Iso3::Identity();
-    t.rotate(Eigen::AngleAxisd(row.alpha_rad, Vec3::UnitX()));
-    t.translate(Vec3(row.a_m, 0, 0));
-    t.rotate(Eigen::AngleAxisd(q, Vec3::UnitZ()));
-    t.translate(Vec3(0, 0, row.d_m));
+    const double ct = std::cos(q), st = std::sin(q), ca = row.cos_alpha, sa = row.sin_alpha;
+    Iso3 t;
+    t.matrix() << ct, -st, 0.0, row.a_m,
+                  st * ca, ct * ca, -sa, -row.d_m * sa,
+                  st * sa, ct * sa, ca, row.d_m * ca,
+                  0.0, 0.0, 0.0, 1.0;
     return t;
 }
 
@@ -57,20 +61,18 @@ void chain(const double *q, vi_panda_frame frame, Iso3 (&O_T_joint)[VI_PANDA_DOF
 
 }  // namespace
 
-extern "C" void vi_panda_fk(const double q_rad[VI_PANDA_DOF], vi_panda_frame frame, double O_p_m[3], double O_R[9])
+namespace {
+
+void pose_out(const Iso3 &end, double O_p_m[3], double O_R[9])
 {
-    Iso3 joints[VI_PANDA_DOF], end;
-    chain(q_rad, frame, joints, end);
     Eigen::Map<Vec3> p_out(O_p_m);
     Eigen::Map<RowMat3> R_out(O_R);
     p_out = end.translation();
     R_out = end.linear();
 }
 
-extern "C" void vi_panda_jacobian(const double q_rad[VI_PANDA_DOF], vi_panda_frame frame, double O_J[6 * VI_PANDA_DOF])
+void jacobian_out(const Iso3 (&joints)[VI_PANDA_DOF], const Iso3 &end, double O_J[6 * VI_PANDA_DOF])
 {
-    Iso3 joints[VI_PANDA_DOF], end;
-    chain(q_rad, frame, joints, end);
     Eigen::Map<Eigen::Matrix<double, 6, VI_PANDA_DOF, Eigen::RowMajor>> J(O_J);
     const Vec3 p_end = end.translation();
     for (int i = 0; i < VI_PANDA_DOF; ++i) {
@@ -78,6 +80,31 @@ extern "C" void vi_panda_jacobian(const double q_rad[VI_PANDA_DOF], vi_panda_fra
         J.block<3, 1>(0, i) = z.cross(p_end - joints[i].translation());
         J.block<3, 1>(3, i) = z;
     }
+}
+
+}  // namespace
+
+extern "C" void vi_panda_fk(const double q_rad[VI_PANDA_DOF], vi_panda_frame frame, double O_p_m[3], double O_R[9])
+{
+    Iso3 joints[VI_PANDA_DOF], end;
+    chain(q_rad, frame, joints, end);
+    pose_out(end, O_p_m, O_R);
+}
+
+extern "C" void vi_panda_jacobian(const double q_rad[VI_PANDA_DOF], vi_panda_frame frame, double O_J[6 * VI_PANDA_DOF])
+{
+    Iso3 joints[VI_PANDA_DOF], end;
+    chain(q_rad, frame, joints, end);
+    jacobian_out(joints, end, O_J);
+}
+
+extern "C" void vi_panda_fk_jacobian(const double q_rad[VI_PANDA_DOF], vi_panda_frame frame, double O_p_m[3],
+                                     double O_R[9], double O_J[6 * VI_PANDA_DOF])
+{
+    Iso3 joints[VI_PANDA_DOF], end;
+    chain(q_rad, frame, joints, end);
+    pose_out(end, O_p_m, O_R);
+    jacobian_out(joints, end, O_J);
 }
 
 extern "C" void vi_orientation_error(const double O_R_d[9], const double O_R_e[9], double o[3])

@@ -20,6 +20,10 @@ void vi_panda_fk(const double q_rad[VI_PANDA_DOF], vi_panda_frame frame, double 
 /* Geometric Jacobian of the flange or TCP point, expressed in O. */
 void vi_panda_jacobian(const double q_rad[VI_PANDA_DOF], vi_panda_frame frame, double O_J[6 * VI_PANDA_DOF]);
 
+/* Pose and Jacobian from one pass over the chain (what the 1 kHz loop needs each step). */
+void vi_panda_fk_jacobian(const double q_rad[VI_PANDA_DOF], vi_panda_frame frame, double O_p_m[3], double O_R[9],
+                          double O_J[6 * VI_PANDA_DOF]);
+
 /* Orientation error o = r sin(theta) of R_d R_e^T (paper 1): the axis r and angle theta that turn the
  * current orientation R_e into the desired R_d, both in O. o = 0 when they agree; |o| <= 1. */
 void vi_orientation_error(const double O_R_d[9], const double O_R_e[9], double o[3]);
