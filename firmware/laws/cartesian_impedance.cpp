@@ -12,7 +12,6 @@ namespace {
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Vec7 = Eigen::Matrix<double, 7, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6, Eigen::RowMajor>;
-using Mat7 = Eigen::Matrix<double, 7, 7>;
 using Jac = Eigen::Matrix<double, 6, 7, Eigen::RowMajor>;
 
 template <int N>
@@ -43,11 +42,11 @@ extern "C" int vi_impedance_step(const vi_impedance_params *p, const vi_impedanc
     v_err = Eigen::Map<const Vec6>(in->O_v_d) - J * dq;
     F = Eigen::Map<const Mat6>(in->K) * e + Eigen::Map<const Mat6>(in->D) * v_err;
 
-    // nullspace projector I - J^T J#^T with the damped pseudo-inverse J# = J^T (J J^T + l^2 I)^-1
+    // nullspace projection (I - J^T J#^T) tau0 with the damped pseudo-inverse J# = J^T (J J^T + l^2 I)^-1,
+    // applied to the vector: tau0 - J^T (J J^T + l^2 I)^-1 J tau0 (no 7x7 projector is formed)
     const Mat6 JJt = J * J.transpose() + p->pinv_damping * p->pinv_damping * Mat6::Identity();
-    const Eigen::Matrix<double, 7, 6> J_pinv = J.transpose() * JJt.ldlt().solve(Mat6::Identity());
-    const Mat7 N = Mat7::Identity() - J.transpose() * J_pinv.transpose();
-    const Vec7 tau_ns = N * (p->k_ns_Nm_rad * (q_ns - q) - p->d_ns_Nms_rad * dq);
+    const Vec7 tau0 = p->k_ns_Nm_rad * (q_ns - q) - p->d_ns_Nms_rad * dq;
+    const Vec7 tau_ns = tau0 - J.transpose() * JJt.ldlt().solve(J * tau0);
     Eigen::Map<Vec7>(out->tau_Nm) = J.transpose() * F + tau_ns;
     return VI_OK;
 }

@@ -87,7 +87,8 @@ static void realtime_setup(int *locked, int *fifo, int *pinned)
     *fifo = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
     cpu_set_t set;
     CPU_ZERO(&set);
-    CPU_SET(sysconf(_SC_NPROCESSORS_ONLN) > 1 ? 1 : 0, &set);
+    const char *cpu = getenv("VARIMP_BENCH_CPU"); /* default: the last core */
+    CPU_SET((size_t)(cpu ? atoi(cpu) : (int)sysconf(_SC_NPROCESSORS_ONLN) - 1), &set);
     *pinned = sched_setaffinity(0, sizeof set, &set) == 0;
 }
 
