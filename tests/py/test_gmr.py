@@ -40,8 +40,9 @@ def random_model(rng, K, D=3):
         A = rng.normal(size=(dj, dj)) * 0.1
         covs.append(A @ A.T + 0.01 * np.eye(dj))
         means.append(mean)
-    return gmr_model.GmrModel(rng.dirichlet(np.ones(K)), np.array(means), np.array(covs),
-                              ["px_m", "py_m", "pz_m"][:D], l_diag_min=1e-4, cond_max=1e4, eig_max=1e3)
+    names = ["px_m", "py_m", "pz_m"] if D == 3 else [f"x{i + 1}" for i in range(D)]
+    return gmr_model.GmrModel(rng.dirichlet(np.ones(K)), np.array(means), np.array(covs), names,
+                              l_diag_min=1e-4, cond_max=1e4, eig_max=1e3)
 
 
 def run(args, X):
@@ -72,14 +73,14 @@ def compare(model, path, X):
     return worst
 
 
-@pytest.mark.parametrize("K", [1, 3, 7])
-def test_random_models_match_numpy(tmp_path, K):
-    rng = np.random.default_rng(K)
-    model = random_model(rng, K)
+@pytest.mark.parametrize("K, D", [(1, 3), (3, 3), (7, 3), (4, 1), (5, 6)])
+def test_random_models_match_numpy(tmp_path, K, D):
+    rng = np.random.default_rng(K * 10 + D)
+    model = random_model(rng, K, D)
     path = tmp_path / "model.gmr"
     gmr_model.write(path, model)
-    near = np.array([model.means[rng.integers(K)][:3] + rng.normal(0, 0.1, 3) for _ in range(500)])
-    far = rng.uniform(-3, 3, size=(500, 3))
+    near = np.array([model.means[rng.integers(K)][:D] + rng.normal(0, 0.1, D) for _ in range(500)])
+    far = rng.uniform(-3, 3, size=(500, D))
     compare(model, path, np.vstack([near, far]))
 
 
