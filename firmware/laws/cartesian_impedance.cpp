@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 
 #include "common/vi_error.h"
+#include "common/vi_finite.h"
 #include "robot/panda_kinematics.h"
 
 namespace {
@@ -14,12 +15,10 @@ using Vec7 = Eigen::Matrix<double, 7, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6, Eigen::RowMajor>;
 using Jac = Eigen::Matrix<double, 6, 7, Eigen::RowMajor>;
 
-template <int N>
+template <size_t N>
 bool finite(const double (&a)[N])
 {
-    for (double v : a)
-        if (!std::isfinite(v)) return false;
-    return true;
+    return vi_all_finite(a, N);
 }
 
 }  // namespace

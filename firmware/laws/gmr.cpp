@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 
 #include "common/vi_error.h"
+#include "common/vi_finite.h"
 
 namespace {
 
@@ -104,18 +105,11 @@ void regress(const vi_gmr_model *m, const double *x_in, Vec6 &y, double *h_out)
     }
 }
 
-bool finite(const double *x, int n)
-{
-    for (int i = 0; i < n; ++i)
-        if (!std::isfinite(x[i])) return false;
-    return true;
-}
-
 }  // namespace
 
 extern "C" int vi_gmr_regress(const vi_gmr_model *m, const double *x, double y_out[VI_GMR_OUTPUT])
 {
-    if (!finite(x, m->input_dim)) return VI_E_NONFINITE;
+    if (!vi_all_finite(x, static_cast<size_t>(m->input_dim))) return VI_E_NONFINITE;
     Vec6 y;
     regress(m, x, y, nullptr);
     Eigen::Map<Vec6>(y_out, kOut) = y;
@@ -124,7 +118,7 @@ extern "C" int vi_gmr_regress(const vi_gmr_model *m, const double *x, double y_o
 
 extern "C" int vi_gmr_cds(const vi_gmr_model *m, const double *x, double cds[9], double *h_out)
 {
-    if (!finite(x, m->input_dim)) return VI_E_NONFINITE;
+    if (!vi_all_finite(x, static_cast<size_t>(m->input_dim))) return VI_E_NONFINITE;
     Vec6 y;
     regress(m, x, y, h_out);
     Mat3 L = Mat3::Zero();

@@ -5,15 +5,9 @@
 #include <string.h>
 
 #include "common/vi_error.h"
+#include "common/vi_finite.h"
 
 enum { N = VI_GUIDED_DIM };
-
-static int all_finite(const double *v, int n)
-{
-    for (int i = 0; i < n; ++i)
-        if (!isfinite(v[i])) return 0;
-    return 1;
-}
 
 static int positive(const double *v, int n)
 {
@@ -27,7 +21,7 @@ static int positive(const double *v, int n)
 int vi_admittance_init(vi_admittance_state *s, const vi_admittance_params *p, const double x0_m[N],
                        const double v0_m_s[N])
 {
-    if (!positive(p->M_kg, N) || !(p->dt_s > 0.0) || !all_finite(x0_m, N) || (v0_m_s && !all_finite(v0_m_s, N))) return VI_E_ARG;
+    if (!positive(p->M_kg, N) || !(p->dt_s > 0.0) || !vi_all_finite(x0_m, N) || (v0_m_s && !vi_all_finite(v0_m_s, N))) return VI_E_ARG;
     for (int i = 0; i < N; ++i) {
         if (!(p->B_Ns_m[i] >= 0.0) || !isfinite(p->B_Ns_m[i])) return VI_E_ARG;
         s->x_r1[i] = x0_m[i];
@@ -39,7 +33,7 @@ int vi_admittance_init(vi_admittance_state *s, const vi_admittance_params *p, co
 int vi_admittance_step(vi_admittance_state *s, const vi_admittance_params *p, const double f_h_N[N], double x_r_m[N],
                        double dx_r_m_s[N])
 {
-    if (!all_finite(f_h_N, N)) return VI_E_NONFINITE;
+    if (!vi_all_finite(f_h_N, N)) return VI_E_NONFINITE;
     const double dt = p->dt_s;
     for (int i = 0; i < N; ++i) {
         const double M = p->M_kg[i], B = p->B_Ns_m[i];
@@ -56,7 +50,7 @@ int vi_admittance_step(vi_admittance_state *s, const vi_admittance_params *p, co
 
 int vi_velocity_law_step(const vi_velocity_law_params *p, const double dx_m_s[N], double u_N[N])
 {
-    if (!all_finite(dx_m_s, N)) return VI_E_NONFINITE;
+    if (!vi_all_finite(dx_m_s, N)) return VI_E_NONFINITE;
     for (int i = 0; i < N; ++i) u_N[i] = -fmin(p->a[i] * exp(-p->b[i] * fabs(dx_m_s[i])), p->c[i]) * dx_m_s[i];
     return VI_OK;
 }
@@ -91,7 +85,7 @@ static void learn(vi_guided_gains *g, const double de[N], const double x[N], con
 
 static int input_finite(const vi_guided_input *in)
 {
-    return all_finite(in->x_m, N) && all_finite(in->dx_m_s, N) && all_finite(in->x_r_m, N) && all_finite(in->dx_r_m_s, N);
+    return vi_all_finite(in->x_m, N) && vi_all_finite(in->dx_m_s, N) && vi_all_finite(in->x_r_m, N) && vi_all_finite(in->dx_r_m_s, N);
 }
 
 /* ---- adaptive impedance learning ---- */
@@ -99,7 +93,7 @@ static int input_finite(const vi_guided_input *in)
 int vi_adaptive_init(vi_guided_gains *s, const vi_guided_gains *initial)
 {
     if (initial) {
-        if (!all_finite(initial->K, N * N) || !all_finite(initial->K_v, N * N) || !all_finite(initial->k_p, N)) return VI_E_ARG;
+        if (!vi_all_finite(initial->K, N * N) || !vi_all_finite(initial->K_v, N * N) || !vi_all_finite(initial->k_p, N)) return VI_E_ARG;
         *s = *initial;
     } else {
         memset(s, 0, sizeof *s);

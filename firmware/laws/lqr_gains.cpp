@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 
 #include "common/vi_error.h"
+#include "common/vi_finite.h"
 
 namespace {
 
@@ -15,13 +16,6 @@ using Vec3 = Eigen::Vector3d;
 using RowMat3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 
 constexpr double kMaxRelResidual = 1e-9;
-
-bool finite9(const double *m)
-{
-    for (int i = 0; i < 9; ++i)
-        if (!std::isfinite(m[i])) return false;
-    return true;
-}
 
 // Symmetric part of a row-major 3x3 and its eigen-decomposition; false unless SPD.
 bool spd_eigen(const double Q[9], Vec3 &lambda, Mat3 &V)
@@ -118,7 +112,7 @@ extern "C" int vi_lqr_table_gains(const vi_lqr_table *t, double s, double *k, do
 
 extern "C" int vi_lqr_gains(const vi_lqr_table *t, const double Q[9], double r, double K[9], double D[9])
 {
-    if (!finite9(Q) || !std::isfinite(r)) return VI_E_NONFINITE;
+    if (!vi_all_finite(Q, 9) || !std::isfinite(r)) return VI_E_NONFINITE;
     Vec3 lambda;
     Mat3 V;
     if (!(r > 0.0) || !spd_eigen(Q, lambda, V)) {
@@ -137,7 +131,7 @@ extern "C" int vi_lqr_gains(const vi_lqr_table *t, const double Q[9], double r, 
 
 extern "C" int vi_impedance_scaled(const double Q[9], double scale, double zeta, double K[9], double D[9])
 {
-    if (!finite9(Q) || !std::isfinite(scale) || !std::isfinite(zeta)) return VI_E_NONFINITE;
+    if (!vi_all_finite(Q, 9) || !std::isfinite(scale) || !std::isfinite(zeta)) return VI_E_NONFINITE;
     Vec3 lambda;
     Mat3 V;
     if (!(scale > 0.0) || !(zeta >= 0.0) || !spd_eigen(Q, lambda, V)) {

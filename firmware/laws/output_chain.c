@@ -5,6 +5,7 @@
 
 #include "common/vi_error.h"
 #include "common/vi_faults.h"
+#include "common/vi_finite.h"
 
 void vi_output_chain_panda(vi_output_chain_params *p, double dt_s)
 {
@@ -23,9 +24,7 @@ static double clamp(double x, double lo, double hi) { return x < lo ? lo : (x > 
 int vi_output_chain_step(vi_output_chain_state *s, const vi_output_chain_params *p, const double tau_in_Nm[7],
                          uint32_t fault_in, double tau_out_Nm[7])
 {
-    int rc = VI_OK;
-    for (int i = 0; i < 7; ++i)
-        if (!isfinite(tau_in_Nm[i])) rc = VI_E_NONFINITE;
+    const int rc = vi_all_finite(tau_in_Nm, 7) ? VI_OK : VI_E_NONFINITE;
     if (rc != VI_OK) s->faults |= VI_FAULT_NONFINITE_COMMAND;
     s->faults |= fault_in;
     const double step = p->rate_max_Nm_s * p->dt_s;
