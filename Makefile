@@ -4,6 +4,7 @@
 #                 (inside User-Mode Linux where the kernel has no CAN) and udp_multicast (network namespace)
 #   make bench    the benchmarks; JSON results under out/bench/
 #   make asan     the C tests under AddressSanitizer and UndefinedBehaviorSanitizer (build/asan/)
+#   make teach    demonstrations -> GMM -> the model file and figures (out/teach/)
 #   make clean    remove build/ (keeps .venv)
 
 SHELL := /bin/bash
@@ -16,7 +17,7 @@ VENV_PY := $(CURDIR)/.venv/bin/python
 PYTHONPATH_TOOLS := $(CURDIR)/tools:$(CURDIR)/build/gen/lcm/python
 export PYTHONPATH := $(PYTHONPATH_TOOLS)
 
-.PHONY: all deps build test test-c test-py test-bus bench asan clean
+.PHONY: all deps build test test-c test-py test-bus bench asan teach clean
 
 all: build
 
@@ -50,9 +51,10 @@ bench: build
 	@$(VENV_PY) -m varimp_tools.busload firmware/protocol/varimp.dbc --json out/bench/busload.json
 	@build/bench/bench_codec > out/bench/codec.json.tmp && mv out/bench/codec.json.tmp out/bench/codec.json
 	@cat out/bench/codec.json
+	@$(VENV_PY) tests/bench/bench_teach.py out/bench/teach.json
 	@build/bench/bench_laws > out/bench/laws-c.json
 	@$(VENV_PY) tests/bench/bench_reference.py out/bench/laws-c.json out/bench/laws.json; rc=$$?; rm -f out/bench/laws-c.json; \
-	 echo "bench: results in out/bench/busload.json, out/bench/codec.json, out/bench/laws.json"; exit $$rc
+	 echo "bench: results in out/bench/busload.json, codec.json, teach.json, laws.json"; exit $$rc
 
 asan: deps
 	@cmake -S . -B build/asan -DVARIMP_PYTHON=$(VENV_PY) -DVARIMP_SANITIZE=ON > build/asan-cmake.log 2>&1 || { cat build/asan-cmake.log; exit 1; }
@@ -64,6 +66,10 @@ asan: deps
 	@# only where the host kernel has vcan (run_isolated.sh --vcan stays in a namespace there).
 	@VARIMP_BIN_DIR=$(CURDIR)/build/asan/bin VARIMP_TESTBIN_DIR=$(CURDIR)/build/asan/tests \
 	 tests/run_isolated.sh --netns -- $(VENV_PY) -m pytest -q -p no:cacheprovider --color=no tests/bus -m "not socketcan"
+
+# paper 1's teaching: default synthesised door demonstrations -> model file + figures in out/teach/
+teach: build
+	@$(VENV_PY) -m varimp_tools.teach --out out/teach
 
 clean:
 	rm -rf build

@@ -1,0 +1,160 @@
+"""Demonstrations: CSV files of shoulder, elbow and hand positions, imported or synthesised.
+
+CSV format (one file per demonstration, comma-separated, a header line naming the columns; any order;
+extra columns are ignored):
+    time_s, shoulder_x_m, shoulder_y_m, shoulder_z_m, elbow_x_m, elbow_y_m, elbow_z_m,
+    hand_x_m, hand_y_m, hand_z_m
+Positions are in the robot base frame O [m], time in seconds, strictly increasing.
+
+The synthesiser places a two-segment arm (upper arm, forearm) with its shoulder in front of a hinged
+door and moves the hand along the handle's arc: handle at hinge + R (-sin phi, -cos phi, 0) at the
+handle height, phi from 0 to the opening angle on a minimum-jerk profile. The elbow sits on the circle of
+positions the two segment lengths allow, turned about the shoulder-hand axis by the swivel angle from
+the lowest point of that circle (an elbow hanging slightly out, the natural posture of a pulling arm). Trials differ by the shoulder's place, the swivel angle
+and the duration (seeded).
+"""
+import csv
+import dataclasses
+import math
+import os
+import pathlib
+import tempfile
+
+import numpy as np
+
+COLUMNS = ["time_s"] + [f"{part}_{ax}_m" for part in ("shoulder", "elbow", "hand") for ax in "xyz"]
+
+
+class DemoError(ValueError):
+    """Bad demonstration input; the message names the file, line and column."""
+
+
+@dataclasses.dataclass
+class Demo:
+    name: str
+    time_s: np.ndarray     # (N,)
+    shoulder: np.ndarray   # (N, 3)
+    elbow: np.ndarray
+    hand: np.ndarray
+
+
+def read_csv(path):
+    path = pathlib.Path(path)
+    try:
+        f = open(path, newline="")
+    except OSError as e:
+        raise DemoError(f"{path}: cannot open: {e.strerror}") from None
+    with f:
+        rows = csv.reader(f)
+        try:
+            header = [h.strip() for h in next(rows)]
+        except StopIteration:
+            raise DemoError(f"{path}:1: empty file, expected a header line with {', '.join(COLUMNS)}") from None
+        missing = [c for c in COLUMNS if c not in header]
+        if missing:
+            raise DemoError(f"{path}:1: missing column '{missing[0]}' (header must name {', '.join(COLUMNS)})")
+        index = [header.index(c) for c in COLUMNS]
+        data = []
+        for line_no, row in enumerate(rows, start=2):
+            if not row or all(not cell.strip() for cell in row):
+                continue
+            values = []
+            for name, col in zip(COLUMNS, index):
+                if col >= len(row):
+                    raise DemoError(f"{path}:{line_no}:{col + 1}: row ends before column '{name}'")
+                text = row[col].strip()
+                try:
+                    v = float(text)
+                except ValueError:
+                    raise DemoError(f"{path}:{line_no}:{col + 1}: '{text}' in column '{name}' is not a number") from None
+                if not math.isfinite(v):
+                    raise DemoError(f"{path}:{line_no}:{col + 1}: column '{name}' is {text}, not a finite number")
+                values.append(v)
+            if data and values[0] <= data[-1][0]:
+                raise DemoError(f"{path}:{line_no}:{index[0] + 1}: time_s {values[0]} does not increase")
+            data.append(values)
+    if not data:
+        raise DemoError(f"{path}:2: no samples after the header")
+    a = np.array(data)
+    return Demo(path.stem, a[:, 0], a[:, 1:4], a[:, 4:7], a[:, 7:10])
+
+
+def write_csv(path, demo):
+    """Writes one demonstration atomically (temporary file, then rename)."""
+    path = pathlib.Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(COLUMNS)
+            for k in range(len(demo.time_s)):
+                w.writerow([f"{demo.time_s[k]:.4f}"] + [repr(float(v)) for v in
+                                                        (*demo.shoulder[k], *demo.elbow[k], *demo.hand[k])])
+        os.replace(tmp, path)
+    except BaseException:
+        pathlib.Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+@dataclasses.dataclass
+class DoorTask:
+    hinge_xy_m: tuple = (0.55, 0.35)   # door hinge axis in O (vertical)
+    radius_m: float = 0.30             # hinge to handle
+    handle_z_m: float = 0.45           # handle height in O
+    opening_rad: float = math.radians(60.0)
+    duration_s: float = 4.0
+
+
+@dataclasses.dataclass
+class HumanArm:
+    shoulder_m: tuple = (0.10, 0.00, 0.65)   # nominal shoulder centre in O
+    upper_arm_m: float = 0.30
+    forearm_m: float = 0.28
+    swivel_rad: float = math.radians(25.0)   # elbow turned about the shoulder-hand axis from its lowest point
+    shoulder_jitter_m: float = 0.02          # per trial, uniform in each axis
+    swivel_jitter_rad: float = math.radians(5.0)
+    duration_jitter: float = 0.1             # per trial, relative
+
+
+def handle_path(task, t, duration_s):
+    s = np.clip(t / duration_s, 0.0, 1.0)
+    phi = task.opening_rad * (10 * s**3 - 15 * s**4 + 6 * s**5)
+    hx, hy = task.hinge_xy_m
+    return np.stack([hx - task.radius_m * np.sin(phi), hy - task.radius_m * np.cos(phi),
+                     np.full_like(phi, task.handle_z_m)], axis=1)
+
+
+def elbow_positions(shoulder, hand, upper_m, fore_m, swivel_rad):
+    """Elbow on the circle allowed by the segment lengths, swivel measured from straight down."""
+    d_vec = hand - shoulder
+    d = np.linalg.norm(d_vec, axis=1)
+    if np.any(d >= upper_m + fore_m) or np.any(d <= abs(upper_m - fore_m)):
+        worst = float(d.max())
+        raise DemoError(f"the hand is {worst:.3f} m from the shoulder but the arm reaches "
+                        f"{upper_m + fore_m:.3f} m: move the shoulder (HumanArm.shoulder_m) or the door")
+    u = d_vec / d[:, None]
+    a = (upper_m**2 - fore_m**2 + d**2) / (2 * d)
+    rho = np.sqrt(upper_m**2 - a**2)
+    down = np.array([0.0, 0.0, -1.0])
+    # "lowest point" is undefined for a vertical arm: measure the swivel from -x (behind) there instead
+    ref = np.where((np.abs(u @ down) > 0.99)[:, None], np.array([-1.0, 0.0, 0.0]), down)
+    e1 = ref - np.sum(u * ref, axis=1)[:, None] * u
+    e1 /= np.linalg.norm(e1, axis=1)[:, None]
+    e2 = np.cross(u, e1)
+    return shoulder + a[:, None] * u + rho[:, None] * (np.cos(swivel_rad) * e1 + np.sin(swivel_rad) * e2)
+
+
+def synthesise(n_demos=5, rate_hz=100.0, seed=1, task=None, arm=None):
+    task = task or DoorTask()
+    arm = arm or HumanArm()
+    rng = np.random.default_rng(seed)
+    demos = []
+    for i in range(n_demos):
+        T = task.duration_s * (1 + rng.uniform(-arm.duration_jitter, arm.duration_jitter))
+        t = np.arange(0.0, T + 0.5 / rate_hz, 1.0 / rate_hz)
+        hand = handle_path(task, t, T)
+        shoulder = np.tile(np.asarray(arm.shoulder_m) + rng.uniform(-1, 1, 3) * arm.shoulder_jitter_m, (len(t), 1))
+        swivel = arm.swivel_rad + rng.uniform(-1, 1) * arm.swivel_jitter_rad
+        elbow = elbow_positions(shoulder, hand, arm.upper_arm_m, arm.forearm_m, swivel)
+        demos.append(Demo(f"demo_{i + 1:02d}", t, shoulder, elbow, hand))
+    return demos
