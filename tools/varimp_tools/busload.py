@@ -22,6 +22,8 @@ import sys
 
 import cantools
 
+from varimp_tools import atomic
+
 FD_ARBITRATION_BITS = 17
 FD_TAIL_BITS = 13
 
@@ -116,9 +118,7 @@ def main(argv=None):
     if a.json:
         path = pathlib.Path(a.json)
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(path.suffix + ".tmp")
-        tmp.write_text(json.dumps(r, indent=2) + "\n")
-        tmp.replace(path)
+        atomic.write_text(path, json.dumps(r, indent=2) + "\n")
     if r["fd_load_percent"] >= a.limit_percent:
         print(f"busload: CAN FD load {r['fd_load_percent']:.1f} % reaches the limit of {a.limit_percent:g} %",
               file=sys.stderr)

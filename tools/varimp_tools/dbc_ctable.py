@@ -12,6 +12,8 @@ import sys
 import cantools
 from cantools.database.can.c_source import camel_to_snake_case
 
+from varimp_tools import atomic
+
 
 MAX_MESSAGES = 16  # VI_FRAME_MAX_MESSAGES in firmware/protocol/frame_codec.h
 MAX_SIGNALS = 32   # VI_DBC_MAX_SIGNALS in firmware/protocol/dbc_table.h
@@ -105,10 +107,7 @@ def main(argv=None):
     except (OSError, ValueError, cantools.database.UnsupportedDatabaseFormatError) as e:
         print(f"dbc_ctable: cannot read {a.dbc}: {e}", file=sys.stderr)
         return 1
-    out = pathlib.Path(a.output)
-    tmp = out.with_suffix(out.suffix + ".tmp")
-    tmp.write_text(text)
-    tmp.replace(out)  # atomic: a failed run leaves no partial file
+    atomic.write_text(a.output, text)
     return 0
 
 

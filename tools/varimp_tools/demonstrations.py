@@ -15,12 +15,13 @@ and the duration (seeded).
 """
 import csv
 import dataclasses
+import io
 import math
-import os
 import pathlib
-import tempfile
 
 import numpy as np
+
+from . import atomic
 
 COLUMNS = ["time_s"] + [f"{part}_{ax}_m" for part in ("shoulder", "elbow", "hand") for ax in "xyz"]
 
@@ -80,20 +81,13 @@ def read_csv(path):
 
 
 def write_csv(path, demo):
-    """Writes one demonstration atomically (temporary file, then rename)."""
-    path = pathlib.Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", newline="") as f:
-            w = csv.writer(f)
-            w.writerow(COLUMNS)
-            for k in range(len(demo.time_s)):
-                w.writerow([f"{demo.time_s[k]:.4f}"] + [repr(float(v)) for v in
-                                                        (*demo.shoulder[k], *demo.elbow[k], *demo.hand[k])])
-        os.replace(tmp, path)
-    except BaseException:
-        pathlib.Path(tmp).unlink(missing_ok=True)
-        raise
+    """Writes one demonstration atomically."""
+    buf = io.StringIO(newline="")
+    w = csv.writer(buf)
+    w.writerow(COLUMNS)
+    for k in range(len(demo.time_s)):
+        w.writerow([f"{demo.time_s[k]:.4f}"] + [repr(float(v)) for v in (*demo.shoulder[k], *demo.elbow[k], *demo.hand[k])])
+    atomic.write_text(path, buf.getvalue(), newline="")
 
 
 @dataclasses.dataclass

@@ -5,12 +5,11 @@ A model is K Gaussian components over [input (D values); vech-rowwise lower Chol
 Files are written atomically: a failed write leaves no partial file.
 """
 import dataclasses
-import os
-import pathlib
-import tempfile
 import zlib
 
 import numpy as np
+
+from . import atomic
 
 FORMAT, VERSION, OUTPUT_DIM = "varimp-gmr", 1, 6
 
@@ -68,17 +67,8 @@ def dumps(model):
 
 
 def write(path, model):
-    """Writes the model to path atomically (temporary file in the same folder, then rename)."""
-    text = dumps(model)
-    path = pathlib.Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        pathlib.Path(tmp).unlink(missing_ok=True)
-        raise
+    """Writes the model to path atomically (validated first: a bad model writes nothing)."""
+    atomic.write_text(path, dumps(model))
 
 
 def from_sklearn(gmm, input_names, **floors):

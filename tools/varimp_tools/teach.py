@@ -11,35 +11,18 @@ on bad input nothing is written and the message names the file, line and column.
 import argparse
 import json
 import math
-import os
 import pathlib
 import sys
-import tempfile
 import time
 
 import numpy as np
 
-from . import arm_stiffness, demonstrations, gmr_model, plots, training
-
-
-def atomic_text(path, text):
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        pathlib.Path(tmp).unlink(missing_ok=True)
-        raise
+from . import arm_stiffness, atomic, demonstrations, gmr_model, plots, training
 
 
 def atomic_figure(path, draw, *args):
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    try:
+    with atomic.temporary_beside(path, suffix=".png") as tmp:
         draw(tmp, *args)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
 
 
 def planned_circle(task, n=200):
@@ -82,7 +65,7 @@ def run(args):
     model_path = out / "model.gmr"
     gmr_model.write(model_path, model)
     if curve[0][1] is not None:
-        atomic_text(out / "k_sweep.csv", "K,avg_log_likelihood,iterations,seconds\n" +
+        atomic.write_text(out / "k_sweep.csv", "K,avg_log_likelihood,iterations,seconds\n" +
                     "".join(f"{c[0]},{c[1]!r},{c[2]},{c[3]:.4f}\n" for c in curve))
         atomic_figure(out / "k_sweep.png", plots.sweep_figure, curve, k)
     cds_per_demo = [arm_stiffness.cds(d.shoulder, d.elbow, d.hand, args.alpha1, args.alpha2)[0] for d in demos]
@@ -93,7 +76,7 @@ def run(args):
     summary = dict(demonstrations=len(demos), samples=int(len(X)), components=int(k), model=str(model_path),
                    sweep=[dict(K=c[0], avg_log_likelihood=c[1], iterations=c[2], seconds=c[3]) for c in curve],
                    seconds=time.perf_counter() - t0)
-    atomic_text(out / "teach.json", json.dumps(summary, indent=2) + "\n")
+    atomic.write_text(out / "teach.json", json.dumps(summary, indent=2) + "\n")
     return summary
 
 
