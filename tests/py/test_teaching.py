@@ -148,7 +148,7 @@ def test_bad_input_to_the_command_writes_nothing(tmp_path):
     (demos / "a.csv").unlink()
     demonstrations.write_csv(demos / "short.csv", short)
     r = run_teach("--demos", str(demos), "--out", str(out), "--components", "5")
-    assert r.returncode == 1 and "30 samples" in r.stderr and "at least 50" in r.stderr, r.stderr
+    assert r.returncode == 1 and str(demos) in r.stderr and "30 samples" in r.stderr and "at least 50" in r.stderr, r.stderr
     assert not out.exists()
 
 
@@ -176,6 +176,7 @@ def test_one_command_and_the_firmware_matches_the_python_gmr(tmp_path):
     py = gmr.cds(model, X)
     rel = np.abs(fw - py).max(axis=(1, 2)) / np.abs(py).max(axis=(1, 2))
     assert rel.max() < 1e-9, rel.max()
+    print(f"firmware GMR against the Python GMR at {len(X)} points: worst relative difference {rel.max():.2e}")
 
 
 def read_model(path):
@@ -202,3 +203,8 @@ def test_k_choice_follows_the_curve():
     assert training.choose_k(curve, knee=0.1) == 3    # 3 -> 4 adds 0.3 < 0.4 = 10 % of the 1 -> 2 gain
     assert training.choose_k(curve, knee=0.05) == 4   # 3 -> 4 adds 0.3 >= 0.2, 4 -> 5 adds 0.1 < 0.2
     assert training.choose_k(curve, knee=0.6) == 2    # 2 -> 3 adds 2.0 < 2.4
+
+
+def test_unreachable_door_is_refused_by_name(tmp_path):
+    r = run_teach("--out", str(tmp_path / "o"), "--shoulder", "-0.5", "0", "0.65", "--quiet")
+    assert r.returncode == 1 and "--shoulder" in r.stderr and not (tmp_path / "o").exists(), r.stderr

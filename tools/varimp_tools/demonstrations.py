@@ -125,7 +125,7 @@ def elbow_positions(shoulder, hand, upper_m, fore_m, swivel_rad):
     if np.any(d >= upper_m + fore_m) or np.any(d <= abs(upper_m - fore_m)):
         worst = float(d.max())
         raise DemoError(f"the hand is {worst:.3f} m from the shoulder but the arm reaches "
-                        f"{upper_m + fore_m:.3f} m: move the shoulder (HumanArm.shoulder_m) or the door")
+                        f"{upper_m + fore_m:.3f} m: move the shoulder (--shoulder) or the door (--hinge, --door-radius)")
     u = d_vec / d[:, None]
     a = (upper_m**2 - fore_m**2 + d**2) / (2 * d)
     rho = np.sqrt(upper_m**2 - a**2)

@@ -34,18 +34,23 @@ def planned_circle(task, n=200):
 def run(args):
     t0 = time.perf_counter()
     out = pathlib.Path(args.out)
-    task = demonstrations.DoorTask()
+    task = demonstrations.DoorTask(hinge_xy_m=tuple(args.hinge), radius_m=args.door_radius,
+                                   handle_z_m=args.handle_height, opening_rad=math.radians(args.opening_deg),
+                                   duration_s=args.duration)
+    arm = demonstrations.HumanArm(shoulder_m=tuple(args.shoulder), upper_arm_m=args.upper_arm, forearm_m=args.forearm,
+                                  swivel_rad=math.radians(args.swivel_deg))
+    source = args.demos or "the synthesised demonstrations"
     if args.demos:
         files = sorted(pathlib.Path(args.demos).glob("*.csv"))
         if not files:
             raise demonstrations.DemoError(f"{args.demos}: no *.csv demonstrations")
         demos = [demonstrations.read_csv(f) for f in files]
     else:
-        demos = demonstrations.synthesise(args.n_demos, args.rate_hz, args.seed, task)
+        demos = demonstrations.synthesise(args.n_demos, args.rate_hz, args.seed, task, arm)
     X = training.dataset(demos, args.alpha1, args.alpha2)          # may raise TrainingError
     k_max = args.components or args.k_max
     if len(X) < training.min_samples(k_max):
-        raise training.TrainingError(f"{len(X)} samples in {len(demos)} demonstrations, but K = {k_max} components "
+        raise training.TrainingError(f"{source}: {len(X)} samples in {len(demos)} demonstrations, but K = {k_max} components "
                                      f"need at least {training.min_samples(k_max)} (K x (9 + 1))")
     if args.components:
         curve = [(args.components, None, None, None)]
@@ -88,6 +93,21 @@ def main(argv=None):
     ap.add_argument("--n-demos", type=int, default=5, help="synthesised demonstrations (default: %(default)s)")
     ap.add_argument("--rate-hz", type=float, default=100.0, help="synthesised sample rate (default: %(default)s)")
     ap.add_argument("--seed", type=int, default=1, help="random seed (default: %(default)s)")
+    door = demonstrations.DoorTask()
+    human = demonstrations.HumanArm()
+    ap.add_argument("--hinge", type=float, nargs=2, default=door.hinge_xy_m, metavar=("X", "Y"),
+                    help="door hinge axis in the robot base frame [m] (default: %(default)s)")
+    ap.add_argument("--door-radius", type=float, default=door.radius_m, help="hinge to handle [m] (default: %(default)s)")
+    ap.add_argument("--handle-height", type=float, default=door.handle_z_m, help="handle z [m] (default: %(default)s)")
+    ap.add_argument("--opening-deg", type=float, default=math.degrees(door.opening_rad),
+                    help="opening angle [deg] (default: %(default)s)")
+    ap.add_argument("--duration", type=float, default=door.duration_s, help="opening time [s] (default: %(default)s)")
+    ap.add_argument("--shoulder", type=float, nargs=3, default=human.shoulder_m, metavar=("X", "Y", "Z"),
+                    help="the demonstrator's shoulder in the robot base frame [m] (default: %(default)s)")
+    ap.add_argument("--upper-arm", type=float, default=human.upper_arm_m, help="[m] (default: %(default)s)")
+    ap.add_argument("--forearm", type=float, default=human.forearm_m, help="elbow to grip [m] (default: %(default)s)")
+    ap.add_argument("--swivel-deg", type=float, default=math.degrees(human.swivel_rad),
+                    help="elbow swivel from its lowest point [deg] (default: %(default)s)")
     ap.add_argument("--alpha1", type=float, default=arm_stiffness.ALPHA1, help="eq. 4 (default: %(default)s)")
     ap.add_argument("--alpha2", type=float, default=arm_stiffness.ALPHA2, help="eq. 4 (default: %(default)s)")
     ap.add_argument("--k-max", type=int, default=10, help="largest K of the sweep (default: %(default)s)")
@@ -104,6 +124,10 @@ def main(argv=None):
             ap.error(f"{name} must be in [{lo}, {hi}], got {v}")
     if not (a.rate_hz > 0 and math.isfinite(a.rate_hz)) or not (0 < a.knee < 1):
         ap.error("--rate-hz must be positive and --knee in (0, 1)")
+    for name, v in (("--door-radius", a.door_radius), ("--duration", a.duration), ("--upper-arm", a.upper_arm),
+                    ("--forearm", a.forearm), ("--opening-deg", a.opening_deg)):
+        if not (v > 0 and math.isfinite(v)):
+            ap.error(f"{name} must be a positive number, got {v}")
     try:
         s = run(a)
     except (demonstrations.DemoError, training.TrainingError, arm_stiffness.PostureError) as e:
