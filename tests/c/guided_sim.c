@@ -9,14 +9,21 @@ static const double kPi = 3.14159265358979323846;
 
 static void disturbance(const sim_field *f, const double x[3], const double v[3], double d[3])
 {
+    if (f->paper2_repetitive) {
+        const double s1 = sin(160.0 * x[0]), s2 = sin(80.0 * x[0]), c1 = cos(240.0 * x[1]), c2 = cos(40.0 * x[1]);
+        d[0] = 28.0 * s1 * s1 * x[0] + 4.0 * s2 * s2 * v[0];
+        d[1] = 28.0 * c1 * c1 * x[1] + 4.0 * c2 * c2 * v[1];
+        d[2] = 0.0;
+        return;
+    }
     for (int i = 0; i < 3; ++i) d[i] = f->k_N_m * x[i] + f->b_Ns_m * v[i];
     if (f->periodic_N != 0.0) d[1] += f->periodic_N * sin(2.0 * kPi * x[0] / f->wavelength_m);
 }
 
-/* human target at time t within a segment */
-static void target_circle(const sim_task *t, double time, double p[3], double v[3], double a[3])
+/* human target at time t on a circle of radius R and period T */
+static void target_circle(double R, double T, double time, double p[3], double v[3], double a[3])
 {
-    const double w = 2.0 * kPi / t->period_s, R = t->radius_m;
+    const double w = 2.0 * kPi / T;
     p[0] = R * cos(w * time); p[1] = R * sin(w * time); p[2] = 0;
     v[0] = -R * w * sin(w * time); v[1] = R * w * cos(w * time); v[2] = 0;
     a[0] = -R * w * w * cos(w * time); a[1] = -R * w * w * sin(w * time); a[2] = 0;
@@ -38,8 +45,8 @@ sim_result sim_run(sim_law law, const sim_task *task, const sim_field *field, co
     memset(&r, 0, sizeof r);
     double x[3], v[3], xh[3], vh[3], ah[3];
     const int repetitive = task->iterations > 0;
-    if (repetitive) target_arc(task->radius_m, task->iteration_s[0], 0.0, xh, vh, ah);
-    else target_circle(task, 0.0, xh, vh, ah);
+    if (repetitive && !task->circle_iterations) target_arc(task->radius_m, task->iteration_s[0], 0.0, xh, vh, ah);
+    else target_circle(task->radius_m, repetitive ? task->iteration_s[0] : task->period_s, 0.0, xh, vh, ah);
     memcpy(x, xh, sizeof x);
     memcpy(v, vh, sizeof v);
     vi_admittance_params adm = {{kM, kM, kM}, {kB, kB, kB}, kDt};
@@ -61,8 +68,8 @@ sim_result sim_run(sim_law law, const sim_task *task, const sim_field *field, co
         if (law == LAW_ILC) vi_ilc_begin_iteration(&ilc);
         for (long k = 0; k < steps; ++k) {
             const double t = (double)k * kDt;
-            if (repetitive) target_arc(task->radius_m, T, t, xh, vh, ah);
-            else target_circle(task, t, xh, vh, ah);
+            if (repetitive && !task->circle_iterations) target_arc(task->radius_m, T, t, xh, vh, ah);
+            else target_circle(task->radius_m, repetitive ? T : task->period_s, t, xh, vh, ah);
             double fh[3], xr[3], vr[3], u[3] = {0, 0, 0}, d[3];
             for (int i = 0; i < 3; ++i) fh[i] = kM * ah[i] + kB * vh[i] - kKh * (x[i] - xh[i]) - kKhv * (v[i] - vh[i]);
             vi_admittance_step(&as, &adm, fh, xr, vr);

@@ -9,6 +9,8 @@
 typedef enum { LAW_OFF, LAW_VELOCITY, LAW_ADAPTIVE, LAW_ILC } sim_law;
 
 typedef struct sim_field {
+    int paper2_repetitive;   /* 1: paper 2's repetitive field, d_x = 28 sin^2(160 x) x + 4 sin^2(80 x) x',
+                                d_y = 28 cos^2(240 y) y + 4 cos^2(40 y) y' (Section V); the rest is ignored */
     double k_N_m, b_Ns_m;    /* d = k x + b x' (paper 2's virtual field) */
     double periodic_N;       /* plus a spatially periodic force along y: periodic_N sin(2 pi x / wavelength) */
     double wavelength_m;
@@ -21,12 +23,13 @@ typedef struct sim_result {
     double d_err_first_iter, d_err_last_iter;      /* repetitive: RMS |d^ - d| / RMS |d| per iteration */
 } sim_result;
 
-/* Circle of radius R [m], period T [s] for duration_s (non-repetitive); or, with iterations > 0, an arc
- * back and forth along x per iteration with the given per-iteration durations (repetitive). */
+/* Circle of radius R [m], period T [s] for duration_s (non-repetitive); or, with iterations > 0, one
+ * path per iteration with the given per-iteration durations (repetitive): an arc back and forth along x,
+ * or with circle_iterations one circle per iteration (paper 2's repetitive task). */
 typedef struct sim_task {
     double radius_m, period_s, duration_s;
-    int iterations;
-    double iteration_s[8];
+    int iterations, circle_iterations;
+    double iteration_s[16];
 } sim_task;
 
 sim_result sim_run(sim_law law, const sim_task *task, const sim_field *field, const vi_adaptive_params *ap,

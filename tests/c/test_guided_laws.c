@@ -114,14 +114,16 @@ static void test_ilc_update_guard_and_hold(void **state)
 static void test_adaptive_identifies_the_field_in_one_trial(void **state)
 {
     (void)state;
-    const sim_task task = {.radius_m = 0.1, .period_s = 4.0, .duration_s = 8.0};
+    /* paper 2, Section V, non-repetitive: a 10 cm circle in 9 s (one trial), d = 20 x + 4 x'. The paper's
+     * learning rates are for its own units and robot; these are ours, the same for every condition. */
+    const sim_task task = {.radius_m = 0.1, .period_s = 9.0, .duration_s = 9.0};
     const sim_field field = {.k_N_m = 20, .b_Ns_m = 4};
     const vi_adaptive_params ap = {{20000, 20000, 20000}, {2000, 2000, 2000}, {200, 200, 200}, {5, 5, 5}, 1e-3};
-    const vi_velocity_law_params vp = {{500, 500, 500}, {3, 3, 3}, {50, 50, 50}};
+    const vi_velocity_law_params vp = {{500, 500, 500}, {3, 3, 3}, {50, 50, 50}}; /* paper 2's a, b, c */
     const sim_result off = sim_run(LAW_OFF, &task, &field, &ap, NULL, &vp);
     const sim_result vel = sim_run(LAW_VELOCITY, &task, &field, &ap, NULL, &vp);
     const sim_result ad = sim_run(LAW_ADAPTIVE, &task, &field, &ap, NULL, &vp);
-    printf("circle, d = 20 x + 4 x': RMS error off %.2f mm, velocity-based %.2f mm, adaptive %.2f mm; "
+    printf("circle 10 cm / 9 s, d = 20 x + 4 x': RMS error off %.2f mm, velocity-based %.2f mm, adaptive %.2f mm; "
            "learned disturbance error %.1f %%\n",
            1e3 * off.rms_error_m, 1e3 * vel.rms_error_m, 1e3 * ad.rms_error_m, 100 * ad.rms_d_err_rel);
     assert_true(ad.rms_d_err_rel < 0.10);
@@ -131,17 +133,20 @@ static void test_adaptive_identifies_the_field_in_one_trial(void **state)
 static void test_ilc_improves_over_iterations_of_different_lengths(void **state)
 {
     (void)state;
-    const sim_task task = {.radius_m = 0.15, .iterations = 8, .iteration_s = {4.0, 4.5, 3.6, 4.2, 4.0, 4.4, 3.8, 4.1}};
-    const sim_field field = {.k_N_m = 20, .b_Ns_m = 4, .periodic_N = 5, .wavelength_m = 0.05};
-    const vi_ilc_params ip = {{2, 2, 2}, {0.1, 0.1, 0.1}, {0.1, 0.1, 0.1}, {5, 5, 5}, 1.0, 0.01, 6.0, 1e-3};
+    /* paper 2, Section V, repetitive: four iterations on a 5 cm circle (8 s nominal, here 7.4..8.6 s) in
+     * d_x = 28 sin^2(160 x) x + 4 sin^2(80 x) x', d_y = 28 cos^2(240 y) y + 4 cos^2(40 y) y', with the
+     * paper's parameters K_e = 0.1, A = 1, A_v = A_p = 0.05, eta = 1, mu = 0.01 */
+    const sim_task task = {.radius_m = 0.05, .iterations = 4, .circle_iterations = 1, .iteration_s = {8.0, 8.6, 7.4, 8.3}};
+    const sim_field field = {.paper2_repetitive = 1};
+    const vi_ilc_params ip = {{1, 1, 1}, {0.05, 0.05, 0.05}, {0.05, 0.05, 0.05}, {0.1, 0.1, 0.1}, 1.0, 0.01, 10.0, 1e-3};
     const sim_result off = sim_run(LAW_OFF, &task, &field, NULL, &ip, NULL);
     const sim_result il = sim_run(LAW_ILC, &task, &field, NULL, &ip, NULL);
-    printf("arc x8 (3.6..4.5 s): RMS error off %.2f -> %.2f mm, ILC %.2f -> %.2f mm; learned disturbance error "
-           "%.0f %% -> %.0f %%\n",
+    printf("repetitive 5 cm circle x4 (7.4..8.6 s): RMS error off %.2f -> %.2f mm, ILC %.2f -> %.2f mm; learned "
+           "disturbance error %.0f %% -> %.0f %%\n",
            1e3 * off.rms_first_iter_m, 1e3 * off.rms_last_iter_m, 1e3 * il.rms_first_iter_m, 1e3 * il.rms_last_iter_m,
            100 * il.d_err_first_iter, 100 * il.d_err_last_iter);
-    assert_true(il.rms_last_iter_m < 0.9 * il.rms_first_iter_m);
-    assert_true(il.d_err_last_iter < 0.9 * il.d_err_first_iter);
+    assert_true(il.rms_last_iter_m < 0.7 * il.rms_first_iter_m);
+    assert_true(il.d_err_last_iter < 0.8 * il.d_err_first_iter);
     assert_true(off.rms_last_iter_m > 0.95 * off.rms_first_iter_m); /* without learning nothing improves */
 }
 
