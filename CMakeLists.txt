@@ -124,8 +124,18 @@ add_executable(varimp_ctrl firmware/app/varimp_ctrl_main.c firmware/app/heartbea
 target_link_libraries(varimp_ctrl PRIVATE varimp_io varimp_protocol varimp_lcmtypes)
 target_compile_options(varimp_ctrl PRIVATE ${VARIMP_STRICT})
 
+add_library(varimp_sim STATIC sim_plant/arm_model.cpp sim_plant/ode_arm.cpp)
+target_include_directories(varimp_sim PUBLIC sim_plant)
+target_link_libraries(varimp_sim PUBLIC PkgConfig::ODE urdfdom::urdfdom_model Eigen3::Eigen)
+target_compile_options(varimp_sim PRIVATE ${VARIMP_STRICT})
+
+add_executable(plant_probe tests/plant/plant_probe.cpp)
+set_target_properties(plant_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
+target_link_libraries(plant_probe PRIVATE varimp_sim)
+target_compile_options(plant_probe PRIVATE ${VARIMP_STRICT})
+
 add_executable(varimp_plant sim_plant/varimp_plant_main.cpp firmware/app/heartbeat.c)
-target_link_libraries(varimp_plant PRIVATE varimp_io varimp_protocol varimp_lcmtypes PkgConfig::ODE urdfdom::urdfdom_model Eigen3::Eigen)
+target_link_libraries(varimp_plant PRIVATE varimp_io varimp_protocol varimp_lcmtypes varimp_sim)
 target_compile_options(varimp_plant PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${VARIMP_STRICT}> $<$<COMPILE_LANGUAGE:C>:${VARIMP_STRICT}>)
 
 # ---- tests ----

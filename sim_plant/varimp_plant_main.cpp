@@ -1,6 +1,6 @@
 // varimp_plant: the simulated Panda. For now it joins the bus and exchanges status heartbeats with the
-// controller (PlantStatus out every 10 ms, CtrlStatus in), and checks that ODE initialises and that a URDF
-// given with --urdf parses; the ODE world built from the URDF comes with the plant issue.
+// controller (PlantStatus out every 10 ms, CtrlStatus in), and checks a URDF with --urdf the way the
+// plant loads it (sim_plant/arm_model.hpp); the scenes and the CAN step loop come with the plant issue.
 #include <getopt.h>
 
 #include <cerrno>
@@ -10,7 +10,9 @@
 #include <cstring>
 
 #include <ode/ode.h>
-#include <urdf_parser/urdf_parser.h>
+#include <string>
+
+#include "arm_model.hpp"
 
 #include "app/heartbeat.h"
 #include "common/vi_args.h"
@@ -28,19 +30,24 @@ void usage(FILE *out)
                  "       varimp_plant --urdf FILE\n"
                  "  --can URI         CAN link: %s\n"
                  "  --duration-s S    stop after S seconds (default: run until SIGINT/SIGTERM)\n"
-                 "  --urdf FILE       parse FILE with urdfdom, print its links and joints, exit\n",
+                 "  --urdf FILE       load FILE as the plant would (urdfdom; serial chain, limits, inertias, TCP\n"
+                 "                    link 'panda_tcp'), print the arm it describes, exit\n",
                  vi_can_uri_help());
 }
 
-int check_urdf(const char *path)
+int check_urdf(const char *path, const char *tcp_link)
 {
-    urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(path);
-    if (!model) {
-        std::fprintf(stderr, "varimp_plant: %s: not a valid URDF (urdfdom refused it)\n", path);
+    varimp::ArmModel arm;
+    std::string error;
+    if (!varimp::load_arm(path, tcp_link, arm, error)) {
+        std::fprintf(stderr, "varimp_plant: %s\n", error.c_str());
         return 1;
     }
-    std::printf("{\"urdf\": \"%s\", \"name\": \"%s\", \"links\": %zu, \"joints\": %zu}\n", path, model->getName().c_str(),
-                model->links_.size(), model->joints_.size());
+    double mass = 0.0;
+    for (int i = 0; i < arm.dof; ++i) mass += arm.link[i].mass_kg;
+    std::printf("{\"urdf\": \"%s\", \"dof\": %d, \"moving_mass_kg\": %.6f, \"joints\": [", path, arm.dof, mass);
+    for (int i = 0; i < arm.dof; ++i) std::printf("%s\"%s\"", i ? ", " : "", arm.joint_name[i].c_str());
+    std::printf("]}\n");
     return 0;
 }
 
@@ -68,7 +75,7 @@ int main(int argc, char **argv)
         }
     }
     if (optind != argc || (!uri && !urdf_path)) { usage(stderr); return 2; }
-    if (urdf_path) return check_urdf(urdf_path);
+    if (urdf_path) return check_urdf(urdf_path, "panda_tcp");
 
     if (!dInitODE2(0)) {
         std::fprintf(stderr, "varimp_plant: ODE failed to initialise\n");

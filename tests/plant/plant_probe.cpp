@@ -1,0 +1,103 @@
+// Test probe of the plant's dynamics: one command per stdin line, one result line each.
+//   gravity q1..q7                     -> g(q) [Nm]
+//   accel DT q1..q7 tau1..tau7         -> joint accelerations after one step from rest [rad/s^2]
+//                                         (gravity on, no compensation)
+//   swing DT SECONDS q1..q7            -> peak kinetic energy, max |E(t) - E(0)|, E(0) - E(end) [J]
+//                                         (passive, no friction, no compensation)
+//   hold SECONDS q1..q7                -> max |q(t) - q0| [rad] with gravity compensation, zero command
+//   cross6 SECONDS TAU6 q1..q7         -> max |q6 step| [rad], final q6 (joint 6 pushed by TAU6 [Nm])
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "arm_model.hpp"
+#include "ode_arm.hpp"
+
+using namespace varimp;
+
+int main(int argc, char **argv)
+{
+    if (argc != 2) {
+        std::fprintf(stderr, "usage: plant_probe URDF < commands\n");
+        return 2;
+    }
+    ArmModel arm;
+    std::string err;
+    if (!load_arm(argv[1], "panda_tcp", arm, err)) {
+        std::fprintf(stderr, "plant_probe: %s\n", err.c_str());
+        return 1;
+    }
+    const double g = 9.81;
+    char buf[4096];
+    while (std::fgets(buf, sizeof buf, stdin)) {
+        std::istringstream in(buf);
+        std::string cmd;
+        in >> cmd;
+        std::vector<double> v;
+        double x;
+        while (in >> x) v.push_back(x);
+        const int n = arm.dof;
+        if (cmd == "gravity" && (int)v.size() == n) {
+            double tau[kMaxJoints];
+            arm_gravity(arm, v.data(), g, tau);
+            for (int i = 0; i < n; ++i) std::printf(i ? " %.17g" : "%.17g", tau[i]);
+        } else if (cmd == "accel" && (int)v.size() == 1 + 2 * n) {
+            OdeArm sim;
+            if (!sim.init(arm, v.data() + 1, v[0], g, err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+            sim.step(v.data() + 1 + n);
+            double dq[kMaxJoints];
+            sim.state(nullptr, dq);
+            for (int i = 0; i < n; ++i) std::printf(i ? " %.17g" : "%.17g", dq[i] / v[0]);
+        } else if (cmd == "swing" && (int)v.size() == 2 + n) {
+            OdeArm sim;
+            if (!sim.init(arm, v.data() + 2, v[0], g, err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+            const double E0 = sim.kinetic_energy_J() + sim.potential_energy_J();
+            double peak = 0.0, drift = 0.0;
+            const double zero[kMaxJoints] = {0};
+            for (long k = 0, steps = std::lround(v[1] / v[0]); k < steps; ++k) {
+                sim.step(zero);
+                const double ke = sim.kinetic_energy_J();
+                peak = std::fmax(peak, ke);
+                drift = std::fmax(drift, std::fabs(ke + sim.potential_energy_J() - E0));
+            }
+            const double loss = E0 - (sim.kinetic_energy_J() + sim.potential_energy_J());
+            std::printf("%.17g %.17g %.17g", peak, drift, loss);
+        } else if (cmd == "hold" && (int)v.size() == 1 + n) {
+            OdeArm sim;
+            if (!sim.init(arm, v.data() + 1, 1e-3, g, err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+            double q[kMaxJoints], tau[kMaxJoints], worst = 0.0;
+            for (long k = 0, steps = std::lround(v[0] / 1e-3); k < steps; ++k) {
+                sim.state(q, nullptr);
+                arm_gravity(arm, q, g, tau);
+                sim.step(tau);
+                sim.state(q, nullptr);
+                for (int i = 0; i < n; ++i) worst = std::fmax(worst, std::fabs(q[i] - v[1 + i]));
+            }
+            std::printf("%.17g", worst);
+        } else if (cmd == "cross6" && (int)v.size() == 2 + n) {
+            OdeArm sim;
+            if (!sim.init(arm, v.data() + 2, 1e-3, g, err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+            double q[kMaxJoints], prev[kMaxJoints], tau[kMaxJoints], worst = 0.0;
+            sim.state(prev, nullptr);
+            for (long k = 0, steps = std::lround(v[0] / 1e-3); k < steps; ++k) {
+                arm_gravity(arm, prev, g, tau);
+                tau[5] += v[1];
+                sim.step(tau);
+                sim.state(q, nullptr);
+                worst = std::fmax(worst, std::fabs(q[5] - prev[5]));
+                std::memcpy(prev, q, sizeof q);
+            }
+            std::printf("%.17g %.17g", worst, q[5]);
+        } else {
+            std::fprintf(stderr, "plant_probe: bad command line: %s", buf);
+            return 1;
+        }
+        std::printf("\n");
+        std::fflush(stdout);
+    }
+    return 0;
+}
