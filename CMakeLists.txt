@@ -84,7 +84,8 @@ target_compile_options(varimp_common PRIVATE ${VARIMP_STRICT})
 
 add_library(varimp_protocol STATIC
   ${GEN}/protocol/varimp_dbc.c ${GEN}/protocol/varimp_dbc_table.c
-  firmware/protocol/dbc_table.c firmware/protocol/frame_guard.c firmware/protocol/frame_codec.c)
+  firmware/protocol/dbc_table.c firmware/protocol/frame_guard.c firmware/protocol/frame_codec.c
+  firmware/protocol/signal_map.c)
 target_include_directories(varimp_protocol PUBLIC firmware ${GEN}/protocol)
 target_link_libraries(varimp_protocol PUBLIC varimp_common m)
 target_compile_options(varimp_protocol PRIVATE ${VARIMP_STRICT})
@@ -120,13 +121,13 @@ add_executable(varimp_canprobe firmware/app/varimp_canprobe.c)
 target_link_libraries(varimp_canprobe PRIVATE varimp_io varimp_protocol)
 target_compile_options(varimp_canprobe PRIVATE ${VARIMP_STRICT})
 
-add_executable(varimp_ctrl firmware/app/varimp_ctrl_main.c firmware/app/heartbeat.c)
+add_executable(varimp_ctrl firmware/app/varimp_ctrl_main.c)
 target_link_libraries(varimp_ctrl PRIVATE varimp_io varimp_protocol varimp_lcmtypes)
 target_compile_options(varimp_ctrl PRIVATE ${VARIMP_STRICT})
 
-add_library(varimp_sim STATIC sim_plant/arm_model.cpp sim_plant/ode_arm.cpp)
+add_library(varimp_sim STATIC sim_plant/arm_model.cpp sim_plant/ode_arm.cpp sim_plant/plant_loop.cpp)
 target_include_directories(varimp_sim PUBLIC sim_plant)
-target_link_libraries(varimp_sim PUBLIC PkgConfig::ODE urdfdom::urdfdom_model Eigen3::Eigen)
+target_link_libraries(varimp_sim PUBLIC varimp_io varimp_protocol PkgConfig::ODE urdfdom::urdfdom_model Eigen3::Eigen)
 target_compile_options(varimp_sim PRIVATE ${VARIMP_STRICT})
 
 add_executable(plant_probe tests/plant/plant_probe.cpp)
@@ -134,8 +135,9 @@ set_target_properties(plant_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_B
 target_link_libraries(plant_probe PRIVATE varimp_sim)
 target_compile_options(plant_probe PRIVATE ${VARIMP_STRICT})
 
-add_executable(varimp_plant sim_plant/varimp_plant_main.cpp firmware/app/heartbeat.c)
-target_link_libraries(varimp_plant PRIVATE varimp_io varimp_protocol varimp_lcmtypes varimp_sim)
+add_executable(varimp_plant sim_plant/varimp_plant_main.cpp)
+target_link_libraries(varimp_plant PRIVATE varimp_sim)
+target_compile_definitions(varimp_plant PRIVATE VARIMP_DEFAULT_URDF="${CMAKE_SOURCE_DIR}/sim_plant/models/panda.urdf")
 target_compile_options(varimp_plant PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${VARIMP_STRICT}> $<$<COMPILE_LANGUAGE:C>:${VARIMP_STRICT}>)
 
 # ---- tests ----

@@ -111,6 +111,14 @@ void OdeArm::step(const double *tau_Nm)
     read_angles();
 }
 
+void OdeArm::brake(bool on, const double *tau_max_Nm)
+{
+    for (int i = 0; i < arm_.dof; ++i) {
+        dJointSetHingeParam(hinge_[i], dParamVel, 0.0);
+        dJointSetHingeParam(hinge_[i], dParamFMax, on ? tau_max_Nm[i] : 0.0);
+    }
+}
+
 void OdeArm::state(double *q_rad, double *dq_rad_s) const
 {
     for (int i = 0; i < arm_.dof; ++i) {

@@ -24,6 +24,10 @@ public:
     // One step with the given net joint torques [Nm].
     void step(const double *tau_Nm);
 
+    // Brake: every hinge's velocity motor holds its joint still with up to tau_max [Nm] (stable at any
+    // step, unlike an explicit -b dq torque); off releases it.
+    void brake(bool on, const double *tau_max_Nm);
+
     void state(double *q_rad, double *dq_rad_s) const;
     double kinetic_energy_J() const;
     double potential_energy_J() const;  // sum m g z of the link COMs

@@ -1,6 +1,6 @@
-// varimp_plant: the simulated Panda. For now it joins the bus and exchanges status heartbeats with the
-// controller (PlantStatus out every 10 ms, CtrlStatus in), and checks a URDF with --urdf the way the
-// plant loads it (sim_plant/arm_model.hpp); the scenes and the CAN step loop come with the plant issue.
+// varimp_plant: the simulated Panda on the CAN bus (sim_plant/plant_loop.hpp): ODE arm from the URDF,
+// gravity compensated as the real robot is, lock-step or real-time clock, watchdog brake. Scenes (door,
+// fields, contact) and LCM ground truth come with the rest of the plant issue.
 #include <getopt.h>
 
 #include <cerrno>
@@ -9,12 +9,11 @@
 #include <cstdlib>
 #include <cstring>
 
-#include <ode/ode.h>
 #include <string>
 
 #include "arm_model.hpp"
+#include "plant_loop.hpp"
 
-#include "app/heartbeat.h"
 #include "common/vi_args.h"
 #include "common/vi_error.h"
 
@@ -26,13 +25,18 @@ void on_signal(int) { running = 0; }
 void usage(FILE *out)
 {
     std::fprintf(out,
-                 "usage: varimp_plant --can URI [--duration-s S]\n"
-                 "       varimp_plant --urdf FILE\n"
+                 "usage: varimp_plant --can URI [--lockstep] [--duration-s S] [--watchdog-ms MS] [--urdf FILE]\n"
+                 "       varimp_plant --urdf FILE            (check a URDF and exit)\n"
                  "  --can URI         CAN link: %s\n"
-                 "  --duration-s S    stop after S seconds (default: run until SIGINT/SIGTERM)\n"
-                 "  --urdf FILE       load FILE as the plant would (urdfdom; serial chain, limits, inertias, TCP\n"
-                 "                    link 'panda_tcp'), print the arm it describes, exit\n",
-                 vi_can_uri_help());
+                 "  --lockstep        wait for the command of each state before stepping (default: real time, 1 kHz)\n"
+                 "  --duration-s S    simulated time to run (default 10)\n"
+                 "  --watchdog-ms MS  brake after MS of simulated time without a valid command (default 3)\n"
+                 "  --urdf FILE       the robot (default %s); alone: load it as the plant would\n"
+                 "                    (urdfdom; serial chain, limits, inertias, TCP link 'panda_tcp'), print it, exit\n"
+                 "The arm starts at rest at q0 = (0, -0.3, 0, -2.2, 0, 1.9, 0.785) rad, gravity compensated.\n"
+                 "Braked by the watchdog or an EmergencyStop, it recovers on an EmergencyStop frame with Active = 0.\n"
+                 "Prints a JSON summary at the end.\n",
+                 vi_can_uri_help(), VARIMP_DEFAULT_URDF);
 }
 
 int check_urdf(const char *path, const char *tcp_link)
@@ -56,54 +60,60 @@ int check_urdf(const char *path, const char *tcp_link)
 int main(int argc, char **argv)
 {
     static const option options[] = {{"can", required_argument, nullptr, 'c'},
+                                     {"lockstep", no_argument, nullptr, 'l'},
                                      {"duration-s", required_argument, nullptr, 'd'},
+                                     {"watchdog-ms", required_argument, nullptr, 'w'},
                                      {"urdf", required_argument, nullptr, 'u'},
                                      {"help", no_argument, nullptr, 'h'},
                                      {nullptr, 0, nullptr, 0}};
     const char *uri = nullptr, *urdf_path = nullptr;
-    double duration_s = -1.0;
+    varimp::PlantConfig cfg;
+    cfg.lockstep = false;
     int c;
     while ((c = getopt_long(argc, argv, "h", options, nullptr)) != -1) {
         switch (c) {
         case 'c': uri = optarg; break;
+        case 'l': cfg.lockstep = true; break;
         case 'u': urdf_path = optarg; break;
         case 'd':
-            if (vi_parse_double("varimp_plant", "--duration-s", optarg, 1e-3, 1e6, &duration_s)) return 2;
+            if (vi_parse_double("varimp_plant", "--duration-s", optarg, 1e-3, 1e6, &cfg.duration_s)) return 2;
+            break;
+        case 'w':
+            if (vi_parse_double("varimp_plant", "--watchdog-ms", optarg, 1.0, 1000.0, &cfg.watchdog_ms)) return 2;
             break;
         case 'h': usage(stdout); return 0;
         default: usage(stderr); return 2;
         }
     }
     if (optind != argc || (!uri && !urdf_path)) { usage(stderr); return 2; }
-    if (urdf_path) return check_urdf(urdf_path, "panda_tcp");
+    if (!uri) return check_urdf(urdf_path, "panda_tcp");
 
-    if (!dInitODE2(0)) {
-        std::fprintf(stderr, "varimp_plant: ODE failed to initialise\n");
+    varimp::ArmModel arm;
+    std::string error;
+    if (!varimp::load_arm(urdf_path ? urdf_path : VARIMP_DEFAULT_URDF, "panda_tcp", arm, error)) {
+        std::fprintf(stderr, "varimp_plant: %s\n", error.c_str());
         return 1;
     }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     vi_can_link link;
-    int rc = vi_can_open(&link, uri);
+    const int rc = vi_can_open(&link, uri);
     if (rc != VI_OK) {
         std::fprintf(stderr, "varimp_plant: cannot open --can %s: %s%s\n", uri,
                      rc == VI_E_SYS ? "" : "unknown URI form, expected ",
                      rc == VI_E_SYS ? std::strerror(errno) : vi_can_uri_help());
-        dCloseODE();
         return rc == VI_E_ARG ? 2 : 1;
     }
-    // PlantStatus: Crc, Counter, State (0 init), Faults, Step, CmdAge [ms]
-    const double status[6] = {0, 0, 0, 0, 0, 0};
-    vi_heartbeat_result r;
-    rc = vi_heartbeat_run(&link, "PlantStatus", status, "CtrlStatus", 10000,
-                          duration_s < 0 ? -1 : static_cast<int64_t>(duration_s * 1e6), &running, &r);
+    varimp::PlantReport r;
+    const bool ok = varimp::run_plant(arm, cfg, link, &running, r, error);
     vi_can_close(&link);
-    dCloseODE();
-    if (rc != VI_OK) {
-        std::fprintf(stderr, "varimp_plant: link %s failed: %s (%s)\n", uri, vi_strerror(rc), std::strerror(errno));
+    if (!ok) {
+        std::fprintf(stderr, "varimp_plant: %s\n", error.c_str());
         return 1;
     }
-    std::printf("{\"sent\": %llu, \"peer_accepted\": %llu}\n", static_cast<unsigned long long>(r.sent),
-                static_cast<unsigned long long>(r.peer_accepted));
+    std::printf("{\"steps\": %ld, \"commands\": %ld, \"last_command_step\": %ld, \"brake_step\": %ld, \"resets\": %ld, "
+                "\"faults\": %u, \"wall_s\": %.3f, \"rx_rejected\": %llu}\n",
+                r.steps, r.commands, r.last_command_step, r.brake_step, r.resets, r.faults, r.wall_s,
+                static_cast<unsigned long long>(r.rx.unknown_id + r.rx.bad_length + r.rx.bad_crc + r.rx.bad_counter));
     return 0;
 }

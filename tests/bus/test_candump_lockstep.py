@@ -1,5 +1,5 @@
-"""candump shows the frames of a run and cantools decodes them with the DBC; varimp_ctrl and varimp_plant
-find each other on the bus."""
+"""candump shows the frames of a run and cantools decodes them with the DBC; varimp_plant and varimp_ctrl
+run a lock-step scene on the bus and the plant's watchdog brakes when the commands stop."""
 import json
 import re
 import subprocess
@@ -50,17 +50,25 @@ def test_candump_shows_frames_and_cantools_decodes_them():
     assert "Q1:" in r.stdout and "rad" in r.stdout
 
 
-def test_ctrl_and_plant_heartbeats(backend):
-    args = ["--can", URIS[backend], "--duration-s", "1.5"]
-    plant = subprocess.Popen([str(BIN / "varimp_plant"), *args], stdout=subprocess.PIPE, text=True)
-    ctrl = subprocess.Popen([str(BIN / "varimp_ctrl"), *args], stdout=subprocess.PIPE, text=True)
-    c_out, _ = ctrl.communicate(timeout=30)
-    p_out, _ = plant.communicate(timeout=30)
-    assert ctrl.returncode == 0 and plant.returncode == 0
-    c, p = json.loads(c_out), json.loads(p_out)
-    # 10 ms heartbeats for 1.5 s (<= 151 each); the two start a few ms apart, and UML's one CPU can stall
-    # a process for milliseconds, so only loose timing bounds here
-    assert 100 <= c["sent"] <= 151 and 100 <= p["sent"] <= 151
-    assert c["peer_accepted"] >= 0.75 * p["sent"] and p["peer_accepted"] >= 0.75 * c["sent"]
-    assert c["peer_accepted"] <= p["sent"] and p["peer_accepted"] <= c["sent"]
-    assert c["rejected"] == 0
+def test_lockstep_scene_and_watchdog(backend):
+    """A 10 s lock-step run of the ODE plant with the trivial joint-damping controller; the controller
+    stops after 5 s and the plant's watchdog brakes within 5 ms of simulated time."""
+    plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", URIS[backend], "--lockstep", "--duration-s", "10"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(0.3)  # the plant repeats its first state until a controller answers
+        ctrl = subprocess.run([str(BIN / "varimp_ctrl"), "--can", URIS[backend], "--steps", "5000"],
+                              capture_output=True, text=True, timeout=300)
+        p_out, p_err = plant.communicate(timeout=300)
+    finally:
+        if plant.poll() is None:
+            plant.kill()
+            plant.wait()
+    assert ctrl.returncode == 0 and plant.returncode == 0, (ctrl.stderr, p_err)
+    c, p = json.loads(ctrl.stdout), json.loads(p_out)
+    print(c, p)
+    assert c["answered"] == 5000 and c["rejected"] == 0
+    assert p["steps"] == 10000 and p["commands"] == 5000 and p["rx_rejected"] == 0
+    assert p["last_command_step"] == 4999
+    assert 0 < p["brake_step"] - p["last_command_step"] <= 5   # steps are 1 ms of simulated time
+    assert p["faults"] & 1                                      # the watchdog bit, latched

@@ -1,0 +1,56 @@
+// The plant process's step loop on the CAN bus: JointState k out (and PlantStatus every 10 steps), the
+// TorqueCommand for k in, one ODE step. Two clocks on the same code path:
+//  - lock-step: waits for the command that answers state k (StateStep == k), then steps; no wall clock;
+//  - real time: a 1 kHz absolute-deadline clock; the latest valid command is applied at each tick.
+// Until the first valid command the arm is held (braked, no fault); in lock-step the first state is
+// repeated every 100 ms until a controller answers. Watchdog: then no valid command for watchdog_ms of
+// simulated time brakes the arm (hinge motors hold it,
+// gravity still compensated), reports it in PlantStatus (State 2, fault bit) and recovers only on an
+// explicit reset: an EmergencyStop frame with Active = 0. EmergencyStop with Active = 1 brakes at once.
+#pragma once
+
+#include <csignal>
+#include <string>
+
+#include "arm_model.hpp"
+
+extern "C" {
+#include "io/can_link.h"
+#include "protocol/frame_codec.h"
+}
+
+namespace varimp {
+
+enum PlantFault : unsigned {
+    kPlantFaultWatchdog = 1u << 0,  // no valid torque command within the watchdog time
+    kPlantFaultEstop = 1u << 1,     // an EmergencyStop frame asked for a stop
+};
+
+struct PlantConfig {
+    bool lockstep = true;
+    double duration_s = 10.0;          // simulated time
+    double dt_s = 1e-3;
+    double q0_rad[kMaxJoints] = {0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785};
+    double watchdog_ms = 3.0;          // simulated time without a valid command before braking
+    double lockstep_wait_ms = 500.0;   // wall time to wait for the command of one step in lock-step
+    double startup_wait_s = 30.0;      // lock-step: wall time for a controller to answer the first state
+    bool gravity_compensation = true;
+};
+
+struct PlantReport {
+    long steps = 0;
+    long commands = 0;                 // valid commands applied
+    long last_command_step = -1;
+    long brake_step = -1;              // first braked step, -1 if never
+    long resets = 0;
+    unsigned faults = 0;               // latched PlantFault bits (cleared by a reset)
+    double wall_s = 0.0;
+    vi_frame_rx_stats rx{};
+    vi_can_link_stats link{};
+};
+
+// Runs until duration_s of simulated time, or until *running is 0. false + message on a link error.
+bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, volatile sig_atomic_t *running,
+               PlantReport &report, std::string &error);
+
+}  // namespace varimp
