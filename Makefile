@@ -52,9 +52,10 @@ bench: build
 	@build/bench/bench_codec > out/bench/codec.json.tmp && mv out/bench/codec.json.tmp out/bench/codec.json
 	@cat out/bench/codec.json
 	@$(VENV_PY) tests/bench/bench_teach.py out/bench/teach.json
+	@tests/bench/bench_plant.sh out/bench/plant.json
 	@build/bench/bench_laws > out/bench/laws-c.json
 	@$(VENV_PY) tests/bench/bench_reference.py out/bench/laws-c.json out/bench/laws.json; rc=$$?; rm -f out/bench/laws-c.json; \
-	 echo "bench: results in out/bench/busload.json, codec.json, teach.json, laws.json"; exit $$rc
+	 echo "bench: results in out/bench/busload.json, codec.json, teach.json, plant.json, laws.json"; exit $$rc
 
 asan: deps
 	@cmake -S . -B build/asan -DVARIMP_PYTHON=$(VENV_PY) -DVARIMP_SANITIZE=ON > build/asan-cmake.log 2>&1 || { cat build/asan-cmake.log; exit 1; }

@@ -27,8 +27,9 @@ static void usage(FILE *out)
             "usage: varimp_ctrl --can URI [--damping NMS_RAD] [--steps N] [--duration-s S]\n"
             "  --can URI           CAN link: %s\n"
             "  --damping B         joint damping [Nms/rad] on joints 1-4, B/5 on 5-7 (default 5)\n"
-            "  --steps N           stop after answering N joint states (default: no limit)\n"
+            "  --steps N           stop after answering N distinct joint states (default: no limit)\n"
             "  --duration-s S      stop after S seconds of wall time (default: no limit)\n"
+            "  --idle-exit-s S     stop when no joint state came for S seconds after the first (default: wait)\n"
             "Answers every JointState k with TorqueCommand tau = -B dq, StateStep = k (lock-step or real time:\n"
             "the plant decides). Prints a JSON summary at the end.\n",
             vi_can_uri_help());
@@ -47,10 +48,11 @@ int main(int argc, char **argv)
                                             {"damping", required_argument, NULL, 'b'},
                                             {"steps", required_argument, NULL, 'n'},
                                             {"duration-s", required_argument, NULL, 'd'},
+                                            {"idle-exit-s", required_argument, NULL, 'i'},
                                             {"help", no_argument, NULL, 'h'},
                                             {NULL, 0, NULL, 0}};
     const char *uri = NULL;
-    double damping = 5.0, duration_s = -1.0;
+    double damping = 5.0, duration_s = -1.0, idle_exit_s = -1.0;
     long max_steps = -1;
     int c;
     while ((c = getopt_long(argc, argv, "h", options, NULL)) != -1) {
@@ -59,6 +61,7 @@ int main(int argc, char **argv)
         case 'b': if (vi_parse_double("varimp_ctrl", "--damping", optarg, 0.0, 100.0, &damping)) return 2; break;
         case 'n': if (vi_parse_long("varimp_ctrl", "--steps", optarg, 1, 1000000000L, &max_steps)) return 2; break;
         case 'd': if (vi_parse_double("varimp_ctrl", "--duration-s", optarg, 1e-3, 1e6, &duration_s)) return 2; break;
+        case 'i': if (vi_parse_double("varimp_ctrl", "--idle-exit-s", optarg, 1e-3, 1e6, &idle_exit_s)) return 2; break;
         case 'h': usage(stdout); return 0;
         default: usage(stderr); return 2;
         }
@@ -86,17 +89,23 @@ int main(int argc, char **argv)
     vi_frame_rx rx;
     vi_frame_rx_init(&rx, 16, 8);
     uint8_t tc_counter = 0, cs_counter = 0;
-    long answered = 0;
+    long answered = 0;          /* distinct joint states answered */
+    double last_step = -1.0;    /* a repeated state (the plant's startup repeat) is answered, not counted */
     const double t0 = now_s();
+    double last_state_s = -1.0;
     int status = 0;
     while (running && (max_steps < 0 || answered < max_steps) && (duration_s < 0 || now_s() - t0 < duration_s)) {
         vi_can_frame f;
         const int got = vi_can_recv(&link, &f, 100000);
         if (got < 0) { fprintf(stderr, "varimp_ctrl: receiving: %s (%s)\n", vi_strerror(got), strerror(errno)); status = 1; break; }
-        if (got == 0) continue;
+        if (got == 0) {
+            if (idle_exit_s > 0 && last_state_s > 0 && now_s() - last_state_s > idle_exit_s) break;
+            continue;
+        }
         const vi_dbc_message *m;
         double v[VI_DBC_MAX_SIGNALS];
         if (vi_frame_accept(&rx, &f, &m, v) != VI_OK || m != js) continue;
+        last_state_s = now_s();
         double out[VI_DBC_MAX_SIGNALS] = {0};
         for (int i = 0; i < DOF; ++i) out[tau[i]] = -(i < 4 ? damping : damping / 5.0) * v[qd[i]];
         out[tc_step] = v[js_step];
@@ -111,7 +120,8 @@ int main(int argc, char **argv)
             if (rc == VI_OK) rc = vi_can_send(&link, &sf);
         }
         if (rc != VI_OK) { fprintf(stderr, "varimp_ctrl: sending: %s\n", vi_strerror(rc)); status = 1; break; }
-        answered++;
+        if (v[js_step] != last_step) answered++;
+        last_step = v[js_step];
     }
     vi_can_close(&link);
     printf("{\"answered\": %llu, \"rejected\": %llu}\n", (unsigned long long)answered,

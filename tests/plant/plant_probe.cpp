@@ -6,10 +6,12 @@
 //                                         (passive, no friction, no compensation)
 //   hold SECONDS q1..q7                -> max |q(t) - q0| [rad] with gravity compensation, zero command
 //   cross6 SECONDS TAU6 q1..q7         -> max |q6 step| [rad], final q6 (joint 6 pushed by TAU6 [Nm])
+//   bench STEPS q1..q7                 -> plant steps per second (1 ms steps, gravity compensation computed)
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -92,6 +94,22 @@ int main(int argc, char **argv)
                 std::memcpy(prev, q, sizeof q);
             }
             std::printf("%.17g %.17g", worst, q[5]);
+        } else if (cmd == "bench" && (int)v.size() == 1 + n) {
+            OdeArm sim;
+            if (!sim.init(arm, v.data() + 1, 1e-3, g, err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+            double q[kMaxJoints], tau[kMaxJoints];
+            timespec t0, t1;
+            clock_gettime(CLOCK_MONOTONIC, &t0);
+            const long steps = std::lround(v[0]);
+            for (long k = 0; k < steps; ++k) {
+                sim.state(q, nullptr);
+                arm_gravity(arm, q, g, tau);
+                tau[0] += 0.5 * std::sin(1e-3 * (double)k);
+                sim.step(tau);
+            }
+            clock_gettime(CLOCK_MONOTONIC, &t1);
+            const double s = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+            std::printf("%.1f", (double)steps / s);
         } else {
             std::fprintf(stderr, "plant_probe: bad command line: %s", buf);
             return 1;

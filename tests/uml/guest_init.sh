@@ -18,7 +18,7 @@ if [ -r "$job/env.sh" ]; then
     if modprobe -d "$job/modroot" vcan && modprobe -d "$job/modroot" can-raw \
         && ip link add dev vcan0 type vcan && ip link set vcan0 mtu 72 && ip link set vcan0 up \
         && ip link set lo up && ip route add 224.0.0.0/4 dev lo; then
-        sh "$job/cmd.sh"
+        bash "$job/cmd.sh"  # written with bash quoting (printf %q) by run_in_uml.sh
         rc=$?
     else
         echo "uml guest: bringing up vcan0 or loopback multicast failed" >&2
