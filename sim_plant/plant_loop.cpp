@@ -5,7 +5,10 @@
 #include <cstring>
 #include <ctime>
 
+#include <lcm/lcm.h>
+
 #include "ode_arm.hpp"
+#include "varimp_ground_truth_t.h"
 
 extern "C" {
 #include "common/vi_error.h"
@@ -58,6 +61,38 @@ double clip(const vi_dbc_message *m, int i, double v)
     return std::fmin(std::fmax(v, m->signals[i].minimum), m->signals[i].maximum);
 }
 
+// TCP pose and twist from the model at (q, dq): what the ground truth reports.
+void tcp_state(const ArmModel &arm, const double *q, const double *dq, varimp_ground_truth_t &gt)
+{
+    Eigen::Isometry3d T[kMaxJoints], tcp;
+    arm_fk(arm, q, T, tcp);
+    const Eigen::Vector3d p = tcp.translation();
+    Eigen::Vector3d v = Eigen::Vector3d::Zero(), w = Eigen::Vector3d::Zero();
+    for (int i = 0; i < arm.dof; ++i) {
+        const Eigen::Vector3d z = T[i].linear() * arm.axis[i];
+        v += z.cross(p - T[i].translation()) * dq[i];
+        w += z * dq[i];
+    }
+    const Eigen::Quaterniond quat(tcp.linear());
+    for (int i = 0; i < 3; ++i) {
+        gt.O_p_TCP_m[i] = p[i];
+        gt.O_v_TCP[i] = v[i];
+        gt.O_v_TCP[3 + i] = w[i];
+    }
+    gt.O_quat_TCP[0] = quat.w();
+    gt.O_quat_TCP[1] = quat.x();
+    gt.O_quat_TCP[2] = quat.y();
+    gt.O_quat_TCP[3] = quat.z();
+}
+
+struct Lcm {
+    lcm_t *lcm = nullptr;
+    ~Lcm()
+    {
+        if (lcm) lcm_destroy(lcm);
+    }
+};
+
 }  // namespace
 
 bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, volatile sig_atomic_t *running,
@@ -70,6 +105,12 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
     vi_frame_rx rx;
     vi_frame_rx_init(&rx, 16, 8);
     r = PlantReport{};
+    Lcm lcm;
+    if (cfg.lcm_url && !(lcm.lcm = lcm_create(cfg.lcm_url))) {
+        error = std::string("cannot open LCM at '") + cfg.lcm_url + "' (udpm needs a multicast route)";
+        return false;
+    }
+    static uint8_t gt_buf[4096];  // ground truth encoded here: no allocation in the loop
     const long steps = std::lround(cfg.duration_s / cfg.dt_s);
     const long watchdog_steps = std::max(1L, std::lround(cfg.watchdog_ms * 1e-3 / cfg.dt_s));
     double tau_cmd[kMaxJoints] = {0}, tau_applied[kMaxJoints] = {0};
@@ -176,6 +217,25 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
         for (int i = 0; i < arm.dof; ++i) {
             const double cmd = (braking || !started) ? 0.0 : std::fmin(std::fmax(tau_cmd[i], -arm.tau_max_Nm[i]), arm.tau_max_Nm[i]);
             tau_applied[i] = cmd + g[i];
+        }
+        if (lcm.lcm) {
+            varimp_ground_truth_t gt{};
+            gt.utime_us = static_cast<int64_t>(std::llround(static_cast<double>(k) * cfg.dt_s * 1e6));
+            gt.step = k;
+            gt.sim_time_s = static_cast<double>(k) * cfg.dt_s;
+            gt.plant_state = static_cast<int8_t>(braking ? 2 : 1);
+            gt.fault_bits = static_cast<int32_t>(r.faults);
+            for (int i = 0; i < arm.dof; ++i) {
+                gt.q_rad[i] = q[i];
+                gt.dq_rad_s[i] = dq[i];
+                gt.tau_cmd_Nm[i] = tau_applied[i] - g[i];
+            }
+            tcp_state(arm, q, dq, gt);
+            const int n = varimp_ground_truth_t_encode(gt_buf, 0, sizeof gt_buf, &gt);
+            if (n < 0 || lcm_publish(lcm.lcm, "VARIMP_GROUND_TRUTH", gt_buf, static_cast<unsigned>(n)) != 0) {
+                error = "publishing the ground truth on LCM failed";
+                return false;
+            }
         }
         sim.step(tau_applied);
         r.steps = k + 1;

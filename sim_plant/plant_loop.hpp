@@ -7,6 +7,7 @@
 // simulated time brakes the arm (hinge motors hold it,
 // gravity still compensated), reports it in PlantStatus (State 2, fault bit) and recovers only on an
 // explicit reset: an EmergencyStop frame with Active = 0. EmergencyStop with Active = 1 brakes at once.
+// With lcm_url set, the plant's ground truth goes out on LCM every step (encoded into a fixed buffer).
 #pragma once
 
 #include <csignal>
@@ -35,6 +36,7 @@ struct PlantConfig {
     double lockstep_wait_ms = 500.0;   // wall time to wait for the command of one step in lock-step
     double startup_wait_s = 30.0;      // lock-step: wall time for a controller to answer the first state
     bool gravity_compensation = true;
+    const char *lcm_url = nullptr;     // publish varimp_ground_truth_t on VARIMP_GROUND_TRUTH every step; NULL: off
 };
 
 struct PlantReport {

@@ -25,12 +25,14 @@ void on_signal(int) { running = 0; }
 void usage(FILE *out)
 {
     std::fprintf(out,
-                 "usage: varimp_plant --can URI [--lockstep] [--duration-s S] [--watchdog-ms MS] [--urdf FILE]\n"
+                 "usage: varimp_plant --can URI [--lockstep] [--duration-s S] [--watchdog-ms MS] [--lcm URL] [--urdf FILE]\n"
                  "       varimp_plant --urdf FILE            (check a URDF and exit)\n"
                  "  --can URI         CAN link: %s\n"
                  "  --lockstep        wait for the command of each state before stepping (default: real time, 1 kHz)\n"
                  "  --duration-s S    simulated time to run (default 10)\n"
                  "  --watchdog-ms MS  brake after MS of simulated time without a valid command (default 3)\n"
+                 "  --lcm URL         publish the ground truth (varimp_ground_truth_t, channel VARIMP_GROUND_TRUTH)\n"
+                 "                    every step, e.g. udpm://239.255.76.67:7667?ttl=0 (default: off)\n"
                  "  --urdf FILE       the robot (default %s); alone: load it as the plant would\n"
                  "                    (urdfdom; serial chain, limits, inertias, TCP link 'panda_tcp'), print it, exit\n"
                  "The arm starts at rest at q0 = (0, -0.3, 0, -2.2, 0, 1.9, 0.785) rad, gravity compensated.\n"
@@ -64,6 +66,7 @@ int main(int argc, char **argv)
                                      {"duration-s", required_argument, nullptr, 'd'},
                                      {"watchdog-ms", required_argument, nullptr, 'w'},
                                      {"urdf", required_argument, nullptr, 'u'},
+                                     {"lcm", required_argument, nullptr, 'm'},
                                      {"help", no_argument, nullptr, 'h'},
                                      {nullptr, 0, nullptr, 0}};
     const char *uri = nullptr, *urdf_path = nullptr;
@@ -75,6 +78,7 @@ int main(int argc, char **argv)
         case 'c': uri = optarg; break;
         case 'l': cfg.lockstep = true; break;
         case 'u': urdf_path = optarg; break;
+        case 'm': cfg.lcm_url = optarg; break;
         case 'd':
             if (vi_parse_double("varimp_plant", "--duration-s", optarg, 1e-3, 1e6, &cfg.duration_s)) return 2;
             break;

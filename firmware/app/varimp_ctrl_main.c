@@ -1,5 +1,5 @@
 /* varimp_ctrl: the controller process. Until the control modes land (issue 6) it runs a trivial joint-
- * damping law on the bus: for every accepted JointState k it sends TorqueCommand tau = -B dq answering k
+ * damping law on the bus: for every accepted JointState k it sends TorqueCommand tau = offset - B dq answering k
  * (StateStep = k), on top of the plant's gravity compensation, and CtrlStatus every 10 states. */
 #define _GNU_SOURCE
 #include <errno.h>
@@ -30,6 +30,7 @@ static void usage(FILE *out)
             "  --steps N           stop after answering N distinct joint states (default: no limit)\n"
             "  --duration-s S      stop after S seconds of wall time (default: no limit)\n"
             "  --idle-exit-s S     stop when no joint state came for S seconds after the first (default: wait)\n"
+            "  --offset J:NM       add a constant torque NM [Nm] on joint J (1..7), repeatable (default: none)\n"
             "Answers every JointState k with TorqueCommand tau = -B dq, StateStep = k (lock-step or real time:\n"
             "the plant decides). Prints a JSON summary at the end.\n",
             vi_can_uri_help());
@@ -49,10 +50,12 @@ int main(int argc, char **argv)
                                             {"steps", required_argument, NULL, 'n'},
                                             {"duration-s", required_argument, NULL, 'd'},
                                             {"idle-exit-s", required_argument, NULL, 'i'},
+                                            {"offset", required_argument, NULL, 'o'},
                                             {"help", no_argument, NULL, 'h'},
                                             {NULL, 0, NULL, 0}};
     const char *uri = NULL;
     double damping = 5.0, duration_s = -1.0, idle_exit_s = -1.0;
+    double offset_Nm[DOF] = {0};
     long max_steps = -1;
     int c;
     while ((c = getopt_long(argc, argv, "h", options, NULL)) != -1) {
@@ -62,6 +65,18 @@ int main(int argc, char **argv)
         case 'n': if (vi_parse_long("varimp_ctrl", "--steps", optarg, 1, 1000000000L, &max_steps)) return 2; break;
         case 'd': if (vi_parse_double("varimp_ctrl", "--duration-s", optarg, 1e-3, 1e6, &duration_s)) return 2; break;
         case 'i': if (vi_parse_double("varimp_ctrl", "--idle-exit-s", optarg, 1e-3, 1e6, &idle_exit_s)) return 2; break;
+        case 'o': {
+            char *colon = strchr(optarg, ':');
+            long joint;
+            double nm;
+            if (!colon) { fprintf(stderr, "varimp_ctrl: --offset must be JOINT:NM, e.g. 1:2.5, got '%s'\n", optarg); return 2; }
+            *colon = '\0';
+            if (vi_parse_long("varimp_ctrl", "--offset joint", optarg, 1, DOF, &joint) ||
+                vi_parse_double("varimp_ctrl", "--offset torque", colon + 1, -87.0, 87.0, &nm))
+                return 2;
+            offset_Nm[joint - 1] = nm;
+            break;
+        }
         case 'h': usage(stdout); return 0;
         default: usage(stderr); return 2;
         }
@@ -107,7 +122,7 @@ int main(int argc, char **argv)
         if (vi_frame_accept(&rx, &f, &m, v) != VI_OK || m != js) continue;
         last_state_s = now_s();
         double out[VI_DBC_MAX_SIGNALS] = {0};
-        for (int i = 0; i < DOF; ++i) out[tau[i]] = -(i < 4 ? damping : damping / 5.0) * v[qd[i]];
+        for (int i = 0; i < DOF; ++i) out[tau[i]] = offset_Nm[i] - (i < 4 ? damping : damping / 5.0) * v[qd[i]];
         out[tc_step] = v[js_step];
         out[tc_mode] = 1;
         vi_can_frame cmd;

@@ -36,3 +36,50 @@ def test_c_publisher_python_subscriber():
         assert m.tank_energy_J == 0.5 + 0.001 * k
         assert m.step_time_us == pytest.approx(k * 0.25, abs=0)
         assert list(m.O_quat_EE) == [1.0, 0.0, 0.0, 0.0]
+
+
+def test_plant_ground_truth_every_step():
+    """The plant publishes its ground truth each step of a lock-step run; the TCP pose it derives from the
+    URDF equals the firmware's DH kinematics, and its TCP twist matches the motion between steps."""
+    from conftest import BIN
+    from varimp import ground_truth_t
+
+    lc = lcm.LCM(URL)
+    got = []
+    sub = lc.subscribe("VARIMP_GROUND_TRUTH", lambda channel, data: got.append(ground_truth_t.decode(data)))
+    sub.set_queue_capacity(5000)
+    plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", "udpmc", "--lockstep", "--duration-s", "1",
+                              "--lcm", URL], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    ctrl = subprocess.Popen([str(BIN / "varimp_ctrl"), "--can", "udpmc", "--idle-exit-s", "2", "--offset", "1:4",
+                             "--offset", "4:-3"],
+                            stdout=subprocess.PIPE, text=True)
+    try:
+        while plant.poll() is None or lc.handle_timeout(200) > 0:
+            lc.handle_timeout(50)
+        assert plant.wait(timeout=60) == 0, plant.stderr.read()
+        ctrl.wait(timeout=60)
+    finally:
+        for p in (plant, ctrl):
+            if p.poll() is None:
+                p.kill()
+        lc.unsubscribe(sub)
+    steps = [m.step for m in got]
+    assert steps == list(range(1000))
+    q0 = [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]
+    assert list(got[0].q_rad) == pytest.approx(q0, abs=1e-12)
+    fk = subprocess.run([str(BIN / "varimp_math"), "fk", "--tcp"], input=" ".join(map(repr, q0)) + "\n",
+                        capture_output=True, text=True, check=True).stdout.split()
+    assert list(got[0].O_p_TCP_m) == pytest.approx([float(v) for v in fk[:3]], abs=1e-9)
+    for m in got:
+        assert sum(c * c for c in m.O_quat_TCP) == pytest.approx(1.0, abs=1e-12)
+        assert m.sim_time_s == pytest.approx(1e-3 * m.step, abs=1e-12)
+    # the twist against the finite difference of the TCP positions (the arm moves under the damping law)
+    assert max(abs(v) for m in got for v in m.O_v_TCP[:3]) > 0.05   # it moves: joints 1 and 4 are pushed
+    # ODE steps semi-implicitly: the displacement over a step follows the velocity at its end, up to the
+    # curvature of the path within one step (a frame or sign error would show as ~0.05 m/s)
+    worst = 0.0
+    for a, b in zip(got[100:900], got[101:901]):
+        v_fd = [(pb - pa) / 1e-3 for pa, pb in zip(a.O_p_TCP_m, b.O_p_TCP_m)]
+        worst = max(worst, max(abs(f - v) for f, v in zip(v_fd, b.O_v_TCP[:3])))
+    print(f"TCP twist against the finite difference of TCP positions: worst {worst:.1e} m/s")
+    assert worst < 1e-3
