@@ -125,7 +125,7 @@ add_executable(varimp_ctrl firmware/app/varimp_ctrl_main.c)
 target_link_libraries(varimp_ctrl PRIVATE varimp_io varimp_protocol varimp_lcmtypes)
 target_compile_options(varimp_ctrl PRIVATE ${VARIMP_STRICT})
 
-add_library(varimp_sim STATIC sim_plant/arm_model.cpp sim_plant/ode_arm.cpp sim_plant/plant_loop.cpp)
+add_library(varimp_sim STATIC sim_plant/arm_model.cpp sim_plant/ode_arm.cpp sim_plant/plant_loop.cpp sim_plant/door.cpp)
 target_include_directories(varimp_sim PUBLIC sim_plant)
 target_link_libraries(varimp_sim PUBLIC varimp_io varimp_protocol varimp_lcmtypes PkgConfig::ODE urdfdom::urdfdom_model Eigen3::Eigen)
 target_compile_options(varimp_sim PRIVATE ${VARIMP_STRICT})

@@ -32,6 +32,8 @@ public:
     double kinetic_energy_J() const;
     double potential_energy_J() const;  // sum m g z of the link COMs
     const ArmModel &arm() const { return arm_; }
+    dWorldID world() const { return world_; }
+    dBodyID body(int i) const { return body_[i]; }
     double dt_s() const { return dt_s_; }
 
 private:

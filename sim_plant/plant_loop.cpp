@@ -102,6 +102,12 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
     if (!map_frames(f, arm.dof, error)) return false;
     OdeArm sim;
     if (!sim.init(arm, cfg.q0_rad, cfg.dt_s, 9.81, error)) return false;
+    Door door;
+    if (cfg.door) {
+        Eigen::Isometry3d T[kMaxJoints], tcp;
+        arm_fk(arm, cfg.q0_rad, T, tcp);
+        if (!door.init(sim.world(), sim.body(arm.dof - 1), tcp.translation(), cfg.door_params, error)) return false;
+    }
     vi_frame_rx rx;
     vi_frame_rx_init(&rx, 16, 8);
     r = PlantReport{};
@@ -231,12 +237,17 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
                 gt.tau_cmd_Nm[i] = tau_applied[i] - g[i];
             }
             tcp_state(arm, q, dq, gt);
+            if (cfg.door) {
+                gt.door_angle_rad = door.angle_rad();
+                gt.door_rate_rad_s = door.rate_rad_s();
+            }
             const int n = varimp_ground_truth_t_encode(gt_buf, 0, sizeof gt_buf, &gt);
             if (n < 0 || lcm_publish(lcm.lcm, "VARIMP_GROUND_TRUTH", gt_buf, static_cast<unsigned>(n)) != 0) {
                 error = "publishing the ground truth on LCM failed";
                 return false;
             }
         }
+        if (cfg.door) door.apply(static_cast<double>(k) * cfg.dt_s);
         sim.step(tau_applied);
         r.steps = k + 1;
     }

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "arm_model.hpp"
+#include "door.hpp"
 
 extern "C" {
 #include "io/can_link.h"
@@ -37,6 +38,8 @@ struct PlantConfig {
     double startup_wait_s = 30.0;      // lock-step: wall time for a controller to answer the first state
     bool gravity_compensation = true;
     const char *lcm_url = nullptr;     // publish varimp_ground_truth_t on VARIMP_GROUND_TRUTH every step; NULL: off
+    bool door = false;                 // the door scene, its handle grasped at the start TCP
+    DoorParams door_params{};
 };
 
 struct PlantReport {

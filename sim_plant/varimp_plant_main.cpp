@@ -33,6 +33,11 @@ void usage(FILE *out)
                  "  --watchdog-ms MS  brake after MS of simulated time without a valid command (default 3)\n"
                  "  --lcm URL         publish the ground truth (varimp_ground_truth_t, channel VARIMP_GROUND_TRUTH)\n"
                  "                    every step, e.g. udpm://239.255.76.67:7667?ttl=0 (default: off)\n"
+                 "  --door            the door scene: a hinged door whose handle the TCP grasps at the start; closed,\n"
+                 "                    the panel runs from the hinge along -y to the handle; it opens towards -x\n"
+                 "  --door-radius M   hinge to handle [m] (default 0.3)   --door-mass KG (default 3)\n"
+                 "  --door-friction NM  hinge friction [Nm] (default 0.05)  --door-spring NM_RAD closing spring (0)\n"
+                 "  --hinge-offset DX,DY  hinge off its nominal place [m] (default 0,0)\n"
                  "  --urdf FILE       the robot (default %s); alone: load it as the plant would\n"
                  "                    (urdfdom; serial chain, limits, inertias, TCP link 'panda_tcp'), print it, exit\n"
                  "The arm starts at rest at q0 = (0, -0.3, 0, -2.2, 0, 1.9, 0.785) rad, gravity compensated.\n"
@@ -67,6 +72,12 @@ int main(int argc, char **argv)
                                      {"watchdog-ms", required_argument, nullptr, 'w'},
                                      {"urdf", required_argument, nullptr, 'u'},
                                      {"lcm", required_argument, nullptr, 'm'},
+                                     {"door", no_argument, nullptr, 'D'},
+                                     {"door-radius", required_argument, nullptr, 'R'},
+                                     {"door-mass", required_argument, nullptr, 'M'},
+                                     {"door-friction", required_argument, nullptr, 'F'},
+                                     {"door-spring", required_argument, nullptr, 'S'},
+                                     {"hinge-offset", required_argument, nullptr, 'O'},
                                      {"help", no_argument, nullptr, 'h'},
                                      {nullptr, 0, nullptr, 0}};
     const char *uri = nullptr, *urdf_path = nullptr;
@@ -79,6 +90,20 @@ int main(int argc, char **argv)
         case 'l': cfg.lockstep = true; break;
         case 'u': urdf_path = optarg; break;
         case 'm': cfg.lcm_url = optarg; break;
+        case 'D': cfg.door = true; break;
+        case 'R': if (vi_parse_double("varimp_plant", "--door-radius", optarg, 0.05, 2.0, &cfg.door_params.radius_m)) return 2; break;
+        case 'M': if (vi_parse_double("varimp_plant", "--door-mass", optarg, 0.1, 100.0, &cfg.door_params.mass_kg)) return 2; break;
+        case 'F': if (vi_parse_double("varimp_plant", "--door-friction", optarg, 0.0, 50.0, &cfg.door_params.friction_Nm)) return 2; break;
+        case 'S': if (vi_parse_double("varimp_plant", "--door-spring", optarg, 0.0, 500.0, &cfg.door_params.spring_Nm_rad)) return 2; break;
+        case 'O': {
+            char *comma = std::strchr(optarg, ',');
+            if (!comma) { std::fprintf(stderr, "varimp_plant: --hinge-offset must be DX,DY [m], got '%s'\n", optarg); return 2; }
+            *comma = '\0';
+            if (vi_parse_double("varimp_plant", "--hinge-offset x", optarg, -0.5, 0.5, &cfg.door_params.hinge_offset_m[0]) ||
+                vi_parse_double("varimp_plant", "--hinge-offset y", comma + 1, -0.5, 0.5, &cfg.door_params.hinge_offset_m[1]))
+                return 2;
+            break;
+        }
         case 'd':
             if (vi_parse_double("varimp_plant", "--duration-s", optarg, 1e-3, 1e6, &cfg.duration_s)) return 2;
             break;

@@ -83,3 +83,44 @@ def test_plant_ground_truth_every_step():
         worst = max(worst, max(abs(f - v) for f, v in zip(v_fd, b.O_v_TCP[:3])))
     print(f"TCP twist against the finite difference of TCP positions: worst {worst:.1e} m/s")
     assert worst < 1e-3
+
+
+def test_door_handle_follows_the_hinge_arc():
+    """The door scene: the TCP grasps the handle; pushed by the controller, the handle stays on the hinge
+    arc within 1 mm, and the door angle in ground truth matches the handle pose."""
+    import math
+
+    from conftest import BIN
+    from varimp import ground_truth_t
+
+    lc = lcm.LCM(URL)
+    got = []
+    sub = lc.subscribe("VARIMP_GROUND_TRUTH", lambda channel, data: got.append(ground_truth_t.decode(data)))
+    sub.set_queue_capacity(10000)
+    radius = 0.3
+    plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", "udpmc", "--lockstep", "--duration-s", "4", "--lcm",
+                              URL, "--door", "--door-radius", str(radius)], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
+    ctrl = subprocess.Popen([str(BIN / "varimp_ctrl"), "--can", "udpmc", "--idle-exit-s", "2", "--offset", "2:-4",
+                             "--offset", "4:4"], stdout=subprocess.PIPE, text=True)
+    try:
+        while plant.poll() is None or lc.handle_timeout(200) > 0:
+            lc.handle_timeout(50)
+        assert plant.wait(timeout=60) == 0, plant.stderr.read()
+        ctrl.wait(timeout=60)
+    finally:
+        for p in (plant, ctrl):
+            if p.poll() is None:
+                p.kill()
+        lc.unsubscribe(sub)
+    assert [m.step for m in got] == list(range(4000))
+    hinge = (got[0].O_p_TCP_m[0], got[0].O_p_TCP_m[1] + radius)   # closed: the panel runs along -y
+    radius_err = angle_err = 0.0
+    for m in got:
+        dx, dy = m.O_p_TCP_m[0] - hinge[0], m.O_p_TCP_m[1] - hinge[1]
+        radius_err = max(radius_err, abs(math.hypot(dx, dy) - radius))
+        angle_err = max(angle_err, abs(math.atan2(-dx, -dy) - m.door_angle_rad))
+    print(f"door: opened to {got[-1].door_angle_rad:.3f} rad; handle off the arc by at most {1e3 * radius_err:.4f} mm; "
+          f"angle against the handle pose {angle_err:.1e} rad")
+    assert got[-1].door_angle_rad > 0.2          # it opened
+    assert radius_err < 1e-3 and angle_err < 1e-3
