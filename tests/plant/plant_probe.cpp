@@ -6,7 +6,8 @@
 //                                         (passive, no friction, no compensation)
 //   hold SECONDS q1..q7                -> max |q(t) - q0| [rad] with gravity compensation, zero command
 //   cross6 SECONDS TAU6 q1..q7         -> max |q6 step| [rad], final q6 (joint 6 pushed by TAU6 [Nm])
-//   bench STEPS q1..q7                 -> plant steps per second (1 ms steps, gravity compensation computed)
+//   bench STEPS DOOR q1..q7            -> plant steps per second (1 ms steps, gravity compensation computed;
+//                                         DOOR 1: with the door scene grasped at the start TCP)
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "arm_model.hpp"
+#include "door.hpp"
 #include "ode_arm.hpp"
 
 using namespace varimp;
@@ -94,9 +96,19 @@ int main(int argc, char **argv)
                 std::memcpy(prev, q, sizeof q);
             }
             std::printf("%.17g %.17g", worst, q[5]);
-        } else if (cmd == "bench" && (int)v.size() == 1 + n) {
+        } else if (cmd == "bench" && (int)v.size() == 2 + n) {
             OdeArm sim;
-            if (!sim.init(arm, v.data() + 1, 1e-3, g, err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+            if (!sim.init(arm, v.data() + 2, 1e-3, g, err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+            Door door;
+            const bool with_door = v[1] > 0.5;
+            if (with_door) {
+                Eigen::Isometry3d T[kMaxJoints], tcp;
+                arm_fk(arm, v.data() + 2, T, tcp);
+                if (!door.init(sim.world(), sim.body(n - 1), tcp.translation(), DoorParams{}, err)) {
+                    std::fprintf(stderr, "%s\n", err.c_str());
+                    return 1;
+                }
+            }
             double q[kMaxJoints], tau[kMaxJoints];
             timespec t0, t1;
             clock_gettime(CLOCK_MONOTONIC, &t0);
@@ -105,6 +117,7 @@ int main(int argc, char **argv)
                 sim.state(q, nullptr);
                 arm_gravity(arm, q, g, tau);
                 tau[0] += 0.5 * std::sin(1e-3 * (double)k);
+                if (with_door) door.apply(1e-3 * (double)k);
                 sim.step(tau);
             }
             clock_gettime(CLOCK_MONOTONIC, &t1);
