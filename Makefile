@@ -44,7 +44,7 @@ test-bus:
 	@echo "== bus tests: udp_multicast and LCM udpm in a network namespace"
 	@tests/run_isolated.sh --netns -- $(VENV_PY) -m pytest -q -p no:cacheprovider --color=no tests/bus -m "not socketcan"
 	@echo "== bus tests: SocketCAN vcan0 (User-Mode Linux unless the host has vcan), udp_multicast, LCM udpm"
-	@tests/run_isolated.sh --vcan -- $(VENV_PY) -m pytest -q -p no:cacheprovider --color=no tests/bus
+	@tests/run_isolated.sh --vcan -- $(VENV_PY) -m pytest -q -p no:cacheprovider --color=no tests/bus -m "not netns_only"
 
 bench: build
 	@mkdir -p out/bench

@@ -25,6 +25,7 @@ URIS = {"socketcan": "socketcan:vcan0", "udpmc": f"udpmc:{GROUP}:{PORT}"}
 
 def pytest_configure(config):
     config.addinivalue_line("markers", "socketcan: needs a real SocketCAN vcan0")
+    config.addinivalue_line("markers", "netns_only: needs the host kernel's networking (lossless at 1 kHz)")
     if not os.environ.get("VARIMP_ISOLATION"):
         pytest.exit("tests/bus send multicast and CAN traffic: run them through tests/run_isolated.sh "
                     "(make test-bus), never in the machine's own network namespace", returncode=2)

@@ -12,13 +12,7 @@ COUNT = 300
 
 
 def assert_every_step(steps, n):
-    """All n steps in a network namespace; inside UML, whose one CPU runs the plant, the controller and
-    this subscriber, a Python subscriber may drop a burst of datagrams: there at least 95 %, in order."""
-    import os
-    if os.environ.get("VARIMP_ISOLATION") == "netns":
-        assert steps == list(range(n))
-    else:
-        assert steps == sorted(set(steps)) and steps[0] == 0 and steps[-1] == n - 1 and len(steps) >= 0.95 * n
+    assert steps == list(range(n))
 
 
 def test_c_publisher_python_subscriber():
@@ -48,6 +42,10 @@ def test_c_publisher_python_subscriber():
         assert list(m.O_quat_EE) == [1.0, 0.0, 0.0, 0.0]
 
 
+# The plant tests below need every ground-truth message of a 1 kHz lock-step run. Inside UML one CPU runs
+# the plant, the controller and this Python subscriber, which then drops bursts of datagrams (5-7 % seen),
+# so they run in the network-namespace suite only (make test-bus selects them with -m).
+@pytest.mark.netns_only
 def test_plant_ground_truth_every_step():
     """The plant publishes its ground truth each step of a lock-step run; the TCP pose it derives from the
     URDF equals the firmware's DH kinematics, and its TCP twist matches the motion between steps."""
@@ -96,6 +94,7 @@ def test_plant_ground_truth_every_step():
     assert worst < 1e-3
 
 
+@pytest.mark.netns_only
 def test_door_handle_follows_the_hinge_arc():
     """The door scene: the TCP grasps the handle; pushed by the controller, the handle stays on the hinge
     arc within 1 mm, and the door angle in ground truth matches the handle pose."""
