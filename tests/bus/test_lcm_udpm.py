@@ -4,7 +4,7 @@ import subprocess
 import lcm
 import pytest
 
-from conftest import TESTBIN
+from conftest import BIN, TESTBIN
 from varimp import telemetry_t
 
 URL = "udpm://239.255.76.67:7667?ttl=0"
@@ -13,6 +13,31 @@ COUNT = 300
 
 def assert_every_step(steps, n):
     assert steps == list(range(n))
+
+def run_plant_collect(plant_args, ctrl_args, capacity):
+    """Runs varimp_plant (lock-step, udpmc, ground truth on LCM) with varimp_ctrl; returns the messages."""
+    from varimp import ground_truth_t
+
+    lc = lcm.LCM(URL)
+    got = []
+    sub = lc.subscribe("VARIMP_GROUND_TRUTH", lambda channel, data: got.append(ground_truth_t.decode(data)))
+    sub.set_queue_capacity(capacity)
+    plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", "udpmc", "--lockstep", "--lcm", URL, *plant_args],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    ctrl = subprocess.Popen([str(BIN / "varimp_ctrl"), "--can", "udpmc", "--idle-exit-s", "2", *ctrl_args],
+                            stdout=subprocess.PIPE, text=True)
+    try:
+        while plant.poll() is None or lc.handle_timeout(200) > 0:
+            lc.handle_timeout(50)
+        assert plant.wait(timeout=60) == 0, plant.stderr.read()
+        ctrl.wait(timeout=60)
+    finally:
+        for p in (plant, ctrl):
+            if p.poll() is None:
+                p.kill()
+        lc.unsubscribe(sub)
+    return got
+
 
 
 def test_c_publisher_python_subscriber():
@@ -49,28 +74,7 @@ def test_c_publisher_python_subscriber():
 def test_plant_ground_truth_every_step():
     """The plant publishes its ground truth each step of a lock-step run; the TCP pose it derives from the
     URDF equals the firmware's DH kinematics, and its TCP twist matches the motion between steps."""
-    from conftest import BIN
-    from varimp import ground_truth_t
-
-    lc = lcm.LCM(URL)
-    got = []
-    sub = lc.subscribe("VARIMP_GROUND_TRUTH", lambda channel, data: got.append(ground_truth_t.decode(data)))
-    sub.set_queue_capacity(5000)
-    plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", "udpmc", "--lockstep", "--duration-s", "1",
-                              "--lcm", URL], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    ctrl = subprocess.Popen([str(BIN / "varimp_ctrl"), "--can", "udpmc", "--idle-exit-s", "2", "--offset", "1:4",
-                             "--offset", "4:-3"],
-                            stdout=subprocess.PIPE, text=True)
-    try:
-        while plant.poll() is None or lc.handle_timeout(200) > 0:
-            lc.handle_timeout(50)
-        assert plant.wait(timeout=60) == 0, plant.stderr.read()
-        ctrl.wait(timeout=60)
-    finally:
-        for p in (plant, ctrl):
-            if p.poll() is None:
-                p.kill()
-        lc.unsubscribe(sub)
+    got = run_plant_collect(["--duration-s", "1"], ["--offset", "1:4", "--offset", "4:-3"], 5000)
     assert_every_step([m.step for m in got], 1000)
     q0 = [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]
     assert list(got[0].q_rad) == pytest.approx(q0, abs=1e-12)
@@ -86,8 +90,6 @@ def test_plant_ground_truth_every_step():
     # curvature of the path within one step (a frame or sign error would show as ~0.05 m/s)
     worst = 0.0
     for a, b in zip(got[100:900], got[101:901]):
-        if b.step != a.step + 1:
-            continue
         v_fd = [(pb - pa) / 1e-3 for pa, pb in zip(a.O_p_TCP_m, b.O_p_TCP_m)]
         worst = max(worst, max(abs(f - v) for f, v in zip(v_fd, b.O_v_TCP[:3])))
     print(f"TCP twist against the finite difference of TCP positions: worst {worst:.1e} m/s")
@@ -100,29 +102,9 @@ def test_door_handle_follows_the_hinge_arc():
     arc within 1 mm, and the door angle in ground truth matches the handle pose."""
     import math
 
-    from conftest import BIN
-    from varimp import ground_truth_t
-
-    lc = lcm.LCM(URL)
-    got = []
-    sub = lc.subscribe("VARIMP_GROUND_TRUTH", lambda channel, data: got.append(ground_truth_t.decode(data)))
-    sub.set_queue_capacity(10000)
     radius = 0.3
-    plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", "udpmc", "--lockstep", "--duration-s", "4", "--lcm",
-                              URL, "--door", "--door-radius", str(radius)], stdout=subprocess.PIPE,
-                             stderr=subprocess.PIPE, text=True)
-    ctrl = subprocess.Popen([str(BIN / "varimp_ctrl"), "--can", "udpmc", "--idle-exit-s", "2", "--offset", "2:-4",
-                             "--offset", "4:4"], stdout=subprocess.PIPE, text=True)
-    try:
-        while plant.poll() is None or lc.handle_timeout(200) > 0:
-            lc.handle_timeout(50)
-        assert plant.wait(timeout=60) == 0, plant.stderr.read()
-        ctrl.wait(timeout=60)
-    finally:
-        for p in (plant, ctrl):
-            if p.poll() is None:
-                p.kill()
-        lc.unsubscribe(sub)
+    got = run_plant_collect(["--duration-s", "4", "--door", "--door-radius", str(radius)],
+                            ["--offset", "2:-4", "--offset", "4:4"], 10000)
     assert_every_step([m.step for m in got], 4000)
     hinge = (got[0].O_p_TCP_m[0], got[0].O_p_TCP_m[1] + radius)   # closed: the panel runs along -y
     radius_err = angle_err = 0.0
