@@ -30,6 +30,7 @@ pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
+find_package(tomlplusplus 3.3 REQUIRED)
 
 # ---- LCM (PyPI lcm 1.5.3 in the venv: lcm-gen, headers, static library) ----
 execute_process(COMMAND "${VARIMP_PYTHON}" -c "import sysconfig; print(sysconfig.get_paths()['purelib'])"
@@ -125,9 +126,12 @@ add_executable(varimp_ctrl firmware/app/varimp_ctrl_main.c)
 target_link_libraries(varimp_ctrl PRIVATE varimp_io varimp_protocol varimp_lcmtypes)
 target_compile_options(varimp_ctrl PRIVATE ${VARIMP_STRICT})
 
-add_library(varimp_sim STATIC sim_plant/arm_model.cpp sim_plant/ode_arm.cpp sim_plant/plant_loop.cpp sim_plant/door.cpp)
+add_library(varimp_sim STATIC sim_plant/arm_model.cpp sim_plant/ode_arm.cpp sim_plant/plant_loop.cpp sim_plant/door.cpp
+  sim_plant/scene.cpp sim_plant/scene_world.cpp sim_plant/virtual_field.cpp sim_plant/surface_contact.cpp
+  sim_plant/human_operator.cpp sim_plant/joint_friction.cpp)
 target_include_directories(varimp_sim PUBLIC sim_plant)
-target_link_libraries(varimp_sim PUBLIC varimp_io varimp_protocol varimp_lcmtypes PkgConfig::ODE urdfdom::urdfdom_model Eigen3::Eigen)
+target_link_libraries(varimp_sim PUBLIC varimp_io varimp_protocol varimp_lcmtypes PkgConfig::ODE urdfdom::urdfdom_model Eigen3::Eigen
+  tomlplusplus::tomlplusplus)
 target_compile_options(varimp_sim PRIVATE ${VARIMP_STRICT})
 
 add_executable(plant_probe tests/plant/plant_probe.cpp)

@@ -28,9 +28,13 @@ bool Door::init(dWorldID world, dBodyID hand, const Eigen::Vector3d &handle_m, c
     dJointSetHingeAxis(hinge_joint_, 0, 0, -1);  // positive angle: the handle turns from -y towards -x
     dJointSetHingeParam(hinge_joint_, dParamVel, 0.0);
     dJointSetHingeParam(hinge_joint_, dParamFMax, p.friction_Nm);
+    // the frame: the door cannot close past 0; it opens up to 2.5 rad
+    dJointSetHingeParam(hinge_joint_, dParamLoStop, 0.0);
+    dJointSetHingeParam(hinge_joint_, dParamHiStop, 2.5);
     grasp_ = dJointCreateBall(world, nullptr);
     dJointAttach(grasp_, hand, panel_);
     dJointSetBallAnchor(grasp_, handle_m.x(), handle_m.y(), handle_m.z());
+    dJointSetFeedback(grasp_, &feedback_);
     return true;
 }
 

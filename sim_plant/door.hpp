@@ -3,7 +3,8 @@
 // torque limit), an optional closing spring, and an external intervention: a resisting torque on the
 // door over a time window. The door is placed so that its handle is at the TCP at the start: closed, the
 // panel runs from the hinge along -y to the handle; the hinge can sit off that nominal place (the
-// paper's position uncertainty). Angle 0 = closed, positive = opening towards -x.
+// paper's position uncertainty). Angle 0 = closed (the frame stops it there), positive = opening towards
+// -x, up to 2.5 rad.
 #pragma once
 
 #include <string>
@@ -33,6 +34,8 @@ public:
     double rate_rad_s() const;
     Eigen::Vector3d hinge_m() const { return hinge_; }
     double applied_Nm() const { return applied_; }
+    // Force the handle exerts on the hand [N, O frame] during the last step (ODE joint feedback).
+    Eigen::Vector3d hand_force_N() const { return Eigen::Vector3d(feedback_.f1[0], feedback_.f1[1], feedback_.f1[2]); }
 
 private:
     DoorParams p_{};
@@ -40,6 +43,7 @@ private:
     dJointID hinge_joint_ = nullptr, grasp_ = nullptr;
     Eigen::Vector3d hinge_ = Eigen::Vector3d::Zero();
     double applied_ = 0.0;
+    dJointFeedback feedback_{};
 };
 
 }  // namespace varimp

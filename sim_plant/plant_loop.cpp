@@ -7,8 +7,11 @@
 
 #include <lcm/lcm.h>
 
+#include "joint_friction.hpp"
 #include "ode_arm.hpp"
+#include "scene_world.hpp"
 #include "varimp_ground_truth_t.h"
+#include "varimp_human_force_t.h"
 
 extern "C" {
 #include "common/vi_error.h"
@@ -26,10 +29,10 @@ double now_s()
 }
 
 struct Frames {
-    const vi_dbc_message *js, *tc, *ps, *es;
-    int q[kMaxJoints], qd[kMaxJoints], tau_j[kMaxJoints], tau[kMaxJoints];
-    int js_step, js_mode, tc_step, tc_mode, ps_state, ps_faults, ps_step, ps_age, es_active;
-    uint8_t js_counter = 0, ps_counter = 0;
+    const vi_dbc_message *js, *tc, *ps, *es, *ft;
+    int q[kMaxJoints], qd[kMaxJoints], tau_j[kMaxJoints], tau[kMaxJoints], wrench[6];
+    int js_step, js_mode, tc_step, tc_mode, ps_state, ps_faults, ps_step, ps_age, es_active, ft_source;
+    uint8_t js_counter = 0, ps_counter = 0, ft_counter = 0;
 };
 
 bool map_frames(Frames &f, int dof, std::string &error)
@@ -38,9 +41,12 @@ bool map_frames(Frames &f, int dof, std::string &error)
     f.tc = vi_dbc_find_name("TorqueCommand");
     f.ps = vi_dbc_find_name("PlantStatus");
     f.es = vi_dbc_find_name("EmergencyStop");
-    if (!f.js || !f.tc || !f.ps || !f.es || vi_signal_series(f.js, "Q", dof, f.q) || vi_signal_series(f.js, "Qd", dof, f.qd) ||
+    f.ft = vi_dbc_find_name("FtWrench");
+    static const char *wrench_names[6] = {"Fx", "Fy", "Fz", "Tx", "Ty", "Tz"};
+    for (int i = 0; f.ft && i < 6; ++i) f.wrench[i] = vi_dbc_signal_index(f.ft, wrench_names[i]);
+    if (!f.js || !f.tc || !f.ps || !f.es || !f.ft || vi_signal_series(f.js, "Q", dof, f.q) || vi_signal_series(f.js, "Qd", dof, f.qd) ||
         vi_signal_series(f.js, "TauJ", dof, f.tau_j) || vi_signal_series(f.tc, "Tau", dof, f.tau)) {
-        error = "the DBC lacks the JointState/TorqueCommand/PlantStatus/EmergencyStop signals this plant needs";
+        error = "the DBC lacks the JointState/TorqueCommand/PlantStatus/EmergencyStop/FtWrench signals this plant needs";
         return false;
     }
     f.js_step = vi_dbc_signal_index(f.js, "Step");
@@ -52,6 +58,9 @@ bool map_frames(Frames &f, int dof, std::string &error)
     f.ps_step = vi_dbc_signal_index(f.ps, "Step");
     f.ps_age = vi_dbc_signal_index(f.ps, "CmdAge");
     f.es_active = vi_dbc_signal_index(f.es, "Active");
+    f.ft_source = vi_dbc_signal_index(f.ft, "Source");
+    for (int i = 0; i < 6; ++i)
+        if (f.wrench[i] < 0) { error = "the DBC's FtWrench lacks Fx..Tz"; return false; }
     return true;
 }
 
@@ -85,6 +94,24 @@ void tcp_state(const ArmModel &arm, const double *q, const double *dq, varimp_gr
     gt.O_quat_TCP[3] = quat.z();
 }
 
+// The latest human_force_t from LCM (human.source = "lcm"), checked before it is used.
+struct LcmHuman {
+    varimp_human_force_t msg{};
+    bool fresh = false;
+    long accepted = 0, rejected = 0;
+};
+
+void on_human_force(const lcm_recv_buf_t *, const char *, const varimp_human_force_t *m, void *user)
+{
+    LcmHuman &h = *static_cast<LcmHuman *>(user);
+    bool ok = m->valid_for_ms > 0 && m->valid_for_ms <= 10000;
+    for (int i = 0; i < 3; ++i) ok = ok && std::isfinite(m->O_F_N[i]) && std::isfinite(m->O_T_Nm[i]);
+    if (!ok) { h.rejected++; return; }
+    h.msg = *m;
+    h.fresh = true;
+    h.accepted++;
+}
+
 struct Lcm {
     lcm_t *lcm = nullptr;
     ~Lcm()
@@ -101,13 +128,15 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
     Frames f{};
     if (!map_frames(f, arm.dof, error)) return false;
     OdeArm sim;
-    if (!sim.init(arm, cfg.q0_rad, cfg.dt_s, 9.81, error)) return false;
-    Door door;
-    if (cfg.door) {
+    const Scene &scene = cfg.scene;
+    if (!sim.init(arm, scene.q0_rad, cfg.dt_s, 9.81, error)) return false;
+    SceneWorld world;
+    {
         Eigen::Isometry3d T[kMaxJoints], tcp;
-        arm_fk(arm, cfg.q0_rad, T, tcp);
-        if (!door.init(sim.world(), sim.body(arm.dof - 1), tcp.translation(), cfg.door_params, error)) return false;
+        arm_fk(arm, scene.q0_rad, T, tcp);
+        if (!world.init(scene, sim, tcp.translation(), error)) return false;
     }
+    const HumanSource source = scene.human.source;
     vi_frame_rx rx;
     vi_frame_rx_init(&rx, 16, 8);
     r = PlantReport{};
@@ -116,8 +145,13 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
         error = std::string("cannot open LCM at '") + cfg.lcm_url + "' (udpm needs a multicast route)";
         return false;
     }
+    LcmHuman lcm_human;
+    if (source == HumanSource::Lcm) {
+        if (!lcm.lcm) { error = "human.source = \"lcm\" needs an LCM URL (--lcm)"; return false; }
+        varimp_human_force_t_subscribe(lcm.lcm, "VARIMP_HUMAN_FORCE", on_human_force, &lcm_human);
+    }
     static uint8_t gt_buf[4096];  // ground truth encoded here: no allocation in the loop
-    const long steps = std::lround(cfg.duration_s / cfg.dt_s);
+    const long steps = std::lround(scene.duration_s / cfg.dt_s);
     const long watchdog_steps = std::max(1L, std::lround(cfg.watchdog_ms * 1e-3 / cfg.dt_s));
     double tau_cmd[kMaxJoints] = {0}, tau_applied[kMaxJoints] = {0};
     bool braking = false;
@@ -136,15 +170,33 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
 
     for (long k = 0; k < steps && *running; ++k) {
         double q[kMaxJoints], dq[kMaxJoints], v[VI_DBC_MAX_SIGNALS] = {0};
+        const double t = static_cast<double>(k) * cfg.dt_s;
         sim.state(q, dq);
+        varimp_ground_truth_t gt{};
+        tcp_state(arm, q, dq, gt);
+        const Eigen::Vector3d p_tcp(gt.O_p_TCP_m), v_tcp(gt.O_v_TCP);
+        if (lcm_human.fresh) {  // an LCM message read last step holds for its own validity time
+            lcm_human.fresh = false;
+            Eigen::Matrix<double, 6, 1> w;
+            w << lcm_human.msg.O_F_N[0], lcm_human.msg.O_F_N[1], lcm_human.msg.O_F_N[2], lcm_human.msg.O_T_Nm[0],
+                lcm_human.msg.O_T_Nm[1], lcm_human.msg.O_T_Nm[2];
+            world.set_external_human(w, now_s() + 1e-3 * lcm_human.msg.valid_for_ms);
+        }
+        const SceneWrenches wr = world.evaluate(t, p_tcp, v_tcp, now_s());
         for (int i = 0; i < arm.dof; ++i) {
             v[f.q[i]] = clip(f.js, f.q[i], q[i]);
             v[f.qd[i]] = clip(f.js, f.qd[i], dq[i]);
             v[f.tau_j[i]] = clip(f.js, f.tau_j[i], tau_applied[i]);
         }
         v[f.js_step] = static_cast<double>(k);
-        v[f.js_mode] = (braking ? 1 : 0) | (cfg.gravity_compensation ? 2 : 0) | (cfg.lockstep ? 4 : 0);
+        v[f.js_mode] = (braking ? 1 : 0) | (scene.gravity_compensation ? 2 : 0) | (cfg.lockstep ? 4 : 0);
         if (!send(f.js, v, f.js_counter)) return false;
+        if (source != HumanSource::Can) {  // the F/T sensor: what the human applies this step
+            double w[VI_DBC_MAX_SIGNALS] = {0};
+            w[f.ft_source] = source == HumanSource::Lcm ? 2 : 0;
+            for (int i = 0; i < 6; ++i) w[f.wrench[i]] = clip(f.ft, f.wrench[i], wr.human[i]);
+            if (!send(f.ft, w, f.ft_counter)) return false;
+        }
         if (k % 10 == 0) {
             double s[VI_DBC_MAX_SIGNALS] = {0};
             s[f.ps_state] = braking ? 2 : 1;
@@ -183,7 +235,14 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
             const vi_dbc_message *m;
             double in[VI_DBC_MAX_SIGNALS];
             if (vi_frame_accept(&rx, &frame, &m, in) != VI_OK) continue;
-            if (m == f.es) {
+            if (m == f.ft) {
+                if (source == HumanSource::Can) {
+                    Eigen::Matrix<double, 6, 1> w;
+                    for (int i = 0; i < 6; ++i) w[i] = in[f.wrench[i]];
+                    world.set_external_human(w, now_s() + 1e-3 * scene.human.can_timeout_ms);
+                    r.human_msgs++;
+                }
+            } else if (m == f.es) {
                 if (in[f.es_active] >= 0.5) {
                     r.faults |= kPlantFaultEstop;
                     if (!braking) r.brake_step = r.brake_step < 0 ? k : r.brake_step;
@@ -218,14 +277,14 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
             if (r.brake_step < 0) r.brake_step = k;
         }
         sim.brake(braking || !started, arm.tau_max_Nm);
-        double g[kMaxJoints] = {0};
-        if (cfg.gravity_compensation) arm_gravity(arm, q, 9.81, g);
+        double g[kMaxJoints] = {0}, tau_f[kMaxJoints] = {0};
+        if (scene.gravity_compensation) arm_gravity(arm, q, 9.81, g);
+        joint_friction(scene.friction, arm.dof, dq, tau_f);
         for (int i = 0; i < arm.dof; ++i) {
             const double cmd = (braking || !started) ? 0.0 : std::fmin(std::fmax(tau_cmd[i], -arm.tau_max_Nm[i]), arm.tau_max_Nm[i]);
             tau_applied[i] = cmd + g[i];
         }
         if (lcm.lcm) {
-            varimp_ground_truth_t gt{};
             gt.utime_us = static_cast<int64_t>(std::llround(static_cast<double>(k) * cfg.dt_s * 1e6));
             gt.step = k;
             gt.sim_time_s = static_cast<double>(k) * cfg.dt_s;
@@ -235,11 +294,21 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
                 gt.q_rad[i] = q[i];
                 gt.dq_rad_s[i] = dq[i];
                 gt.tau_cmd_Nm[i] = tau_applied[i] - g[i];
+                gt.tau_friction_Nm[i] = tau_f[i];
             }
-            tcp_state(arm, q, dq, gt);
-            if (cfg.door) {
-                gt.door_angle_rad = door.angle_rad();
-                gt.door_rate_rad_s = door.rate_rad_s();
+            for (int i = 0; i < 6; ++i) {
+                gt.O_W_human[i] = wr.human[i];
+                gt.O_W_disturbance[i] = wr.disturbance[i];
+                gt.O_W_contact[i] = wr.contact[i];
+            }
+            for (int i = 0; i < 3; ++i) {
+                gt.O_p_human_target_m[i] = wr.target_m[i];
+                gt.O_p_task_origin_m[i] = world.origin_m()[i];
+            }
+            gt.human_pass = wr.pass;
+            if (const Door *door = world.door()) {
+                gt.door_angle_rad = door->angle_rad();
+                gt.door_rate_rad_s = door->rate_rad_s();
             }
             const int n = varimp_ground_truth_t_encode(gt_buf, 0, sizeof gt_buf, &gt);
             if (n < 0 || lcm_publish(lcm.lcm, "VARIMP_GROUND_TRUTH", gt_buf, static_cast<unsigned>(n)) != 0) {
@@ -247,13 +316,21 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
                 return false;
             }
         }
-        if (cfg.door) door.apply(static_cast<double>(k) * cfg.dt_s);
-        sim.step(tau_applied);
+        for (int n = 0; lcm.lcm && source == HumanSource::Lcm && n < 16; ++n) {  // drain, bounded
+            const int rc = lcm_handle_timeout(lcm.lcm, 0);
+            if (rc < 0) { error = "reading LCM failed"; return false; }
+            if (rc == 0) break;
+        }
+        world.apply(wr, p_tcp, t);
+        double tau_net[kMaxJoints];
+        for (int i = 0; i < arm.dof; ++i) tau_net[i] = tau_applied[i] + tau_f[i];
+        sim.step(tau_net);
         r.steps = k + 1;
     }
     r.wall_s = now_s() - t_start;
     r.rx = rx.stats;
     r.link = link.stats;
+    if (source == HumanSource::Lcm) r.human_msgs = lcm_human.accepted;
     return true;
 }
 

@@ -8,6 +8,8 @@
 // gravity still compensated), reports it in PlantStatus (State 2, fault bit) and recovers only on an
 // explicit reset: an EmergencyStop frame with Active = 0. EmergencyStop with Active = 1 brakes at once.
 // With lcm_url set, the plant's ground truth goes out on LCM every step (encoded into a fixed buffer).
+// The scene's wrenches (human, virtual field, contact) act at the TCP; the human's goes out as the F/T
+// sensor's FtWrench frame every step unless it comes from CAN FtWrench frames itself (human.source = "can").
 #pragma once
 
 #include <csignal>
@@ -15,6 +17,7 @@
 
 #include "arm_model.hpp"
 #include "door.hpp"
+#include "scene.hpp"
 
 extern "C" {
 #include "io/can_link.h"
@@ -30,16 +33,13 @@ enum PlantFault : unsigned {
 
 struct PlantConfig {
     bool lockstep = true;
-    double duration_s = 10.0;          // simulated time
     double dt_s = 1e-3;
-    double q0_rad[kMaxJoints] = {0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785};
+    Scene scene{};                     // duration, start posture, gravity compensation, friction, the world
     double watchdog_ms = 3.0;          // simulated time without a valid command before braking
     double lockstep_wait_ms = 500.0;   // wall time to wait for the command of one step in lock-step
     double startup_wait_s = 30.0;      // lock-step: wall time for a controller to answer the first state
-    bool gravity_compensation = true;
-    const char *lcm_url = nullptr;     // publish varimp_ground_truth_t on VARIMP_GROUND_TRUTH every step; NULL: off
-    bool door = false;                 // the door scene, its handle grasped at the start TCP
-    DoorParams door_params{};
+    const char *lcm_url = nullptr;     // ground truth on VARIMP_GROUND_TRUTH every step (and, with human.source =
+                                       // "lcm", human_force_t in on VARIMP_HUMAN_FORCE); NULL: off
 };
 
 struct PlantReport {
@@ -52,6 +52,7 @@ struct PlantReport {
     double wall_s = 0.0;
     vi_frame_rx_stats rx{};
     vi_can_link_stats link{};
+    long human_msgs = 0;               // FtWrench frames (source can) or LCM messages (source lcm) applied
 };
 
 // Runs until duration_s of simulated time, or until *running is 0. false + message on a link error.

@@ -1,6 +1,6 @@
 // varimp_plant: the simulated Panda on the CAN bus (sim_plant/plant_loop.hpp): ODE arm from the URDF,
-// gravity compensated as the real robot is, lock-step or real-time clock, watchdog brake. Scenes (door,
-// fields, contact) and LCM ground truth come with the rest of the plant issue.
+// gravity compensated as the real robot is, lock-step or real-time clock, watchdog brake, the scene of a
+// TOML file (door, virtual fields, carving and grinding contact, the human operator), LCM ground truth.
 #include <getopt.h>
 
 #include <cerrno>
@@ -25,22 +25,21 @@ void on_signal(int) { running = 0; }
 void usage(FILE *out)
 {
     std::fprintf(out,
-                 "usage: varimp_plant --can URI [--lockstep] [--duration-s S] [--watchdog-ms MS] [--lcm URL] [--urdf FILE]\n"
+                 "usage: varimp_plant --can URI [--scene FILE] [--lockstep] [--duration-s S] [--watchdog-ms MS] [--lcm URL] [--urdf FILE]\n"
+                 "       varimp_plant --scene FILE --check    varimp_plant --scene-help\n"
                  "       varimp_plant --urdf FILE            (check a URDF and exit)\n"
                  "  --can URI         CAN link: %s\n"
                  "  --lockstep        wait for the command of each state before stepping (default: real time, 1 kHz)\n"
-                 "  --duration-s S    simulated time to run (default 10)\n"
+                 "  --duration-s S    simulated time to run (default: the scene's duration_s, 10)\n"
                  "  --watchdog-ms MS  brake after MS of simulated time without a valid command (default 3)\n"
                  "  --lcm URL         publish the ground truth (varimp_ground_truth_t, channel VARIMP_GROUND_TRUTH)\n"
                  "                    every step, e.g. udpm://239.255.76.67:7667?ttl=0 (default: off)\n"
-                 "  --door            the door scene: a hinged door whose handle the TCP grasps at the start; closed,\n"
-                 "                    the panel runs from the hinge along -y to the handle; it opens towards -x\n"
-                 "  --door-radius M   hinge to handle [m] (default 0.3)   --door-mass KG (default 3)\n"
-                 "  --door-friction NM  hinge friction [Nm] (default 0.05)  --door-spring NM_RAD closing spring (0)\n"
-                 "  --hinge-offset DX,DY  hinge off its nominal place [m] (default 0,0)\n"
+                 "  --scene FILE      the world around the robot (TOML; default: an empty scene, defaults below)\n"
+                 "  --check           with --scene: validate it, print the resolved scene as TOML and exit\n"
+                 "  --scene-help      print every scene key with its default, range and unit, and exit\n"
                  "  --urdf FILE       the robot (default %s); alone: load it as the plant would\n"
                  "                    (urdfdom; serial chain, limits, inertias, TCP link 'panda_tcp'), print it, exit\n"
-                 "The arm starts at rest at q0 = (0, -0.3, 0, -2.2, 0, 1.9, 0.785) rad, gravity compensated.\n"
+                 "The arm starts at rest at the scene's arm.q0_rad (default (0, -0.3, 0, -2.2, 0, 1.9, 0.785) rad), gravity compensated.\n"
                  "Braked by the watchdog or an EmergencyStop, it recovers on an EmergencyStop frame with Active = 0.\n"
                  "Prints a JSON summary at the end.\n",
                  vi_can_uri_help(), VARIMP_DEFAULT_URDF);
@@ -72,15 +71,14 @@ int main(int argc, char **argv)
                                      {"watchdog-ms", required_argument, nullptr, 'w'},
                                      {"urdf", required_argument, nullptr, 'u'},
                                      {"lcm", required_argument, nullptr, 'm'},
-                                     {"door", no_argument, nullptr, 'D'},
-                                     {"door-radius", required_argument, nullptr, 'R'},
-                                     {"door-mass", required_argument, nullptr, 'M'},
-                                     {"door-friction", required_argument, nullptr, 'F'},
-                                     {"door-spring", required_argument, nullptr, 'S'},
-                                     {"hinge-offset", required_argument, nullptr, 'O'},
+                                     {"scene", required_argument, nullptr, 's'},
+                                     {"check", no_argument, nullptr, 'k'},
+                                     {"scene-help", no_argument, nullptr, 'H'},
                                      {"help", no_argument, nullptr, 'h'},
                                      {nullptr, 0, nullptr, 0}};
-    const char *uri = nullptr, *urdf_path = nullptr;
+    const char *uri = nullptr, *urdf_path = nullptr, *scene_path = nullptr;
+    bool check_only = false;
+    double duration_s = -1.0;
     varimp::PlantConfig cfg;
     cfg.lockstep = false;
     int c;
@@ -90,22 +88,11 @@ int main(int argc, char **argv)
         case 'l': cfg.lockstep = true; break;
         case 'u': urdf_path = optarg; break;
         case 'm': cfg.lcm_url = optarg; break;
-        case 'D': cfg.door = true; break;
-        case 'R': if (vi_parse_double("varimp_plant", "--door-radius", optarg, 0.05, 2.0, &cfg.door_params.radius_m)) return 2; break;
-        case 'M': if (vi_parse_double("varimp_plant", "--door-mass", optarg, 0.1, 100.0, &cfg.door_params.mass_kg)) return 2; break;
-        case 'F': if (vi_parse_double("varimp_plant", "--door-friction", optarg, 0.0, 50.0, &cfg.door_params.friction_Nm)) return 2; break;
-        case 'S': if (vi_parse_double("varimp_plant", "--door-spring", optarg, 0.0, 500.0, &cfg.door_params.spring_Nm_rad)) return 2; break;
-        case 'O': {
-            char *comma = std::strchr(optarg, ',');
-            if (!comma) { std::fprintf(stderr, "varimp_plant: --hinge-offset must be DX,DY [m], got '%s'\n", optarg); return 2; }
-            *comma = '\0';
-            if (vi_parse_double("varimp_plant", "--hinge-offset x", optarg, -0.5, 0.5, &cfg.door_params.hinge_offset_m[0]) ||
-                vi_parse_double("varimp_plant", "--hinge-offset y", comma + 1, -0.5, 0.5, &cfg.door_params.hinge_offset_m[1]))
-                return 2;
-            break;
-        }
+        case 's': scene_path = optarg; break;
+        case 'k': check_only = true; break;
+        case 'H': std::fputs(varimp::scene_help().c_str(), stdout); return 0;
         case 'd':
-            if (vi_parse_double("varimp_plant", "--duration-s", optarg, 1e-3, 1e6, &cfg.duration_s)) return 2;
+            if (vi_parse_double("varimp_plant", "--duration-s", optarg, 1e-3, 1e6, &duration_s)) return 2;
             break;
         case 'w':
             if (vi_parse_double("varimp_plant", "--watchdog-ms", optarg, 1.0, 1000.0, &cfg.watchdog_ms)) return 2;
@@ -114,11 +101,21 @@ int main(int argc, char **argv)
         default: usage(stderr); return 2;
         }
     }
+    std::string error;
+    if (scene_path && !varimp::load_scene(scene_path, cfg.scene, error)) {
+        std::fprintf(stderr, "varimp_plant: %s\n", error.c_str());
+        return 1;
+    }
+    if (duration_s > 0) cfg.scene.duration_s = duration_s;
+    if (check_only) {
+        if (!scene_path) { std::fprintf(stderr, "varimp_plant: --check needs --scene FILE\n"); return 2; }
+        std::fputs(varimp::scene_toml(cfg.scene).c_str(), stdout);
+        return 0;
+    }
     if (optind != argc || (!uri && !urdf_path)) { usage(stderr); return 2; }
     if (!uri) return check_urdf(urdf_path, "panda_tcp");
 
     varimp::ArmModel arm;
-    std::string error;
     if (!varimp::load_arm(urdf_path ? urdf_path : VARIMP_DEFAULT_URDF, "panda_tcp", arm, error)) {
         std::fprintf(stderr, "varimp_plant: %s\n", error.c_str());
         return 1;
@@ -141,8 +138,8 @@ int main(int argc, char **argv)
         return 1;
     }
     std::printf("{\"steps\": %ld, \"commands\": %ld, \"last_command_step\": %ld, \"brake_step\": %ld, \"resets\": %ld, "
-                "\"faults\": %u, \"wall_s\": %.3f, \"rx_rejected\": %llu}\n",
-                r.steps, r.commands, r.last_command_step, r.brake_step, r.resets, r.faults, r.wall_s,
+                "\"faults\": %u, \"wall_s\": %.3f, \"human_msgs\": %ld, \"rx_rejected\": %llu}\n",
+                r.steps, r.commands, r.last_command_step, r.brake_step, r.resets, r.faults, r.wall_s, r.human_msgs,
                 static_cast<unsigned long long>(r.rx.unknown_id + r.rx.bad_length + r.rx.bad_crc + r.rx.bad_counter));
     return 0;
 }

@@ -10,7 +10,7 @@ mkdir -p "$top/build"
 
 debian_packages=(
     build-essential cmake pkg-config python3-venv
-    libeigen3-dev libode-dev liburdfdom-dev liburdfdom-headers-dev libcmocka-dev libglib2.0-dev
+    libeigen3-dev libode-dev liburdfdom-dev liburdfdom-headers-dev libcmocka-dev libglib2.0-dev libtomlplusplus-dev
     can-utils user-mode-linux kmod iproute2 valgrind
 )
 

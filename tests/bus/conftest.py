@@ -14,6 +14,7 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tools"))
+sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "build" / "gen" / "lcm" / "python"))
 # make asan points these at the sanitized build
 BIN = pathlib.Path(os.environ.get("VARIMP_BIN_DIR", ROOT / "build" / "bin"))
@@ -52,3 +53,62 @@ def run_probe(*args, timeout=30):
     r = subprocess.run([str(BIN / "varimp_canprobe"), *args], capture_output=True, text=True, timeout=timeout)
     assert r.returncode == 0, f"varimp_canprobe {' '.join(args)} failed: {r.stderr}"
     return [json.loads(line) for line in r.stdout.splitlines()]
+
+
+LCM_URL = "udpm://239.255.76.67:7667?ttl=0"
+
+
+def assert_every_step(steps, n):
+    assert steps == list(range(n))
+
+
+def assert_most_steps(steps, n, share=0.95):
+    """In order, none twice, at least share of the n steps: a Python subscriber under load may miss a few
+    1 kHz datagrams (tests that need every step use assert_every_step)."""
+    assert steps == sorted(set(steps)) and steps[-1] < n
+    assert len(steps) >= share * n, f"{len(steps)} of {n} steps"
+
+
+def write_scene(text):
+    """A scene file for one test (in a fresh temporary directory, removed at exit)."""
+    import atexit
+    import shutil
+    import tempfile
+    d = tempfile.mkdtemp(prefix="varimp-scene-")
+    atexit.register(shutil.rmtree, d, True)
+    path = pathlib.Path(d) / "scene.toml"
+    path.write_text(text)
+    return str(path)
+
+
+def run_plant_collect(plant_args, ctrl_args, capacity, backend="udpmc", lockstep=True, during=None, summary=None):
+    """Runs varimp_plant (ground truth on LCM) with varimp_ctrl over one CAN backend and returns the
+    ground-truth messages. during(lc, got) is called between LCM reads (to inject frames or messages); the
+    plant's JSON summary goes into the summary dict if one is given."""
+    import lcm
+    from varimp import ground_truth_t
+
+    lc = lcm.LCM(LCM_URL)
+    got = []
+    sub = lc.subscribe("VARIMP_GROUND_TRUTH", lambda channel, data: got.append(ground_truth_t.decode(data)))
+    sub.set_queue_capacity(capacity)
+    plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", URIS[backend], *(["--lockstep"] if lockstep else []),
+                              "--lcm", LCM_URL, *plant_args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    ctrl = subprocess.Popen([str(BIN / "varimp_ctrl"), "--can", URIS[backend], "--idle-exit-s", "2", *ctrl_args],
+                            stdout=subprocess.PIPE, text=True)
+    try:
+        while plant.poll() is None or lc.handle_timeout(200) > 0:
+            lc.handle_timeout(5 if during else 50)
+            if during and plant.poll() is None:
+                during(lc, got)
+        out, err = plant.communicate(timeout=60)
+        assert plant.returncode == 0, err
+        if summary is not None:
+            summary.update(json.loads(out.splitlines()[-1]))
+        ctrl.wait(timeout=60)
+    finally:
+        for p in (plant, ctrl):
+            if p.poll() is None:
+                p.kill()
+        lc.unsubscribe(sub)
+    return got

@@ -4,40 +4,10 @@ import subprocess
 import lcm
 import pytest
 
-from conftest import BIN, TESTBIN
+from conftest import BIN, LCM_URL as URL, TESTBIN, assert_every_step, run_plant_collect, write_scene
 from varimp import telemetry_t
 
-URL = "udpm://239.255.76.67:7667?ttl=0"
 COUNT = 300
-
-
-def assert_every_step(steps, n):
-    assert steps == list(range(n))
-
-def run_plant_collect(plant_args, ctrl_args, capacity):
-    """Runs varimp_plant (lock-step, udpmc, ground truth on LCM) with varimp_ctrl; returns the messages."""
-    from varimp import ground_truth_t
-
-    lc = lcm.LCM(URL)
-    got = []
-    sub = lc.subscribe("VARIMP_GROUND_TRUTH", lambda channel, data: got.append(ground_truth_t.decode(data)))
-    sub.set_queue_capacity(capacity)
-    plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", "udpmc", "--lockstep", "--lcm", URL, *plant_args],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    ctrl = subprocess.Popen([str(BIN / "varimp_ctrl"), "--can", "udpmc", "--idle-exit-s", "2", *ctrl_args],
-                            stdout=subprocess.PIPE, text=True)
-    try:
-        while plant.poll() is None or lc.handle_timeout(200) > 0:
-            lc.handle_timeout(50)
-        assert plant.wait(timeout=60) == 0, plant.stderr.read()
-        ctrl.wait(timeout=60)
-    finally:
-        for p in (plant, ctrl):
-            if p.poll() is None:
-                p.kill()
-        lc.unsubscribe(sub)
-    return got
-
 
 
 def test_c_publisher_python_subscriber():
@@ -103,8 +73,8 @@ def test_door_handle_follows_the_hinge_arc():
     import math
 
     radius = 0.3
-    got = run_plant_collect(["--duration-s", "4", "--door", "--door-radius", str(radius)],
-                            ["--offset", "2:-4", "--offset", "4:4"], 10000)
+    scene = write_scene(f"[scene]\nkind = \"door\"\n[door]\nradius_m = {radius}\n")
+    got = run_plant_collect(["--duration-s", "4", "--scene", scene], ["--offset", "2:-4", "--offset", "4:4"], 10000)
     assert_every_step([m.step for m in got], 4000)
     hinge = (got[0].O_p_TCP_m[0], got[0].O_p_TCP_m[1] + radius)   # closed: the panel runs along -y
     radius_err = angle_err = 0.0

@@ -8,6 +8,14 @@
 //   cross6 SECONDS TAU6 q1..q7         -> max |q6 step| [rad], final q6 (joint 6 pushed by TAU6 [Nm])
 //   bench STEPS DOOR q1..q7            -> plant steps per second (1 ms steps, gravity compensation computed;
 //                                         DOOR 1: with the door scene grasped at the start TCP)
+// The scene laws, on the scene of the last `scene FILE` line (task coordinates, see sim_plant/scene.hpp):
+//   scene FILE                         -> "ok", or the loader's error on stderr and exit 1
+//   field x y z vx vy vz               -> d [N]
+//   contact x y z vx vy vz t           -> F [N], penetration depth [m]
+//   surface x y                        -> z_s [m], normal (3)
+//   human t x y z vx vy vz             -> target p (3), v (3), a (3), pass, f_h [N] (3)
+//   friction dq1..dq7                  -> joint friction torques [Nm]
+//   passes                             -> the human's pass durations [s]
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +27,11 @@
 
 #include "arm_model.hpp"
 #include "door.hpp"
+#include "human_operator.hpp"
+#include "joint_friction.hpp"
+#include "scene.hpp"
+#include "surface_contact.hpp"
+#include "virtual_field.hpp"
 #include "ode_arm.hpp"
 
 using namespace varimp;
@@ -37,10 +50,26 @@ int main(int argc, char **argv)
     }
     const double g = 9.81;
     char buf[4096];
+    Scene scene;
+    HumanOperator human;
+    auto print = [](const double *x, int k, bool first) {
+        for (int i = 0; i < k; ++i) std::printf(first && i == 0 ? "%.17g" : " %.17g", x[i]);
+    };
     while (std::fgets(buf, sizeof buf, stdin)) {
         std::istringstream in(buf);
         std::string cmd;
         in >> cmd;
+        if (cmd == "scene") {
+            std::string path;
+            in >> path;
+            scene = Scene{};
+            if (!load_scene(path, scene, err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+            const bool contact = scene.kind == SceneKind::Carving || scene.kind == SceneKind::Grinding;
+            human.init(scene.human, contact ? &scene.contact : nullptr, scene.kind == SceneKind::Grinding);
+            std::printf("ok\n");
+            std::fflush(stdout);
+            continue;
+        }
         std::vector<double> v;
         double x;
         while (in >> x) v.push_back(x);
@@ -123,6 +152,34 @@ int main(int argc, char **argv)
             clock_gettime(CLOCK_MONOTONIC, &t1);
             const double s = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
             std::printf("%.1f", (double)steps / s);
+        } else if (cmd == "field" && v.size() == 6) {
+            const Eigen::Vector3d d = field_force(scene.field, Eigen::Vector3d(v.data()), Eigen::Vector3d(v.data() + 3));
+            print(d.data(), 3, true);
+        } else if (cmd == "contact" && v.size() == 7) {
+            double depth;
+            const bool curved = scene.kind == SceneKind::Grinding;
+            const Eigen::Vector3d f = contact_force(scene.contact, curved, Eigen::Vector3d(v.data()), Eigen::Vector3d(v.data() + 3), v[6], &depth);
+            print(f.data(), 3, true);
+            print(&depth, 1, false);
+        } else if (cmd == "surface" && v.size() == 2) {
+            const SurfacePoint sp = surface_at(scene.contact, scene.kind == SceneKind::Grinding, v[0], v[1]);
+            print(&sp.height_m, 1, true);
+            print(sp.normal.data(), 3, false);
+        } else if (cmd == "human" && v.size() == 7) {
+            const HumanTarget h = human.target(v[0]);
+            const Eigen::Vector3d f = human.force_N(h, Eigen::Vector3d(v.data() + 1), Eigen::Vector3d(v.data() + 4));
+            const double pass = h.pass;
+            print(h.p_m.data(), 3, true);
+            print(h.v_m_s.data(), 3, false);
+            print(h.a_m_s2.data(), 3, false);
+            print(&pass, 1, false);
+            print(f.data(), 3, false);
+        } else if (cmd == "passes" && v.empty()) {
+            print(human.pass_durations_s().data(), (int)human.pass_durations_s().size(), true);
+        } else if (cmd == "friction" && (int)v.size() == n) {
+            double tau[kMaxJoints];
+            joint_friction(scene.friction, n, v.data(), tau);
+            print(tau, n, true);
         } else {
             std::fprintf(stderr, "plant_probe: bad command line: %s", buf);
             return 1;

@@ -1,0 +1,106 @@
+// A plant scene: everything the simulated world holds besides the robot, read from a TOML file. Every key is
+// declared once in scene.cpp with its default, range and unit; `varimp_plant --scene-help` prints them all.
+// Unknown tables or keys, wrong types, values out of range and malformed TOML are refused with a message
+// naming the file, the key (as table.key) and, for syntax errors, the line and column.
+//
+// Frames: O = robot base frame. Task coordinates x = p_TCP - origin, in O axes; the origin defaults to the
+// place that puts the human's path start (or the field's rest point) at the TCP's start position.
+#pragma once
+
+#include <string>
+
+#include "arm_model.hpp"
+#include "door.hpp"
+
+namespace varimp {
+
+enum class SceneKind { Free, Door, Field, Carving, Grinding };
+enum class FrictionModel { Off, Viscous, Identified };
+enum class HumanSource { None, Model, Can, Lcm };
+enum class TargetShape { Circle, Eight, Arc };
+enum class FieldKind { Linear, Periodic };
+
+// Joint friction acting in the plant (ground truth reports it): off; viscous tau = -b dq; or the identified
+// model of Gaz et al., tau = -(phi1 / (1 + exp(-phi2 (dq + phi3))) - phi1 / (1 + exp(-phi2 phi3))).
+struct JointFrictionParams {
+    FrictionModel model = FrictionModel::Off;
+    double viscous_Nms_rad[kMaxJoints] = {0.5, 0.5, 0.5, 0.5, 0.3, 0.3, 0.3};
+    double phi1_Nm[kMaxJoints] = {0.546, 0.872, 0.641, 1.279, 0.839, 0.303, 0.565};  // reference/panda.md
+    double phi2_s_rad[kMaxJoints] = {};  // no default: the identified model needs them from the scene file
+    double phi3_rad_s[kMaxJoints] = {};
+    bool phi23_given = false;
+};
+
+// Paper 2's virtual fields at the TCP, in the x-y plane of task coordinates (d_z = 0):
+//  linear:   d_j = k_j x_j + b_j x_j'                                  (eq. 6 with x_e = 0)
+//  periodic: d_x = k_x sin^2(wk_x x) x + b_x sin^2(wb_x x) x',  d_y = k_y cos^2(wk_y y) y + b_y cos^2(wb_y y) y'
+// level = 1..5 sets Section V-C's coefficients (linear k = 8 (1 + 5 L), b = 0.4 (1 + 2 L); periodic
+// k = 20 (1 + 3 L), b = 8 (1 + L), wk = wb = 10 rad/m); level = 0 takes the explicit keys (defaults:
+// Sections V-A and V-B, linear k = 20, b = 4; periodic k = 28, wk = (160, 240), b = 4, wb = (80, 40)).
+struct FieldParams {
+    FieldKind kind = FieldKind::Linear;
+    int level = 0;
+    double k_N_m[2] = {20, 20}, b_Ns_m[2] = {4, 4};
+    double wk_rad_m[2] = {160, 240}, wb_rad_m[2] = {80, 40};
+};
+
+// Contact with a surface under the tool (carving: flat hard board; grinding: a rough cylindrical bump).
+// Surface height over task coordinates: z_s(x, y) = offset - (R - sqrt(R^2 - x^2)) [grinding only]
+//                                                 + a sin(2 pi x / lambda) sin(2 pi y / lambda) [roughness].
+// Penetration depth delta along the normal n; normal force F_n = max(0, k delta + c delta'); tangential
+// force -(c_t + mu F_n / sqrt(|v_t|^2 + v_eps^2)) v_t (cutting drag and smoothed Coulomb friction); while in
+// contact the rotary tool adds a force of amplitude A rotating at f in the tangent plane.
+struct ContactParams {
+    double stiffness_N_m = 2.0e4, damping_Ns_m = 50.0;
+    double drag_Ns_m = 20.0, mu = 0.3, v_eps_m_s = 1e-3;
+    double offset_m = 0.0;               // surface height at the origin relative to the start TCP
+    double curvature_radius_m = 0.3;     // grinding bump radius (carving: flat)
+    double roughness_m = 0.0, roughness_wavelength_m = 0.01;
+    double tool_amplitude_N = 1.0, tool_frequency_Hz = 40.0;
+};
+
+// The human operator of paper 2, eq. 2: f_h = M_h x_h'' + B_h x_h' - K_h (x - x_h) - K_hv (x' - x_h'), with
+// the target x_h moving on a path in the x-y plane of task coordinates (z: the start height, or on contact
+// scenes the surface height minus press_m). A trial is `iterations` passes of the path; each pass lasts
+// period_s (1 + timing_variation eps_i), eps_i ~ N(0, 1) clipped to +-2 (seeded), with pause_s standing
+// still between passes (paper 2's end-of-iteration rule). Or the wrench comes from outside: CAN FtWrench
+// frames (source = "can") or LCM human_force_t (source = "lcm"), each held for its validity time.
+struct HumanParams {
+    HumanSource source = HumanSource::None;
+    double K_h_N_m = 300.0, K_hv_Ns_m = 30.0;   // arm stiffness and viscosity (per axis)
+    double M_h_kg = 2.0, B_h_Ns_m = 5.0;        // the human's feedforward model of the robot
+    TargetShape target = TargetShape::Circle;
+    double size_m = 0.05;                       // circle radius, "8" half-width, arc radius
+    double arc_span_rad = 2.0;                  // arc: swept angle
+    double period_s = 8.0;
+    int iterations = 1;
+    double timing_variation = 0.0, pause_s = 1.0, start_s = 0.5;
+    double press_m = 0.002;                     // contact scenes: target below the surface
+    unsigned seed = 1;
+    double can_timeout_ms = 100.0;              // source = can: a frame holds this long
+};
+
+struct Scene {
+    std::string path;                           // the file it came from ("" = defaults)
+    SceneKind kind = SceneKind::Free;
+    double duration_s = 10.0;
+    double q0_rad[kMaxJoints] = {0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785};
+    bool gravity_compensation = true;
+    bool origin_given = false;
+    double origin_m[3] = {0, 0, 0};             // task origin in O (else derived, see above)
+    JointFrictionParams friction{};
+    DoorParams door{};
+    FieldParams field{};
+    ContactParams contact{};
+    HumanParams human{};
+};
+
+// Reads path into scene (which holds the defaults for keys the file leaves out). false + message.
+bool load_scene(const std::string &path, Scene &scene, std::string &error);
+// Every key: table.key, type, default, range, unit and what it means (for --scene-help).
+std::string scene_help();
+// The resolved scene as TOML (for --check and logs).
+std::string scene_toml(const Scene &scene);
+const char *scene_kind_name(SceneKind k);
+
+}  // namespace varimp

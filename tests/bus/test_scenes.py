@@ -1,0 +1,190 @@
+"""The plant's scenes on the bus (lock-step with the trivial joint-damping varimp_ctrl, ground truth over
+LCM): the virtual field and the carving contact act as documented at every step (numpy references of
+tests/scene_reference.py on the ground-truth state), the human operator model drags the arm along its
+path, a python-can script's FtWrench frames and LCM human_force_t messages push the arm and expire, and
+the real-time clock keeps 1 kHz."""
+import time
+
+import can
+import lcm
+import numpy as np
+import pytest
+
+from conftest import ROOT, assert_most_steps, python_bus, run_plant_collect
+from scene_reference import contact, paper2_field, path
+from varimp_tools import protocol
+
+DB = protocol.load_dbc()
+SCENES = ROOT / "sim_plant" / "scenes"
+
+
+def task_state(m):
+    """TCP position in task coordinates and TCP velocity, from one ground-truth message."""
+    return np.array(m.O_p_TCP_m) - np.array(m.O_p_task_origin_m), np.array(m.O_v_TCP[:3])
+
+
+@pytest.mark.netns_only
+def test_field_scene_applies_paper2_field_every_step():
+    got = run_plant_collect(["--scene", str(SCENES / "field_linear.toml"), "--duration-s", "3"], [], 10000)
+    assert_most_steps([m.step for m in got], 3000)
+    x0, _ = task_state(got[0])
+    assert x0 == pytest.approx([0.10, 0.0, 0.0], abs=1e-12)     # the circle starts at the start TCP
+    worst = 0.0
+    for m in got:
+        x, v = task_state(m)
+        d = paper2_field("linear", 0, x, v)
+        worst = max(worst, float(np.max(np.abs(np.array(m.O_W_disturbance[:3]) - d))))
+        assert list(m.O_W_disturbance[3:]) == [0.0, 0.0, 0.0]
+    print(f"field in ground truth against d = 20 x + 4 x' at the TCP: worst {worst:.1e} N")
+    assert worst < 1e-9
+    # the operator drags the arm along the circle (paper 2, eq. 2), against joint damping and the field
+    err = [np.linalg.norm(np.array(m.O_p_TCP_m) - np.array(m.O_p_human_target_m)) for m in got]
+    moved = max(np.linalg.norm(np.array(m.O_p_TCP_m) - np.array(got[0].O_p_TCP_m)) for m in got)
+    print(f"human model: TCP to target RMS {1e3 * np.sqrt(np.mean(np.square(err))):.1f} mm, max {1e3 * max(err):.1f} mm; "
+          f"TCP moved up to {1e2 * moved:.1f} cm")
+    assert moved > 0.08 and max(err) < 0.05
+    assert {m.human_pass for m in got} == {-1, 0}
+
+
+@pytest.mark.netns_only
+def test_carving_contact_acts_as_documented_every_step():
+    scene = SCENES / "carving.toml"
+    got = run_plant_collect(["--scene", str(scene), "--duration-s", "3"], [], 10000)
+    assert_most_steps([m.step for m in got], 3000)
+    c = dict(k=2e4, c=50.0, drag=20.0, mu=0.3, eps=1e-3, offset=0.0, R=0.3, rough=0.0, lam=0.01, A=1.0, f=40.0)
+    worst, touching = 0.0, 0
+    for m in got:
+        x, v = task_state(m)
+        F, depth = contact(c, False, x, v, m.sim_time_s)
+        worst = max(worst, float(np.max(np.abs(np.array(m.O_W_contact[:3]) - F))))
+        touching += depth > 0
+    print(f"carving contact in ground truth against the model: worst {worst:.1e} N; in contact {touching} of {len(got)} steps")
+    assert worst < 1e-8
+    assert touching > len(got) // 2                             # the human presses the tool into the board
+    assert max(m.O_W_contact[2] for m in got) > 0.3             # the board pushes back
+
+
+def ft_frame(fx, fy, fz, counter, source=1):
+    data = protocol.encode(DB, "FtWrench", {"Source": source, "Fx": fx, "Fy": fy, "Fz": fz}, counter)
+    return can.Message(arbitration_id=DB.get_message_by_name("FtWrench").frame_id, data=data, is_fd=True,
+                       bitrate_switch=True, is_extended_id=False)
+
+
+def test_can_ftwrench_frames_push_the_arm(backend):
+    """Lock-step: a python-can script sends 20 FtWrench frames of 10 N along +y, one per 5 ms of wall time,
+    once the plant runs: the plant applies exactly that wrench at the TCP and the arm moves along +y."""
+    state = {"counter": 0, "last": 0.0}
+    with python_bus(backend) as bus:
+        def during(lc, got):
+            now = time.monotonic()
+            if got and state["counter"] < 20 and now - state["last"] >= 0.005:   # once the plant runs
+                bus.send(ft_frame(0.0, 10.0, 0.0, state["counter"] % 256))
+                state["counter"] += 1
+                state["last"] = now
+
+        summary = {}
+        got = run_plant_collect(["--scene", str(SCENES / "push_can.toml"), "--duration-s", "6"], [], 20000,
+                                backend=backend, during=during, summary=summary)
+    pushed = [m for m in got if m.O_W_human[1] != 0.0]
+    dy = max(m.O_p_TCP_m[1] for m in got) - got[0].O_p_TCP_m[1]
+    print(f"CAN push ({backend}, lock-step): {summary['human_msgs']} of {state['counter']} frames applied, "
+          f"{len(pushed)} steps pushed, TCP +{1e3 * dy:.1f} mm along y")
+    assert summary["human_msgs"] == 20 and pushed
+    assert all(m.O_W_human[:6] == pytest.approx((0.0, 10.0, 0.0, 0.0, 0.0, 0.0), abs=1e-3) for m in pushed)
+    assert dy > 0.005
+    # its end in time (the dead-man) is wall-clock: tested in real time below
+
+
+@pytest.mark.netns_only
+def test_can_push_dead_man_in_real_time():
+    """Real time: frames every 5 ms for 1.5 s of wall time; the push lasts as long, and ends within the
+    scene's 100 ms dead-man time of the last frame."""
+    state = {"counter": 0, "t0": None, "last": 0.0}
+    with python_bus("udpmc") as bus:
+        def during(lc, got):
+            now = time.monotonic()
+            state["t0"] = state["t0"] or (now if got else None)
+            if got and now - state["t0"] < 1.5 and now - state["last"] >= 0.005:
+                bus.send(ft_frame(0.0, 10.0, 0.0, state["counter"] % 256))
+                state["counter"] += 1
+                state["last"] = now
+
+        summary = {}
+        # a lenient watchdog: this test is about the dead-man, not about the scheduler of a shared VM
+        got = run_plant_collect(["--scene", str(SCENES / "push_can.toml"), "--duration-s", "3", "--watchdog-ms", "50"],
+                                [], 10000, lockstep=False, during=during, summary=summary)
+    assert summary["human_msgs"] > 100 and summary["brake_step"] == -1
+    pushed = [m for m in got if m.O_W_human[1] != 0.0]
+    first, last = min(m.sim_time_s for m in pushed), max(m.sim_time_s for m in pushed)
+    dy = max(m.O_p_TCP_m[1] for m in got) - got[0].O_p_TCP_m[1]
+    print(f"CAN push (real time): {summary['human_msgs']} frames applied, pushed from {first:.2f} s to {last:.2f} s, "
+          f"TCP +{1e2 * dy:.1f} cm along y")
+    assert dy > 0.05
+    assert 1.3 < last - first < 1.5 + 0.1 + 0.05
+    assert all(m.O_W_human[1] == 0.0 for m in got if m.sim_time_s > last)
+
+
+@pytest.mark.netns_only
+def test_lcm_human_force_pushes_and_reaches_the_controller_as_ftwrench():
+    from varimp import human_force_t
+
+    state = {"seq": 0, "t0": None, "last": 0.0}
+    frames = []
+    with python_bus("udpmc") as bus:
+        def during(lc, got):
+            now = time.monotonic()
+            state["t0"] = state["t0"] or now
+            if now - state["t0"] < 1.0 and now - state["last"] >= 0.01:
+                msg = human_force_t()
+                msg.utime_us, msg.seq, msg.source = int(now * 1e6), state["seq"], 2
+                msg.O_F_N, msg.O_T_Nm, msg.valid_for_ms = [-8.0, 0.0, 0.0], [0.0, 0.0, 0.0], 50
+                lc.publish("VARIMP_HUMAN_FORCE", msg.encode())
+                state["seq"] += 1
+                state["last"] = now
+            while (f := bus.recv(timeout=0)) is not None:
+                if f.arbitration_id == DB.get_message_by_name("FtWrench").frame_id:
+                    frames.append(DB.decode_message(f.arbitration_id, bytes(f.data)))
+
+        summary = {}
+        got = run_plant_collect(["--scene", str(SCENES / "push_lcm.toml"), "--duration-s", "2.5", "--watchdog-ms", "50"],
+                                [], 10000, lockstep=False, during=during, summary=summary)
+    pushed = [m for m in got if m.O_W_human[0] != 0.0]
+    assert summary["human_msgs"] > 50 and pushed
+    assert all(m.O_W_human[:3] == pytest.approx((-8.0, 0.0, 0.0), abs=1e-12) for m in pushed)
+    assert got[-1].O_W_human[0] == 0.0                           # expired after valid_for_ms
+    dx = got[0].O_p_TCP_m[0] - min(m.O_p_TCP_m[0] for m in got)
+    ft_pushed = [f for f in frames if f["Fx"] != 0.0]
+    print(f"LCM push: {summary['human_msgs']} messages applied, {len(pushed)} steps pushed, TCP {1e2 * dx:.1f} cm along -x; "
+          f"{len(ft_pushed)} of {len(frames)} FtWrench frames carry it")
+    assert dx > 0.01
+    assert ft_pushed and all(f["Source"] == 2 and f["Fx"] == pytest.approx(-8.0, abs=1e-3) for f in ft_pushed)
+
+
+@pytest.mark.netns_only
+def test_real_time_clock_keeps_1khz():
+    summary = {}
+    # the 1 kHz clock, not the controller's scheduling on a shared VM: a 50 ms watchdog
+    got = run_plant_collect(["--duration-s", "2", "--watchdog-ms", "50"], [], 5000, lockstep=False, summary=summary)
+    print(f"real time: 2000 steps in {summary['wall_s']:.3f} s wall, {summary['commands']} commands applied")
+    assert summary["steps"] == 2000
+    assert 1.98 < summary["wall_s"] < 2.2
+    assert summary["commands"] > 1900 and summary["brake_step"] == -1
+    assert len(got) > 1900
+
+
+@pytest.mark.netns_only
+def test_door_intervention_resists_the_opening(tmp_path):
+    """The door scene's intervention (paper 1, Fig. 5c): a torque against the opening during a window of
+    the run; pushed by the same joint torques, the door opens less, and only from the window on."""
+    runs = {}
+    for name, torque in (("free", 0.0), ("held", 1.0)):
+        scene = tmp_path / f"{name}.toml"
+        scene.write_text(f"[scene]\nkind = \"door\"\n[door.intervention]\ntorque_Nm = {torque}\nstart_s = 1.0\nend_s = 3.0\n")
+        runs[name] = run_plant_collect(["--scene", str(scene), "--duration-s", "3"], ["--offset", "2:-4", "--offset", "4:4"], 10000)
+    angle = {name: {m.step: m.door_angle_rad for m in got} for name, got in runs.items()}
+    common = sorted(set(angle["free"]) & set(angle["held"]))
+    before = [k for k in common if k <= 1000]
+    print(f"door angle at 3 s: free {angle['free'][common[-1]]:.3f} rad, held from 1 s on {angle['held'][common[-1]]:.3f} rad")
+    assert all(angle["free"][k] == angle["held"][k] for k in before)      # identical until the window opens
+    assert angle["held"][common[-1]] < angle["free"][common[-1]] - 0.05
+    assert min(min(a.values()) for a in angle.values()) > -1e-3           # the frame: never closes past 0
