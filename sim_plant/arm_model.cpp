@@ -158,6 +158,11 @@ void arm_gravity(const ArmModel &arm, const double *q_rad, double g_m_s2, double
 {
     Eigen::Isometry3d T[kMaxJoints], tcp;
     arm_fk(arm, q_rad, T, tcp);
+    arm_gravity_at(arm, T, g_m_s2, tau_Nm);
+}
+
+void arm_gravity_at(const ArmModel &arm, const Eigen::Isometry3d *T, double g_m_s2, double *tau_Nm)
+{
     const Eigen::Vector3d g(0.0, 0.0, -g_m_s2);
     // the torque that holds the arm: minus gravity's moment about each axis from every link below it
     for (int i = 0; i < arm.dof; ++i) {
@@ -168,6 +173,18 @@ void arm_gravity(const ArmModel &arm, const double *q_rad, double g_m_s2, double
             tau -= axis.dot((c - o).cross(arm.link[k].mass_kg * g));
         }
         tau_Nm[i] = tau;
+    }
+}
+
+void arm_tcp_twist(const ArmModel &arm, const Eigen::Isometry3d *T, const Eigen::Vector3d &p, const double *dq,
+                   Eigen::Vector3d &v, Eigen::Vector3d &w)
+{
+    v.setZero();
+    w.setZero();
+    for (int i = 0; i < arm.dof; ++i) {
+        const Eigen::Vector3d z = T[i].linear() * arm.axis[i];
+        v += z.cross(p - T[i].translation()) * dq[i];
+        w += z * dq[i];
     }
 }
 

@@ -37,5 +37,10 @@ void arm_fk(const ArmModel &arm, const double *q_rad, Eigen::Isometry3d *O_T_joi
 
 // Generalised gravity g(q): the joint torques that hold the arm still [Nm] (gravity along -z, g_m_s2).
 void arm_gravity(const ArmModel &arm, const double *q_rad, double g_m_s2, double *tau_Nm);
+// The same from the joint frames of arm_fk (one kinematics pass per step serves both).
+void arm_gravity_at(const ArmModel &arm, const Eigen::Isometry3d *O_T_joint, double g_m_s2, double *tau_Nm);
+// TCP twist in O from the joint frames of arm_fk, the TCP position and the joint velocities.
+void arm_tcp_twist(const ArmModel &arm, const Eigen::Isometry3d *O_T_joint, const Eigen::Vector3d &O_p_tcp_m,
+                   const double *dq_rad_s, Eigen::Vector3d &v_m_s, Eigen::Vector3d &w_rad_s);
 
 }  // namespace varimp

@@ -28,8 +28,9 @@ bool Door::init(dWorldID world, dBodyID hand, const Eigen::Vector3d &handle_m, c
     dJointSetHingeAxis(hinge_joint_, 0, 0, -1);  // positive angle: the handle turns from -y towards -x
     dJointSetHingeParam(hinge_joint_, dParamVel, 0.0);
     dJointSetHingeParam(hinge_joint_, dParamFMax, p.friction_Nm);
-    // the frame: the door cannot close past 0; it opens up to 2.5 rad
-    dJointSetHingeParam(hinge_joint_, dParamLoStop, 0.0);
+    // the frame: the door cannot close past 0 (a stop 0.01 rad beyond, so that the limit row is not
+    // active, and paid for in the LCP, while the closed door rests there); it opens up to 2.5 rad
+    dJointSetHingeParam(hinge_joint_, dParamLoStop, -0.01);
     dJointSetHingeParam(hinge_joint_, dParamHiStop, 2.5);
     grasp_ = dJointCreateBall(world, nullptr);
     dJointAttach(grasp_, hand, panel_);

@@ -3,8 +3,8 @@
 // torque limit), an optional closing spring, and an external intervention: a resisting torque on the
 // door over a time window. The door is placed so that its handle is at the TCP at the start: closed, the
 // panel runs from the hinge along -y to the handle; the hinge can sit off that nominal place (the
-// paper's position uncertainty). Angle 0 = closed (the frame stops it there), positive = opening towards
-// -x, up to 2.5 rad.
+// paper's position uncertainty). Angle 0 = closed (the frame stops it 0.01 rad beyond), positive = opening
+// towards -x, up to 2.5 rad.
 #pragma once
 
 #include <string>

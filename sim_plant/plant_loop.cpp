@@ -70,18 +70,13 @@ double clip(const vi_dbc_message *m, int i, double v)
     return std::fmin(std::fmax(v, m->signals[i].minimum), m->signals[i].maximum);
 }
 
-// TCP pose and twist from the model at (q, dq): what the ground truth reports.
-void tcp_state(const ArmModel &arm, const double *q, const double *dq, varimp_ground_truth_t &gt)
+// TCP pose and twist from the joint frames of one kinematics pass: what the ground truth reports.
+void tcp_state(const ArmModel &arm, const Eigen::Isometry3d *T, const Eigen::Isometry3d &tcp, const double *dq,
+               varimp_ground_truth_t &gt)
 {
-    Eigen::Isometry3d T[kMaxJoints], tcp;
-    arm_fk(arm, q, T, tcp);
     const Eigen::Vector3d p = tcp.translation();
-    Eigen::Vector3d v = Eigen::Vector3d::Zero(), w = Eigen::Vector3d::Zero();
-    for (int i = 0; i < arm.dof; ++i) {
-        const Eigen::Vector3d z = T[i].linear() * arm.axis[i];
-        v += z.cross(p - T[i].translation()) * dq[i];
-        w += z * dq[i];
-    }
+    Eigen::Vector3d v, w;
+    arm_tcp_twist(arm, T, p, dq, v, w);
     const Eigen::Quaterniond quat(tcp.linear());
     for (int i = 0; i < 3; ++i) {
         gt.O_p_TCP_m[i] = p[i];
@@ -173,7 +168,9 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
         const double t = static_cast<double>(k) * cfg.dt_s;
         sim.state(q, dq);
         varimp_ground_truth_t gt{};
-        tcp_state(arm, q, dq, gt);
+        Eigen::Isometry3d T_joint[kMaxJoints], T_tcp;
+        arm_fk(arm, q, T_joint, T_tcp);
+        tcp_state(arm, T_joint, T_tcp, dq, gt);
         const Eigen::Vector3d p_tcp(gt.O_p_TCP_m), v_tcp(gt.O_v_TCP);
         if (lcm_human.fresh) {  // an LCM message read last step holds for its own validity time
             lcm_human.fresh = false;
@@ -278,7 +275,7 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
         }
         sim.brake(braking || !started, arm.tau_max_Nm);
         double g[kMaxJoints] = {0}, tau_f[kMaxJoints] = {0};
-        if (scene.gravity_compensation) arm_gravity(arm, q, 9.81, g);
+        if (scene.gravity_compensation) arm_gravity_at(arm, T_joint, 9.81, g);
         joint_friction(scene.friction, arm.dof, dq, tau_f);
         for (int i = 0; i < arm.dof; ++i) {
             const double cmd = (braking || !started) ? 0.0 : std::fmin(std::fmax(tau_cmd[i], -arm.tau_max_Nm[i]), arm.tau_max_Nm[i]);

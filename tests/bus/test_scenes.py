@@ -187,4 +187,22 @@ def test_door_intervention_resists_the_opening(tmp_path):
     print(f"door angle at 3 s: free {angle['free'][common[-1]]:.3f} rad, held from 1 s on {angle['held'][common[-1]]:.3f} rad")
     assert all(angle["free"][k] == angle["held"][k] for k in before)      # identical until the window opens
     assert angle["held"][common[-1]] < angle["free"][common[-1]] - 0.05
-    assert min(min(a.values()) for a in angle.values()) > -1e-3           # the frame: never closes past 0
+    assert min(min(a.values()) for a in angle.values()) > -0.015          # the frame (its stop at -0.01 rad)
+
+
+@pytest.mark.netns_only
+def test_joint_friction_acts_in_the_plant(tmp_path):
+    """Viscous joint friction from the scene: the ground truth's friction torque is -b dq at every step
+    received, and the same joint torques move the arm less than without friction."""
+    b = [2.0, 2.0, 2.0, 2.0, 1.0, 1.0, 1.0]
+    scene = tmp_path / "viscous.toml"
+    scene.write_text(f"[friction]\nmodel = \"viscous\"\nviscous_Nms_rad = {b}\n")
+    args = ["--offset", "1:3", "--offset", "4:-3"]
+    with_f = run_plant_collect(["--scene", str(scene), "--duration-s", "1"], args, 5000)
+    without = run_plant_collect(["--duration-s", "1"], args, 5000)
+    worst = max(abs(t + bi * dq) for m in with_f for t, bi, dq in zip(m.tau_friction_Nm, b, m.dq_rad_s))
+    assert worst < 1e-12
+    assert all(t == 0.0 for m in without for t in m.tau_friction_Nm)
+    travel = {name: abs(got[-1].q_rad[0] - got[0].q_rad[0]) for name, got in (("with", with_f), ("without", without))}
+    print(f"joint 1 travel in 1 s: {travel['without']:.3f} rad without friction, {travel['with']:.3f} rad with b = 2 Nms/rad")
+    assert travel["with"] < 0.8 * travel["without"]

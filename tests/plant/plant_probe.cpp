@@ -6,8 +6,9 @@
 //                                         (passive, no friction, no compensation)
 //   hold SECONDS q1..q7                -> max |q(t) - q0| [rad] with gravity compensation, zero command
 //   cross6 SECONDS TAU6 q1..q7         -> max |q6 step| [rad], final q6 (joint 6 pushed by TAU6 [Nm])
-//   bench STEPS DOOR q1..q7            -> plant steps per second (1 ms steps, gravity compensation computed;
-//                                         DOOR 1: with the door scene grasped at the start TCP)
+//   bench STEPS DOOR q1..q7            -> plant steps per second (1 ms steps: TCP state, scene wrenches,
+//                                         gravity compensation, ODE step; DOOR 1: the door scene, grasped at
+//                                         the start TCP, else the free scene)
 // The scene laws, on the scene of the last `scene FILE` line (task coordinates, see sim_plant/scene.hpp):
 //   scene FILE                         -> "ok", or the loader's error on stderr and exit 1
 //   field x y z vx vy vz               -> d [N]
@@ -30,6 +31,7 @@
 #include "human_operator.hpp"
 #include "joint_friction.hpp"
 #include "scene.hpp"
+#include "scene_world.hpp"
 #include "surface_contact.hpp"
 #include "virtual_field.hpp"
 #include "ode_arm.hpp"
@@ -128,25 +130,27 @@ int main(int argc, char **argv)
         } else if (cmd == "bench" && (int)v.size() == 2 + n) {
             OdeArm sim;
             if (!sim.init(arm, v.data() + 2, 1e-3, g, err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
-            Door door;
-            const bool with_door = v[1] > 0.5;
-            if (with_door) {
-                Eigen::Isometry3d T[kMaxJoints], tcp;
-                arm_fk(arm, v.data() + 2, T, tcp);
-                if (!door.init(sim.world(), sim.body(n - 1), tcp.translation(), DoorParams{}, err)) {
-                    std::fprintf(stderr, "%s\n", err.c_str());
-                    return 1;
-                }
-            }
-            double q[kMaxJoints], tau[kMaxJoints];
+            // what the plant loop does per step besides the bus: TCP state, the scene's wrenches, gravity
+            Scene bench_scene;
+            bench_scene.kind = v[1] > 0.5 ? SceneKind::Door : SceneKind::Free;
+            SceneWorld world;
+            Eigen::Isometry3d T[kMaxJoints], tcp;
+            arm_fk(arm, v.data() + 2, T, tcp);
+            if (!world.init(bench_scene, sim, tcp.translation(), err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+            double q[kMaxJoints], dq[kMaxJoints], tau[kMaxJoints];
             timespec t0, t1;
             clock_gettime(CLOCK_MONOTONIC, &t0);
             const long steps = std::lround(v[0]);
             for (long k = 0; k < steps; ++k) {
-                sim.state(q, nullptr);
-                arm_gravity(arm, q, g, tau);
+                sim.state(q, dq);
+                arm_fk(arm, q, T, tcp);
+                const Eigen::Vector3d p = tcp.translation();
+                Eigen::Vector3d vel, omega;
+                arm_tcp_twist(arm, T, p, dq, vel, omega);
+                const SceneWrenches w = world.evaluate(1e-3 * (double)k, p, vel, 0.0);
+                arm_gravity_at(arm, T, g, tau);
                 tau[0] += 0.5 * std::sin(1e-3 * (double)k);
-                if (with_door) door.apply(1e-3 * (double)k);
+                world.apply(w, p, 1e-3 * (double)k);
                 sim.step(tau);
             }
             clock_gettime(CLOCK_MONOTONIC, &t1);
