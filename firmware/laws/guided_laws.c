@@ -119,10 +119,12 @@ int vi_adaptive_step(vi_guided_gains *s, const vi_adaptive_params *p, const vi_g
 int vi_ilc_init(vi_ilc_state *s, const vi_ilc_params *p)
 {
     memset(s, 0, sizeof *s);
+    const int by_path = p->path_step_m > 0.0;
     if (!(p->dt_s > 0.0) || !(p->T_bar_s >= p->dt_s) || !(p->T_bar_s / p->dt_s < 1e7) || !(p->eta_m_s > 0.0) ||
-        !(p->mu_m_s > 0.0))
+        !(p->mu_m_s > 0.0) || !(p->path_step_m >= 0.0) || !isfinite(p->path_step_m) ||
+        (by_path && !(p->path_max_m >= p->path_step_m && p->path_max_m / p->path_step_m < 1e7)))
         return VI_E_ARG;
-    s->samples = (size_t)ceil(p->T_bar_s / p->dt_s) + 1;
+    s->samples = (size_t)ceil(by_path ? p->path_max_m / p->path_step_m : p->T_bar_s / p->dt_s) + 1;
     s->profile = calloc(s->samples, sizeof *s->profile);
     if (!s->profile) {
         s->samples = 0;
@@ -140,6 +142,7 @@ void vi_ilc_free(vi_ilc_state *s)
 void vi_ilc_begin_iteration(vi_ilc_state *s)
 {
     s->k = 0;
+    s->path_m = 0.0;
     s->iteration++;
 }
 
@@ -150,18 +153,22 @@ int vi_ilc_step(vi_ilc_state *s, const vi_ilc_params *p, const vi_guided_input *
         memset(out, 0, sizeof *out);
         return VI_E_NONFINITE;
     }
-    const int learning = s->k < s->samples;
-    vi_guided_gains *g = &s->profile[learning ? s->k : s->samples - 1];
+    const int by_path = p->path_step_m > 0.0;
+    const size_t j = by_path ? (size_t)(s->path_m / p->path_step_m) : s->k;
+    const int learning = j < s->samples && (!by_path || (double)s->k < p->T_bar_s / p->dt_s + 0.5);
+    vi_guided_gains *g = &s->profile[j < s->samples ? j : s->samples - 1];
     double de[N];
-    command(g, p->K_e, in, de, out);  /* gains of the previous iteration at this t */
+    command(g, p->K_e, in, de, out);  /* gains of the previous iteration here */
+    const double speed = sqrt(in->dx_m_s[0] * in->dx_m_s[0] + in->dx_m_s[1] * in->dx_m_s[1] + in->dx_m_s[2] * in->dx_m_s[2]);
     if (learning) {
         double lambda[N];
-        for (int j = 0; j < N; ++j) {
-            const double v = fabs(in->dx_m_s[j]);
-            lambda[j] = v >= p->mu_m_s ? 1.0 / v : 1.0 / (v + p->eta_m_s);
+        for (int i = 0; i < N; ++i) {
+            const double v = fabs(in->dx_m_s[i]);
+            lambda[i] = v >= p->mu_m_s ? 1.0 / v : 1.0 / (v + p->eta_m_s);
         }
-        learn(g, de, in->x_m, in->dx_m_s, p->A, p->A_v, p->A_p, lambda, 1.0);
-        s->k++;
+        learn(g, de, in->x_m, in->dx_m_s, p->A, p->A_v, p->A_p, lambda, by_path ? speed * p->dt_s / p->path_step_m : 1.0);
     }
+    s->k++;
+    s->path_m += speed * p->dt_s;
     return VI_OK;
 }

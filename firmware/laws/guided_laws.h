@@ -7,10 +7,17 @@
  *  - velocity-based baseline (eq. 24): u_j = -min(a_j exp(-b_j |x'_j|), c_j) x'_j
  *  - adaptive impedance learning (eqs. 11-12), e = x - x_r, explicit Euler at dt:
  *      u = -K^ x - K^_v x' - k^_p - K_e e',  K^' = e' x^T A_f,  K^_v' = e' x'^T A_d,  k^_p' = A_c e'
- *  - iterative impedance learning (eqs. 20-21): the same u with time-indexed K^(t), K^_v(t), k^_p(t)
- *    learned from iteration to iteration, K^_i(t) = K^_(i-1)(t) + e'_i x_i^T A Lambda for t <= T_i (the
- *    iteration's length) and kept for t in (T_i, T_bar]; Lambda = diag(lambda_j) with
- *    lambda_j = 1/|v_j| if |v_j| >= mu, else 1/(|v_j| + eta) (the guard against v -> 0).
+ *  - iterative impedance learning (eqs. 20-21): the same u with a profile of K^, K^_v, k^_p learned from
+ *    iteration to iteration, K^_i = K^_(i-1) + e'_i x_i^T A Lambda for t <= T_i (the iteration's length)
+ *    and kept for t in (T_i, T_bar]; Lambda = diag(lambda_j) with lambda_j = 1/|v_j| if |v_j| >= mu,
+ *    else 1/(|v_j| + eta) (the guard against v -> 0). The profile is indexed either by time t (eq. 21 as
+ *    written) or by the path length travelled since the iteration began, s = int |x'| dt, one sample per
+ *    path_step_m: the space domain in which paper 2 proves eq. 21 (Appendix 2). Why both: a human never
+ *    repeats a pass in the same time, so a time-indexed profile meets a spatially periodic field at a
+ *    different place each pass (a 5 % longer pass shifts the end of a 31 cm circle by 1.5 cm, about the
+ *    wavelength of paper 2's field); indexed by path, sample j always sits at the same place. There each
+ *    step adds eq. 21's term weighted by |x'| dt / path_step_m, so a sample gets one term per pass at any
+ *    speed, and nothing is learned while standing still.
  *
  * Positions x are relative to the task origin the caller chooses (the field's rest position); u is the
  * force on the TCP [N] on top of gravity compensation; the learned disturbance is d^ = K^ x + K^_v x' + k^_p. */
@@ -75,11 +82,14 @@ typedef struct vi_ilc_params {
     double K_e[VI_GUIDED_DIM];                                        /* diagonal assistive damping */
     double eta_m_s, mu_m_s;                                           /* the lambda guard, > 0 */
     double T_bar_s, dt_s;                                             /* max iteration period, step */
+    double path_step_m;  /* 0: profile indexed by time; > 0: by path length, one sample per path_step_m */
+    double path_max_m;   /* path indexing: the longest path learned per iteration (sizes the profile) */
 } vi_ilc_params;
 typedef struct vi_ilc_state {
-    vi_guided_gains *profile;  /* T_bar / dt + 1 samples, allocated by vi_ilc_init */
+    vi_guided_gains *profile;  /* T_bar / dt + 1 (time) or path_max / path_step + 1 (path) samples */
     size_t samples;            /* profile length */
-    size_t k;                  /* sample index within the current iteration */
+    size_t k;                  /* step within the current iteration (t = k dt) */
+    double path_m;             /* path length travelled within the current iteration */
     unsigned iteration;        /* iterations begun */
 } vi_ilc_state;
 /* Sizes and zeroes the profile (the only allocation). VI_OK, VI_E_ARG, VI_E_SYS (out of memory). */
@@ -87,7 +97,8 @@ int vi_ilc_init(vi_ilc_state *s, const vi_ilc_params *p);
 void vi_ilc_free(vi_ilc_state *s);
 /* Starts iteration i + 1 at t = 0 (the caller detects iterations: paper 2, speed below a threshold). */
 void vi_ilc_begin_iteration(vi_ilc_state *s);
-/* One step at t = k dt of the current iteration; past T_bar the last sample's gains hold, unlearned. */
+/* One step at t = k dt of the current iteration; past T_bar (or past path_max) the last sample's gains
+ * hold, unlearned. */
 int vi_ilc_step(vi_ilc_state *s, const vi_ilc_params *p, const vi_guided_input *in, vi_guided_output *out);
 
 #ifdef __cplusplus

@@ -78,7 +78,7 @@ static void test_adaptive_update_by_hand(void **state)
 static void test_ilc_update_guard_and_hold(void **state)
 {
     (void)state;
-    const vi_ilc_params p = {{1, 1, 1}, {0.5, 0.5, 0.5}, {0.2, 0.2, 0.2}, {0.1, 0.1, 0.1}, 1.0, 0.01, 0.005, 1e-3};
+    const vi_ilc_params p = {{1, 1, 1}, {0.5, 0.5, 0.5}, {0.2, 0.2, 0.2}, {0.1, 0.1, 0.1}, 1.0, 0.01, 0.005, 1e-3, 0.0, 0.0};
     vi_ilc_state s;
     assert_int_equal(vi_ilc_init(&s, &p), VI_OK);
     assert_int_equal(s.samples, 6u); /* T_bar / dt + 1 */
@@ -107,7 +107,7 @@ static void test_ilc_update_guard_and_hold(void **state)
     assert_near(s.profile[0].K[0], 2.0 * de_x * 0.1 * lam_x, 1e-15); /* learned again on top */
     assert_int_equal(s.iteration, 2u);
     vi_ilc_free(&s);
-    const vi_ilc_params bad = {{1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, 0.0, 0.01, 1.0, 1e-3};
+    const vi_ilc_params bad = {{1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, 0.0, 0.01, 1.0, 1e-3, 0.0, 0.0};
     assert_int_equal(vi_ilc_init(&s, &bad), VI_E_ARG); /* eta must be > 0 */
 }
 
@@ -130,24 +130,86 @@ static void test_adaptive_identifies_the_field_in_one_trial(void **state)
     assert_true(ad.rms_error_m < 0.5 * off.rms_error_m);
 }
 
-static void test_ilc_improves_over_iterations_of_different_lengths(void **state)
+static void test_ilc_path_indexing_by_hand(void **state)
 {
     (void)state;
-    /* paper 2, Section V, repetitive: four iterations on a 5 cm circle (8 s nominal, here 7.4..8.6 s) in
-     * d_x = 28 sin^2(160 x) x + 4 sin^2(80 x) x', d_y = 28 cos^2(240 y) y + 4 cos^2(40 y) y', with the
-     * paper's parameters K_e = 0.1, A = 1, A_v = A_p = 0.05, eta = 1, mu = 0.01 */
+    /* one sample per 1 cm of path, 3 samples; at 0.2 m/s a 1 ms step covers 0.2 mm: weight 0.02 */
+    const vi_ilc_params p = {{1, 1, 1}, {0.5, 0.5, 0.5}, {0.2, 0.2, 0.2}, {0.1, 0.1, 0.1}, 1.0, 0.01, 10.0, 1e-3, 0.01, 0.02};
+    vi_ilc_state s;
+    assert_int_equal(vi_ilc_init(&s, &p), VI_OK);
+    assert_int_equal(s.samples, 3u); /* path_max / path_step + 1 */
+    vi_ilc_begin_iteration(&s);
+    const vi_guided_input moving = {{0.1, 0, 0}, {0.2, 0, 0}, {0, 0, 0}, {0.1, 0, 0}};
+    vi_guided_output out;
+    assert_int_equal(vi_ilc_step(&s, &p, &moving, &out), VI_OK);
+    const double w = 0.2 * 1e-3 / 0.01, de_x = 0.1, lam_x = 5.0;
+    assert_near(s.profile[0].K[0], w * de_x * 0.1 * lam_x, 1e-15); /* eq. 21's term, weighted */
+    assert_near(s.path_m, 2e-4, 1e-18);
+    for (int k = 1; k < 50; ++k) assert_int_equal(vi_ilc_step(&s, &p, &moving, &out), VI_OK);
+    assert_near(s.profile[0].K[0], 50 * w * de_x * 0.1 * lam_x, 1e-13); /* 1 cm: one full term in sample 0 */
+    assert_near(s.profile[1].K[0], 0.0, 0.0);
+    assert_int_equal(vi_ilc_step(&s, &p, &moving, &out), VI_OK);        /* now in sample 1 */
+    assert_near(s.profile[1].K[0], w * de_x * 0.1 * lam_x, 1e-15);
+    /* standing still: the path does not advance and nothing is learned */
+    const vi_guided_input still = {{0.1, 0, 0}, {0, 0, 0}, {0, 0, 0}, {-0.1, 0, 0}};
+    const vi_guided_gains before = s.profile[1];
+    for (int k = 0; k < 100; ++k) assert_int_equal(vi_ilc_step(&s, &p, &still, &out), VI_OK);
+    assert_memory_equal(&before, &s.profile[1], sizeof before);
+    /* a new iteration starts again at the path's beginning, with sample 0's gains */
+    vi_ilc_begin_iteration(&s);
+    assert_int_equal(vi_ilc_step(&s, &p, &still, &out), VI_OK);
+    assert_near(out.d_hat_N[0], s.profile[0].K[0] * 0.1 + s.profile[0].k_p[0], 1e-15);
+    vi_ilc_free(&s);
+    const vi_ilc_params bad = {{1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, 1.0, 0.01, 1.0, 1e-3, 0.01, 0.001};
+    assert_int_equal(vi_ilc_init(&s, &bad), VI_E_ARG); /* path_max below one step */
+}
+
+static void test_ilc_learns_the_periodic_field_over_iterations_of_different_lengths(void **state)
+{
+    (void)state;
+    /* paper 2, Section V-B: passes of a 5 cm circle (8 s nominal, here 7.4..8.6 s) in
+     * d_x = 28 sin^2(160 x) x + 4 sin^2(80 x) x', d_y = 28 cos^2(240 y) y + 4 cos^2(40 y) y'.
+     * Parameters are ours (as for the adaptive law; the paper's K_e = 0.1 leaves this 2 kg point mass's
+     * error dynamics at 0.4 Hz, below most of the field's content): K_e 20 Ns/m, A 8, A_v = A_p 0.4,
+     * mu = eta = 0.02 m/s; the same for both indexings. */
+    sim_task task = {.radius_m = 0.05, .iterations = 4, .circle_iterations = 1, .iteration_s = {8.0, 8.6, 7.4, 8.3}};
+    const sim_field field = {.paper2_repetitive = 1};
+    vi_ilc_params ip = {{8, 8, 8}, {0.4, 0.4, 0.4}, {0.4, 0.4, 0.4}, {20, 20, 20}, 0.02, 0.02, 10.0, 1e-3, 4e-5, 0.5};
+    const sim_result off = sim_run(LAW_OFF, &task, &field, NULL, &ip, NULL);
+    const sim_result by_path = sim_run(LAW_ILC, &task, &field, NULL, &ip, NULL);
+    vi_ilc_params by_time_p = ip;
+    by_time_p.path_step_m = 0.0;
+    const sim_result by_time = sim_run(LAW_ILC, &task, &field, NULL, &by_time_p, NULL);
+    for (int i = 4; i < 12; ++i) task.iteration_s[i] = task.iteration_s[i % 4] + 0.1 * (i / 4);
+    task.iterations = 12;
+    const sim_result long_run = sim_run(LAW_ILC, &task, &field, NULL, &ip, NULL);
+    printf("repetitive 5 cm circle x4 (7.4..8.6 s): RMS error off %.2f -> %.2f mm; ILC by path %.2f -> %.2f mm, "
+           "learned-disturbance error %.0f %% -> %.0f %% (%.0f %% after 12 passes); ILC by time %.2f -> %.2f mm, "
+           "%.0f %% -> %.0f %%\n",
+           1e3 * off.rms_first_iter_m, 1e3 * off.rms_last_iter_m, 1e3 * by_path.rms_first_iter_m,
+           1e3 * by_path.rms_last_iter_m, 100 * by_path.d_err_first_iter, 100 * by_path.d_err_last_iter,
+           100 * long_run.d_err_last_iter, 1e3 * by_time.rms_first_iter_m, 1e3 * by_time.rms_last_iter_m,
+           100 * by_time.d_err_first_iter, 100 * by_time.d_err_last_iter);
+    assert_true(by_path.d_err_last_iter < 0.5 * by_path.d_err_first_iter);   /* it learns the field */
+    assert_true(by_path.rms_last_iter_m < 0.6 * by_path.rms_first_iter_m);
+    assert_true(long_run.d_err_last_iter < 0.3);                             /* and keeps converging */
+    assert_true(by_path.d_err_last_iter < 0.8 * by_time.d_err_last_iter);    /* time indexing misplaces it */
+    assert_true(off.rms_last_iter_m > 0.95 * off.rms_first_iter_m);          /* without learning nothing improves */
+}
+
+static void test_ilc_with_the_papers_parameters_improves_tracking(void **state)
+{
+    (void)state;
+    /* eq. 21 as written (time-indexed) with paper 2's Section V-B parameters K_e 0.1, A 1, A_v = A_p 0.05,
+     * eta 1, mu 0.01: tracking improves, the field is learned only partly (see the law's header) */
     const sim_task task = {.radius_m = 0.05, .iterations = 4, .circle_iterations = 1, .iteration_s = {8.0, 8.6, 7.4, 8.3}};
     const sim_field field = {.paper2_repetitive = 1};
-    const vi_ilc_params ip = {{1, 1, 1}, {0.05, 0.05, 0.05}, {0.05, 0.05, 0.05}, {0.1, 0.1, 0.1}, 1.0, 0.01, 10.0, 1e-3};
-    const sim_result off = sim_run(LAW_OFF, &task, &field, NULL, &ip, NULL);
+    const vi_ilc_params ip = {{1, 1, 1}, {0.05, 0.05, 0.05}, {0.05, 0.05, 0.05}, {0.1, 0.1, 0.1}, 1.0, 0.01, 10.0, 1e-3, 0.0, 0.0};
     const sim_result il = sim_run(LAW_ILC, &task, &field, NULL, &ip, NULL);
-    printf("repetitive 5 cm circle x4 (7.4..8.6 s): RMS error off %.2f -> %.2f mm, ILC %.2f -> %.2f mm; learned "
-           "disturbance error %.0f %% -> %.0f %%\n",
-           1e3 * off.rms_first_iter_m, 1e3 * off.rms_last_iter_m, 1e3 * il.rms_first_iter_m, 1e3 * il.rms_last_iter_m,
-           100 * il.d_err_first_iter, 100 * il.d_err_last_iter);
+    printf("paper's parameters, time-indexed: RMS error %.2f -> %.2f mm; learned-disturbance error %.0f %% -> %.0f %%\n",
+           1e3 * il.rms_first_iter_m, 1e3 * il.rms_last_iter_m, 100 * il.d_err_first_iter, 100 * il.d_err_last_iter);
     assert_true(il.rms_last_iter_m < 0.7 * il.rms_first_iter_m);
     assert_true(il.d_err_last_iter < 0.8 * il.d_err_first_iter);
-    assert_true(off.rms_last_iter_m > 0.95 * off.rms_first_iter_m); /* without learning nothing improves */
 }
 
 int main(void)
@@ -158,7 +220,9 @@ int main(void)
         cmocka_unit_test(test_adaptive_update_by_hand),
         cmocka_unit_test(test_ilc_update_guard_and_hold),
         cmocka_unit_test(test_adaptive_identifies_the_field_in_one_trial),
-        cmocka_unit_test(test_ilc_improves_over_iterations_of_different_lengths),
+        cmocka_unit_test(test_ilc_path_indexing_by_hand),
+        cmocka_unit_test(test_ilc_learns_the_periodic_field_over_iterations_of_different_lengths),
+        cmocka_unit_test(test_ilc_with_the_papers_parameters_improves_tracking),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
