@@ -1,5 +1,6 @@
 /* Step-time benchmark of every control law and of the full door-mode controller step: each call is
- * timed on CLOCK_MONOTONIC over 100,000 steps; median, p99, p99.9 and max in microseconds, as JSON. */
+ * timed on CLOCK_MONOTONIC over 100,000 steps (the full step: 5 rounds of them); median, p99, p99.9 and
+ * max in microseconds, as JSON. */
 #define _GNU_SOURCE
 #include <math.h>
 #include <sched.h>
@@ -194,12 +195,39 @@ int main(void)
     memcpy(di.dq_rad_s, dq, sizeof dq);
     vi_panda_fk(q0, VI_PANDA_TCP, di.O_p_d_m, di.O_R_d);
     vi_door_output dout;
-    TIME_LOOP("full_door_step_case1", {
-        di.q_rad[0] = q0[0] + 0.1 * sin(t);
-        di.O_p_d_m[0] = 0.3 + 0.1 * sin(0.5 * t);
-        vi_door_step(&ds, &dp, &di, &dout);
-        sink += dout.tau_Nm[0];
-    });
+    /* The full step in ROUNDS rounds of STEPS: on a shared VM the p99.9 of a round moves with what else
+     * runs (a host interrupt of ~10-30 us on 0.1 % of steps sets it), so each round's statistics are kept
+     * and the round with the median p99.9 is the reported one. */
+    enum { ROUNDS = 5 };
+    double p999[ROUNDS], med[ROUNDS], p99[ROUNDS], mx[ROUNDS];
+    for (int r = 0; r < ROUNDS; ++r) {
+        for (long k = 0; k < STEPS; ++k) {
+            const double t = 1e-3 * (double)k;
+            const double t0 = now_us();
+            di.q_rad[0] = q0[0] + 0.1 * sin(t);
+            di.O_p_d_m[0] = 0.3 + 0.1 * sin(0.5 * t);
+            vi_door_step(&ds, &dp, &di, &dout);
+            sink += dout.tau_Nm[0];
+            samples[k] = now_us() - t0;
+        }
+        qsort(samples, STEPS, sizeof *samples, cmp);
+        med[r] = samples[STEPS / 2];
+        p99[r] = samples[STEPS * 99 / 100];
+        p999[r] = samples[STEPS * 999 / 1000];
+        mx[r] = samples[STEPS - 1];
+    }
+    int order[ROUNDS];
+    for (int r = 0; r < ROUNDS; ++r) order[r] = r;
+    for (int a = 0; a < ROUNDS; ++a)
+        for (int b = a + 1; b < ROUNDS; ++b)
+            if (p999[order[b]] < p999[order[a]]) { const int tmp = order[a]; order[a] = order[b]; order[b] = tmp; }
+    const int m = order[ROUNDS / 2];
+    printf(",\n    \"full_door_step_case1\": {\"median_us\": %.3f, \"p99_us\": %.3f, \"p999_us\": %.3f, \"max_us\": %.3f, "
+           "\"rounds\": %d, \"round_p999_us\": [", med[m], p99[m], p999[m], mx[m], ROUNDS);
+    for (int r = 0; r < ROUNDS; ++r) printf("%s%.3f", r ? ", " : "", p999[r]);
+    printf("], \"round_median_us\": [");
+    for (int r = 0; r < ROUNDS; ++r) printf("%s%.3f", r ? ", " : "", med[r]);
+    printf("]}");
     printf("\n}}\n");
     return 0;
 }

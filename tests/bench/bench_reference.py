@@ -68,7 +68,8 @@ def main():
     with open(out_path + ".tmp", "w") as f:
         json.dump(laws, f, indent=2)
     os.replace(out_path + ".tmp", out_path)
-    print(f"full door step: median {full['median_us']:.2f} us (<= 5), p99.9 {full['p999_us']:.2f} us (<= 20); "
+    print(f"full door step: median {full['median_us']:.2f} us (<= 5), p99.9 {full['p999_us']:.2f} us (<= 20; median of "
+          f"{full['rounds']} rounds: {', '.join(f'{v:.1f}' for v in full['round_p999_us'])}); "
           f"gain table {c['lqr_table_gains']['median_us']:.2f} us vs scipy DARE {ref['scipy_dare_6x6_median_us']:.0f} us; "
           f"GMR {c['gmr_cds_K5']['median_us']:.2f} us vs numpy {ref['numpy_gmr_K5_median_us']:.1f} us")
     return 0 if targets["median_met"] and targets["p999_met"] else 1
