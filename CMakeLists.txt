@@ -129,9 +129,13 @@ target_compile_options(varimp_ctrl PRIVATE ${VARIMP_STRICT})
 add_library(varimp_sim STATIC sim_plant/arm_model.cpp sim_plant/ode_arm.cpp sim_plant/plant_loop.cpp sim_plant/door.cpp
   sim_plant/scene.cpp sim_plant/scene_world.cpp sim_plant/virtual_field.cpp sim_plant/surface_contact.cpp
   sim_plant/human_operator.cpp sim_plant/joint_friction.cpp)
+add_library(varimp_toml STATIC firmware/common/toml_keys.cpp)
+target_include_directories(varimp_toml PUBLIC firmware)
+target_link_libraries(varimp_toml PUBLIC tomlplusplus::tomlplusplus)
+target_compile_options(varimp_toml PRIVATE ${VARIMP_STRICT})
 target_include_directories(varimp_sim PUBLIC sim_plant)
 target_link_libraries(varimp_sim PUBLIC varimp_io varimp_protocol varimp_lcmtypes PkgConfig::ODE urdfdom::urdfdom_model Eigen3::Eigen
-  tomlplusplus::tomlplusplus)
+  varimp_toml)
 target_compile_options(varimp_sim PRIVATE ${VARIMP_STRICT})
 
 add_executable(plant_probe tests/plant/plant_probe.cpp)

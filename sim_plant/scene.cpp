@@ -1,62 +1,11 @@
 #include "scene.hpp"
 
-#include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <fstream>
-#include <functional>
-#include <sstream>
 #include <vector>
 
-#include <toml++/toml.h>
+#include "common/toml_keys.hpp"
 
 namespace varimp {
 namespace {
-
-enum class Type { Real, Integer, Boolean, Choice };
-
-// One key of the scene file, bound to its field in one Scene. Real keys may be arrays of n values.
-struct Key {
-    Key(const char *t, const char *nm, Type ty, double l, double h, const char *u, const char *hp)
-        : table(t), name(nm), type(ty), lo(l), hi(h), unit(u), help(hp) {}
-    const char *table, *name;
-    Type type;
-    double lo, hi;
-    const char *unit, *help;
-    double *real = nullptr;
-    int n = 1;
-    long *integer_out = nullptr;
-    bool *boolean = nullptr;
-    const char *choices = nullptr;                       // "a|b|c"
-    std::function<bool(const std::string &)> set_choice; // false: not one of choices
-    std::function<std::string()> get_choice;
-    bool *given = nullptr;                               // set when the file holds the key
-};
-
-template <class E>
-Key choice(const char *table, const char *name, E *field, const char *choices, std::vector<const char *> names,
-           const char *help)
-{
-    Key k{table, name, Type::Choice, 0, 0, "", help};
-    k.choices = choices;
-    k.set_choice = [field, names](const std::string &s) {
-        for (size_t i = 0; i < names.size(); ++i)
-            if (s == names[i]) { *field = static_cast<E>(i); return true; }
-        return false;
-    };
-    k.get_choice = [field, names] { return std::string(names[static_cast<size_t>(*field)]); };
-    return k;
-}
-
-Key real(const char *table, const char *name, double *field, int n, double lo, double hi, const char *unit,
-         const char *help, bool *given = nullptr)
-{
-    Key k{table, name, Type::Real, lo, hi, unit, help};
-    k.real = field;
-    k.n = n;
-    k.given = given;
-    return k;
-}
 
 // Integer keys are read into a long shadow and copied out by the caller (see Shadows).
 struct Shadows {
@@ -73,9 +22,7 @@ std::vector<Key> keys(Scene &s, Shadows &sh)
                      "task origin in O (default: the human path start or the field rest point at the start TCP)",
                      &s.origin_given));
     k.push_back(real("arm", "q0_rad", s.q0_rad, kMaxJoints, -3.2, 3.8, "rad", "start posture, at rest"));
-    Key g{"arm", "gravity_compensation", Type::Boolean, 0, 0, "", "the robot compensates its own gravity (as the Panda)"};
-    g.boolean = &s.gravity_compensation;
-    k.push_back(g);
+    k.push_back(boolean("arm", "gravity_compensation", &s.gravity_compensation, "the robot compensates its own gravity (as the Panda)"));
     k.push_back(choice("friction", "model", &s.friction.model, "off|viscous|identified", {"off", "viscous", "identified"},
                        "joint friction in the plant"));
     k.push_back(real("friction", "viscous_Nms_rad", s.friction.viscous_Nms_rad, kMaxJoints, 0.0, 10.0, "Nms/rad",
@@ -97,9 +44,7 @@ std::vector<Key> keys(Scene &s, Shadows &sh)
     k.push_back(real("door.intervention", "end_s", &s.door.intervention_end_s, 1, 0.0, 1e6, "s", "window end"));
     k.push_back(choice("field", "kind", &s.field.kind, "linear|periodic", {"linear", "periodic"},
                        "paper 2's non-repetitive (linear) or repetitive (periodic) virtual field"));
-    Key lv{"field", "level", Type::Integer, 0, 5, "", "paper 2 Section V-C level L = 1..5; 0: the explicit keys"};
-    lv.integer_out = &sh.level;
-    k.push_back(lv);
+    k.push_back(integer("field", "level", &sh.level, 0, 5, "paper 2 Section V-C level L = 1..5; 0: the explicit keys"));
     k.push_back(real("field", "k_N_m", s.field.k_N_m, 2, -1e4, 1e4, "N/m", "stiffness coefficients (x, y)"));
     k.push_back(real("field", "b_Ns_m", s.field.b_Ns_m, 2, -1e3, 1e3, "Ns/m", "viscosity coefficients (x, y)"));
     k.push_back(real("field", "wk_rad_m", s.field.wk_rad_m, 2, 0.0, 1e4, "rad/m", "periodic: wave numbers of k (x, y)"));
@@ -129,16 +74,12 @@ std::vector<Key> keys(Scene &s, Shadows &sh)
     k.push_back(real("human", "size_m", &h.size_m, 1, 1e-3, 0.5, "m", "circle radius, \"8\" half-width, arc radius"));
     k.push_back(real("human", "arc_span_rad", &h.arc_span_rad, 1, 0.1, 6.0, "rad", "arc: swept angle"));
     k.push_back(real("human", "period_s", &h.period_s, 1, 0.5, 600.0, "s", "nominal duration of one pass"));
-    Key it{"human", "iterations", Type::Integer, 1, 1000, "", "passes of the path in one trial"};
-    it.integer_out = &sh.iterations;
-    k.push_back(it);
+    k.push_back(integer("human", "iterations", &sh.iterations, 1, 1000, "passes of the path in one trial"));
     k.push_back(real("human", "timing_variation", &h.timing_variation, 1, 0.0, 0.3, "", "relative std of each pass's duration"));
     k.push_back(real("human", "pause_s", &h.pause_s, 1, 0.0, 60.0, "s", "standing still between passes"));
     k.push_back(real("human", "start_s", &h.start_s, 1, 0.0, 600.0, "s", "the target waits this long at the start"));
     k.push_back(real("human", "press_m", &h.press_m, 1, 0.0, 0.05, "m", "contact scenes: target below the surface"));
-    Key sd{"human", "seed", Type::Integer, 0, 4294967295.0, "", "seed of the timing variation"};
-    sd.integer_out = &sh.seed;
-    k.push_back(sd);
+    k.push_back(integer("human", "seed", &sh.seed, 0, 4294967295.0, "seed of the timing variation"));
     k.push_back(real("human", "can_timeout_ms", &h.can_timeout_ms, 1, 1.0, 10000.0, "ms",
                      "source = can: a FtWrench frame holds this long (dead-man)"));
     return k;
@@ -152,100 +93,6 @@ bool table_allowed(const std::string &table, SceneKind kind)
     if (table == "field") return kind == SceneKind::Field;
     if (table == "contact") return kind == SceneKind::Carving || kind == SceneKind::Grinding;
     return false;
-}
-
-std::string at(const toml::node &n)
-{
-    return ":" + std::to_string(n.source().begin.line);
-}
-
-bool read_key(const std::string &file, const Key &k, const toml::node &v, std::string &error)
-{
-    const std::string where = file + at(v) + ": " + k.table + "." + k.name;
-    auto number = [&](const toml::node &x, double &out) {
-        if (x.is_floating_point()) out = *x.value<double>();
-        else if (x.is_integer()) out = static_cast<double>(*x.value<int64_t>());
-        else return false;
-        return true;
-    };
-    auto in_range = [&](double x, const std::string &what) {
-        if (!std::isfinite(x) || x < k.lo || x > k.hi) {
-            char buf[160];
-            std::snprintf(buf, sizeof buf, ": %s%g is outside [%g, %g]%s%s", what.c_str(), x, k.lo, k.hi,
-                          *k.unit ? " " : "", k.unit);
-            error = where + buf;
-            return false;
-        }
-        return true;
-    };
-    switch (k.type) {
-    case Type::Boolean:
-        if (!v.is_boolean()) { error = where + ": must be true or false"; return false; }
-        *k.boolean = *v.value<bool>();
-        return true;
-    case Type::Choice:
-        if (!v.is_string() || !k.set_choice(*v.value<std::string>())) {
-            error = where + ": must be one of " + k.choices + " (a quoted string)";
-            return false;
-        }
-        return true;
-    case Type::Integer: {
-        if (!v.is_integer()) { error = where + ": must be an integer"; return false; }
-        const double x = static_cast<double>(*v.value<int64_t>());
-        if (!in_range(x, "")) return false;
-        *k.integer_out = static_cast<long>(x);
-        return true;
-    }
-    case Type::Real:
-        if (k.n == 1) {
-            double x;
-            if (!number(v, x)) { error = where + ": must be a number"; return false; }
-            if (!in_range(x, "")) return false;
-            *k.real = x;
-        } else {
-            const toml::array *a = v.as_array();
-            if (!a || static_cast<int>(a->size()) != k.n) {
-                error = where + ": must be an array of " + std::to_string(k.n) + " numbers";
-                return false;
-            }
-            double tmp[kMaxJoints];
-            for (int i = 0; i < k.n; ++i) {
-                if (!number(*a->get(static_cast<size_t>(i)), tmp[i])) {
-                    error = where + "[" + std::to_string(i) + "]: must be a number";
-                    return false;
-                }
-                if (!in_range(tmp[i], "[" + std::to_string(i) + "] = ")) return false;
-            }
-            for (int i = 0; i < k.n; ++i) k.real[i] = tmp[i];
-        }
-        if (k.given) *k.given = true;
-        return true;
-    }
-    return false;
-}
-
-bool walk(const std::string &file, const toml::table &tbl, const std::string &prefix, std::vector<Key> &ks,
-          std::vector<std::string> &tables, std::string &error)
-{
-    for (auto &&[name, node] : tbl) {
-        const std::string key(name.str());
-        if (node.is_table() && (prefix.empty() || prefix == "door")) {
-            const std::string sub = prefix.empty() ? key : prefix + "." + key;
-            bool known = false;
-            for (const Key &k : ks) known = known || sub == k.table;
-            if (!known) { error = file + at(node) + ": unknown table [" + sub + "]"; return false; }
-            tables.push_back(sub);
-            if (!walk(file, *node.as_table(), sub, ks, tables, error)) return false;
-            continue;
-        }
-        if (prefix.empty()) { error = file + at(node) + ": '" + key + "' must be inside a table (e.g. [scene])"; return false; }
-        const Key *match = nullptr;
-        for (const Key &k : ks)
-            if (prefix == k.table && key == k.name) match = &k;
-        if (!match) { error = file + at(node) + ": unknown key " + prefix + "." + key; return false; }
-        if (!read_key(file, *match, node, error)) return false;
-    }
-    return true;
 }
 
 bool check(const std::string &file, Scene &s, const std::vector<std::string> &tables, std::string &error)
@@ -285,32 +132,6 @@ void apply_level(FieldParams &f)
     }
 }
 
-// Shortest text that reads back as the same double.
-std::string number_text(double x)
-{
-    char buf[40];
-    for (int digits = 6; digits <= 17; ++digits) {
-        std::snprintf(buf, sizeof buf, "%.*g", digits, x);
-        if (std::strtod(buf, nullptr) == x) break;
-    }
-    return buf;
-}
-
-std::string value_text(const Key &k)
-{
-    switch (k.type) {
-    case Type::Boolean: return *k.boolean ? "true" : "false";
-    case Type::Choice: return "\"" + k.get_choice() + "\"";
-    case Type::Integer: return std::to_string(*k.integer_out);
-    case Type::Real:
-        if (k.n == 1) return number_text(*k.real);
-        std::string out = "[";
-        for (int i = 0; i < k.n; ++i) out += (i ? ", " : "") + number_text(k.real[i]);
-        return out + "]";
-    }
-    return "";
-}
-
 }  // namespace
 
 const char *scene_kind_name(SceneKind k)
@@ -321,27 +142,12 @@ const char *scene_kind_name(SceneKind k)
 
 bool load_scene(const std::string &path, Scene &scene, std::string &error)
 {
-    if (!std::ifstream(path)) {
-        error = path + ": cannot open the scene file";
-        return false;
-    }
-    toml::table tbl;
-    try {
-        tbl = toml::parse_file(path);
-    } catch (const toml::parse_error &e) {
-        const auto &b = e.source().begin;
-        error = path + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) + ": " + std::string(e.description());
-        return false;
-    }
     Scene s = scene;  // the caller's scene stays untouched unless the whole file is good
     s.path = path;
-    Shadows sh;
-    sh.level = s.field.level;
-    sh.iterations = s.human.iterations;
-    sh.seed = s.human.seed;
+    Shadows sh{s.field.level, s.human.iterations, s.human.seed};
     std::vector<Key> ks = keys(s, sh);
     std::vector<std::string> tables;
-    if (!walk(path, tbl, "", ks, tables, error)) return false;
+    if (!load_keys(path, ks, tables, error)) return false;
     s.field.level = static_cast<int>(sh.level);
     s.human.iterations = static_cast<int>(sh.iterations);
     s.human.seed = static_cast<unsigned>(sh.seed);
@@ -355,34 +161,16 @@ std::string scene_help()
 {
     Scene s;
     Shadows sh;
-    std::ostringstream out;
-    std::string table;
-    for (const Key &k : keys(s, sh)) {
-        if (table != k.table) out << "[" << (table = k.table) << "]\n";
-        out << "  " << k.name << " = " << value_text(k);
-        if (k.type == Type::Real || k.type == Type::Integer) out << "   range [" << k.lo << ", " << k.hi << "]";
-        if (k.type == Type::Choice) out << "   one of " << k.choices;
-        if (*k.unit) out << " " << k.unit;
-        out << "\n      " << k.help << "\n";
-    }
-    return out.str();
+    return keys_help(keys(s, sh));
 }
 
 std::string scene_toml(const Scene &scene)
 {
     Scene s = scene;
-    Shadows sh;
-    sh.level = s.field.level;
-    sh.iterations = s.human.iterations;
-    sh.seed = s.human.seed;
-    std::ostringstream out;
-    std::string table;
-    for (const Key &k : keys(s, sh)) {
-        if (!table_allowed(k.table, s.kind) || (k.given == &s.origin_given && !s.origin_given)) continue;
-        if (table != k.table) out << "[" << (table = k.table) << "]\n";
-        out << k.name << " = " << value_text(k) << "\n";
-    }
-    return out.str();
+    Shadows sh{s.field.level, s.human.iterations, s.human.seed};
+    return keys_toml(keys(s, sh), [&](const Key &k) {
+        return !table_allowed(k.table, s.kind) || (k.given == &s.origin_given && !s.origin_given);
+    });
 }
 
 }  // namespace varimp

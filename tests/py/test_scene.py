@@ -96,7 +96,7 @@ def test_bad_scene_files_are_refused_naming_the_key(text, message, tmp_path):
 
 def test_missing_scene_file_is_named(tmp_path):
     out = check(tmp_path / "nope.toml")
-    assert out.returncode == 1 and "nope.toml: cannot open the scene file" in out.stderr
+    assert out.returncode == 1 and "nope.toml: cannot open the file" in out.stderr
 
 
 # ---- virtual fields (paper 2, Section V) ----

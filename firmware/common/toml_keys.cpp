@@ -1,0 +1,207 @@
+#include "common/toml_keys.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+namespace varimp {
+
+Key real(const char *table, const char *name, double *field, int n, double lo, double hi, const char *unit,
+         const char *help, bool *given)
+{
+    Key k{table, name, Type::Real, lo, hi, unit, help};
+    k.real = field;
+    k.n = n;
+    k.given = given;
+    return k;
+}
+
+Key integer(const char *table, const char *name, long *field, double lo, double hi, const char *help)
+{
+    Key k{table, name, Type::Integer, lo, hi, "", help};
+    k.integer_out = field;
+    return k;
+}
+
+Key boolean(const char *table, const char *name, bool *field, const char *help)
+{
+    Key k{table, name, Type::Boolean, 0, 0, "", help};
+    k.boolean = field;
+    return k;
+}
+
+namespace {
+
+std::string at(const toml::node &n)
+{
+    return ":" + std::to_string(n.source().begin.line);
+}
+
+bool read_key(const std::string &file, const Key &k, const toml::node &v, std::string &error)
+{
+    const std::string where = file + at(v) + ": " + k.table + "." + k.name;
+    auto number = [&](const toml::node &x, double &out) {
+        if (x.is_floating_point()) out = *x.value<double>();
+        else if (x.is_integer()) out = static_cast<double>(*x.value<int64_t>());
+        else return false;
+        return true;
+    };
+    auto in_range = [&](double x, const std::string &what) {
+        if (!std::isfinite(x) || x < k.lo || x > k.hi) {
+            char buf[160];
+            std::snprintf(buf, sizeof buf, ": %s%g is outside [%g, %g]%s%s", what.c_str(), x, k.lo, k.hi,
+                          *k.unit ? " " : "", k.unit);
+            error = where + buf;
+            return false;
+        }
+        return true;
+    };
+    switch (k.type) {
+    case Type::Boolean:
+        if (!v.is_boolean()) { error = where + ": must be true or false"; return false; }
+        *k.boolean = *v.value<bool>();
+        return true;
+    case Type::Choice:
+        if (!v.is_string() || !k.set_choice(*v.value<std::string>())) {
+            error = where + ": must be one of " + k.choices + " (a quoted string)";
+            return false;
+        }
+        return true;
+    case Type::Integer: {
+        if (!v.is_integer()) { error = where + ": must be an integer"; return false; }
+        const double x = static_cast<double>(*v.value<int64_t>());
+        if (!in_range(x, "")) return false;
+        *k.integer_out = static_cast<long>(x);
+        return true;
+    }
+    case Type::Real:
+        if (k.n == 1) {
+            double x;
+            if (!number(v, x)) { error = where + ": must be a number"; return false; }
+            if (!in_range(x, "")) return false;
+            *k.real = x;
+        } else {
+            const toml::array *a = v.as_array();
+            if (!a || static_cast<int>(a->size()) != k.n) {
+                error = where + ": must be an array of " + std::to_string(k.n) + " numbers";
+                return false;
+            }
+            double tmp[64];
+            if (k.n > 64) { error = where + ": array keys hold at most 64 values"; return false; }
+            for (int i = 0; i < k.n; ++i) {
+                if (!number(*a->get(static_cast<size_t>(i)), tmp[i])) {
+                    error = where + "[" + std::to_string(i) + "]: must be a number";
+                    return false;
+                }
+                if (!in_range(tmp[i], "[" + std::to_string(i) + "] = ")) return false;
+            }
+            for (int i = 0; i < k.n; ++i) k.real[i] = tmp[i];
+        }
+        if (k.given) *k.given = true;
+        return true;
+    }
+    return false;
+}
+
+bool walk(const std::string &file, const toml::table &tbl, const std::string &prefix, std::vector<Key> &ks,
+          std::vector<std::string> &tables, std::string &error)
+{
+    for (auto &&[name, node] : tbl) {
+        const std::string key(name.str());
+        if (node.is_table()) {
+            const std::string sub = prefix.empty() ? key : prefix + "." + key;
+            bool known = false;
+            for (const Key &k : ks) known = known || sub == k.table;
+            if (!known) { error = file + at(node) + ": unknown table [" + sub + "]"; return false; }
+            tables.push_back(sub);
+            if (!walk(file, *node.as_table(), sub, ks, tables, error)) return false;
+            continue;
+        }
+        if (prefix.empty()) { error = file + at(node) + ": '" + key + "' must be inside a table (e.g. [scene])"; return false; }
+        const Key *match = nullptr;
+        for (const Key &k : ks)
+            if (prefix == k.table && key == k.name) match = &k;
+        if (!match) { error = file + at(node) + ": unknown key " + prefix + "." + key; return false; }
+        if (!read_key(file, *match, node, error)) return false;
+    }
+    return true;
+}
+
+// Shortest text that reads back as the same double.
+std::string number_text(double x)
+{
+    char buf[40];
+    for (int digits = 6; digits <= 17; ++digits) {
+        std::snprintf(buf, sizeof buf, "%.*g", digits, x);
+        if (std::strtod(buf, nullptr) == x) break;
+    }
+    return buf;
+}
+
+std::string value_text(const Key &k)
+{
+    switch (k.type) {
+    case Type::Boolean: return *k.boolean ? "true" : "false";
+    case Type::Choice: return "\"" + k.get_choice() + "\"";
+    case Type::Integer: return std::to_string(*k.integer_out);
+    case Type::Real:
+        if (k.n == 1) return number_text(*k.real);
+        std::string out = "[";
+        for (int i = 0; i < k.n; ++i) out += (i ? ", " : "") + number_text(k.real[i]);
+        return out + "]";
+    }
+    return "";
+}
+
+
+}  // namespace
+
+bool load_keys(const std::string &path, std::vector<Key> &keys, std::vector<std::string> &tables, std::string &error)
+{
+    if (!std::ifstream(path)) {
+        error = path + ": cannot open the file";
+        return false;
+    }
+    toml::table tbl;
+    try {
+        tbl = toml::parse_file(path);
+    } catch (const toml::parse_error &e) {
+        const auto &b = e.source().begin;
+        error = path + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) + ": " + std::string(e.description());
+        return false;
+    }
+    return walk(path, tbl, "", keys, tables, error);
+}
+
+std::string keys_help(const std::vector<Key> &keys)
+{
+    std::ostringstream out;
+    std::string table;
+    for (const Key &k : keys) {
+        if (table != k.table) out << "[" << (table = k.table) << "]\n";
+        out << "  " << k.name << " = " << value_text(k);
+        if (k.type == Type::Real || k.type == Type::Integer) out << "   range [" << k.lo << ", " << k.hi << "]";
+        if (k.type == Type::Choice) out << "   one of " << k.choices;
+        if (*k.unit) out << " " << k.unit;
+        out << "\n      " << k.help << "\n";
+    }
+    return out.str();
+}
+
+std::string keys_toml(const std::vector<Key> &keys, const std::function<bool(const Key &)> &skip)
+{
+    std::ostringstream out;
+    std::string table;
+    for (const Key &k : keys) {
+        if (skip && skip(k)) continue;
+        if (table != k.table) out << "[" << (table = k.table) << "]\n";
+        out << k.name << " = " << value_text(k) << "\n";
+    }
+    return out.str();
+}
+
+}  // namespace varimp

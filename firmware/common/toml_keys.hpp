@@ -1,0 +1,61 @@
+// Configuration files in TOML where every key is declared once, with its type, default (the bound
+// field's value before loading), range, unit and meaning: the loader refuses unknown tables and keys,
+// wrong types, values out of range and malformed TOML with FILE:LINE: table.key: what; the same table
+// prints the help and the resolved file. Used by the plant's scenes and the controller's config.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace varimp {
+
+enum class Type { Real, Integer, Boolean, Choice };
+
+struct Key {
+    Key(const char *t, const char *nm, Type ty, double l, double h, const char *u, const char *hp)
+        : table(t), name(nm), type(ty), lo(l), hi(h), unit(u), help(hp) {}
+    const char *table, *name;
+    Type type;
+    double lo, hi;
+    const char *unit, *help;
+    double *real = nullptr;
+    int n = 1;                                           // Real: array length (1: a scalar)
+    long *integer_out = nullptr;
+    bool *boolean = nullptr;
+    const char *choices = nullptr;                       // "a|b|c"
+    std::function<bool(const std::string &)> set_choice; // false: not one of choices
+    std::function<std::string()> get_choice;
+    bool *given = nullptr;                               // set when the file holds the key
+};
+
+template <class E>
+Key choice(const char *table, const char *name, E *field, const char *choices, std::vector<const char *> names,
+           const char *help)
+{
+    Key k{table, name, Type::Choice, 0, 0, "", help};
+    k.choices = choices;
+    k.set_choice = [field, names](const std::string &s) {
+        for (size_t i = 0; i < names.size(); ++i)
+            if (s == names[i]) { *field = static_cast<E>(i); return true; }
+        return false;
+    };
+    k.get_choice = [field, names] { return std::string(names[static_cast<size_t>(*field)]); };
+    return k;
+}
+
+Key real(const char *table, const char *name, double *field, int n, double lo, double hi, const char *unit,
+         const char *help, bool *given = nullptr);
+Key integer(const char *table, const char *name, long *field, double lo, double hi, const char *help);
+Key boolean(const char *table, const char *name, bool *field, const char *help);
+
+// Parses path and reads every key it holds into the bound fields; tables receives the tables seen
+// (for the caller's own cross-checks). On error the message names the file, line and key; fields of
+// keys read before the error may have changed, so callers bind to a copy and commit on success.
+bool load_keys(const std::string &path, std::vector<Key> &keys, std::vector<std::string> &tables, std::string &error);
+// Every key: [table], name = default, range or choices, unit, and what it means.
+std::string keys_help(const std::vector<Key> &keys);
+// The keys' current values as TOML, leaving out those skip() says.
+std::string keys_toml(const std::vector<Key> &keys, const std::function<bool(const Key &)> &skip);
+
+}  // namespace varimp
