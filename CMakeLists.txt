@@ -109,7 +109,7 @@ add_library(varimp_laws STATIC firmware/laws/lqr_gains.cpp firmware/laws/gmr.cpp
 target_include_directories(varimp_laws PUBLIC firmware)
 target_link_libraries(varimp_laws PUBLIC varimp_robot varimp_common Eigen3::Eigen)
 target_compile_options(varimp_laws PRIVATE ${VARIMP_STRICT} $<$<COMPILE_LANGUAGE:CXX>:${VARIMP_FIRMWARE_CXX}>)
-add_library(varimp_control STATIC firmware/app/control_step.c)
+add_library(varimp_control STATIC firmware/app/control_step.c firmware/app/door_task.c firmware/app/guided_step.c)
 target_link_libraries(varimp_control PUBLIC varimp_laws)
 target_compile_options(varimp_control PRIVATE ${VARIMP_STRICT})
 
@@ -122,9 +122,6 @@ add_executable(varimp_canprobe firmware/app/varimp_canprobe.c)
 target_link_libraries(varimp_canprobe PRIVATE varimp_io varimp_protocol)
 target_compile_options(varimp_canprobe PRIVATE ${VARIMP_STRICT})
 
-add_executable(varimp_ctrl firmware/app/varimp_ctrl_main.c)
-target_link_libraries(varimp_ctrl PRIVATE varimp_io varimp_protocol varimp_lcmtypes)
-target_compile_options(varimp_ctrl PRIVATE ${VARIMP_STRICT})
 
 add_library(varimp_sim STATIC sim_plant/arm_model.cpp sim_plant/ode_arm.cpp sim_plant/plant_loop.cpp sim_plant/door.cpp
   sim_plant/scene.cpp sim_plant/scene_world.cpp sim_plant/virtual_field.cpp sim_plant/surface_contact.cpp
@@ -137,6 +134,10 @@ target_include_directories(varimp_sim PUBLIC sim_plant)
 target_link_libraries(varimp_sim PUBLIC varimp_io varimp_protocol varimp_lcmtypes PkgConfig::ODE urdfdom::urdfdom_model Eigen3::Eigen
   varimp_toml)
 target_compile_options(varimp_sim PRIVATE ${VARIMP_STRICT})
+
+add_executable(varimp_ctrl firmware/app/varimp_ctrl.cpp firmware/app/ctrl_config.cpp)
+target_link_libraries(varimp_ctrl PRIVATE varimp_control varimp_toml varimp_io varimp_protocol varimp_lcmtypes Eigen3::Eigen)
+target_compile_options(varimp_ctrl PRIVATE ${VARIMP_STRICT})
 
 add_executable(plant_probe tests/plant/plant_probe.cpp)
 set_target_properties(plant_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")

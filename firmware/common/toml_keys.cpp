@@ -34,6 +34,13 @@ Key boolean(const char *table, const char *name, bool *field, const char *help)
     return k;
 }
 
+Key text(const char *table, const char *name, std::string *field, const char *help)
+{
+    Key k{table, name, Type::Text, 0, 0, "", help};
+    k.text = field;
+    return k;
+}
+
 namespace {
 
 std::string at(const toml::node &n)
@@ -64,6 +71,10 @@ bool read_key(const std::string &file, const Key &k, const toml::node &v, std::s
     case Type::Boolean:
         if (!v.is_boolean()) { error = where + ": must be true or false"; return false; }
         *k.boolean = *v.value<bool>();
+        return true;
+    case Type::Text:
+        if (!v.is_string() || v.value<std::string>()->empty()) { error = where + ": must be a non-empty quoted string"; return false; }
+        *k.text = *v.value<std::string>();
         return true;
     case Type::Choice:
         if (!v.is_string() || !k.set_choice(*v.value<std::string>())) {
@@ -147,6 +158,7 @@ std::string value_text(const Key &k)
     switch (k.type) {
     case Type::Boolean: return *k.boolean ? "true" : "false";
     case Type::Choice: return "\"" + k.get_choice() + "\"";
+    case Type::Text: return "\"" + *k.text + "\"";
     case Type::Integer: return std::to_string(*k.integer_out);
     case Type::Real:
         if (k.n == 1) return number_text(*k.real);

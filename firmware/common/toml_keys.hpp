@@ -10,7 +10,7 @@
 
 namespace varimp {
 
-enum class Type { Real, Integer, Boolean, Choice };
+enum class Type { Real, Integer, Boolean, Choice, Text };
 
 struct Key {
     Key(const char *t, const char *nm, Type ty, double l, double h, const char *u, const char *hp)
@@ -23,6 +23,7 @@ struct Key {
     int n = 1;                                           // Real: array length (1: a scalar)
     long *integer_out = nullptr;
     bool *boolean = nullptr;
+    std::string *text = nullptr;
     const char *choices = nullptr;                       // "a|b|c"
     std::function<bool(const std::string &)> set_choice; // false: not one of choices
     std::function<std::string()> get_choice;
@@ -48,6 +49,7 @@ Key real(const char *table, const char *name, double *field, int n, double lo, d
          const char *help, bool *given = nullptr);
 Key integer(const char *table, const char *name, long *field, double lo, double hi, const char *help);
 Key boolean(const char *table, const char *name, bool *field, const char *help);
+Key text(const char *table, const char *name, std::string *field, const char *help);
 
 // Parses path and reads every key it holds into the bound fields; tables receives the tables seen
 // (for the caller's own cross-checks). On error the message names the file, line and key; fields of

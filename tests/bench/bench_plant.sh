@@ -11,7 +11,7 @@ door_steps_per_s=$(probe 1)
 run() {  # backend URI -> round trips per second
     "$top/tests/run_isolated.sh" "$1" -- sh -c "
         $top/build/bin/varimp_plant --can $2 --lockstep --duration-s 10 > $top/build/bench-plant.json &
-        p=\$!; sleep 0.3; $top/build/bin/varimp_ctrl --can $2 --idle-exit-s 2 > /dev/null; wait \$p" >/dev/null
+        p=\$!; sleep 0.3; $top/build/bin/varimp_ctrl --can $2 --lockstep --no-lcm --damping 5 --idle-exit-s 2 > /dev/null; wait \$p" >/dev/null
     python3 -c "import json; r = json.load(open('$top/build/bench-plant.json')); print(round(r['commands'] / r['wall_s'], 1))"
 }
 udpmc=$(run --netns udpmc)

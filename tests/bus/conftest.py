@@ -81,10 +81,13 @@ def write_scene(text):
     return str(path)
 
 
-def run_plant_collect(plant_args, ctrl_args, capacity, backend="udpmc", lockstep=True, during=None, summary=None):
+def run_plant_collect(plant_args, ctrl_args, capacity, backend="udpmc", lockstep=True, during=None, summary=None,
+                      telemetry=None):
     """Runs varimp_plant (ground truth on LCM) with varimp_ctrl over one CAN backend and returns the
     ground-truth messages. during(lc, got) is called between LCM reads (to inject frames or messages); the
-    plant's JSON summary goes into the summary dict if one is given."""
+    plant's JSON summary goes into the summary dict if one is given. The controller is the diagnostic
+    joint-damping mode unless ctrl_args hold a --config; its telemetry is collected into the telemetry
+    list if one is given (else it runs with --no-lcm)."""
     import lcm
     from varimp import ground_truth_t
 
@@ -92,10 +95,19 @@ def run_plant_collect(plant_args, ctrl_args, capacity, backend="udpmc", lockstep
     got = []
     sub = lc.subscribe("VARIMP_GROUND_TRUTH", lambda channel, data: got.append(ground_truth_t.decode(data)))
     sub.set_queue_capacity(capacity)
+    if telemetry is not None:
+        from varimp import telemetry_t
+        tsub = lc.subscribe("VARIMP_TELEMETRY", lambda channel, data: telemetry.append(telemetry_t.decode(data)))
+        tsub.set_queue_capacity(capacity)
+    if "--config" not in ctrl_args and "--damping" not in ctrl_args:
+        ctrl_args = ["--damping", "5", *ctrl_args]
+    if telemetry is None:
+        ctrl_args = ["--no-lcm", *ctrl_args]
     plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", URIS[backend], *(["--lockstep"] if lockstep else []),
                               "--lcm", LCM_URL, *plant_args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    ctrl = subprocess.Popen([str(BIN / "varimp_ctrl"), "--can", URIS[backend], "--idle-exit-s", "2", *ctrl_args],
-                            stdout=subprocess.PIPE, text=True)
+    ctrl = subprocess.Popen([str(BIN / "varimp_ctrl"), "--can", URIS[backend], "--idle-exit-s", "2",
+                             *(["--lockstep"] if lockstep else []), *ctrl_args], stdout=subprocess.PIPE, text=True,
+                            env={**os.environ, "LCM_DEFAULT_URL": LCM_URL})
     try:
         while plant.poll() is None or lc.handle_timeout(200) > 0:
             lc.handle_timeout(5 if during else 50)
@@ -111,4 +123,6 @@ def run_plant_collect(plant_args, ctrl_args, capacity, backend="udpmc", lockstep
             if p.poll() is None:
                 p.kill()
         lc.unsubscribe(sub)
+        if telemetry is not None:
+            lc.unsubscribe(tsub)
     return got

@@ -57,7 +57,8 @@ def test_lockstep_scene_and_watchdog(backend):
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         time.sleep(0.3)  # the plant repeats its first state until a controller answers
-        ctrl = subprocess.run([str(BIN / "varimp_ctrl"), "--can", URIS[backend], "--steps", "5000", "--idle-exit-s", "5"],
+        ctrl = subprocess.run([str(BIN / "varimp_ctrl"), "--can", URIS[backend], "--lockstep", "--no-lcm", "--damping", "5",
+                               "--steps", "5000", "--idle-exit-s", "5"],
                               capture_output=True, text=True, timeout=300)
         p_out, p_err = plant.communicate(timeout=300)
     finally:

@@ -1,0 +1,94 @@
+#include "app/ctrl_config.hpp"
+
+#include <vector>
+
+#include "common/toml_keys.hpp"
+
+namespace varimp {
+namespace {
+
+std::vector<Key> keys(CtrlConfig &c)
+{
+    std::vector<Key> k;
+    k.push_back(choice("controller", "mode", &c.mode, "door|hold|guided|damping", {"door", "hold", "guided", "damping"},
+                       "door (paper 1), hold (constant impedance at the start pose), guided (paper 2), damping (diagnostic)"));
+    k.push_back(real("controller", "deadline_us", &c.deadline_us, 1, 10.0, 1000.0, "us",
+                     "real time: state in to command out slower than this counts as a deadline miss"));
+    k.push_back(real("controller", "stale_ms", &c.stale_ms, 1, 2.0, 1000.0, "ms",
+                     "no joint state for this long: fault, and the plant's watchdog brakes"));
+    k.push_back(integer("door", "case", &c.impedance_case, 1, 3,
+                        "paper 1's case: 1 GMR + LQR, 2 GMR + scaled CDS, 3 constant CDS + LQR"));
+    k.push_back(text("door", "model", &c.model, "GMR model file (tools: make teach)"));
+    k.push_back(real("door", "hinge_m", c.hinge_m, 2, -2.0, 2.0, "m", "nominal hinge axis (x, y) in O"));
+    k.push_back(real("door", "handle_z_m", &c.handle_z_m, 1, -1.0, 2.0, "m", "nominal handle height in O"));
+    k.push_back(real("door", "radius_m", &c.radius_m, 1, 0.05, 2.0, "m", "nominal hinge to handle"));
+    k.push_back(real("door", "target_rad", &c.target_rad, 1, 0.05, 2.4, "rad", "opening angle"));
+    k.push_back(real("door", "open_s", &c.open_s, 1, 0.5, 120.0, "s", "planned opening time"));
+    k.push_back(real("door", "max_error_m", &c.max_error_m, 1, 0.005, 0.5, "m", "the planner waits above this tracking error"));
+    k.push_back(real("door", "still_speed_m_s", &c.still_speed_m_s, 1, 0.0, 0.5, "m/s", "GMR frozen below this TCP speed"));
+    k.push_back(real("door", "reach_m", &c.reach_m, 1, 1e-3, 0.2, "m", "at the handle / at the end: within this"));
+    k.push_back(real("door", "settle_s", &c.settle_s, 1, 0.0, 10.0, "s", "approach: still at the handle this long"));
+    k.push_back(real("door", "grasp_s", &c.grasp_s, 1, 0.0, 10.0, "s", "time to close the gripper"));
+    k.push_back(real("door", "release_s", &c.release_s, 1, 0.0, 10.0, "s", "time to open the gripper"));
+    k.push_back(real("door", "approach_speed_m_s", &c.approach_speed_m_s, 1, 1e-3, 1.0, "m/s", "approach target speed"));
+    k.push_back(real("door", "r", &c.r, 1, 1e-9, 1.0, "", "LQR control weight (paper 1: 1e-6)"));
+    k.push_back(real("door", "scale", &c.scale, 1, 1.0, 1e5, "N/m", "Case 2: K = scale * CDS"));
+    k.push_back(real("door", "zeta", &c.zeta, 1, 0.1, 2.0, "", "Case 2: damping ratio"));
+    k.push_back(real("door", "case3_cds", c.case3_cds, 3, 1e-3, 10.0, "", "Case 3: the constant CDS (diagonal)"));
+    k.push_back(real("door", "q_rot", c.q_rot, 3, 1e-9, 1.0, "", "rotational LQR weights (diagonal)"));
+    k.push_back(real("door", "K_c_N_m", &c.K_c_N_m, 1, 0.0, 5000.0, "N/m", "constant part of the stiffness; the rest is paid by the tank"));
+    k.push_back(real("door", "tank_T0_J", &c.tank_T0_J, 1, 0.0, 100.0, "J", "tank energy at start"));
+    k.push_back(real("door", "tank_T_low_J", &c.tank_T_low_J, 1, 0.0, 100.0, "J", "T_l: below it nothing is extracted"));
+    k.push_back(real("door", "tank_T_high_J", &c.tank_T_high_J, 1, 0.0, 1000.0, "J", "T_u: above it nothing is stored"));
+    k.push_back(real("cartesian", "K_trans_N_m", &c.K_trans_N_m, 1, 0.0, 10000.0, "N/m", "hold/guided translational stiffness"));
+    k.push_back(real("cartesian", "D_trans_Ns_m", &c.D_trans_Ns_m, 1, 0.0, 1000.0, "Ns/m", "hold/guided translational damping"));
+    k.push_back(real("cartesian", "K_rot_Nm_rad", &c.K_rot_Nm_rad, 1, 0.0, 500.0, "Nm/rad", "hold/guided rotational stiffness"));
+    k.push_back(real("cartesian", "D_rot_Nms_rad", &c.D_rot_Nms_rad, 1, 0.0, 50.0, "Nms/rad", "hold/guided rotational damping"));
+    k.push_back(real("cartesian", "k_ns_Nm_rad", &c.k_ns_Nm_rad, 1, 0.0, 100.0, "Nm/rad", "nullspace posture stiffness"));
+    k.push_back(real("cartesian", "d_ns_Nms_rad", &c.d_ns_Nms_rad, 1, 0.0, 20.0, "Nms/rad", "nullspace posture damping"));
+    k.push_back(real("cartesian", "pinv_damping", &c.pinv_damping, 1, 0.0, 1.0, "", "damped pseudo-inverse lambda"));
+    k.push_back(choice("guided", "law", &c.law, "off", {"off"}, "paper 2's law on top of the admittance reference"));
+    k.push_back(real("guided", "M_kg", &c.M_kg, 1, 0.1, 100.0, "kg", "rendered mass (eq. 5)"));
+    k.push_back(real("guided", "B_Ns_m", &c.B_Ns_m, 1, 0.0, 1000.0, "Ns/m", "rendered damping (eq. 5)"));
+    k.push_back(real("guided", "wrench_bound_N", &c.wrench_bound_N, 1, 1.0, 500.0, "N", "a larger human force is not followed (fault)"));
+    k.push_back(real("damping", "damping_Nms_rad", &c.damping_Nms_rad, 1, 0.0, 100.0, "Nms/rad", "joints 1-4 (5-7: a fifth)"));
+    k.push_back(real("damping", "offset_Nm", c.offset_Nm, 7, -87.0, 87.0, "Nm", "constant joint torques"));
+    return k;
+}
+
+}  // namespace
+
+const char *ctrl_mode_name(CtrlMode m)
+{
+    static const char *names[] = {"door", "hold", "guided", "damping"};
+    return names[static_cast<int>(m)];
+}
+
+bool load_ctrl_config(const std::string &path, CtrlConfig &cfg, std::string &error)
+{
+    CtrlConfig c = cfg;
+    c.path = path;
+    std::vector<Key> ks = keys(c);
+    std::vector<std::string> tables;
+    if (!load_keys(path, ks, tables, error)) return false;
+    if (!(c.tank_T_low_J < c.tank_T_high_J) || c.tank_T0_J < c.tank_T_low_J) {
+        error = path + ": door.tank_T_low_J < door.tank_T0_J and door.tank_T_low_J < door.tank_T_high_J are required";
+        return false;
+    }
+    cfg = c;
+    return true;
+}
+
+std::string ctrl_config_help()
+{
+    CtrlConfig c;
+    return keys_help(keys(c));
+}
+
+std::string ctrl_config_toml(const CtrlConfig &cfg)
+{
+    CtrlConfig c = cfg;
+    return keys_toml(keys(c), nullptr);
+}
+
+}  // namespace varimp

@@ -1,0 +1,51 @@
+// The controller's configuration (varimp_ctrl --config FILE.toml): every parameter declared once in
+// ctrl_config.cpp with its default, range and unit (`varimp_ctrl --config-help` prints them); unknown or
+// out-of-range keys are refused naming FILE:LINE and table.key.
+#pragma once
+
+#include <string>
+
+namespace varimp {
+
+enum class CtrlMode { Door, Hold, Guided, Damping };
+enum class GuidedLaw { Off };
+
+struct CtrlConfig {
+    std::string path;
+    CtrlMode mode = CtrlMode::Hold;
+    double deadline_us = 500.0;       // real time: a step slower than this from state in to command out is a miss
+    double stale_ms = 20.0;           // no joint state for this long after the first: fault, safe command
+
+    // door (paper 1)
+    long impedance_case = 1;          // 1 GMR + LQR, 2 GMR + scaled CDS, 3 constant CDS + LQR
+    std::string model = "out/teach/model.gmr";
+    double hinge_m[2] = {0.4635, 0.30}, handle_z_m = 0.4028, radius_m = 0.30;
+    double target_rad = 1.0472, open_s = 6.0;
+    double max_error_m = 0.05, still_speed_m_s = 0.005, reach_m = 0.01, settle_s = 0.2;
+    double grasp_s = 0.5, release_s = 0.5, approach_speed_m_s = 0.05;
+    double r = 1e-6, scale = 1040.37, zeta = 0.70710678118654752;
+    double case3_cds[3] = {0.6, 0.6, 0.6};      // the constant CDS of Case 3 (diagonal)
+    double q_rot[3] = {1e-4, 1e-4, 1e-4};       // rotational LQR weights
+    double K_c_N_m = 200.0;                     // constant part of the translational stiffness (tank)
+    double tank_T0_J = 1.0, tank_T_low_J = 0.2, tank_T_high_J = 5.0;
+
+    // hold and guided: constant Cartesian impedance about the reference
+    double K_trans_N_m = 2000.0, D_trans_Ns_m = 120.0, K_rot_Nm_rad = 30.0, D_rot_Nms_rad = 2.0;
+    GuidedLaw law = GuidedLaw::Off;
+    double M_kg = 5.0, B_Ns_m = 50.0;           // the rendered admittance (paper 2, eq. 5)
+    double wrench_bound_N = 60.0;
+
+    // nullspace posture (all Cartesian modes): the start posture
+    double k_ns_Nm_rad = 10.0, d_ns_Nms_rad = 2.0, pinv_damping = 1e-3;
+
+    // damping (diagnostic): tau = offset - B dq
+    double damping_Nms_rad = 5.0;
+    double offset_Nm[7] = {0, 0, 0, 0, 0, 0, 0};
+};
+
+bool load_ctrl_config(const std::string &path, CtrlConfig &cfg, std::string &error);
+std::string ctrl_config_help();
+std::string ctrl_config_toml(const CtrlConfig &cfg);
+const char *ctrl_mode_name(CtrlMode m);
+
+}  // namespace varimp
