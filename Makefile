@@ -1,4 +1,7 @@
 # varimp: build, test, benchmark. The first run installs what is missing (tools/install-deps.sh).
+#   make demo     paper 1's door experiment end to end: demonstrations -> GMM -> the three impedance cases
+#                 and the intervention run, lock-step over real SocketCAN (inside User-Mode Linux where the
+#                 kernel has no CAN), logged to LCM logs; summary table, out/door/report.md and figures
 #   make          build everything into build/
 #   make test     every test suite: C unit tests, Python tests, and the bus tests on real SocketCAN
 #                 (inside User-Mode Linux where the kernel has no CAN) and udp_multicast (network namespace)
@@ -17,7 +20,7 @@ VENV_PY := $(CURDIR)/.venv/bin/python
 PYTHONPATH_TOOLS := $(CURDIR)/tools:$(CURDIR)/build/gen/lcm/python
 export PYTHONPATH := $(PYTHONPATH_TOOLS)
 
-.PHONY: all deps build test test-c test-py test-bus bench asan teach clean
+.PHONY: all deps build test test-c test-py test-bus bench asan teach demo clean
 
 all: build
 
@@ -71,6 +74,13 @@ asan: deps
 # paper 1's teaching: default synthesised door demonstrations -> model file + figures in out/teach/
 teach: build
 	@$(VENV_PY) -m varimp_tools.teach --out out/teach
+
+# DOOR_SCENE: any door scene file (radius, hinge offset, friction, ...)
+DOOR_SCENE ?= sim_plant/scenes/door.toml
+demo: build
+	@echo "== door experiment (paper 1): 3 cases + intervention, lock-step on vcan0 (out/door/)"
+	@tests/run_isolated.sh --vcan -- $(VENV_PY) -m varimp_tools.door_experiment run --scene $(DOOR_SCENE) --out out/door --can socketcan:vcan0
+	@$(VENV_PY) -m varimp_tools.door_experiment report --out out/door
 
 clean:
 	rm -rf build

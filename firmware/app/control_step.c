@@ -19,8 +19,12 @@ static void blocks(const double t[9], const double r[9], double out[36])
 static int translational(vi_door_state *s, const vi_door_params *p, const vi_door_input *in, double K[9], double D[9])
 {
     int rc = VI_OK;
-    if (p->impedance_case != VI_CASE_CONST_LQR && !in->gmr_frozen) rc = vi_gmr_cds(s->gmr, in->O_p_d_m, s->cds, NULL);
-    if (rc != VI_OK) return rc;
+    /* frozen: the last CDS holds; there is none before the first evaluation */
+    if (p->impedance_case != VI_CASE_CONST_LQR && (!in->gmr_frozen || !s->cds_valid)) {
+        rc = vi_gmr_cds(s->gmr, in->O_p_d_m, s->cds, NULL);
+        if (rc != VI_OK) return rc;
+        s->cds_valid = 1;
+    }
     switch (p->impedance_case) {
     case VI_CASE_GMR_LQR: return vi_lqr_gains(s->lqr, s->cds, p->r, K, D);
     case VI_CASE_GMR_SCALED: return vi_impedance_scaled(s->cds, p->scale, p->zeta, K, D);

@@ -38,6 +38,7 @@ typedef struct vi_door_state {
     vi_tank_state tank;
     vi_output_chain_state chain;
     double cds[9];               /* last CDS (held while the GMR input is frozen) */
+    int cds_valid;               /* cds holds an evaluation (zero-initialise the state) */
 } vi_door_state;
 
 typedef struct vi_door_input {

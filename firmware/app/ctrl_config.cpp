@@ -1,5 +1,6 @@
 #include "app/ctrl_config.hpp"
 
+#include <cmath>
 #include <vector>
 
 #include "common/toml_keys.hpp"
@@ -15,7 +16,7 @@ std::vector<Key> keys(CtrlConfig &c)
     k.push_back(real("controller", "deadline_us", &c.deadline_us, 1, 10.0, 1000.0, "us",
                      "real time: state in to command out slower than this counts as a deadline miss"));
     k.push_back(real("controller", "stale_ms", &c.stale_ms, 1, 2.0, 1000.0, "ms",
-                     "no joint state for this long: fault, and the plant's watchdog brakes"));
+                     "real time: no joint state for this long latches a fault (safe command until restart)"));
     k.push_back(integer("door", "case", &c.impedance_case, 1, 3,
                         "paper 1's case: 1 GMR + LQR, 2 GMR + scaled CDS, 3 constant CDS + LQR"));
     k.push_back(text("door", "model", &c.model, "GMR model file (tools: make teach)"));
@@ -34,7 +35,7 @@ std::vector<Key> keys(CtrlConfig &c)
     k.push_back(real("door", "r", &c.r, 1, 1e-9, 1.0, "", "LQR control weight (paper 1: 1e-6)"));
     k.push_back(real("door", "scale", &c.scale, 1, 1.0, 1e5, "N/m", "Case 2: K = scale * CDS"));
     k.push_back(real("door", "zeta", &c.zeta, 1, 0.1, 2.0, "", "Case 2: damping ratio"));
-    k.push_back(real("door", "case3_cds", c.case3_cds, 3, 1e-3, 10.0, "", "Case 3: the constant CDS (diagonal)"));
+    k.push_back(real("door", "case3_cds", c.case3_cds, 9, -10.0, 10.0, "", "Case 3: the constant CDS (3x3 row-major, symmetric positive definite)"));
     k.push_back(real("door", "q_rot", c.q_rot, 3, 1e-9, 1.0, "", "rotational LQR weights (diagonal)"));
     k.push_back(real("door", "K_c_N_m", &c.K_c_N_m, 1, 0.0, 5000.0, "N/m", "constant part of the stiffness; the rest is paid by the tank"));
     k.push_back(real("door", "tank_T0_J", &c.tank_T0_J, 1, 0.0, 100.0, "J", "tank energy at start"));
@@ -75,6 +76,12 @@ bool load_ctrl_config(const std::string &path, CtrlConfig &cfg, std::string &err
         error = path + ": door.tank_T_low_J < door.tank_T0_J and door.tank_T_low_J < door.tank_T_high_J are required";
         return false;
     }
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < i; ++j)
+            if (std::fabs(c.case3_cds[3 * i + j] - c.case3_cds[3 * j + i]) > 1e-9 * (1.0 + std::fabs(c.case3_cds[3 * i + j]))) {
+                error = path + ": door.case3_cds must be symmetric";
+                return false;
+            }
     cfg = c;
     return true;
 }

@@ -24,7 +24,7 @@ struct CtrlConfig {
     double max_error_m = 0.05, still_speed_m_s = 0.005, reach_m = 0.01, settle_s = 0.2;
     double grasp_s = 0.5, release_s = 0.5, approach_speed_m_s = 0.05;
     double r = 1e-6, scale = 1040.37, zeta = 0.70710678118654752;
-    double case3_cds[3] = {0.6, 0.6, 0.6};      // the constant CDS of Case 3 (diagonal)
+    double case3_cds[9] = {0.6, 0, 0, 0, 0.6, 0, 0, 0, 0.6};  // the constant CDS of Case 3 (3x3 row-major, SPD)
     double q_rot[3] = {1e-4, 1e-4, 1e-4};       // rotational LQR weights
     double K_c_N_m = 200.0;                     // constant part of the translational stiffness (tank)
     double tank_T0_J = 1.0, tank_T_low_J = 0.2, tank_T_high_J = 5.0;

@@ -71,7 +71,7 @@ void vi_door_task_step(vi_door_task_state *s, const vi_door_task_params *p, cons
         break;
     }
     case VI_DOOR_GRASP:
-        if (s->phase_s >= p->grasp_s) enter(s, VI_DOOR_OPEN);
+        if (s->phase_s >= p->grasp_s) { enter(s, VI_DOOR_OPEN); s->settle_s = 0.0; }
         break;
     case VI_DOOR_OPEN: {
         double pd[3], e[3];
@@ -85,7 +85,10 @@ void vi_door_task_step(vi_door_task_state *s, const vi_door_task_params *p, cons
             dtheta = (theta - s->theta_d_rad) / dt;
             s->theta_d_rad = theta;
         }
-        if (s->tau_s >= p->open_s && norm3(e) < p->reach_m) enter(s, VI_DOOR_RELEASE);
+        /* done planning and the hand has come to rest (within the 5 cm rule: the real door may sit off the
+         * nominal arc, so the error need not vanish) */
+        s->settle_s = (s->tau_s >= p->open_s && !out->planner_paused && speed < p->still_speed_m_s) ? s->settle_s + dt : 0.0;
+        if (s->settle_s >= p->settle_s) enter(s, VI_DOOR_RELEASE);
         break;
     }
     case VI_DOOR_RELEASE:

@@ -22,7 +22,8 @@ typedef struct vi_door_task_params {
     double target_rad, open_s;                 /* opening angle and planned duration */
     double max_error_m;                        /* planner pauses above this tracking error (0.05) */
     double still_speed_m_s;                    /* GMR frozen below this TCP speed */
-    double reach_m, settle_s;                  /* approach done: within reach_m and still for settle_s */
+    double reach_m, settle_s;                  /* approach done: within reach_m and still for settle_s;
+                                                  open done: planned angle reached and still for settle_s */
     double grasp_s, release_s;                 /* time to close and to open the gripper */
     double approach_speed_m_s;                 /* approach: the target moves towards the handle at this speed */
     double dt_s;

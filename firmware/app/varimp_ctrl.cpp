@@ -149,7 +149,13 @@ struct Controller {
             door_p.r = cfg.r;
             door_p.scale = cfg.scale;
             door_p.zeta = cfg.zeta;
-            for (int i = 0; i < 3; ++i) { door_p.Q_const[4 * i] = cfg.case3_cds[i]; door_p.q_rot[i] = cfg.q_rot[i]; }
+            std::memcpy(door_p.Q_const, cfg.case3_cds, sizeof door_p.Q_const);
+            for (int i = 0; i < 3; ++i) door_p.q_rot[i] = cfg.q_rot[i];
+            double K3[9], D3[9];
+            if (cfg.impedance_case == 3 && vi_lqr_gains(&lqr, door_p.Q_const, cfg.r, K3, D3) != VI_OK) {
+                error = "door.case3_cds must be positive definite with eigenvalues / r inside the gain table";
+                return false;
+            }
             // the constant part: K_c translational, and the (constant) rotational LQR stiffness
             for (int i = 0; i < 3; ++i) {
                 double k, d;
@@ -382,7 +388,8 @@ int main(int argc, char **argv)
         const int got = vi_can_recv(&link, &frame, 2000);
         if (got < 0) { std::fprintf(stderr, "varimp_ctrl: receiving: %s (%s)\n", vi_strerror(got), std::strerror(errno)); status = 1; break; }
         if (got == 0) {
-            if (last_state_s > 0 && now_s() - last_state_s > 1e-3 * ctl.cfg.stale_ms) faults |= VI_FAULT_STATE_STALE;
+            // in lock-step no state means no time passes for the plant either: only real time goes stale
+            if (!lockstep && last_state_s > 0 && now_s() - last_state_s > 1e-3 * ctl.cfg.stale_ms) faults |= VI_FAULT_STATE_STALE;
             if (idle_exit_s > 0 && last_state_s > 0 && now_s() - last_state_s > idle_exit_s) break;
             continue;
         }

@@ -1,0 +1,450 @@
+"""Paper 1's door experiment (Section III): the three impedance cases on the same door, whose hinge sits
+off its nominal place, plus the external-intervention run; each run logged to an LCM log file, every
+number and figure made from the logs.
+
+    python -m varimp_tools.door_experiment run    --scene sim_plant/scenes/door.toml --out out/door --can URI
+    python -m varimp_tools.door_experiment report --out out/door
+
+`run` talks CAN: on vcan0 it runs inside tests/run_isolated.sh (User-Mode Linux where the kernel has no
+CAN), as `make demo` does; udp_multicast needs a network namespace. Telemetry and ground truth go
+straight into LCM log files (file:// URLs), so nothing is lost when the CPU is busy. The controller is told only the nominal door (hinge
+where the start TCP's handle would put it, the scene's radius); the scene's hinge offset is the
+uncertainty. The demonstrations are synthesised for that nominal door and the GMM trained on them
+(varimp_tools.teach). Case 2's scale and Case 3's constant CDS follow paper 1's rules: the scale keeps the
+mean stiffness-ellipse area in the x-y plane along the planned path equal to Case 1's, and Case 3 uses
+Case 1's CDS at the start."""
+import argparse
+import json
+import math
+import os
+import pathlib
+import subprocess
+import sys
+import time
+import tomllib
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+BIN = pathlib.Path(os.environ.get("VARIMP_BIN_DIR", ROOT / "build" / "bin"))
+RUNS = {"case1": 1, "case2": 2, "case3": 3, "intervention": 1}
+DEFAULT_INTERVENTION = (15.0, 4.0, 6.0)  # torque [Nm] resisting the opening (holds it against the robot), from, to [s]
+
+
+def fail(msg):
+    print(f"door_experiment: {msg}", file=sys.stderr)
+    sys.exit(1)
+
+
+def run_tool(args, text=None):
+    p = subprocess.run(args, input=text, capture_output=True, text=True)
+    if p.returncode != 0:
+        fail(f"{' '.join(map(str, args))}: {p.stderr.strip()}")
+    return p.stdout
+
+
+def resolved_scene(scene):
+    """The scene as the plant reads it (every key, defaults filled in)."""
+    text = run_tool([str(BIN / "varimp_plant"), "--scene", str(scene), "--check"])
+    s = tomllib.loads(text)
+    if s["scene"]["kind"] != "door":
+        fail(f"{scene}: scene.kind must be \"door\", is \"{s['scene']['kind']}\"")
+    return text, s
+
+
+def start_tcp(q0):
+    out = run_tool([str(BIN / "varimp_math"), "fk", "--tcp"], " ".join(map(repr, q0)) + "\n").split()
+    return np.array([float(v) for v in out[:3]])
+
+
+def handle(hinge, R, theta, z):
+    return np.array([hinge[0] - R * math.sin(theta), hinge[1] - R * math.cos(theta), z])
+
+
+def gmr_cds(model, points):
+    out = run_tool([str(BIN / "varimp_math"), "gmr", "--model", str(model)],
+                   "".join(" ".join(repr(float(v)) for v in p) + "\n" for p in points))
+    return [np.array([float(v) for v in line.split()]).reshape(3, 3) for line in out.splitlines()]
+
+
+def lqr_K(cds_list, r):
+    text = "".join(" ".join(repr(float(c[i, j])) for i, j in ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))) + "\n" for c in cds_list)
+    out = run_tool([str(BIN / "varimp_math"), "lqr", "--r", repr(r), "--dt", "0.001"], text)
+    return [np.array([float(v) for v in line.split()[:9]]).reshape(3, 3) for line in out.splitlines()]
+
+
+def toml_value(v):
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(repr(float(x)) for x in np.ravel(v)) + "]"
+    if isinstance(v, str):
+        return json.dumps(v)
+    return repr(v)
+
+
+def write_config(path, values):
+    tables = {}
+    for key, v in values.items():
+        table, name = key.split(".")
+        tables.setdefault(table, []).append(f"{name} = {toml_value(v)}")
+    path.write_text("".join(f"[{t}]\n" + "\n".join(lines) + "\n" for t, lines in tables.items()))
+
+
+def prepare(a):
+    """Scene, nominal door, model and the four runs' configs and scenes, written under out/."""
+    out = pathlib.Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    text, s = resolved_scene(a.scene)
+    door = s["door"]
+    R, target = door["radius_m"], math.radians(a.opening_deg)
+    tcp = start_tcp(s["arm"]["q0_rad"])
+    hinge = np.array([tcp[0], tcp[1] + R])          # nominal: the closed handle at the start TCP
+    model = pathlib.Path(a.model) if a.model else out / "teach" / "model.gmr"
+    if not a.model:
+        run_tool([sys.executable, "-m", "varimp_tools.teach", "--out", str(out / "teach"), "--quiet",
+                  "--hinge", repr(float(hinge[0])), repr(float(hinge[1])), "--door-radius", repr(float(R)),
+                  "--handle-height", repr(float(tcp[2])), "--opening-deg", repr(a.opening_deg), "--duration", repr(a.open_s)])
+    path = [handle(hinge, R, th, tcp[2]) for th in np.linspace(0.0, target, 60)]
+    cds = gmr_cds(model, path)
+    K1 = lqr_K(cds, a.r)
+    area1 = np.mean([np.linalg.det(k[:2, :2]) for k in K1])
+    scale = math.sqrt(area1 / np.mean([np.linalg.det(c[:2, :2]) for c in cds]))
+    base = {"controller.mode": "door", "door.model": str(model.resolve()), "door.hinge_m": hinge[:2],
+            "door.handle_z_m": float(tcp[2]), "door.radius_m": float(R), "door.target_rad": target, "door.open_s": a.open_s,
+            "door.r": a.r, "door.scale": scale, "door.case3_cds": cds[0]}
+    plan = {"nominal_hinge_m": hinge[:2].tolist(), "radius_m": R, "handle_z_m": float(tcp[2]), "target_rad": target,
+            "hinge_offset_m": door["hinge_offset_m"], "case2_scale": scale, "case3_cds": cds[0].tolist(),
+            "intervention": list(a.intervention), "tank_T_low_J": 0.2, "max_error_m": 0.05, "still_speed_m_s": 0.005, "door_friction_Nm": door["friction_Nm"],
+            "cds_eig_span": [float(min(np.linalg.eigvalsh(c).min() for c in cds)), float(max(np.linalg.eigvalsh(c).max() for c in cds))],
+            "runs": {}}
+    for name, case in RUNS.items():
+        cfg = out / f"{name}.ctrl.toml"
+        write_config(cfg, {**base, "door.case": case})
+        scene_text = text
+        if name == "intervention":
+            torque, t0, t1 = a.intervention
+            scene_text = replace_intervention(text, torque, t0, t1)
+        scene_path = out / f"{name}.scene.toml"
+        scene_path.write_text(scene_text)
+        plan["runs"][name] = {"case": case, "config": str(cfg), "scene": str(scene_path),
+                              "log": {k: str(out / f"{name}.{k}.lcmlog") for k in ("telemetry", "ground_truth")}}
+    (out / "plan.json").write_text(json.dumps(plan, indent=2))
+    return plan
+
+
+def replace_intervention(text, torque, t0, t1):
+    lines, out, inside = text.splitlines(), [], False
+    for line in lines:
+        if line.startswith("["):
+            inside = line.strip() == "[door.intervention]"
+        elif inside:
+            key = line.split("=")[0].strip()
+            line = {"torque_Nm": f"torque_Nm = {torque!r}", "start_s": f"start_s = {t0!r}", "end_s": f"end_s = {t1!r}"}.get(key, line)
+        out.append(line)
+    return "\n".join(out) + "\n"
+
+
+def run_one(run, can_uri, duration_s):
+    """One run; the plant writes its ground truth and the controller its telemetry straight into LCM log
+    files (LCM's file:// provider): every step is kept, whatever the CPU load."""
+    logs = {k: pathlib.Path(run["log"][k]).resolve() for k in ("telemetry", "ground_truth")}
+    for f in logs.values():
+        f.unlink(missing_ok=True)
+    env = {**os.environ, "LCM_DEFAULT_URL": f"file://{logs['telemetry']}?mode=w"}
+    plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", can_uri, "--lockstep", "--lcm", f"file://{logs['ground_truth']}?mode=w",
+                              "--scene", run["scene"], "--duration-s", repr(duration_s)],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(0.2)
+    ctrl = subprocess.Popen([str(BIN / "varimp_ctrl"), "--can", can_uri, "--lockstep", "--config", run["config"],
+                             "--idle-exit-s", "2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        p_out, p_err = plant.communicate(timeout=600)
+        c_out, c_err = ctrl.communicate(timeout=60)
+    finally:
+        for p in (plant, ctrl):
+            if p.poll() is None:
+                p.kill()
+    if plant.returncode != 0:
+        fail(f"varimp_plant: {p_err.strip()}")
+    if ctrl.returncode != 0:
+        fail(f"varimp_ctrl: {c_err.strip()}")
+    return json.loads(p_out.splitlines()[-1]), json.loads(c_out.splitlines()[-1])
+
+
+def cmd_run(a):
+    plan = prepare(a)
+    for name, run in plan["runs"].items():
+        t0 = time.monotonic()
+        plant, ctrl = run_one(run, a.can, a.duration_s)
+        run["plant"], run["ctrl"], run["wall_s"] = plant, ctrl, time.monotonic() - t0
+        print(f"door_experiment: {name} (case {run['case']}): {plant['steps']} steps in {run['wall_s']:.1f} s, "
+              f"door phase {ctrl['door_phase']}, logs {run['log']['telemetry']}, {run['log']['ground_truth']}", flush=True)
+    pathlib.Path(a.out, "plan.json").write_text(json.dumps(plan, indent=2))
+
+
+# ---- analysis: everything below reads the logs ----
+
+def read_log(logs):
+    import lcm
+    sys.path.insert(0, str(ROOT / "build" / "gen" / "lcm" / "python"))
+    from varimp import ground_truth_t, telemetry_t
+    got = {}
+    for key, channel, t in (("telemetry", "VARIMP_TELEMETRY", telemetry_t), ("ground_truth", "VARIMP_GROUND_TRUTH", ground_truth_t)):
+        if not pathlib.Path(logs[key]).exists():
+            fail(f"{logs[key]}: missing (door_experiment run)")
+        got[key] = [t.decode(ev.data) for ev in lcm.EventLog(logs[key], "r") if ev.channel == channel]
+        if not got[key]:
+            fail(f"{logs[key]}: no {channel} messages")
+    return got["telemetry"], got["ground_truth"]
+
+
+def analyse(plan, name):
+    tm, gt = read_log(plan["runs"][name]["log"])
+    hinge = np.array(plan["nominal_hinge_m"]) + np.array(plan["hinge_offset_m"])   # the real hinge
+    by_step = {m.step: m for m in gt}
+    rows = []
+    for m in tm:
+        g = by_step.get(m.plant_step)
+        if g is None:
+            continue
+        p = np.array(m.O_p_EE_m)
+        u_r = p[:2] - hinge
+        u_r /= np.linalg.norm(u_r)                       # constrained: along the door panel
+        u_t = np.array([-u_r[1], u_r[0]])                # free: along the arc
+        e, F = np.array(m.e_pos_m[:2]), np.array(g.O_W_contact[:2])
+        K = np.array(m.K_trans_N_m).reshape(3, 3)
+        rows.append((m.plant_step * 1e-3, m.state, e @ u_r, e @ u_t, F @ u_r, F @ u_t, m.tank_energy_J,
+                     g.door_angle_rad, p[0], p[1], K[0, 0], K[0, 1], K[1, 1], u_r @ K[:2, :2] @ u_r))
+    a = np.array(rows)
+    keys = ["t", "state", "e_c", "e_f", "F_c", "F_f", "tank", "angle", "x", "y", "kxx", "kxy", "kyy", "k_c"]
+    return {k: a[:, i] for i, k in enumerate(keys)}, len(tm), len(gt)
+
+
+def metrics(d, plan):
+    opening = d["state"] == 2
+    def rms(v): return float(np.sqrt(np.mean(v[opening] ** 2)))
+    def peak(v): return float(np.max(np.abs(v[opening])))
+    return {"e_constrained_rms_mm": 1e3 * rms(d["e_c"]), "e_constrained_peak_mm": 1e3 * peak(d["e_c"]),
+            "e_free_rms_mm": 1e3 * rms(d["e_f"]), "e_free_peak_mm": 1e3 * peak(d["e_f"]),
+            "F_constrained_rms_N": rms(d["F_c"]), "F_constrained_peak_N": peak(d["F_c"]),
+            "F_free_rms_N": rms(d["F_f"]), "F_free_peak_N": peak(d["F_f"]),
+            "final_angle_rad": float(d["angle"][-1]), "target_rad": plan["target_rad"],
+            "tank_min_J": float(np.min(d["tank"])), "done": bool(d["state"][-1] >= 3)}
+
+
+def figures(plan, data, out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    colors = {"case1": "tab:green", "case2": "tab:orange", "case3": "tab:blue"}
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    for name in ("case1", "case2", "case3"):
+        d = data[name]
+        for (i, j), key, label in (((0, 0), "e_f", "tracking error, free [mm]"), ((1, 0), "e_c", "tracking error, constrained [mm]"),
+                                   ((0, 1), "F_f", "interaction force, free [N]"), ((1, 1), "F_c", "interaction force, constrained [N]")):
+            ax[i, j].plot(d["t"], d[key] * (1e3 if key.startswith("e") else 1.0), color=colors[name], label=name.replace("case", "Case "))
+            ax[i, j].set_ylabel(label)
+    for a in ax[1]:
+        a.set_xlabel("time [s]")
+    ax[0, 0].legend()
+    fig.suptitle("Paper 1, Fig. 5a-b: tracking error and interaction force (hinge off its nominal place)")
+    fig.tight_layout()
+    fig.savefig(out / "fig5ab_error_force.png", dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(1, 3, figsize=(13, 4.5), sharey=True)
+    hinge = np.array(plan["nominal_hinge_m"]) + np.array(plan["hinge_offset_m"])
+    for a, name in zip(ax, ("case1", "case2", "case3")):
+        d = data[name]
+        a.plot(d["x"], d["y"], "k-", lw=1)
+        th = np.linspace(0, plan["target_rad"] * 1.05, 100)
+        nominal = np.array(plan["nominal_hinge_m"])
+        a.plot(nominal[0] - plan["radius_m"] * np.sin(th), nominal[1] - plan["radius_m"] * np.cos(th), "b:", lw=1,
+               label="planned (nominal door)")
+        # the real door: its handle starts at the start TCP (grasped there), turning about the real hinge
+        r0 = np.array([d["x"][0], d["y"][0]]) - hinge
+        phi0 = math.atan2(r0[1], r0[0])
+        a.plot(hinge[0] + np.linalg.norm(r0) * np.cos(phi0 - th), hinge[1] + np.linalg.norm(r0) * np.sin(phi0 - th), "r:", lw=1,
+               label="real door arc")
+        idx = np.linspace(0, len(d["t"]) - 1, 8).astype(int)
+        for i in idx:
+            K = np.array([[d["kxx"][i], d["kxy"][i]], [d["kxy"][i], d["kyy"][i]]])
+            w, V = np.linalg.eigh(K)
+            s = 0.04 / math.sqrt(max(w.max(), 1e-9))
+            ang = np.linspace(0, 2 * np.pi, 60)
+            pts = V @ np.vstack([np.sqrt(w[0]) * s * np.cos(ang), np.sqrt(w[1]) * s * np.sin(ang)])
+            a.plot(d["x"][i] + pts[0], d["y"][i] + pts[1], color="tab:green", lw=1)
+        a.set_title(name.replace("case", "Case "))
+        a.set_xlabel("x [m]")
+        a.set_aspect("equal")
+    ax[0].set_ylabel("y [m]")
+    ax[0].legend(loc="lower left", fontsize=8)
+    fig.suptitle("Paper 1, Fig. 4a: executed paths and translational stiffness ellipses (x-y)")
+    fig.tight_layout()
+    fig.savefig(out / "fig4a_paths_stiffness.png", dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for name in ("case1", "case2", "case3"):
+        ax.plot(data[name]["t"], data[name]["tank"], color=colors[name], label=name.replace("case", "Case "))
+    ax.axhline(plan["tank_T_low_J"], color="k", ls="--", lw=1, label="T_l")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("tank energy [J]")
+    ax.legend()
+    ax.set_title("Paper 1, Fig. 4b: tank energy")
+    fig.tight_layout()
+    fig.savefig(out / "fig4b_tank.png", dpi=110)
+    plt.close(fig)
+
+    d = data["intervention"]
+    torque, t0, t1 = plan["intervention"]
+    fig, ax = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
+    ax[0].plot(d["t"], d["angle"], label="door angle [rad]")
+    ax[1].plot(d["t"], 1e3 * np.hypot(d["e_c"], d["e_f"]), label="|tracking error| [mm]")
+    ax[1].axhline(50, color="k", ls="--", lw=1, label="planner stops (50 mm)")
+    ax[2].plot(d["t"], d["kxx"], label="K_xx")
+    ax[2].plot(d["t"], d["kyy"], label="K_yy")
+    ax[2].plot(d["t"], d["kxy"], label="K_xy")
+    ax[3].plot(d["t"], d["tank"], label="tank [J]")
+    for a in ax:
+        a.axvspan(t0, t1, color="gold", alpha=0.3)
+        a.legend(loc="upper left", fontsize=8)
+    ax[2].set_ylabel("N/m")
+    ax[3].set_xlabel("time [s]")
+    fig.suptitle(f"Paper 1, Fig. 5c: {torque} Nm against the door from {t0} to {t1} s (Case 1)")
+    fig.tight_layout()
+    fig.savefig(out / "fig5c_intervention.png", dpi=110)
+    plt.close(fig)
+
+
+def claims(m, plan):
+    """Paper 1's orderings (Section III), checked on our data; each with what the data shows and, where
+    it does not hold, why, from the data."""
+    c1, c2, c3 = m["case1"], m["case2"], m["case3"]
+    out = []
+    def check(text, holds, why, because=""):
+        out.append((text, holds, why + ("" if holds is True or not because else "; " + because)))
+
+    def less(a, others):  # True, False, or None when within 2 % (no measurable difference)
+        if all(abs(a - o) <= 0.02 * max(abs(a), abs(o), 1e-12) for o in others):
+            return None
+        return all(a < o for o in others)
+    friction_N = plan["door_friction_Nm"] / plan["radius_m"]
+    check("free direction: Case 1 tracks with less error than Cases 2 and 3",
+          less(c1["e_free_rms_mm"], (c2["e_free_rms_mm"], c3["e_free_rms_mm"])),
+          f"RMS {c1['e_free_rms_mm']:.2f} / {c2['e_free_rms_mm']:.2f} / {c3['e_free_rms_mm']:.2f} mm")
+    check("free direction: Case 1 needs less control input (interaction force) than Cases 2 and 3",
+          less(c1["F_free_rms_N"], (c2["F_free_rms_N"], c3["F_free_rms_N"])),
+          f"RMS {c1['F_free_rms_N']:.2f} / {c2['F_free_rms_N']:.2f} / {c3['F_free_rms_N']:.2f} N",
+          f"along the arc the handle's force is what turns the door against its hinge friction "
+          f"({plan['door_friction_Nm']} Nm / {plan['radius_m']} m = {friction_N:.2f} N) and the panel's inertia, the same "
+          f"whatever the stiffness: our door has no other load in that direction")
+    check("constrained direction: Case 2's interaction force is the largest",
+          less(-c2["F_constrained_peak_N"], (-c1["F_constrained_peak_N"], -c3["F_constrained_peak_N"])),
+          f"peak {c1['F_constrained_peak_N']:.2f} / {c2['F_constrained_peak_N']:.2f} / {c3['F_constrained_peak_N']:.2f} N")
+    check("constrained direction: Case 3 ends with a larger interaction force than Case 1",
+          less(-c3["F_constrained_end_N"], (-c1["F_constrained_end_N"],)),
+          f"mean over the last 20 % of the opening {c1['F_constrained_end_N']:.2f} (Case 1) vs {c3['F_constrained_end_N']:.2f} N (Case 3)",
+          f"the handle is held on the real arc, so the constrained error is the same in all cases "
+          f"({c1['e_constrained_peak_mm']:.1f} / {c2['e_constrained_peak_mm']:.1f} / {c3['e_constrained_peak_mm']:.1f} mm peak) and the "
+          f"force is the stiffness along the panel times it: at the end {c1['k_c_end_N_m']:.0f} N/m in Case 1 against "
+          f"{c3['k_c_end_N_m']:.0f} N/m in Case 3; our demonstrations' CDS turns less along the path than the paper's "
+          f"(its eigenvalues span {plan['cds_eig_span'][0]:.2f}..{plan['cds_eig_span'][1]:.2f}), so Case 3's constant CDS "
+          f"is not much stiffer across the panel at the end")
+    check("the tank stays above T_l in all cases", all(x["tank_min_J"] > 0.2 for x in (c1, c2, c3)),
+          f"minimum {c1['tank_min_J']:.3f} / {c2['tank_min_J']:.3f} / {c3['tank_min_J']:.3f} J")
+    return out
+
+
+def cmd_report(a):
+    out = pathlib.Path(a.out)
+    plan_path = out / "plan.json"
+    if not plan_path.exists():
+        fail(f"{plan_path}: no runs yet (door_experiment run)")
+    plan = json.loads(plan_path.read_text())
+    data, m, counts = {}, {}, {}
+    for name in plan["runs"]:
+        data[name], n_tm, n_gt = analyse(plan, name)
+        m[name] = metrics(data[name], plan)
+        d = data[name]
+        opening = np.flatnonzero(d["state"] == 2)
+        last = opening[int(0.8 * len(opening)):]
+        m[name]["F_constrained_end_N"] = float(np.mean(np.abs(d["F_c"][last])))
+        m[name]["k_c_end_N_m"] = float(np.mean(d["k_c"][last]))
+        err = np.hypot(d["e_c"], d["e_f"])
+        m[name]["paused_s"] = float(np.sum(err > plan["max_error_m"]) * 1e-3)
+        speed = np.hypot(np.gradient(d["x"], d["t"]), np.gradient(d["y"], d["t"]))
+        still = (d["state"] == 2) & (speed < plan["still_speed_m_s"])
+        m[name]["frozen_s"] = float(np.sum(still) * 1e-3)
+        torque, t0, t1 = plan["intervention"]
+        w = (d["t"] >= t0 + 0.5) & (d["t"] < t1) & still
+        m[name]["K_change_in_window_N_m"] = float(np.ptp(d["kxx"][w]) if np.any(w) else 0.0)
+        counts[name] = (n_tm, n_gt)
+    figures(plan, data, out)
+    lines = ["# Door opening, paper 1 (Section III), reproduced in simulation", "",
+             f"Door: radius {plan['radius_m']} m, nominal hinge {np.round(plan['nominal_hinge_m'], 4).tolist()} m, "
+             f"real hinge off it by {plan['hinge_offset_m']} m; target {math.degrees(plan['target_rad']):.0f} deg. "
+             f"Case 2 scale {plan['case2_scale']:.1f} (mean x-y stiffness-ellipse area equal to Case 1's along the path); "
+             f"Case 3: Case 1's CDS at the start. Constrained = along the panel (towards the real hinge), "
+             f"free = along the arc; errors p - p_d and the handle's force on the hand, during the opening phase.", "",
+             "| | Case 1 (GMR + LQR) | Case 2 (GMR + scaled CDS) | Case 3 (constant CDS + LQR) |", "|---|---|---|---|"]
+    rows = [("tracking error, free: RMS / peak [mm]", "e_free_rms_mm", "e_free_peak_mm"),
+            ("tracking error, constrained: RMS / peak [mm]", "e_constrained_rms_mm", "e_constrained_peak_mm"),
+            ("interaction force, free: RMS / peak [N]", "F_free_rms_N", "F_free_peak_N"),
+            ("interaction force, constrained: RMS / peak [N]", "F_constrained_rms_N", "F_constrained_peak_N")]
+    for label, a_key, b_key in rows:
+        lines.append(f"| {label} | " + " | ".join(f"{m[c][a_key]:.2f} / {m[c][b_key]:.2f}" for c in ("case1", "case2", "case3")) + " |")
+    lines.append("| final door angle [rad] | " + " | ".join(f"{m[c]['final_angle_rad']:.3f}" for c in ("case1", "case2", "case3")) + " |")
+    lines.append("| lowest tank energy [J] (T_l = 0.2) | " + " | ".join(f"{m[c]['tank_min_J']:.3f}" for c in ("case1", "case2", "case3")) + " |")
+    lines += ["", "## Paper 1's claims against our data", ""]
+    for text, holds, why in claims(m, plan):
+        verdict = {True: "holds", False: "does NOT hold", None: "no measurable difference (within 2 %)"}[holds]
+        lines.append(f"- {verdict}: {text} ({why})")
+    iv = m["intervention"]
+    torque, t0, t1 = plan["intervention"]
+    lines += ["", f"## External intervention (Fig. 5c): {torque} Nm against the door from {t0} s to {t1} s, Case 1", "",
+              f"Final angle {iv['final_angle_rad']:.3f} rad (target {plan['target_rad']:.3f}); peak tracking error "
+              f"{max(iv['e_free_peak_mm'], iv['e_constrained_peak_mm']):.1f} mm; the planner waited (error above 50 mm) for "
+              f"{iv['paused_s']:.2f} s, and the stiffness stayed frozen while the hand stood still for {iv['frozen_s']:.2f} s "
+              f"(largest change of K during the window {iv['K_change_in_window_N_m']:.1f} N/m); lowest tank {iv['tank_min_J']:.3f} J.", "",
+              "Figures: fig5ab_error_force.png, fig4a_paths_stiffness.png, fig4b_tank.png, fig5c_intervention.png. Logs: "
+              + ", ".join(f"{n}.telemetry.lcmlog ({counts[n][0]} messages), {n}.ground_truth.lcmlog ({counts[n][1]})" for n in plan["runs"]), ""]
+    (out / "report.md").write_text("\n".join(lines))
+    (out / "metrics.json").write_text(json.dumps(m, indent=2))
+    table = [f"{'':34s} {'Case 1':>16s} {'Case 2':>16s} {'Case 3':>16s}"]
+    for label, a_key, b_key in rows:
+        table.append(f"{label.split(':')[0] + ' RMS/peak':34s} " + " ".join(f"{m[c][a_key]:7.2f} /{m[c][b_key]:7.2f}" for c in ("case1", "case2", "case3")))
+    table.append(f"{'final angle [rad]':34s} " + " ".join(f"{m[c]['final_angle_rad']:16.3f}" for c in ("case1", "case2", "case3")))
+    table.append(f"{'lowest tank [J]':34s} " + " ".join(f"{m[c]['tank_min_J']:16.3f}" for c in ("case1", "case2", "case3")))
+    print("\n".join(table))
+    print(f"door_experiment: report in {out / 'report.md'}, figures in {out}/")
+    ok = all(m[c]["final_angle_rad"] > 0.9 * plan["target_rad"] and m[c]["tank_min_J"] > 0.2 for c in ("case1", "case2", "case3"))
+    return 0 if ok else 1
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="run the four door runs (inside an isolated network) and log them")
+    r.add_argument("--scene", default=str(ROOT / "sim_plant" / "scenes" / "door.toml"), help="door scene (default: %(default)s)")
+    r.add_argument("--out", default="out/door", help="output folder (default: %(default)s)")
+    r.add_argument("--can", default="socketcan:vcan0", help="CAN link URI (default: %(default)s)")
+    r.add_argument("--model", help="GMR model file (default: train one for the nominal door)")
+    r.add_argument("--opening-deg", type=float, default=60.0, help="target opening [deg] (default: %(default)s)")
+    r.add_argument("--open-s", type=float, default=6.0, help="planned opening time [s] (default: %(default)s)")
+    r.add_argument("--r", type=float, default=1e-6, help="LQR control weight (paper 1: %(default)s)")
+    r.add_argument("--duration-s", type=float, default=11.0, help="simulated time per run [s] (default: %(default)s)")
+    r.add_argument("--intervention", type=float, nargs=3, metavar=("NM", "FROM_S", "TO_S"), default=DEFAULT_INTERVENTION,
+                   help="the intervention run's torque against the door and window (default: %(default)s)")
+    p = sub.add_parser("report", help="figures and report.md from the logs")
+    p.add_argument("--out", default="out/door", help="folder of the runs (default: %(default)s)")
+    a = ap.parse_args(argv)
+    if a.cmd == "run":
+        if not 5.0 <= a.opening_deg <= 130.0:
+            fail(f"--opening-deg must be in [5, 130], got {a.opening_deg}")
+        cmd_run(a)
+        return 0
+    return cmd_report(a)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
