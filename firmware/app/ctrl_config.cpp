@@ -52,6 +52,8 @@ std::vector<Key> keys(CtrlConfig &c)
     k.push_back(real("guided", "M_kg", &c.M_kg, 1, 0.1, 100.0, "kg", "rendered mass (eq. 5)"));
     k.push_back(real("guided", "B_Ns_m", &c.B_Ns_m, 1, 0.0, 1000.0, "Ns/m", "rendered damping (eq. 5)"));
     k.push_back(real("guided", "wrench_bound_N", &c.wrench_bound_N, 1, 1.0, 500.0, "N", "a larger human force is not followed (fault)"));
+    k.push_back(real("guided", "wrench_timeout_ms", &c.wrench_timeout_ms, 1, 1.0, 10000.0, "ms",
+                     "a FtWrench frame holds this long, then the human force is taken as zero"));
     k.push_back(real("damping", "damping_Nms_rad", &c.damping_Nms_rad, 1, 0.0, 100.0, "Nms/rad", "joints 1-4 (5-7: a fifth)"));
     k.push_back(real("damping", "offset_Nm", c.offset_Nm, 7, -87.0, 87.0, "Nm", "constant joint torques"));
     return k;

@@ -34,6 +34,7 @@ struct CtrlConfig {
     GuidedLaw law = GuidedLaw::Off;
     double M_kg = 5.0, B_Ns_m = 50.0;           // the rendered admittance (paper 2, eq. 5)
     double wrench_bound_N = 60.0;
+    double wrench_timeout_ms = 100.0;           // a FtWrench frame holds this long (wall time), then zero
 
     // nullspace posture (all Cartesian modes): the start posture
     double k_ns_Nm_rad = 10.0, d_ns_Nms_rad = 2.0, pinv_damping = 1e-3;

@@ -378,7 +378,7 @@ int main(int argc, char **argv)
     static uint8_t tm_buf[8192];
     uint8_t tc_counter = 0, cs_counter = 0;
     long answered = 0, overruns = 0, seq = 0;
-    double last_step = -1.0, worst_us = 0.0, f_h[3] = {0, 0, 0};
+    double last_step = -1.0, worst_us = 0.0, f_h[3] = {0, 0, 0}, f_h_until = -1.0;
     uint32_t faults = 0;
     const double t0 = now_s();
     double last_state_s = -1.0;
@@ -399,6 +399,7 @@ int main(int argc, char **argv)
         if (vi_frame_accept(&rx, &frame, &m, v) != VI_OK) continue;
         if (m == f.ft) {
             for (int i = 0; i < 3; ++i) f_h[i] = v[f.wrench[i]];
+            f_h_until = t_in + 1e-3 * ctl.cfg.wrench_timeout_ms;
             continue;
         }
         if (m != f.js) continue;
@@ -410,6 +411,7 @@ int main(int argc, char **argv)
             status = 1;
             break;
         }
+        if (t_in > f_h_until) f_h[0] = f_h[1] = f_h[2] = 0.0;  // dead-man: no recent F/T frame
         static varimp_telemetry_t tm;
         std::memset(&tm, 0, sizeof tm);
         ctl.step(q, dq, f_h, faults, tau, tm);

@@ -1,0 +1,158 @@
+"""Push the robot from a script: python-can FtWrench frames (the DBC's F/T-sensor frame, Source 1 =
+CAN script) with the human's force at the TCP in the base frame O.
+
+    python -m varimp_tools.push --interface socketcan --channel vcan0 constant --force 0 10 0 --duration-s 2
+    python -m varimp_tools.push ... csv profile.csv          (columns t_s, fx_N, fy_N, fz_N; header line)
+    python -m varimp_tools.push ... operator --target circle (paper 2's eq. 2 arm, reading the TCP from
+                                                             varimp_ctrl's telemetry over LCM)
+
+The plant applies what it receives for its scene's human.can_timeout_ms (sim_plant/scenes/push_can.toml)
+and the controller reads the same frames. Frames go out at --rate-hz (default 100); when the script
+ends the frames stop, and the plant's dead-man drops the push."""
+import argparse
+import csv
+import math
+import sys
+import time
+
+import numpy as np
+
+from varimp_tools import protocol
+
+
+def fail(msg):
+    print(f"push: {msg}", file=sys.stderr)
+    sys.exit(2)
+
+
+def open_bus(a):
+    import can
+    if a.interface == "socketcan":
+        return can.Bus(interface="socketcan", channel=a.channel, fd=True)
+    return can.Bus(interface="udp_multicast", channel=a.channel, port=a.port, fd=True)
+
+
+class Sender:
+    def __init__(self, bus):
+        import can
+        self.can, self.bus, self.db, self.counter = can, bus, protocol.load_dbc(), 0
+        self.frame_id = self.db.get_message_by_name("FtWrench").frame_id
+
+    def send(self, f):
+        if not all(math.isfinite(v) for v in f):
+            fail(f"refusing a non-finite force {list(f)}")
+        data = protocol.encode(self.db, "FtWrench", {"Source": 1, "Fx": f[0], "Fy": f[1], "Fz": f[2]}, self.counter % 256)
+        self.bus.send(self.can.Message(arbitration_id=self.frame_id, data=data, is_fd=True, bitrate_switch=True,
+                                       is_extended_id=False))
+        self.counter += 1
+
+
+def paced(rate_hz, duration_s):
+    """Yields the time since start at rate_hz (absolute deadlines) until duration_s."""
+    t0, k = time.monotonic(), 0
+    while True:
+        t = k / rate_hz
+        if t > duration_s:
+            return
+        delay = t0 + t - time.monotonic()
+        if delay > 0:
+            time.sleep(delay)
+        yield t
+        k += 1
+
+
+def read_profile(path):
+    rows = []
+    with open(path, newline="") as f:
+        for i, row in enumerate(csv.reader(f), start=1):
+            if i == 1:
+                continue
+            if len(row) < 4:
+                fail(f"{path}:{i}: need t_s, fx_N, fy_N, fz_N")
+            try:
+                vals = [float(v) for v in row[:4]]
+            except ValueError:
+                fail(f"{path}:{i}: not a number: {row[:4]}")
+            if not all(math.isfinite(v) for v in vals):
+                fail(f"{path}:{i}: non-finite value")
+            if rows and vals[0] <= rows[-1][0]:
+                fail(f"{path}:{i}: time must increase")
+            rows.append(vals)
+    if not rows:
+        fail(f"{path}: no samples")
+    return np.array(rows)
+
+
+def operator(a, sender):
+    """Paper 2's eq. 2 without feedforward: f_h = K_h (x_h - x) - K_hv (x' - x_h'), x from telemetry."""
+    import lcm
+    sys.path.insert(0, str(protocol.DBC_PATH.parents[2] / "build" / "gen" / "lcm" / "python"))
+    from varimp import telemetry_t
+    state = {"p": None}
+    lc = lcm.LCM()
+    lc.subscribe("VARIMP_TELEMETRY", lambda ch, data: state.__setitem__("p", np.array(telemetry_t.decode(data).O_p_EE_m)))
+    while state["p"] is None:
+        if lc.handle_timeout(5000) <= 0:
+            fail("no telemetry on VARIMP_TELEMETRY within 5 s (is varimp_ctrl running with LCM?)")
+    start = state["p"].copy()
+    R, T, w = a.size_m, a.period_s, 2 * math.pi / a.period_s
+    prev, prev_t = start.copy(), 0.0
+    for t in paced(a.rate_hz, a.duration_s):
+        while lc.handle_timeout(0) > 0:
+            pass
+        s = w * t
+        if a.target == "circle":
+            xh, vh = start + R * np.array([math.cos(s) - 1, math.sin(s), 0]), R * w * np.array([-math.sin(s), math.cos(s), 0])
+        else:  # the "8"
+            xh, vh = start + R * np.array([math.sin(s), 0.5 * math.sin(2 * s), 0]), R * w * np.array([math.cos(s), math.cos(2 * s), 0])
+        v = (state["p"] - prev) / max(t - prev_t, 1e-3)
+        prev, prev_t = state["p"].copy(), t
+        f = a.K_h * (xh - state["p"]) - a.K_hv * (v - vh)
+        sender.send(np.clip(f, -a.max_force, a.max_force))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--interface", choices=("socketcan", "udp_multicast"), default="socketcan", help="python-can interface")
+    ap.add_argument("--channel", default="vcan0", help="socketcan: the interface; udp_multicast: the group (default: %(default)s)")
+    ap.add_argument("--port", type=int, default=43113, help="udp_multicast port (default: %(default)s)")
+    ap.add_argument("--rate-hz", type=float, default=100.0, help="frames per second (default: %(default)s)")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    c = sub.add_parser("constant", help="a constant force")
+    c.add_argument("--force", type=float, nargs=3, metavar=("FX", "FY", "FZ"), required=True, help="[N], base frame O")
+    c.add_argument("--duration-s", type=float, default=2.0, help="how long (default: %(default)s)")
+    p = sub.add_parser("csv", help="a force profile t_s, fx_N, fy_N, fz_N (linear in between)")
+    p.add_argument("file")
+    o = sub.add_parser("operator", help="a live operator (paper 2, eq. 2) reading the TCP from telemetry")
+    o.add_argument("--target", choices=("circle", "eight"), default="circle")
+    o.add_argument("--size-m", type=float, default=0.05, help="circle radius / \"8\" half-width (default: %(default)s)")
+    o.add_argument("--period-s", type=float, default=8.0, help="(default: %(default)s)")
+    o.add_argument("--duration-s", type=float, default=8.0, help="(default: %(default)s)")
+    o.add_argument("--K-h", type=float, default=300.0, help="arm stiffness [N/m] (default: %(default)s)")
+    o.add_argument("--K-hv", type=float, default=30.0, help="arm viscosity [Ns/m] (default: %(default)s)")
+    o.add_argument("--max-force", type=float, default=40.0, help="per axis [N] (default: %(default)s)")
+    a = ap.parse_args(argv)
+    if not 1.0 <= a.rate_hz <= 1000.0:
+        fail(f"--rate-hz must be in [1, 1000], got {a.rate_hz}")
+    profile = read_profile(a.file) if a.cmd == "csv" else None
+    bus = open_bus(a)
+    sender = Sender(bus)
+    try:
+        if a.cmd == "constant":
+            if not 0 < a.duration_s <= 3600 or not all(abs(f) <= 500 for f in a.force):
+                fail("--duration-s in (0, 3600] and |force| <= 500 N per axis")
+            for _ in paced(a.rate_hz, a.duration_s):
+                sender.send(a.force)
+        elif a.cmd == "csv":
+            for t in paced(a.rate_hz, profile[-1, 0] - profile[0, 0]):
+                sender.send([np.interp(profile[0, 0] + t, profile[:, 0], profile[:, i]) for i in (1, 2, 3)])
+        else:
+            operator(a, sender)
+    finally:
+        bus.shutdown()
+    print(f"push: {sender.counter} FtWrench frames sent")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
