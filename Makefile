@@ -56,6 +56,7 @@ bench: build
 	@cat out/bench/codec.json
 	@$(VENV_PY) tests/bench/bench_teach.py out/bench/teach.json
 	@tests/bench/bench_plant.sh out/bench/plant.json
+	@tests/bench/bench_closed_loop.sh out/bench/closed_loop.json
 	@build/bench/bench_laws > out/bench/laws-c.json
 	@$(VENV_PY) tests/bench/bench_reference.py out/bench/laws-c.json out/bench/laws.json; rc=$$?; rm -f out/bench/laws-c.json; \
 	 echo "bench: results in out/bench/busload.json, codec.json, teach.json, plant.json, laws.json"; exit $$rc

@@ -2,6 +2,8 @@
 // gravity compensated as the real robot is, lock-step or real-time clock, watchdog brake, the scene of a
 // TOML file (door, virtual fields, carving and grinding contact, the human operator), LCM ground truth.
 #include <getopt.h>
+#include <sched.h>
+#include <sys/mman.h>
 
 #include <cerrno>
 #include <csignal>
@@ -37,6 +39,7 @@ void usage(FILE *out)
                  "  --scene FILE      the world around the robot (TOML; default: an empty scene, defaults below)\n"
                  "  --check           with --scene: validate it, print the resolved scene as TOML and exit\n"
                  "  --scene-help      print every scene key with its default, range and unit, and exit\n"
+                 "  --rt PRIO         real-time: mlockall and SCHED_FIFO at PRIO (1..99; needs root or CAP_SYS_NICE)\n"
                  "  --urdf FILE       the robot (default %s); alone: load it as the plant would\n"
                  "                    (urdfdom; serial chain, limits, inertias, TCP link 'panda_tcp'), print it, exit\n"
                  "The arm starts at rest at the scene's arm.q0_rad (default (0, -0.3, 0, -2.2, 0, 1.9, 0.785) rad), gravity compensated.\n"
@@ -74,10 +77,12 @@ int main(int argc, char **argv)
                                      {"scene", required_argument, nullptr, 's'},
                                      {"check", no_argument, nullptr, 'k'},
                                      {"scene-help", no_argument, nullptr, 'H'},
+                                     {"rt", required_argument, nullptr, 'T'},
                                      {"help", no_argument, nullptr, 'h'},
                                      {nullptr, 0, nullptr, 0}};
     const char *uri = nullptr, *urdf_path = nullptr, *scene_path = nullptr;
     bool check_only = false;
+    long rt_prio = 0;
     double duration_s = -1.0;
     varimp::PlantConfig cfg;
     cfg.lockstep = false;
@@ -91,6 +96,7 @@ int main(int argc, char **argv)
         case 's': scene_path = optarg; break;
         case 'k': check_only = true; break;
         case 'H': std::fputs(varimp::scene_help().c_str(), stdout); return 0;
+        case 'T': if (vi_parse_long("varimp_plant", "--rt", optarg, 1, 99, &rt_prio)) return 2; break;
         case 'd':
             if (vi_parse_double("varimp_plant", "--duration-s", optarg, 1e-3, 1e6, &duration_s)) return 2;
             break;
@@ -119,6 +125,14 @@ int main(int argc, char **argv)
     if (!varimp::load_arm(urdf_path ? urdf_path : VARIMP_DEFAULT_URDF, "panda_tcp", arm, error)) {
         std::fprintf(stderr, "varimp_plant: %s\n", error.c_str());
         return 1;
+    }
+    if (rt_prio > 0) {
+        sched_param sp{};
+        sp.sched_priority = static_cast<int>(rt_prio);
+        if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0 || sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+            std::fprintf(stderr, "varimp_plant: --rt %ld: %s (needs root or CAP_SYS_NICE and CAP_IPC_LOCK)\n", rt_prio, std::strerror(errno));
+            return 1;
+        }
     }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);

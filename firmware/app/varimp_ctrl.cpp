@@ -5,8 +5,11 @@
 // slower than controller.deadline_us). Everything is allocated before the first state; the loop
 // encodes telemetry into a fixed buffer.
 #include <getopt.h>
+#include <sched.h>
+#include <sys/mman.h>
 
 #include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -59,6 +62,8 @@ void usage(FILE *out)
                  "  --idle-exit-s S     stop when no joint state came for S seconds after the first\n"
                  "  --no-lcm            no telemetry (default: varimp_telemetry_t on VARIMP_TELEMETRY every step, to\n"
                  "                      LCM_DEFAULT_URL, LCM's default udpm://239.255.76.67:7667?ttl=0 when unset)\n"
+                 "  --rt PRIO           real-time: lock memory (mlockall) and run SCHED_FIFO at PRIO (1..99; needs root\n"
+                 "                      or CAP_SYS_NICE); refused settings are an error\n"
                  "  --damping B, --offset J:NM   diagnostic mode damping: tau = offset - B dq (joints 5-7: B/5)\n"
                  "Prints a JSON summary at the end.\n",
                  vi_can_uri_help());
@@ -126,6 +131,23 @@ struct Controller {
     vi_guided_state guided_s{};
     bool ready = false;
 
+    // Model file and gain table, before the bus opens (a bad model stops the start, not the first step).
+    bool prepare(std::string &error)
+    {
+        if (cfg.mode != CtrlMode::Door) return true;
+        if (cfg.impedance_case != 3) {
+            char err[512];
+            if (vi_gmr_model_load(cfg.model.c_str(), &gmr, err, sizeof err) != VI_OK) {
+                error = std::string("door.model: ") + err;
+                return false;
+            }
+            if (gmr.input_dim != 3) { error = "door.model: " + cfg.model + " must take the 3-D TCP position as input"; return false; }
+        }
+        if (vi_lqr_table_init(&lqr, 1e-3, 1.0, 1e12, 1201) != VI_OK) { error = "the LQR gain table failed its checks"; return false; }
+        return true;
+    }
+
+    // The rest, at the first joint state: everything that depends on the start posture.
     bool init(const double q[kDof], std::string &error)
     {
         vi_impedance_params ip{};
@@ -136,15 +158,6 @@ struct Controller {
         double p[3], R[9];
         vi_panda_fk(q, VI_PANDA_TCP, p, R);
         if (cfg.mode == CtrlMode::Door) {
-            if (cfg.impedance_case != 3) {
-                char err[512];
-                if (vi_gmr_model_load(cfg.model.c_str(), &gmr, err, sizeof err) != VI_OK) {
-                    error = std::string("door.model: ") + err;
-                    return false;
-                }
-                if (gmr.input_dim != 3) { error = "door.model: " + cfg.model + " must take the 3-D TCP position as input"; return false; }
-            }
-            if (vi_lqr_table_init(&lqr, 1e-3, 1.0, 1e12, 1201) != VI_OK) { error = "the LQR gain table failed its checks"; return false; }
             door_p.impedance_case = static_cast<vi_impedance_case>(cfg.impedance_case);
             door_p.r = cfg.r;
             door_p.scale = cfg.scale;
@@ -294,6 +307,7 @@ int main(int argc, char **argv)
                                      {"duration-s", required_argument, nullptr, 'd'},
                                      {"idle-exit-s", required_argument, nullptr, 'i'},
                                      {"no-lcm", no_argument, nullptr, 'L'},
+                                     {"rt", required_argument, nullptr, 'R'},
                                      {"damping", required_argument, nullptr, 'b'},
                                      {"offset", required_argument, nullptr, 'o'},
                                      {"help", no_argument, nullptr, 'h'},
@@ -301,7 +315,7 @@ int main(int argc, char **argv)
     const char *uri = nullptr, *config_path = nullptr;
     bool check_only = false, lockstep = false, use_lcm = true, damping_flags = false;
     double duration_s = -1.0, idle_exit_s = -1.0, damping = 5.0, offset[kDof] = {0};
-    long max_steps = -1;
+    long max_steps = -1, rt_prio = 0;
     int c;
     while ((c = getopt_long(argc, argv, "h", options, nullptr)) != -1) {
         switch (c) {
@@ -314,6 +328,7 @@ int main(int argc, char **argv)
         case 'd': if (vi_parse_double("varimp_ctrl", "--duration-s", optarg, 1e-3, 1e6, &duration_s)) return 2; break;
         case 'i': if (vi_parse_double("varimp_ctrl", "--idle-exit-s", optarg, 1e-3, 1e6, &idle_exit_s)) return 2; break;
         case 'L': use_lcm = false; break;
+        case 'R': if (vi_parse_long("varimp_ctrl", "--rt", optarg, 1, 99, &rt_prio)) return 2; break;
         case 'b': if (vi_parse_double("varimp_ctrl", "--damping", optarg, 0.0, 100.0, &damping)) return 2; damping_flags = true; break;
         case 'o': {
             char *colon = std::strchr(optarg, ':');
@@ -354,6 +369,10 @@ int main(int argc, char **argv)
         std::memcpy(ctl.cfg.offset_Nm, offset, sizeof offset);
     }
     if (!uri || optind != argc) { usage(stderr); return 2; }
+    if (!ctl.prepare(error)) {
+        std::fprintf(stderr, "varimp_ctrl: %s\n", error.c_str());
+        return 1;
+    }
     Frames f{};
     if (!map_frames(f)) { std::fprintf(stderr, "varimp_ctrl: the DBC lacks JointState/TorqueCommand/CtrlStatus/FtWrench signals\n"); return 1; }
     lcm_t *lcm = nullptr;
@@ -362,6 +381,15 @@ int main(int argc, char **argv)
         std::fprintf(stderr, "varimp_ctrl: cannot open LCM at %s (udpm needs a multicast route; --no-lcm runs without telemetry)\n",
                      url ? url : "LCM's default URL");
         return 1;
+    }
+    if (rt_prio > 0) {
+        sched_param sp{};
+        sp.sched_priority = static_cast<int>(rt_prio);
+        if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0 || sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+            std::fprintf(stderr, "varimp_ctrl: --rt %ld: %s (needs root or CAP_SYS_NICE and CAP_IPC_LOCK)\n", rt_prio, std::strerror(errno));
+            if (lcm) lcm_destroy(lcm);
+            return 1;
+        }
     }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
@@ -380,6 +408,9 @@ int main(int argc, char **argv)
     long answered = 0, overruns = 0, seq = 0;
     double last_step = -1.0, worst_us = 0.0, f_h[3] = {0, 0, 0}, f_h_until = -1.0;
     uint32_t faults = 0;
+    // period of the joint states (real time: the plant's 1 kHz clock as the controller sees it)
+    double period_sum = 0.0, period_sq = 0.0, period_max = 0.0;
+    long periods = 0, late = 0;
     const double t0 = now_s();
     double last_state_s = -1.0;
     int status = 0;
@@ -403,6 +434,14 @@ int main(int argc, char **argv)
             continue;
         }
         if (m != f.js) continue;
+        if (last_state_s > 0) {
+            const double T = t_in - last_state_s;
+            period_sum += T;
+            period_sq += T * T;
+            period_max = T > period_max ? T : period_max;
+            late += T > 1.5e-3;
+            periods++;
+        }
         last_state_s = t_in;
         double q[kDof], dq[kDof], tau[kDof];
         for (int i = 0; i < kDof; ++i) { q[i] = v[f.q[i]]; dq[i] = v[f.qd[i]]; }
@@ -457,10 +496,14 @@ int main(int argc, char **argv)
     }
     vi_can_close(&link);
     if (lcm) lcm_destroy(lcm);
+    const double mean = periods ? period_sum / static_cast<double>(periods) : 0.0;
+    const double var = periods ? period_sq / static_cast<double>(periods) - mean * mean : 0.0;
     std::printf("{\"mode\": \"%s\", \"answered\": %ld, \"rejected\": %llu, \"overruns\": %ld, \"worst_step_us\": %.1f, "
-                "\"door_phase\": %d, \"tank_J\": %.4f, \"faults\": %u}\n",
+                "\"state_period_mean_us\": %.2f, \"state_period_std_us\": %.2f, \"state_period_max_us\": %.1f, "
+                "\"states_late_1p5ms\": %ld, \"wall_s\": %.3f, \"door_phase\": %d, \"tank_J\": %.4f, \"faults\": %u}\n",
                 varimp::ctrl_mode_name(ctl.cfg.mode), answered,
                 static_cast<unsigned long long>(rx.stats.unknown_id + rx.stats.bad_length + rx.stats.bad_crc + rx.stats.bad_counter),
-                overruns, worst_us, static_cast<int>(ctl.task_s.phase), ctl.door_s.tank.T_J, faults);
+                overruns, worst_us, 1e6 * mean, 1e6 * std::sqrt(var > 0 ? var : 0.0), 1e6 * period_max, late, now_s() - t0,
+                static_cast<int>(ctl.task_s.phase), ctl.door_s.tank.T_J, faults);
     return status;
 }

@@ -1,0 +1,69 @@
+"""varimp_ctrl's configuration: every key declared once; bad files refused naming file, line and key,
+nothing on stdout; the resolved configuration round-trips through --check."""
+import subprocess
+
+import pytest
+
+from conftest import ROOT
+
+CTRL = ROOT / "build" / "bin" / "varimp_ctrl"
+
+
+def check(path):
+    return subprocess.run([str(CTRL), "--config", str(path), "--check"], capture_output=True, text=True)
+
+
+def test_help_lists_every_key():
+    out = subprocess.run([str(CTRL), "--config-help"], capture_output=True, text=True, check=True).stdout
+    for key in ("mode = \"hold\"", "case = 1", "model =", "max_error_m = 0.05", "tank_T_low_J = 0.2", "K_trans_N_m = 2000",
+                "law = \"off\"", "M_kg = 5", "wrench_timeout_ms = 100", "deadline_us = 500"):
+        assert key in out, key
+    assert "range [0.005, 0.5] m" in out
+
+
+def test_round_trip(tmp_path):
+    cfg = tmp_path / "door.toml"
+    cfg.write_text("[controller]\nmode = \"door\"\n[door]\ncase = 2\nhinge_m = [0.5, 0.3]\nmodel = \"m.gmr\"\n")
+    first = check(cfg)
+    assert first.returncode == 0, first.stderr
+    again = tmp_path / "again.toml"
+    again.write_text(first.stdout)
+    second = check(again)
+    assert second.returncode == 0 and second.stdout == first.stdout
+    assert 'mode = "door"' in first.stdout and "case = 2" in first.stdout and 'model = "m.gmr"' in first.stdout
+
+
+BAD = [
+    ("[controller]\nmode = \"fly\"\n", "controller.mode: must be one of door|hold|guided|damping"),
+    ("[controller]\nmood = \"door\"\n", ":2: unknown key controller.mood"),
+    ("[door]\ncase = 4\n", "door.case: 4 is outside [1, 3]"),
+    ("[door]\nmax_error_m = -1\n", "door.max_error_m: -1 is outside [0.005, 0.5] m"),
+    ("[door]\nhinge_m = [0.5]\n", "door.hinge_m: must be an array of 2 numbers"),
+    ("[door]\nmodel = 3\n", "door.model: must be a non-empty quoted string"),
+    ("[door]\ncase3_cds = [1, 0.5, 0, 0, 1, 0, 0, 0, 1]\n", "door.case3_cds must be symmetric"),
+    ("[door]\ntank_T0_J = 0.1\n", "door.tank_T_low_J < door.tank_T0_J"),
+    ("[guided]\nlaw = \"adaptive\"\n", "guided.law: must be one of off"),
+    ("[wheels]\nn = 4\n", ":1: unknown table [wheels]"),
+    ("[controller\n", ":1:"),
+]
+
+
+@pytest.mark.parametrize("text,message", BAD, ids=[m for _, m in BAD])
+def test_bad_configs_are_refused(text, message, tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    out = check(path)
+    assert out.returncode == 1 and out.stdout == ""
+    assert str(path) in out.stderr and message in out.stderr, out.stderr
+
+
+def test_bad_model_stops_the_start(tmp_path):
+    """The model file loads before the bus opens: a missing or corrupt one is named, exit 1."""
+    cfg = tmp_path / "door.toml"
+    for name, content in (("none.gmr", None), ("bad.gmr", "varimp-gmr 1\ngarbage\n")):
+        model = tmp_path / name
+        if content is not None:
+            model.write_text(content)
+        cfg.write_text(f"[controller]\nmode = \"door\"\n[door]\nmodel = \"{model}\"\n")
+        out = subprocess.run([str(CTRL), "--config", str(cfg), "--can", "udpmc", "--no-lcm"], capture_output=True, text=True, timeout=10)
+        assert out.returncode == 1 and "door.model: " in out.stderr and name in out.stderr, out.stderr
