@@ -38,16 +38,22 @@ static void run(vi_door_task_state *s, int steps, const double *hold_at, vi_door
     }
 }
 
+/* the task at the closed handle h, its output primed with the handle as target */
+static void start(vi_door_task_state *s, vi_door_task_output *out, double h[3])
+{
+    vi_door_handle(&P, 0.0, h);
+    assert_int_equal(vi_door_task_init(s, &P, h, R0), VI_OK);
+    memset(out, 0, sizeof *out);
+    memcpy(out->O_p_d_m, h, 3 * sizeof *h);
+}
+
 static void test_phases_and_the_plan(void **state)
 {
     (void)state;
     vi_door_task_state s;
-    double h[3];
-    vi_door_handle(&P, 0.0, h);
-    assert_int_equal(vi_door_task_init(&s, &P, h, R0), VI_OK);
     vi_door_task_output out;
-    memset(&out, 0, sizeof out);
-    memcpy(out.O_p_d_m, h, sizeof h);
+    double h[3];
+    start(&s, &out, h);
     int paused = 0, frozen = 0;
     run(&s, 150, NULL, &out, &paused, &frozen);                /* at the handle and still: approach ends after 0.1 s */
     assert_int_equal(s.phase, VI_DOOR_GRASP);
@@ -81,12 +87,9 @@ static void test_planner_waits_beyond_5cm_and_the_gmr_freezes(void **state)
 {
     (void)state;
     vi_door_task_state s;
-    double h[3];
-    vi_door_handle(&P, 0.0, h);
-    assert_int_equal(vi_door_task_init(&s, &P, h, R0), VI_OK);
     vi_door_task_output out;
-    memset(&out, 0, sizeof out);
-    memcpy(out.O_p_d_m, h, sizeof h);
+    double h[3];
+    start(&s, &out, h);
     int paused = 0, frozen = 0;
     run(&s, 400, NULL, &out, &paused, &frozen);
     assert_int_equal(s.phase, VI_DOOR_OPEN);

@@ -4,7 +4,7 @@ import subprocess
 
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, assert_refused
 
 CTRL = ROOT / "build" / "bin" / "varimp_ctrl"
 
@@ -50,11 +50,7 @@ BAD = [
 
 @pytest.mark.parametrize("text,message", BAD, ids=[m for _, m in BAD])
 def test_bad_configs_are_refused(text, message, tmp_path):
-    path = tmp_path / "bad.toml"
-    path.write_text(text)
-    out = check(path)
-    assert out.returncode == 1 and out.stdout == ""
-    assert str(path) in out.stderr and message in out.stderr, out.stderr
+    assert_refused(check, tmp_path / "bad.toml", text, message)
 
 
 def test_bad_model_stops_the_start(tmp_path):

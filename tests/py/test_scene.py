@@ -8,7 +8,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, assert_refused
 from scene_reference import contact, paper2_field, path, schedule, surface
 
 URDF = ROOT / "sim_plant" / "models" / "panda.urdf"
@@ -86,12 +86,7 @@ BAD = [
 
 @pytest.mark.parametrize("text,message", BAD, ids=[m for _, m in BAD])
 def test_bad_scene_files_are_refused_naming_the_key(text, message, tmp_path):
-    path = tmp_path / "bad.toml"
-    path.write_text(text)
-    out = check(path)
-    assert out.returncode == 1
-    assert out.stdout == ""
-    assert str(path) in out.stderr and message in out.stderr, out.stderr
+    assert_refused(check, tmp_path / "bad.toml", text, message)
 
 
 def test_missing_scene_file_is_named(tmp_path):
