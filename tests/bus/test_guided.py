@@ -15,11 +15,11 @@ PUSH_ARGS = {"socketcan": ["--interface", "socketcan", "--channel", "vcan0"],
              "udpmc": ["--interface", "udp_multicast", "--channel", GROUP, "--port", str(PORT)]}
 
 
-def push_run(backend, mode):
-    """Lock-step run while the push tool sends 10 N along +y (it starts first and outlasts the run)."""
+def push_run(backend, mode, tool_args=("constant", "--force", "0", "10", "0", "--duration-s", "60")):
+    """Lock-step run while the push tool sends (by default 10 N along +y; it starts first and outlasts the run)."""
     cfg = write_scene(f"[controller]\nmode = \"{mode}\"\n")
-    push = subprocess.Popen([sys.executable, "-m", "varimp_tools.push", *PUSH_ARGS[backend], "constant",
-                             "--force", "0", "10", "0", "--duration-s", "60"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    push = subprocess.Popen([sys.executable, "-m", "varimp_tools.push", *PUSH_ARGS[backend], *tool_args],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, env={**os.environ, "PYTHONPATH": str(ROOT / "tools")})
     try:
         time.sleep(1.5)  # python-can up and sending
@@ -53,3 +53,15 @@ def test_hold_mode_resists_the_push():
     y = [m.O_p_EE_m[1] for m in tm]
     print(f"hold: the same push moves the TCP {1e3 * (max(y) - y[0]):.1f} mm (10 N against 2000 N/m)")
     assert max(y) - y[0] < 0.008
+
+
+@pytest.mark.netns_only
+def test_csv_profile_pushes_along_its_force(tmp_path):
+    profile = tmp_path / "push.csv"
+    profile.write_text("t_s,fx_N,fy_N,fz_N\n0,-8,0,0\n60,-8,0,0\n")
+    tm = push_run("udpmc", "guided", ("csv", str(profile)))
+    pushed = [m for m in tm if m.O_F_human_N[0] != 0.0]
+    assert pushed and all(m.O_F_human_N[0] == pytest.approx(-8.0, abs=1e-3) for m in pushed)
+    dx = pushed[0].O_p_EE_m[0] - min(m.O_p_EE_m[0] for m in tm)
+    print(f"csv profile: -8 N along x moved the TCP {1e2 * dx:.1f} cm along -x")
+    assert dx > 0.02

@@ -12,6 +12,8 @@
 #include <cmocka.h>
 
 #include "app/control_step.h"
+#include "app/door_task.h"
+#include "app/guided_step.h"
 #include "common/vi_faults.h"
 #include "common/vi_error.h"
 #include "robot/panda_kinematics.h"
@@ -111,6 +113,12 @@ static void test_no_allocation_in_100k_steps_of_every_case(void **state)
         vi_door_input in;
         memset(&in, 0, sizeof in);
         double prev[7] = {0};
+        /* the door task runs beside it (its plan is not fed in: the freeze toggles below are wanted) */
+        const vi_door_task_params tp = {{0.46, 0.3}, 0.4, 0.3, 1.0, 20.0, 0.05, 0.005, 0.01, 0.1, 0.2, 0.2, 0.05, 1e-3};
+        vi_door_task_state ts;
+        double p0[3], R0[9];
+        vi_panda_fk(q0, VI_PANDA_TCP, p0, R0);
+        assert_int_equal(vi_door_task_init(&ts, &tp, p0, R0), VI_OK);
         allocations = 0;
         counting = 1;
         for (long k = 0; k < 100000; ++k) {
@@ -124,6 +132,8 @@ static void test_no_allocation_in_100k_steps_of_every_case(void **state)
             memcpy(in.O_R_d, R, sizeof R);
             in.O_p_d_m[0] += 0.05 * sin(0.3 * t);
             in.gmr_frozen = (int)((k / 5000) % 2);
+            vi_door_task_output task;
+            vi_door_task_step(&ts, &tp, in.O_p_d_m, in.dq_rad_s, &task);
             vi_door_output out;
             vi_door_step(&s, &p, &in, &out);
             for (int i = 0; i < 7; ++i) {
@@ -144,6 +154,52 @@ static void test_no_allocation_in_100k_steps_of_every_case(void **state)
     counting = 0;
     free(probe);
     assert_int_equal(allocations, 1);
+}
+
+static void test_no_allocation_in_100k_guided_and_hold_steps(void **state)
+{
+    (void)state;
+    vi_guided_params gp;
+    memset(&gp, 0, sizeof gp);
+    gp.admittance = (vi_admittance_params){{5, 5, 5}, {50, 50, 50}, 1e-3};
+    for (int i = 0; i < 3; ++i) {
+        gp.K[7 * i] = 2000;
+        gp.D[7 * i] = 120;
+        gp.K[7 * (i + 3)] = 30;
+        gp.D[7 * (i + 3)] = 2;
+    }
+    gp.wrench_bound_N = 60;
+    gp.impedance.k_ns_Nm_rad = 10;
+    gp.impedance.d_ns_Nms_rad = 2;
+    gp.impedance.pinv_damping = 1e-3;
+    memcpy(gp.impedance.q_ns_rad, q0, sizeof q0);
+    vi_output_chain_panda(&gp.chain, 1e-3);
+    for (int follow = 0; follow <= 1; ++follow) {
+        vi_guided_state gs;
+        assert_int_equal(vi_guided_init(&gs, &gp, q0), VI_OK);
+        vi_guided_step_input in;
+        memset(&in, 0, sizeof in);
+        in.follow = follow;
+        allocations = 0;
+        counting = 1;
+        for (long k = 0; k < 100000; ++k) {
+            const double t = 1e-3 * (double)k;
+            for (int i = 0; i < 7; ++i) {
+                in.q_rad[i] = q0[i] + 0.05 * sin(0.7 * t + i);
+                in.dq_rad_s[i] = 0.035 * cos(0.7 * t + i);
+            }
+            in.O_f_h_N[1] = 10.0 * sin(0.5 * t);
+            in.O_f_h_N[0] = (k % 20000 == 0) ? 1e3 : 0.0; /* now and then beyond the bound: refused, flagged */
+            vi_guided_step_output out;
+            vi_guided_step(&gs, &gp, &in, &out);
+            for (int i = 0; i < 7; ++i)
+                if (!(isfinite(out.tau_Nm[i]) && fabs(out.tau_Nm[i]) <= gp.chain.tau_max_Nm[i]))
+                    fail_msg("%s step %ld joint %d: %g", follow ? "guided" : "hold", k, i, out.tau_Nm[i]);
+        }
+        counting = 0;
+        printf("%s: %ld allocations in 100000 steps\n", follow ? "guided" : "hold", allocations);
+        assert_int_equal(allocations, 0);
+    }
 }
 
 static void test_case1_gains_are_the_lqr_of_the_gmr_cds(void **state)
@@ -222,6 +278,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_no_allocation_in_100k_steps_of_every_case),
+        cmocka_unit_test(test_no_allocation_in_100k_guided_and_hold_steps),
         cmocka_unit_test(test_case1_gains_are_the_lqr_of_the_gmr_cds),
         cmocka_unit_test(test_empty_tank_takes_the_varying_torque_out),
     };

@@ -135,12 +135,14 @@ def main(argv=None):
     if not 1.0 <= a.rate_hz <= 1000.0:
         fail(f"--rate-hz must be in [1, 1000], got {a.rate_hz}")
     profile = read_profile(a.file) if a.cmd == "csv" else None
-    bus = open_bus(a)
+    if a.cmd == "constant" and (not 0 < a.duration_s <= 3600 or not all(abs(f) <= 500 for f in a.force)):
+        fail("--duration-s in (0, 3600] and |force| <= 500 N per axis")
+    if a.cmd == "operator" and not (0 < a.size_m <= 0.5 and 0.5 <= a.period_s <= 600 and 0 < a.duration_s <= 3600 and a.max_force > 0):
+        fail("operator: --size-m in (0, 0.5], --period-s in [0.5, 600], --duration-s in (0, 3600], --max-force > 0")
+    bus = open_bus(a)  # only after every argument is checked
     sender = Sender(bus)
     try:
         if a.cmd == "constant":
-            if not 0 < a.duration_s <= 3600 or not all(abs(f) <= 500 for f in a.force):
-                fail("--duration-s in (0, 3600] and |force| <= 500 N per axis")
             for _ in paced(a.rate_hz, a.duration_s):
                 sender.send(a.force)
         elif a.cmd == "csv":

@@ -1,0 +1,35 @@
+"""The push tool refuses bad input before it touches a bus: CSV profiles naming file and line, forces out
+of range, rates out of range."""
+import subprocess
+import sys
+
+import pytest
+
+from conftest import ROOT
+
+
+def push(*args):
+    return subprocess.run([sys.executable, "-m", "varimp_tools.push", "--interface", "udp_multicast", *args],
+                          capture_output=True, text=True, env={"PYTHONPATH": str(ROOT / "tools"), "PATH": "/usr/bin:/bin"},
+                          timeout=30)
+
+
+@pytest.mark.parametrize("rows,message", [
+    ("t_s,fx_N,fy_N,fz_N\n0,1,2\n", ":2: need t_s, fx_N, fy_N, fz_N"),
+    ("t_s,fx_N,fy_N,fz_N\n0,1,2,x\n", ":2: not a number"),
+    ("t_s,fx_N,fy_N,fz_N\n0,1,2,3\n0,1,2,3\n", ":3: time must increase"),
+    ("t_s,fx_N,fy_N,fz_N\n0,nan,2,3\n", ":2: non-finite value"),
+    ("t_s,fx_N,fy_N,fz_N\n", "no samples"),
+])
+def test_bad_csv_profiles_are_refused(rows, message, tmp_path):
+    path = tmp_path / "profile.csv"
+    path.write_text(rows)
+    out = push("csv", str(path))
+    assert out.returncode == 2 and str(path) in out.stderr and message in out.stderr, out.stderr
+
+
+def test_out_of_range_arguments_are_refused():
+    out = push("constant", "--force", "0", "900", "0")
+    assert out.returncode == 2 and "|force| <= 500 N" in out.stderr
+    out = push("--rate-hz", "5000", "constant", "--force", "0", "1", "0")
+    assert out.returncode == 2 and "--rate-hz must be in [1, 1000]" in out.stderr
