@@ -182,6 +182,7 @@ varimp_c_test(test_output_chain varimp_laws)
 varimp_c_test(test_guided_laws varimp_laws)
 varimp_c_test(test_control_step varimp_control)
 varimp_c_test(test_door_task varimp_control)
+varimp_c_test(test_guided_step varimp_control)
 target_sources(test_guided_laws PRIVATE tests/c/guided_sim.c)
 target_include_directories(test_guided_laws PRIVATE tests/c)
 

@@ -48,7 +48,30 @@ std::vector<Key> keys(CtrlConfig &c)
     k.push_back(real("cartesian", "k_ns_Nm_rad", &c.k_ns_Nm_rad, 1, 0.0, 100.0, "Nm/rad", "nullspace posture stiffness"));
     k.push_back(real("cartesian", "d_ns_Nms_rad", &c.d_ns_Nms_rad, 1, 0.0, 20.0, "Nms/rad", "nullspace posture damping"));
     k.push_back(real("cartesian", "pinv_damping", &c.pinv_damping, 1, 0.0, 1.0, "", "damped pseudo-inverse lambda"));
-    k.push_back(choice("guided", "law", &c.law, "off", {"off"}, "paper 2's law on top of the admittance reference"));
+    k.push_back(choice("guided", "law", &c.law, "off|velocity|adaptive|ilc", {"off", "velocity", "adaptive", "ilc"},
+                       "paper 2's law: control off, velocity-based (eq. 24), adaptive (eqs. 11-12), iterative (eqs. 20-21)"));
+    k.push_back(choice("guided", "base", &c.base, "admittance|transparent", {"admittance", "transparent"},
+                       "admittance: track x_r with [cartesian] K, D; transparent: only damping, the human moves the arm"));
+    k.push_back(real("guided", "D_transparent_Ns_m", &c.D_transparent_Ns_m, 1, 0.0, 200.0, "Ns/m", "transparent base: damping"));
+    k.push_back(real("guided", "iteration_speed_m_s", &c.iteration_speed_m_s, 1, 1e-4, 0.5, "m/s", "below it the hand stands still"));
+    k.push_back(real("guided", "iteration_still_s", &c.iteration_still_s, 1, 0.01, 10.0, "s", "still this long: the iteration ended"));
+    k.push_back(real("guided", "velocity_a_Ns_m", &c.vel_a, 1, 0.0, 1e4, "Ns/m", "eq. 24: a"));
+    k.push_back(real("guided", "velocity_b_s_m", &c.vel_b, 1, 0.0, 1e3, "s/m", "eq. 24: b"));
+    k.push_back(real("guided", "velocity_c_Ns_m", &c.vel_c, 1, 0.0, 1e4, "Ns/m", "eq. 24: c"));
+    k.push_back(real("guided", "adaptive_A_f", &c.ad_A_f, 1, 0.0, 1e7, "", "eq. 12: stiffness learning rate"));
+    k.push_back(real("guided", "adaptive_A_d", &c.ad_A_d, 1, 0.0, 1e7, "", "eq. 12: damping learning rate"));
+    k.push_back(real("guided", "adaptive_A_c", &c.ad_A_c, 1, 0.0, 1e7, "", "eq. 12: offset learning rate"));
+    k.push_back(real("guided", "adaptive_K_e_Ns_m", &c.ad_K_e, 1, 0.0, 1e3, "Ns/m", "eq. 11: assistive damping"));
+    k.push_back(real("guided", "ilc_A", &c.ilc_A, 1, 0.0, 1e5, "", "eq. 21: A"));
+    k.push_back(real("guided", "ilc_A_v", &c.ilc_A_v, 1, 0.0, 1e5, "", "eq. 21: A_v"));
+    k.push_back(real("guided", "ilc_A_p", &c.ilc_A_p, 1, 0.0, 1e5, "", "eq. 21: A_p"));
+    k.push_back(real("guided", "ilc_K_e_Ns_m", &c.ilc_K_e, 1, 0.0, 1e3, "Ns/m", "eq. 20: assistive damping"));
+    k.push_back(real("guided", "ilc_eta_m_s", &c.ilc_eta, 1, 1e-6, 10.0, "m/s", "eq. 21 guard: eta"));
+    k.push_back(real("guided", "ilc_mu_m_s", &c.ilc_mu, 1, 1e-6, 10.0, "m/s", "eq. 21 guard: mu"));
+    k.push_back(real("guided", "ilc_T_bar_s", &c.ilc_T_bar_s, 1, 0.01, 600.0, "s", "longest iteration learned"));
+    k.push_back(real("guided", "ilc_path_step_m", &c.ilc_path_step_m, 1, 0.0, 0.1, "m",
+                     "profile sample spacing along the path; 0: indexed by time (eq. 21 as written)"));
+    k.push_back(real("guided", "ilc_path_max_m", &c.ilc_path_max_m, 1, 1e-3, 100.0, "m", "longest path learned per iteration"));
     k.push_back(real("guided", "M_kg", &c.M_kg, 1, 0.1, 100.0, "kg", "rendered mass (eq. 5)"));
     k.push_back(real("guided", "B_Ns_m", &c.B_Ns_m, 1, 0.0, 1000.0, "Ns/m", "rendered damping (eq. 5)"));
     k.push_back(real("guided", "wrench_bound_N", &c.wrench_bound_N, 1, 1.0, 500.0, "N", "a larger human force is not followed (fault)"));

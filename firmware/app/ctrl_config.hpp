@@ -8,7 +8,8 @@
 namespace varimp {
 
 enum class CtrlMode { Door, Hold, Guided, Damping };
-enum class GuidedLaw { Off };
+enum class GuidedLaw { Off, Velocity, Adaptive, Ilc };
+enum class GuidedBase { Admittance, Transparent };
 
 struct CtrlConfig {
     std::string path;
@@ -32,6 +33,13 @@ struct CtrlConfig {
     // hold and guided: constant Cartesian impedance about the reference
     double K_trans_N_m = 2000.0, D_trans_Ns_m = 120.0, K_rot_Nm_rad = 30.0, D_rot_Nms_rad = 2.0;
     GuidedLaw law = GuidedLaw::Off;
+    GuidedBase base = GuidedBase::Admittance;
+    double D_transparent_Ns_m = 5.0;
+    double iteration_speed_m_s = 0.01, iteration_still_s = 0.5;   // paper 2's end-of-iteration rule
+    double vel_a = 500.0, vel_b = 3.0, vel_c = 50.0;             // eq. 24 (paper 2, Section V-A)
+    double ad_A_f = 2e4, ad_A_d = 2e3, ad_A_c = 200.0, ad_K_e = 5.0;   // eqs. 11-12 (ours: see guided_laws tests)
+    double ilc_A = 8.0, ilc_A_v = 0.4, ilc_A_p = 0.4, ilc_K_e = 20.0, ilc_eta = 0.02, ilc_mu = 0.02;
+    double ilc_T_bar_s = 24.0, ilc_path_step_m = 4e-5, ilc_path_max_m = 1.0;  // 0 path step: time-indexed
     double M_kg = 5.0, B_Ns_m = 50.0;           // the rendered admittance (paper 2, eq. 5)
     double wrench_bound_N = 60.0;
     double wrench_timeout_ms = 100.0;           // a FtWrench frame holds this long (wall time), then zero

@@ -10,20 +10,78 @@
 
 int vi_guided_init(vi_guided_state *s, const vi_guided_params *p, const double q_rad[7])
 {
-    if (!vi_all_finite(q_rad, 7) || !(p->wrench_bound_N > 0.0) || !vi_all_finite(p->K, 36) || !vi_all_finite(p->D, 36))
+    if (!vi_all_finite(q_rad, 7) || !(p->wrench_bound_N > 0.0) || !vi_all_finite(p->K, 36) || !vi_all_finite(p->D, 36) ||
+        !(p->D_transparent_Ns_m >= 0.0) || !(p->iteration_speed_m_s > 0.0) || !(p->iteration_still_s > 0.0))
         return VI_E_ARG;
     memset(s, 0, sizeof *s);
     vi_panda_fk(q_rad, VI_PANDA_TCP, s->O_p_r_m, s->O_R_r);
-    const int rc = vi_admittance_init(&s->admittance, &p->admittance, s->O_p_r_m, NULL);
+    memcpy(s->O_p_start_m, s->O_p_r_m, sizeof s->O_p_start_m);
+    int rc = vi_admittance_init(&s->admittance, &p->admittance, s->O_p_r_m, NULL);
+    if (rc == VI_OK) rc = vi_adaptive_init(&s->gains, NULL);
+    if (rc == VI_OK && p->law == VI_LAW_ILC) rc = vi_ilc_init(&s->ilc, &p->ilc);
     if (rc != VI_OK) return rc;
     vi_output_chain_init(&s->chain);
     return VI_OK;
+}
+
+void vi_guided_free(vi_guided_state *s)
+{
+    if (s->ilc.profile) vi_ilc_free(&s->ilc);
+}
+
+/* paper 2's end-of-iteration rule: still for iteration_still_s ends one, moving again begins the next */
+static void detect_iteration(vi_guided_state *s, const vi_guided_params *p, double speed)
+{
+    const double dt = p->admittance.dt_s;
+    if (speed < p->iteration_speed_m_s) {
+        s->still_s += dt;
+        if (s->moving && s->still_s >= p->iteration_still_s) s->moving = 0;
+    } else {
+        s->still_s = 0.0;
+        if (!s->moving) {
+            s->moving = 1;
+            s->iteration++;
+            if (s->ilc.profile) vi_ilc_begin_iteration(&s->ilc);
+        }
+    }
+}
+
+static int law_force(vi_guided_state *s, const vi_guided_params *p, const vi_impedance_output *imp, const double J[42],
+                     const double dq[7], vi_guided_step_output *out)
+{
+    vi_guided_input gi;
+    double v[3] = {0, 0, 0};
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 7; ++j) v[i] += J[7 * i + j] * dq[j];
+    for (int i = 0; i < 3; ++i) {
+        gi.x_m[i] = imp->O_p_m[i] - s->O_p_start_m[i];
+        gi.dx_m_s[i] = v[i];
+        gi.x_r_m[i] = s->O_p_r_m[i] - s->O_p_start_m[i];
+        gi.dx_r_m_s[i] = s->O_v_r_m_s[i];
+    }
+    detect_iteration(s, p, sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+    vi_guided_output go;
+    memset(&go, 0, sizeof go);
+    int rc = VI_OK;
+    switch (p->law) {
+    case VI_LAW_OFF: break;
+    case VI_LAW_VELOCITY: rc = vi_velocity_law_step(&p->velocity, v, go.u_N); break;
+    case VI_LAW_ADAPTIVE: rc = vi_adaptive_step(&s->gains, &p->adaptive, &gi, &go); break;
+    case VI_LAW_ILC: rc = s->moving || s->iteration ? vi_ilc_step(&s->ilc, &p->ilc, &gi, &go) : VI_OK; break;
+    }
+    memcpy(out->O_u_N, go.u_N, sizeof out->O_u_N);
+    memcpy(out->O_d_hat_N, go.d_hat_N, sizeof out->O_d_hat_N);
+    out->iteration = s->iteration;
+    return rc;
 }
 
 int vi_guided_step(vi_guided_state *s, const vi_guided_params *p, const vi_guided_step_input *in, vi_guided_step_output *out)
 {
     uint32_t faults = in->faults_in;
     int rc = VI_OK;
+    memset(out->O_u_N, 0, sizeof out->O_u_N);
+    memset(out->O_d_hat_N, 0, sizeof out->O_d_hat_N);
+    out->iteration = s->iteration;
     if (in->follow) {
         double f[3] = {0, 0, 0};
         const double mag = sqrt(in->O_f_h_N[0] * in->O_f_h_N[0] + in->O_f_h_N[1] * in->O_f_h_N[1] + in->O_f_h_N[2] * in->O_f_h_N[2]);
@@ -33,17 +91,30 @@ int vi_guided_step(vi_guided_state *s, const vi_guided_params *p, const vi_guide
     } else {
         memset(s->O_v_r_m_s, 0, sizeof s->O_v_r_m_s);
     }
+    const int transparent = in->follow && p->base == VI_BASE_TRANSPARENT;
     vi_impedance_input imp;
     memcpy(imp.q_rad, in->q_rad, sizeof imp.q_rad);
     memcpy(imp.dq_rad_s, in->dq_rad_s, sizeof imp.dq_rad_s);
     memcpy(imp.O_p_d_m, s->O_p_r_m, sizeof imp.O_p_d_m);
     memcpy(imp.O_R_d, s->O_R_r, sizeof imp.O_R_d);
     memset(imp.O_v_d, 0, sizeof imp.O_v_d);
-    memcpy(imp.O_v_d, s->O_v_r_m_s, sizeof s->O_v_r_m_s);
     memcpy(imp.K, p->K, sizeof imp.K);
     memcpy(imp.D, p->D, sizeof imp.D);
+    if (transparent) {  /* no translational spring, only damping against the TCP velocity */
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 6; ++j) imp.K[6 * i + j] = imp.D[6 * i + j] = 0.0;
+        for (int i = 0; i < 3; ++i) imp.D[7 * i] = p->D_transparent_Ns_m;
+    } else {
+        memcpy(imp.O_v_d, s->O_v_r_m_s, sizeof s->O_v_r_m_s);
+    }
     const int rc_imp = vi_impedance_step(&p->impedance, &imp, &out->impedance);
     if (rc == VI_OK) rc = rc_imp;
+    if (in->follow && rc_imp == VI_OK) {
+        const int rc_law = law_force(s, p, &out->impedance, out->impedance.O_J, in->dq_rad_s, out);
+        if (rc == VI_OK) rc = rc_law;
+        for (int j = 0; j < 7; ++j)  /* tau += J_v^T u */
+            for (int i = 0; i < 3; ++i) out->impedance.tau_Nm[j] += out->impedance.O_J[7 * i + j] * out->O_u_N[i];
+    }
     const uint32_t latch = (faults & ~(uint32_t)VI_FAULT_WRENCH_BOUND) | (rc != VI_OK ? VI_FAULT_LAW_INPUT : 0u);
     vi_output_chain_step(&s->chain, &p->chain, out->impedance.tau_Nm, latch, out->tau_Nm);
     out->faults = s->chain.faults | (faults & VI_FAULT_WRENCH_BOUND);

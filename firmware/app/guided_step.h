@@ -1,9 +1,16 @@
-/* The controller's step in hold and guided modes: a constant Cartesian impedance (eq. 25 with fixed K, D
- * and the nullspace posture term) about a reference, then the output chain. Hold: the reference is the
- * pose at entry. Guided (paper 2, law = off): the reference position is the admittance x_r of the
- * measured human force (eq. 5, M x_r'' + B x_r' = f_h), the orientation the one at entry; the robot so
- * renders the chosen M and B whatever its own arm inertia, and the learning laws of the next step add
- * their force u on top. A pure function of (state, params, input); no allocation. */
+/* The controller's step in hold and guided modes, then the output chain.
+ *
+ * Hold: a constant Cartesian impedance (eq. 25, fixed K and D, nullspace posture term) about the pose at
+ * entry. Guided (paper 2): the reference x_r is the admittance of the measured human force (eq. 5,
+ * M x_r'' + B x_r' = f_h) and the law's force u is added on the TCP:
+ *   base "admittance":  F = K (x_r - x) + D (x_r' - x') + u   (the robot renders M, B; off: u = 0)
+ *   base "transparent": F = -D_t x' + u                        (the human moves the arm itself, as in paper 2's
+ *                                                               "control off"; x_r only defines e = x - x_r)
+ * with u from the law: off (0), velocity-based (eq. 24), adaptive (eqs. 11-12) or iterative (eqs. 20-21),
+ * all in task coordinates x = p - p_start. The orientation is held by the rotational block either way.
+ * Iterations (paper 2, Section V-B): one ends when the TCP speed stays below iteration_speed for
+ * iteration_still_s; the next begins when it moves again (the ILC's t = 0).
+ * A pure function of (state, params, input); the ILC profile is allocated at init, nothing after. */
 #ifndef VI_GUIDED_STEP_H
 #define VI_GUIDED_STEP_H
 
@@ -17,9 +24,19 @@
 extern "C" {
 #endif
 
+typedef enum { VI_LAW_OFF = 0, VI_LAW_VELOCITY = 1, VI_LAW_ADAPTIVE = 2, VI_LAW_ILC = 3 } vi_guided_law;
+typedef enum { VI_BASE_ADMITTANCE = 0, VI_BASE_TRANSPARENT = 1 } vi_guided_base;
+
 typedef struct vi_guided_params {
     vi_admittance_params admittance;
-    double K[36], D[36];              /* constant impedance about the reference, 6x6 row-major */
+    double K[36], D[36];              /* impedance about the reference, 6x6 row-major (translation: admittance base) */
+    double D_transparent_Ns_m;        /* transparent base: translational damping */
+    vi_guided_base base;
+    vi_guided_law law;
+    vi_velocity_law_params velocity;
+    vi_adaptive_params adaptive;
+    vi_ilc_params ilc;
+    double iteration_speed_m_s, iteration_still_s;
     double wrench_bound_N;            /* |f_h| above it: the force is not followed, a fault bit is set */
     vi_impedance_params impedance;
     vi_output_chain_params chain;
@@ -29,6 +46,12 @@ typedef struct vi_guided_state {
     vi_admittance_state admittance;
     double O_p_r_m[3], O_v_r_m_s[3];  /* the reference */
     double O_R_r[9];
+    double O_p_start_m[3];            /* task origin of the laws */
+    vi_guided_gains gains;            /* adaptive law */
+    vi_ilc_state ilc;                 /* iterative law (profile allocated at init) */
+    int moving;                       /* iteration detection */
+    double still_s;
+    unsigned iteration;               /* iterations begun */
     vi_output_chain_state chain;
 } vi_guided_state;
 
@@ -42,11 +65,14 @@ typedef struct vi_guided_step_input {
 typedef struct vi_guided_step_output {
     double tau_Nm[7];
     vi_impedance_output impedance;
+    double O_u_N[3], O_d_hat_N[3];    /* the law's force and learned disturbance */
+    unsigned iteration;
     uint32_t faults;                  /* latched chain faults | this step's wrench fault */
 } vi_guided_step_output;
 
-/* Reference at the TCP pose of q, at rest. VI_E_ARG on bad parameters. */
+/* Reference at the TCP pose of q, at rest. VI_E_ARG on bad parameters, VI_E_SYS without memory (ILC). */
 int vi_guided_init(vi_guided_state *s, const vi_guided_params *p, const double q_rad[7]);
+void vi_guided_free(vi_guided_state *s);
 int vi_guided_step(vi_guided_state *s, const vi_guided_params *p, const vi_guided_step_input *in, vi_guided_step_output *out);
 
 #ifdef __cplusplus

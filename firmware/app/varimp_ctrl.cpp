@@ -192,6 +192,31 @@ struct Controller {
             diag6(cfg.K_trans_N_m, cfg.K_rot_Nm_rad, guided_p.K);
             diag6(cfg.D_trans_Ns_m, cfg.D_rot_Nms_rad, guided_p.D);
             guided_p.wrench_bound_N = cfg.wrench_bound_N;
+            guided_p.base = static_cast<vi_guided_base>(cfg.base);
+            guided_p.law = static_cast<vi_guided_law>(cfg.law);
+            guided_p.D_transparent_Ns_m = cfg.D_transparent_Ns_m;
+            guided_p.iteration_speed_m_s = cfg.iteration_speed_m_s;
+            guided_p.iteration_still_s = cfg.iteration_still_s;
+            for (int i = 0; i < 3; ++i) {
+                guided_p.velocity.a[i] = cfg.vel_a;
+                guided_p.velocity.b[i] = cfg.vel_b;
+                guided_p.velocity.c[i] = cfg.vel_c;
+                guided_p.adaptive.A_f[i] = cfg.ad_A_f;
+                guided_p.adaptive.A_d[i] = cfg.ad_A_d;
+                guided_p.adaptive.A_c[i] = cfg.ad_A_c;
+                guided_p.adaptive.K_e[i] = cfg.ad_K_e;
+                guided_p.ilc.A[i] = cfg.ilc_A;
+                guided_p.ilc.A_v[i] = cfg.ilc_A_v;
+                guided_p.ilc.A_p[i] = cfg.ilc_A_p;
+                guided_p.ilc.K_e[i] = cfg.ilc_K_e;
+            }
+            guided_p.adaptive.dt_s = 1e-3;
+            guided_p.ilc.eta_m_s = cfg.ilc_eta;
+            guided_p.ilc.mu_m_s = cfg.ilc_mu;
+            guided_p.ilc.T_bar_s = cfg.ilc_T_bar_s;
+            guided_p.ilc.dt_s = 1e-3;
+            guided_p.ilc.path_step_m = cfg.ilc_path_step_m;
+            guided_p.ilc.path_max_m = cfg.ilc_path_max_m;
             guided_p.impedance = ip;
             vi_output_chain_panda(&guided_p.chain, 1e-3);
             if (vi_guided_init(&guided_s, &guided_p, q) != VI_OK) { error = "guided: bad parameters"; return false; }
@@ -262,6 +287,10 @@ struct Controller {
                     tm.D_rot_Nms_rad[3 * i + j] = guided_p.D[6 * (i + 3) + j + 3];
                 }
             tm.fault_bits = static_cast<int32_t>(out.faults);
+            tm.law = static_cast<int8_t>(cfg.law);
+            tm.iteration = static_cast<int32_t>(out.iteration);
+            std::memcpy(tm.O_u_N, out.O_u_N, sizeof tm.O_u_N);
+            std::memcpy(tm.O_d_hat_N, out.O_d_hat_N, sizeof tm.O_d_hat_N);
             imp = &out.impedance;
             break;
         }

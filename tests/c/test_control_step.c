@@ -169,6 +169,10 @@ static void test_no_allocation_in_100k_guided_and_hold_steps(void **state)
         gp.D[7 * (i + 3)] = 2;
     }
     gp.wrench_bound_N = 60;
+    gp.iteration_speed_m_s = 0.01;
+    gp.iteration_still_s = 0.5;
+    gp.law = VI_LAW_ILC;  /* the law with the most state: the profile is allocated at init, not after */
+    gp.ilc = (vi_ilc_params){{8, 8, 8}, {0.4, 0.4, 0.4}, {0.4, 0.4, 0.4}, {20, 20, 20}, 0.02, 0.02, 24.0, 1e-3, 4e-5, 1.0};
     gp.impedance.k_ns_Nm_rad = 10;
     gp.impedance.d_ns_Nms_rad = 2;
     gp.impedance.pinv_damping = 1e-3;
@@ -177,6 +181,8 @@ static void test_no_allocation_in_100k_guided_and_hold_steps(void **state)
     for (int follow = 0; follow <= 1; ++follow) {
         vi_guided_state gs;
         assert_int_equal(vi_guided_init(&gs, &gp, q0), VI_OK);
+        gp.base = follow ? VI_BASE_TRANSPARENT : VI_BASE_ADMITTANCE;
+        gp.D_transparent_Ns_m = 5.0;
         vi_guided_step_input in;
         memset(&in, 0, sizeof in);
         in.follow = follow;
@@ -197,7 +203,9 @@ static void test_no_allocation_in_100k_guided_and_hold_steps(void **state)
                     fail_msg("%s step %ld joint %d: %g", follow ? "guided" : "hold", k, i, out.tau_Nm[i]);
         }
         counting = 0;
-        printf("%s: %ld allocations in 100000 steps\n", follow ? "guided" : "hold", allocations);
+        printf("%s: %ld allocations in 100000 steps (%u iterations)\n", follow ? "guided ILC, transparent" : "hold", allocations,
+               gs.iteration);
+        vi_guided_free(&gs);
         assert_int_equal(allocations, 0);
     }
 }

@@ -42,7 +42,7 @@ BAD = [
     ("[door]\nmodel = 3\n", "door.model: must be a non-empty quoted string"),
     ("[door]\ncase3_cds = [1, 0.5, 0, 0, 1, 0, 0, 0, 1]\n", "door.case3_cds must be symmetric"),
     ("[door]\ntank_T0_J = 0.1\n", "door.tank_T_low_J < door.tank_T0_J"),
-    ("[guided]\nlaw = \"adaptive\"\n", "guided.law: must be one of off"),
+    ("[guided]\nlaw = \"magic\"\n", "guided.law: must be one of off|velocity|adaptive|ilc"),
     ("[wheels]\nn = 4\n", ":1: unknown table [wheels]"),
     ("[controller\n", ":1:"),
 ]
