@@ -65,3 +65,49 @@ def test_csv_profile_pushes_along_its_force(tmp_path):
     dx = pushed[0].O_p_EE_m[0] - min(m.O_p_EE_m[0] for m in tm)
     print(f"csv profile: -8 N along x moved the TCP {1e2 * dx:.1f} cm along -x")
     assert dx > 0.02
+
+
+def learning_run(law, scene):
+    """Paper 2's guided mode (firmware/app/configs/paper2_LAW.toml) in a scene whose operator model pushes;
+    returns (telemetry, ground truth) paired by plant step."""
+    tm = []
+    gt = run_plant_collect(["--scene", str(ROOT / "sim_plant" / "scenes" / scene)],
+                           ["--config", str(ROOT / "firmware" / "app" / "configs" / f"paper2_{law}.toml")], 50000, telemetry=tm)
+    by_step = {g.step: g for g in gt}
+    return [(m, by_step[m.plant_step]) for m in tm if m.plant_step in by_step]
+
+
+def tracking_rms(pairs, passes=None):
+    e = [np.linalg.norm(np.subtract(g.O_p_TCP_m[:2], g.O_p_human_target_m[:2])) for _, g in pairs
+         if g.human_pass >= 0 and (passes is None or g.human_pass in passes)]
+    return float(np.sqrt(np.mean(np.square(e))))
+
+
+@pytest.mark.netns_only
+def test_adaptive_law_learns_the_field_on_the_arm():
+    """Paper 2, Section V-A on the simulated Panda: the 10 cm circle in d = 20 x + 4 x'; the adaptive law
+    (eqs. 11-12) tracks the operator's target better than control off and its learned disturbance (in
+    telemetry) approaches the field the plant applies (ground truth)."""
+    off, ad = learning_run("off", "field_linear.toml"), learning_run("adaptive", "field_linear.toml")
+    second = [(m, g) for m, g in ad if g.sim_time_s > 5.0]
+    d_hat = np.array([m.O_d_hat_N[:2] for m, _ in second])
+    d = np.array([g.O_W_disturbance[:2] for _, g in second])
+    rel = float(np.sqrt(np.sum((d_hat - d) ** 2) / np.sum(d ** 2)))
+    print(f"arm, circle in d = 20 x + 4 x': tracking RMS off {1e3 * tracking_rms(off):.2f} mm, adaptive "
+          f"{1e3 * tracking_rms(ad):.2f} mm; learned disturbance error over the second half {100 * rel:.0f} %")
+    assert tracking_rms(ad) < 0.5 * tracking_rms(off)
+    assert rel < 0.6
+    assert all(m.law == 2 for m, _ in ad)
+
+
+@pytest.mark.netns_only
+def test_ilc_detects_four_iterations_and_tracks_better_than_off():
+    """Paper 2, Section V-B on the simulated Panda: four passes of the 5 cm circle in the periodic field,
+    with pauses between them; the controller counts four iterations and the iterative law tracks better
+    than control off."""
+    off, il = learning_run("off", "field_periodic.toml"), learning_run("ilc", "field_periodic.toml")
+    print(f"arm, periodic field, 4 passes: tracking RMS off {1e3 * tracking_rms(off):.2f} mm, ILC {1e3 * tracking_rms(il):.2f} mm; "
+          f"ILC last pass {1e3 * tracking_rms(il, {3}):.2f} mm vs first {1e3 * tracking_rms(il, {0}):.2f} mm; "
+          f"iterations counted {il[-1][0].iteration}")
+    assert il[-1][0].iteration == 4
+    assert tracking_rms(il) < tracking_rms(off)
