@@ -2,6 +2,7 @@
 #   make demo     paper 1's door experiment end to end: demonstrations -> GMM -> the three impedance cases
 #                 and the intervention run, lock-step over real SocketCAN (inside User-Mode Linux where the
 #                 kernel has no CAN), logged to LCM logs; summary table, out/door/report.md and figures
+#   make experiments  paper 2's experiments (virtual fields, levels, carving, grinding): out/<experiment>/
 #   make          build everything into build/
 #   make test     every test suite: C unit tests, Python tests, and the bus tests on real SocketCAN
 #                 (inside User-Mode Linux where the kernel has no CAN) and udp_multicast (network namespace)
@@ -20,7 +21,7 @@ VENV_PY := $(CURDIR)/.venv/bin/python
 PYTHONPATH_TOOLS := $(CURDIR)/tools:$(CURDIR)/build/gen/lcm/python
 export PYTHONPATH := $(PYTHONPATH_TOOLS)
 
-.PHONY: all deps build test test-c test-py test-bus bench asan teach demo clean
+.PHONY: all deps build test test-c test-py test-bus bench asan teach demo experiments clean
 
 all: build
 
@@ -82,6 +83,19 @@ demo: build
 	@echo "== door experiment (paper 1): 3 cases + intervention, lock-step on vcan0 (out/door/)"
 	@tests/run_isolated.sh --vcan -- $(VENV_PY) -m varimp_tools.door_experiment run --scene $(DOOR_SCENE) --out out/door --can socketcan:vcan0
 	@$(VENV_PY) -m varimp_tools.door_experiment report --out out/door
+	@echo "== paper 2, non-repetitive virtual field: off / velocity-based / adaptive, 6 subjects (out/field_nonrep/)"
+	@tests/run_isolated.sh --netns -- $(VENV_PY) -m varimp_tools.guided_experiment run --experiment field_nonrep --out out/field_nonrep --trials 1
+	@$(VENV_PY) -m varimp_tools.guided_experiment report --out out/field_nonrep
+
+# paper 2's experiments (6 subjects x 5 trials; the level sweeps with 1 subject), udp_multicast in a network namespace
+EXPERIMENTS := field_nonrep field_rep levels_nonrep levels_rep carving grinding
+experiments: build
+	@for e in $(EXPERIMENTS); do \
+	  case $$e in levels_*) n=1;; *) n=6;; esac; \
+	  echo "== paper 2: $$e ($$n subjects, out/$$e/)"; \
+	  tests/run_isolated.sh --netns -- $(VENV_PY) -m varimp_tools.guided_experiment run --experiment $$e --out out/$$e --subjects $$n; \
+	  $(VENV_PY) -m varimp_tools.guided_experiment report --out out/$$e; \
+	done
 
 clean:
 	rm -rf build

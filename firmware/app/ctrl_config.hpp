@@ -39,7 +39,7 @@ struct CtrlConfig {
     double vel_a = 500.0, vel_b = 3.0, vel_c = 50.0;             // eq. 24 (paper 2, Section V-A)
     // learning rates for the simulated Panda on the transparent base (the point mass of tests/c/guided_sim.c
     // takes 50x more: there e' is the whole residual; on the arm the higher rates diverge)
-    double ad_A_f = 400.0, ad_A_d = 40.0, ad_A_c = 4.0, ad_K_e = 5.0;   // eqs. 11-12
+    double ad_A_f = 150.0, ad_A_d = 15.0, ad_A_c = 1.5, ad_K_e = 5.0;   // eqs. 11-12
     double ilc_A = 0.2, ilc_A_v = 0.01, ilc_A_p = 0.01, ilc_K_e = 5.0, ilc_eta = 0.02, ilc_mu = 0.02;
     double ilc_T_bar_s = 24.0, ilc_path_step_m = 4e-5, ilc_path_max_m = 1.0;  // 0 path step: time-indexed
     double M_kg = 5.0, B_Ns_m = 50.0;           // the rendered admittance (paper 2, eq. 5)

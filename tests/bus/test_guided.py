@@ -96,7 +96,7 @@ def test_adaptive_law_learns_the_field_on_the_arm():
     print(f"arm, circle in d = 20 x + 4 x': tracking RMS off {1e3 * tracking_rms(off):.2f} mm, adaptive "
           f"{1e3 * tracking_rms(ad):.2f} mm; learned disturbance error over the second half {100 * rel:.0f} %")
     assert tracking_rms(ad) < 0.5 * tracking_rms(off)
-    assert rel < 0.6
+    assert rel < 0.75   # the rates are kept low enough for every simulated subject (higher: 37 %, but subjects diverge)
     assert all(m.law == 2 for m, _ in ad)
 
 

@@ -25,6 +25,8 @@ import tomllib
 
 import numpy as np
 
+from varimp_tools.logged_run import RunFailed, run_logged
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BIN = pathlib.Path(os.environ.get("VARIMP_BIN_DIR", ROOT / "build" / "bin"))
 RUNS = {"case1": 1, "case2": 2, "case3": 3, "intervention": 1}
@@ -144,30 +146,10 @@ def replace_intervention(text, torque, t0, t1):
 
 
 def run_one(run, can_uri, duration_s):
-    """One run; the plant writes its ground truth and the controller its telemetry straight into LCM log
-    files (LCM's file:// provider): every step is kept, whatever the CPU load."""
-    logs = {k: pathlib.Path(run["log"][k]).resolve() for k in ("telemetry", "ground_truth")}
-    for f in logs.values():
-        f.unlink(missing_ok=True)
-    env = {**os.environ, "LCM_DEFAULT_URL": f"file://{logs['telemetry']}?mode=w"}
-    plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", can_uri, "--lockstep", "--lcm", f"file://{logs['ground_truth']}?mode=w",
-                              "--scene", run["scene"], "--duration-s", repr(duration_s)],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(0.2)
-    ctrl = subprocess.Popen([str(BIN / "varimp_ctrl"), "--can", can_uri, "--lockstep", "--config", run["config"],
-                             "--idle-exit-s", "2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     try:
-        p_out, p_err = plant.communicate(timeout=600)
-        c_out, c_err = ctrl.communicate(timeout=60)
-    finally:
-        for p in (plant, ctrl):
-            if p.poll() is None:
-                p.kill()
-    if plant.returncode != 0:
-        fail(f"varimp_plant: {p_err.strip()}")
-    if ctrl.returncode != 0:
-        fail(f"varimp_ctrl: {c_err.strip()}")
-    return json.loads(p_out.splitlines()[-1]), json.loads(c_out.splitlines()[-1])
+        return run_logged(can_uri, run["scene"], run["config"], run["log"], ("--duration-s", repr(duration_s)))
+    except RunFailed as e:
+        fail(str(e))
 
 
 def cmd_run(a):
