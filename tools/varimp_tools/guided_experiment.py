@@ -164,7 +164,14 @@ def metrics(job, repetitive):
     d_hat = np.array([m.O_d_hat_N for m, _ in rows])
     n_pass = int(passes.max()) if len(passes) else 0
     last = passes == (n_pass - 1 if repetitive else 0)
-    res = {"E": float(np.sum(err[active]) * dt), "J": float(np.sum(power[last if repetitive else active]) * dt),
+    f_h = np.array([g.O_W_human[:3] for _, g in rows])
+    v = np.array([g.O_v_TCP[:3] for _, g in rows])
+    sel = last if repetitive else active
+    fn, vn = np.linalg.norm(f_h[sel], axis=1), np.linalg.norm(v[sel], axis=1)
+    ok = (fn > 1e-9) & (vn > 1e-9)
+    res = {"E": float(np.sum(err[active]) * dt), "J": float(np.sum(power[sel]) * dt),
+           "f_h_mean_N": float(np.mean(fn)), "speed_mean_m_s": float(np.mean(vn)),
+           "cos_f_v_mean": float(np.mean(np.abs(np.sum(f_h[sel][ok] * v[sel][ok], axis=1)) / (fn[ok] * vn[ok]))) if np.any(ok) else 0.0,
            "rms_err_mm": float(1e3 * np.sqrt(np.mean(err[active] ** 2))), "iterations_counted": int(rows[-1][0].iteration),
            "duration_s": float(t[-1])}
     if repetitive:
@@ -253,8 +260,15 @@ def cmd_report(a):
         J = {l: stat(l, "J")[0] for l in laws}
         lines.append(f"- {'holds' if E[learn] < min(E[l] for l in laws[:-1]) else 'does NOT hold'}: impedance learning has the lowest "
                      f"total error E ({', '.join(f'{LAW_NAMES[l]} {E[l]:.4f}' for l in laws)})")
-        lines.append(f"- {'holds' if J[learn] < min(J[l] for l in laws[:-1]) else 'does NOT hold'}: impedance learning needs the "
-                     f"least effort J ({', '.join(f'{LAW_NAMES[l]} {J[l]:.4f}' for l in laws)})")
+        j_holds = J[learn] < min(J[l] for l in laws[:-1])
+        why = "" if j_holds else (
+            "; J = int |f_h' v| dt is force times speed times their alignment: mean |f_h| "
+            + ", ".join(f"{stat(l, 'f_h_mean_N')[0]:.2f}" for l in laws) + " N, mean speed "
+            + ", ".join(f"{stat(l, 'speed_mean_m_s')[0]:.3f}" for l in laws) + " m/s, mean |cos(f_h, v)| "
+            + ", ".join(f"{stat(l, 'cos_f_v_mean')[0]:.2f}" for l in laws)
+            + " (in the order of the laws): which factor makes the difference is read off these")
+        lines.append(f"- {'holds' if j_holds else 'does NOT hold'}: impedance learning needs the "
+                     f"least effort J ({', '.join(f'{LAW_NAMES[l]} {J[l]:.4f}' for l in laws)}){why}")
         if rep:
             ok = stat(learn, "E_last")[0] < stat(learn, "E_first")[0]
             lens = [r["pass_s"] for r in rows if r["law"] == learn][0]
