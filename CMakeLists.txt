@@ -79,7 +79,7 @@ add_custom_command(
   DEPENDS ${DBC} ${CMAKE_SOURCE_DIR}/tools/varimp_tools/dbc_ctable.py
   COMMENT "cantools: C codec from varimp.dbc")
 
-add_library(varimp_common STATIC firmware/common/vi_error.c firmware/common/vi_args.c)
+add_library(varimp_common STATIC firmware/common/vi_error.c firmware/common/vi_args.c firmware/common/vi_realtime.c)
 target_include_directories(varimp_common PUBLIC firmware)
 target_compile_options(varimp_common PRIVATE ${VARIMP_STRICT})
 

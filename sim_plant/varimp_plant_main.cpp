@@ -2,8 +2,6 @@
 // gravity compensated as the real robot is, lock-step or real-time clock, watchdog brake, the scene of a
 // TOML file (door, virtual fields, carving and grinding contact, the human operator), LCM ground truth.
 #include <getopt.h>
-#include <sched.h>
-#include <sys/mman.h>
 
 #include <cerrno>
 #include <csignal>
@@ -18,6 +16,7 @@
 
 #include "common/vi_args.h"
 #include "common/vi_error.h"
+#include "common/vi_realtime.h"
 
 namespace {
 
@@ -126,14 +125,7 @@ int main(int argc, char **argv)
         std::fprintf(stderr, "varimp_plant: %s\n", error.c_str());
         return 1;
     }
-    if (rt_prio > 0) {
-        sched_param sp{};
-        sp.sched_priority = static_cast<int>(rt_prio);
-        if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0 || sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
-            std::fprintf(stderr, "varimp_plant: --rt %ld: %s (needs root or CAP_SYS_NICE and CAP_IPC_LOCK)\n", rt_prio, std::strerror(errno));
-            return 1;
-        }
-    }
+    if (rt_prio > 0 && vi_realtime_enter("varimp_plant", rt_prio) != 0) return 1;
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     vi_can_link link;

@@ -109,6 +109,8 @@ int vi_guided_step(vi_guided_state *s, const vi_guided_params *p, const vi_guide
     }
     const int rc_imp = vi_impedance_step(&p->impedance, &imp, &out->impedance);
     if (rc == VI_OK) rc = rc_imp;
+    memcpy(out->K, imp.K, sizeof out->K);
+    memcpy(out->D, imp.D, sizeof out->D);
     if (in->follow && rc_imp == VI_OK) {
         const int rc_law = law_force(s, p, &out->impedance, out->impedance.O_J, in->dq_rad_s, out);
         if (rc == VI_OK) rc = rc_law;

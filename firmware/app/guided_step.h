@@ -65,6 +65,7 @@ typedef struct vi_guided_step_input {
 typedef struct vi_guided_step_output {
     double tau_Nm[7];
     vi_impedance_output impedance;
+    double K[36], D[36];              /* impedance applied this step (the transparent base: no spring) */
     double O_u_N[3], O_d_hat_N[3];    /* the law's force and learned disturbance */
     unsigned iteration;
     uint32_t faults;                  /* latched chain faults | this step's wrench fault */

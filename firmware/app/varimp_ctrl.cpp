@@ -5,8 +5,6 @@
 // slower than controller.deadline_us). Everything is allocated before the first state; the loop
 // encodes telemetry into a fixed buffer.
 #include <getopt.h>
-#include <sched.h>
-#include <sys/mman.h>
 
 #include <cerrno>
 #include <cmath>
@@ -30,6 +28,7 @@ extern "C" {
 #include "common/vi_args.h"
 #include "common/vi_error.h"
 #include "common/vi_faults.h"
+#include "common/vi_realtime.h"
 #include "io/can_link.h"
 #include "laws/gmr_model.h"
 #include "protocol/frame_codec.h"
@@ -252,13 +251,7 @@ struct Controller {
             std::memcpy(tau, out.tau_Nm, kDof * sizeof *tau);
             std::memcpy(p_d, task.O_p_d_m, sizeof p_d);
             std::memcpy(R_d, task.O_R_d, sizeof R_d);
-            for (int i = 0; i < 3; ++i)
-                for (int j = 0; j < 3; ++j) {
-                    tm.K_trans_N_m[3 * i + j] = out.K[6 * i + j];
-                    tm.K_rot_Nm_rad[3 * i + j] = out.K[6 * (i + 3) + j + 3];
-                    tm.D_trans_Ns_m[3 * i + j] = out.D[6 * i + j];
-                    tm.D_rot_Nms_rad[3 * i + j] = out.D[6 * (i + 3) + j + 3];
-                }
+            gains_copy(out.K, out.D, tm);
             tm.tank_energy_J = door_s.tank.T_J;
             tm.state = static_cast<int8_t>(task_s.phase);
             tm.fault_bits = static_cast<int32_t>(out.faults);
@@ -279,13 +272,7 @@ struct Controller {
             std::memcpy(tau, out.tau_Nm, kDof * sizeof *tau);
             std::memcpy(p_d, guided_s.O_p_r_m, sizeof p_d);
             std::memcpy(R_d, guided_s.O_R_r, sizeof R_d);
-            for (int i = 0; i < 3; ++i)
-                for (int j = 0; j < 3; ++j) {
-                    tm.K_trans_N_m[3 * i + j] = guided_p.K[6 * i + j];
-                    tm.K_rot_Nm_rad[3 * i + j] = guided_p.K[6 * (i + 3) + j + 3];
-                    tm.D_trans_Ns_m[3 * i + j] = guided_p.D[6 * i + j];
-                    tm.D_rot_Nms_rad[3 * i + j] = guided_p.D[6 * (i + 3) + j + 3];
-                }
+            gains_copy(out.K, out.D, tm);
             tm.fault_bits = static_cast<int32_t>(out.faults);
             tm.law = static_cast<int8_t>(cfg.law);
             tm.iteration = static_cast<int32_t>(out.iteration);
@@ -310,6 +297,18 @@ struct Controller {
         std::memcpy(tm.q_rad, q, sizeof tm.q_rad);
         std::memcpy(tm.dq_rad_s, dq, sizeof tm.dq_rad_s);
         std::memcpy(tm.tau_cmd_Nm, tau, sizeof tm.tau_cmd_Nm);
+    }
+
+    // the 6x6 impedance as telemetry's translational and rotational 3x3 blocks
+    static void gains_copy(const double K[36], const double D[36], varimp_telemetry_t &tm)
+    {
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) {
+                tm.K_trans_N_m[3 * i + j] = K[6 * i + j];
+                tm.K_rot_Nm_rad[3 * i + j] = K[6 * (i + 3) + j + 3];
+                tm.D_trans_Ns_m[3 * i + j] = D[6 * i + j];
+                tm.D_rot_Nms_rad[3 * i + j] = D[6 * (i + 3) + j + 3];
+            }
     }
 
     static void imp_copy(const vi_impedance_output &imp, varimp_telemetry_t &tm)
@@ -411,14 +410,9 @@ int main(int argc, char **argv)
                      url ? url : "LCM's default URL");
         return 1;
     }
-    if (rt_prio > 0) {
-        sched_param sp{};
-        sp.sched_priority = static_cast<int>(rt_prio);
-        if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0 || sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
-            std::fprintf(stderr, "varimp_ctrl: --rt %ld: %s (needs root or CAP_SYS_NICE and CAP_IPC_LOCK)\n", rt_prio, std::strerror(errno));
-            if (lcm) lcm_destroy(lcm);
-            return 1;
-        }
+    if (rt_prio > 0 && vi_realtime_enter("varimp_ctrl", rt_prio) != 0) {
+        if (lcm) lcm_destroy(lcm);
+        return 1;
     }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);

@@ -1,0 +1,20 @@
+#define _GNU_SOURCE
+#include "common/vi_realtime.h"
+
+#include <errno.h>
+#include <sched.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/mman.h>
+
+int vi_realtime_enter(const char *prog, long prio)
+{
+    struct sched_param sp;
+    memset(&sp, 0, sizeof sp);
+    sp.sched_priority = (int)prio;
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0 || sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+        fprintf(stderr, "%s: --rt %ld: %s (needs root or CAP_SYS_NICE and CAP_IPC_LOCK)\n", prog, prio, strerror(errno));
+        return -1;
+    }
+    return 0;
+}
