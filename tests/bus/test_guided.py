@@ -9,7 +9,7 @@ import time
 import numpy as np
 import pytest
 
-from conftest import BIN, GROUP, LCM_URL, PORT, ROOT, run_plant_collect, write_scene
+from conftest import GROUP, PORT, ROOT, run_plant_collect, write_scene
 
 PUSH_ARGS = {"socketcan": ["--interface", "socketcan", "--channel", "vcan0"],
              "udpmc": ["--interface", "udp_multicast", "--channel", GROUP, "--port", str(PORT)]}

@@ -6,12 +6,11 @@ the real-time clock keeps 1 kHz."""
 import time
 
 import can
-import lcm
 import numpy as np
 import pytest
 
 from conftest import ROOT, assert_most_steps, python_bus, run_plant_collect
-from scene_reference import contact, paper2_field, path
+from scene_reference import contact, paper2_field
 from varimp_tools import protocol
 
 DB = protocol.load_dbc()

@@ -2,7 +2,6 @@
 refused naming the key), and each scene law against an independent numpy implementation written from
 the papers: paper 2's virtual fields (Section V, levels of V-C), the carving and grinding contact, the
 human operator of eq. 2 with its paths and pass timing, and the joint friction models."""
-import pathlib
 import subprocess
 
 import numpy as np

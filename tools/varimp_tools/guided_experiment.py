@@ -15,7 +15,6 @@ last iteration of repetitive tasks), P_E and P_F against control off (eqs. 30-31
 against the applied disturbance."""
 import argparse
 import json
-import math
 import os
 import pathlib
 import queue
@@ -216,7 +215,6 @@ def cmd_report(a):
         pe, pf = {l: [] for l in laws[1:]}, {l: [] for l in laws[1:]}
         for L in levels:
             E_N, J_N = stat("off", "E", L)[0], stat("off", "J", L)[0]
-            vals = []
             for law in laws[1:]:
                 pe[law].append(100 * (E_N - stat(law, "E", L)[0]) / E_N)
                 pf[law].append(100 * (J_N - stat(law, "J", L)[0]) / J_N)
@@ -250,7 +248,7 @@ def cmd_report(a):
         if rep:
             lines.append("| E first / last iteration [m s] | " + " | ".join(
                 "%.4f / %.4f" % (stat(l, "E_first")[0], stat(l, "E_last")[0]) for l in laws) + " |")
-        lines.append(f"| learned-disturbance error (second half) | " + " | ".join(
+        lines.append("| learned-disturbance error (second half) | " + " | ".join(
             ("%.0f %% +- %.0f %%" % tuple(100 * np.array(stat(l, "d_hat_rel_err")))) if l in ("adaptive", "ilc") else "-" for l in laws) + " |")
         lines += ["", "Per subject (mean over trials): E [m s] / J [J]", "", "| subject | " + " | ".join(laws) + " |", "|---|" + "---|" * len(laws)]
         for si in range(1, len(plan["subjects"]) + 1):

@@ -95,7 +95,7 @@ def operator(a, sender):
         if lc.handle_timeout(5000) <= 0:
             fail("no telemetry on VARIMP_TELEMETRY within 5 s (is varimp_ctrl running with LCM?)")
     start = state["p"].copy()
-    R, T, w = a.size_m, a.period_s, 2 * math.pi / a.period_s
+    R, w = a.size_m, 2 * math.pi / a.period_s
     prev, prev_t = start.copy(), 0.0
     for t in paced(a.rate_hz, a.duration_s):
         while lc.handle_timeout(0) > 0:
