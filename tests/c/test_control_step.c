@@ -14,6 +14,7 @@
 #include "app/control_step.h"
 #include "app/door_task.h"
 #include "app/guided_step.h"
+#include "guided_params.h"
 #include "common/vi_faults.h"
 #include "common/vi_error.h"
 #include "robot/panda_kinematics.h"
@@ -159,30 +160,15 @@ static void test_no_allocation_in_100k_steps_of_every_case(void **state)
 static void test_no_allocation_in_100k_guided_and_hold_steps(void **state)
 {
     (void)state;
-    vi_guided_params gp;
-    memset(&gp, 0, sizeof gp);
-    gp.admittance = (vi_admittance_params){{5, 5, 5}, {50, 50, 50}, 1e-3};
-    for (int i = 0; i < 3; ++i) {
-        gp.K[7 * i] = 2000;
-        gp.D[7 * i] = 120;
-        gp.K[7 * (i + 3)] = 30;
-        gp.D[7 * (i + 3)] = 2;
-    }
-    gp.wrench_bound_N = 60;
-    gp.iteration_speed_m_s = 0.01;
-    gp.iteration_still_s = 0.5;
-    gp.law = VI_LAW_ILC;  /* the law with the most state: the profile is allocated at init, not after */
+    vi_guided_params gp = guided_test_params(VI_LAW_ILC, VI_BASE_ADMITTANCE, q0);
+    /* the law with the most state: the profile is allocated at init, not after */
     gp.ilc = (vi_ilc_params){{8, 8, 8}, {0.4, 0.4, 0.4}, {0.4, 0.4, 0.4}, {20, 20, 20}, 0.02, 0.02, 24.0, 1e-3, 4e-5, 1.0};
     gp.impedance.k_ns_Nm_rad = 10;
     gp.impedance.d_ns_Nms_rad = 2;
-    gp.impedance.pinv_damping = 1e-3;
-    memcpy(gp.impedance.q_ns_rad, q0, sizeof q0);
-    vi_output_chain_panda(&gp.chain, 1e-3);
     for (int follow = 0; follow <= 1; ++follow) {
         vi_guided_state gs;
         assert_int_equal(vi_guided_init(&gs, &gp, q0), VI_OK);
         gp.base = follow ? VI_BASE_TRANSPARENT : VI_BASE_ADMITTANCE;
-        gp.D_transparent_Ns_m = 5.0;
         vi_guided_step_input in;
         memset(&in, 0, sizeof in);
         in.follow = follow;

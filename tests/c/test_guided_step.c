@@ -10,37 +10,12 @@
 #include <cmocka.h>
 
 #include "app/guided_step.h"
+#include "guided_params.h"
 #include "common/vi_error.h"
 #include "common/vi_faults.h"
 #include "robot/panda_kinematics.h"
 
 static const double q0[7] = {0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785};
-
-static vi_guided_params params(vi_guided_law law, vi_guided_base base)
-{
-    vi_guided_params p;
-    memset(&p, 0, sizeof p);
-    p.admittance = (vi_admittance_params){{5, 5, 5}, {50, 50, 50}, 1e-3};
-    for (int i = 0; i < 3; ++i) {
-        p.K[7 * i] = 2000;
-        p.D[7 * i] = 120;
-        p.K[7 * (i + 3)] = 30;
-        p.D[7 * (i + 3)] = 2;
-        p.velocity.a[i] = 500;
-        p.velocity.b[i] = 3;
-        p.velocity.c[i] = 50;
-    }
-    p.law = law;
-    p.base = base;
-    p.D_transparent_Ns_m = 5;
-    p.iteration_speed_m_s = 0.01;
-    p.iteration_still_s = 0.5;
-    p.wrench_bound_N = 60;
-    memcpy(p.impedance.q_ns_rad, q0, sizeof q0);
-    p.impedance.pinv_damping = 1e-3;
-    vi_output_chain_panda(&p.chain, 1e-3);
-    return p;
-}
 
 /* guided, at q0, at rest */
 static void start(vi_guided_state *s, const vi_guided_params *p, vi_guided_step_input *in)
@@ -54,7 +29,7 @@ static void start(vi_guided_state *s, const vi_guided_params *p, vi_guided_step_
 static void test_velocity_law_by_hand_and_iterations(void **state)
 {
     (void)state;
-    const vi_guided_params p = params(VI_LAW_VELOCITY, VI_BASE_TRANSPARENT);
+    const vi_guided_params p = guided_test_params(VI_LAW_VELOCITY, VI_BASE_TRANSPARENT, q0);
     vi_guided_state s;
     vi_guided_step_input in;
     start(&s, &p, &in);
@@ -86,7 +61,7 @@ static void test_velocity_law_by_hand_and_iterations(void **state)
 static void test_bound_and_transparent_base(void **state)
 {
     (void)state;
-    vi_guided_params p = params(VI_LAW_OFF, VI_BASE_TRANSPARENT);
+    vi_guided_params p = guided_test_params(VI_LAW_OFF, VI_BASE_TRANSPARENT, q0);
     vi_guided_state s;
     vi_guided_step_input in;
     start(&s, &p, &in);
