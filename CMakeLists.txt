@@ -99,7 +99,7 @@ target_compile_options(varimp_io PRIVATE ${VARIMP_STRICT})
 
 # ---- control math (C++17 subset: Eigen fixed-size types, no exceptions, no RTTI, no heap) ----
 set(VARIMP_FIRMWARE_CXX -fno-exceptions -fno-rtti)
-add_library(varimp_robot STATIC firmware/robot/panda_kinematics.cpp)
+add_library(varimp_robot STATIC firmware/robot/panda_kinematics.cpp firmware/robot/panda_dynamics.cpp)
 target_include_directories(varimp_robot PUBLIC firmware)
 target_link_libraries(varimp_robot PUBLIC Eigen3::Eigen)
 target_compile_options(varimp_robot PRIVATE ${VARIMP_STRICT} ${VARIMP_FIRMWARE_CXX})

@@ -50,6 +50,8 @@ std::vector<Key> keys(CtrlConfig &c)
     k.push_back(real("cartesian", "pinv_damping", &c.pinv_damping, 1, 0.0, 1.0, "", "damped pseudo-inverse lambda"));
     k.push_back(choice("guided", "law", &c.law, "off|velocity|adaptive|ilc", {"off", "velocity", "adaptive", "ilc"},
                        "paper 2's law: control off, velocity-based (eq. 24), adaptive (eqs. 11-12), iterative (eqs. 20-21)"));
+    k.push_back(choice("guided", "law_axes", &c.law_axes, "xyz|xy", {"xyz", "xy"},
+                       "the axes of O the law acts along (xy: paper 2's planar n = 2, the human alone sets z)"));
     k.push_back(choice("guided", "base", &c.base, "admittance|transparent", {"admittance", "transparent"},
                        "admittance: track x_r with [cartesian] K, D; transparent: only damping, the human moves the arm"));
     k.push_back(real("guided", "D_transparent_Ns_m", &c.D_transparent_Ns_m, 1, 0.0, 200.0, "Ns/m", "transparent base: damping"));
@@ -72,7 +74,9 @@ std::vector<Key> keys(CtrlConfig &c)
     k.push_back(real("guided", "ilc_path_step_m", &c.ilc_path_step_m, 1, 0.0, 0.1, "m",
                      "profile sample spacing along the path; 0: indexed by time (eq. 21 as written)"));
     k.push_back(real("guided", "ilc_path_max_m", &c.ilc_path_max_m, 1, 1e-3, 100.0, "m", "longest path learned per iteration"));
-    k.push_back(real("guided", "M_kg", &c.M_kg, 1, 0.1, 100.0, "kg", "rendered mass (eq. 5)"));
+    k.push_back(choice("guided", "inertia", &c.inertia, "constant|arm", {"constant", "arm"},
+                       "eq. 5's M: the arm's own translational inertia at the TCP each step, or M_kg"));
+    k.push_back(real("guided", "M_kg", &c.M_kg, 1, 0.1, 100.0, "kg", "eq. 5's mass with inertia = \"constant\""));
     k.push_back(real("guided", "B_Ns_m", &c.B_Ns_m, 1, 0.0, 1000.0, "Ns/m", "rendered damping (eq. 5)"));
     k.push_back(real("guided", "wrench_bound_N", &c.wrench_bound_N, 1, 1.0, 500.0, "N", "a larger human force is not followed (fault)"));
     k.push_back(real("guided", "wrench_timeout_ms", &c.wrench_timeout_ms, 1, 1.0, 10000.0, "ms",

@@ -10,6 +10,8 @@ namespace varimp {
 enum class CtrlMode { Door, Hold, Guided, Damping };
 enum class GuidedLaw { Off, Velocity, Adaptive, Ilc };
 enum class GuidedBase { Admittance, Transparent };
+enum class GuidedInertia { Constant, Arm };  // the order of vi_guided_inertia
+enum class LawAxes { Xyz, Xy };
 
 struct CtrlConfig {
     std::string path;
@@ -34,13 +36,16 @@ struct CtrlConfig {
     double K_trans_N_m = 2000.0, D_trans_Ns_m = 120.0, K_rot_Nm_rad = 30.0, D_rot_Nms_rad = 2.0;
     GuidedLaw law = GuidedLaw::Off;
     GuidedBase base = GuidedBase::Admittance;
+    GuidedInertia inertia = GuidedInertia::Arm;
+    LawAxes law_axes = LawAxes::Xyz;
     double D_transparent_Ns_m = 5.0;
     double iteration_speed_m_s = 0.01, iteration_still_s = 0.5;   // paper 2's end-of-iteration rule
     double vel_a = 500.0, vel_b = 3.0, vel_c = 50.0;             // eq. 24 (paper 2, Section V-A)
-    // learning rates for the simulated Panda on the transparent base (the point mass of tests/c/guided_sim.c
-    // takes 50x more: there e' is the whole residual; on the arm the higher rates diverge)
-    double ad_A_f = 150.0, ad_A_d = 15.0, ad_A_c = 1.5, ad_K_e = 5.0;   // eqs. 11-12
-    double ilc_A = 0.2, ilc_A_v = 0.01, ilc_A_p = 0.01, ilc_K_e = 5.0, ilc_eta = 0.02, ilc_mu = 0.02;
+    // learning rates for the simulated Panda on the transparent base with eq. 5's M = the arm's inertia (with a
+    // constant 3 kg M the adaptive law diverged at 600 for field levels 4-5; with the arm's it is stable there,
+    // and 1500 nears instability at level 5: the arm's unmodelled dynamics bound the rates)
+    double ad_A_f = 600.0, ad_A_d = 60.0, ad_A_c = 6.0, ad_K_e = 5.0;   // eqs. 11-12
+    double ilc_A = 4.0, ilc_A_v = 0.2, ilc_A_p = 0.2, ilc_K_e = 5.0, ilc_eta = 0.02, ilc_mu = 0.02;
     double ilc_T_bar_s = 24.0, ilc_path_step_m = 4e-5, ilc_path_max_m = 1.0;  // 0 path step: time-indexed
     double M_kg = 5.0, B_Ns_m = 50.0;           // the rendered admittance (paper 2, eq. 5)
     double wrench_bound_N = 60.0;

@@ -6,7 +6,24 @@
 #include "common/vi_error.h"
 #include "common/vi_faults.h"
 #include "common/vi_finite.h"
+#include "robot/panda_dynamics.h"
 #include "robot/panda_kinematics.h"
+
+/* eq. 5's M for this step into s->O_M_kg; at a singular q the arm's last inertia is kept (VI_E_ARG) */
+static int eq5_inertia(vi_guided_state *s, const vi_guided_params *p, const double q_rad[7])
+{
+    if (p->inertia == VI_INERTIA_CONSTANT) {
+        const double *m = p->admittance.M_kg;
+        const double M[9] = {m[0], 0, 0, 0, m[1], 0, 0, 0, m[2]};
+        memcpy(s->O_M_kg, M, sizeof M);
+        return VI_OK;
+    }
+    double Lambda[36];
+    if (vi_panda_cartesian_inertia(q_rad, VI_PANDA_TCP, Lambda) != VI_OK) return VI_E_ARG;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) s->O_M_kg[3 * i + j] = Lambda[6 * i + j];
+    return VI_OK;
+}
 
 int vi_guided_init(vi_guided_state *s, const vi_guided_params *p, const double q_rad[7])
 {
@@ -17,6 +34,7 @@ int vi_guided_init(vi_guided_state *s, const vi_guided_params *p, const double q
     vi_panda_fk(q_rad, VI_PANDA_TCP, s->O_p_r_m, s->O_R_r);
     memcpy(s->O_p_start_m, s->O_p_r_m, sizeof s->O_p_start_m);
     int rc = vi_admittance_init(&s->admittance, &p->admittance, s->O_p_r_m, NULL);
+    if (rc == VI_OK) rc = eq5_inertia(s, p, q_rad);
     if (rc == VI_OK) rc = vi_adaptive_init(&s->gains, NULL);
     if (rc == VI_OK && p->law == VI_LAW_ILC) rc = vi_ilc_init(&s->ilc, &p->ilc);
     if (rc != VI_OK) return rc;
@@ -53,13 +71,15 @@ static int law_force(vi_guided_state *s, const vi_guided_params *p, const vi_imp
     double v[3] = {0, 0, 0};
     for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 7; ++j) v[i] += J[7 * i + j] * dq[j];
-    for (int i = 0; i < 3; ++i) {
-        gi.x_m[i] = imp->O_p_m[i] - s->O_p_start_m[i];
-        gi.dx_m_s[i] = v[i];
-        gi.x_r_m[i] = s->O_p_r_m[i] - s->O_p_start_m[i];
-        gi.dx_r_m_s[i] = s->O_v_r_m_s[i];
-    }
     detect_iteration(s, p, sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+    for (int i = 0; i < 3; ++i) {
+        const double on = p->law_axis[i] ? 1.0 : 0.0;
+        gi.x_m[i] = on * (imp->O_p_m[i] - s->O_p_start_m[i]);
+        gi.dx_m_s[i] = on * v[i];
+        gi.x_r_m[i] = on * (s->O_p_r_m[i] - s->O_p_start_m[i]);
+        gi.dx_r_m_s[i] = on * s->O_v_r_m_s[i];
+        v[i] *= on;
+    }
     vi_guided_output go;
     memset(&go, 0, sizeof go);
     int rc = VI_OK;
@@ -87,7 +107,8 @@ int vi_guided_step(vi_guided_state *s, const vi_guided_params *p, const vi_guide
         const double mag = sqrt(in->O_f_h_N[0] * in->O_f_h_N[0] + in->O_f_h_N[1] * in->O_f_h_N[1] + in->O_f_h_N[2] * in->O_f_h_N[2]);
         if (!(mag <= p->wrench_bound_N)) faults |= VI_FAULT_WRENCH_BOUND;  /* also NaN: not followed */
         else memcpy(f, in->O_f_h_N, sizeof f);
-        rc = vi_admittance_step(&s->admittance, &p->admittance, f, s->O_p_r_m, s->O_v_r_m_s);
+        (void)eq5_inertia(s, p, in->q_rad);  /* singular: last step's M, the arm is about to be stopped anyway */
+        rc = vi_admittance_step_inertia(&s->admittance, &p->admittance, s->O_M_kg, f, s->O_p_r_m, s->O_v_r_m_s);
     } else {
         memset(s->O_v_r_m_s, 0, sizeof s->O_v_r_m_s);
     }

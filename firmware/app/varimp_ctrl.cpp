@@ -192,6 +192,8 @@ struct Controller {
             diag6(cfg.D_trans_Ns_m, cfg.D_rot_Nms_rad, guided_p.D);
             guided_p.wrench_bound_N = cfg.wrench_bound_N;
             guided_p.base = static_cast<vi_guided_base>(cfg.base);
+            guided_p.inertia = static_cast<vi_guided_inertia>(cfg.inertia);
+            for (int i = 0; i < 3; ++i) guided_p.law_axis[i] = i < 2 || cfg.law_axes == varimp::LawAxes::Xyz;
             guided_p.law = static_cast<vi_guided_law>(cfg.law);
             guided_p.D_transparent_Ns_m = cfg.D_transparent_Ns_m;
             guided_p.iteration_speed_m_s = cfg.iteration_speed_m_s;

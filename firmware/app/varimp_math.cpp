@@ -10,6 +10,7 @@
 #include "common/vi_error.h"
 #include "laws/gmr_model.h"
 #include "laws/lqr_gains.h"
+#include "robot/panda_dynamics.h"
 #include "robot/panda_kinematics.h"
 
 namespace {
@@ -20,6 +21,9 @@ void usage(FILE *out)
                  "usage: varimp_math fk [--tcp]        in: q1..q7 [rad]; out: px py pz [m] and R (3x3 row-major)\n"
                  "       varimp_math jacobian [--tcp]  in: q1..q7 [rad]; out: 6x7 geometric Jacobian, row-major,\n"
                  "                                     linear rows first\n"
+                 "       varimp_math mass              in: q1..q7 [rad]; out: 7x7 joint-space mass matrix [kg m^2]\n"
+                 "       varimp_math lambda [--tcp]    in: q1..q7 [rad]; out: 6x6 Cartesian inertia (J M^-1 J^T)^-1,\n"
+                 "                                     linear rows first; a singular q is an error\n"
                  "       varimp_math lqr --r R --dt DT in: q11 q12 q13 q22 q23 q33 of an SPD Q; out: K then D,\n"
                  "                                     each 3x3 row-major, from the LQR gain table for r, dt [s]\n"
                  "       varimp_math gmr --model FILE  in: the model's input vector; out: CDS 3x3 row-major\n"
@@ -61,7 +65,7 @@ void print_row(const double *v, int n)
     std::printf("\n");
 }
 
-enum class Command { Fk, Jacobian, Lqr, Gmr, GmrRaw };
+enum class Command { Fk, Jacobian, Mass, Lambda, Lqr, Gmr, GmrRaw };
 
 struct Options {
     Command command = Command::Fk;
@@ -75,6 +79,8 @@ int parse_options(int argc, char **argv, Options &o)
 {
     if (!std::strcmp(argv[1], "fk")) o.command = Command::Fk;
     else if (!std::strcmp(argv[1], "jacobian")) o.command = Command::Jacobian;
+    else if (!std::strcmp(argv[1], "mass")) o.command = Command::Mass;
+    else if (!std::strcmp(argv[1], "lambda")) o.command = Command::Lambda;
     else if (!std::strcmp(argv[1], "lqr")) o.command = Command::Lqr;
     else if (!std::strcmp(argv[1], "gmr")) o.command = Command::Gmr;
     else if (!std::strcmp(argv[1], "gmr-raw")) o.command = Command::GmrRaw;
@@ -83,7 +89,7 @@ int parse_options(int argc, char **argv, Options &o)
         return 2;
     }
     for (int i = 2; i < argc; ++i) {
-        const bool kinematic = o.command == Command::Fk || o.command == Command::Jacobian;
+        const bool kinematic = o.command == Command::Fk || o.command == Command::Jacobian || o.command == Command::Lambda;
         const bool gmr = o.command == Command::Gmr || o.command == Command::GmrRaw;
         if (kinematic && !std::strcmp(argv[i], "--tcp")) {
             o.frame = VI_PANDA_TCP;
@@ -160,6 +166,21 @@ int main(int argc, char **argv)
             double J[6 * VI_PANDA_DOF];
             vi_panda_jacobian(in, o.frame, J);
             print_row(J, 6 * VI_PANDA_DOF);
+            break;
+        }
+        case Command::Mass: {
+            double M[VI_PANDA_DOF * VI_PANDA_DOF];
+            vi_panda_mass_matrix(in, M);
+            print_row(M, VI_PANDA_DOF * VI_PANDA_DOF);
+            break;
+        }
+        case Command::Lambda: {
+            double L[36];
+            if (vi_panda_cartesian_inertia(in, o.frame, L) != VI_OK) {
+                std::fprintf(stderr, "varimp_math lambda: stdin line %ld: singular configuration\n", line_no);
+                return 1;
+            }
+            print_row(L, 36);
             break;
         }
         case Command::Lqr: {

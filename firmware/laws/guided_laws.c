@@ -30,20 +30,64 @@ int vi_admittance_init(vi_admittance_state *s, const vi_admittance_params *p, co
     return VI_OK;
 }
 
+/* Solves A y = b for a symmetric positive definite 3x3 A (Cholesky); 0 when A is not SPD. */
+static int solve_spd3(const double A[9], const double b[3], double y[3])
+{
+    double L[9] = {0};
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j <= i; ++j) {
+            double sum = A[3 * i + j];
+            for (int k = 0; k < j; ++k) sum -= L[3 * i + k] * L[3 * j + k];
+            if (i == j) {
+                if (!(sum > 0.0)) return 0;
+                L[3 * i + i] = sqrt(sum);
+            } else {
+                L[3 * i + j] = sum / L[3 * j + j];
+            }
+        }
+    double z[3];
+    for (int i = 0; i < 3; ++i) {
+        double sum = b[i];
+        for (int k = 0; k < i; ++k) sum -= L[3 * i + k] * z[k];
+        z[i] = sum / L[3 * i + i];
+    }
+    for (int i = 2; i >= 0; --i) {
+        double sum = z[i];
+        for (int k = i + 1; k < 3; ++k) sum -= L[3 * k + i] * y[k];
+        y[i] = sum / L[3 * i + i];
+    }
+    return 1;
+}
+
+int vi_admittance_step_inertia(vi_admittance_state *s, const vi_admittance_params *p, const double M_kg[N * N],
+                               const double f_h_N[N], double x_r_m[N], double dx_r_m_s[N])
+{
+    if (!vi_all_finite(f_h_N, N) || !vi_all_finite(M_kg, N * N)) return VI_E_NONFINITE;
+    const double dt = p->dt_s;
+    double A[N * N], rhs[N], x[N];
+    for (int i = 0; i < N; ++i) {
+        rhs[i] = dt * dt * f_h_N[i] + p->B_Ns_m[i] * dt * s->x_r1[i];
+        for (int j = 0; j < N; ++j) {
+            const double M = 0.5 * (M_kg[N * i + j] + M_kg[N * j + i]);
+            A[N * i + j] = M + (i == j ? p->B_Ns_m[i] * dt : 0.0);
+            rhs[i] += M * (2.0 * s->x_r1[j] - s->x_r2[j]);
+        }
+    }
+    if (!solve_spd3(A, rhs, x)) return VI_E_ARG;
+    for (int i = 0; i < N; ++i) {
+        dx_r_m_s[i] = (x[i] - s->x_r1[i]) / dt;
+        x_r_m[i] = x[i];
+        s->x_r2[i] = s->x_r1[i];
+        s->x_r1[i] = x[i];
+    }
+    return VI_OK;
+}
+
 int vi_admittance_step(vi_admittance_state *s, const vi_admittance_params *p, const double f_h_N[N], double x_r_m[N],
                        double dx_r_m_s[N])
 {
-    if (!vi_all_finite(f_h_N, N)) return VI_E_NONFINITE;
-    const double dt = p->dt_s;
-    for (int i = 0; i < N; ++i) {
-        const double M = p->M_kg[i], B = p->B_Ns_m[i];
-        const double x = (dt * dt * f_h_N[i] - M * s->x_r2[i] + (B * dt + 2.0 * M) * s->x_r1[i]) / (M + B * dt);
-        dx_r_m_s[i] = (x - s->x_r1[i]) / dt;
-        x_r_m[i] = x;
-        s->x_r2[i] = s->x_r1[i];
-        s->x_r1[i] = x;
-    }
-    return VI_OK;
+    const double M[N * N] = {p->M_kg[0], 0, 0, 0, p->M_kg[1], 0, 0, 0, p->M_kg[2]};
+    return vi_admittance_step_inertia(s, p, M, f_h_N, x_r_m, dx_r_m_s);
 }
 
 /* ---- velocity-based baseline ---- */

@@ -44,9 +44,14 @@ typedef struct vi_admittance_state {
 /* Starts at x0 moving at v0 (NULL: at rest). */
 int vi_admittance_init(vi_admittance_state *s, const vi_admittance_params *p, const double x0_m[VI_GUIDED_DIM],
                        const double v0_m_s[VI_GUIDED_DIM]);
-/* x_r(t) and x_r'(t) = (x_r(t) - x_r(t - dt)) / dt from the human force f_h [N]. */
+/* x_r(t) and x_r'(t) = (x_r(t) - x_r(t - dt)) / dt from the human force f_h [N], with M = diag(p->M_kg). */
 int vi_admittance_step(vi_admittance_state *s, const vi_admittance_params *p, const double f_h_N[VI_GUIDED_DIM],
                        double x_r_m[VI_GUIDED_DIM], double dx_r_m_s[VI_GUIDED_DIM]);
+/* The same with this step's full SPD inertia M [kg] (3x3 row-major; paper 2's M is the robot's own,
+ * state-dependent inertia): x_r(t) = (M + B dt)^-1 [dt^2 f_h - M x_r(t-2dt) + (B dt + 2M) x_r(t-dt)].
+ * VI_E_NONFINITE on NaN/Inf input, VI_E_ARG when M + B dt is not positive definite (state unchanged). */
+int vi_admittance_step_inertia(vi_admittance_state *s, const vi_admittance_params *p, const double M_kg[VI_GUIDED_DIM * VI_GUIDED_DIM],
+                               const double f_h_N[VI_GUIDED_DIM], double x_r_m[VI_GUIDED_DIM], double dx_r_m_s[VI_GUIDED_DIM]);
 
 /* ---- velocity-based baseline (eq. 24) ---- */
 typedef struct vi_velocity_law_params {

@@ -107,6 +107,14 @@ extern "C" void vi_panda_fk_jacobian(const double q_rad[VI_PANDA_DOF], vi_panda_
     jacobian_out(joints, end, O_J);
 }
 
+extern "C" void vi_panda_joint_frames(const double q_rad[VI_PANDA_DOF], double O_p_joint_m[3 * VI_PANDA_DOF],
+                                      double O_R_joint[9 * VI_PANDA_DOF])
+{
+    Iso3 joints[VI_PANDA_DOF], end;
+    chain(q_rad, VI_PANDA_FLANGE, joints, end);
+    for (int i = 0; i < VI_PANDA_DOF; ++i) pose_out(joints[i], O_p_joint_m + 3 * i, O_R_joint + 9 * i);
+}
+
 extern "C" void vi_orientation_error(const double O_R_d[9], const double O_R_e[9], double o[3])
 {
     const Mat3 Rd = Eigen::Map<const RowMat3>(O_R_d);

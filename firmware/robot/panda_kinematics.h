@@ -24,6 +24,11 @@ void vi_panda_jacobian(const double q_rad[VI_PANDA_DOF], vi_panda_frame frame, d
 void vi_panda_fk_jacobian(const double q_rad[VI_PANDA_DOF], vi_panda_frame frame, double O_p_m[3], double O_R[9],
                           double O_J[6 * VI_PANDA_DOF]);
 
+/* Frames of joints 1..7 in O (z is each joint's axis; joint i's frame is link i's frame): origins [m] and
+ * rotations O_R_i, 3x3 row-major, one after the other. */
+void vi_panda_joint_frames(const double q_rad[VI_PANDA_DOF], double O_p_joint_m[3 * VI_PANDA_DOF],
+                           double O_R_joint[9 * VI_PANDA_DOF]);
+
 /* Orientation error o = r sin(theta) of R_d R_e^T (paper 1): the axis r and angle theta that turn the
  * current orientation R_e into the desired R_d, both in O. o = 0 when they agree; |o| <= 1. */
 void vi_orientation_error(const double O_R_d[9], const double O_R_e[9], double o[3]);

@@ -41,6 +41,71 @@ static void test_admittance_reference_by_hand(void **state)
     assert_int_equal(vi_admittance_init(&s, &no_mass, x0, NULL), VI_E_ARG);
 }
 
+/* 3x3 determinant and Cramer's rule: an independent solve for the full-inertia recurrence */
+static double det3(const double A[9])
+{
+    return A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) + A[2] * (A[3] * A[7] - A[4] * A[6]);
+}
+
+static void cramer3(const double A[9], const double b[3], double x[3])
+{
+    const double d = det3(A);
+    for (int c = 0; c < 3; ++c) {
+        double Ac[9];
+        memcpy(Ac, A, sizeof Ac);
+        for (int r = 0; r < 3; ++r) Ac[3 * r + c] = b[r];
+        x[c] = det3(Ac) / d;
+    }
+}
+
+static void test_admittance_reference_with_a_full_inertia_by_hand(void **state)
+{
+    (void)state;
+    /* the Panda's translational TCP inertia at a typical pose (coupled, anisotropic), B 5 Ns/m */
+    const double M[9] = {11.0, -0.2, 1.12, -0.2, 4.3, -0.04, 1.12, -0.04, 5.08};
+    const vi_admittance_params p = {{1, 1, 1}, {5, 5, 5}, 1e-3};
+    vi_admittance_state s;
+    const double x0[3] = {0.1, -0.05, 0.2}, v0[3] = {0.02, 0.01, -0.03}, f[3] = {10, -3, -5};
+    assert_int_equal(vi_admittance_init(&s, &p, x0, v0), VI_OK);
+    double xr[3], vr[3];
+    for (int k = 0; k < 3; ++k) {
+        /* (M + B dt) x_r = dt^2 f - M x_r(t - 2dt) + (B dt + 2M) x_r(t - dt) */
+        double A[9], b[3], want[3];
+        for (int i = 0; i < 3; ++i) {
+            b[i] = 1e-6 * f[i];
+            for (int j = 0; j < 3; ++j) {
+                A[3 * i + j] = M[3 * i + j] + (i == j ? 5e-3 : 0.0);
+                b[i] += -M[3 * i + j] * s.x_r2[j] + (2.0 * M[3 * i + j] + (i == j ? 5e-3 : 0.0)) * s.x_r1[j];
+            }
+        }
+        cramer3(A, b, want);
+        const double before[3] = {s.x_r1[0], s.x_r1[1], s.x_r1[2]};
+        assert_int_equal(vi_admittance_step_inertia(&s, &p, M, f, xr, vr), VI_OK);
+        for (int i = 0; i < 3; ++i) {
+            assert_near(xr[i], want[i], 1e-14);
+            assert_near(vr[i], (want[i] - before[i]) / 1e-3, 1e-10);
+        }
+    }
+    /* diagonal M: the same as the diagonal recurrence */
+    const vi_admittance_params pd = {{2, 3, 4}, {5, 6, 7}, 1e-3};
+    const double Md[9] = {2, 0, 0, 0, 3, 0, 0, 0, 4};
+    vi_admittance_state a, b;
+    assert_int_equal(vi_admittance_init(&a, &pd, x0, v0), VI_OK);
+    assert_int_equal(vi_admittance_init(&b, &pd, x0, v0), VI_OK);
+    double xa[3], va[3], xb[3], vb[3];
+    for (int k = 0; k < 100; ++k) {
+        vi_admittance_step(&a, &pd, f, xa, va);
+        vi_admittance_step_inertia(&b, &pd, Md, f, xb, vb);
+    }
+    for (int i = 0; i < 3; ++i) assert_near(xa[i], xb[i], 1e-15);
+    /* not positive definite, or NaN: refused, the state unchanged */
+    const double indefinite[9] = {1, 2, 0, 2, 1, 0, 0, 0, 1}, nan_M[9] = {NAN, 0, 0, 0, 1, 0, 0, 0, 1};
+    const vi_admittance_state kept = s;
+    assert_int_equal(vi_admittance_step_inertia(&s, &p, indefinite, f, xr, vr), VI_E_ARG);
+    assert_int_equal(vi_admittance_step_inertia(&s, &p, nan_M, f, xr, vr), VI_E_NONFINITE);
+    assert_memory_equal(&s, &kept, sizeof s);
+}
+
 static void test_velocity_law_by_hand(void **state)
 {
     (void)state;
@@ -216,6 +281,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_admittance_reference_by_hand),
+        cmocka_unit_test(test_admittance_reference_with_a_full_inertia_by_hand),
         cmocka_unit_test(test_velocity_law_by_hand),
         cmocka_unit_test(test_adaptive_update_by_hand),
         cmocka_unit_test(test_ilc_update_guard_and_hold),

@@ -1,6 +1,7 @@
 /* The guided step (firmware/app/guided_step.h): the law's force is eq. 24 of the TCP velocity by hand,
  * iterations are counted by paper 2's rule (still for iteration_still_s ends one, moving begins the next),
- * a force beyond the bound is refused and flagged, and the transparent base puts no spring on the TCP. */
+ * a force beyond the bound is refused and flagged, the transparent base puts no spring on the TCP, eq. 5
+ * runs on the arm's own inertia (the 3x3 block of Lambda(q)), and the law acts only along its axes. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -13,6 +14,7 @@
 #include "guided_params.h"
 #include "common/vi_error.h"
 #include "common/vi_faults.h"
+#include "robot/panda_dynamics.h"
 #include "robot/panda_kinematics.h"
 
 static const double q0[7] = {0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785};
@@ -82,11 +84,51 @@ static void test_bound_and_transparent_base(void **state)
     vi_guided_free(&s);
 }
 
+static void test_arm_inertia_in_eq5_and_law_axes(void **state)
+{
+    (void)state;
+    vi_guided_params p = guided_test_params(VI_LAW_VELOCITY, VI_BASE_TRANSPARENT, q0);
+    p.inertia = VI_INERTIA_ARM;
+    p.law_axis[2] = 0;
+    vi_guided_state s;
+    vi_guided_step_input in;
+    start(&s, &p, &in);
+    double Lambda[36];
+    assert_int_equal(vi_panda_cartesian_inertia(q0, VI_PANDA_TCP, Lambda), VI_OK);
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) assert_true(s.O_M_kg[3 * i + j] == Lambda[6 * i + j]);
+    /* from rest, one step of f: x_r - x_0 = (M + B dt)^-1 dt^2 f, so (M + B dt)(x_r - x_0) / dt^2 = f */
+    const double p0[3] = {s.O_p_r_m[0], s.O_p_r_m[1], s.O_p_r_m[2]};
+    in.O_f_h_N[0] = 4.0;
+    in.O_f_h_N[1] = -2.0;
+    in.O_f_h_N[2] = 1.0;
+    in.dq_rad_s[1] = 0.2;  /* moving (joint 2: along x and z): the velocity law acts along x, y only */
+    vi_guided_step_output out;
+    assert_int_equal(vi_guided_step(&s, &p, &in, &out), VI_OK);
+    for (int i = 0; i < 3; ++i) {
+        double f = 0.0;
+        for (int j = 0; j < 3; ++j) f += (Lambda[6 * i + j] + (i == j ? 50 * 1e-3 : 0.0)) * (s.O_p_r_m[j] - p0[j]) / 1e-6;
+        assert_true(fabs(f - in.O_f_h_N[i]) < 1e-6);
+    }
+    double J[42];
+    vi_panda_jacobian(q0, VI_PANDA_TCP, J);
+    for (int i = 0; i < 2; ++i) {
+        const double v = J[7 * i + 1] * 0.2;
+        assert_true(fabs(out.O_u_N[i] + fmin(500.0 * exp(-3.0 * fabs(v)), 50.0) * v) < 1e-12);
+    }
+    assert_true(fabs(J[7 * 0 + 1] * 0.2) > 1e-2 && fabs(out.O_u_N[0]) > 0.5);
+    assert_true(fabs(J[7 * 2 + 1] * 0.2) > 1e-2 && out.O_u_N[2] == 0.0);  /* z moves, the law does not act on it */
+    vi_guided_free(&s);
+    const double stretched[7] = {0};  /* singular: the arm's inertia cannot be had */
+    assert_int_equal(vi_guided_init(&s, &p, stretched), VI_E_ARG);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_velocity_law_by_hand_and_iterations),
         cmocka_unit_test(test_bound_and_transparent_base),
+        cmocka_unit_test(test_arm_inertia_in_eq5_and_law_axes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

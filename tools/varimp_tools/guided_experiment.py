@@ -41,6 +41,8 @@ EXPERIMENTS = {
     "carving": ("carving.toml", ("off", "velocity", "adaptive"), False, None),
     "grinding": ("grinding.toml", ("off", "velocity", "ilc"), True, None),
 }
+# paper 2's end-of-iteration rule as the controller applies it (varimp_ctrl's [guided] defaults)
+ITERATION_SPEED_M_S, ITERATION_STILL_S = 0.01, 0.5
 LAW_NAMES = {"off": "control off", "velocity": "velocity-based", "adaptive": "impedance learning (adaptive)",
              "ilc": "impedance learning (iterative)"}
 
@@ -177,10 +179,80 @@ def metrics(job, repetitive):
         res["E_first"] = float(np.sum(err[passes == 0]) * dt)
         res["E_last"] = float(np.sum(err[passes == n_pass - 1]) * dt)
         res["pass_s"] = [float(np.sum(passes == k) * dt) for k in range(n_pass)]
+        res["E_pass"] = [float(np.sum(err[passes == k]) * dt) for k in range(n_pass)]
+        slow = np.linalg.norm(v, axis=1) < ITERATION_SPEED_M_S
+        res["still_run_s"] = [longest_run(slow[passes == k]) * dt for k in range(n_pass)]
+    res.update(work_budget(f_h[sel], v[sel], d[sel], np.array([m.O_u_N for m, _ in rows])[sel], d_hat[sel], dt))
     half = active & (t > t[active][0] + 0.5 * (t[active][-1] - t[active][0]))
     if job["law"] in ("adaptive", "ilc") and np.sum(d[half] ** 2) > 0:
         res["d_hat_rel_err"] = float(np.sqrt(np.sum((d_hat[half, :2] - d[half, :2]) ** 2) / np.sum(d[half, :2] ** 2)))
+        x = np.array([np.subtract(g.O_p_TCP_m, g.O_p_task_origin_m) for _, g in rows])
+        res["d_fit_rel_err"] = eq6_fit_residual(x[half, :2], v[half, :2], d[half, :2])
+        res["d_hat_lag_s"] = lag_s(d[half, :2], d_hat[half, :2], dt)
     return res, (t, err, d[:, :2], d_hat[:, :2], passes)
+
+
+def longest_run(mask):
+    """Length of the longest run of True in a boolean array [samples]."""
+    best = cur = 0
+    for b in mask:
+        cur = cur + 1 if b else 0
+        best = max(best, cur)
+    return best
+
+
+def work_budget(f_h, v, d, u, d_hat, dt):
+    """Work on the arm's motion in the measured window [J]: the human's, split into driving (f_h' v > 0) and
+    braking (< 0; J = drive + brake), the environment's (field or contact), the law's u and of it the learned
+    compensation -d^ (the rest is the assistive -K_e e')."""
+    p_h = np.sum(f_h * v, axis=1)
+    return {"W_h_drive_J": float(np.sum(p_h[p_h > 0]) * dt), "W_h_brake_J": float(-np.sum(p_h[p_h < 0]) * dt),
+            "W_env_J": float(np.sum(d * v) * dt), "W_law_J": float(np.sum(u * v) * dt),
+            "W_dhat_J": float(-np.sum(d_hat * v) * dt)}
+
+
+def eq6_fit_residual(x, v, d):
+    """Relative residual of the best constant eq. 6 model d = K x + K_v x' + k_p (least squares over the
+    window): the part of the applied disturbance no constant visco-elastic model explains."""
+    A = np.hstack([x, v, np.ones((len(x), 1))])
+    coef, *_ = np.linalg.lstsq(A, d, rcond=None)
+    return float(np.sqrt(np.sum((A @ coef - d) ** 2) / np.sum(d ** 2)))
+
+
+def lag_s(d, d_hat, dt, max_s=2.0):
+    """The delay [s] of d^ behind d that best aligns them (cross-correlation over 0..max_s)."""
+    n = min(int(max_s / dt), len(d) // 2)
+    scores = [np.mean(np.sum(d[: len(d) - k] * d_hat[k:], axis=1)) for k in range(0, n, 10)]
+    return float(10 * dt * int(np.argmax(scores))) if scores else 0.0
+
+
+def effort_why(stat, laws, levels):
+    """Sentences that read the effort claim off the work budget, per level where learning loses to another law."""
+    learn, out = laws[-1], []
+    for L in levels:
+        J = {law: stat(law, "J", L)[0] for law in laws}
+        lower = [law for law in laws[:-1] if J[law] <= J[learn]]
+        if not lower:
+            continue
+        at = f"at level {L}" if L is not None else "here"
+        for other in lower:
+            env, drive = stat(other, "W_env_J", L)[0], stat(other, "W_h_drive_J", L)[0]
+            out.append(
+                f"- why J is not lowest {at} ({LAW_NAMES[other]} {J[other]:.3f} J vs learning {J[learn]:.3f} J): under "
+                f"{LAW_NAMES[other]} the environment does {env:+.3f} J of work on the motion"
+                + (" (it pushes the arm along: eq. 6's +K_v x' is negative damping, and a spring centred on the "
+                   "target circle does no work along it)" if env > 0 else "")
+                + f" and its law {stat(other, 'W_law_J', L)[0]:+.3f} J, so the human drives only {drive:.3f} J and brakes "
+                f"{stat(other, 'W_h_brake_J', L)[0]:.3f} J; with learning the law does {stat(learn, 'W_law_J', L)[0]:+.3f} J "
+                f"(of it the learned -d^ {stat(learn, 'W_dhat_J', L)[0]:+.3f} J, the assistive -K_e e' "
+                f"{stat(learn, 'W_law_J', L)[0] - stat(learn, 'W_dhat_J', L)[0]:+.3f} J; cancelling the environment "
+                f"would take {-stat(learn, 'W_env_J', L)[0]:+.3f} J) and the environment {stat(learn, 'W_env_J', L)[0]:+.3f} J, "
+                f"and the human drives {stat(learn, 'W_h_drive_J', L)[0]:.3f} J and brakes {stat(learn, 'W_h_brake_J', L)[0]:.3f} J. "
+                f"J = int |f_h' v| dt counts braking as effort: learning's extra "
+                f"{J[learn] - J[other]:.3f} J is braking ({stat(learn, 'W_h_brake_J', L)[0] - stat(other, 'W_h_brake_J', L)[0]:+.3f} J) "
+                f"and driving ({stat(learn, 'W_h_drive_J', L)[0] - drive:+.3f} J): the human holds back an arm the learned "
+                f"compensation pushes along its motion")
+    return out
 
 
 def cmd_report(a):
@@ -241,6 +313,24 @@ def cmd_report(a):
                      f"{', '.join(f'{v:.0f}' for v in pf[laws[1]])} %)")
         lines.append(f"- {'holds' if better_E else 'does NOT hold'}: lower total error E at L >= 3 (P_E learning "
                      f"{', '.join(f'{v:.0f}' for v in pe[learn])} % vs velocity {', '.join(f'{v:.0f}' for v in pe[laws[1]])} %)")
+        if rep:
+            counted = [stat(learn, "iterations_counted", L)[0] for L in levels]
+            still = [np.mean([min(r["still_run_s"][:-1] or [0.0]) for r in rows if r["law"] == learn and r["level"] == L]) for L in levels]
+            n_pass = len(next(r for r in rows if r["law"] == learn)["pass_s"])
+            lines.append(f"- iterations counted by paper 2's rule with impedance learning (mean over trials, of {n_pass} passes): "
+                         + ", ".join(f"L{L} {c:.1f}" for L, c in zip(levels, counted))
+                         + f"; shortest still spell between passes (speed below {ITERATION_SPEED_M_S} m/s): "
+                         + ", ".join(f"L{L} {x:.2f} s" for L, x in zip(levels, still))
+                         + f". The rule needs {ITERATION_STILL_S} s: where the field keeps the held arm moving between passes, "
+                         "the passes run together as one iteration and eq. 21 learns along its one long path")
+        lines += ["", "## Why, from the data: work on the arm's motion [J] (mean over trials)", "",
+                  "| level | law | J | human drives | human brakes | environment | law's u | of it -d^ |", "|---|---|---|---|---|---|---|---|"]
+        for L in levels:
+            for law in laws:
+                lines.append(f"| {L} | {LAW_NAMES[law]} | " + " | ".join(
+                    f"{stat(law, k, L)[0]:+.3f}" for k in ("J", "W_h_drive_J", "W_h_brake_J", "W_env_J", "W_law_J", "W_dhat_J")) + " |")
+        if not better_J:
+            lines += [""] + effort_why(lambda law, key, L=None: stat(law, key, L), laws, levels)
     else:
         lines += ["| | " + " | ".join(LAW_NAMES[l] for l in laws) + " |", "|---|" + "---|" * len(laws)]
         for key, label in (("E", "total error E [m s]"), ("J", "effort J [J]"), ("rms_err_mm", "RMS tracking error [mm]")):
@@ -259,23 +349,30 @@ def cmd_report(a):
         lines.append(f"- {'holds' if E[learn] < min(E[l] for l in laws[:-1]) else 'does NOT hold'}: impedance learning has the lowest "
                      f"total error E ({', '.join(f'{LAW_NAMES[l]} {E[l]:.4f}' for l in laws)})")
         j_holds = J[learn] < min(J[l] for l in laws[:-1])
-        why = "" if j_holds else (
-            "; J = int |f_h' v| dt is force times speed times their alignment: mean |f_h| "
-            + ", ".join(f"{stat(l, 'f_h_mean_N')[0]:.2f}" for l in laws) + " N, mean speed "
-            + ", ".join(f"{stat(l, 'speed_mean_m_s')[0]:.3f}" for l in laws) + " m/s, mean |cos(f_h, v)| "
-            + ", ".join(f"{stat(l, 'cos_f_v_mean')[0]:.2f}" for l in laws)
-            + " (in the order of the laws): which factor makes the difference is read off these")
         lines.append(f"- {'holds' if j_holds else 'does NOT hold'}: impedance learning needs the "
-                     f"least effort J ({', '.join(f'{LAW_NAMES[l]} {J[l]:.4f}' for l in laws)}){why}")
+                     f"least effort J ({', '.join(f'{LAW_NAMES[l]} {J[l]:.4f}' for l in laws)})")
         if rep:
             ok = stat(learn, "E_last")[0] < stat(learn, "E_first")[0]
             lens = [r["pass_s"] for r in rows if r["law"] == learn][0]
             lines.append(f"- {'holds' if ok else 'does NOT hold'}: the last iteration's error is below the first's with impedance "
                          f"learning ({stat(learn, 'E_first')[0]:.4f} -> {stat(learn, 'E_last')[0]:.4f} m s; iterations of "
-                         f"{', '.join(f'{x:.2f}' for x in lens)} s in the first trial)")
+                         f"{', '.join(f'{x:.2f}' for x in lens)} s in the first trial; E per iteration "
+                         + ", ".join(f"{np.mean([r['E_pass'][k] for r in rows if r['law'] == learn and len(r['E_pass']) > k]):.4f}"
+                                     for k in range(len(lens))) + " m s, mean over trials)")
         if "d_hat_rel_err" in next((r for r in rows if r["law"] == learn), {}):
             lines.append(f"- learned against actual disturbance: relative error {100 * stat(learn, 'd_hat_rel_err')[0]:.0f} % "
-                         f"+- {100 * stat(learn, 'd_hat_rel_err')[1]:.0f} % over the second half of each trial")
+                         f"+- {100 * stat(learn, 'd_hat_rel_err')[1]:.0f} % over the second half of each trial; the best constant "
+                         f"eq. 6 model fitted to the applied disturbance over the same window leaves "
+                         f"{100 * stat(learn, 'd_fit_rel_err')[0]:.0f} % (what no constant K, K_v, k_p can learn: "
+                         f"{'position-periodic field, learned per place by the ILC' if rep and plan['experiment'].startswith('field') else 'contact friction changing sign with the motion, tool vibration, roughness' if plan['experiment'] in ('carving', 'grinding') else 'none: the field is eq. 6'}); "
+                         f"d^ lags d by {stat(learn, 'd_hat_lag_s')[0]:.2f} s")
+        lines += ["", "## Why, from the data: work on the arm's motion [J] (mean over trials)", "",
+                  "| law | J | human drives | human brakes | environment | law's u | of it -d^ |", "|---|---|---|---|---|---|---|"]
+        for law in laws:
+            lines.append(f"| {LAW_NAMES[law]} | " + " | ".join(
+                f"{stat(law, k)[0]:+.3f}" for k in ("J", "W_h_drive_J", "W_h_brake_J", "W_env_J", "W_law_J", "W_dhat_J")) + " |")
+        if not j_holds:
+            lines += [""] + effort_why(lambda law, key, L=None: stat(law, key), laws, [None])
         fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
         for law in laws:
             t, err, d, d_hat, _ = series[(None, law)]

@@ -1,0 +1,96 @@
+#include "robot/panda_dynamics.h"
+
+#include <cmath>
+
+#include <Eigen/Dense>
+
+#include "common/vi_error.h"
+
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+using RowMat3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+using Mat7 = Eigen::Matrix<double, VI_PANDA_DOF, VI_PANDA_DOF>;
+using Jac3 = Eigen::Matrix<double, 3, VI_PANDA_DOF>;
+
+struct LinkInertial {
+    double mass_kg;
+    double com_m[3];          // in the link frame
+    double I_kgm2[6];         // about the COM, link axes: ixx ixy ixz iyy iyz izz
+};
+
+// Links 1..7 (Gaz et al.); link 7 carries the hand (0.73 kg) and the two 0.015 kg fingers, merged by the
+// parallel-axis theorem as sim_plant/models/panda.urdf does (tests/py/test_dynamics.py checks M(q) against
+// pinocchio on that URDF).
+constexpr LinkInertial kLinks[VI_PANDA_DOF] = {
+    {4.970684, {0.003875, 0.002081, -0.04762}, {0.70337, -0.000139, 0.006772, 0.70661, 0.019169, 0.009117}},
+    {0.646926, {-0.003141, -0.02872, 0.003495}, {0.007962, -0.003925, 0.010254, 0.02811, 0.000704, 0.025995}},
+    {3.228604, {0.027518, 0.039252, -0.066502}, {0.037242, -0.004761, -0.011396, 0.036155, -0.012805, 0.01083}},
+    {3.587895, {-0.05317, 0.104419, 0.027454}, {0.025853, 0.007796, -0.001332, 0.019552, 0.008641, 0.028323}},
+    {1.225946, {-0.011953, 0.041065, -0.038437}, {0.035549, -0.002117, -0.004037, 0.029474, 0.000229, 0.008627}},
+    {1.666555, {0.060149, -0.014117, -0.010517}, {0.001964, 0.000109, -0.001158, 0.004354, 0.000341, 0.005433}},
+    {1.495522, {0.0017208742976286572, 0.0013603544171612294, 0.10021647868369704},
+     {0.016481691020087237, 0.0003933922971191777, -0.0007073875020821485, 0.014059085949614442,
+      -0.0010516521895224068, 0.0066804555566409565}},
+};
+
+Mat3 inertia_tensor(const double (&I)[6])
+{
+    Mat3 t;
+    t << I[0], I[1], I[2], I[1], I[3], I[4], I[2], I[4], I[5];
+    return t;
+}
+
+}  // namespace
+
+// M = sum over links of m Jv_c^T Jv_c + Jw^T (R I R^T) Jw, with Jv_c the Jacobian of the link's COM.
+extern "C" void vi_panda_mass_matrix(const double q_rad[VI_PANDA_DOF], double M_out[VI_PANDA_DOF * VI_PANDA_DOF])
+{
+    double p[3 * VI_PANDA_DOF], R[9 * VI_PANDA_DOF];
+    vi_panda_joint_frames(q_rad, p, R);
+    Vec3 origin[VI_PANDA_DOF], axis[VI_PANDA_DOF];
+    for (int i = 0; i < VI_PANDA_DOF; ++i) {
+        origin[i] = Eigen::Map<const Vec3>(p + 3 * i);
+        axis[i] = Eigen::Map<const RowMat3>(R + 9 * i).col(2);
+    }
+    Mat7 M = Mat7::Zero();
+    for (int l = 0; l < VI_PANDA_DOF; ++l) {
+        const LinkInertial &link = kLinks[l];
+        const Mat3 O_R_l = Eigen::Map<const RowMat3>(R + 9 * l);
+        const Vec3 com = origin[l] + O_R_l * Eigen::Map<const Vec3>(link.com_m);
+        Jac3 Jv = Jac3::Zero(), Jw = Jac3::Zero();
+        for (int j = 0; j <= l; ++j) {
+            Jv.col(j) = axis[j].cross(com - origin[j]);
+            Jw.col(j) = axis[j];
+        }
+        const Mat3 I_O = O_R_l * inertia_tensor(link.I_kgm2) * O_R_l.transpose();
+        M.noalias() += link.mass_kg * Jv.transpose() * Jv + Jw.transpose() * I_O * Jw;
+    }
+    Eigen::Map<Eigen::Matrix<double, VI_PANDA_DOF, VI_PANDA_DOF, Eigen::RowMajor>> out(M_out);
+    out = M;
+}
+
+extern "C" int vi_panda_cartesian_inertia(const double q_rad[VI_PANDA_DOF], vi_panda_frame frame, double Lambda_out[36])
+{
+    using Mat6 = Eigen::Matrix<double, 6, 6>;
+    double M_raw[VI_PANDA_DOF * VI_PANDA_DOF], J_raw[6 * VI_PANDA_DOF];
+    vi_panda_mass_matrix(q_rad, M_raw);
+    vi_panda_jacobian(q_rad, frame, J_raw);
+    const Mat7 M = Eigen::Map<const Eigen::Matrix<double, VI_PANDA_DOF, VI_PANDA_DOF, Eigen::RowMajor>>(M_raw);
+    const Eigen::Matrix<double, 6, VI_PANDA_DOF> J =
+        Eigen::Map<const Eigen::Matrix<double, 6, VI_PANDA_DOF, Eigen::RowMajor>>(J_raw);
+    const Eigen::LLT<Mat7> M_llt(M);
+    const Mat6 A = J * M_llt.solve(J.transpose());  // J M^-1 J^T: the Cartesian mobility
+    const Eigen::LLT<Mat6> A_llt(A);
+    Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> Lambda(Lambda_out);
+    // near a singularity A loses rank and Lambda grows without bound along the lost direction
+    const double floor = 1e-9 * A.diagonal().maxCoeff();
+    if (M_llt.info() != Eigen::Success || A_llt.info() != Eigen::Success ||
+        A_llt.matrixL().toDenseMatrix().diagonal().minCoeff() <= std::sqrt(floor)) {
+        Lambda.setZero();
+        return VI_E_ARG;
+    }
+    Lambda = A_llt.solve(Mat6::Identity());
+    return VI_OK;
+}
