@@ -21,7 +21,7 @@ VENV_PY := $(CURDIR)/.venv/bin/python
 PYTHONPATH_TOOLS := $(CURDIR)/tools:$(CURDIR)/build/gen/lcm/python
 export PYTHONPATH := $(PYTHONPATH_TOOLS)
 
-.PHONY: all deps build test test-c test-py test-bus bench asan teach demo experiments clean
+.PHONY: all deps build test test-c test-py test-bus bench asan fuzz valgrind teach demo experiments clean
 
 all: build
 
@@ -72,6 +72,14 @@ asan: deps
 	@# only where the host kernel has vcan (run_isolated.sh --vcan stays in a namespace there).
 	@VARIMP_BIN_DIR=$(CURDIR)/build/asan/bin VARIMP_TESTBIN_DIR=$(CURDIR)/build/asan/tests \
 	 tests/run_isolated.sh --netns -- $(VENV_PY) -m pytest -q -p no:cacheprovider --color=no tests/bus -m "not socketcan"
+
+# 10 s lock-step closed loop with plant and controller under valgrind memcheck (errors and leaks fail it)
+valgrind: build
+	@tests/valgrind/closed_loop.sh
+
+# libFuzzer targets (tests/fuzz; clang-14): FUZZ_SECONDS per target (default 600), FUZZ_JOBS at a time
+fuzz: deps
+	@tests/fuzz/run_fuzz.sh
 
 # paper 1's teaching: default synthesised door demonstrations -> model file + figures in out/teach/
 teach: build

@@ -109,8 +109,10 @@ void on_human_force(const lcm_recv_buf_t *, const char *, const varimp_human_for
 
 struct Lcm {
     lcm_t *lcm = nullptr;
+    varimp_human_force_t_subscription_t *human = nullptr;  // owned: LCM frees it on unsubscribe only
     ~Lcm()
     {
+        if (human) varimp_human_force_t_unsubscribe(lcm, human);
         if (lcm) lcm_destroy(lcm);
     }
 };
@@ -143,7 +145,7 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
     LcmHuman lcm_human;
     if (source == HumanSource::Lcm) {
         if (!lcm.lcm) { error = "human.source = \"lcm\" needs an LCM URL (--lcm)"; return false; }
-        varimp_human_force_t_subscribe(lcm.lcm, "VARIMP_HUMAN_FORCE", on_human_force, &lcm_human);
+        lcm.human = varimp_human_force_t_subscribe(lcm.lcm, "VARIMP_HUMAN_FORCE", on_human_force, &lcm_human);
     }
     static uint8_t gt_buf[4096];  // ground truth encoded here: no allocation in the loop
     const long steps = std::lround(scene.duration_s / cfg.dt_s);

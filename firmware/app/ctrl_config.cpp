@@ -96,11 +96,17 @@ const char *ctrl_mode_name(CtrlMode m)
 
 bool load_ctrl_config(const std::string &path, CtrlConfig &cfg, std::string &error)
 {
+    std::string text;
+    return read_text_file(path, text, error) && load_ctrl_config_text(text, path, cfg, error);
+}
+
+bool load_ctrl_config_text(const std::string &text, const std::string &path, CtrlConfig &cfg, std::string &error)
+{
     CtrlConfig c = cfg;
     c.path = path;
     std::vector<Key> ks = keys(c);
     std::vector<std::string> tables;
-    if (!load_keys(path, ks, tables, error)) return false;
+    if (!load_keys_text(text, path, ks, tables, error)) return false;
     if (!(c.tank_T_low_J < c.tank_T_high_J) || c.tank_T0_J < c.tank_T_low_J) {
         error = path + ": door.tank_T_low_J < door.tank_T0_J and door.tank_T_low_J < door.tank_T_high_J are required";
         return false;

@@ -60,6 +60,8 @@ struct CtrlConfig {
 };
 
 bool load_ctrl_config(const std::string &path, CtrlConfig &cfg, std::string &error);
+// The same for TOML text in memory (path names it in messages); cfg is changed only on success.
+bool load_ctrl_config_text(const std::string &text, const std::string &path, CtrlConfig &cfg, std::string &error);
 std::string ctrl_config_help();
 std::string ctrl_config_toml(const CtrlConfig &cfg);
 const char *ctrl_mode_name(CtrlMode m);

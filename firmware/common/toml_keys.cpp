@@ -174,19 +174,40 @@ std::string value_text(const Key &k)
 
 bool load_keys(const std::string &path, std::vector<Key> &keys, std::vector<std::string> &tables, std::string &error)
 {
-    if (!std::ifstream(path)) {
+    std::string text;
+    if (!read_text_file(path, text, error)) return false;
+    return load_keys_text(text, path, keys, tables, error);
+}
+
+bool load_keys_text(const std::string &text, const std::string &name, std::vector<Key> &keys,
+                    std::vector<std::string> &tables, std::string &error)
+{
+    toml::table tbl;
+    try {
+        tbl = toml::parse(text, name);
+    } catch (const toml::parse_error &e) {
+        const auto &b = e.source().begin;
+        error = name + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) + ": " + std::string(e.description());
+        return false;
+    }
+    return walk(name, tbl, "", keys, tables, error);
+}
+
+bool read_text_file(const std::string &path, std::string &text, std::string &error)
+{
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
         error = path + ": cannot open the file";
         return false;
     }
-    toml::table tbl;
-    try {
-        tbl = toml::parse_file(path);
-    } catch (const toml::parse_error &e) {
-        const auto &b = e.source().begin;
-        error = path + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) + ": " + std::string(e.description());
+    std::ostringstream all;
+    all << in.rdbuf();
+    if (in.bad()) {
+        error = path + ": read error";
         return false;
     }
-    return walk(path, tbl, "", keys, tables, error);
+    text = all.str();
+    return true;
 }
 
 std::string keys_help(const std::vector<Key> &keys)

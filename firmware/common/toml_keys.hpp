@@ -55,6 +55,11 @@ Key text(const char *table, const char *name, std::string *field, const char *he
 // (for the caller's own cross-checks). On error the message names the file, line and key; fields of
 // keys read before the error may have changed, so callers bind to a copy and commit on success.
 bool load_keys(const std::string &path, std::vector<Key> &keys, std::vector<std::string> &tables, std::string &error);
+// The same for TOML text already in memory; name stands for the file in messages.
+bool load_keys_text(const std::string &text, const std::string &name, std::vector<Key> &keys,
+                    std::vector<std::string> &tables, std::string &error);
+// Reads a whole file; false with "PATH: cannot open the file" (or a read error) otherwise.
+bool read_text_file(const std::string &path, std::string &text, std::string &error);
 // Every key: [table], name = default, range or choices, unit, and what it means.
 std::string keys_help(const std::vector<Key> &keys);
 // The keys' current values as TOML, leaving out those skip() says.

@@ -86,7 +86,7 @@ void regress(const vi_gmr_model *m, const double *x_in, Vec6 &y, double *h_out)
     const int din = m->input_dim;
     const Eigen::Map<const VecX> x(x_in, din);
     double log_w[VI_GMR_MAX_COMPONENTS];
-    double log_w_max = -INFINITY;
+    double log_w_max = -HUGE_VAL;  // HUGE_VAL is a double (INFINITY a float)
     for (int k = 0; k < m->components; ++k) {
         const VecX dx = x - Eigen::Map<const VecX>(m->mu_x[k], din);
         const Eigen::Map<const MatX> Sinv(m->sxx_inv[k], din, din);

@@ -251,7 +251,9 @@ def effort_why(stat, laws, levels):
                 f"J = int |f_h' v| dt counts braking as effort: learning's extra "
                 f"{J[learn] - J[other]:.3f} J is braking ({stat(learn, 'W_h_brake_J', L)[0] - stat(other, 'W_h_brake_J', L)[0]:+.3f} J) "
                 f"and driving ({stat(learn, 'W_h_drive_J', L)[0] - drive:+.3f} J): the human holds back an arm the learned "
-                f"compensation pushes along its motion")
+                f"compensation pushes along its motion"
+                + (f" (d^ lags d by {stat(learn, 'd_hat_lag_s', L)[0]:.2f} s: a late estimate of a force that turns with "
+                   "the hand has a component along the motion)" if stat(learn, 'd_hat_lag_s', L)[0] > 0 else ""))
     return out
 
 
