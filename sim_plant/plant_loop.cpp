@@ -255,6 +255,16 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
             } else if (m == f.tc) {
                 const long answers = std::lround(in[f.tc_step]);
                 if (cfg.lockstep && answers != k) continue;  // a stale command: not for this state
+                // like the robot's torque-limit reflex: a command beyond a limit is not applied; without valid
+                // commands the watchdog brakes (a lock-step controller is not waited for: the state steps on)
+                bool within = true;
+                for (int i = 0; i < arm.dof; ++i) within = within && std::fabs(in[f.tau[i]]) <= arm.tau_max_Nm[i];
+                if (!within) {
+                    r.faults |= kPlantFaultTorqueLimit;
+                    r.refused_commands++;
+                    if (cfg.lockstep) break;
+                    continue;
+                }
                 for (int i = 0; i < arm.dof; ++i) tau_cmd[i] = in[f.tc_mode] >= 0.5 ? in[f.tau[i]] : 0.0;
                 got = true;
                 started = true;

@@ -29,6 +29,7 @@ namespace varimp {
 enum PlantFault : unsigned {
     kPlantFaultWatchdog = 1u << 0,  // no valid torque command within the watchdog time
     kPlantFaultEstop = 1u << 1,     // an EmergencyStop frame asked for a stop
+    kPlantFaultTorqueLimit = 1u << 2,  // a torque command beyond the joint's limit: refused (not applied)
 };
 
 struct PlantConfig {
@@ -45,6 +46,7 @@ struct PlantConfig {
 struct PlantReport {
     long steps = 0;
     long commands = 0;                 // valid commands applied
+    long refused_commands = 0;         // commands beyond the torque limits (refused, latch kPlantFaultTorqueLimit)
     long last_command_step = -1;
     long brake_step = -1;              // first braked step, -1 if never
     long resets = 0;

@@ -15,6 +15,8 @@ std::vector<Key> keys(CtrlConfig &c)
                        "door (paper 1), hold (constant impedance at the start pose), guided (paper 2), damping (diagnostic)"));
     k.push_back(real("controller", "deadline_us", &c.deadline_us, 1, 10.0, 1000.0, "us",
                      "real time: state in to command out slower than this counts as a deadline miss"));
+    k.push_back(real("controller", "max_invalid_states", &c.max_invalid_states, 1, 1.0, 1000.0, "",
+                     "refused JointState frames (CRC, counter, length) in a row that latch a fault (safe command)"));
     k.push_back(real("controller", "stale_ms", &c.stale_ms, 1, 2.0, 1000.0, "ms",
                      "real time: no joint state for this long latches a fault (safe command until restart)"));
     k.push_back(integer("door", "case", &c.impedance_case, 1, 3,

@@ -128,6 +128,8 @@ struct Controller {
     vi_door_task_state task_s{};
     vi_guided_params guided_p{};
     vi_guided_state guided_s{};
+    vi_output_chain_params damping_chain_p{};  // the diagnostic mode passes the same output chain
+    vi_output_chain_state damping_chain{};
     bool ready = false;
 
     // Model file and gain table, before the bus opens (a bad model stops the start, not the first step).
@@ -222,6 +224,8 @@ struct Controller {
             vi_output_chain_panda(&guided_p.chain, 1e-3);
             if (vi_guided_init(&guided_s, &guided_p, q) != VI_OK) { error = "guided: bad parameters"; return false; }
         }
+        vi_output_chain_panda(&damping_chain_p, 1e-3);
+        vi_output_chain_init(&damping_chain);
         ready = true;
         return true;
     }
@@ -284,12 +288,16 @@ struct Controller {
             break;
         }
         case CtrlMode::Damping:
-            for (int i = 0; i < kDof; ++i) tau[i] = cfg.offset_Nm[i] - (i < 4 ? cfg.damping_Nms_rad : cfg.damping_Nms_rad / 5.0) * dq[i];
+        {
+            double raw[kDof];
+            for (int i = 0; i < kDof; ++i) raw[i] = cfg.offset_Nm[i] - (i < 4 ? cfg.damping_Nms_rad : cfg.damping_Nms_rad / 5.0) * dq[i];
+            vi_output_chain_step(&damping_chain, &damping_chain_p, raw, faults_in, tau);
             vi_panda_fk(q, VI_PANDA_TCP, tm.O_p_EE_m, R_d);
             quat(R_d, tm.O_quat_EE);
             std::memcpy(p_d, tm.O_p_EE_m, sizeof p_d);
-            tm.fault_bits = static_cast<int32_t>(faults_in);
+            tm.fault_bits = static_cast<int32_t>(damping_chain.faults);
             break;
+        }
         }
         if (imp) imp_copy(*imp, tm);
         std::memcpy(tm.O_p_EE_d_m, p_d, sizeof p_d);
@@ -437,28 +445,59 @@ int main(int argc, char **argv)
     double period_sum = 0.0, period_sq = 0.0, period_max = 0.0;
     long periods = 0, late = 0;
     const double t0 = now_s();
-    double last_state_s = -1.0;
+    double last_state_s = -1.0, last_status_s = -1.0;
+    long invalid_run = 0;        // JointState-ID frames refused since the last accepted state
+    uint32_t last_reported = 0;  // the controller's latched faults as last sent in CtrlStatus
     int status = 0;
+    // CtrlStatus: the controller's heartbeat and fault report (every 10 ms in real time, also while the plant is
+    // silent; every 10 answered states in lock-step, where wall time means nothing)
+    auto send_status = [&](const varimp_telemetry_t *tm, double step_us) {
+        double st[VI_DBC_MAX_SIGNALS] = {0};
+        const uint32_t fb = tm ? static_cast<uint32_t>(tm->fault_bits) : (last_reported | faults);
+        st[f.cs_state] = tm ? tm->state : 0;
+        st[f.cs_mode] = static_cast<double>(ctl.cfg.mode);
+        st[f.cs_faults] = static_cast<double>(fb);
+        st[f.cs_overruns] = overruns > 65535 ? 65535.0 : static_cast<double>(overruns);
+        st[f.cs_tank] = tm && tm->tank_energy_J < 65.535 ? tm->tank_energy_J : tm ? 65.535 : 0.0;
+        st[f.cs_step_time] = step_us < 65535 ? step_us : 65535;
+        vi_can_frame sf;
+        int r = vi_frame_pack(f.cs, st, cs_counter++, &sf);
+        if (r == VI_OK) r = vi_can_send(&link, &sf);
+        last_status_s = now_s();
+        return r;
+    };
     while (running && (max_steps < 0 || answered < max_steps) && (duration_s < 0 || now_s() - t0 < duration_s)) {
         vi_can_frame frame;
-        const int got = vi_can_recv(&link, &frame, 2000);
+        const int got = vi_can_recv(&link, &frame, lockstep ? 2000 : 5);
         if (got < 0) { std::fprintf(stderr, "varimp_ctrl: receiving: %s (%s)\n", vi_strerror(got), std::strerror(errno)); status = 1; break; }
         if (got == 0) {
             // in lock-step no state means no time passes for the plant either: only real time goes stale
             if (!lockstep && last_state_s > 0 && now_s() - last_state_s > 1e-3 * ctl.cfg.stale_ms) faults |= VI_FAULT_STATE_STALE;
+            if (!lockstep && ctl.ready && now_s() - last_status_s >= 10e-3 && send_status(nullptr, 0.0) != VI_OK) {
+                std::fprintf(stderr, "varimp_ctrl: sending the heartbeat failed\n");
+                status = 1;
+                break;
+            }
             if (idle_exit_s > 0 && last_state_s > 0 && now_s() - last_state_s > idle_exit_s) break;
             continue;
         }
         const double t_in = now_s();
         const vi_dbc_message *m;
         double v[VI_DBC_MAX_SIGNALS];
-        if (vi_frame_accept(&rx, &frame, &m, v) != VI_OK) continue;
+        if (vi_frame_accept(&rx, &frame, &m, v) != VI_OK) {
+            // one refused state is a missed cycle; a run of them (libfranka stops after 20) latches the fault
+            if (frame.id == f.js->id && ++invalid_run >= static_cast<long>(ctl.cfg.max_invalid_states))
+                faults |= VI_FAULT_STATE_INVALID;
+            continue;
+        }
         if (m == f.ft) {
             for (int i = 0; i < 3; ++i) f_h[i] = v[f.wrench[i]];
             f_h_until = t_in + 1e-3 * ctl.cfg.wrench_timeout_ms;
             continue;
         }
         if (m != f.js) continue;
+        invalid_run = 0;
+        if (!lockstep && last_state_s > 0 && t_in - last_state_s > 1e-3 * ctl.cfg.stale_ms) faults |= VI_FAULT_STATE_STALE;
         if (last_state_s > 0) {
             const double T = t_in - last_state_s;
             period_sum += T;
@@ -489,18 +528,8 @@ int main(int argc, char **argv)
         const double step_us = 1e6 * (now_s() - t_in);
         worst_us = step_us > worst_us ? step_us : worst_us;
         if (!lockstep && step_us > ctl.cfg.deadline_us) overruns++;
-        if (rc == VI_OK && answered % 10 == 0) {
-            double st[VI_DBC_MAX_SIGNALS] = {0};
-            st[f.cs_state] = tm.state;
-            st[f.cs_mode] = tm.mode;
-            st[f.cs_faults] = static_cast<double>(static_cast<uint32_t>(tm.fault_bits));
-            st[f.cs_overruns] = overruns > 65535 ? 65535.0 : static_cast<double>(overruns);
-            st[f.cs_tank] = tm.tank_energy_J < 65.535 ? tm.tank_energy_J : 65.535;
-            st[f.cs_step_time] = step_us < 65535 ? step_us : 65535;
-            vi_can_frame sf;
-            rc = vi_frame_pack(f.cs, st, cs_counter++, &sf);
-            if (rc == VI_OK) rc = vi_can_send(&link, &sf);
-        }
+        last_reported = static_cast<uint32_t>(tm.fault_bits);
+        if (rc == VI_OK && (lockstep ? answered % 10 == 0 : now_s() - last_status_s >= 10e-3)) rc = send_status(&tm, step_us);
         if (rc != VI_OK) { std::fprintf(stderr, "varimp_ctrl: sending: %s\n", vi_strerror(rc)); status = 1; break; }
         if (lcm) {
             tm.utime_us = static_cast<int64_t>(1e6 * t_in);

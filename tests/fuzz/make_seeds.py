@@ -18,25 +18,13 @@ from sklearn.mixture import GaussianMixture
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tools"))
-from varimp_tools import gmr_model  # noqa: E402
+from varimp_tools import gmr_model, protocol  # noqa: E402
 
 OUT = ROOT / "tests" / "fuzz" / "corpus"
 
 
-def crc16_ccitt(data, crc=0xFFFF):
-    for b in data:
-        crc ^= b << 8
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x1021) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
-    return crc
-
-
 def sealed(frame_id, data, counter):
-    data = bytearray(data)
-    data[2] = counter
-    crc = crc16_ccitt(struct.pack("<H", frame_id) + bytes(data[2:]))
-    data[0:2] = struct.pack("<H", crc)
-    return bytes(data)
+    return protocol.seal(frame_id, data, counter)
 
 
 def frame_seed(flags, frame_id, data):

@@ -1,0 +1,288 @@
+"""Faults the controller survives, injected on the bus (udp_multicast in the test's network namespace) by a
+python-can stand-in for the plant that sends JointState frames in real time at about 1 kHz and reads the
+controller's TorqueCommand and CtrlStatus frames (decoded with cantools, checked with the independent CRC).
+
+The controller runs its diagnostic damping mode with a 2 Nm offset on joint 1, so a healthy command is
+tau_1 = 2 Nm at rest and the safe command after a latched fault is 0 Nm, reached within the 1000 Nm/s rate
+limit (1 Nm per 1 ms step). Each test checks the reaction, the fault bit on CAN and its timing."""
+import contextlib
+import gc
+import subprocess
+import time
+
+import can
+import pytest
+
+from conftest import BIN, GROUP, PORT, URIS
+from varimp_tools import protocol
+
+DB = protocol.load_dbc()
+JS, TC, CS = (DB.get_message_by_name(n) for n in ("JointState", "TorqueCommand", "CtrlStatus"))
+Q0 = [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]
+STATE_STALE, STATE_INVALID, WRENCH_BOUND = 1 << 2, 1 << 3, 1 << 4
+TORQUE_LIMIT = 1 << 2  # the plant's (PlantStatus.Faults), sim_plant/plant_loop.hpp
+pytestmark = pytest.mark.netns_only
+
+
+class StandIn:
+    """The plant's side of the bus: sealed JointState frames out, the controller's frames in."""
+
+    def __init__(self, bus):
+        self.bus, self.counter, self.step = bus, 0, 0
+        self.commands = {}   # state step -> (t, tau_1)
+        self.status = []     # (t, faults)
+        self.sent_s = []     # when each valid state went out
+        self.step_us, self.overruns = [], 0  # the controller's own step time [us] and deadline misses
+
+    def state(self, corrupt=None):
+        data = protocol.encode(DB, "JointState", {**{f"Q{i + 1}": q for i, q in enumerate(Q0)}, "Step": self.step},
+                               self.counter % 256)
+        if corrupt == "crc":
+            data = bytes([data[0] ^ 0xFF]) + data[1:]
+        elif corrupt == "repeat":
+            data = protocol.encode(DB, "JointState", {"Step": self.step}, (self.counter - 1) % 256)
+        elif corrupt == "reorder":
+            data = protocol.encode(DB, "JointState", {"Step": self.step}, (self.counter - 5) % 256)
+        self.bus.send(can.Message(arbitration_id=JS.frame_id, data=data, is_fd=True, bitrate_switch=True,
+                                  is_extended_id=False))
+        if corrupt is None:
+            self.counter += 1
+            self.sent_s.append(time.monotonic())
+        self.step += 1
+        return self.step - 1
+
+    def drain(self, until_s):
+        while True:
+            left = until_s - time.monotonic()
+            m = self.bus.recv(timeout=max(left, 0.0))
+            if m is None:
+                return
+            t = time.monotonic()
+            if m.arbitration_id in (TC.frame_id, CS.frame_id) and not protocol.crc_ok(m.arbitration_id, m.data):
+                raise AssertionError(f"frame 0x{m.arbitration_id:x} from the controller with a bad CRC")
+            if m.arbitration_id == TC.frame_id:
+                v = TC.decode(m.data)
+                taus = [v[f"Tau{i + 1}"] for i in range(7)]
+                assert all(abs(x) <= (87 if i < 4 else 12) for i, x in enumerate(taus)), taus
+                self.commands[int(v["StateStep"])] = (t, taus[0])
+            elif m.arbitration_id == CS.frame_id:
+                v = CS.decode(m.data)
+                self.status.append((t, int(v["Faults"])))
+                self.step_us.append((t, float(v["StepTime"])))
+                self.overruns = int(v["Overruns"])
+            if left <= 0:
+                return
+
+    def run(self, n, corrupt=None, period_s=1e-3):
+        """n states about period_s apart; returns their steps and the time of the last."""
+        steps = []
+        for _ in range(n):
+            steps.append(self.state(corrupt))
+            self.drain(time.monotonic() + period_s)
+        return steps, time.monotonic()
+
+
+@contextlib.contextmanager
+def controller(*args):
+    uri = URIS["udpmc"]
+    p = subprocess.Popen([str(BIN / "varimp_ctrl"), "--can", uri, "--no-lcm", *args, "--idle-exit-s", "3"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(0.3)
+    bus = can.Bus(interface="udp_multicast", channel=GROUP, port=PORT, fd=True, receive_own_messages=False)
+    for name in ("JointState", "FtWrench"):  # cantools builds its codecs on first use: not while states run
+        protocol.encode(DB, name, {}, 0)
+    gc.collect()
+    gc.disable()  # a collection pauses this stand-in ~27 ms, longer than stale_ms: the controller would rightly latch
+    try:
+        yield StandIn(bus)
+    finally:
+        gc.enable()
+        bus.shutdown()
+        try:
+            p.communicate(timeout=10)
+        finally:
+            if p.poll() is None:
+                p.kill()
+
+
+@pytest.fixture
+def ctrl():
+    with controller("--damping", "5", "--offset", "1:2.0") as c:
+        yield c
+
+
+@pytest.fixture
+def ctrl_slow_stale(tmp_path):
+    """The same controller with stale_ms = 200: the flood test measures throughput, and this stand-in on a
+    2-core VM sometimes pauses for more than the default 20 ms (which the controller then rightly reports)."""
+    cfg = tmp_path / "flood.toml"
+    cfg.write_text('[controller]\nmode = "damping"\nstale_ms = 200.0\n'
+                   '[damping]\ndamping_Nms_rad = 5.0\noffset_Nm = [2.0, 0, 0, 0, 0, 0, 0]\n')
+    with controller("--config", str(cfg)) as c:
+        yield c
+
+
+def first_fault(status, bit, after_s):
+    return next((t for t, fb in status if fb & bit and t >= after_s), None)
+
+
+def assert_ramps_to_zero(plant, steps):
+    taus = [plant.commands[s][1] for s in steps if s in plant.commands]
+    assert len(taus) >= 0.9 * len(steps), f"only {len(taus)} of {len(steps)} states answered"
+    prev = 2.0
+    for x in taus:
+        assert abs(x - prev) <= 1.0 + 1e-3 and x <= prev + 1e-4, taus[:10]  # the rate limit, never back up
+        prev = x
+    assert abs(taus[-1]) < 1e-4 and all(abs(x) < 1e-4 for x in taus[5:]), taus[:10]
+    print("safe command ramp, tau_1 [Nm]:", [round(x, 4) for x in taus[:5]])
+
+
+def test_plant_death_latches_stale_reports_it_and_commands_the_safe_torque(ctrl):
+    healthy, t_last = ctrl.run(300)
+    answered = [ctrl.commands[s][1] for s in healthy if s in ctrl.commands]
+    assert len(answered) >= 290 and all(abs(x - 2.0) < 1e-3 for x in answered[10:])
+    assert not any(fb & STATE_STALE for _, fb in ctrl.status)
+    ctrl.drain(t_last + 0.2)  # the plant is silent for 200 ms
+    t_fault = first_fault(ctrl.status, STATE_STALE, t_last)
+    assert t_fault is not None, ctrl.status[-5:]
+    # stale_ms (20) + the 5 ms receive slice + the 10 ms heartbeat, with 25 ms for this 2-core VM
+    print(f"stale: fault on CAN {1e3 * (t_fault - t_last):.1f} ms after the last state")
+    assert t_fault - t_last < 0.060, t_fault - t_last
+    beats = [t for t, _ in ctrl.status if t > t_last]
+    assert len(beats) >= 10, len(beats)  # the heartbeat goes on while the plant is silent
+    resumed, _ = ctrl.run(100)
+    assert_ramps_to_zero(ctrl, resumed)
+    assert all(fb & STATE_STALE for t, fb in ctrl.status if t > t_fault)  # latched
+
+
+def test_corrupted_repeated_and_reordered_states_are_refused_then_a_run_latches_invalid(ctrl):
+    healthy, _ = ctrl.run(200)
+    singles = [ctrl.run(1, corrupt=c)[0][0] for c in ("crc", "repeat", "reorder")]
+    after, _ = ctrl.run(100)
+    assert not any(s in ctrl.commands for s in singles)  # refused: never answered
+    assert all(abs(ctrl.commands[s][1] - 2.0) < 1e-3 for s in after[5:] if s in ctrl.commands)  # single misses do not latch
+    assert not any(fb & STATE_INVALID for _, fb in ctrl.status)
+    bad, t_bad = ctrl.run(25, corrupt="crc")
+    assert not any(s in ctrl.commands for s in bad)
+    resumed, _ = ctrl.run(100)
+    t_fault = first_fault(ctrl.status, STATE_INVALID, t_bad - 0.025)
+    assert t_fault is not None and t_fault - t_bad < 0.05, ctrl.status[-5:]
+    print(f"invalid: fault on CAN {1e3 * (t_fault - t_bad):+.1f} ms from the last corrupted state")
+    assert_ramps_to_zero(ctrl, resumed)
+
+
+def test_flood_of_random_frames_keeps_the_controller_answering_within_its_deadline(ctrl_slow_stale):
+    ctrl = ctrl_slow_stale
+    rng = __import__("random").Random(7)
+    lengths = [0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64]
+    # any ID but the controller's own two (a node sending those is a spoofer: see README, Safety)
+    ids = [i for i in range(0x800) if i not in (TC.frame_id, CS.frame_id)]
+    healthy, _ = ctrl.run(100)
+    sent, steps = 0, []
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 5.0:  # 5 s: a state about every 1 ms, random frames kept at 10,000 per second
+        steps.append(ctrl.state())
+        while sent < 10000 * (time.monotonic() - t0) + 10:
+            n = rng.choice(lengths)
+            ctrl.bus.send(can.Message(arbitration_id=rng.choice(ids), data=bytes(rng.getrandbits(8) for _ in range(n)),
+                                      is_fd=True, bitrate_switch=True, is_extended_id=False))
+            sent += 1
+        ctrl.drain(time.monotonic() + 2e-4)
+    wall = time.monotonic() - t0
+    ctrl.drain(time.monotonic() + 0.05)
+    rate = sent / wall
+    answered = [s for s in steps if s in ctrl.commands]
+    taus = [ctrl.commands[s][1] for s in answered]
+    during = [fb for t, fb in ctrl.status if t0 <= t <= t0 + wall]
+    print(f"flood: {sent} random frames in {wall:.2f} s ({rate:.0f}/s), {len(answered)} of {len(steps)} states answered")
+    assert rate >= 10000, rate
+    assert len(answered) >= 0.99 * len(steps)
+    gaps = [b - a for a, b in zip(ctrl.sent_s, ctrl.sent_s[1:]) if a >= t0]
+    print(f"flood: longest gap between states sent {1e3 * max(gaps):.1f} ms")
+    assert max(gaps) < 0.2, "the stand-in stalled beyond stale_ms: the test measures nothing"
+    steps_us = [us for t, us in ctrl.step_us if t0 <= t <= t0 + wall]
+    print(f"flood: controller step time (CtrlStatus.StepTime) max {max(steps_us):.0f} us, overruns {ctrl.overruns}")
+    bad = [(i, x) for i, x in enumerate(taus) if abs(x - 2.0) >= 1e-3]
+    assert not bad, (bad[:5], sorted({fb for _, fb in ctrl.status}))  # healthy commands throughout: nothing latched
+    assert during and not any(fb & (STATE_INVALID | STATE_STALE) for fb in during), during[-3:]
+    assert ctrl.overruns <= 0.001 * len(steps)  # state in to command out within deadline_us (500 us)
+
+
+def test_human_wrench_beyond_its_bound_is_not_followed_and_flagged(tmp_path):
+    """Guided mode (admittance base): a 100 N push (bound 60 N) is not followed and raises WRENCH_BOUND on
+    CAN while it lasts; 10 N is followed. The bit is not latched: the force is refused, the arm stays under
+    control."""
+    cfg = tmp_path / "guided.toml"
+    cfg.write_text('[controller]\nmode = "guided"\n[guided]\nwrench_bound_N = 60.0\n')
+    ft = DB.get_message_by_name("FtWrench")
+    with controller("--config", str(cfg)) as plant:
+        counter = iter(range(10 ** 6))
+
+        def push(fy, n):  # along y: the TCP lies in the x-z plane, so joint 1 feels it
+            steps = []
+            for _ in range(n):
+                data = protocol.encode(DB, "FtWrench", {"Source": 1, "Fy": fy}, next(counter) % 256)
+                plant.bus.send(can.Message(arbitration_id=ft.frame_id, data=data, is_fd=True, bitrate_switch=True,
+                                           is_extended_id=False))
+                steps.append(plant.state())
+                plant.drain(time.monotonic() + 1e-3)
+            return steps
+        rest = push(0.0, 200)
+        t_big = time.monotonic()
+        big = push(100.0, 200)
+        t_small = time.monotonic()
+        small = push(10.0, 200)
+        plant.drain(time.monotonic() + 0.05)
+    tau = lambda steps: [plant.commands[s][1] for s in steps if s in plant.commands]  # noqa: E731
+    flagged = [fb & WRENCH_BOUND for t, fb in plant.status if t_big + 0.02 < t < t_small]
+    assert flagged and all(flagged), flagged
+    assert not any(fb & WRENCH_BOUND for t, fb in plant.status if t > t_small + 0.03)
+    # the arm does not move under the refused push (no admittance reference): the command stays the rest one
+    assert max(abs(x - tau(rest)[-1]) for x in tau(big)) < 1e-3
+    assert max(abs(x - tau(rest)[-1]) for x in tau(small)) > 0.05  # 10 N is followed: the reference moves
+
+
+def test_plant_refuses_torques_beyond_the_limits_and_brakes(tmp_path):
+    """Faults the plant survives: a (python-can) controller answers 200 lock-step states validly, then asks
+    100 Nm of joint 5 (limit 12 Nm). The plant never applies it (ground truth: every applied command within
+    the limits), latches TORQUE_LIMIT on CAN (PlantStatus.Faults) and brakes by its watchdog 3 steps later."""
+    gt_log = tmp_path / "gt.lcmlog"
+    plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", URIS["udpmc"], "--lockstep", "--duration-s", "0.5",
+                              "--lcm", f"file://{gt_log}?mode=w"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    ps = DB.get_message_by_name("PlantStatus")
+    status, first_bad = [], None
+    try:
+        with can.Bus(interface="udp_multicast", channel=GROUP, port=PORT, fd=True) as bus:
+            counter, answered = 0, 0
+            deadline = time.monotonic() + 60
+            while plant.poll() is None and time.monotonic() < deadline:
+                m = bus.recv(timeout=0.5)
+                if m is None or not protocol.crc_ok(m.arbitration_id, m.data):
+                    continue
+                if m.arbitration_id == ps.frame_id:
+                    status.append(int(ps.decode(m.data)["Faults"]))
+                if m.arbitration_id != JS.frame_id:
+                    continue
+                step = int(JS.decode(m.data)["Step"])
+                tau5 = 0.5 if answered < 200 else 100.0
+                if tau5 > 12 and first_bad is None:
+                    first_bad = step
+                data = protocol.encode(DB, "TorqueCommand", {"CmdMode": 1, "Tau5": tau5, "StateStep": step}, counter % 256)
+                bus.send(can.Message(arbitration_id=TC.frame_id, data=data, is_fd=True, bitrate_switch=True, is_extended_id=False))
+                counter, answered = counter + 1, answered + 1
+        out, err = plant.communicate(timeout=30)
+    finally:
+        if plant.poll() is None:
+            plant.kill()
+            plant.wait()
+    assert plant.returncode == 0, err
+    p = __import__("json").loads(out.splitlines()[-1])
+    import lcm
+    from varimp import ground_truth_t
+    applied = [ground_truth_t.decode(e.data).tau_cmd_Nm for e in lcm.EventLog(str(gt_log), "r")]
+    print(p)
+    assert first_bad is not None and p["refused_commands"] >= 1
+    assert p["faults"] & TORQUE_LIMIT and p["faults"] & 1  # latched: the limit, then the watchdog
+    assert 0 < p["brake_step"] - first_bad <= 4             # watchdog_ms = 3 steps of simulated time
+    assert max(abs(t[4]) for t in applied) <= 12.0 + 1e-9
+    assert any(fb & TORQUE_LIMIT for fb in status)          # reported on CAN
