@@ -94,13 +94,33 @@ struct LcmHuman {
     varimp_human_force_t msg{};
     bool fresh = false;
     long accepted = 0, rejected = 0;
+    double max_force_N = 0.0, max_torque_Nm = 0.0, max_rate_hz = 0.0;
+    double window_start_s = -1.0;  // the rate bound: messages counted per 1 s window
+    long in_window = 0;
 };
+
+// A human wrench the plant applies: finite, |F| and |T| within the scene's bounds.
+bool wrench_within(const double F[3], const double T[3], double max_force_N, double max_torque_Nm)
+{
+    double f2 = 0.0, t2 = 0.0;
+    for (int i = 0; i < 3; ++i) {
+        if (!std::isfinite(F[i]) || !std::isfinite(T[i])) return false;
+        f2 += F[i] * F[i];
+        t2 += T[i] * T[i];
+    }
+    return f2 <= max_force_N * max_force_N && t2 <= max_torque_Nm * max_torque_Nm;
+}
 
 void on_human_force(const lcm_recv_buf_t *, const char *, const varimp_human_force_t *m, void *user)
 {
     LcmHuman &h = *static_cast<LcmHuman *>(user);
-    bool ok = m->valid_for_ms > 0 && m->valid_for_ms <= 10000;
-    for (int i = 0; i < 3; ++i) ok = ok && std::isfinite(m->O_F_N[i]) && std::isfinite(m->O_T_Nm[i]);
+    const double t = now_s();
+    if (h.window_start_s < 0 || t - h.window_start_s >= 1.0) {
+        h.window_start_s = t;
+        h.in_window = 0;
+    }
+    const bool ok = static_cast<double>(++h.in_window) <= h.max_rate_hz && m->valid_for_ms > 0 && m->valid_for_ms <= 10000 &&
+                    wrench_within(m->O_F_N, m->O_T_Nm, h.max_force_N, h.max_torque_Nm);
     if (!ok) { h.rejected++; return; }
     h.msg = *m;
     h.fresh = true;
@@ -143,6 +163,9 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
         return false;
     }
     LcmHuman lcm_human;
+    lcm_human.max_force_N = scene.human.max_force_N;
+    lcm_human.max_torque_Nm = scene.human.max_torque_Nm;
+    lcm_human.max_rate_hz = scene.human.max_rate_hz;
     if (source == HumanSource::Lcm) {
         if (!lcm.lcm) { error = "human.source = \"lcm\" needs an LCM URL (--lcm)"; return false; }
         lcm.human = varimp_human_force_t_subscribe(lcm.lcm, "VARIMP_HUMAN_FORCE", on_human_force, &lcm_human);
@@ -236,8 +259,14 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
             if (vi_frame_accept(&rx, &frame, &m, in) != VI_OK) continue;
             if (m == f.ft) {
                 if (source == HumanSource::Can) {
+                    double F[3], T[3];
+                    for (int i = 0; i < 3; ++i) { F[i] = in[f.wrench[i]]; T[i] = in[f.wrench[3 + i]]; }
+                    if (!wrench_within(F, T, scene.human.max_force_N, scene.human.max_torque_Nm)) {
+                        r.human_rejected++;
+                        continue;
+                    }
                     Eigen::Matrix<double, 6, 1> w;
-                    for (int i = 0; i < 6; ++i) w[i] = in[f.wrench[i]];
+                    w << F[0], F[1], F[2], T[0], T[1], T[2];
                     world.set_external_human(w, now_s() + 1e-3 * scene.human.can_timeout_ms);
                     r.human_msgs++;
                 }
@@ -339,7 +368,10 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
     r.wall_s = now_s() - t_start;
     r.rx = rx.stats;
     r.link = link.stats;
-    if (source == HumanSource::Lcm) r.human_msgs = lcm_human.accepted;
+    if (source == HumanSource::Lcm) {
+        r.human_msgs = lcm_human.accepted;
+        r.human_rejected = lcm_human.rejected;
+    }
     return true;
 }
 

@@ -46,6 +46,7 @@ struct PlantConfig {
 struct PlantReport {
     long steps = 0;
     long commands = 0;                 // valid commands applied
+    long human_rejected = 0;           // human wrenches (CAN or LCM) refused: bounds, rate, validity
     long refused_commands = 0;         // commands beyond the torque limits (refused, latch kPlantFaultTorqueLimit)
     long last_command_step = -1;
     long brake_step = -1;              // first braked step, -1 if never

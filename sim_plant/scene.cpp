@@ -82,6 +82,12 @@ std::vector<Key> keys(Scene &s, Shadows &sh)
     k.push_back(integer("human", "seed", &sh.seed, 0, 4294967295.0, "seed of the timing variation"));
     k.push_back(real("human", "can_timeout_ms", &h.can_timeout_ms, 1, 1.0, 10000.0, "ms",
                      "source = can: a FtWrench frame holds this long (dead-man)"));
+    k.push_back(real("human", "max_force_N", &h.max_force_N, 1, 0.1, 1000.0, "N",
+                     "source = can | lcm: a wrench with a larger force is refused, not applied"));
+    k.push_back(real("human", "max_torque_Nm", &h.max_torque_Nm, 1, 0.01, 200.0, "Nm",
+                     "source = can | lcm: a wrench with a larger torque is refused"));
+    k.push_back(real("human", "max_rate_hz", &h.max_rate_hz, 1, 1.0, 100000.0, "Hz",
+                     "source = lcm: messages faster than this (over 1 s) are refused"));
     return k;
 }
 

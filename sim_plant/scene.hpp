@@ -78,6 +78,9 @@ struct HumanParams {
     double press_m = 0.002;                     // contact scenes: target below the surface
     unsigned seed = 1;
     double can_timeout_ms = 100.0;              // source = can: a frame holds this long
+    double max_force_N = 100.0;                 // source = can | lcm: a larger |F| is refused (not applied)
+    double max_torque_Nm = 20.0;                // source = can | lcm: a larger |T| is refused
+    double max_rate_hz = 1100.0;                // source = lcm: messages beyond this rate are refused
 };
 
 struct Scene {

@@ -144,9 +144,9 @@ int main(int argc, char **argv)
         return 1;
     }
     std::printf("{\"steps\": %ld, \"commands\": %ld, \"last_command_step\": %ld, \"brake_step\": %ld, \"resets\": %ld, "
-                "\"faults\": %u, \"wall_s\": %.3f, \"human_msgs\": %ld, \"rx_rejected\": %llu, \"refused_commands\": %ld}\n",
+                "\"faults\": %u, \"wall_s\": %.3f, \"human_msgs\": %ld, \"rx_rejected\": %llu, \"refused_commands\": %ld, \"human_rejected\": %ld}\n",
                 r.steps, r.commands, r.last_command_step, r.brake_step, r.resets, r.faults, r.wall_s, r.human_msgs,
                 static_cast<unsigned long long>(r.rx.unknown_id + r.rx.bad_length + r.rx.bad_crc + r.rx.bad_counter),
-                r.refused_commands);
+                r.refused_commands, r.human_rejected);
     return 0;
 }

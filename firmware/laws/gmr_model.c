@@ -1,6 +1,7 @@
 #include "laws/gmr_model.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -114,7 +115,7 @@ static int integer_line(parser *p, const char *key, int lo, int hi, int *out)
     double v;
     const int rc = numbers_line(p, key, &v, 1);
     if (rc != VI_OK) return rc;
-    if (v != (double)(int)v || v < lo || v > hi) {
+    if (!(v >= lo && v <= hi) || v != floor(v)) {  /* range first: (int)v of a huge v is undefined */
         char msg[128];
         snprintf(msg, sizeof msg, "'%s' must be an integer in [%d, %d]", key, lo, hi);
         return fail(p, VI_E_ARG, msg);

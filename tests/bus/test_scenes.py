@@ -205,3 +205,59 @@ def test_joint_friction_acts_in_the_plant(tmp_path):
     travel = {name: abs(got[-1].q_rad[0] - got[0].q_rad[0]) for name, got in (("with", with_f), ("without", without))}
     print(f"joint 1 travel in 1 s: {travel['without']:.3f} rad without friction, {travel['with']:.3f} rad with b = 2 Nms/rad")
     assert travel["with"] < 0.8 * travel["without"]
+
+
+@pytest.mark.netns_only
+def test_human_wrench_bounds_on_lcm_and_can():
+    """The plant applies a human wrench from outside only within the scene's bounds (human.max_force_N = 100 N by
+    default, max_rate_hz = 1100): over LCM, 150 N messages are refused and a burst of 2500 messages per second
+    is cut at the rate; over CAN (source can), a 150 N FtWrench frame is refused. Refused means never applied
+    (ground truth human wrench zero) and counted (summary human_rejected)."""
+    from varimp import human_force_t
+
+    def lcm_msg(fx, seq):
+        m = human_force_t()
+        m.utime_us, m.seq, m.source = int(time.monotonic() * 1e6), seq, 2
+        m.O_F_N, m.O_T_Nm, m.valid_for_ms = [fx, 0.0, 0.0], [0.0, 0.0, 0.0], 50
+        return m.encode()
+
+    state = {"sent": 0, "t0": None}
+
+    def during(lc, got):
+        if not got:
+            return
+        if state["sent"] < 50:  # beyond the force bound
+            lc.publish("VARIMP_HUMAN_FORCE", lcm_msg(-150.0, state["sent"]))
+            state["sent"] += 1
+            return
+        now = time.monotonic()
+        state["t0"] = state["t0"] or now
+        while now - state["t0"] < 1.0 and state["sent"] - 50 < 2500 * (now - state["t0"]):  # 2500 per second
+            lc.publish("VARIMP_HUMAN_FORCE", lcm_msg(-5.0, state["sent"]))
+            state["sent"] += 1
+
+    summary = {}
+    got = run_plant_collect(["--scene", str(SCENES / "push_lcm.toml"), "--duration-s", "1.5", "--watchdog-ms", "50"],
+                            [], 10000, lockstep=False, during=during, summary=summary)
+    forces = [m.O_W_human[0] for m in got]
+    print(f"LCM bounds: {summary['human_msgs']} applied, {summary['human_rejected']} refused of {state['sent']}")
+    assert state["sent"] > 2000 and min(forces) >= -5.0 - 1e-9          # -150 N never applied
+    assert any(abs(f + 5.0) < 1e-9 for f in forces)
+    # the rate bound: at most 1100 of them in a second (a window may straddle the burst: 2 x 1100 at most)
+    assert summary["human_rejected"] >= 50 + 100 and summary["human_msgs"] <= 2200
+    state2 = {"counter": 0, "last": 0.0}
+    with python_bus("udpmc") as bus:
+        def during_can(lc, got):
+            now = time.monotonic()
+            if got and state2["counter"] < 40 and now - state2["last"] >= 0.005:
+                fy = 150.0 if state2["counter"] < 20 else 10.0
+                bus.send(ft_frame(0.0, fy, 0.0, state2["counter"] % 256))
+                state2["counter"] += 1
+                state2["last"] = now
+
+        summary2 = {}
+        got = run_plant_collect(["--scene", str(SCENES / "push_can.toml"), "--duration-s", "6"], [], 20000,
+                                during=during_can, summary=summary2)
+    assert max(m.O_W_human[1] for m in got) == pytest.approx(10.0, abs=1e-3)   # 150 N never applied
+    assert summary2["human_rejected"] == 20 and summary2["human_msgs"] == state2["counter"] - 20 > 0
+    print(f"CAN bounds: {summary2['human_rejected']} frames of 150 N refused, {summary2['human_msgs']} of 10 N applied")

@@ -135,6 +135,9 @@ def resealed(text):
     (lambda t: resealed(t.replace("components 2", "components 3", 1)), "'component' was expected"),
     (lambda t: "hello\n", "no 'crc32"),
     (lambda t: resealed(t.replace("weight 0.", "weight 0.0", 1)), "do not sum to 1"),
+    # found by make fuzz: an integer beyond int's range was cast before the range check (undefined behaviour)
+    (lambda t: resealed(t.replace("input_dim 3", "input_dim 18032556115027601", 1)), "must be an integer in [1, 6]"),
+    (lambda t: resealed(t.replace("components 2", "components -1e300", 1)), "must be an integer in [1, 16]"),
 ])
 def test_malformed_models_are_refused(tmp_path, mutate, why):
     rng = np.random.default_rng(1)
