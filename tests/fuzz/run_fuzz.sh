@@ -3,7 +3,8 @@
 # FUZZ_SECONDS (default 600), FUZZ_JOBS at a time (default 2), from a working copy of its seed corpus
 # (build/fuzz/corpus/<target>; tests/fuzz/corpus is never written). Crashes, hangs (-timeout 10 s) and
 # sanitizer reports land in out/fuzz/<target>-*, the log in out/fuzz/<target>.log, and a summary in
-# out/fuzz/summary.json. Exit status 1 if any target found something.
+# out/fuzz/summary.json. Exit status 1 if any target found something. FUZZ_MERGE=1: afterwards merge the
+# inputs that reached new coverage into tests/fuzz/corpus (libFuzzer -merge=1), to be committed.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 SECONDS_EACH=${FUZZ_SECONDS:-600}
@@ -39,6 +40,12 @@ export SECONDS_EACH
 printf '%s\n' "${TARGETS[@]}" | xargs -P "$JOBS" -I{} bash -c 'run_one {}'
 { echo "["; cat out/fuzz/fuzz_*.json | sed '$!s/$/,/'; echo "]"; } > out/fuzz/summary.tmp
 rm -f out/fuzz/fuzz_*.json && mv out/fuzz/summary.tmp out/fuzz/summary.json
+if [ "${FUZZ_MERGE:-0}" = 1 ]; then
+  for t in "${TARGETS[@]}"; do
+    build/fuzz/fuzz/"$t"_fuzz -merge=1 "tests/fuzz/corpus/$t" "build/fuzz/corpus/$t" > "out/fuzz/$t-merge.log" 2>&1
+    echo "fuzz: $t: tests/fuzz/corpus/$t now $(ls "tests/fuzz/corpus/$t" | wc -l) inputs"
+  done
+fi
 if grep -q '"findings": [1-9]\|"exit": [1-9]' out/fuzz/summary.json; then
   echo "fuzz: findings, see out/fuzz/" >&2
   exit 1
