@@ -1,8 +1,10 @@
-"""The experiment runners end to end, shortened: paper 1's door experiment (4 runs of 8 s) and paper 2's
+"""The experiment runners end to end, shortened: paper 1's door experiment (4 runs of 8 s, then a run with a
+nearly empty energy tank: the depletion fault) and paper 2's
 non-repetitive field experiment (1 subject, 1 trial, 3 laws), each run logged, the report made from the
 logs (netns: udp_multicast)."""
 import json
 import os
+import pathlib
 import subprocess
 import sys
 
@@ -10,6 +12,7 @@ import pytest
 
 from conftest import ROOT
 
+TANK_DEPLETED = 1 << 5  # firmware/common/vi_faults.h
 ENV = {**os.environ, "PYTHONPATH": f"{ROOT / 'tools'}:{ROOT / 'build' / 'gen' / 'lcm' / 'python'}"}
 
 
@@ -33,6 +36,33 @@ def test_door_experiment_runs_and_reports(tmp_path):
     for fig in ("fig5ab_error_force.png", "fig4a_paths_stiffness.png", "fig4b_tank.png", "fig5c_intervention.png"):
         assert (tmp_path / fig).stat().st_size > 10000
     assert "Case 1" in out
+    tank_depletes(tmp_path, plan)
+
+
+def tank_depletes(tmp_path, plan):
+    """Fault: the tank depletes. Case 1 with a tank of 0.1 uJ above T_l (and no constant stiffness beyond the
+    default K_c): where the varying stiffness would take more than the tank holds, the tank cuts it (the applied
+    translational stiffness is K_c = 200 N/m exactly), raises TANK_DEPLETED in telemetry for those steps only
+    (not latched), and never falls below T_l."""
+    import lcm
+    import numpy as np
+    from varimp import telemetry_t
+    from varimp_tools.logged_run import run_logged
+
+    run = plan["runs"]["case1"]
+    cfg = tmp_path / "tank.ctrl.toml"
+    cfg.write_text(pathlib.Path(run["config"]).read_text().replace(
+        "[door]\n", "[door]\ntank_T0_J = 0.2\ntank_T_low_J = 0.2\ntank_T_high_J = 0.2000001\n", 1))
+    logs = {k: tmp_path / f"tank.{k}.lcmlog" for k in ("telemetry", "ground_truth")}
+    run_logged("udpmc:239.74.163.2:43113", run["scene"], cfg, logs)
+    tm = [telemetry_t.decode(e.data) for e in lcm.EventLog(str(logs["telemetry"]), "r")]
+    depleted = np.array([m.fault_bits & TANK_DEPLETED != 0 for m in tm])
+    K = np.array([m.K_trans_N_m for m in tm])
+    print(f"tank: depleted in {depleted.sum()} of {len(tm)} steps, minimum {min(m.tank_energy_J for m in tm):.7f} J")
+    assert 0 < depleted.sum() < len(tm)
+    assert min(m.tank_energy_J for m in tm) >= 0.2 - 1e-12
+    assert np.allclose(K[depleted], 200.0 * np.eye(3).reshape(9), atol=1e-9)   # the varying part cut
+    assert np.abs(K[~depleted] - 200.0 * np.eye(3).reshape(9)).max() > 100.0  # and present elsewhere
 
 
 @pytest.mark.netns_only
