@@ -286,10 +286,15 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
                 if (cfg.lockstep && answers != k) continue;  // a stale command: not for this state
                 // like the robot's torque-limit reflex: a command beyond a limit is not applied; without valid
                 // commands the watchdog brakes (a lock-step controller is not waited for: the state steps on)
-                bool within = true;
-                for (int i = 0; i < arm.dof; ++i) within = within && std::fabs(in[f.tau[i]]) <= arm.tau_max_Nm[i];
-                if (!within) {
-                    r.faults |= kPlantFaultTorqueLimit;
+                bool within = true, smooth = true;
+                for (int i = 0; i < arm.dof; ++i) {
+                    within = within && std::fabs(in[f.tau[i]]) <= arm.tau_max_Nm[i];
+                    // against the last accepted command (the controller's output chain keeps to this limit);
+                    // 2e-4 Nm: two steps of the DBC's 1e-4 Nm quantisation
+                    smooth = smooth && std::fabs(in[f.tau[i]] - tau_cmd[i]) <= cfg.rate_max_Nm_s * cfg.dt_s + 2e-4;
+                }
+                if (!within || !smooth) {
+                    r.faults |= within ? kPlantFaultTorqueRate : kPlantFaultTorqueLimit;
                     r.refused_commands++;
                     if (cfg.lockstep) break;
                     continue;

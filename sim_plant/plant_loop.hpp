@@ -30,6 +30,7 @@ enum PlantFault : unsigned {
     kPlantFaultWatchdog = 1u << 0,  // no valid torque command within the watchdog time
     kPlantFaultEstop = 1u << 1,     // an EmergencyStop frame asked for a stop
     kPlantFaultTorqueLimit = 1u << 2,  // a torque command beyond the joint's limit: refused (not applied)
+    kPlantFaultTorqueRate = 1u << 3,   // a torque command changing faster than rate_max_Nm_s: refused
 };
 
 struct PlantConfig {
@@ -37,6 +38,7 @@ struct PlantConfig {
     double dt_s = 1e-3;
     Scene scene{};                     // duration, start posture, gravity compensation, friction, the world
     double watchdog_ms = 3.0;          // simulated time without a valid command before braking
+    double rate_max_Nm_s = 1000.0;     // the Panda's torque-rate limit: a faster-changing command is refused
     double lockstep_wait_ms = 500.0;   // wall time to wait for the command of one step in lock-step
     double startup_wait_s = 30.0;      // lock-step: wall time for a controller to answer the first state
     const char *lcm_url = nullptr;     // ground truth on VARIMP_GROUND_TRUTH every step (and, with human.source =

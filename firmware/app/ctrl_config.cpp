@@ -13,8 +13,10 @@ std::vector<Key> keys(CtrlConfig &c)
     std::vector<Key> k;
     k.push_back(choice("controller", "mode", &c.mode, "door|hold|guided|damping", {"door", "hold", "guided", "damping"},
                        "door (paper 1), hold (constant impedance at the start pose), guided (paper 2), damping (diagnostic)"));
-    k.push_back(real("controller", "deadline_us", &c.deadline_us, 1, 10.0, 1000.0, "us",
+    k.push_back(real("controller", "deadline_us", &c.deadline_us, 1, 1.0, 1000.0, "us",
                      "real time: state in to command out slower than this counts as a deadline miss"));
+    k.push_back(real("controller", "max_deadline_misses", &c.max_deadline_misses, 1, 1.0, 1000.0, "",
+                     "real time: steps in a row slower than deadline_us that latch a fault (safe command)"));
     k.push_back(real("controller", "max_invalid_states", &c.max_invalid_states, 1, 1.0, 1000.0, "",
                      "refused JointState frames (CRC, counter, length) in a row that latch a fault (safe command)"));
     k.push_back(real("controller", "stale_ms", &c.stale_ms, 1, 2.0, 1000.0, "ms",

@@ -447,6 +447,7 @@ int main(int argc, char **argv)
     const double t0 = now_s();
     double last_state_s = -1.0, last_status_s = -1.0;
     long invalid_run = 0;        // JointState-ID frames refused since the last accepted state
+    long miss_run = 0;           // steps in a row slower than deadline_us
     uint32_t last_reported = 0;  // the controller's latched faults as last sent in CtrlStatus
     int status = 0;
     // CtrlStatus: the controller's heartbeat and fault report (every 10 ms in real time, also while the plant is
@@ -527,7 +528,13 @@ int main(int argc, char **argv)
         if (rc == VI_OK) rc = vi_can_send(&link, &cmd);
         const double step_us = 1e6 * (now_s() - t_in);
         worst_us = step_us > worst_us ? step_us : worst_us;
-        if (!lockstep && step_us > ctl.cfg.deadline_us) overruns++;
+        if (!lockstep && step_us > ctl.cfg.deadline_us) {
+            overruns++;
+            // a run of late steps (libfranka stops after 20 missed cycles) latches the fault: safe command
+            if (++miss_run >= static_cast<long>(ctl.cfg.max_deadline_misses)) faults |= VI_FAULT_DEADLINE;
+        } else {
+            miss_run = 0;
+        }
         last_reported = static_cast<uint32_t>(tm.fault_bits);
         if (rc == VI_OK && (lockstep ? answered % 10 == 0 : now_s() - last_status_s >= 10e-3)) rc = send_status(&tm, step_us);
         if (rc != VI_OK) { std::fprintf(stderr, "varimp_ctrl: sending: %s\n", vi_strerror(rc)); status = 1; break; }

@@ -20,7 +20,7 @@ DB = protocol.load_dbc()
 JS, TC, CS = (DB.get_message_by_name(n) for n in ("JointState", "TorqueCommand", "CtrlStatus"))
 Q0 = [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]
 STATE_STALE, STATE_INVALID, WRENCH_BOUND = 1 << 2, 1 << 3, 1 << 4
-TORQUE_LIMIT = 1 << 2  # the plant's (PlantStatus.Faults), sim_plant/plant_loop.hpp
+DEADLINE = 1 << 6
 pytestmark = pytest.mark.netns_only
 
 
@@ -242,10 +242,12 @@ def test_human_wrench_beyond_its_bound_is_not_followed_and_flagged(tmp_path):
     assert max(abs(x - tau(rest)[-1]) for x in tau(small)) > 0.05  # 10 N is followed: the reference moves
 
 
-def test_plant_refuses_torques_beyond_the_limits_and_brakes(tmp_path):
-    """Faults the plant survives: a (python-can) controller answers 200 lock-step states validly, then asks
-    100 Nm of joint 5 (limit 12 Nm). The plant never applies it (ground truth: every applied command within
-    the limits), latches TORQUE_LIMIT on CAN (PlantStatus.Faults) and brakes by its watchdog 3 steps later."""
+@pytest.mark.parametrize("bad_tau5, bit", [(100.0, 1 << 2), (5.0, 1 << 3)])
+def test_plant_refuses_torques_beyond_the_limits_and_brakes(tmp_path, bad_tau5, bit):
+    """Faults the plant survives: a (python-can) controller answers 200 lock-step states validly (0.5 Nm on
+    joint 5), then asks 100 Nm (limit 12 Nm: TORQUE_LIMIT) or jumps to 5 Nm (4.5 Nm in 1 ms, rate limit
+    1000 Nm/s: TORQUE_RATE). The plant never applies it (ground truth: every applied command as sent before),
+    latches the bit on CAN (PlantStatus.Faults) and brakes by its watchdog 3 steps later."""
     gt_log = tmp_path / "gt.lcmlog"
     plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", URIS["udpmc"], "--lockstep", "--duration-s", "0.5",
                               "--lcm", f"file://{gt_log}?mode=w"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -264,8 +266,8 @@ def test_plant_refuses_torques_beyond_the_limits_and_brakes(tmp_path):
                 if m.arbitration_id != JS.frame_id:
                     continue
                 step = int(JS.decode(m.data)["Step"])
-                tau5 = 0.5 if answered < 200 else 100.0
-                if tau5 > 12 and first_bad is None:
+                tau5 = 0.5 if answered < 200 else bad_tau5
+                if tau5 != 0.5 and first_bad is None:
                     first_bad = step
                 data = protocol.encode(DB, "TorqueCommand", {"CmdMode": 1, "Tau5": tau5, "StateStep": step}, counter % 256)
                 bus.send(can.Message(arbitration_id=TC.frame_id, data=data, is_fd=True, bitrate_switch=True, is_extended_id=False))
@@ -282,7 +284,25 @@ def test_plant_refuses_torques_beyond_the_limits_and_brakes(tmp_path):
     applied = [ground_truth_t.decode(e.data).tau_cmd_Nm for e in lcm.EventLog(str(gt_log), "r")]
     print(p)
     assert first_bad is not None and p["refused_commands"] >= 1
-    assert p["faults"] & TORQUE_LIMIT and p["faults"] & 1  # latched: the limit, then the watchdog
+    assert p["faults"] & bit and p["faults"] & 1            # latched: the limit or rate, then the watchdog
     assert 0 < p["brake_step"] - first_bad <= 4             # watchdog_ms = 3 steps of simulated time
-    assert max(abs(t[4]) for t in applied) <= 12.0 + 1e-9
-    assert any(fb & TORQUE_LIMIT for fb in status)          # reported on CAN
+    assert max(abs(t[4]) for t in applied) <= 0.5 + 1e-9  # the refused command never applied
+    assert any(fb & bit for fb in status)                   # reported on CAN
+
+
+def test_a_run_of_missed_deadlines_latches_the_fault_and_the_safe_command(tmp_path):
+    """A controller too slow for its deadline: with deadline_us at its 1 us minimum every real step (state in to
+    command out, one CAN send included: 8-63 us here) is late; 20 late steps in a row latch DEADLINE (on CAN) and the command ramps to
+    zero. The same controller at the default 500 us latches nothing (the healthy runs above)."""
+    cfg = tmp_path / "slow.toml"
+    cfg.write_text('[controller]\nmode = "damping"\ndeadline_us = 1.0\nstale_ms = 200.0\n'
+                   '[damping]\ndamping_Nms_rad = 5.0\noffset_Nm = [2.0, 0, 0, 0, 0, 0, 0]\n')
+    with controller("--config", str(cfg)) as plant:
+        steps, _ = plant.run(200)
+        plant.drain(time.monotonic() + 0.05)
+    print("deadline: overruns", plant.overruns, "step times [us]", sorted({round(us) for _, us in plant.step_us})[:8])
+    assert any(fb & DEADLINE for _, fb in plant.status), plant.status[-3:]
+    assert plant.overruns >= 20
+    taus = [plant.commands[s][1] for s in steps if s in plant.commands]
+    assert abs(taus[-1]) < 1e-4 and min(taus) >= -1e-4  # the safe command, reached within the rate limit
+    assert all(abs(b - a) <= 1.0 + 1e-3 for a, b in zip(taus, taus[1:]))
