@@ -287,11 +287,13 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
                 // like the robot's torque-limit reflex: a command beyond a limit is not applied; without valid
                 // commands the watchdog brakes (a lock-step controller is not waited for: the state steps on)
                 bool within = true, smooth = true;
+                // the rate against the last accepted command, over the steps since it (a real-time command lost
+                // on the way leaves a longer interval); 2e-4 Nm: two steps of the DBC's 1e-4 Nm quantisation
+                const double max_step_Nm =
+                    cfg.rate_max_Nm_s * cfg.dt_s * static_cast<double>(started ? std::max(1L, k - last_valid) : 1L) + 2e-4;
                 for (int i = 0; i < arm.dof; ++i) {
                     within = within && std::fabs(in[f.tau[i]]) <= arm.tau_max_Nm[i];
-                    // against the last accepted command (the controller's output chain keeps to this limit);
-                    // 2e-4 Nm: two steps of the DBC's 1e-4 Nm quantisation
-                    smooth = smooth && std::fabs(in[f.tau[i]] - tau_cmd[i]) <= cfg.rate_max_Nm_s * cfg.dt_s + 2e-4;
+                    smooth = smooth && std::fabs(in[f.tau[i]] - tau_cmd[i]) <= max_step_Nm;
                 }
                 if (!within || !smooth) {
                     r.faults |= within ? kPlantFaultTorqueRate : kPlantFaultTorqueLimit;

@@ -162,8 +162,9 @@ def test_lcm_human_force_pushes_and_reaches_the_controller_as_ftwrench():
 @pytest.mark.netns_only
 def test_real_time_clock_keeps_1khz():
     summary = {}
-    # the 1 kHz clock, not the controller's scheduling on a shared VM: a 50 ms watchdog
-    got = run_plant_collect(["--duration-s", "2", "--watchdog-ms", "50"], [], 5000, lockstep=False, summary=summary)
+    # the 1 kHz clock, not the controller's scheduling on a shared VM: a 500 ms watchdog (with 50 ms a CI run once
+    # braked at step 641 after a controller stall, then answered the queued states: 1994 of 2000 applied)
+    got = run_plant_collect(["--duration-s", "2", "--watchdog-ms", "500"], [], 5000, lockstep=False, summary=summary)
     print(f"real time: 2000 steps in {summary['wall_s']:.3f} s wall, {summary['commands']} commands applied")
     assert summary["steps"] == 2000
     assert 1.98 < summary["wall_s"] < 2.2
