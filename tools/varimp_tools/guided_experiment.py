@@ -226,6 +226,20 @@ def lag_s(d, d_hat, dt, max_s=2.0):
     return float(10 * dt * int(np.argmax(scores))) if scores else 0.0
 
 
+def work_table(stat, laws, levels, explain):
+    """The report's work budget per law (and level, if there are levels), then effort_why's sentences if asked."""
+    lvl = levels != [None]
+    keys = ("J", "W_h_drive_J", "W_h_brake_J", "W_env_J", "W_law_J", "W_dhat_J")
+    lines = ["", "## Why, from the data: work on the arm's motion [J] (mean over trials)", "",
+             "| " + ("level | " if lvl else "") + "law | J | human drives | human brakes | environment | law's u | of it -d^ |",
+             "|---" * (7 + lvl) + "|"]
+    for L in levels:
+        for law in laws:
+            lines.append("| " + (f"{L} | " if lvl else "") + f"{LAW_NAMES[law]} | "
+                         + " | ".join(f"{stat(law, k, L)[0]:+.3f}" for k in keys) + " |")
+    return lines + ([""] + effort_why(lambda law, key, L=None: stat(law, key, L), laws, levels) if explain else [])
+
+
 def effort_why(stat, laws, levels):
     """Sentences that read the effort claim off the work budget, per level where learning loses to another law."""
     learn, out = laws[-1], []
@@ -325,14 +339,7 @@ def cmd_report(a):
                          + ", ".join(f"L{L} {x:.2f} s" for L, x in zip(levels, still))
                          + f". The rule needs {ITERATION_STILL_S} s: where the field keeps the held arm moving between passes, "
                          "the passes run together as one iteration and eq. 21 learns along its one long path")
-        lines += ["", "## Why, from the data: work on the arm's motion [J] (mean over trials)", "",
-                  "| level | law | J | human drives | human brakes | environment | law's u | of it -d^ |", "|---|---|---|---|---|---|---|---|"]
-        for L in levels:
-            for law in laws:
-                lines.append(f"| {L} | {LAW_NAMES[law]} | " + " | ".join(
-                    f"{stat(law, k, L)[0]:+.3f}" for k in ("J", "W_h_drive_J", "W_h_brake_J", "W_env_J", "W_law_J", "W_dhat_J")) + " |")
-        if not better_J:
-            lines += [""] + effort_why(lambda law, key, L=None: stat(law, key, L), laws, levels)
+        lines += work_table(stat, laws, levels, explain=not better_J)
     else:
         lines += ["| | " + " | ".join(LAW_NAMES[l] for l in laws) + " |", "|---|" + "---|" * len(laws)]
         for key, label in (("E", "total error E [m s]"), ("J", "effort J [J]"), ("rms_err_mm", "RMS tracking error [mm]")):
@@ -368,13 +375,7 @@ def cmd_report(a):
                          f"{100 * stat(learn, 'd_fit_rel_err')[0]:.0f} % (what no constant K, K_v, k_p can learn: "
                          f"{'position-periodic field, learned per place by the ILC' if rep and plan['experiment'].startswith('field') else 'contact friction changing sign with the motion, tool vibration, roughness' if plan['experiment'] in ('carving', 'grinding') else 'none: the field is eq. 6'}); "
                          f"d^ lags d by {stat(learn, 'd_hat_lag_s')[0]:.2f} s")
-        lines += ["", "## Why, from the data: work on the arm's motion [J] (mean over trials)", "",
-                  "| law | J | human drives | human brakes | environment | law's u | of it -d^ |", "|---|---|---|---|---|---|---|"]
-        for law in laws:
-            lines.append(f"| {LAW_NAMES[law]} | " + " | ".join(
-                f"{stat(law, k)[0]:+.3f}" for k in ("J", "W_h_drive_J", "W_h_brake_J", "W_env_J", "W_law_J", "W_dhat_J")) + " |")
-        if not j_holds:
-            lines += [""] + effort_why(lambda law, key, L=None: stat(law, key), laws, [None])
+        lines += work_table(stat, laws, [None], explain=not j_holds)
         fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
         for law in laws:
             t, err, d, d_hat, _ = series[(None, law)]
