@@ -459,7 +459,8 @@ int main(int argc, char **argv)
         st[f.cs_mode] = static_cast<double>(ctl.cfg.mode);
         st[f.cs_faults] = static_cast<double>(fb);
         st[f.cs_overruns] = overruns > 65535 ? 65535.0 : static_cast<double>(overruns);
-        st[f.cs_tank] = tm && tm->tank_energy_J < 65.535 ? tm->tank_energy_J : tm ? 65.535 : 0.0;
+        const double tank_J = tm ? tm->tank_energy_J : 0.0;
+        st[f.cs_tank] = tank_J < 65.535 ? tank_J : 65.535;
         st[f.cs_step_time] = step_us < 65535 ? step_us : 65535;
         vi_can_frame sf;
         int r = vi_frame_pack(f.cs, st, cs_counter++, &sf);
@@ -467,13 +468,16 @@ int main(int argc, char **argv)
         last_status_s = now_s();
         return r;
     };
+    // in lock-step no state means no time passes for the plant either: only real time goes stale
+    auto check_stale = [&](double t) {
+        if (!lockstep && last_state_s > 0 && t - last_state_s > 1e-3 * ctl.cfg.stale_ms) faults |= VI_FAULT_STATE_STALE;
+    };
     while (running && (max_steps < 0 || answered < max_steps) && (duration_s < 0 || now_s() - t0 < duration_s)) {
         vi_can_frame frame;
         const int got = vi_can_recv(&link, &frame, lockstep ? 2000 : 5);
         if (got < 0) { std::fprintf(stderr, "varimp_ctrl: receiving: %s (%s)\n", vi_strerror(got), std::strerror(errno)); status = 1; break; }
         if (got == 0) {
-            // in lock-step no state means no time passes for the plant either: only real time goes stale
-            if (!lockstep && last_state_s > 0 && now_s() - last_state_s > 1e-3 * ctl.cfg.stale_ms) faults |= VI_FAULT_STATE_STALE;
+            check_stale(now_s());
             if (!lockstep && ctl.ready && now_s() - last_status_s >= 10e-3 && send_status(nullptr, 0.0) != VI_OK) {
                 std::fprintf(stderr, "varimp_ctrl: sending the heartbeat failed\n");
                 status = 1;
@@ -498,7 +502,7 @@ int main(int argc, char **argv)
         }
         if (m != f.js) continue;
         invalid_run = 0;
-        if (!lockstep && last_state_s > 0 && t_in - last_state_s > 1e-3 * ctl.cfg.stale_ms) faults |= VI_FAULT_STATE_STALE;
+        check_stale(t_in);
         if (last_state_s > 0) {
             const double T = t_in - last_state_s;
             period_sum += T;
