@@ -36,6 +36,7 @@ pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
+find_package(console_bridge REQUIRED)  # urdfdom reports malformed elements through it
 find_package(tomlplusplus 3.3 REQUIRED)
 
 # ---- LCM (PyPI lcm 1.5.3 in the venv: lcm-gen, headers, static library) ----
@@ -105,10 +106,11 @@ target_compile_options(varimp_io PRIVATE ${VARIMP_STRICT})
 
 # ---- control math (C++17 subset: Eigen fixed-size types, no exceptions, no RTTI, no heap) ----
 set(VARIMP_FIRMWARE_CXX -fno-exceptions -fno-rtti)
-add_library(varimp_robot STATIC firmware/robot/panda_kinematics.cpp firmware/robot/panda_dynamics.cpp)
+add_library(varimp_robot STATIC firmware/robot/panda_kinematics.cpp firmware/robot/panda_dynamics.cpp
+            firmware/robot/panda_limits.c)
 target_include_directories(varimp_robot PUBLIC firmware)
 target_link_libraries(varimp_robot PUBLIC Eigen3::Eigen)
-target_compile_options(varimp_robot PRIVATE ${VARIMP_STRICT} ${VARIMP_FIRMWARE_CXX})
+target_compile_options(varimp_robot PRIVATE ${VARIMP_STRICT} $<$<COMPILE_LANGUAGE:CXX>:${VARIMP_FIRMWARE_CXX}>)
 add_library(varimp_laws STATIC firmware/laws/lqr_gains.cpp firmware/laws/gmr.cpp firmware/laws/gmr_model.c
   firmware/laws/energy_tank.c firmware/laws/cartesian_impedance.cpp
   firmware/laws/output_chain.c firmware/laws/guided_laws.c)
@@ -137,7 +139,7 @@ target_include_directories(varimp_toml PUBLIC firmware)
 target_link_libraries(varimp_toml PUBLIC tomlplusplus::tomlplusplus)
 target_compile_options(varimp_toml PRIVATE ${VARIMP_STRICT})
 target_include_directories(varimp_sim PUBLIC sim_plant)
-target_link_libraries(varimp_sim PUBLIC varimp_io varimp_protocol varimp_lcmtypes PkgConfig::ODE urdfdom::urdfdom_model Eigen3::Eigen
+target_link_libraries(varimp_sim PUBLIC varimp_io varimp_protocol varimp_lcmtypes PkgConfig::ODE urdfdom::urdfdom_model console_bridge::console_bridge Eigen3::Eigen
   varimp_toml)
 target_compile_options(varimp_sim PRIVATE ${VARIMP_STRICT})
 
@@ -181,6 +183,7 @@ add_dependencies(test_dbc_codec dbc_vectors)
 set_tests_properties(test_dbc_codec PROPERTIES ENVIRONMENT "VARIMP_DBC_VECTORS=${DBC_VECTORS}")
 varimp_c_test(test_lcm_memq varimp_lcmtypes)
 varimp_c_test(test_panda_kinematics varimp_robot)
+varimp_c_test(test_panda_limits varimp_robot)
 varimp_c_test(test_lqr_gains varimp_laws)
 varimp_c_test(test_energy_tank varimp_laws)
 varimp_c_test(test_cartesian_impedance varimp_laws)

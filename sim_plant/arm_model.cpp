@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <vector>
 
+#include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
 namespace varimp {
@@ -88,6 +89,28 @@ bool merge_fixed(const urdf::Link &link, const Eigen::Isometry3d &T, LinkInertia
     return true;
 }
 
+// urdfdom reports some malformed elements (a <mass> that is not a number, a bad <origin>) through
+// console_bridge and goes on without them; such errors, caught here, refuse the file instead (all of them:
+// the first names the value, a later one the link or joint).
+class UrdfErrors : public console_bridge::OutputHandler {
+public:
+    std::string all;
+    void log(const std::string &text, console_bridge::LogLevel level, const char *, int) override
+    {
+        if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) all += (all.empty() ? "" : "; ") + text;
+    }
+};
+
+urdf::ModelInterfaceSharedPtr parse_urdf(const char *path, std::string &urdfdom_error)
+{
+    UrdfErrors errors;
+    console_bridge::useOutputHandler(&errors);
+    urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(path);
+    console_bridge::restorePreviousOutputHandler();
+    urdfdom_error = errors.all;
+    return model;
+}
+
 }  // namespace
 
 bool load_arm(const char *path, const char *tcp_link, ArmModel &arm, std::string &error)
@@ -99,17 +122,20 @@ bool load_arm(const char *path, const char *tcp_link, ArmModel &arm, std::string
     FILE *probe = std::fopen(path, "r");
     if (!probe) return fail("cannot open the URDF");
     std::fclose(probe);
-    urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(path);
-    if (!model) return fail("not a valid URDF (urdfdom refused it: malformed XML, a missing <link>/<joint> "
-                            "attribute, or a joint naming an unknown link)");
+    std::string urdfdom_error;
+    urdf::ModelInterfaceSharedPtr model = parse_urdf(path, urdfdom_error);
+    if (!urdfdom_error.empty()) return fail("not a valid URDF: " + urdfdom_error);
+    if (!model) return fail("not a valid URDF (urdfdom refused it)");
     arm = ArmModel{};
     urdf::LinkConstSharedPtr link = model->getRoot();
     if (!link) return fail("no root link");
-    // the root link is the fixed base; walk the chain of moving joints
+    std::string why;
+    // the root link is the fixed base (its inertia moves nothing, but a bad one is a bad file); walk the chain
+    // of moving joints
     LinkInertia base;
+    if (!link_inertia(*link, base, why)) return fail(why);
     bool tcp_found = false;
     Eigen::Isometry3d T_tcp = Eigen::Isometry3d::Identity();
-    std::string why;
     urdf::LinkConstSharedPtr next;
     if (!merge_fixed(*link, Eigen::Isometry3d::Identity(), base, "", tcp_found, T_tcp, next, why)) return fail(why);
     while (next) {

@@ -34,6 +34,7 @@ extern "C" {
 #include "protocol/frame_codec.h"
 #include "protocol/signal_map.h"
 #include "robot/panda_kinematics.h"
+#include "robot/panda_limits.h"
 }
 
 namespace {
@@ -78,7 +79,7 @@ double now_s()
 struct Frames {
     const vi_dbc_message *js, *tc, *cs, *ft;
     int q[kDof], qd[kDof], tau[kDof], wrench[3];
-    int js_step, tc_step, tc_mode, cs_state, cs_mode, cs_faults, cs_overruns, cs_tank, cs_step_time;
+    int js_step, js_mode, tc_step, tc_mode, cs_state, cs_mode, cs_faults, cs_overruns, cs_tank, cs_step_time;
 };
 
 bool map_frames(Frames &f)
@@ -93,6 +94,7 @@ bool map_frames(Frames &f)
     static const char *names[3] = {"Fx", "Fy", "Fz"};
     for (int i = 0; i < 3; ++i) f.wrench[i] = vi_dbc_signal_index(f.ft, names[i]);
     f.js_step = vi_dbc_signal_index(f.js, "Step");
+    f.js_mode = vi_dbc_signal_index(f.js, "PlantMode");
     f.tc_step = vi_dbc_signal_index(f.tc, "StateStep");
     f.tc_mode = vi_dbc_signal_index(f.tc, "CmdMode");
     f.cs_state = vi_dbc_signal_index(f.cs, "State");
@@ -101,7 +103,7 @@ bool map_frames(Frames &f)
     f.cs_overruns = vi_dbc_signal_index(f.cs, "Overruns");
     f.cs_tank = vi_dbc_signal_index(f.cs, "TankEnergy");
     f.cs_step_time = vi_dbc_signal_index(f.cs, "StepTime");
-    return f.wrench[0] >= 0 && f.wrench[1] >= 0 && f.wrench[2] >= 0;
+    return f.wrench[0] >= 0 && f.wrench[1] >= 0 && f.wrench[2] >= 0 && f.js_mode >= 0;
 }
 
 void quat(const double R[9], double q[4])
@@ -447,6 +449,7 @@ int main(int argc, char **argv)
     const double t0 = now_s();
     double last_state_s = -1.0, last_status_s = -1.0;
     long invalid_run = 0;        // JointState-ID frames refused since the last accepted state
+    long implausible = 0;        // CRC-valid states refused by the joint-limit check
     long miss_run = 0;           // steps in a row slower than deadline_us
     uint32_t last_reported = 0;  // the controller's latched faults as last sent in CtrlStatus
     int status = 0;
@@ -501,7 +504,19 @@ int main(int argc, char **argv)
             continue;
         }
         if (m != f.js) continue;
+        double q[kDof], dq[kDof], tau[kDof];
+        for (int i = 0; i < kDof; ++i) { q[i] = v[f.q[i]]; dq[i] = v[f.qd[i]]; }
+        // a CRC-valid state the arm cannot be in (beyond its stops or twice its speed, or a clipped value)
+        // is refused like a corrupted frame: a missed cycle, and a run of them latches STATE_INVALID
+        if (vi_panda_state_check(q, dq, nullptr, nullptr) != VI_OK) {
+            implausible++;
+            if (++invalid_run >= static_cast<long>(ctl.cfg.max_invalid_states)) faults |= VI_FAULT_STATE_INVALID;
+            continue;
+        }
         invalid_run = 0;
+        // the plant braked (its watchdog lost our commands, or an E-stop): whatever this controller's laws
+        // integrated meanwhile is stale, so it stops too (safe ramp) and a restart is the reset
+        if (static_cast<unsigned>(v[f.js_mode]) & 1u) faults |= VI_FAULT_PLANT_BRAKED;
         check_stale(t_in);
         if (last_state_s > 0) {
             const double T = t_in - last_state_s;
@@ -512,8 +527,6 @@ int main(int argc, char **argv)
             periods++;
         }
         last_state_s = t_in;
-        double q[kDof], dq[kDof], tau[kDof];
-        for (int i = 0; i < kDof; ++i) { q[i] = v[f.q[i]]; dq[i] = v[f.qd[i]]; }
         if (!ctl.ready && !ctl.init(q, error)) {
             std::fprintf(stderr, "varimp_ctrl: %s\n", error.c_str());
             status = 1;
@@ -565,10 +578,11 @@ int main(int argc, char **argv)
     const double var = periods ? period_sq / static_cast<double>(periods) - mean * mean : 0.0;
     std::printf("{\"mode\": \"%s\", \"answered\": %ld, \"rejected\": %llu, \"overruns\": %ld, \"worst_step_us\": %.1f, "
                 "\"state_period_mean_us\": %.2f, \"state_period_std_us\": %.2f, \"state_period_max_us\": %.1f, "
-                "\"states_late_1p5ms\": %ld, \"wall_s\": %.3f, \"door_phase\": %d, \"tank_J\": %.4f, \"faults\": %u}\n",
+                "\"states_late_1p5ms\": %ld, \"wall_s\": %.3f, \"door_phase\": %d, \"tank_J\": %.4f, \"faults\": %u, "
+                "\"implausible_states\": %ld}\n",
                 varimp::ctrl_mode_name(ctl.cfg.mode), answered,
                 static_cast<unsigned long long>(rx.stats.unknown_id + rx.stats.bad_length + rx.stats.bad_crc + rx.stats.bad_counter),
                 overruns, worst_us, 1e6 * mean, 1e6 * std::sqrt(var > 0 ? var : 0.0), 1e6 * period_max, late, now_s() - t0,
-                static_cast<int>(ctl.task_s.phase), ctl.door_s.tank.T_J, faults);
+                static_cast<int>(ctl.task_s.phase), ctl.door_s.tank.T_J, faults, implausible);
     return status;
 }

@@ -20,7 +20,7 @@ DB = protocol.load_dbc()
 JS, TC, CS = (DB.get_message_by_name(n) for n in ("JointState", "TorqueCommand", "CtrlStatus"))
 Q0 = [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]
 STATE_STALE, STATE_INVALID, WRENCH_BOUND = 1 << 2, 1 << 3, 1 << 4
-DEADLINE = 1 << 6
+DEADLINE, PLANT_BRAKED = 1 << 6, 1 << 7
 pytestmark = pytest.mark.netns_only
 
 
@@ -35,8 +35,13 @@ class StandIn:
         self.step_us, self.overruns = [], 0  # the controller's own step time [us] and deadline misses
 
     def state(self, corrupt=None):
-        data = protocol.encode(DB, "JointState", {**{f"Q{i + 1}": q for i, q in enumerate(Q0)}, "Step": self.step},
-                               self.counter % 256)
+        """One state; corrupt: crc | repeat | reorder (the frame is broken), clipped | speeding (a valid frame
+        the arm cannot be in: joint 4 at the DBC's lower end, as a plant clips a NaN or an out-of-range value,
+        or joint 2 at 10 rad/s, beyond twice its 2.175 rad/s), braked (PlantMode bit 0: the plant's brake)."""
+        signals = {**{f"Q{i + 1}": q for i, q in enumerate(Q0)}, "Step": self.step}
+        signals.update({"clipped": {"Q4": -8.388608}, "speeding": {"Qd2": 10.0}, "braked": {"PlantMode": 1}}.get(corrupt, {}))
+        data = protocol.encode(DB, "JointState", signals, self.counter % 256)
+        valid_frame = corrupt in (None, "clipped", "speeding", "braked")
         if corrupt == "crc":
             data = bytes([data[0] ^ 0xFF]) + data[1:]
         elif corrupt == "repeat":
@@ -45,8 +50,9 @@ class StandIn:
             data = protocol.encode(DB, "JointState", {"Step": self.step}, (self.counter - 5) % 256)
         self.bus.send(can.Message(arbitration_id=JS.frame_id, data=data, is_fd=True, bitrate_switch=True,
                                   is_extended_id=False))
-        if corrupt is None:
+        if valid_frame:
             self.counter += 1
+        if corrupt is None:
             self.sent_s.append(time.monotonic())
         self.step += 1
         return self.step - 1
@@ -171,6 +177,42 @@ def test_corrupted_repeated_and_reordered_states_are_refused_then_a_run_latches_
     assert_ramps_to_zero(ctrl, resumed)
 
 
+@pytest.mark.parametrize("kind", ["clipped", "speeding"])
+def test_states_the_arm_cannot_be_in_are_refused_then_a_run_latches_invalid(ctrl, kind):
+    """CRC-valid states beyond the joint limits (the wire cannot carry NaN: a plant clips it, or a value beyond
+    the signal's range, to the range's end) are refused like corrupted frames: a single one goes unanswered
+    without latching, 20 in a row latch STATE_INVALID and the safe ramp."""
+    ctrl.run(200)
+    single = ctrl.run(1, corrupt=kind)[0][0]
+    after, _ = ctrl.run(100)
+    assert single not in ctrl.commands
+    assert all(abs(ctrl.commands[s][1] - 2.0) < 1e-3 for s in after[5:] if s in ctrl.commands)
+    assert not any(fb & STATE_INVALID for _, fb in ctrl.status)
+    bad, t_bad = ctrl.run(25, corrupt=kind)
+    assert not any(s in ctrl.commands for s in bad)
+    resumed, _ = ctrl.run(100)
+    t_fault = first_fault(ctrl.status, STATE_INVALID, t_bad - 0.025)
+    assert t_fault is not None and t_fault - t_bad < 0.05, ctrl.status[-5:]
+    print(f"{kind}: fault on CAN {1e3 * (t_fault - t_bad):+.1f} ms from the last refused state")
+    assert_ramps_to_zero(ctrl, resumed)
+
+
+def test_a_braked_plant_stops_the_controller(ctrl):
+    """The plant reports its brake (JointState.PlantMode bit 0: its watchdog lost the commands, or an E-stop):
+    the controller latches PLANT_BRAKED from that state on, reports it on CAN with the next heartbeat (10 ms)
+    and ramps its command to zero; the states after it stay answered."""
+    ctrl.run(200)
+    t_brake = time.monotonic()
+    braked, _ = ctrl.run(100, corrupt="braked")
+    t_fault = first_fault(ctrl.status, PLANT_BRAKED, t_brake)
+    assert t_fault is not None and t_fault - t_brake < 0.03, ctrl.status[-5:]
+    print(f"braked: fault on CAN {1e3 * (t_fault - t_brake):.1f} ms after the first braked state")
+    assert not any(fb & PLANT_BRAKED for t, fb in ctrl.status if t < t_brake)
+    assert_ramps_to_zero(ctrl, braked)
+    healthy, _ = ctrl.run(50)  # brake released: latched all the same
+    assert all(abs(ctrl.commands[s][1]) < 1e-4 for s in healthy if s in ctrl.commands)
+
+
 def test_flood_of_random_frames_keeps_the_controller_answering_within_its_deadline(ctrl_slow_stale):
     ctrl = ctrl_slow_stale
     rng = __import__("random").Random(7)
@@ -242,12 +284,29 @@ def test_human_wrench_beyond_its_bound_is_not_followed_and_flagged(tmp_path):
     assert max(abs(x - tau(rest)[-1]) for x in tau(small)) > 0.05  # 10 N is followed: the reference moves
 
 
-@pytest.mark.parametrize("bad_tau5, bit", [(100.0, 1 << 2), (5.0, 1 << 3)])
-def test_plant_refuses_torques_beyond_the_limits_and_brakes(tmp_path, bad_tau5, bit):
+def malformed(data, k):
+    """The k-th of four broken TorqueCommand frames (all four answer each state): bad CRC, an FD length the DBC does not have, a classic
+    frame, a repeated counter (sealed with the previous frame's counter)."""
+    kind = k % 4
+    if kind == 0:
+        return can.Message(arbitration_id=TC.frame_id, data=bytes([data[0] ^ 0x5A]) + data[1:], is_fd=True, is_extended_id=False)
+    if kind == 1:
+        return can.Message(arbitration_id=TC.frame_id, data=data[:24], is_fd=True, is_extended_id=False)
+    if kind == 2:
+        return can.Message(arbitration_id=TC.frame_id, data=data[:8], is_fd=False, is_extended_id=False)
+    return can.Message(arbitration_id=TC.frame_id, data=protocol.seal(TC.frame_id, data, (data[2] - 1) % 256),
+                       is_fd=True, is_extended_id=False)
+
+
+@pytest.mark.parametrize("bad_tau5, bit, broken", [(100.0, 1 << 2, False), (5.0, 1 << 3, False), (5.0, 0, True)],
+                         ids=["limit", "rate", "malformed"])
+def test_plant_refuses_torques_beyond_the_limits_and_brakes(tmp_path, bad_tau5, bit, broken):
     """Faults the plant survives: a (python-can) controller answers 200 lock-step states validly (0.5 Nm on
     joint 5), then asks 100 Nm (limit 12 Nm: TORQUE_LIMIT) or jumps to 5 Nm (4.5 Nm in 1 ms, rate limit
-    1000 Nm/s: TORQUE_RATE). The plant never applies it (ground truth: every applied command as sent before),
-    latches the bit on CAN (PlantStatus.Faults) and brakes by its watchdog 3 steps later."""
+    1000 Nm/s: TORQUE_RATE), or sends only malformed frames (bad CRC, wrong length, classic, repeated counter)
+    asking 5 Nm. The plant never applies it (ground truth: every applied command as sent before), latches the
+    bit on CAN (PlantStatus.Faults; malformed frames are dropped and counted, no bit but the watchdog's) and
+    brakes by its watchdog 3 steps later."""
     gt_log = tmp_path / "gt.lcmlog"
     plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", URIS["udpmc"], "--lockstep", "--duration-s", "0.5",
                               "--lcm", f"file://{gt_log}?mode=w"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -270,8 +329,11 @@ def test_plant_refuses_torques_beyond_the_limits_and_brakes(tmp_path, bad_tau5, 
                 if tau5 != 0.5 and first_bad is None:
                     first_bad = step
                 data = protocol.encode(DB, "TorqueCommand", {"CmdMode": 1, "Tau5": tau5, "StateStep": step}, counter % 256)
-                bus.send(can.Message(arbitration_id=TC.frame_id, data=data, is_fd=True, bitrate_switch=True, is_extended_id=False))
-                counter, answered = counter + 1, answered + 1
+                msg = can.Message(arbitration_id=TC.frame_id, data=data, is_fd=True, bitrate_switch=True, is_extended_id=False)
+                for m in ([malformed(data, k) for k in range(4)] if broken and tau5 != 0.5 else [msg]):
+                    bus.send(m)
+                # broken frames do not advance the counter: the repeated one repeats the last accepted counter
+                counter, answered = counter + (0 if broken and tau5 != 0.5 else 1), answered + 1
         out, err = plant.communicate(timeout=30)
     finally:
         if plant.poll() is None:
@@ -283,11 +345,15 @@ def test_plant_refuses_torques_beyond_the_limits_and_brakes(tmp_path, bad_tau5, 
     from varimp import ground_truth_t
     applied = [ground_truth_t.decode(e.data).tau_cmd_Nm for e in lcm.EventLog(str(gt_log), "r")]
     print(p)
-    assert first_bad is not None and p["refused_commands"] >= 1
-    assert p["faults"] & bit and p["faults"] & 1            # latched: the limit or rate, then the watchdog
+    assert first_bad is not None
+    if broken:
+        assert p["refused_commands"] == 0 and p["rx_rejected"] >= 12 and p["faults"] == 1  # dropped; the watchdog's bit
+    else:
+        assert p["refused_commands"] >= 1 and p["faults"] & bit and p["faults"] & 1  # latched: limit or rate, watchdog
+        assert any(fb & bit for fb in status)               # reported on CAN
     assert 0 < p["brake_step"] - first_bad <= 4             # watchdog_ms = 3 steps of simulated time
     assert max(abs(t[4]) for t in applied) <= 0.5 + 1e-9  # the refused command never applied
-    assert any(fb & bit for fb in status)                   # reported on CAN
+    assert any(fb & 1 for fb in status)                     # the brake reported on CAN
 
 
 def test_a_run_of_missed_deadlines_latches_the_fault_and_the_safe_command(tmp_path):

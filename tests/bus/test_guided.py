@@ -58,12 +58,15 @@ def test_hold_mode_resists_the_push():
 @pytest.mark.netns_only
 def test_csv_profile_pushes_along_its_force(tmp_path):
     profile = tmp_path / "push.csv"
-    profile.write_text("t_s,fx_N,fy_N,fz_N\n0,-8,0,0\n60,-8,0,0\n")
+    # -4 N: -8 N for the whole run folds the arm toward its base until joint 2 is 0.2 rad beyond its limit
+    # (the simulated arm has no end stops), where the controller refuses the states as ones no Panda can be in
+    profile.write_text("t_s,fx_N,fy_N,fz_N\n0,-4,0,0\n60,-4,0,0\n")
     tm = push_run("udpmc", "guided", ("csv", str(profile)))
     pushed = [m for m in tm if m.O_F_human_N[0] != 0.0]
-    assert pushed and all(m.O_F_human_N[0] == pytest.approx(-8.0, abs=1e-3) for m in pushed)
+    assert pushed and all(m.O_F_human_N[0] == pytest.approx(-4.0, abs=1e-3) for m in pushed)
     dx = pushed[0].O_p_EE_m[0] - min(m.O_p_EE_m[0] for m in tm)
-    print(f"csv profile: -8 N along x moved the TCP {1e2 * dx:.1f} cm along -x")
+    print(f"csv profile: -4 N along x moved the TCP {1e2 * dx:.1f} cm along -x; joint 2 at {min(m.q_rad[1] for m in tm):.3f} rad "
+          f"(limit -1.7628)")
     assert dx > 0.02
 
 

@@ -3,6 +3,7 @@ LCM): the virtual field and the carving contact act as documented at every step 
 tests/scene_reference.py on the ground-truth state), the human operator model drags the arm along its
 path, a python-can script's FtWrench frames and LCM human_force_t messages push the arm and expire, and
 the real-time clock keeps 1 kHz."""
+import math
 import time
 
 import can
@@ -211,7 +212,7 @@ def test_joint_friction_acts_in_the_plant(tmp_path):
 @pytest.mark.netns_only
 def test_human_wrench_bounds_on_lcm_and_can():
     """The plant applies a human wrench from outside only within the scene's bounds (human.max_force_N = 100 N by
-    default, max_rate_hz = 1100): over LCM, 150 N messages are refused and a burst of 2500 messages per second
+    default, max_rate_hz = 1100): over LCM, 150 N, NaN and -Inf messages are refused and a burst of 2500 messages per second
     is cut at the rate; over CAN (source can), a 150 N FtWrench frame is refused. Refused means never applied
     (ground truth human wrench zero) and counted (summary human_rejected)."""
     from varimp import human_force_t
@@ -227,8 +228,8 @@ def test_human_wrench_bounds_on_lcm_and_can():
     def during(lc, got):
         if not got:
             return
-        if state["sent"] < 50:  # beyond the force bound
-            lc.publish("VARIMP_HUMAN_FORCE", lcm_msg(-150.0, state["sent"]))
+        if state["sent"] < 50:  # beyond the force bound, or not a number at all
+            lc.publish("VARIMP_HUMAN_FORCE", lcm_msg((-150.0, float("nan"), -float("inf"))[state["sent"] % 3], state["sent"]))
             state["sent"] += 1
             return
         now = time.monotonic()
@@ -243,6 +244,7 @@ def test_human_wrench_bounds_on_lcm_and_can():
     forces = [m.O_W_human[0] for m in got]
     print(f"LCM bounds: {summary['human_msgs']} applied, {summary['human_rejected']} refused of {state['sent']}")
     assert state["sent"] > 2000 and min(forces) >= -5.0 - 1e-9          # -150 N never applied
+    assert all(math.isfinite(f) for m in got for f in m.O_W_human)      # nor NaN or -Inf
     assert any(abs(f + 5.0) < 1e-9 for f in forces)
     # the rate bound: at most 1100 of them in a second (a window may straddle the burst: 2 x 1100 at most)
     assert summary["human_rejected"] >= 50 + 100 and summary["human_msgs"] <= 2200

@@ -1,6 +1,8 @@
 """The ODE plant built from sim_plant/models/panda.urdf against pinocchio (test-only reference): gravity
 torques and one-step accelerations at 100 random configurations; energy of a passive swing; a
-gravity-compensated arm at rest; joint 6 through pi; bad URDFs refused by element."""
+gravity-compensated arm at rest; joint 6 through pi; bad URDFs refused by element; the controller's joint-limit
+tables (firmware/robot/panda_limits.c) equal the URDF's."""
+import re
 import subprocess
 
 import numpy as np
@@ -25,6 +27,17 @@ def probe(lines):
 
 def fmt(*arrays):
     return " ".join(repr(float(v)) for a in arrays for v in np.atleast_1d(a))
+
+
+def test_controller_limit_tables_equal_the_urdf():
+    src = (ROOT / "firmware" / "robot" / "panda_limits.c").read_text()
+    table = {name: np.array([float(x) for x in re.search(name + r"\[VI_PANDA_DOF\] = \{([^}]*)\}", src).group(1).split(",")])
+             for name in ("VI_PANDA_Q_MIN_RAD", "VI_PANDA_Q_MAX_RAD", "VI_PANDA_DQ_MAX_RAD_S")}
+    joints = [MODEL.joints[i] for i in range(1, MODEL.njoints)]
+    assert len(joints) == 7
+    np.testing.assert_allclose(table["VI_PANDA_Q_MIN_RAD"], MODEL.lowerPositionLimit, atol=1e-12)
+    np.testing.assert_allclose(table["VI_PANDA_Q_MAX_RAD"], MODEL.upperPositionLimit, atol=1e-12)
+    np.testing.assert_allclose(table["VI_PANDA_DQ_MAX_RAD_S"], MODEL.velocityLimit, atol=1e-12)
 
 
 def test_model_matches_the_reference_masses():

@@ -4,7 +4,8 @@ CSV format (one file per demonstration, comma-separated, a header line naming th
 extra columns are ignored):
     time_s, shoulder_x_m, shoulder_y_m, shoulder_z_m, elbow_x_m, elbow_y_m, elbow_z_m,
     hand_x_m, hand_y_m, hand_z_m
-Positions are in the robot base frame O [m], time in seconds, strictly increasing.
+Positions are in the robot base frame O [m], time in seconds, strictly increasing. Each row must be a human
+arm: both segments (shoulder-elbow, elbow-hand) SEGMENT_RANGE_M long, every point within REACH_M of O.
 
 The synthesiser places a two-segment arm (upper arm, forearm) with its shoulder in front of a hinged
 door and moves the hand along the handle's arc: handle at hinge + R (-sin phi, -cos phi, 0) at the
@@ -26,6 +27,10 @@ from . import atomic
 COLUMNS = ["time_s"] + [f"{part}_{ax}_m" for part in ("shoulder", "elbow", "hand") for ax in "xyz"]
 
 
+SEGMENT_RANGE_M = (0.1, 0.6)  # upper arm and forearm of any adult, generously: a row outside is not an arm
+REACH_M = 3.0                 # the demonstrator stands at the robot (Panda reach 0.855 m)
+
+
 class DemoError(ValueError):
     """Bad demonstration input; the message names the file, line and column."""
 
@@ -39,13 +44,35 @@ class Demo:
     hand: np.ndarray
 
 
+def arm_row_check(path, line_no, values):
+    """A row whose points are out of reach or whose segments no arm has is refused, naming line and quantity."""
+    points = {part: np.array(values[1 + 3 * i: 4 + 3 * i]) for i, part in enumerate(("shoulder", "elbow", "hand"))}
+    for part, p in points.items():
+        if np.linalg.norm(p) > REACH_M:
+            raise DemoError(f"{path}:{line_no}: the {part} is {np.linalg.norm(p):.3f} m from the robot base, "
+                            f"beyond {REACH_M} m")
+    lo, hi = SEGMENT_RANGE_M
+    for name, a, b in (("upper arm (shoulder-elbow)", "shoulder", "elbow"), ("forearm (elbow-hand)", "elbow", "hand")):
+        d = float(np.linalg.norm(points[b] - points[a]))
+        if not lo <= d <= hi:
+            raise DemoError(f"{path}:{line_no}: the {name} is {d:.3f} m long, outside [{lo}, {hi}] m")
+
+
 def read_csv(path):
     path = pathlib.Path(path)
     try:
-        f = open(path, newline="")
+        raw = path.read_bytes()
     except OSError as e:
         raise DemoError(f"{path}: cannot open: {e.strerror}") from None
-    with f:
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = raw.count(b"\n", 0, e.start) + 1
+        raise DemoError(f"{path}:{line}: byte 0x{raw[e.start]:02x} is not UTF-8 text") from None
+    if "\0" in text:
+        line = text.count("\n", 0, text.index("\0")) + 1
+        raise DemoError(f"{path}:{line}: a NUL byte: not a text file")
+    with io.StringIO(text, newline="") as f:
         rows = csv.reader(f)
         try:
             header = [h.strip() for h in next(rows)]
@@ -73,6 +100,7 @@ def read_csv(path):
                 values.append(v)
             if data and values[0] <= data[-1][0]:
                 raise DemoError(f"{path}:{line_no}:{index[0] + 1}: time_s {values[0]} does not increase")
+            arm_row_check(path, line_no, values)
             data.append(values)
     if not data:
         raise DemoError(f"{path}:2: no samples after the header")

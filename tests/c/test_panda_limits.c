@@ -1,0 +1,101 @@
+/* The joint-state plausibility check: hand-picked states at, inside and beyond each joint's limits plus the
+ * margins, NaN and Inf, and the values a plant's clip into the DBC range produces (+-8.388608 rad,
+ * +-83.88608 rad/s). The limit tables themselves are checked against the URDF in tests/py/test_plant.py. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include "common/vi_error.h"
+#include "robot/panda_limits.h"
+
+static const double Q0[7] = {0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785}; /* the start pose */
+
+static void expect(const double q[7], const double dq[7], int rc, int joint, int velocity)
+{
+    int j = -1, vel = -1;
+    assert_int_equal(vi_panda_state_check(q, dq, &j, &vel), rc);
+    if (rc != VI_OK) {
+        assert_int_equal(j, joint);
+        assert_int_equal(vel, velocity);
+    }
+}
+
+static void test_start_pose_and_edges_pass(void **state)
+{
+    (void)state;
+    double q[7], dq[7] = {0};
+    for (int i = 0; i < 7; ++i) q[i] = Q0[i];
+    expect(q, dq, VI_OK, 0, 0);
+    for (int i = 0; i < 7; ++i) {
+        double qi[7], dqi[7] = {0};
+        for (int k = 0; k < 7; ++k) qi[k] = Q0[k];
+        qi[i] = VI_PANDA_Q_MAX_RAD[i] + 0.19;  /* inside the 0.2 rad margin */
+        dqi[i] = -2.0 * VI_PANDA_DQ_MAX_RAD_S[i];  /* exactly twice the rated speed */
+        expect(qi, dqi, VI_OK, 0, 0);
+        qi[i] = VI_PANDA_Q_MIN_RAD[i] - 0.19;
+        expect(qi, dqi, VI_OK, 0, 0);
+    }
+}
+
+static void test_beyond_each_limit_names_the_joint(void **state)
+{
+    (void)state;
+    for (int i = 0; i < 7; ++i) {
+        double q[7], dq[7] = {0};
+        for (int k = 0; k < 7; ++k) q[k] = Q0[k];
+        q[i] = VI_PANDA_Q_MAX_RAD[i] + 0.21;
+        expect(q, dq, VI_E_RANGE, i, 0);
+        q[i] = VI_PANDA_Q_MIN_RAD[i] - 0.21;
+        expect(q, dq, VI_E_RANGE, i, 0);
+        q[i] = Q0[i];
+        dq[i] = 2.0 * VI_PANDA_DQ_MAX_RAD_S[i] * 1.01;
+        expect(q, dq, VI_E_RANGE, i, 1);
+        dq[i] = -83.88608;  /* a velocity clipped to the DBC's lower end */
+        expect(q, dq, VI_E_RANGE, i, 1);
+    }
+    /* the first offender is named: joint 3's position before joint 5's velocity */
+    double q[7], dq[7] = {0};
+    for (int k = 0; k < 7; ++k) q[k] = Q0[k];
+    q[2] = 8.388607;
+    dq[4] = 9.0;
+    expect(q, dq, VI_E_RANGE, 2, 0);
+}
+
+static void test_nan_and_inf_are_refused(void **state)
+{
+    (void)state;
+    for (int i = 0; i < 7; ++i) {
+        double q[7], dq[7] = {0};
+        for (int k = 0; k < 7; ++k) q[k] = Q0[k];
+        q[i] = NAN;
+        expect(q, dq, VI_E_NONFINITE, i, 0);
+        q[i] = Q0[i];
+        dq[i] = -INFINITY;
+        expect(q, dq, VI_E_NONFINITE, i, 1);
+    }
+}
+
+static void test_clipped_positions_are_out_of_every_range(void **state)
+{
+    (void)state;
+    /* a plant clips a position beyond the DBC range (or a NaN, via fmax) to +-8.388608 rad */
+    for (int i = 0; i < 7; ++i)
+        for (int s = -1; s <= 1; s += 2) {
+            double q[7], dq[7] = {0};
+            for (int k = 0; k < 7; ++k) q[k] = Q0[k];
+            q[i] = s * 8.388608;
+            expect(q, dq, VI_E_RANGE, i, 0);
+        }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_start_pose_and_edges_pass), cmocka_unit_test(test_beyond_each_limit_names_the_joint),
+        cmocka_unit_test(test_nan_and_inf_are_refused), cmocka_unit_test(test_clipped_positions_are_out_of_every_range)};
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
