@@ -30,6 +30,7 @@ class StandIn:
     def __init__(self, bus):
         self.bus, self.counter, self.step = bus, 0, 0
         self.commands = {}   # state step -> (t, tau_1)
+        self.last_taus = [0.0] * 7  # the controller's previous command [Nm] (it starts from zero)
         self.status = []     # (t, faults)
         self.sent_s = []     # when each valid state went out
         self.step_us, self.overruns = [], 0  # the controller's own step time [us] and deadline misses
@@ -70,6 +71,9 @@ class StandIn:
                 v = TC.decode(m.data)
                 taus = [v[f"Tau{i + 1}"] for i in range(7)]
                 assert all(abs(x) <= (87 if i < 4 else 12) for i, x in enumerate(taus)), taus
+                # and within the rate limit: 1000 Nm/s, 1 Nm per controller step (+ the DBC's 1e-4 Nm steps)
+                assert all(abs(x - y) <= 1.0 + 2e-4 for x, y in zip(taus, self.last_taus)), (self.last_taus, taus)
+                self.last_taus = taus
                 self.commands[int(v["StateStep"])] = (t, taus[0])
             elif m.arbitration_id == CS.frame_id:
                 v = CS.decode(m.data)
@@ -161,39 +165,25 @@ def test_plant_death_latches_stale_reports_it_and_commands_the_safe_torque(ctrl)
     assert all(fb & STATE_STALE for t, fb in ctrl.status if t > t_fault)  # latched
 
 
-def test_corrupted_repeated_and_reordered_states_are_refused_then_a_run_latches_invalid(ctrl):
-    healthy, _ = ctrl.run(200)
-    singles = [ctrl.run(1, corrupt=c)[0][0] for c in ("crc", "repeat", "reorder")]
+@pytest.mark.parametrize("singles, run_kind", [(("crc", "repeat", "reorder"), "crc"), (("clipped",), "clipped"),
+                                               (("speeding",), "speeding")], ids=["corrupted", "clipped", "speeding"])
+def test_refused_states_go_unanswered_then_a_run_latches_invalid(ctrl, singles, run_kind):
+    """Corrupted-CRC, repeated and reordered states, and CRC-valid ones the arm cannot be in (beyond its joint
+    limits: the wire cannot carry NaN, a plant clips it, or a value beyond the signal's range, to the range's
+    end; or beyond twice its rated speed), are refused: a single one goes unanswered without latching, 20 in a
+    row latch STATE_INVALID and the safe ramp."""
+    ctrl.run(200)
+    refused = [ctrl.run(1, corrupt=c)[0][0] for c in singles]
     after, _ = ctrl.run(100)
-    assert not any(s in ctrl.commands for s in singles)  # refused: never answered
+    assert not any(s in ctrl.commands for s in refused)  # refused: never answered
     assert all(abs(ctrl.commands[s][1] - 2.0) < 1e-3 for s in after[5:] if s in ctrl.commands)  # single misses do not latch
     assert not any(fb & STATE_INVALID for _, fb in ctrl.status)
-    bad, t_bad = ctrl.run(25, corrupt="crc")
+    bad, t_bad = ctrl.run(25, corrupt=run_kind)
     assert not any(s in ctrl.commands for s in bad)
     resumed, _ = ctrl.run(100)
     t_fault = first_fault(ctrl.status, STATE_INVALID, t_bad - 0.025)
     assert t_fault is not None and t_fault - t_bad < 0.05, ctrl.status[-5:]
-    print(f"invalid: fault on CAN {1e3 * (t_fault - t_bad):+.1f} ms from the last corrupted state")
-    assert_ramps_to_zero(ctrl, resumed)
-
-
-@pytest.mark.parametrize("kind", ["clipped", "speeding"])
-def test_states_the_arm_cannot_be_in_are_refused_then_a_run_latches_invalid(ctrl, kind):
-    """CRC-valid states beyond the joint limits (the wire cannot carry NaN: a plant clips it, or a value beyond
-    the signal's range, to the range's end) are refused like corrupted frames: a single one goes unanswered
-    without latching, 20 in a row latch STATE_INVALID and the safe ramp."""
-    ctrl.run(200)
-    single = ctrl.run(1, corrupt=kind)[0][0]
-    after, _ = ctrl.run(100)
-    assert single not in ctrl.commands
-    assert all(abs(ctrl.commands[s][1] - 2.0) < 1e-3 for s in after[5:] if s in ctrl.commands)
-    assert not any(fb & STATE_INVALID for _, fb in ctrl.status)
-    bad, t_bad = ctrl.run(25, corrupt=kind)
-    assert not any(s in ctrl.commands for s in bad)
-    resumed, _ = ctrl.run(100)
-    t_fault = first_fault(ctrl.status, STATE_INVALID, t_bad - 0.025)
-    assert t_fault is not None and t_fault - t_bad < 0.05, ctrl.status[-5:]
-    print(f"{kind}: fault on CAN {1e3 * (t_fault - t_bad):+.1f} ms from the last refused state")
+    print(f"{run_kind}: fault on CAN {1e3 * (t_fault - t_bad):+.1f} ms from the last refused state")
     assert_ramps_to_zero(ctrl, resumed)
 
 
