@@ -455,7 +455,8 @@ int main(int argc, char **argv)
     int status = 0;
     // CtrlStatus: the controller's heartbeat and fault report (every 10 ms in real time, also while the plant is
     // silent; every 10 answered states in lock-step, where wall time means nothing)
-    auto send_status = [&](const varimp_telemetry_t *tm, double step_us) {
+    double window_us = 0.0;      // the longest step since the last CtrlStatus (what StepTime reports)
+    auto send_status = [&](const varimp_telemetry_t *tm) {
         double st[VI_DBC_MAX_SIGNALS] = {0};
         const uint32_t fb = tm ? static_cast<uint32_t>(tm->fault_bits) : (last_reported | faults);
         st[f.cs_state] = tm ? tm->state : 0;
@@ -464,7 +465,8 @@ int main(int argc, char **argv)
         st[f.cs_overruns] = overruns > 65535 ? 65535.0 : static_cast<double>(overruns);
         const double tank_J = tm ? tm->tank_energy_J : 0.0;
         st[f.cs_tank] = tank_J < 65.535 ? tank_J : 65.535;
-        st[f.cs_step_time] = step_us < 65535 ? step_us : 65535;
+        st[f.cs_step_time] = window_us < 65535 ? window_us : 65535;
+        window_us = 0.0;
         vi_can_frame sf;
         int r = vi_frame_pack(f.cs, st, cs_counter++, &sf);
         if (r == VI_OK) r = vi_can_send(&link, &sf);
@@ -481,7 +483,7 @@ int main(int argc, char **argv)
         if (got < 0) { std::fprintf(stderr, "varimp_ctrl: receiving: %s (%s)\n", vi_strerror(got), std::strerror(errno)); status = 1; break; }
         if (got == 0) {
             check_stale(now_s());
-            if (!lockstep && ctl.ready && now_s() - last_status_s >= 10e-3 && send_status(nullptr, 0.0) != VI_OK) {
+            if (!lockstep && ctl.ready && now_s() - last_status_s >= 10e-3 && send_status(nullptr) != VI_OK) {
                 std::fprintf(stderr, "varimp_ctrl: sending the heartbeat failed\n");
                 status = 1;
                 break;
@@ -545,6 +547,7 @@ int main(int argc, char **argv)
         if (rc == VI_OK) rc = vi_can_send(&link, &cmd);
         const double step_us = 1e6 * (now_s() - t_in);
         worst_us = step_us > worst_us ? step_us : worst_us;
+        window_us = step_us > window_us ? step_us : window_us;
         if (!lockstep && step_us > ctl.cfg.deadline_us) {
             overruns++;
             // a run of late steps (libfranka stops after 20 missed cycles) latches the fault: safe command
@@ -553,7 +556,7 @@ int main(int argc, char **argv)
             miss_run = 0;
         }
         last_reported = static_cast<uint32_t>(tm.fault_bits);
-        if (rc == VI_OK && (lockstep ? answered % 10 == 0 : now_s() - last_status_s >= 10e-3)) rc = send_status(&tm, step_us);
+        if (rc == VI_OK && (lockstep ? answered % 10 == 0 : now_s() - last_status_s >= 10e-3)) rc = send_status(&tm);
         if (rc != VI_OK) { std::fprintf(stderr, "varimp_ctrl: sending: %s\n", vi_strerror(rc)); status = 1; break; }
         if (lcm) {
             tm.utime_us = static_cast<int64_t>(1e6 * t_in);
