@@ -330,7 +330,8 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
             tau_applied[i] = cmd + g[i];
         }
         if (lcm.lcm) {
-            gt.utime_us = static_cast<int64_t>(std::llround(static_cast<double>(k) * cfg.dt_s * 1e6));
+            // as the type says: simulated time in lock-step, the clock the step ran on in real time
+            gt.utime_us = static_cast<int64_t>(std::llround(1e6 * (cfg.lockstep ? static_cast<double>(k) * cfg.dt_s : now_s())));
             gt.step = k;
             gt.sim_time_s = static_cast<double>(k) * cfg.dt_s;
             gt.plant_state = static_cast<int8_t>(braking ? 2 : 1);

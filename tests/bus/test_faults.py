@@ -362,3 +362,53 @@ def test_a_run_of_missed_deadlines_latches_the_fault_and_the_safe_command(tmp_pa
     taus = [plant.commands[s][1] for s in steps if s in plant.commands]
     assert abs(taus[-1]) < 1e-4 and min(taus) >= -1e-4  # the safe command, reached within the rate limit
     assert all(abs(b - a) <= 1.0 + 1e-3 for a, b in zip(taus, taus[1:]))
+
+
+@pytest.mark.parametrize("how", ["dies", "stalls"])
+def test_plant_brakes_when_the_controller_dies_or_stalls(tmp_path, how):
+    """Faults the plant survives, in real time: the controller (damping mode) runs 1 s with the real plant, then
+    is killed (SIGKILL) or stopped (SIGSTOP, continued 300 ms later). The plant brakes when its watchdog runs
+    out, 20 ms here (measured on the one clock both share: ground truth utime_us is CLOCK_MONOTONIC in real
+    time; with the default 3 ms this 2-core VM's scheduling alone sometimes leaves a 3 ms gap in a healthy run,
+    as the lock-step tests' watchdog measures in simulated time). A stalled
+    controller that comes back finds the plant braked and latches PLANT_BRAKED (and STATE_STALE: 300 ms
+    without a state), so it commands the safe ramp instead of resuming."""
+    import json
+    import os
+    import signal
+
+    import lcm
+    from varimp import ground_truth_t
+    gt_log = tmp_path / "gt.lcmlog"
+    plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", URIS["udpmc"], "--duration-s", "2.5",
+                              "--watchdog-ms", "20", "--lcm", f"file://{gt_log}?mode=w"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    ctrl = subprocess.Popen([str(BIN / "varimp_ctrl"), "--can", URIS["udpmc"], "--no-lcm", "--damping", "5",
+                             "--idle-exit-s", "0.5"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(1.0)
+        t_signal = time.monotonic()
+        os.kill(ctrl.pid, signal.SIGKILL if how == "dies" else signal.SIGSTOP)
+        if how == "stalls":
+            time.sleep(0.3)
+            os.kill(ctrl.pid, signal.SIGCONT)
+        p_out, p_err = plant.communicate(timeout=30)
+        c_out, c_err = ctrl.communicate(timeout=30)
+    finally:
+        for p in (plant, ctrl):
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+    assert plant.returncode == 0, p_err
+    gt = [ground_truth_t.decode(e.data) for e in lcm.EventLog(str(gt_log), "r")]
+    braked = [m for m in gt if m.plant_state == 2]
+    assert braked, "the plant never braked"
+    early = [m.step for m in gt if m.plant_state == 2 and m.utime_us * 1e-6 < t_signal]
+    assert not early, (early[:3], json.loads(p_out))
+    latency = braked[0].utime_us * 1e-6 - t_signal
+    print(f"controller {how}: plant braked {1e3 * latency:.1f} ms after the signal (watchdog 20 ms)")
+    assert 0.019 < latency < 0.035, latency  # not before the watchdog ran out; then within a step + scheduling
+    assert json.loads(p_out)["faults"] & 1  # the watchdog's bit
+    if how == "stalls":
+        assert ctrl.returncode == 0, c_err
+        faults = json.loads(c_out)["faults"]
+        assert faults & PLANT_BRAKED and faults & STATE_STALE, faults

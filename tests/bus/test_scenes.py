@@ -171,6 +171,10 @@ def test_real_time_clock_keeps_1khz():
     assert 1.98 < summary["wall_s"] < 2.2
     assert summary["commands"] > 1900 and summary["brake_step"] == -1
     assert len(got) > 1900
+    # ground truth utime_us is the real clock in real time (simulated time in lock-step): 1 ms per step
+    period_us = (got[-1].utime_us - got[0].utime_us) / (got[-1].step - got[0].step)
+    print(f"real time: ground truth utime_us advances {period_us:.1f} us per step")
+    assert 990 < period_us < 1020 and got[0].utime_us > 1e6 * 1.0
 
 
 @pytest.mark.netns_only

@@ -8,6 +8,8 @@ Loaders and the program that runs each, as a user would:
   scene                varimp_plant --scene F --check
   URDF                 varimp_plant --urdf F
   CSV demonstrations   python -m varimp_tools.teach --demos DIR --out OUT
+  CSV push profile     python -m varimp_tools.push --interface socketcan --channel vcan0 csv F
+                       (a good file gets past the loader to the bus, which this host may not have)
 The LQR gain table has no file: varimp_ctrl computes it at start from dt and the q/r range and checks it.
 
 A TOML file cut at a line end, or inside a number, can still be a valid, shorter file (TOML has no length or
@@ -136,6 +138,14 @@ LOADERS = {
         "mistyped": (mistype_csv, "'fast' in column 'time_s' is not a number"),
         "out_of_range": (far_hand, "the forearm (elbow-hand) is"),
     }),
+    "push_profile": (lambda tmp: "t_s,fx_N,fy_N,fz_N\n0,0,5,0\n0.05,0,5,0\n", "push.csv",
+                     lambda p, d: [sys.executable, "-m", "varimp_tools.push", "--interface", "socketcan", "--channel",
+                                   "vcan0", "csv", str(p)], {
+        "truncated": (lambda t: t[: t.rindex(",")], ":3: need t_s, fx_N, fy_N, fz_N"),
+        "corrupted": (lambda t: garbage(t, "0.05"), ":3: byte 0xff is not UTF-8 text"),
+        "mistyped": (lambda t: replace(t, "0,0,5,0", "0,0,five,0"), ":2: not a number"),
+        "out_of_range": (lambda t: replace(t, "0.05,0,5,0", "0.05,0,5000,0"), ":3: need 0 <= t_s <= 3600 and |force| <= 500 N"),
+    }),
 }
 
 
@@ -163,7 +173,10 @@ def good_text(loader, tmp_path):
 @pytest.mark.parametrize("loader", list(LOADERS))
 def test_the_good_file_is_taken(loader, tmp_path):
     """The baseline each mutation starts from loads (so a refusal below is the mutation's doing)."""
-    _, out, _, _ = run(loader, good_text(loader, tmp_path), tmp_path)
+    path, out, _, _ = run(loader, good_text(loader, tmp_path), tmp_path)
+    if loader == "push_profile" and out.returncode == 1:  # past the file, no CAN on this host
+        assert "cannot open socketcan channel vcan0" in out.stderr and str(path) not in out.stderr, out.stderr
+        return
     assert out.returncode == 0, out.stderr
 
 

@@ -20,12 +20,13 @@ def push(*args):
     ("t_s,fx_N,fy_N,fz_N\n0,1,2,3\n0,1,2,3\n", ":3: time must increase"),
     ("t_s,fx_N,fy_N,fz_N\n0,nan,2,3\n", ":2: non-finite value"),
     ("t_s,fx_N,fy_N,fz_N\n", "no samples"),
+    ("t_s,fx_N,fy_N,fz_N\n0,1,2,3\n1,1,900,3\n", ":3: need 0 <= t_s <= 3600 and |force| <= 500 N per axis"),
 ])
 def test_bad_csv_profiles_are_refused(rows, message, tmp_path):
     path = tmp_path / "profile.csv"
     path.write_text(rows)
     out = push("csv", str(path))
-    assert out.returncode == 2 and str(path) in out.stderr and message in out.stderr, out.stderr
+    assert out.returncode == 1 and str(path) in out.stderr and message in out.stderr, out.stderr
 
 
 def test_out_of_range_arguments_are_refused():

@@ -22,7 +22,7 @@ import pathlib
 
 import numpy as np
 
-from . import atomic
+from . import atomic, textfile
 
 COLUMNS = ["time_s"] + [f"{part}_{ax}_m" for part in ("shoulder", "elbow", "hand") for ax in "xyz"]
 
@@ -61,17 +61,9 @@ def arm_row_check(path, line_no, values):
 def read_csv(path):
     path = pathlib.Path(path)
     try:
-        raw = path.read_bytes()
-    except OSError as e:
-        raise DemoError(f"{path}: cannot open: {e.strerror}") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as e:
-        line = raw.count(b"\n", 0, e.start) + 1
-        raise DemoError(f"{path}:{line}: byte 0x{raw[e.start]:02x} is not UTF-8 text") from None
-    if "\0" in text:
-        line = text.count("\n", 0, text.index("\0")) + 1
-        raise DemoError(f"{path}:{line}: a NUL byte: not a text file")
+        text = textfile.read_text(path)
+    except textfile.TextFileError as e:
+        raise DemoError(str(e)) from None
     with io.StringIO(text, newline="") as f:
         rows = csv.reader(f)
         try:

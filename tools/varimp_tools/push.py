@@ -8,28 +8,39 @@ CAN script) with the human's force at the TCP in the base frame O.
 
 The plant applies what it receives for its scene's human.can_timeout_ms (sim_plant/scenes/push_can.toml)
 and the controller reads the same frames. Frames go out at --rate-hz (default 100); when the script
-ends the frames stop, and the plant's dead-man drops the push."""
+ends the frames stop, and the plant's dead-man drops the push. Forces are bounded at 500 N per axis (the
+plant refuses more than its scene's human.max_force_N, 100 N by default).
+Exit status: 0 sent; 1 a bad profile file or a bus that cannot be opened; 2 a bad argument."""
 import argparse
 import csv
+import io
 import math
 import sys
 import time
 
 import numpy as np
 
-from varimp_tools import protocol
+from varimp_tools import protocol, textfile
 
 
-def fail(msg):
+MAX_FORCE_N = 500.0      # per axis, for every command (the plant's own bound is lower: scene human.max_force_N)
+MAX_DURATION_S = 3600.0
+
+
+def fail(msg, status=2):
+    """Exit with msg: status 2 for a bad argument, 1 for a bad file or a bus that cannot be opened."""
     print(f"push: {msg}", file=sys.stderr)
-    sys.exit(2)
+    sys.exit(status)
 
 
 def open_bus(a):
     import can
-    if a.interface == "socketcan":
-        return can.Bus(interface="socketcan", channel=a.channel, fd=True)
-    return can.Bus(interface="udp_multicast", channel=a.channel, port=a.port, fd=True)
+    try:
+        if a.interface == "socketcan":
+            return can.Bus(interface="socketcan", channel=a.channel, fd=True)
+        return can.Bus(interface="udp_multicast", channel=a.channel, port=a.port, fd=True)
+    except (OSError, can.CanError) as e:
+        fail(f"cannot open {a.interface} channel {a.channel}: {e}", 1)
 
 
 class Sender:
@@ -62,24 +73,30 @@ def paced(rate_hz, duration_s):
 
 
 def read_profile(path):
+    """The rows t_s, fx_N, fy_N, fz_N after a header line; anything else is refused naming file and line."""
+    try:
+        text = textfile.read_text(path)
+    except textfile.TextFileError as e:
+        fail(str(e), 1)
     rows = []
-    with open(path, newline="") as f:
-        for i, row in enumerate(csv.reader(f), start=1):
-            if i == 1:
-                continue
-            if len(row) < 4:
-                fail(f"{path}:{i}: need t_s, fx_N, fy_N, fz_N")
-            try:
-                vals = [float(v) for v in row[:4]]
-            except ValueError:
-                fail(f"{path}:{i}: not a number: {row[:4]}")
-            if not all(math.isfinite(v) for v in vals):
-                fail(f"{path}:{i}: non-finite value")
-            if rows and vals[0] <= rows[-1][0]:
-                fail(f"{path}:{i}: time must increase")
-            rows.append(vals)
+    for i, row in enumerate(csv.reader(io.StringIO(text, newline="")), start=1):
+        if i == 1:
+            continue
+        if len(row) < 4:
+            fail(f"{path}:{i}: need t_s, fx_N, fy_N, fz_N", 1)
+        try:
+            vals = [float(v) for v in row[:4]]
+        except ValueError:
+            fail(f"{path}:{i}: not a number: {row[:4]}", 1)
+        if not all(math.isfinite(v) for v in vals):
+            fail(f"{path}:{i}: non-finite value", 1)
+        if rows and vals[0] <= rows[-1][0]:
+            fail(f"{path}:{i}: time must increase", 1)
+        if not all(abs(f) <= MAX_FORCE_N for f in vals[1:]) or not 0.0 <= vals[0] <= MAX_DURATION_S:
+            fail(f"{path}:{i}: need 0 <= t_s <= {MAX_DURATION_S:g} and |force| <= {MAX_FORCE_N:g} N per axis, got {row[:4]}", 1)
+        rows.append(vals)
     if not rows:
-        fail(f"{path}: no samples")
+        fail(f"{path}: no samples", 1)
     return np.array(rows)
 
 
@@ -135,8 +152,8 @@ def main(argv=None):
     if not 1.0 <= a.rate_hz <= 1000.0:
         fail(f"--rate-hz must be in [1, 1000], got {a.rate_hz}")
     profile = read_profile(a.file) if a.cmd == "csv" else None
-    if a.cmd == "constant" and (not 0 < a.duration_s <= 3600 or not all(abs(f) <= 500 for f in a.force)):
-        fail("--duration-s in (0, 3600] and |force| <= 500 N per axis")
+    if a.cmd == "constant" and (not 0 < a.duration_s <= MAX_DURATION_S or not all(abs(f) <= MAX_FORCE_N for f in a.force)):
+        fail(f"--duration-s in (0, {MAX_DURATION_S:g}] and |force| <= {MAX_FORCE_N:g} N per axis")
     if a.cmd == "operator" and not (0 < a.size_m <= 0.5 and 0.5 <= a.period_s <= 600 and 0 < a.duration_s <= 3600 and a.max_force > 0):
         fail("operator: --size-m in (0, 0.5], --period-s in [0.5, 600], --duration-s in (0, 3600], --max-force > 0")
     bus = open_bus(a)  # only after every argument is checked
