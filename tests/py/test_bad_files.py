@@ -23,7 +23,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, random_model, resealed
 from varimp_tools import demonstrations, gmr_model
 
 BIN = ROOT / "build" / "bin"
@@ -33,15 +33,7 @@ SCENE = (ROOT / "sim_plant" / "scenes" / "carving.toml").read_text()
 
 
 def model_text(tmp_path):
-    rng = np.random.default_rng(5)
-    means, covs = [], []
-    for _ in range(2):
-        a = rng.normal(size=(9, 9))
-        means.append(rng.normal(size=9) * 0.1 + np.r_[0.5, 0.0, 0.4, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0])
-        covs.append(1e-3 * (a @ a.T + 9 * np.eye(9)))
-    names = ["px_m", "py_m", "pz_m"]
-    return gmr_model.dumps(gmr_model.GmrModel(np.array([0.4, 0.6]), np.array(means), np.array(covs), names,
-                                              0.3, 10.0, 2.0))
+    return gmr_model.dumps(random_model(np.random.default_rng(5), 2))
 
 
 def demo_csv(tmp_path):
@@ -50,11 +42,6 @@ def demo_csv(tmp_path):
     text = path.read_text()
     path.unlink()
     return text
-
-
-def reseal(text):
-    body = text[:text.rindex("crc32 ")]
-    return body + f"crc32 {__import__('zlib').crc32(body.encode()):08x}\n"
 
 
 def cut_after(text, marker):
@@ -114,9 +101,9 @@ LOADERS = {
     }),
     "model": (model_text, "door.gmr", lambda p, d: [str(BIN / "varimp_math"), "gmr", "--model", str(p)], {
         "truncated": (lambda t: t[: len(t) * 2 // 3], "no 'crc32"),
-        "corrupted": (lambda t: garbage(t, "0.6"), "checksum mismatch"),
-        "mistyped": (lambda t: reseal(replace(t, "weight 0.6", "weight six")), "is not a number"),
-        "out_of_range": (lambda t: reseal(replace(t, "components 2", "components 99")), "must be an integer in [1, 16]"),
+        "corrupted": (lambda t: garbage(t, "covariance"), "checksum mismatch"),
+        "mistyped": (lambda t: resealed(replace(t, "weight 0.", "weight six.")), "'weight' value 1: 'six."),
+        "out_of_range": (lambda t: resealed(replace(t, "components 2", "components 99")), "must be an integer in [1, 16]"),
     }),
     "scene": (SCENE, "carving.toml", lambda p, d: [str(BIN / "varimp_plant"), "--scene", str(p), "--check"], {
         "truncated": (lambda t: cut_after(t, 'target = "ei'), "Error while parsing string"),

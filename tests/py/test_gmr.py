@@ -2,7 +2,6 @@
 eqs. 11-13, on random models and on a scikit-learn-trained one; SPD far from the data; malformed model
 files refused with a message naming the file, the line and the fault."""
 import subprocess
-import zlib
 
 import numpy as np
 import pytest
@@ -10,7 +9,7 @@ from scipy.special import logsumexp
 from scipy.stats import multivariate_normal
 from sklearn.mixture import GaussianMixture
 
-from conftest import ROOT
+from conftest import ROOT, random_model, resealed
 from varimp_tools import gmr_model
 
 MATH = ROOT / "build" / "bin" / "varimp_math"
@@ -30,19 +29,6 @@ def numpy_gmr(model, x):
 def chol_to_cds(y):
     L = np.array([[y[0], 0, 0], [y[1], y[2], 0], [y[3], y[4], y[5]]])
     return L @ L.T
-
-
-def random_model(rng, K, D=3):
-    dj = D + 6
-    means, covs = [], []
-    for _ in range(K):
-        mean = np.concatenate([rng.uniform(-0.5, 0.5, D), [0.8, 0.1, 0.7, -0.1, 0.2, 0.5] + rng.normal(0, 0.05, 6)])
-        A = rng.normal(size=(dj, dj)) * 0.1
-        covs.append(A @ A.T + 0.01 * np.eye(dj))
-        means.append(mean)
-    names = ["px_m", "py_m", "pz_m"] if D == 3 else [f"x{i + 1}" for i in range(D)]
-    return gmr_model.GmrModel(rng.dirichlet(np.ones(K)), np.array(means), np.array(covs), names,
-                              l_diag_min=1e-4, cond_max=1e4, eig_max=1e3)
 
 
 def run(args, X):
@@ -118,11 +104,6 @@ def test_spd_and_bounded_ten_sigma_outside(tmp_path):
         assert np.allclose(C, C.T, atol=1e-12 * np.abs(C).max())
         lam = np.linalg.eigvalsh(C)
         assert lam.min() > 0 and lam.max() <= 50.0 * (1 + 1e-9) and lam.max() / lam.min() <= 1e3 * (1 + 1e-6)
-
-
-def resealed(text):
-    body = text[:text.rindex("crc32 ")]
-    return body + f"crc32 {zlib.crc32(body.encode()):08x}\n"
 
 
 @pytest.mark.parametrize("mutate, why", [

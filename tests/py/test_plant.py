@@ -76,7 +76,7 @@ def test_passive_swing_energy_and_a_compensated_arm_at_rest():
     home = [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]
     swing_1ms, swing_01ms, hold_home, hold_other = probe([
         f"swing 0.001 5 {fmt(gentle)}\n", f"swing 0.0001 5 {fmt(gentle)}\n",
-        f"hold 10 {fmt(home)}\n", f"hold 10 0.5 0.2 -0.3 -1.5 0.4 2.5 -0.5\n"])
+        f"hold 10 {fmt(home)}\n", "hold 10 0.5 0.2 -0.3 -1.5 0.4 2.5 -0.5\n"])
     loss_1ms = swing_1ms[1] / swing_1ms[0]
     loss_01ms = swing_01ms[1] / swing_01ms[0]
     print(f"passive swing over 5 s: peak KE {swing_1ms[0]:.2f} J; largest |E - E0| {100 * loss_1ms:.2f} % of it at "

@@ -2,7 +2,7 @@
 import subprocess
 import sys
 
-from varimp_tools import dbc_ctable, protocol
+from varimp_tools import protocol
 from conftest import ROOT
 
 
