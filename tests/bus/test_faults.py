@@ -7,6 +7,10 @@ tau_1 = 2 Nm at rest and the safe command after a latched fault is 0 Nm, reached
 limit (1 Nm per 1 ms step). Each test checks the reaction, the fault bit on CAN and its timing."""
 import contextlib
 import gc
+import json
+import os
+import random
+import signal
 import subprocess
 import time
 
@@ -205,7 +209,7 @@ def test_a_braked_plant_stops_the_controller(ctrl):
 
 def test_flood_of_random_frames_keeps_the_controller_answering_within_its_deadline(ctrl_slow_stale):
     ctrl = ctrl_slow_stale
-    rng = __import__("random").Random(7)
+    rng = random.Random(7)
     lengths = [0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64]
     # any ID but the controller's own two (a node sending those is a spoofer: see README, Safety)
     ids = [i for i in range(0x800) if i not in (TC.frame_id, CS.frame_id)]
@@ -330,7 +334,7 @@ def test_plant_refuses_torques_beyond_the_limits_and_brakes(tmp_path, bad_tau5, 
             plant.kill()
             plant.wait()
     assert plant.returncode == 0, err
-    p = __import__("json").loads(out.splitlines()[-1])
+    p = json.loads(out.splitlines()[-1])
     import lcm
     from varimp import ground_truth_t
     applied = [ground_truth_t.decode(e.data).tau_cmd_Nm for e in lcm.EventLog(str(gt_log), "r")]
@@ -373,10 +377,6 @@ def test_plant_brakes_when_the_controller_dies_or_stalls(tmp_path, how):
     as the lock-step tests' watchdog measures in simulated time). A stalled
     controller that comes back finds the plant braked and latches PLANT_BRAKED (and STATE_STALE: 300 ms
     without a state), so it commands the safe ramp instead of resuming."""
-    import json
-    import os
-    import signal
-
     import lcm
     from varimp import ground_truth_t
     gt_log = tmp_path / "gt.lcmlog"

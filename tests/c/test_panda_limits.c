@@ -6,6 +6,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include <cmocka.h>
 
@@ -13,6 +14,13 @@
 #include "robot/panda_limits.h"
 
 static const double Q0[7] = {0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785}; /* the start pose */
+
+/* q at the start pose, dq zero: each case changes one joint */
+static void at_start(double q[7], double dq[7])
+{
+    memcpy(q, Q0, sizeof Q0);
+    memset(dq, 0, 7 * sizeof *dq);
+}
 
 static void expect(const double q[7], const double dq[7], int rc, int joint, int velocity)
 {
@@ -27,12 +35,12 @@ static void expect(const double q[7], const double dq[7], int rc, int joint, int
 static void test_start_pose_and_edges_pass(void **state)
 {
     (void)state;
-    double q[7], dq[7] = {0};
-    for (int i = 0; i < 7; ++i) q[i] = Q0[i];
+    double q[7], dq[7];
+    at_start(q, dq);
     expect(q, dq, VI_OK, 0, 0);
     for (int i = 0; i < 7; ++i) {
-        double qi[7], dqi[7] = {0};
-        for (int k = 0; k < 7; ++k) qi[k] = Q0[k];
+        double qi[7], dqi[7];
+        at_start(qi, dqi);
         qi[i] = VI_PANDA_Q_MAX_RAD[i] + 0.19;  /* inside the 0.2 rad margin */
         dqi[i] = -2.0 * VI_PANDA_DQ_MAX_RAD_S[i];  /* exactly twice the rated speed */
         expect(qi, dqi, VI_OK, 0, 0);
@@ -45,8 +53,8 @@ static void test_beyond_each_limit_names_the_joint(void **state)
 {
     (void)state;
     for (int i = 0; i < 7; ++i) {
-        double q[7], dq[7] = {0};
-        for (int k = 0; k < 7; ++k) q[k] = Q0[k];
+        double q[7], dq[7];
+        at_start(q, dq);
         q[i] = VI_PANDA_Q_MAX_RAD[i] + 0.21;
         expect(q, dq, VI_E_RANGE, i, 0);
         q[i] = VI_PANDA_Q_MIN_RAD[i] - 0.21;
@@ -58,8 +66,8 @@ static void test_beyond_each_limit_names_the_joint(void **state)
         expect(q, dq, VI_E_RANGE, i, 1);
     }
     /* the first offender is named: joint 3's position before joint 5's velocity */
-    double q[7], dq[7] = {0};
-    for (int k = 0; k < 7; ++k) q[k] = Q0[k];
+    double q[7], dq[7];
+    at_start(q, dq);
     q[2] = 8.388607;
     dq[4] = 9.0;
     expect(q, dq, VI_E_RANGE, 2, 0);
@@ -69,8 +77,8 @@ static void test_nan_and_inf_are_refused(void **state)
 {
     (void)state;
     for (int i = 0; i < 7; ++i) {
-        double q[7], dq[7] = {0};
-        for (int k = 0; k < 7; ++k) q[k] = Q0[k];
+        double q[7], dq[7];
+        at_start(q, dq);
         q[i] = NAN;
         expect(q, dq, VI_E_NONFINITE, i, 0);
         q[i] = Q0[i];
@@ -85,8 +93,8 @@ static void test_clipped_positions_are_out_of_every_range(void **state)
     /* a plant clips a position beyond the DBC range (or a NaN, via fmax) to +-8.388608 rad */
     for (int i = 0; i < 7; ++i)
         for (int s = -1; s <= 1; s += 2) {
-            double q[7], dq[7] = {0};
-            for (int k = 0; k < 7; ++k) q[k] = Q0[k];
+            double q[7], dq[7];
+            at_start(q, dq);
             q[i] = s * 8.388608;
             expect(q, dq, VI_E_RANGE, i, 0);
         }
