@@ -75,6 +75,7 @@ HumanTarget HumanOperator::target(double t) const
         }
     }
     path(s, h.p_m, dp, ddp);
+    h.moving = moving;
     h.v_m_s = moving ? Eigen::Vector3d(dp / T) : Eigen::Vector3d::Zero();
     h.a_m_s2 = moving ? Eigen::Vector3d(ddp / (T * T)) : Eigen::Vector3d::Zero();
     if (contact_) {  // on the surface, pressed into it; z' by the chain rule, z'' left to the arm's stiffness

@@ -14,6 +14,7 @@ namespace varimp {
 struct HumanTarget {
     Eigen::Vector3d p_m, v_m_s, a_m_s2;  // task coordinates
     int pass;                             // 0-based pass, -1 before the first, iterations after the last
+    bool moving;                          // within a pass's movement (not before, in a pause or after the last)
 };
 
 class HumanOperator {

@@ -349,9 +349,11 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
             }
             for (int i = 0; i < 3; ++i) {
                 gt.O_p_human_target_m[i] = wr.target_m[i];
+                gt.O_v_human_target_m_s[i] = wr.target_v_m_s[i];
                 gt.O_p_task_origin_m[i] = world.origin_m()[i];
             }
             gt.human_pass = wr.pass;
+            gt.human_target_moving = wr.target_moving ? 1 : 0;
             if (const Door *door = world.door()) {
                 gt.door_angle_rad = door->angle_rad();
                 gt.door_rate_rad_s = door->rate_rad_s();

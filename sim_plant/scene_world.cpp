@@ -47,7 +47,9 @@ SceneWrenches SceneWorld::evaluate(double t, const Eigen::Vector3d &p, const Eig
         const HumanTarget h = human_.target(t);
         w.human.head<3>() = human_.force_N(h, x, v);
         w.target_m = h.p_m + origin_;
+        w.target_v_m_s = h.v_m_s;
         w.pass = h.pass;
+        w.target_moving = h.moving;
         break;
     }
     case HumanSource::Can:

@@ -16,10 +16,10 @@ TANK_DEPLETED = 1 << 5  # firmware/common/vi_faults.h
 ENV = {**os.environ, "PYTHONPATH": f"{ROOT / 'tools'}:{ROOT / 'build' / 'gen' / 'lcm' / 'python'}"}
 
 
-def tool(*args):
+def tool(*args, rc=0):
     p = subprocess.run([sys.executable, "-m", *args], capture_output=True, text=True, env=ENV, timeout=600)
-    assert p.returncode == 0, p.stderr
-    return p.stdout
+    assert p.returncode == rc, p.stderr
+    return p.stdout if rc == 0 else p.stderr
 
 
 @pytest.mark.netns_only
@@ -76,3 +76,31 @@ def test_guided_experiment_runs_and_reports(tmp_path):
     report = (tmp_path / "report.md").read_text()
     assert "total error E" in report and "## Paper 2's claims against our data" in report
     assert (tmp_path / "fig_error_disturbance.png").stat().st_size > 10000
+
+
+@pytest.mark.netns_only
+def test_guided_run_with_a_safety_reaction_is_invalid_and_fails_the_runner(tmp_path):
+    """A fault mid-run: the adaptive law's controller bounds the human wrench at 2 N, which the simulated
+    subject exceeds once the target speeds up, so the controller refuses the hand (WRENCH_BOUND) from then on.
+    That run is invalid, named with its reason, excluded from the statistics, and both run and report exit 1
+    unless --allow-invalid."""
+    cfgs = tmp_path / "configs"
+    cfgs.mkdir()
+    for law in ("off", "velocity", "adaptive"):
+        text = (ROOT / "firmware" / "app" / "configs" / f"paper2_{law}.toml").read_text()
+        if law == "adaptive":
+            text = text.replace("[guided]\n", "[guided]\nwrench_bound_N = 2.0\n", 1)
+        (cfgs / f"paper2_{law}.toml").write_text(text)
+    out = tmp_path / "out"
+    err = tool("varimp_tools.guided_experiment", "run", "--experiment", "field_nonrep", "--out", str(out),
+               "--subjects", "1", "--trials", "1", "--configs", str(cfgs), rc=1)
+    assert "invalid run s1_t1_adaptive: controller refused the human wrench (WRENCH_BOUND)" in err and "1 of 3 runs invalid" in err
+    assert "s1_t1_off" not in err and "s1_t1_velocity" not in err
+    err = tool("varimp_tools.guided_experiment", "report", "--out", str(out), rc=1)
+    assert "invalid run s1_t1_adaptive" in err
+    tool("varimp_tools.guided_experiment", "report", "--out", str(out), "--allow-invalid")
+    rows = {r["law"]: r for r in json.loads((out / "metrics.json").read_text())}
+    assert not rows["adaptive"]["valid"] and rows["off"]["valid"] and rows["velocity"]["valid"]
+    report = (out / "report.md").read_text()
+    assert "2 of 3 valid" in report and "## Invalid runs (excluded from every number below)" in report
+    assert "- s1_t1_adaptive: controller refused the human wrench" in report

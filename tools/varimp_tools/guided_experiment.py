@@ -25,8 +25,11 @@ import tomllib
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
+import tomli_w
 
+from varimp_tools import claims, guided_metrics, run_validity
 from varimp_tools.logged_run import RunFailed, run_logged
+from varimp_tools.run_log import LogError, read_run
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BIN = pathlib.Path(os.environ.get("VARIMP_BIN_DIR", ROOT / "build" / "bin"))
@@ -41,8 +44,6 @@ EXPERIMENTS = {
     "carving": ("carving.toml", ("off", "velocity", "adaptive"), False, None),
     "grinding": ("grinding.toml", ("off", "velocity", "ilc"), True, None),
 }
-# paper 2's end-of-iteration rule as the controller applies it (varimp_ctrl's [guided] defaults)
-ITERATION_SPEED_M_S, ITERATION_STILL_S = 0.01, 0.5
 LAW_NAMES = {"off": "control off", "velocity": "velocity-based", "adaptive": "impedance learning (adaptive)",
              "ilc": "impedance learning (iterative)"}
 
@@ -59,38 +60,34 @@ def subjects(n, seed):
              "pace": float(rng.uniform(0.9, 1.1))} for _ in range(n)]
 
 
-def scene_text(base, subject, trial_seed, level):
-    """The base scene resolved by the plant, with the subject's arm and pace and the trial's seed."""
-    p = subprocess.run([str(BIN / "varimp_plant"), "--scene", str(base), "--check"], capture_output=True, text=True)
+def resolved(program, flag, path):
+    """A scene (varimp_plant) or controller config (varimp_ctrl) as the program resolves it, as data."""
+    p = subprocess.run([str(BIN / program), flag, str(path), "--check"], capture_output=True, text=True)
     if p.returncode != 0:
         fail(p.stderr.strip())
-    s = tomllib.loads(p.stdout)
-    if s["human"]["source"] != "model":
-        fail(f"{base}: human.source must be \"model\" (the simulated subject)")
-    lines, table = [], None
-    period = s["human"]["period_s"] * subject["pace"]
-    duration = s["human"]["start_s"] + s["human"]["iterations"] * (period * 1.25 + s["human"]["pause_s"]) + 1.0
-    repl = {("human", "K_h_N_m"): subject["K_h_N_m"], ("human", "K_hv_Ns_m"): subject["K_hv_Ns_m"],
-            ("human", "period_s"): period, ("human", "seed"): trial_seed, ("scene", "duration_s"): duration}
+    return tomllib.loads(p.stdout)
+
+
+def subject_scene(s, subject, trial_seed, level):
+    """The resolved base scene with the subject's arm and pace, the trial's seed and the field level."""
+    s = json.loads(json.dumps(s))  # deep copy
+    h = s["human"]
+    if h["source"] != "model":
+        fail("the base scene's human.source must be \"model\" (the simulated subject)")
+    h["K_h_N_m"], h["K_hv_Ns_m"], h["seed"] = subject["K_h_N_m"], subject["K_hv_Ns_m"], trial_seed
+    h["period_s"] = h["period_s"] * subject["pace"]
+    s["scene"]["duration_s"] = h["start_s"] + h["iterations"] * (h["period_s"] * 1.25 + h["pause_s"]) + 1.0
     if level is not None:
-        repl[("field", "level")] = level
-    for line in p.stdout.splitlines():
-        if line.startswith("["):
-            table = line.strip()[1:-1]
-        elif "=" in line:
-            key = line.split("=")[0].strip()
-            if (table, key) in repl:
-                v = repl[(table, key)]
-                line = f"{key} = {v if isinstance(v, int) else repr(float(v))}"
-        lines.append(line)
-    return "\n".join(lines) + "\n"
+        s["field"]["level"] = level
+    return s
 
 
 def run_one(job, port):
+    """One logged run; a program that fails makes the run invalid, it does not stop the experiment."""
     try:
-        run_logged(f"udpmc:239.74.163.2:{port}", job["scene"], job["config"], job["log"])
+        job["plant"], job["ctrl"] = run_logged(f"udpmc:239.74.163.2:{port}", job["scene"], job["config"], job["log"])
     except RunFailed as e:
-        fail(f"{job['name']}: {e}")
+        job["run_error"] = str(e)
 
 
 def cmd_run(a):
@@ -98,20 +95,24 @@ def cmd_run(a):
         fail(f"--experiment must be one of {', '.join(EXPERIMENTS)}")
     base, laws, repetitive, levels = EXPERIMENTS[a.experiment]
     base = pathlib.Path(a.scene) if a.scene else SCENES / base
+    config_dir = pathlib.Path(a.configs) if a.configs else CONFIGS
     out = pathlib.Path(a.out)
     (out / "runs").mkdir(parents=True, exist_ok=True)
     subs = subjects(a.subjects, a.seed)
+    scene = resolved("varimp_plant", "--scene", base)
+    configs = {law: resolved("varimp_ctrl", "--config", config_dir / f"paper2_{law}.toml") for law in laws}
     jobs = []
     for level in levels or (None,):
         for si, sub in enumerate(subs):
             for trial in range(a.trials):
-                text = scene_text(base, sub, 1000 * si + trial + 1, level)
+                s = subject_scene(scene, sub, 1000 * si + trial + 1, level)
                 for law in laws:
                     name = f"{'' if level is None else f'L{level}_'}s{si + 1}_t{trial + 1}_{law}"
-                    scene = out / "runs" / f"{name}.scene.toml"
-                    scene.write_text(text)
+                    path = out / "runs" / f"{name}.scene.toml"
+                    path.write_text(tomli_w.dumps(s))
                     jobs.append({"name": name, "law": law, "subject": si + 1, "trial": trial + 1, "level": level,
-                                 "scene": str(scene), "config": str(CONFIGS / f"paper2_{law}.toml"),
+                                 "K_h_N_m": sub["K_h_N_m"], "passes": s["human"]["iterations"],
+                                 "scene": str(path), "config": str(config_dir / f"paper2_{law}.toml"),
                                  "log": {k: str(out / "runs" / f"{name}.{k}.lcmlog") for k in ("telemetry", "ground_truth")}})
     t0 = time.monotonic()
     done = [0]
@@ -133,63 +134,84 @@ def cmd_run(a):
     with ThreadPoolExecutor(max_workers=a.workers) as pool:
         list(pool.map(work, jobs))
     print()
+    for job in jobs:
+        tm, gt, at, _ = load(job) if "run_error" not in job else (None, None, None, None)
+        job.update(validity(job, tm, gt, at))
     plan = {"experiment": a.experiment, "repetitive": repetitive, "laws": list(laws), "levels": list(levels or []),
-            "subjects": subs, "trials": a.trials, "base_scene": str(base), "jobs": jobs, "wall_s": time.monotonic() - t0}
+            "subjects": subs, "trials": a.trials, "base_scene": str(base), "scene": scene, "configs": configs,
+            "jobs": jobs, "wall_s": time.monotonic() - t0}
     (out / "plan.json").write_text(json.dumps(plan, indent=2))
+    return invalid_exit(jobs, a.allow_invalid)
+
+
+def invalid_exit(rows, allow):
+    """Names every invalid run on stderr; 1 when there is one and invalid runs are not allowed."""
+    bad = [r for r in rows if not r["valid"]]
+    for r in bad:
+        print(f"guided_experiment: invalid run {r['name']}: {r['invalid_reason']}", file=sys.stderr)
+    if bad and not allow:
+        print(f"guided_experiment: {len(bad)} of {len(rows)} runs invalid (--allow-invalid to go on)", file=sys.stderr)
+        return 1
+    return 0
 
 
 # ---- analysis (from the logs) ----
 
-def read_run(job):
-    import lcm
-    sys.path.insert(0, str(ROOT / "build" / "gen" / "lcm" / "python"))
-    from varimp import ground_truth_t, telemetry_t
-    tm = [telemetry_t.decode(e.data) for e in lcm.EventLog(job["log"]["telemetry"], "r")]
-    gt = [ground_truth_t.decode(e.data) for e in lcm.EventLog(job["log"]["ground_truth"], "r")]
-    if not tm or not gt:
-        fail(f"{job['name']}: empty log")
-    by = {g.step: g for g in gt}
-    rows = [(m, by[m.plant_step]) for m in tm if m.plant_step in by]
-    return rows
+def load(job):
+    """The run's per-step arrays on the ground-truth steps the controller answered (varimp_tools.run_log)."""
+    try:
+        tm, gt, at = read_run(job["log"])
+    except LogError as e:
+        fail(f"{job['name']}: {e}")
+    ok = at >= 0
+    g = {k: v[at[ok]] for k, v in gt.items()}
+    t = {k: v[ok] for k, v in tm.items()}
+    return tm, gt, at, {"t": g["sim_time_s"], "passes": g["human_pass"], "moving": g["human_target_moving"] != 0,
+                        "x": g["O_p_TCP_m"] - g["O_p_task_origin_m"], "x_h": g["O_p_human_target_m"] - g["O_p_task_origin_m"],
+                        "f_h": g["O_W_human"][:, :3], "v": g["O_v_TCP"][:, :3],
+                        "d": np.where(np.any(g["O_W_disturbance"][:, :3] != 0, axis=1, keepdims=True),
+                                      g["O_W_disturbance"][:, :3], g["O_W_contact"][:, :3]),
+                        "u": t["O_u_N"], "d_hat": t["O_d_hat_N"], "iteration": t["iteration"]}
 
 
-def metrics(job, repetitive):
-    rows = read_run(job)
-    t = np.array([g.sim_time_s for _, g in rows])
+def validity(job, tm, gt, at):
+    """The run's validity (varimp_tools.run_validity), the task being the human's passes, all of them done."""
+    if "run_error" in job:
+        return {"valid": False, "invalid_reason": job["run_error"], "wrench_refused_steps": 0}
+    n = int(job["passes"])
+    done = int(gt["human_pass"][-1]) >= n
+    return run_validity.check(tm, gt, at, job.get("ctrl", {}), job.get("plant", {}),
+                              (done, f"the human's target ended in pass {int(gt['human_pass'][-1]) + 1} of {n}"))
+
+
+def metrics(job, repetitive, cfg):
+    """Validity, the paper's metrics (varimp_tools.guided_metrics) and the diagnostics behind the verdicts."""
+    tm, gt, at, L = load(job)
+    res = validity(job, tm, gt, at)
+    m, w = guided_metrics.run_metrics(L, repetitive)
+    res.update(m)
     dt = 1e-3
-    active = np.array([g.human_pass >= 0 for _, g in rows])
-    passes = np.array([g.human_pass for _, g in rows])
-    err = np.array([np.linalg.norm(np.subtract(g.O_p_TCP_m, g.O_p_human_target_m)) for _, g in rows])
-    power = np.array([abs(np.dot(g.O_W_human[:3], g.O_v_TCP[:3])) for _, g in rows])
-    d = np.array([g.O_W_disturbance[:3] if np.any(g.O_W_disturbance[:3]) else g.O_W_contact[:3] for _, g in rows])
-    d_hat = np.array([m.O_d_hat_N for m, _ in rows])
-    n_pass = int(passes.max()) if len(passes) else 0
-    last = passes == (n_pass - 1 if repetitive else 0)
-    f_h = np.array([g.O_W_human[:3] for _, g in rows])
-    v = np.array([g.O_v_TCP[:3] for _, g in rows])
-    sel = last if repetitive else active
-    fn, vn = np.linalg.norm(f_h[sel], axis=1), np.linalg.norm(v[sel], axis=1)
-    ok = (fn > 1e-9) & (vn > 1e-9)
-    res = {"E": float(np.sum(err[active]) * dt), "J": float(np.sum(power[sel]) * dt),
-           "f_h_mean_N": float(np.mean(fn)), "speed_mean_m_s": float(np.mean(vn)),
-           "cos_f_v_mean": float(np.mean(np.abs(np.sum(f_h[sel][ok] * v[sel][ok], axis=1)) / (fn[ok] * vn[ok]))) if np.any(ok) else 0.0,
-           "rms_err_mm": float(1e3 * np.sqrt(np.mean(err[active] ** 2))), "iterations_counted": int(rows[-1][0].iteration),
-           "duration_s": float(t[-1])}
+    P = list(guided_metrics.PLANE)
+    f_h, v, d, u, d_hat = (L[k][:, P] for k in ("f_h", "v", "d", "u", "d_hat"))
+    res["iterations_counted"] = int(L["iteration"][-1])
+    res["F_net_mean_N"] = float(np.mean(np.linalg.norm((d + u)[w], axis=1)))   # what the human must counter
+    res["d_mean_N"] = float(np.mean(np.linalg.norm(d[w], axis=1)))
+    res["K_h_N_m"] = float(job["K_h_N_m"])
     if repetitive:
-        res["E_first"] = float(np.sum(err[passes == 0]) * dt)
-        res["E_last"] = float(np.sum(err[passes == n_pass - 1]) * dt)
-        res["pass_s"] = [float(np.sum(passes == k) * dt) for k in range(n_pass)]
-        res["E_pass"] = [float(np.sum(err[passes == k]) * dt) for k in range(n_pass)]
-        slow = np.linalg.norm(v, axis=1) < ITERATION_SPEED_M_S
-        res["still_run_s"] = [longest_run(slow[passes == k]) * dt for k in range(n_pass)]
-    res.update(work_budget(f_h[sel], v[sel], d[sel], np.array([m.O_u_N for m, _ in rows])[sel], d_hat[sel], dt))
-    half = active & (t > t[active][0] + 0.5 * (t[active][-1] - t[active][0]))
-    if job["law"] in ("adaptive", "ilc") and np.sum(d[half] ** 2) > 0:
-        res["d_hat_rel_err"] = float(np.sqrt(np.sum((d_hat[half, :2] - d[half, :2]) ** 2) / np.sum(d[half, :2] ** 2)))
-        x = np.array([np.subtract(g.O_p_TCP_m, g.O_p_task_origin_m) for _, g in rows])
-        res["d_fit_rel_err"] = eq6_fit_residual(x[half, :2], v[half, :2], d[half, :2])
-        res["d_hat_lag_s"] = lag_s(d[half, :2], d_hat[half, :2], dt)
-    return res, (t, err, d[:, :2], d_hat[:, :2], passes)
+        slow = np.linalg.norm(L["v"], axis=1) < cfg["guided"]["iteration_speed_m_s"]
+        moved = [int(k) for k in np.unique(L["passes"][L["moving"] & (L["passes"] >= 0)])]
+        # the still spell after each pass but the last: from the end of its movement to the next one's start
+        res["still_run_s"] = [longest_run(slow[(L["passes"] == k) & ~guided_metrics.pass_window(L["passes"], L["moving"], k)]) * dt
+                              for k in moved[:-1]]
+    res.update(work_budget(f_h[w], v[w], d[w], u[w], d_hat[w], dt))
+    idx = np.flatnonzero(w)
+    first, second = idx[: len(idx) // 2], idx[len(idx) // 2:]
+    if job["law"] in ("adaptive", "ilc") and np.sum(d[second] ** 2) > 0:
+        rel = lambda i: float(np.sqrt(np.sum((d_hat[i] - d[i]) ** 2) / np.sum(d[i] ** 2)))
+        res["d_hat_rel_err_first"], res["d_hat_rel_err"] = rel(first), rel(second)
+        res["d_fit_rel_err"] = eq6_fit_residual(L["x"][second][:, P], v[second], d[second])
+        res["d_hat_lag_s"] = lag_s(d[second], d_hat[second], dt)
+    return res, (L["t"], np.linalg.norm((L["x"] - L["x_h"])[:, P], axis=1), d, d_hat, w)
 
 
 def longest_run(mask):
@@ -226,49 +248,125 @@ def lag_s(d, d_hat, dt, max_s=2.0):
     return float(10 * dt * int(np.argmax(scores))) if scores else 0.0
 
 
-def work_table(stat, laws, levels, explain):
-    """The report's work budget per law (and level, if there are levels), then effort_why's sentences if asked."""
+def values(rows, law, key, level=None, subject=None):
+    """key over the valid runs of a law (and level, subject)."""
+    return [r[key] for r in rows if r["valid"] and r["law"] == law and r["level"] == level and key in r
+            and (subject is None or r["subject"] == subject)]
+
+
+def mean(rows, law, key, level=None, subject=None):
+    v = values(rows, law, key, level, subject)
+    return float(np.mean(v)) if v else float("nan")
+
+
+def effort_why(rows, laws, L):
+    """Why learning's J is not the lowest, read off the work budget (mean over the valid trials)."""
+    learn, out = laws[-1], []
+    w = {law: {k: mean(rows, law, k, L) for k in ("J", "W_h_drive_J", "W_h_brake_J", "W_env_J", "W_law_J", "W_dhat_J",
+                                                   "d_hat_lag_s")} for law in laws}
+    for other in laws[:-1]:
+        if claims.compare(values(rows, learn, "J", L), values(rows, other, "J", L)) == claims.HOLDS:
+            continue
+        a, b = w[learn], w[other]
+        out.append(f"{LAW_NAMES[other]}: J {b['J']:.3f} J vs learning {a['J']:.3f} J. Work on the motion, {LAW_NAMES[other]} / "
+                   f"learning: environment {b['W_env_J']:+.3f} / {a['W_env_J']:+.3f} J, law {b['W_law_J']:+.3f} / {a['W_law_J']:+.3f} J "
+                   f"(of it learning's -d^ {a['W_dhat_J']:+.3f} J), human driving {b['W_h_drive_J']:.3f} / {a['W_h_drive_J']:.3f} J "
+                   f"and braking {b['W_h_brake_J']:.3f} / {a['W_h_brake_J']:.3f} J; J = |drive| + |brake|, so learning's "
+                   f"{a['J'] - b['J']:+.3f} J is {a['W_h_brake_J'] - b['W_h_brake_J']:+.3f} J of braking and "
+                   f"{a['W_h_drive_J'] - b['W_h_drive_J']:+.3f} J of driving"
+                   + (f"; d^ lags d by {a['d_hat_lag_s']:.2f} s" if np.isfinite(a["d_hat_lag_s"]) else ""))
+    return "; ".join(out)
+
+
+def error_why(rows, laws, L):
+    """Why learning's E is not the lowest: the net force of environment and law that the human's arm must
+    hold against (|d + u| in the plane), and the deflection it gives a K_h arm."""
+    learn, out = laws[-1], []
+    for other in laws[:-1]:
+        if claims.compare(values(rows, learn, "E", L), values(rows, other, "E", L)) == claims.HOLDS:
+            continue
+        f = {law: mean(rows, law, "F_net_mean_N", L) for law in (learn, other)}
+        K = mean(rows, learn, "K_h_N_m", L)
+        out.append(f"{LAW_NAMES[other]}: E {mean(rows, other, 'E', L):.4f} vs learning {mean(rows, learn, 'E', L):.4f} m s; "
+                   f"the net force of environment and law on the arm |d + u| averages {f[other]:.2f} N under {LAW_NAMES[other]} "
+                   f"and {f[learn]:.2f} N with learning (applied |d| {mean(rows, learn, 'd_mean_N', L):.2f} N), which a "
+                   f"{K:.0f} N/m arm yields to by {1e3 * f[other] / K:.1f} / {1e3 * f[learn] / K:.1f} mm; RMS error "
+                   f"{mean(rows, other, 'rms_err_mm', L):.1f} / {mean(rows, learn, 'rms_err_mm', L):.1f} mm")
+    return "; ".join(out)
+
+
+def fmt(rows, laws, key, L=None, f="{:.4f}"):
+    return ", ".join(f"{LAW_NAMES[l]} " + f.format(mean(rows, l, key, L)) for l in laws)
+
+
+def paper2_claims(rows, laws, levels, repetitive):
+    """Paper 2's claims on the valid runs' metrics (varimp_tools.claims), each with its numbers and, where it
+    does not hold, a reason from the data."""
+    learn, others = laws[-1], laws[:-1]
+    out = []
+
+    def lowest(key, L=None):
+        return claims.lowest(values(rows, learn, key, L), [values(rows, o, key, L) for o in others])
+
+    if levels:
+        for key, label, sel, why in (("J", "lower effort J than velocity-based and control off at every level", levels, effort_why),
+                                     ("E", "lower total error E than velocity-based and control off at L >= 3",
+                                      [L for L in levels if L >= 3], error_why)):
+            per = {L: lowest(key, L) for L in sel}
+            p = {law: [guided_metrics.improvement_percent(values(rows, "off", key, L), values(rows, law, key, L))[0]
+                       for L in sel] for law in others[1:] + [learn]}
+            nums = f"P_{'F' if key == 'J' else 'E'} learning " + ", ".join(f"L{L} {v:.0f}" for L, v in zip(sel, p[learn])) \
+                + " % vs velocity-based " + ", ".join(f"{v:.0f}" for v in p[others[-1]]) + " %; per level: " \
+                + ", ".join(f"L{L} {o}" for L, o in per.items())
+            reasons = [f"at L{L}: {why(rows, laws, L)}" for L, o in per.items() if o != claims.HOLDS]
+            out.append(claims.claim(f"impedance learning has {label}", claims.all_of(per.values()), nums, "; ".join(reasons)))
+        return out
+    out.append(claims.claim("impedance learning has the lowest total error E (eq. 29)", lowest("E"), fmt(rows, laws, "E") + " m s",
+                            error_why(rows, laws, None)))
+    out.append(claims.claim(f"impedance learning needs the least effort J (eq. {27 if repetitive else 25})", lowest("J"),
+                            fmt(rows, laws, "J") + " J", effort_why(rows, laws, None)))
+    if repetitive:
+        first, last = values(rows, learn, "E_first"), values(rows, learn, "E_last")
+        per_pass = [r["E_pass"] for r in rows if r["valid"] and r["law"] == learn]
+        n = min(len(p) for p in per_pass) if per_pass else 0
+        nums = (f"E per iteration {', '.join(f'{np.mean([p[k] for p in per_pass]):.4f}' for k in range(n))} m s; iterations "
+                f"counted {mean(rows, learn, 'iterations_counted'):.1f} of {n}")
+        still = [min(r["still_run_s"]) for r in rows if r["valid"] and r["law"] == learn and r["still_run_s"]]
+        thr = next((r["iteration_still_s"] for r in rows if r["valid"] and r["law"] == learn), float("nan"))
+        why = (f"the shortest still spell between passes is {min(still):.2f} s against the {thr} s iteration rule, so "
+               f"iterations ran together" if still and min(still) < thr else
+               f"learning's last-iteration E {np.mean(last):.4f} m s vs first {np.mean(first):.4f} m s")
+        out.append(claims.claim("with impedance learning the last iteration's error is below the first's",
+                                claims.compare(last, first), nums, why))
+    rel = values(rows, learn, "d_hat_rel_err")
+    if rel:
+        fit = mean(rows, learn, "d_fit_rel_err")
+        nums = (f"|d^ - d| / |d| {100 * mean(rows, learn, 'd_hat_rel_err_first'):.0f} % in the first half of the task "
+                f"window, {100 * np.mean(rel):.0f} % in the second")
+        why = (f"the best constant eq. 6 model d = K x + K_v x' + k_p fitted to the applied disturbance over the second half "
+               f"leaves {100 * fit:.0f} % of it unexplained, and d^ lags d by {mean(rows, learn, 'd_hat_lag_s'):.2f} s")
+        out.append(claims.claim("the learned disturbance approaches the applied one (error lower in the second half)",
+                                claims.compare(rel, values(rows, learn, "d_hat_rel_err_first")), nums, why))
+    return out
+
+
+def work_table(rows, laws, levels):
+    """The work budget on the arm's motion per law (and level) over the task window [J]."""
     lvl = levels != [None]
     keys = ("J", "W_h_drive_J", "W_h_brake_J", "W_env_J", "W_law_J", "W_dhat_J")
-    lines = ["", "## Why, from the data: work on the arm's motion [J] (mean over trials)", "",
+    lines = ["", "## Work on the arm's motion over the task window [J] (mean over valid trials)", "",
              "| " + ("level | " if lvl else "") + "law | J | human drives | human brakes | environment | law's u | of it -d^ |",
              "|---" * (7 + lvl) + "|"]
     for L in levels:
         for law in laws:
             lines.append("| " + (f"{L} | " if lvl else "") + f"{LAW_NAMES[law]} | "
-                         + " | ".join(f"{stat(law, k, L)[0]:+.3f}" for k in keys) + " |")
-    return lines + ([""] + effort_why(lambda law, key, L=None: stat(law, key, L), laws, levels) if explain else [])
+                         + " | ".join(f"{mean(rows, law, k, L):+.3f}" for k in keys) + " |")
+    return lines
 
 
-def effort_why(stat, laws, levels):
-    """Sentences that read the effort claim off the work budget, per level where learning loses to another law."""
-    learn, out = laws[-1], []
-    for L in levels:
-        J = {law: stat(law, "J", L)[0] for law in laws}
-        lower = [law for law in laws[:-1] if J[law] <= J[learn]]
-        if not lower:
-            continue
-        at = f"at level {L}" if L is not None else "here"
-        for other in lower:
-            env, drive = stat(other, "W_env_J", L)[0], stat(other, "W_h_drive_J", L)[0]
-            out.append(
-                f"- why J is not lowest {at} ({LAW_NAMES[other]} {J[other]:.3f} J vs learning {J[learn]:.3f} J): under "
-                f"{LAW_NAMES[other]} the environment does {env:+.3f} J of work on the motion"
-                + (" (it pushes the arm along: eq. 6's +K_v x' is negative damping, and a spring centred on the "
-                   "target circle does no work along it)" if env > 0 else "")
-                + f" and its law {stat(other, 'W_law_J', L)[0]:+.3f} J, so the human drives only {drive:.3f} J and brakes "
-                f"{stat(other, 'W_h_brake_J', L)[0]:.3f} J; with learning the law does {stat(learn, 'W_law_J', L)[0]:+.3f} J "
-                f"(of it the learned -d^ {stat(learn, 'W_dhat_J', L)[0]:+.3f} J, the assistive -K_e e' "
-                f"{stat(learn, 'W_law_J', L)[0] - stat(learn, 'W_dhat_J', L)[0]:+.3f} J; cancelling the environment "
-                f"would take {-stat(learn, 'W_env_J', L)[0]:+.3f} J) and the environment {stat(learn, 'W_env_J', L)[0]:+.3f} J, "
-                f"and the human drives {stat(learn, 'W_h_drive_J', L)[0]:.3f} J and brakes {stat(learn, 'W_h_brake_J', L)[0]:.3f} J. "
-                f"J = int |f_h' v| dt counts braking as effort: learning's extra "
-                f"{J[learn] - J[other]:.3f} J is braking ({stat(learn, 'W_h_brake_J', L)[0] - stat(other, 'W_h_brake_J', L)[0]:+.3f} J) "
-                f"and driving ({stat(learn, 'W_h_drive_J', L)[0] - drive:+.3f} J): the human holds back an arm the learned "
-                f"compensation pushes along its motion"
-                + (f" (d^ lags d by {stat(learn, 'd_hat_lag_s', L)[0]:.2f} s: a late estimate of a force that turns with "
-                   "the hand has a component along the motion)" if stat(learn, 'd_hat_lag_s', L)[0] > 0 else ""))
-    return out
+def mean_std(rows, law, key, L=None):
+    v = values(rows, law, key, L)
+    return (float(np.mean(v)), float(np.std(v))) if v else (float("nan"), float("nan"))
 
 
 def cmd_report(a):
@@ -280,37 +378,47 @@ def cmd_report(a):
     learn = laws[-1]
     rows, series = [], {}
     for job in plan["jobs"]:
-        m, s = metrics(job, rep)
-        rows.append({**{k: job[k] for k in ("law", "subject", "trial", "level")}, **m})
-        series.setdefault((job["level"], job["law"]), s)  # the first subject's first trial, for the figures
+        if "run_error" in job:
+            rows.append({**{k: job[k] for k in ("name", "law", "subject", "trial", "level")}, **validity(job, None, None, None)})
+            continue
+        cfg = plan["configs"][job["law"]]
+        m, s = metrics(job, rep, cfg)
+        rows.append({**{k: job[k] for k in ("name", "law", "subject", "trial", "level")}, **m,
+                     "iteration_still_s": cfg["guided"]["iteration_still_s"]})
+        if m["valid"]:
+            series.setdefault((job["level"], job["law"]), s)  # the first valid run of each, for the figures
     (out / "metrics.json").write_text(json.dumps(rows, indent=2))
-
-    def stat(law, key, level=None, subject=None):
-        v = [r[key] for r in rows if r["law"] == law and r["level"] == level and key in r and (subject is None or r["subject"] == subject)]
-        return (float(np.mean(v)), float(np.std(v))) if v else (float("nan"), float("nan"))
-
+    invalid = [r for r in rows if not r["valid"]]
     lines = [f"# Paper 2, {plan['experiment']}: simulated subjects on the simulated Panda", "",
              f"Base scene {pathlib.Path(plan['base_scene']).name}; {len(plan['subjects'])} subjects x {plan['trials']} trials; "
-             f"laws: {', '.join(LAW_NAMES[l] for l in laws)}. E = int |x - x_h| dt (eq. 29), J = int |f_h' v| dt "
-             f"({'eq. 27, last iteration' if rep else 'eq. 25'}). Mean +- std over all subjects and trials.", ""]
+             f"laws: {', '.join(LAW_NAMES[l] for l in laws)}. E = int ||x - x_h|| dt (eq. 29) and J = int |f_h' v| dt "
+             f"({'eq. 27' if rep else 'eq. 25'}) over the task window ({'the last iteration' if rep else 'the pass'}: from "
+             f"the target's first to its last moving step) in the task plane (x, y: paper 2's n = 2); E_3d / J_3d: the same "
+             f"window in 3-D. P_E, P_F (eqs. 30-31): ratio of the means over trials. Mean +- std over the valid runs: "
+             f"{len(rows) - len(invalid)} of {len(rows)} valid.", ""]
+    if invalid:
+        lines += ["## Invalid runs (excluded from every number below)", ""] + \
+                 [f"- {r['name']}: {r['invalid_reason']}" for r in invalid] + [""]
     levels = plan["levels"] or [None]
     figs = []
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     if plan["levels"]:
-        lines += ["| level | P_E velocity [%] | P_E learning [%] | P_F velocity [%] | P_F learning [%] |", "|---|---|---|---|---|"]
+        lines += ["| level | P_E velocity [%] | P_E learning [%] | P_F velocity [%] | P_F learning [%] |"
+                  " P_E / P_F learning, paired per trial [%] |", "|---|---|---|---|---|---|"]
         pe, pf = {l: [] for l in laws[1:]}, {l: [] for l in laws[1:]}
         for L in levels:
-            E_N, J_N = stat("off", "E", L)[0], stat("off", "J", L)[0]
             for law in laws[1:]:
-                pe[law].append(100 * (E_N - stat(law, "E", L)[0]) / E_N)
-                pf[law].append(100 * (J_N - stat(law, "J", L)[0]) / J_N)
-            lines.append(f"| {L} | {pe[laws[1]][-1]:.1f} | {pe[learn][-1]:.1f} | {pf[laws[1]][-1]:.1f} | {pf[learn][-1]:.1f} |")
+                pe[law].append(guided_metrics.improvement_percent(values(rows, "off", "E", L), values(rows, law, "E", L)))
+                pf[law].append(guided_metrics.improvement_percent(values(rows, "off", "J", L), values(rows, law, "J", L)))
+            lines.append(f"| {L} | {pe[laws[1]][-1][0]:.1f} | {pe[learn][-1][0]:.1f} | {pf[laws[1]][-1][0]:.1f} | "
+                         f"{pf[learn][-1][0]:.1f} | {pe[learn][-1][1]:.1f} +- {pe[learn][-1][2]:.1f} / "
+                         f"{pf[learn][-1][1]:.1f} +- {pf[learn][-1][2]:.1f} |")
         fig, ax = plt.subplots(1, 2, figsize=(10, 4))
         for law in laws[1:]:
-            ax[0].plot(levels, pe[law], "o-", label=LAW_NAMES[law])
-            ax[1].plot(levels, pf[law], "o-", label=LAW_NAMES[law])
+            ax[0].plot(levels, [p[0] for p in pe[law]], "o-", label=LAW_NAMES[law])
+            ax[1].plot(levels, [p[0] for p in pf[law]], "o-", label=LAW_NAMES[law])
         ax[0].set_ylabel("P_E [%] (eq. 30)")
         ax[1].set_ylabel("P_F [%] (eq. 31)")
         for x in ax:
@@ -321,96 +429,78 @@ def cmd_report(a):
         fig.savefig(out / "fig6_levels.png", dpi=110)
         plt.close(fig)
         figs.append("fig6_levels.png")
-        lines += ["", "## Paper 2's claims against our data", ""]
-        better_J = all(pf[learn][i] > pf[laws[1]][i] and pf[learn][i] > 0 for i in range(len(levels)))
-        better_E = all(pe[learn][i] > pe[laws[1]][i] and pe[learn][i] > 0 for i, L in enumerate(levels) if L >= 3)
-        lines.append(f"- {'holds' if better_J else 'does NOT hold'}: impedance learning has lower effort J than velocity-based "
-                     f"and control off at every level (P_F learning {', '.join(f'{v:.0f}' for v in pf[learn])} % vs velocity "
-                     f"{', '.join(f'{v:.0f}' for v in pf[laws[1]])} %)")
-        lines.append(f"- {'holds' if better_E else 'does NOT hold'}: lower total error E at L >= 3 (P_E learning "
-                     f"{', '.join(f'{v:.0f}' for v in pe[learn])} % vs velocity {', '.join(f'{v:.0f}' for v in pe[laws[1]])} %)")
         if rep:
-            counted = [stat(learn, "iterations_counted", L)[0] for L in levels]
-            still = [np.mean([min(r["still_run_s"][:-1] or [0.0]) for r in rows if r["law"] == learn and r["level"] == L]) for L in levels]
-            n_pass = len(next(r for r in rows if r["law"] == learn)["pass_s"])
-            lines.append(f"- iterations counted by paper 2's rule with impedance learning (mean over trials, of {n_pass} passes): "
-                         + ", ".join(f"L{L} {c:.1f}" for L, c in zip(levels, counted))
-                         + f"; shortest still spell between passes (speed below {ITERATION_SPEED_M_S} m/s): "
-                         + ", ".join(f"L{L} {x:.2f} s" for L, x in zip(levels, still))
-                         + f". The rule needs {ITERATION_STILL_S} s: where the field keeps the held arm moving between passes, "
-                         "the passes run together as one iteration and eq. 21 learns along its one long path")
-        lines += work_table(stat, laws, levels, explain=not better_J)
+            lines += ["", "Iterations counted by paper 2's rule with impedance learning (mean over trials): "
+                      + ", ".join(f"L{L} {mean(rows, learn, 'iterations_counted', L):.1f}" for L in levels)
+                      + f" of {plan['scene']['human']['iterations']} passes; shortest still spell between passes: "
+                      + ", ".join(f"L{L} {np.min([min(r['still_run_s']) for r in rows if r['valid'] and r['law'] == learn and r['level'] == L and r['still_run_s']] or [np.nan]):.2f} s"
+                                  for L in levels)]
     else:
         lines += ["| | " + " | ".join(LAW_NAMES[l] for l in laws) + " |", "|---|" + "---|" * len(laws)]
-        for key, label in (("E", "total error E [m s]"), ("J", "effort J [J]"), ("rms_err_mm", "RMS tracking error [mm]")):
-            lines.append(f"| {label} | " + " | ".join("%.4f +- %.4f" % stat(l, key) for l in laws) + " |")
+        for key, label in (("E", "total error E [m s]"), ("J", "effort J [J]"), ("E_3d", "E_3d, 3-D [m s]"), ("J_3d", "J_3d, 3-D [J]"),
+                           ("rms_err_mm", "RMS tracking error [mm]"), ("window_s", "task window [s]")):
+            lines.append(f"| {label} | " + " | ".join("%.4f +- %.4f" % mean_std(rows, l, key) for l in laws) + " |")
         if rep:
             lines.append("| E first / last iteration [m s] | " + " | ".join(
-                "%.4f / %.4f" % (stat(l, "E_first")[0], stat(l, "E_last")[0]) for l in laws) + " |")
+                "%.4f / %.4f" % (mean(rows, l, "E_first"), mean(rows, l, "E_last")) for l in laws) + " |")
         lines.append("| learned-disturbance error (second half) | " + " | ".join(
-            ("%.0f %% +- %.0f %%" % tuple(100 * np.array(stat(l, "d_hat_rel_err")))) if l in ("adaptive", "ilc") else "-" for l in laws) + " |")
+            ("%.0f %% +- %.0f %%" % tuple(100 * np.array(mean_std(rows, l, "d_hat_rel_err")))) if l in ("adaptive", "ilc") else "-" for l in laws) + " |")
+        for law in laws[1:]:
+            pe = guided_metrics.improvement_percent(values(rows, "off", "E"), values(rows, law, "E"))
+            pf = guided_metrics.improvement_percent(values(rows, "off", "J"), values(rows, law, "J"))
+            lines.append(f"| P_E / P_F, {LAW_NAMES[law]} [%] | " + " | ".join(
+                (f"{pe[0]:.1f} / {pf[0]:.1f} (paired {pe[1]:.1f} +- {pe[2]:.1f} / {pf[1]:.1f} +- {pf[2]:.1f})" if l == law else "-")
+                for l in laws) + " |")
         lines += ["", "Per subject (mean over trials): E [m s] / J [J]", "", "| subject | " + " | ".join(laws) + " |", "|---|" + "---|" * len(laws)]
         for si in range(1, len(plan["subjects"]) + 1):
-            lines.append(f"| {si} | " + " | ".join("%.4f / %.4f" % (stat(l, "E", None, si)[0], stat(l, "J", None, si)[0]) for l in laws) + " |")
-        lines += ["", "## Paper 2's claims against our data", ""]
-        E = {l: stat(l, "E")[0] for l in laws}
-        J = {l: stat(l, "J")[0] for l in laws}
-        lines.append(f"- {'holds' if E[learn] < min(E[l] for l in laws[:-1]) else 'does NOT hold'}: impedance learning has the lowest "
-                     f"total error E ({', '.join(f'{LAW_NAMES[l]} {E[l]:.4f}' for l in laws)})")
-        j_holds = J[learn] < min(J[l] for l in laws[:-1])
-        lines.append(f"- {'holds' if j_holds else 'does NOT hold'}: impedance learning needs the "
-                     f"least effort J ({', '.join(f'{LAW_NAMES[l]} {J[l]:.4f}' for l in laws)})")
-        if rep:
-            ok = stat(learn, "E_last")[0] < stat(learn, "E_first")[0]
-            lens = [r["pass_s"] for r in rows if r["law"] == learn][0]
-            lines.append(f"- {'holds' if ok else 'does NOT hold'}: the last iteration's error is below the first's with impedance "
-                         f"learning ({stat(learn, 'E_first')[0]:.4f} -> {stat(learn, 'E_last')[0]:.4f} m s; iterations of "
-                         f"{', '.join(f'{x:.2f}' for x in lens)} s in the first trial; E per iteration "
-                         + ", ".join(f"{np.mean([r['E_pass'][k] for r in rows if r['law'] == learn and len(r['E_pass']) > k]):.4f}"
-                                     for k in range(len(lens))) + " m s, mean over trials)")
-        if "d_hat_rel_err" in next((r for r in rows if r["law"] == learn), {}):
-            lines.append(f"- learned against actual disturbance: relative error {100 * stat(learn, 'd_hat_rel_err')[0]:.0f} % "
-                         f"+- {100 * stat(learn, 'd_hat_rel_err')[1]:.0f} % over the second half of each trial; the best constant "
-                         f"eq. 6 model fitted to the applied disturbance over the same window leaves "
-                         f"{100 * stat(learn, 'd_fit_rel_err')[0]:.0f} % (what no constant K, K_v, k_p can learn: "
-                         f"{'position-periodic field, learned per place by the ILC' if rep and plan['experiment'].startswith('field') else 'contact friction changing sign with the motion, tool vibration, roughness' if plan['experiment'] in ('carving', 'grinding') else 'none: the field is eq. 6'}); "
-                         f"d^ lags d by {stat(learn, 'd_hat_lag_s')[0]:.2f} s")
-        lines += work_table(stat, laws, [None], explain=not j_holds)
-        fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
-        for law in laws:
-            t, err, d, d_hat, _ = series[(None, law)]
-            ax[0].plot(t, 1e3 * err, label=LAW_NAMES[law])
-        t, err, d, d_hat, _ = series[(None, learn)]
-        ax[1].plot(t, d[:, 0], "k-", lw=1, label="applied d_x")
-        ax[1].plot(t, d_hat[:, 0], "r-", lw=1, label="learned d_x")
-        ax[1].plot(t, d[:, 1], "k--", lw=1, label="applied d_y")
-        ax[1].plot(t, d_hat[:, 1], "r--", lw=1, label="learned d_y")
-        ax[0].set_ylabel("|x - x_h| [mm]")
-        ax[1].set_ylabel("disturbance [N]")
-        ax[1].set_xlabel("time [s]")
-        ax[0].legend(fontsize=8)
-        ax[1].legend(fontsize=8, ncol=2)
-        fig.suptitle(f"Paper 2 ({plan['experiment']}): tracking error, and learned vs applied disturbance (subject 1, trial 1)")
-        fig.tight_layout()
-        fig.savefig(out / "fig_error_disturbance.png", dpi=110)
-        plt.close(fig)
-        fig, ax = plt.subplots(figsize=(8, 4))
-        x = np.arange(1, len(plan["subjects"]) + 1)
-        for i, law in enumerate(laws):
-            ax.bar(x + 0.25 * (i - 1), [stat(law, "E", None, s)[0] for s in x], 0.25, label=LAW_NAMES[law])
-        ax.set_xlabel("subject")
-        ax.set_ylabel("E [m s]")
-        ax.legend(fontsize=8)
-        ax.set_title("Paper 2, Figs. 7 / 11: total error per subject")
-        fig.tight_layout()
-        fig.savefig(out / "fig_subjects.png", dpi=110)
-        plt.close(fig)
-        figs += ["fig_error_disturbance.png", "fig_subjects.png"]
+            lines.append(f"| {si} | " + " | ".join("%.4f / %.4f" % (mean(rows, l, "E", None, si), mean(rows, l, "J", None, si)) for l in laws) + " |")
+    lines += ["", "## Paper 2's claims against our data", ""]
+    lines += [claims.render(c) for c in paper2_claims(rows, laws, plan["levels"], rep)]
+    lines += work_table(rows, laws, levels)
+    if not plan["levels"] and (None, learn) in series:
+        figs += figures(out, plan, rows, series, laws)
     lines += ["", "Figures: " + ", ".join(figs) + f". Logs: runs/*.lcmlog ({len(plan['jobs'])} runs, {plan['wall_s']:.0f} s).", ""]
     (out / "report.md").write_text("\n".join(lines))
     print("\n".join(l for l in lines if l.startswith("|") or l.startswith("- ")))
     print(f"guided_experiment: report in {out / 'report.md'}")
-    return 0
+    return invalid_exit(rows, a.allow_invalid)
+
+
+def figures(out, plan, rows, series, laws):
+    import matplotlib.pyplot as plt
+    learn = laws[-1]
+    fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    for law in laws:
+        if (None, law) in series:
+            t, err, d, d_hat, w = series[(None, law)]
+            ax[0].plot(t, 1e3 * err, label=LAW_NAMES[law])
+    t, err, d, d_hat, w = series[(None, learn)]
+    ax[0].axvspan(t[w][0], t[w][-1], color="0.9", label="task window")
+    ax[1].plot(t, d[:, 0], "k-", lw=1, label="applied d_x")
+    ax[1].plot(t, d_hat[:, 0], "r-", lw=1, label="learned d_x")
+    ax[1].plot(t, d[:, 1], "k--", lw=1, label="applied d_y")
+    ax[1].plot(t, d_hat[:, 1], "r--", lw=1, label="learned d_y")
+    ax[0].set_ylabel("|x - x_h| in the plane [mm]")
+    ax[1].set_ylabel("disturbance [N]")
+    ax[1].set_xlabel("time [s]")
+    ax[0].legend(fontsize=8)
+    ax[1].legend(fontsize=8, ncol=2)
+    fig.suptitle(f"Paper 2 ({plan['experiment']}): tracking error, and learned vs applied disturbance (first valid run)")
+    fig.tight_layout()
+    fig.savefig(out / "fig_error_disturbance.png", dpi=110)
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(8, 4))
+    x = np.arange(1, len(plan["subjects"]) + 1)
+    for i, law in enumerate(laws):
+        ax.bar(x + 0.25 * (i - 1), [mean(rows, law, "E", None, s) for s in x], 0.25, label=LAW_NAMES[law])
+    ax.set_xlabel("subject")
+    ax.set_ylabel("E [m s]")
+    ax.legend(fontsize=8)
+    ax.set_title("Paper 2, Figs. 7 / 11: total error per subject")
+    fig.tight_layout()
+    fig.savefig(out / "fig_subjects.png", dpi=110)
+    plt.close(fig)
+    return ["fig_error_disturbance.png", "fig_subjects.png"]
 
 
 def main(argv=None):
@@ -424,14 +514,17 @@ def main(argv=None):
     r.add_argument("--trials", type=int, default=5, help="trials per subject (default: %(default)s)")
     r.add_argument("--seed", type=int, default=1, help="seed of the subjects (default: %(default)s)")
     r.add_argument("--workers", type=int, default=2, help="runs in parallel (default: %(default)s)")
+    r.add_argument("--configs", help="folder of the controller configs paper2_<law>.toml (default: %(default)s)")
     p = sub.add_parser("report", help="tables and figures from the logs")
     p.add_argument("--out", required=True)
+    for x in (r, p):
+        x.add_argument("--allow-invalid", action="store_true",
+                       help="exit 0 even when runs are invalid (they are still excluded and listed)")
     a = ap.parse_args(argv)
     if a.cmd == "run":
         if not (1 <= a.subjects <= 50 and 1 <= a.trials <= 50 and 1 <= a.workers <= 8):
             fail("--subjects and --trials in [1, 50], --workers in [1, 8]")
-        cmd_run(a)
-        return 0
+        return cmd_run(a)
     return cmd_report(a)
 
 

@@ -1,0 +1,77 @@
+"""Verdicts (tools/varimp_tools/claims.py and paper 2's claims in guided_experiment.py) on synthetic metrics:
+each claim's three outcomes, holds, does not hold and no measurable difference, and a reason built from the
+numbers where it does not hold."""
+import numpy as np
+
+from varimp_tools import claims
+from varimp_tools.guided_experiment import paper2_claims
+
+
+def test_compare_three_outcomes():
+    assert claims.compare(1.0, 2.0) == claims.HOLDS
+    assert claims.compare(2.0, 1.0) == claims.FAILS
+    assert claims.compare(1.0, 1.01) == claims.NO_DIFF          # within 2 %
+    # with trials: a 10 % lower mean inside a spread of +-30 % cannot be told apart
+    a, b = [0.6, 1.2, 0.9, 0.9], [1.3, 0.7, 1.0, 1.0]
+    assert claims.compare(a, b) == claims.NO_DIFF
+    assert claims.compare([0.89, 0.9, 0.91], [0.99, 1.0, 1.01]) == claims.HOLDS
+    assert claims.compare(float("nan"), 1.0) == claims.NO_DIFF
+
+
+def test_lowest_highest_and_all_of():
+    assert claims.lowest(1.0, [2.0, 3.0]) == claims.HOLDS
+    assert claims.lowest(1.0, [2.0, 0.5]) == claims.FAILS
+    assert claims.lowest(1.0, [2.0, 1.005]) == claims.NO_DIFF
+    assert claims.highest(3.0, [2.0, 1.0]) == claims.HOLDS and claims.highest(1.0, [2.0]) == claims.FAILS
+    assert claims.all_of([claims.HOLDS, claims.NO_DIFF]) == claims.NO_DIFF
+    assert claims.all_of([claims.NO_DIFF, claims.FAILS]) == claims.FAILS
+    assert claims.all_of([claims.HOLDS, claims.HOLDS]) == claims.HOLDS
+
+
+def row(law, E, J, trial, level=None, **kw):
+    r = {"valid": True, "law": law, "level": level, "subject": 1, "trial": trial, "E": E, "J": J, "K_h_N_m": 300.0,
+         "F_net_mean_N": {"off": 3.0, "velocity": 4.0, "adaptive": 1.5, "ilc": 1.5}[law], "d_mean_N": 3.0, "rms_err_mm": 10 * E,
+         "W_h_drive_J": J, "W_h_brake_J": 0.0, "W_env_J": 0.1, "W_law_J": 0.0, "W_dhat_J": 0.0, "d_hat_lag_s": 0.1}
+    r.update(kw)
+    return r
+
+
+def rows_of(E, J, trials=3, level=None, spread=0.0):
+    return [row(law, E[law] * (1 + spread * (t - 1)), J[law] * (1 + spread * (t - 1)), t, level)
+            for law in E for t in range(trials)]
+
+
+LAWS = ["off", "velocity", "adaptive"]
+
+
+def test_paper2_claims_hold_fail_and_no_difference():
+    holds = paper2_claims(rows_of({"off": 0.08, "velocity": 0.1, "adaptive": 0.03}, {"off": 0.2, "velocity": 0.3, "adaptive": 0.1}),
+                          LAWS, [], False)
+    assert [c["verdict"] for c in holds] == [claims.HOLDS, claims.HOLDS] and all(c["why"] == "" for c in holds)
+    fails = paper2_claims(rows_of({"off": 0.08, "velocity": 0.1, "adaptive": 0.03}, {"off": 0.15, "velocity": 0.3, "adaptive": 0.3}),
+                          LAWS, [], False)
+    assert fails[1]["verdict"] == claims.FAILS
+    # the reason reads the work budget off the rows: J and the human's driving for both laws
+    assert "control off: J 0.150 J vs learning 0.300 J" in fails[1]["why"] and "human driving 0.150 / 0.300 J" in fails[1]["why"]
+    same = paper2_claims(rows_of({"off": 0.08, "velocity": 0.1, "adaptive": 0.0795}, {"off": 0.2, "velocity": 0.3, "adaptive": 0.1}),
+                         LAWS, [], False)
+    assert same[0]["verdict"] == claims.NO_DIFF
+    assert "|d + u| averages 3.00 N under control off and 1.50 N with learning" in same[0]["why"]
+    assert "yields to by 10.0 / 5.0 mm" in same[0]["why"]
+
+
+def test_invalid_runs_do_not_count():
+    rows = rows_of({"off": 0.08, "velocity": 0.1, "adaptive": 0.03}, {"off": 0.2, "velocity": 0.3, "adaptive": 0.1})
+    rows.append(row("adaptive", 5.0, 5.0, 9, valid=False))
+    assert [c["verdict"] for c in paper2_claims(rows, LAWS, [], False)] == [claims.HOLDS, claims.HOLDS]
+
+
+def test_level_claims_need_every_level():
+    rows = []
+    for L in (1, 2, 3, 4, 5):
+        J_learn = 0.1 if L != 2 else 0.4   # learning loses at level 2
+        rows += rows_of({"off": 0.08, "velocity": 0.1, "adaptive": 0.03}, {"off": 0.2, "velocity": 0.3, "adaptive": J_learn}, level=L)
+    c = paper2_claims(rows, LAWS, [1, 2, 3, 4, 5], False)
+    assert c[0]["verdict"] == claims.FAILS and c[0]["why"].startswith("at L2: ") and "at L1" not in c[0]["why"]
+    assert "P_F learning L1 50, L2 -100, L3 50" in c[0]["numbers"]
+    assert c[1]["verdict"] == claims.HOLDS

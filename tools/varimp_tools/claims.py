@@ -1,0 +1,64 @@
+"""Verdicts on the papers' claims, as pure functions of the metrics, so a test can hold each to account.
+
+Every comparison has three outcomes: it holds, it does not hold, or the data shows no measurable
+difference. A difference is measurable when it exceeds both a relative tolerance of the larger value
+(REL_TOL: the run-to-run repeatability of a deterministic lock-step run is far finer; 2 % is what a reader
+of the paper's bar plots could tell apart) and, where there are repeated trials, twice the standard error
+of the difference of the means (Welch's, independent samples)."""
+import math
+
+import numpy as np
+
+HOLDS, FAILS, NO_DIFF = "holds", "does NOT hold", "no measurable difference"
+REL_TOL = 0.02
+
+
+def _mean_se(v):
+    v = np.atleast_1d(np.asarray(v, float))
+    se = float(np.std(v, ddof=1) / math.sqrt(len(v))) if len(v) > 1 else 0.0
+    return float(np.mean(v)), se
+
+
+def compare(a, b, rel_tol=REL_TOL):
+    """Is a lower than b? a, b: a value or the values over trials. HOLDS (a measurably lower), FAILS
+    (measurably higher) or NO_DIFF."""
+    (ma, sa), (mb, sb) = _mean_se(a), _mean_se(b)
+    if not (math.isfinite(ma) and math.isfinite(mb)):
+        return NO_DIFF
+    diff = mb - ma
+    bound = max(rel_tol * max(abs(ma), abs(mb)), 2.0 * math.hypot(sa, sb))
+    if abs(diff) <= bound:
+        return NO_DIFF
+    return HOLDS if diff > 0 else FAILS
+
+
+def lowest(a, others, rel_tol=REL_TOL):
+    """a lower than each of others: FAILS if any other is measurably lower, else NO_DIFF if any pair cannot
+    be told apart, else HOLDS."""
+    outcomes = [compare(a, o, rel_tol) for o in others]
+    if FAILS in outcomes:
+        return FAILS
+    return NO_DIFF if NO_DIFF in outcomes else HOLDS
+
+
+def highest(a, others, rel_tol=REL_TOL):
+    """a higher than each of others (lowest of the negated values)."""
+    return lowest(-np.asarray(a, float), [-np.asarray(o, float) for o in others], rel_tol)
+
+
+def all_of(outcomes):
+    """Combined verdict of several comparisons that must all hold."""
+    outcomes = list(outcomes)
+    if FAILS in outcomes:
+        return FAILS
+    return NO_DIFF if NO_DIFF in outcomes else HOLDS
+
+
+def claim(text, outcome, numbers, why=""):
+    """One claim's record: the paper's statement, the verdict, the numbers it rests on and, where it does
+    not hold, why (built by the caller from the run's data)."""
+    return {"claim": text, "verdict": outcome, "numbers": numbers, "why": why if outcome != HOLDS else ""}
+
+
+def render(c):
+    return f"- {c['verdict']}: {c['claim']} ({c['numbers']})" + (f". Why: {c['why']}" if c["why"] else "")

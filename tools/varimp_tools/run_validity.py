@@ -1,0 +1,81 @@
+"""Whether a logged run counts: a run that ended in a safety reaction, or did not finish its task, is no
+measurement of a paper's law. Pure functions of the run's arrays (varimp_tools.run_log) and the programs'
+JSON summaries, so the tests can make any run invalid by hand.
+
+A run is invalid when
+- the controller latched a fault (firmware/common/vi_faults.h; TANK_DEPLETED is a per-step status of the
+  tank, reported by the door claims, not a fault of the run);
+- the controller refused the human's wrench (WRENCH_BOUND) in any step: it then did not follow the hand;
+- the controller refused joint states (bad frames or states the Panda cannot be in) or missed its
+  deadline, by its summary;
+- the plant braked (its watchdog or an E-stop) or latched a fault, by its summary or its ground truth;
+- the controller stopped answering before the plant stopped (the telemetry ends early);
+- the task did not finish (the runner's own test: the human's last pass, the door's target angle).
+"""
+import numpy as np
+
+FAULTS = {0: "NONFINITE_COMMAND", 1: "LAW_INPUT", 2: "STATE_STALE", 3: "STATE_INVALID", 4: "WRENCH_BOUND",
+          5: "TANK_DEPLETED", 6: "DEADLINE", 7: "PLANT_BRAKED"}
+STATUS_ONLY = 1 << 5           # TANK_DEPLETED: the tank's per-step cut, not a fault of the run
+WRENCH_BOUND = 1 << 4
+PLANT_STATES = {0: "init", 1: "running", 2: "braking", 3: "fault"}
+# The Panda's rated joint speeds [rad/s] (FCI limits, as firmware/robot/panda_limits.c and the URDF)
+DQ_MAX_RAD_S = np.array([2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61])
+
+
+def fault_names(bits):
+    return [name for b, name in FAULTS.items() if int(bits) & (1 << b)]
+
+
+def joint_at(gt, row):
+    """The joint nearest its rated speed at ground-truth row `row`, as text."""
+    ratio = np.abs(gt["dq_rad_s"][row]) / DQ_MAX_RAD_S
+    j = int(np.argmax(ratio))
+    return (f"joint {j + 1} at {gt['dq_rad_s'][row][j]:+.2f} rad/s ({ratio[j]:.2f} x rated), "
+            f"q {gt['q_rad'][row][j]:+.3f} rad")
+
+
+def check(tm, gt, at, ctrl, plant, finished=(True, "")):
+    """{"valid": bool, "invalid_reason": str | None, ...counts}. finished: (task done, what was not done)."""
+    reasons = []
+    bits = tm["fault_bits"].astype(np.int64)
+    latched = bits & ~STATUS_ONLY & ~WRENCH_BOUND
+    if np.any(latched):
+        i = int(np.flatnonzero(latched)[0])
+        step = int(tm["plant_step"][i])
+        row = at[i] if at[i] >= 0 else int(np.searchsorted(gt["step"], step).clip(0, len(gt["step"]) - 1))
+        reasons.append(f"controller latched {'+'.join(fault_names(latched[i]))} at plant step {step} "
+                       f"({joint_at(gt, row)})")
+    refused = int(np.sum((bits & WRENCH_BOUND) != 0))
+    if refused:
+        i = int(np.flatnonzero(bits & WRENCH_BOUND)[0])
+        f = np.linalg.norm(tm["O_F_human_N"], axis=1)
+        reasons.append(f"controller refused the human wrench (WRENCH_BOUND) in {refused} steps from plant step "
+                       f"{int(tm['plant_step'][i])} (largest |f_h| {f.max():.1f} N)")
+    summary_faults = int(ctrl.get("faults", 0)) & ~STATUS_ONLY & ~WRENCH_BOUND
+    if summary_faults and not np.any(latched):
+        reasons.append(f"controller latched {'+'.join(fault_names(summary_faults))} (summary)")
+    for key, what in (("rejected", "CAN frames rejected"), ("implausible_states", "implausible joint states refused"),
+                      ("overruns", "deadline misses")):
+        if int(ctrl.get(key, 0)) > 0:
+            reasons.append(f"controller: {int(ctrl[key])} {what}")
+    if int(plant.get("brake_step", -1)) >= 0:
+        k = int(plant["brake_step"])
+        rows = np.flatnonzero(gt["step"] == k)
+        reasons.append(f"plant braked at step {k}" + (f" ({joint_at(gt, int(rows[0]))})" if len(rows) else ""))
+    bad_state = np.isin(gt["plant_state"], (2, 3))
+    if np.any(bad_state) and int(plant.get("brake_step", -1)) < 0:
+        i = int(np.flatnonzero(bad_state)[0])
+        reasons.append(f"plant {PLANT_STATES[int(gt['plant_state'][i])]} at step {int(gt['step'][i])}")
+    if int(plant.get("faults", 0)) or np.any(gt["fault_bits"]):
+        reasons.append(f"plant fault bits {int(plant.get('faults', 0)) | int(np.bitwise_or.reduce(gt['fault_bits'])):#x}")
+    answered = at[at >= 0]
+    last_gt = int(gt["step"][-1])
+    if not len(answered) or int(gt["step"][answered.max()]) < last_gt - 2:
+        upto = int(gt["step"][answered.max()]) if len(answered) else -1
+        reasons.append(f"controller stopped answering after plant step {upto} of {last_gt}")
+    done, not_done = finished
+    if not done:
+        reasons.append(f"task not finished: {not_done}")
+    return {"valid": not reasons, "invalid_reason": "; ".join(reasons) if reasons else None,
+            "wrench_refused_steps": refused}
