@@ -28,7 +28,8 @@ static int eq5_inertia(vi_guided_state *s, const vi_guided_params *p, const doub
 int vi_guided_init(vi_guided_state *s, const vi_guided_params *p, const double q_rad[7])
 {
     if (!vi_all_finite(q_rad, 7) || !(p->wrench_bound_N > 0.0) || !vi_all_finite(p->K, 36) || !vi_all_finite(p->D, 36) ||
-        !(p->D_transparent_Ns_m >= 0.0) || !(p->iteration_speed_m_s > 0.0) || !(p->iteration_still_s > 0.0))
+        !(p->D_transparent_Ns_m >= 0.0) || !(p->iteration_speed_m_s > 0.0) || !(p->iteration_still_s > 0.0) ||
+        (p->law == VI_LAW_ILC && !((double)p->ilc.hold_steps * p->admittance.dt_s >= p->iteration_still_s)))
         return VI_E_ARG;
     memset(s, 0, sizeof *s);
     vi_panda_fk(q_rad, VI_PANDA_TCP, s->O_p_r_m, s->O_R_r);
@@ -47,21 +48,27 @@ void vi_guided_free(vi_guided_state *s)
     if (s->ilc.profile) vi_ilc_free(&s->ilc);
 }
 
-/* paper 2's end-of-iteration rule: still for iteration_still_s ends one, moving again begins the next */
-static void detect_iteration(vi_guided_state *s, const vi_guided_params *p, double speed)
+/* paper 2's end-of-iteration rule: still for iteration_still_s ends one (T_i was the spell's start: the
+ * ILC takes back what it learned since), moving again begins the next */
+static int detect_iteration(vi_guided_state *s, const vi_guided_params *p, double speed)
 {
     const double dt = p->admittance.dt_s;
+    int rc = VI_OK;
     if (speed < p->iteration_speed_m_s) {
-        s->still_s += dt;
-        if (s->moving && s->still_s >= p->iteration_still_s) s->moving = 0;
+        s->still_steps++;
+        if (s->moving && (double)s->still_steps * dt >= p->iteration_still_s - 0.5 * dt) {
+            s->moving = 0;
+            if (s->ilc.profile) rc = vi_ilc_end_iteration(&s->ilc, &p->ilc, s->still_steps - 1);
+        }
     } else {
-        s->still_s = 0.0;
+        s->still_steps = 0;
         if (!s->moving) {
             s->moving = 1;
             s->iteration++;
             if (s->ilc.profile) vi_ilc_begin_iteration(&s->ilc);
         }
     }
+    return rc;
 }
 
 static int law_force(vi_guided_state *s, const vi_guided_params *p, const vi_impedance_output *imp, const double J[42],
@@ -71,7 +78,7 @@ static int law_force(vi_guided_state *s, const vi_guided_params *p, const vi_imp
     double v[3] = {0, 0, 0};
     for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 7; ++j) v[i] += J[7 * i + j] * dq[j];
-    detect_iteration(s, p, sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+    const int rc_it = detect_iteration(s, p, sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
     for (int i = 0; i < 3; ++i) {
         const double on = p->law_axis[i] ? 1.0 : 0.0;
         gi.x_m[i] = on * (imp->O_p_m[i] - s->O_p_start_m[i]);
@@ -82,12 +89,12 @@ static int law_force(vi_guided_state *s, const vi_guided_params *p, const vi_imp
     }
     vi_guided_output go;
     memset(&go, 0, sizeof go);
-    int rc = VI_OK;
+    int rc = rc_it;
     switch (p->law) {
     case VI_LAW_OFF: break;
     case VI_LAW_VELOCITY: rc = vi_velocity_law_step(&p->velocity, v, go.u_N); break;
     case VI_LAW_ADAPTIVE: rc = vi_adaptive_step(&s->gains, &p->adaptive, &gi, &go); break;
-    case VI_LAW_ILC: rc = s->moving || s->iteration ? vi_ilc_step(&s->ilc, &p->ilc, &gi, &go) : VI_OK; break;
+    case VI_LAW_ILC: if (s->moving || s->iteration) { const int r = vi_ilc_step(&s->ilc, &p->ilc, &gi, &go); if (rc == VI_OK) rc = r; } break;
     }
     memcpy(out->O_u_N, go.u_N, sizeof out->O_u_N);
     memcpy(out->O_d_hat_N, go.d_hat_N, sizeof out->O_d_hat_N);

@@ -59,7 +59,7 @@ typedef struct vi_guided_state {
     vi_guided_gains gains;            /* adaptive law */
     vi_ilc_state ilc;                 /* iterative law (profile allocated at init) */
     int moving;                       /* iteration detection */
-    double still_s;
+    size_t still_steps;               /* consecutive steps below iteration_speed_m_s */
     unsigned iteration;               /* iterations begun */
     vi_output_chain_state chain;
 } vi_guided_state;

@@ -222,6 +222,7 @@ struct Controller {
             guided_p.ilc.dt_s = 1e-3;
             guided_p.ilc.path_step_m = cfg.ilc_path_step_m;
             guided_p.ilc.path_max_m = cfg.ilc_path_max_m;
+            guided_p.ilc.hold_steps = static_cast<size_t>(std::ceil(cfg.iteration_still_s / 1e-3)) + 1;
             guided_p.impedance = ip;
             vi_output_chain_panda(&guided_p.chain, 1e-3);
             if (vi_guided_init(&guided_s, &guided_p, q) != VI_OK) { error = "guided: bad parameters"; return false; }

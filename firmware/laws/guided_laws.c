@@ -165,13 +165,14 @@ int vi_ilc_init(vi_ilc_state *s, const vi_ilc_params *p)
     memset(s, 0, sizeof *s);
     const int by_path = p->path_step_m > 0.0;
     if (!(p->dt_s > 0.0) || !(p->T_bar_s >= p->dt_s) || !(p->T_bar_s / p->dt_s < 1e7) || !(p->eta_m_s > 0.0) ||
-        !(p->mu_m_s > 0.0) || !(p->path_step_m >= 0.0) || !isfinite(p->path_step_m) ||
+        !(p->mu_m_s > 0.0) || !(p->path_step_m >= 0.0) || !isfinite(p->path_step_m) || p->hold_steps > 10000000u ||
         (by_path && !(p->path_max_m >= p->path_step_m && p->path_max_m / p->path_step_m < 1e7)))
         return VI_E_ARG;
     s->samples = (size_t)ceil(by_path ? p->path_max_m / p->path_step_m : p->T_bar_s / p->dt_s) + 1;
     s->profile = calloc(s->samples, sizeof *s->profile);
-    if (!s->profile) {
-        s->samples = 0;
+    s->ring = p->hold_steps ? calloc(p->hold_steps, sizeof *s->ring) : NULL;
+    if (!s->profile || (p->hold_steps && !s->ring)) {
+        vi_ilc_free(s);
         return VI_E_SYS;
     }
     return VI_OK;
@@ -180,6 +181,7 @@ int vi_ilc_init(vi_ilc_state *s, const vi_ilc_params *p)
 void vi_ilc_free(vi_ilc_state *s)
 {
     free(s->profile);
+    free(s->ring);
     memset(s, 0, sizeof *s);
 }
 
@@ -187,7 +189,57 @@ void vi_ilc_begin_iteration(vi_ilc_state *s)
 {
     s->k = 0;
     s->path_m = 0.0;
+    s->ended = 0;
+    s->ring_count = 0;
     s->iteration++;
+}
+
+/* int_{u0}^{u1} of the unit hat phi(u) = max(0, 1 - |u|), u in node spacings from the node */
+static double hat_primitive(double u)
+{
+    if (u <= -1.0) return 0.0;
+    if (u < 0.0) return 0.5 * (u + 1.0) * (u + 1.0);
+    if (u < 1.0) return 1.0 - 0.5 * (1.0 - u) * (1.0 - u);
+    return 1.0;
+}
+
+/* Adds sign x the step's eq. 21 term to the samples it covers: sample k (time), or every node whose hat the
+ * path interval [s0, s1] overlaps, weighted by the overlap's integral (path). */
+static void apply_term(vi_ilc_state *s, const vi_ilc_params *p, const vi_ilc_term *t, double sign)
+{
+    if (!(p->path_step_m > 0.0)) {
+        if (t->k < s->samples) learn(&s->profile[t->k], t->de, t->x, t->dx, p->A, p->A_v, p->A_p, t->lambda, sign);
+        return;
+    }
+    const double h = p->path_step_m, u0 = t->s0_m / h, u1 = t->s1_m / h;
+    const size_t j_hi = (size_t)ceil(u1) < s->samples ? (size_t)ceil(u1) : s->samples - 1;
+    for (size_t j = (size_t)floor(u0); j <= j_hi; ++j) {
+        double w = hat_primitive(u1 - (double)j) - hat_primitive(u0 - (double)j);
+        if (j == 0) w *= 2.0;  /* a half hat: one term per pass like the others */
+        if (w > 0.0) learn(&s->profile[j], t->de, t->x, t->dx, p->A, p->A_v, p->A_p, t->lambda, sign * w);
+    }
+}
+
+/* The gains at the current sample: sample k (time) or interpolated between the nodes about s (path). */
+static void gains_at(const vi_ilc_state *s, const vi_ilc_params *p, vi_guided_gains *g)
+{
+    if (!(p->path_step_m > 0.0)) {
+        *g = s->profile[s->k < s->samples ? s->k : s->samples - 1];
+        return;
+    }
+    const double u = s->path_m / p->path_step_m;
+    const size_t j = (size_t)floor(u);
+    if (j + 1 >= s->samples) {
+        *g = s->profile[s->samples - 1];
+        return;
+    }
+    const double a = u - (double)j;
+    const vi_guided_gains *g0 = &s->profile[j], *g1 = &s->profile[j + 1];
+    for (int i = 0; i < N * N; ++i) {
+        g->K[i] = (1.0 - a) * g0->K[i] + a * g1->K[i];
+        g->K_v[i] = (1.0 - a) * g0->K_v[i] + a * g1->K_v[i];
+    }
+    for (int i = 0; i < N; ++i) g->k_p[i] = (1.0 - a) * g0->k_p[i] + a * g1->k_p[i];
 }
 
 int vi_ilc_step(vi_ilc_state *s, const vi_ilc_params *p, const vi_guided_input *in, vi_guided_output *out)
@@ -198,21 +250,47 @@ int vi_ilc_step(vi_ilc_state *s, const vi_ilc_params *p, const vi_guided_input *
         return VI_E_NONFINITE;
     }
     const int by_path = p->path_step_m > 0.0;
-    const size_t j = by_path ? (size_t)(s->path_m / p->path_step_m) : s->k;
-    const int learning = j < s->samples && (!by_path || (double)s->k < p->T_bar_s / p->dt_s + 0.5);
-    vi_guided_gains *g = &s->profile[j < s->samples ? j : s->samples - 1];
-    double de[N];
-    command(g, p->K_e, in, de, out);  /* gains of the previous iteration here */
     const double speed = sqrt(in->dx_m_s[0] * in->dx_m_s[0] + in->dx_m_s[1] * in->dx_m_s[1] + in->dx_m_s[2] * in->dx_m_s[2]);
-    if (learning) {
-        double lambda[N];
-        for (int i = 0; i < N; ++i) {
-            const double v = fabs(in->dx_m_s[i]);
-            lambda[i] = v >= p->mu_m_s ? 1.0 / v : 1.0 / (v + p->eta_m_s);
-        }
-        learn(g, de, in->x_m, in->dx_m_s, p->A, p->A_v, p->A_p, lambda, by_path ? speed * p->dt_s / p->path_step_m : 1.0);
+    vi_ilc_term t;
+    for (int i = 0; i < N; ++i) {
+        const double v = fabs(in->dx_m_s[i]);
+        t.de[i] = in->dx_m_s[i] - in->dx_r_m_s[i];
+        t.x[i] = in->x_m[i];
+        t.dx[i] = in->dx_m_s[i];
+        t.lambda[i] = v >= p->mu_m_s ? 1.0 / v : 1.0 / (v + p->eta_m_s);
     }
+    t.k = s->k;
+    t.s0_m = s->path_m;
+    t.s1_m = s->path_m + speed * p->dt_s;
+    const int in_T_bar = (double)s->k < p->T_bar_s / p->dt_s + 0.5;
+    const int learning = !s->ended && in_T_bar && (by_path ? t.s0_m < p->path_max_m : s->k < s->samples);
+    if (learning) {
+        apply_term(s, p, &t, 1.0);
+        if (s->ring) {
+            s->ring[s->ring_next] = t;
+            s->ring_next = (s->ring_next + 1) % p->hold_steps;
+            if (s->ring_count < p->hold_steps) s->ring_count++;
+        }
+    } else if (s->ring) {
+        s->ring_count = 0;  /* a step without a term breaks the run of steps that can be taken back */
+    }
+    vi_guided_gains g;
+    gains_at(s, p, &g);  /* K^_i: this step's term included (eq. 20) */
+    double de[N];
+    command(&g, p->K_e, in, de, out);
     s->k++;
-    s->path_m += speed * p->dt_s;
+    s->path_m = t.s1_m;
     return VI_OK;
+}
+
+int vi_ilc_end_iteration(vi_ilc_state *s, const vi_ilc_params *p, size_t still_steps)
+{
+    const size_t n = still_steps < s->ring_count ? still_steps : s->ring_count;
+    for (size_t m = 0; m < n; ++m) {
+        s->ring_next = (s->ring_next + p->hold_steps - 1) % p->hold_steps;
+        apply_term(s, p, &s->ring[s->ring_next], -1.0);
+    }
+    s->ring_count -= n;
+    s->ended = 1;
+    return n == still_steps ? VI_OK : VI_E_RANGE;
 }

@@ -7,17 +7,23 @@
  *  - velocity-based baseline (eq. 24): u_j = -min(a_j exp(-b_j |x'_j|), c_j) x'_j
  *  - adaptive impedance learning (eqs. 11-12), e = x - x_r, explicit Euler at dt:
  *      u = -K^ x - K^_v x' - k^_p - K_e e',  K^' = e' x^T A_f,  K^_v' = e' x'^T A_d,  k^_p' = A_c e'
- *  - iterative impedance learning (eqs. 20-21): the same u with a profile of K^, K^_v, k^_p learned from
- *    iteration to iteration, K^_i = K^_(i-1) + e'_i x_i^T A Lambda for t <= T_i (the iteration's length)
- *    and kept for t in (T_i, T_bar]; Lambda = diag(lambda_j) with lambda_j = 1/|v_j| if |v_j| >= mu,
- *    else 1/(|v_j| + eta) (the guard against v -> 0). The profile is indexed either by time t (eq. 21 as
- *    written) or by the path length travelled since the iteration began, s = int |x'| dt, one sample per
- *    path_step_m: the space domain in which paper 2 proves eq. 21 (Appendix 2). Why both: a human never
- *    repeats a pass in the same time, so a time-indexed profile meets a spatially periodic field at a
- *    different place each pass (a 5 % longer pass shifts the end of a 31 cm circle by 1.5 cm, about the
- *    wavelength of paper 2's field); indexed by path, sample j always sits at the same place. There each
- *    step adds eq. 21's term weighted by |x'| dt / path_step_m, so a sample gets one term per pass at any
- *    speed, and nothing is learned while standing still.
+ *  - iterative impedance learning (eqs. 20-21): u_i = -K^_i x_i - K^_v,i x'_i - k^_p,i - K_e e'_i with the
+ *    current iteration's gains (eq. 20), each step's term added before the command reads them:
+ *    K^_i = K^_(i-1) + e'_i x_i^T A Lambda for t in [0, T_i] and K^_i = K^_(i-1) on (T_i, T_bar] (eq. 21);
+ *    Lambda = diag(lambda_j) with lambda_j = 1/|v_j| if |v_j| >= mu, else 1/(|v_j| + eta) (the guard
+ *    against v -> 0). T_i is known only afterwards: paper 2 takes it as the moment the hand came to rest,
+ *    found once it has stood still for the prescribed time, so vi_ilc_end_iteration takes back the terms
+ *    of the still steps since T_i (kept in a ring of hold_steps steps; exact up to rounding) and nothing is
+ *    learned until the next iteration begins.
+ *    The profile is indexed either by time t (eq. 21 as written) or by the path length travelled since the
+ *    iteration began, s = int |x'| dt, with nodes every path_step_m: the space domain in which paper 2
+ *    proves eq. 21 (Appendix 2). Why both: a human never repeats a pass in the same time, so a
+ *    time-indexed profile meets a spatially periodic field at a different place each pass (a 5 % longer
+ *    pass shifts the end of a 31 cm circle by 1.5 cm, about the wavelength of paper 2's field); indexed by
+ *    path, node j always sits at the same place. The gains between nodes are read by linear interpolation
+ *    (hat functions phi_j), and a step from s0 to s1 adds eq. 21's term to every node it passes, weighted
+ *    by int_s0^s1 phi_j ds / path_step_m (node 0, a half hat, twice that): over a pass every node gets
+ *    exactly one term at any speed, none is skipped or doubled, and nothing is learned standing still.
  *
  * Positions x are relative to the task origin the caller chooses (the field's rest position); u is the
  * force on the TCP [N] on top of gravity compensation; the learned disturbance is d^ = K^ x + K^_v x' + k^_p. */
@@ -89,21 +95,34 @@ typedef struct vi_ilc_params {
     double T_bar_s, dt_s;                                             /* max iteration period, step */
     double path_step_m;  /* 0: profile indexed by time; > 0: by path length, one sample per path_step_m */
     double path_max_m;   /* path indexing: the longest path learned per iteration (sizes the profile) */
+    size_t hold_steps;   /* the longest still spell vi_ilc_end_iteration can take back [steps] (0: none) */
 } vi_ilc_params;
+typedef struct vi_ilc_term {  /* one step's eq. 21 term, kept to take it back */
+    double de[VI_GUIDED_DIM], x[VI_GUIDED_DIM], dx[VI_GUIDED_DIM], lambda[VI_GUIDED_DIM];
+    double s0_m, s1_m;  /* path indexing: the step's path interval */
+    size_t k;           /* time indexing: the step's sample */
+} vi_ilc_term;
 typedef struct vi_ilc_state {
     vi_guided_gains *profile;  /* T_bar / dt + 1 (time) or path_max / path_step + 1 (path) samples */
     size_t samples;            /* profile length */
     size_t k;                  /* step within the current iteration (t = k dt) */
     double path_m;             /* path length travelled within the current iteration */
     unsigned iteration;        /* iterations begun */
+    int ended;                 /* the iteration's end was found: hold the gains until the next begins */
+    vi_ilc_term *ring;         /* the last hold_steps steps' terms */
+    size_t ring_next, ring_count;
 } vi_ilc_state;
-/* Sizes and zeroes the profile (the only allocation). VI_OK, VI_E_ARG, VI_E_SYS (out of memory). */
+/* Sizes and zeroes the profile and the ring (the only allocations). VI_OK, VI_E_ARG, VI_E_SYS (out of memory). */
 int vi_ilc_init(vi_ilc_state *s, const vi_ilc_params *p);
 void vi_ilc_free(vi_ilc_state *s);
 /* Starts iteration i + 1 at t = 0 (the caller detects iterations: paper 2, speed below a threshold). */
 void vi_ilc_begin_iteration(vi_ilc_state *s);
-/* One step at t = k dt of the current iteration; past T_bar (or past path_max) the last sample's gains
- * hold, unlearned. */
+/* The iteration ended at T_i, still_steps steps ago (the still spell the caller counted before it found the
+ * end): takes back those steps' terms (eq. 21 holds K^_(i-1) on (T_i, T_bar]) and learns nothing more until
+ * vi_ilc_begin_iteration. VI_E_RANGE when the ring held fewer steps (those it held are taken back). */
+int vi_ilc_end_iteration(vi_ilc_state *s, const vi_ilc_params *p, size_t still_steps);
+/* One step at t = k dt of the current iteration: eq. 21's term, then eq. 20's command with the gains that
+ * include it; past T_bar (or past path_max) the last sample's gains hold, unlearned. */
 int vi_ilc_step(vi_ilc_state *s, const vi_ilc_params *p, const vi_guided_input *in, vi_guided_output *out);
 
 #ifdef __cplusplus

@@ -162,13 +162,13 @@ int main(void)
     vi_guided_input gi = {{0.1, 0, 0}, {0.1, 0, 0}, {0.1, 0, 0}, {0.1, 0, 0}};
     vi_guided_output go;
     TIME_LOOP("adaptive_learning", { gi.dx_m_s[0] = 0.1 * sin(t); vi_adaptive_step(&gg, &adp, &gi, &go); sink += go.u_N[0]; });
-    const vi_ilc_params ilp = {{1, 1, 1}, {0.1, 0.1, 0.1}, {0.1, 0.1, 0.1}, {5, 5, 5}, 1.0, 0.01, 24.0, 1e-3, 0.0, 0.0};
+    const vi_ilc_params ilp = {{1, 1, 1}, {0.1, 0.1, 0.1}, {0.1, 0.1, 0.1}, {5, 5, 5}, 1.0, 0.01, 24.0, 1e-3, 0.0, 0.0, 0};
     vi_ilc_state il;
     if (vi_ilc_init(&il, &ilp) != 0) return 1;
     vi_ilc_begin_iteration(&il);
     TIME_LOOP("iterative_learning", { gi.dx_m_s[0] = 0.1 * sin(t); vi_ilc_step(&il, &ilp, &gi, &go); sink += go.u_N[0]; });
     vi_ilc_free(&il);
-    const vi_ilc_params ilp_path = {{8, 8, 8}, {0.4, 0.4, 0.4}, {0.4, 0.4, 0.4}, {20, 20, 20}, 0.02, 0.02, 24.0, 1e-3, 4e-5, 2.0};
+    const vi_ilc_params ilp_path = {{8, 8, 8}, {0.4, 0.4, 0.4}, {0.4, 0.4, 0.4}, {20, 20, 20}, 0.02, 0.02, 24.0, 1e-3, 4e-5, 2.0, 0};
     if (vi_ilc_init(&il, &ilp_path) != 0) return 1;
     vi_ilc_begin_iteration(&il);
     TIME_LOOP("iterative_learning_by_path", { gi.dx_m_s[0] = 0.1 * sin(t); vi_ilc_step(&il, &ilp_path, &gi, &go); sink += go.u_N[0]; });

@@ -162,7 +162,7 @@ static void test_no_allocation_in_100k_guided_and_hold_steps(void **state)
     (void)state;
     vi_guided_params gp = guided_test_params(VI_LAW_ILC, VI_BASE_ADMITTANCE, q0);
     /* the law with the most state: the profile is allocated at init, not after */
-    gp.ilc = (vi_ilc_params){{8, 8, 8}, {0.4, 0.4, 0.4}, {0.4, 0.4, 0.4}, {20, 20, 20}, 0.02, 0.02, 24.0, 1e-3, 4e-5, 1.0};
+    gp.ilc = (vi_ilc_params){{8, 8, 8}, {0.4, 0.4, 0.4}, {0.4, 0.4, 0.4}, {20, 20, 20}, 0.02, 0.02, 24.0, 1e-3, 4e-5, 1.0, 500};
     gp.impedance.k_ns_Nm_rad = 10;
     gp.impedance.d_ns_Nms_rad = 2;
     for (int follow = 0; follow <= 1; ++follow) {

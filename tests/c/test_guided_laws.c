@@ -7,6 +7,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include <cmocka.h>
@@ -143,7 +144,7 @@ static void test_adaptive_update_by_hand(void **state)
 static void test_ilc_update_guard_and_hold(void **state)
 {
     (void)state;
-    const vi_ilc_params p = {{1, 1, 1}, {0.5, 0.5, 0.5}, {0.2, 0.2, 0.2}, {0.1, 0.1, 0.1}, 1.0, 0.01, 0.005, 1e-3, 0.0, 0.0};
+    const vi_ilc_params p = {{1, 1, 1}, {0.5, 0.5, 0.5}, {0.2, 0.2, 0.2}, {0.1, 0.1, 0.1}, 1.0, 0.01, 0.005, 1e-3, 0.0, 0.0, 0};
     vi_ilc_state s;
     assert_int_equal(vi_ilc_init(&s, &p), VI_OK);
     assert_int_equal(s.samples, 6u); /* T_bar / dt + 1 */
@@ -152,27 +153,33 @@ static void test_ilc_update_guard_and_hold(void **state)
     const vi_guided_input in = {{0.1, 0.2, 0}, {0.2, 0.005, 0}, {0, 0, 0}, {0.1, 0.0, 0}};
     vi_guided_output out;
     assert_int_equal(vi_ilc_step(&s, &p, &in, &out), VI_OK);
-    assert_near(out.d_hat_N[0], 0.0, 0.0); /* the first iteration starts from zero gains */
     const double de_x = 0.1, lam_x = 5.0, lam_y = 1.0 / 1.005;
     assert_near(s.profile[0].K[0], de_x * 0.1 * 1 * lam_x, 1e-15);           /* e'_x x_x A lambda_x */
     assert_near(s.profile[0].K[1], de_x * 0.2 * 1 * lam_y, 1e-15);           /* e'_x x_y A lambda_y */
     assert_near(s.profile[0].K_v[0], de_x * 0.2 * 0.5 * lam_x, 1e-15);
     assert_near(s.profile[0].k_p[1], 0.2 * lam_y * 0.005, 1e-15);            /* A_p lambda_y e'_y */
+    /* eq. 20: the command uses K^_i, this step's term included (the first iteration starts from zero) */
+    const vi_guided_gains g0 = s.profile[0];
+    double want0 = g0.k_p[0];
+    for (int j = 0; j < 3; ++j) want0 += g0.K[j] * in.x_m[j] + g0.K_v[j] * in.dx_m_s[j];
+    assert_true(want0 > 0.0);
+    assert_near(out.d_hat_N[0], want0, 1e-15);
+    assert_near(out.u_N[0], -want0 - 0.1 * de_x, 1e-15);
     for (int k = 1; k < 10; ++k) assert_int_equal(vi_ilc_step(&s, &p, &in, &out), VI_OK);
     /* past T_bar the last sample's gains hold and nothing more is learned */
     const double last = s.profile[5].K[0];
     assert_near(last, de_x * 0.1 * lam_x, 1e-15);
-    vi_ilc_begin_iteration(&s); /* iteration 2 uses iteration 1's profile at t = 0 */
-    const vi_guided_gains g1 = s.profile[0];
+    vi_ilc_begin_iteration(&s); /* iteration 2 starts from iteration 1's profile at t = 0, adds its term */
     assert_int_equal(vi_ilc_step(&s, &p, &in, &out), VI_OK);
+    assert_near(s.profile[0].K[0], 2.0 * de_x * 0.1 * lam_x, 1e-15); /* learned again on top */
+    const vi_guided_gains g1 = s.profile[0];
     double want = g1.k_p[0];
     for (int j = 0; j < 3; ++j) want += g1.K[j] * in.x_m[j] + g1.K_v[j] * in.dx_m_s[j];
     assert_near(out.d_hat_N[0], want, 1e-15);
     assert_near(out.u_N[0], -want - 0.1 * de_x, 1e-15);
-    assert_near(s.profile[0].K[0], 2.0 * de_x * 0.1 * lam_x, 1e-15); /* learned again on top */
     assert_int_equal(s.iteration, 2u);
     vi_ilc_free(&s);
-    const vi_ilc_params bad = {{1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, 0.0, 0.01, 1.0, 1e-3, 0.0, 0.0};
+    const vi_ilc_params bad = {{1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, 0.0, 0.01, 1.0, 1e-3, 0.0, 0.0, 0};
     assert_int_equal(vi_ilc_init(&s, &bad), VI_E_ARG); /* eta must be > 0 */
 }
 
@@ -199,7 +206,7 @@ static void test_ilc_path_indexing_by_hand(void **state)
 {
     (void)state;
     /* one sample per 1 cm of path, 3 samples; at 0.2 m/s a 1 ms step covers 0.2 mm: weight 0.02 */
-    const vi_ilc_params p = {{1, 1, 1}, {0.5, 0.5, 0.5}, {0.2, 0.2, 0.2}, {0.1, 0.1, 0.1}, 1.0, 0.01, 10.0, 1e-3, 0.01, 0.02};
+    const vi_ilc_params p = {{1, 1, 1}, {0.5, 0.5, 0.5}, {0.2, 0.2, 0.2}, {0.1, 0.1, 0.1}, 1.0, 0.01, 10.0, 1e-3, 0.01, 0.02, 0};
     vi_ilc_state s;
     assert_int_equal(vi_ilc_init(&s, &p), VI_OK);
     assert_int_equal(s.samples, 3u); /* path_max / path_step + 1 */
@@ -207,14 +214,28 @@ static void test_ilc_path_indexing_by_hand(void **state)
     const vi_guided_input moving = {{0.1, 0, 0}, {0.2, 0, 0}, {0, 0, 0}, {0.1, 0, 0}};
     vi_guided_output out;
     assert_int_equal(vi_ilc_step(&s, &p, &moving, &out), VI_OK);
-    const double w = 0.2 * 1e-3 / 0.01, de_x = 0.1, lam_x = 5.0;
-    assert_near(s.profile[0].K[0], w * de_x * 0.1 * lam_x, 1e-15); /* eq. 21's term, weighted */
+    /* the step covers s = 0 .. 0.2 mm, u = 0 .. 0.02 node spacings: node 0 (a half hat, doubled) gets
+     * 2 (Phi(0.02) - Phi(0)) = 2 (1 - 0.98^2 / 2 - 1/2) = 0.0396, node 1 Phi(-0.98) - Phi(-1) = 0.02^2 / 2 */
+    const double term = 0.1 * 0.1 * 1 * 5.0; /* e'_x x_x A lambda_x */
+    assert_near(s.profile[0].K[0], 0.0396 * term, 1e-15);
+    assert_near(s.profile[1].K[0], 0.0002 * term, 1e-15);
     assert_near(s.path_m, 2e-4, 1e-18);
     for (int k = 1; k < 50; ++k) assert_int_equal(vi_ilc_step(&s, &p, &moving, &out), VI_OK);
-    assert_near(s.profile[0].K[0], 50 * w * de_x * 0.1 * lam_x, 1e-13); /* 1 cm: one full term in sample 0 */
-    assert_near(s.profile[1].K[0], 0.0, 0.0);
-    assert_int_equal(vi_ilc_step(&s, &p, &moving, &out), VI_OK);        /* now in sample 1 */
-    assert_near(s.profile[1].K[0], w * de_x * 0.1 * lam_x, 1e-15);
+    assert_near(s.profile[0].K[0], 1.0 * term, 1e-13); /* 1 cm: node 0's whole (half) hat, one term */
+    assert_near(s.profile[1].K[0], 0.5 * term, 1e-13); /* node 1: the rising half of its hat */
+    assert_near(s.profile[2].K[0], 0.0, 0.0);
+    assert_int_equal(vi_ilc_step(&s, &p, &moving, &out), VI_OK);        /* s = 1 cm: read node 1 */
+    assert_near(s.profile[1].K[0], (0.5 + 0.0198) * term, 1e-13);
+    const vi_guided_gains g = s.profile[1];
+    assert_near(out.d_hat_N[0], g.K[0] * 0.1 + g.K_v[0] * 0.2 + g.k_p[0], 1e-13);
+    for (int k = 0; k < 25; ++k) assert_int_equal(vi_ilc_step(&s, &p, &moving, &out), VI_OK);
+    /* s = 1.52 cm: the gains read 52 % of the way from node 1 to node 2, after this step's term */
+    assert_near(s.path_m, 0.0152, 1e-15);
+    assert_int_equal(vi_ilc_step(&s, &p, &moving, &out), VI_OK);
+    const double u = 0.52;
+    const vi_guided_gains a1 = s.profile[1], b1 = s.profile[2];
+    assert_near(out.d_hat_N[0], ((1 - u) * a1.K[0] + u * b1.K[0]) * 0.1 + ((1 - u) * a1.K_v[0] + u * b1.K_v[0]) * 0.2 +
+                                    (1 - u) * a1.k_p[0] + u * b1.k_p[0], 1e-13);
     /* standing still: the path does not advance and nothing is learned */
     const vi_guided_input still = {{0.1, 0, 0}, {0, 0, 0}, {0, 0, 0}, {-0.1, 0, 0}};
     const vi_guided_gains before = s.profile[1];
@@ -225,8 +246,81 @@ static void test_ilc_path_indexing_by_hand(void **state)
     assert_int_equal(vi_ilc_step(&s, &p, &still, &out), VI_OK);
     assert_near(out.d_hat_N[0], s.profile[0].K[0] * 0.1 + s.profile[0].k_p[0], 1e-15);
     vi_ilc_free(&s);
-    const vi_ilc_params bad = {{1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, 1.0, 0.01, 1.0, 1e-3, 0.01, 0.001};
+    const vi_ilc_params bad = {{1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, 1.0, 0.01, 1.0, 1e-3, 0.01, 0.001, 0};
     assert_int_equal(vi_ilc_init(&s, &bad), VI_E_ARG); /* path_max below one step */
+}
+
+/* Every node of the path profile gets exactly one eq. 21 term per pass, at any TCP speed up to the Panda's
+ * rated 1.7 m/s (FCI's Cartesian translation limit): A_p lambda = 1 and e' = 1 make k^_p,x a node's weight. */
+static void test_ilc_path_profile_covers_every_node_once_at_any_speed(void **state)
+{
+    (void)state;
+    const double speeds[] = {0.001, 0.01, 0.04, 0.0437, 0.1, 0.5, 1.0, 1.7};
+    const double h = 4e-5, L = 0.04;
+    for (size_t n = 0; n < sizeof speeds / sizeof *speeds; ++n) {
+        const double v = speeds[n];
+        const vi_ilc_params p = {{0, 0, 0}, {0, 0, 0}, {v, v, v}, {0, 0, 0}, 1e-6, 1e-6, 600.0, 1e-3, h, 0.05, 0};
+        vi_ilc_state s;
+        assert_int_equal(vi_ilc_init(&s, &p), VI_OK);
+        vi_ilc_begin_iteration(&s);
+        const vi_guided_input in = {{0, 0, 0}, {v, 0, 0}, {0, 0, 0}, {v - 1.0, 0, 0}};
+        vi_guided_output out;
+        const long steps = (long)ceil(L / (v * 1e-3));
+        for (long k = 0; k < steps; ++k) assert_int_equal(vi_ilc_step(&s, &p, &in, &out), VI_OK);
+        double lo = 1e9, hi = -1e9;
+        size_t full = 0;
+        for (size_t j = 0; (double)(j + 1) * h <= L; ++j, ++full) {
+            lo = fmin(lo, s.profile[j].k_p[0]);
+            hi = fmax(hi, s.profile[j].k_p[0]);
+        }
+        printf("ILC path profile at %.4f m/s: %zu nodes passed, weights %.12f .. %.12f\n", v, full, lo, hi);
+        assert_true(full >= 999);
+        assert_near(lo, 1.0, 1e-9);
+        assert_near(hi, 1.0, 1e-9);
+        for (size_t j = (size_t)ceil((s.path_m) / h) + 1; j < s.samples; ++j) assert_near(s.profile[j].k_p[0], 0.0, 0.0);
+        vi_ilc_free(&s);
+    }
+}
+
+/* eq. 21 holds K^_(i-1) on (T_i, T_bar]: the terms of the still spell that revealed T_i are taken back,
+ * nothing is learned until the next iteration, and then learning goes on (time and path profiles). */
+static void test_ilc_holds_the_gains_after_T_i(void **state)
+{
+    (void)state;
+    for (int by_path = 0; by_path <= 1; ++by_path) {
+        const vi_ilc_params p = {{1, 1, 1}, {0.5, 0.5, 0.5}, {0.2, 0.2, 0.2}, {0.1, 0.1, 0.1}, 0.01, 0.01, 1.0, 1e-3,
+                                 by_path ? 1e-5 : 0.0, 0.1, 40};
+        vi_ilc_state s;
+        assert_int_equal(vi_ilc_init(&s, &p), VI_OK);
+        vi_ilc_begin_iteration(&s);
+        const vi_guided_input moving = {{0.1, 0.05, 0}, {0.2, 0.1, 0}, {0, 0, 0}, {0.1, 0.0, 0}};
+        const vi_guided_input slow = {{0.11, 0.05, 0}, {0.005, 0.002, 0}, {0, 0, 0}, {-0.01, 0.0, 0}};
+        vi_guided_output out;
+        for (int k = 0; k < 20; ++k) assert_int_equal(vi_ilc_step(&s, &p, &moving, &out), VI_OK);
+        vi_guided_gains *before = calloc(s.samples, sizeof *before);
+        assert_non_null(before);
+        memcpy(before, s.profile, s.samples * sizeof *before);
+        for (int k = 0; k < 30; ++k) assert_int_equal(vi_ilc_step(&s, &p, &slow, &out), VI_OK);
+        assert_true(memcmp(before, s.profile, s.samples * sizeof *before) != 0); /* the spell did learn */
+        assert_int_equal(vi_ilc_end_iteration(&s, &p, 30), VI_OK);
+        double worst = 0.0;
+        for (size_t j = 0; j < s.samples; ++j)
+            for (int i = 0; i < 9; ++i) {
+                worst = fmax(worst, fabs(s.profile[j].K[i] - before[j].K[i]));
+                worst = fmax(worst, fabs(s.profile[j].K_v[i] - before[j].K_v[i]));
+            }
+        assert_true(worst < 1e-15);
+        for (int k = 0; k < 30; ++k) assert_int_equal(vi_ilc_step(&s, &p, &moving, &out), VI_OK);
+        for (size_t j = 0; j < s.samples; ++j) assert_near(s.profile[j].K[0], before[j].K[0], 1e-15); /* held */
+        vi_ilc_begin_iteration(&s);
+        assert_int_equal(vi_ilc_step(&s, &p, &moving, &out), VI_OK);
+        assert_true(s.profile[0].K[0] > before[0].K[0] + 1e-6); /* the next iteration learns again */
+        /* a longer spell than the ring holds: what it held is taken back, and the caller is told */
+        for (int k = 0; k < 50; ++k) assert_int_equal(vi_ilc_step(&s, &p, &slow, &out), VI_OK);
+        assert_int_equal(vi_ilc_end_iteration(&s, &p, 50), VI_E_RANGE);
+        free(before);
+        vi_ilc_free(&s);
+    }
 }
 
 static void test_ilc_learns_the_periodic_field_over_iterations_of_different_lengths(void **state)
@@ -239,7 +333,7 @@ static void test_ilc_learns_the_periodic_field_over_iterations_of_different_leng
      * mu = eta = 0.02 m/s; the same for both indexings. */
     sim_task task = {.radius_m = 0.05, .iterations = 4, .circle_iterations = 1, .iteration_s = {8.0, 8.6, 7.4, 8.3}};
     const sim_field field = {.paper2_repetitive = 1};
-    vi_ilc_params ip = {{8, 8, 8}, {0.4, 0.4, 0.4}, {0.4, 0.4, 0.4}, {20, 20, 20}, 0.02, 0.02, 10.0, 1e-3, 4e-5, 0.5};
+    vi_ilc_params ip = {{8, 8, 8}, {0.4, 0.4, 0.4}, {0.4, 0.4, 0.4}, {20, 20, 20}, 0.02, 0.02, 10.0, 1e-3, 4e-5, 0.5, 0};
     const sim_result off = sim_run(LAW_OFF, &task, &field, NULL, &ip, NULL);
     const sim_result by_path = sim_run(LAW_ILC, &task, &field, NULL, &ip, NULL);
     vi_ilc_params by_time_p = ip;
@@ -269,11 +363,16 @@ static void test_ilc_with_the_papers_parameters_improves_tracking(void **state)
      * eta 1, mu 0.01: tracking improves, the field is learned only partly (see the law's header) */
     const sim_task task = {.radius_m = 0.05, .iterations = 4, .circle_iterations = 1, .iteration_s = {8.0, 8.6, 7.4, 8.3}};
     const sim_field field = {.paper2_repetitive = 1};
-    const vi_ilc_params ip = {{1, 1, 1}, {0.05, 0.05, 0.05}, {0.05, 0.05, 0.05}, {0.1, 0.1, 0.1}, 1.0, 0.01, 10.0, 1e-3, 0.0, 0.0};
+    const vi_ilc_params ip = {{1, 1, 1}, {0.05, 0.05, 0.05}, {0.05, 0.05, 0.05}, {0.1, 0.1, 0.1}, 1.0, 0.01, 10.0, 1e-3, 0.0, 0.0, 0};
     const sim_result il = sim_run(LAW_ILC, &task, &field, NULL, &ip, NULL);
-    printf("paper's parameters, time-indexed: RMS error %.2f -> %.2f mm; learned-disturbance error %.0f %% -> %.0f %%\n",
-           1e3 * il.rms_first_iter_m, 1e3 * il.rms_last_iter_m, 100 * il.d_err_first_iter, 100 * il.d_err_last_iter);
-    assert_true(il.rms_last_iter_m < 0.7 * il.rms_first_iter_m);
+    const sim_result off = sim_run(LAW_OFF, &task, &field, NULL, &ip, NULL);
+    printf("paper's parameters, time-indexed: RMS error %.2f -> %.2f mm (control off %.2f mm); learned-disturbance error "
+           "%.0f %% -> %.0f %%\n", 1e3 * il.rms_first_iter_m, 1e3 * il.rms_last_iter_m, 1e3 * off.rms_last_iter_m,
+           100 * il.d_err_first_iter, 100 * il.d_err_last_iter);
+    /* eq. 20 commands with the current iteration's gains, so the first iteration already learns (2.78 mm here,
+     * 3.34 mm when the command lagged an iteration behind) and the drop to the last is smaller than it was */
+    assert_true(il.rms_last_iter_m < 0.75 * il.rms_first_iter_m);
+    assert_true(il.rms_last_iter_m < 0.6 * off.rms_last_iter_m);
     assert_true(il.d_err_last_iter < 0.8 * il.d_err_first_iter);
 }
 
@@ -285,6 +384,8 @@ int main(void)
         cmocka_unit_test(test_velocity_law_by_hand),
         cmocka_unit_test(test_adaptive_update_by_hand),
         cmocka_unit_test(test_ilc_update_guard_and_hold),
+        cmocka_unit_test(test_ilc_path_profile_covers_every_node_once_at_any_speed),
+        cmocka_unit_test(test_ilc_holds_the_gains_after_T_i),
         cmocka_unit_test(test_adaptive_identifies_the_field_in_one_trial),
         cmocka_unit_test(test_ilc_path_indexing_by_hand),
         cmocka_unit_test(test_ilc_learns_the_periodic_field_over_iterations_of_different_lengths),
