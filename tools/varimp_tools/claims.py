@@ -10,6 +10,7 @@ import math
 import numpy as np
 
 HOLDS, FAILS, NO_DIFF = "holds", "does NOT hold", "no measurable difference"
+NOT_MEASURED = "not measured"  # the claim's run is invalid
 REL_TOL = 0.02
 
 

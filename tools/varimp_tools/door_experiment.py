@@ -25,7 +25,9 @@ import tomllib
 
 import numpy as np
 
+from varimp_tools import claims, run_validity
 from varimp_tools.logged_run import RunFailed, run_logged
+from varimp_tools.run_log import LogError, read_run
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BIN = pathlib.Path(os.environ.get("VARIMP_BIN_DIR", ROOT / "build" / "bin"))
@@ -91,6 +93,12 @@ def write_config(path, values):
     path.write_text("".join(f"[{t}]\n" + "\n".join(lines) + "\n" for t, lines in tables.items()))
 
 
+def xy_ratio(c):
+    """Major over minor axis of a CDS's x-y block (1: isotropic in the plane)."""
+    w = np.linalg.eigvalsh(np.asarray(c)[:2, :2])
+    return float(w[1] / w[0])
+
+
 def prepare(a):
     """Scene, nominal door, model and the four runs' configs and scenes, written under out/."""
     out = pathlib.Path(a.out)
@@ -115,8 +123,9 @@ def prepare(a):
             "door.r": a.r, "door.scale": scale, "door.case3_cds": cds[0]}
     plan = {"nominal_hinge_m": hinge[:2].tolist(), "radius_m": R, "handle_z_m": float(tcp[2]), "target_rad": target,
             "hinge_offset_m": door["hinge_offset_m"], "case2_scale": scale, "case3_cds": cds[0].tolist(),
-            "intervention": list(a.intervention), "tank_T_low_J": 0.2, "max_error_m": 0.05, "still_speed_m_s": 0.005, "door_friction_Nm": door["friction_Nm"],
+            "intervention": list(a.intervention), "door_friction_Nm": door["friction_Nm"],
             "cds_eig_span": [float(min(np.linalg.eigvalsh(c).min() for c in cds)), float(max(np.linalg.eigvalsh(c).max() for c in cds))],
+            "cds_xy_ratio_span": [float(min(xy_ratio(c) for c in cds)), float(max(xy_ratio(c) for c in cds))],
             "runs": {}}
     for name, case in RUNS.items():
         cfg = out / f"{name}.ctrl.toml"
@@ -129,6 +138,10 @@ def prepare(a):
         scene_path.write_text(scene_text)
         plan["runs"][name] = {"case": case, "config": str(cfg), "scene": str(scene_path),
                               "log": {k: str(out / f"{name}.{k}.lcmlog") for k in ("telemetry", "ground_truth")}}
+    # the thresholds the controller applied, as it resolved its config (every case shares them)
+    cfg = tomllib.loads(run_tool([str(BIN / "varimp_ctrl"), "--config", plan["runs"]["case1"]["config"], "--check"]))["door"]
+    plan.update({"tank_T_low_J": cfg["tank_T_low_J"], "tank_T0_J": cfg["tank_T0_J"], "max_error_m": cfg["max_error_m"],
+                 "still_speed_m_s": cfg["still_speed_m_s"]})
     (out / "plan.json").write_text(json.dumps(plan, indent=2))
     return plan
 
@@ -145,60 +158,78 @@ def replace_intervention(text, torque, t0, t1):
     return "\n".join(out) + "\n"
 
 
-def run_one(run, can_uri, duration_s):
-    try:
-        return run_logged(can_uri, run["scene"], run["config"], run["log"], ("--duration-s", repr(duration_s)))
-    except RunFailed as e:
-        fail(str(e))
-
-
 def cmd_run(a):
     plan = prepare(a)
     for name, run in plan["runs"].items():
         t0 = time.monotonic()
-        plant, ctrl = run_one(run, a.can, a.duration_s)
-        run["plant"], run["ctrl"], run["wall_s"] = plant, ctrl, time.monotonic() - t0
-        print(f"door_experiment: {name} (case {run['case']}): {plant['steps']} steps in {run['wall_s']:.1f} s, "
-              f"door phase {ctrl['door_phase']}, logs {run['log']['telemetry']}, {run['log']['ground_truth']}", flush=True)
+        try:
+            run["plant"], run["ctrl"] = run_logged(a.can, run["scene"], run["config"], run["log"], ("--duration-s", repr(a.duration_s)))
+        except RunFailed as e:  # a program that fails makes the run invalid; the others still run
+            run["run_error"] = str(e)
+        run["wall_s"] = time.monotonic() - t0
+        run.update(validity(plan, name))
+        print(f"door_experiment: {name} (case {run['case']}): {run['wall_s']:.1f} s, "
+              + ("valid" if run["valid"] else f"INVALID: {run['invalid_reason']}")
+              + f", logs {run['log']['telemetry']}, {run['log']['ground_truth']}", flush=True)
     pathlib.Path(a.out, "plan.json").write_text(json.dumps(plan, indent=2))
+    return invalid_exit(plan, a.allow_invalid)
+
+
+def invalid_exit(plan, allow):
+    bad = [n for n, r in plan["runs"].items() if not r["valid"]]
+    for n in bad:
+        print(f"door_experiment: invalid run {n}: {plan['runs'][n]['invalid_reason']}", file=sys.stderr)
+    if bad and not allow:
+        print(f"door_experiment: {len(bad)} of {len(plan['runs'])} runs invalid (--allow-invalid to go on)", file=sys.stderr)
+        return 1
+    return 0
+
+
+def validity(plan, name):
+    """The run's validity (varimp_tools.run_validity): the task is the door opened, the controller's door
+    state machine done and the door within 5 deg of the target."""
+    run = plan["runs"][name]
+    if "run_error" in run:
+        return {"valid": False, "invalid_reason": run["run_error"]}
+    try:
+        tm, gt, at = read_run(run["log"])
+    except LogError as e:
+        return {"valid": False, "invalid_reason": str(e)}
+    angle, target = float(gt["door_angle_rad"][-1]), plan["target_rad"]
+    done = int(tm["state"][-1]) >= 3 and abs(angle - target) <= math.radians(5.0)
+    r = run_validity.check(tm, gt, at, run.get("ctrl", {}), run.get("plant", {}),
+                           (done, f"door state {int(tm['state'][-1])} (3 = done), door at {math.degrees(angle):.1f} deg "
+                                  f"of {math.degrees(target):.1f}"))
+    r.pop("wrench_refused_steps")
+    return r
 
 
 # ---- analysis: everything below reads the logs ----
 
-def read_log(logs):
-    import lcm
-    sys.path.insert(0, str(ROOT / "build" / "gen" / "lcm" / "python"))
-    from varimp import ground_truth_t, telemetry_t
-    got = {}
-    for key, channel, t in (("telemetry", "VARIMP_TELEMETRY", telemetry_t), ("ground_truth", "VARIMP_GROUND_TRUTH", ground_truth_t)):
-        if not pathlib.Path(logs[key]).exists():
-            fail(f"{logs[key]}: missing (door_experiment run)")
-        got[key] = [t.decode(ev.data) for ev in lcm.EventLog(logs[key], "r") if ev.channel == channel]
-        if not got[key]:
-            fail(f"{logs[key]}: no {channel} messages")
-    return got["telemetry"], got["ground_truth"]
-
-
 def analyse(plan, name):
-    tm, gt = read_log(plan["runs"][name]["log"])
+    """Per-step series of one run (telemetry rows answered by a ground-truth step), in the real door's
+    constrained (along the panel, towards the real hinge) and free (along the arc) directions."""
+    try:
+        tm, gt, at = read_run(plan["runs"][name]["log"])
+    except LogError as e:
+        fail(str(e))
     hinge = np.array(plan["nominal_hinge_m"]) + np.array(plan["hinge_offset_m"])   # the real hinge
-    by_step = {m.step: m for m in gt}
-    rows = []
-    for m in tm:
-        g = by_step.get(m.plant_step)
-        if g is None:
-            continue
-        p = np.array(m.O_p_EE_m)
-        u_r = p[:2] - hinge
-        u_r /= np.linalg.norm(u_r)                       # constrained: along the door panel
-        u_t = np.array([-u_r[1], u_r[0]])                # free: along the arc
-        e, F = np.array(m.e_pos_m[:2]), np.array(g.O_W_contact[:2])
-        K = np.array(m.K_trans_N_m).reshape(3, 3)
-        rows.append((m.plant_step * 1e-3, m.state, e @ u_r, e @ u_t, F @ u_r, F @ u_t, m.tank_energy_J,
-                     g.door_angle_rad, p[0], p[1], K[0, 0], K[0, 1], K[1, 1], u_r @ K[:2, :2] @ u_r))
-    a = np.array(rows)
-    keys = ["t", "state", "e_c", "e_f", "F_c", "F_f", "tank", "angle", "x", "y", "kxx", "kxy", "kyy", "k_c"]
-    return {k: a[:, i] for i, k in enumerate(keys)}, len(tm), len(gt)
+    ok = at >= 0
+    g = {k: v[at[ok]] for k, v in gt.items()}
+    t = {k: v[ok] for k, v in tm.items()}
+    p = t["O_p_EE_m"]
+    u_r = p[:, :2] - hinge
+    u_r /= np.linalg.norm(u_r, axis=1, keepdims=True)
+    u_t = np.c_[-u_r[:, 1], u_r[:, 0]]
+    e, F = t["e_pos_m"][:, :2], g["O_W_contact"][:, :2]
+    K = t["K_trans_N_m"].reshape(-1, 3, 3)
+    dot = lambda a, b: np.sum(a * b, axis=1)
+    d = {"t": t["plant_step"] * 1e-3, "state": t["state"], "e_c": dot(e, u_r), "e_f": dot(e, u_t), "F_c": dot(F, u_r),
+         "F_f": dot(F, u_t), "tank": t["tank_energy_J"], "angle": g["door_angle_rad"], "x": p[:, 0], "y": p[:, 1],
+         "kxx": K[:, 0, 0], "kxy": K[:, 0, 1], "kyy": K[:, 1, 1], "k_c": np.einsum("ni,nij,nj->n", u_r, K[:, :2, :2], u_r),
+         "k_f": np.einsum("ni,nij,nj->n", u_t, K[:, :2, :2], u_t),
+         "tank_cut": (t["fault_bits"] & (1 << 5)) != 0}
+    return d, len(tm["seq"]), len(gt["step"])
 
 
 def metrics(d, plan):
@@ -210,7 +241,9 @@ def metrics(d, plan):
             "F_constrained_rms_N": rms(d["F_c"]), "F_constrained_peak_N": peak(d["F_c"]),
             "F_free_rms_N": rms(d["F_f"]), "F_free_peak_N": peak(d["F_f"]),
             "final_angle_rad": float(d["angle"][-1]), "target_rad": plan["target_rad"],
-            "tank_min_J": float(np.min(d["tank"])), "done": bool(d["state"][-1] >= 3)}
+            "tank_min_J": float(np.min(d["tank"])), "tank_cut_steps": int(np.sum(d["tank_cut"])), "done": bool(d["state"][-1] >= 3),
+            "F_free_mean_N": float(np.mean(np.abs(d["F_f"][opening]))), "k_f_mean_N_m": float(np.mean(d["k_f"][opening])),
+            "k_c_peak_N_m": float(np.max(d["k_c"][opening]))}
 
 
 def figures(plan, data, out):
@@ -298,42 +331,67 @@ def figures(plan, data, out):
     plt.close(fig)
 
 
-def claims(m, plan):
-    """Paper 1's orderings (Section III), checked on our data; each with what the data shows and, where
-    it does not hold, why, from the data."""
+def door_claims(m, plan):
+    """Paper 1's claims (Section III) on the cases' metrics (varimp_tools.claims), each with its numbers and,
+    where it does not hold, a reason from the data. A claim on an invalid run is not measured."""
     c1, c2, c3 = m["case1"], m["case2"], m["case3"]
     out = []
-    def check(text, holds, why, because=""):
-        out.append((text, holds, why + ("" if holds is True or not because else "; " + because)))
+    invalid = [n for n in ("case1", "case2", "case3", "intervention") if not m[n]["valid"]]
 
-    def less(a, others):  # True, False, or None when within 2 % (no measurable difference)
-        if all(abs(a - o) <= 0.02 * max(abs(a), abs(o), 1e-12) for o in others):
-            return None
-        return all(a < o for o in others)
+    def add(text, outcome, numbers, why, runs=("case1", "case2", "case3")):
+        bad = [n for n in runs if n in invalid]
+        if bad:
+            out.append(claims.claim(text, claims.NOT_MEASURED, f"invalid: {', '.join(bad)}"))
+        else:
+            out.append(claims.claim(text, outcome, numbers, why))
+
+    three = lambda key, f="{:.2f}": " / ".join(f.format(x[key]) for x in (c1, c2, c3))
+    f_over_k = " / ".join(f"{1e3 * x['F_free_rms_N'] / x['k_f_mean_N_m']:.2f}" for x in (c1, c2, c3))
+    add("free direction: Case 1 tracks with less error than Cases 2 and 3",
+        claims.lowest(c1["e_free_rms_mm"], (c2["e_free_rms_mm"], c3["e_free_rms_mm"])), f"RMS {three('e_free_rms_mm')} mm",
+        f"the stiffness along the arc averages {three('k_f_mean_N_m', '{:.0f}')} N/m over the opening and the force along it "
+        f"{three('F_free_rms_N')} N RMS, so F / k gives {f_over_k} mm")
     friction_N = plan["door_friction_Nm"] / plan["radius_m"]
-    check("free direction: Case 1 tracks with less error than Cases 2 and 3",
-          less(c1["e_free_rms_mm"], (c2["e_free_rms_mm"], c3["e_free_rms_mm"])),
-          f"RMS {c1['e_free_rms_mm']:.2f} / {c2['e_free_rms_mm']:.2f} / {c3['e_free_rms_mm']:.2f} mm")
-    check("free direction: Case 1 needs less control input (interaction force) than Cases 2 and 3",
-          less(c1["F_free_rms_N"], (c2["F_free_rms_N"], c3["F_free_rms_N"])),
-          f"RMS {c1['F_free_rms_N']:.2f} / {c2['F_free_rms_N']:.2f} / {c3['F_free_rms_N']:.2f} N",
-          f"along the arc the handle's force is what turns the door against its hinge friction "
-          f"({plan['door_friction_Nm']} Nm / {plan['radius_m']} m = {friction_N:.2f} N) and the panel's inertia, the same "
-          f"whatever the stiffness: our door has no other load in that direction")
-    check("constrained direction: Case 2's interaction force is the largest",
-          less(-c2["F_constrained_peak_N"], (-c1["F_constrained_peak_N"], -c3["F_constrained_peak_N"])),
-          f"peak {c1['F_constrained_peak_N']:.2f} / {c2['F_constrained_peak_N']:.2f} / {c3['F_constrained_peak_N']:.2f} N")
-    check("constrained direction: Case 3 ends with a larger interaction force than Case 1",
-          less(-c3["F_constrained_end_N"], (-c1["F_constrained_end_N"],)),
-          f"mean over the last 20 % of the opening {c1['F_constrained_end_N']:.2f} (Case 1) vs {c3['F_constrained_end_N']:.2f} N (Case 3)",
-          f"the handle is held on the real arc, so the constrained error is the same in all cases "
-          f"({c1['e_constrained_peak_mm']:.1f} / {c2['e_constrained_peak_mm']:.1f} / {c3['e_constrained_peak_mm']:.1f} mm peak) and the "
-          f"force is the stiffness along the panel times it: at the end {c1['k_c_end_N_m']:.0f} N/m in Case 1 against "
-          f"{c3['k_c_end_N_m']:.0f} N/m in Case 3; our demonstrations' CDS turns less along the path than the paper's "
-          f"(its eigenvalues span {plan['cds_eig_span'][0]:.2f}..{plan['cds_eig_span'][1]:.2f}), so Case 3's constant CDS "
-          f"is not much stiffer across the panel at the end")
-    check("the tank stays above T_l in all cases", all(x["tank_min_J"] > 0.2 for x in (c1, c2, c3)),
-          f"minimum {c1['tank_min_J']:.3f} / {c2['tank_min_J']:.3f} / {c3['tank_min_J']:.3f} J")
+    add("free direction: Case 1 needs less control input (interaction force) than Cases 2 and 3",
+        claims.lowest(c1["F_free_rms_N"], (c2["F_free_rms_N"], c3["F_free_rms_N"])), f"RMS {three('F_free_rms_N')} N",
+        f"along the arc the handle's force turns the door: the scene's hinge friction over the radius is {friction_N:.2f} N and "
+        f"the mean force along the arc {three('F_free_mean_N')} N, within {100 * np.ptp([x['F_free_rms_N'] for x in (c1, c2, c3)]) / max(c1['F_free_rms_N'], 1e-12):.1f} % "
+        f"of each other")
+    add("constrained direction: Case 2's interaction force is the largest",
+        claims.highest(c2["F_constrained_peak_N"], (c1["F_constrained_peak_N"], c3["F_constrained_peak_N"])),
+        f"peak {three('F_constrained_peak_N')} N",
+        f"the stiffness along the panel peaks at {three('k_c_peak_N_m', '{:.0f}')} N/m and the constrained error at "
+        f"{three('e_constrained_peak_mm', '{:.1f}')} mm")
+    add("constrained direction: Case 3 ends with a larger interaction force than Case 1",
+        claims.highest(c3["F_constrained_end_N"], (c1["F_constrained_end_N"],)),
+        f"mean over the last 20 % of the opening {c1['F_constrained_end_N']:.2f} (Case 1) vs {c3['F_constrained_end_N']:.2f} N (Case 3)",
+        f"there the stiffness along the panel is {c1['k_c_end_N_m']:.0f} N/m in Case 1 against {c3['k_c_end_N_m']:.0f} N/m in "
+        f"Case 3 and the constrained error {c1['e_constrained_end_mm']:.1f} vs {c3['e_constrained_end_mm']:.1f} mm; the CDS's "
+        f"x-y axis ratio along the path is {plan['cds_xy_ratio_span'][0]:.2f}..{plan['cds_xy_ratio_span'][1]:.2f}")
+    cut = [x["tank_cut_steps"] for x in (c1, c2, c3)]
+    add("the full stiffness was realised: the tank never cut the varying stiffness",
+        claims.HOLDS if not any(cut) else claims.FAILS,
+        f"steps cut {' / '.join(str(c) for c in cut)}; the tank came down from {plan['tank_T0_J']:.3f} J to "
+        f"{three('tank_min_J', '{:.3f}')} J (T_l {plan['tank_T_low_J']} J)",
+        f"the energy the varying stiffness took exceeded what the tank held above T_l in {sum(cut)} steps")
+    iv = m["intervention"]
+    torque, t0, t1 = plan["intervention"]
+    if iv["still_in_window_s"] > 0:
+        frozen = claims.HOLDS if iv["K_change_in_window_N_m"] <= 1e-9 * max(iv["K_max_N_m"], 1.0) else claims.FAILS
+    else:
+        frozen = claims.NO_DIFF
+    add("intervention: the stiffness stays frozen while the hand stands still", frozen,
+        f"still for {iv['still_in_window_s']:.2f} s of the window, largest change of K_xx there {iv['K_change_in_window_N_m']:.3g} N/m",
+        "the hand never stood still in the window" if frozen == claims.NO_DIFF else
+        f"K_xx changed by {iv['K_change_in_window_N_m']:.3g} N/m while the TCP moved slower than {plan['still_speed_m_s']} m/s",
+        runs=("intervention",))
+    completes = iv["paused_s"] > 0 and iv["done"] and abs(iv["final_angle_rad"] - plan["target_rad"]) <= math.radians(5.0)
+    add("intervention: the robot waits while held and then completes the opening", claims.HOLDS if completes else claims.FAILS,
+        f"the planner waited {iv['paused_s']:.2f} s (error above {1e3 * plan['max_error_m']:.0f} mm); final angle "
+        f"{iv['final_angle_rad']:.3f} rad of {plan['target_rad']:.3f}",
+        f"the error never exceeded {1e3 * plan['max_error_m']:.0f} mm (peak {max(iv['e_free_peak_mm'], iv['e_constrained_peak_mm']):.1f} mm)"
+        if iv["paused_s"] <= 0 else f"the door ended {math.degrees(plan['target_rad'] - iv['final_angle_rad']):.1f} deg short, done {iv['done']}",
+        runs=("intervention",))
     return out
 
 
@@ -344,13 +402,18 @@ def cmd_report(a):
         fail(f"{plan_path}: no runs yet (door_experiment run)")
     plan = json.loads(plan_path.read_text())
     data, m, counts = {}, {}, {}
-    for name in plan["runs"]:
+    for name, run in plan["runs"].items():
+        if "valid" not in run:
+            run.update(validity(plan, name))
+        if "run_error" in run:
+            fail(f"{name}: {run['invalid_reason']} (no logs to report)")
         data[name], n_tm, n_gt = analyse(plan, name)
-        m[name] = metrics(data[name], plan)
+        m[name] = {**metrics(data[name], plan), "valid": run["valid"], "invalid_reason": run["invalid_reason"]}
         d = data[name]
         opening = np.flatnonzero(d["state"] == 2)
         last = opening[int(0.8 * len(opening)):]
         m[name]["F_constrained_end_N"] = float(np.mean(np.abs(d["F_c"][last])))
+        m[name]["e_constrained_end_mm"] = float(1e3 * np.mean(np.abs(d["e_c"][last])))
         m[name]["k_c_end_N_m"] = float(np.mean(d["k_c"][last]))
         err = np.hypot(d["e_c"], d["e_f"])
         m[name]["paused_s"] = float(np.sum(err > plan["max_error_m"]) * 1e-3)
@@ -359,7 +422,9 @@ def cmd_report(a):
         m[name]["frozen_s"] = float(np.sum(still) * 1e-3)
         torque, t0, t1 = plan["intervention"]
         w = (d["t"] >= t0 + 0.5) & (d["t"] < t1) & still
-        m[name]["K_change_in_window_N_m"] = float(np.ptp(d["kxx"][w]) if np.any(w) else 0.0)
+        m[name]["still_in_window_s"] = float(np.sum(w) * 1e-3)
+        m[name]["K_change_in_window_N_m"] = float(np.ptp(d["kxx"][w])) if np.any(w) else float("nan")
+        m[name]["K_max_N_m"] = float(np.max(np.abs(d["kxx"])))
         counts[name] = (n_tm, n_gt)
     figures(plan, data, out)
     lines = ["# Door opening, paper 1 (Section III), reproduced in simulation", "",
@@ -376,18 +441,21 @@ def cmd_report(a):
     for label, a_key, b_key in rows:
         lines.append(f"| {label} | " + " | ".join(f"{m[c][a_key]:.2f} / {m[c][b_key]:.2f}" for c in ("case1", "case2", "case3")) + " |")
     lines.append("| final door angle [rad] | " + " | ".join(f"{m[c]['final_angle_rad']:.3f}" for c in ("case1", "case2", "case3")) + " |")
-    lines.append("| lowest tank energy [J] (T_l = 0.2) | " + " | ".join(f"{m[c]['tank_min_J']:.3f}" for c in ("case1", "case2", "case3")) + " |")
+    lines.append(f"| lowest tank energy [J] (T_l = {plan['tank_T_low_J']}) | " + " | ".join(f"{m[c]['tank_min_J']:.3f}" for c in ("case1", "case2", "case3")) + " |")
+    lines.append("| steps the tank cut the varying stiffness | " + " | ".join(str(m[c]["tank_cut_steps"]) for c in ("case1", "case2", "case3")) + " |")
+    bad = [n for n in plan["runs"] if not m[n]["valid"]]
+    if bad:
+        lines += ["", "## Invalid runs (their claims are not measured)", ""] + [f"- {n}: {m[n]['invalid_reason']}" for n in bad]
     lines += ["", "## Paper 1's claims against our data", ""]
-    for text, holds, why in claims(m, plan):
-        verdict = {True: "holds", False: "does NOT hold", None: "no measurable difference (within 2 %)"}[holds]
-        lines.append(f"- {verdict}: {text} ({why})")
+    lines += [claims.render(c) for c in door_claims(m, plan)]
     iv = m["intervention"]
     torque, t0, t1 = plan["intervention"]
     lines += ["", f"## External intervention (Fig. 5c): {torque} Nm against the door from {t0} s to {t1} s, Case 1", "",
               f"Final angle {iv['final_angle_rad']:.3f} rad (target {plan['target_rad']:.3f}); peak tracking error "
               f"{max(iv['e_free_peak_mm'], iv['e_constrained_peak_mm']):.1f} mm; the planner waited (error above 50 mm) for "
-              f"{iv['paused_s']:.2f} s, and the stiffness stayed frozen while the hand stood still for {iv['frozen_s']:.2f} s "
-              f"(largest change of K during the window {iv['K_change_in_window_N_m']:.1f} N/m); lowest tank {iv['tank_min_J']:.3f} J.", "",
+              f"{iv['paused_s']:.2f} s; the hand stood still for {iv['still_in_window_s']:.2f} s of the window (largest change of "
+              f"K_xx there {iv['K_change_in_window_N_m']:.3g} N/m); lowest tank {iv['tank_min_J']:.3f} J; "
+              + ("valid" if iv["valid"] else f"INVALID: {iv['invalid_reason']}") + ".", "",
               "Figures: fig5ab_error_force.png, fig4a_paths_stiffness.png, fig4b_tank.png, fig5c_intervention.png. Logs: "
               + ", ".join(f"{n}.telemetry.lcmlog ({counts[n][0]} messages), {n}.ground_truth.lcmlog ({counts[n][1]})" for n in plan["runs"]), ""]
     (out / "report.md").write_text("\n".join(lines))
@@ -399,8 +467,7 @@ def cmd_report(a):
     table.append(f"{'lowest tank [J]':34s} " + " ".join(f"{m[c]['tank_min_J']:16.3f}" for c in ("case1", "case2", "case3")))
     print("\n".join(table))
     print(f"door_experiment: report in {out / 'report.md'}, figures in {out}/")
-    ok = all(m[c]["final_angle_rad"] > 0.9 * plan["target_rad"] and m[c]["tank_min_J"] > 0.2 for c in ("case1", "case2", "case3"))
-    return 0 if ok else 1
+    return invalid_exit(plan, a.allow_invalid)
 
 
 def main(argv=None):
@@ -419,12 +486,13 @@ def main(argv=None):
                    help="the intervention run's torque against the door and window (default: %(default)s)")
     p = sub.add_parser("report", help="figures and report.md from the logs")
     p.add_argument("--out", default="out/door", help="folder of the runs (default: %(default)s)")
+    for x in (r, p):
+        x.add_argument("--allow-invalid", action="store_true", help="exit 0 even when runs are invalid (they are still listed)")
     a = ap.parse_args(argv)
     if a.cmd == "run":
         if not 5.0 <= a.opening_deg <= 130.0:
             fail(f"--opening-deg must be in [5, 130], got {a.opening_deg}")
-        cmd_run(a)
-        return 0
+        return cmd_run(a)
     return cmd_report(a)
 
 
