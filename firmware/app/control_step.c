@@ -4,6 +4,7 @@
 
 #include "common/vi_error.h"
 #include "common/vi_faults.h"
+#include "robot/panda_kinematics.h"
 
 /* 6x6 row-major from translational and rotational 3x3 blocks */
 static void blocks(const double t[9], const double r[9], double out[36])
@@ -19,9 +20,12 @@ static void blocks(const double t[9], const double r[9], double out[36])
 static int translational(vi_door_state *s, const vi_door_params *p, const vi_door_input *in, double K[9], double D[9])
 {
     int rc = VI_OK;
-    /* frozen: the last CDS holds; there is none before the first evaluation */
+    /* frozen: the last CDS holds; there is none before the first evaluation. The GMR's input is the task
+     * state, the measured TCP position (paper 1), or the planner's desired one (gmr_desired) */
     if (p->impedance_case != VI_CASE_CONST_LQR && (!in->gmr_frozen || !s->cds_valid)) {
-        rc = vi_gmr_cds(s->gmr, in->O_p_d_m, s->cds, NULL);
+        double O_p_m[3], O_R[9];
+        if (!p->gmr_desired) vi_panda_fk(in->q_rad, VI_PANDA_TCP, O_p_m, O_R);
+        rc = vi_gmr_cds(s->gmr, p->gmr_desired ? in->O_p_d_m : O_p_m, s->cds, NULL);
         if (rc != VI_OK) return rc;
         s->cds_valid = 1;
     }

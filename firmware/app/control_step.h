@@ -1,4 +1,5 @@
-/* The controller's step in door mode (paper 1): GMR -> CDS -> impedance (Case 1: LQR, Case 2: scaled
+/* The controller's step in door mode (paper 1): GMR of the measured TCP position (or, gmr_desired, the
+ * planner's desired one) -> CDS -> impedance (Case 1: LQR, Case 2: scaled
  * CDS with damping ratio zeta, Case 3: constant CDS through the LQR) -> energy tank -> Cartesian
  * impedance -> output chain. A pure function of (state, params, input); the GMR model and the LQR table
  * are loaded/solved at init and only read here. No allocation. */
@@ -21,12 +22,14 @@ typedef enum { VI_CASE_GMR_LQR = 1, VI_CASE_GMR_SCALED = 2, VI_CASE_CONST_LQR = 
 
 typedef struct vi_door_params {
     vi_impedance_case impedance_case;
+    int gmr_desired;             /* 0: GMR of the measured TCP position (paper 1); 1: of the desired one */
     double r;                    /* LQR control weight (paper 1: 1e-6) */
     double scale;                /* Case 2: K = scale * CDS (paper 1: 1040.37) */
     double zeta;                 /* Case 2: damping ratio (1/sqrt(2)) */
     double Q_const[9];           /* Case 3: the constant CDS */
     double q_rot[3];             /* rotational LQR weights (constant) */
-    double K_c[36];              /* constant part of the stiffness for the tank (K_var = K - K_c) */
+    double K_c[36];              /* constant part of the stiffness for the tank (K_var = K - K_c; paper 1: the
+                                    average stiffness along the path of each case) */
     vi_impedance_params impedance;
     vi_tank_params tank;
     vi_output_chain_params chain;

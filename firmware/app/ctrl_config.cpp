@@ -41,7 +41,11 @@ std::vector<Key> keys(CtrlConfig &c)
     k.push_back(real("door", "zeta", &c.zeta, 1, 0.1, 2.0, "", "Case 2: damping ratio"));
     k.push_back(real("door", "case3_cds", c.case3_cds, 9, -10.0, 10.0, "", "Case 3: the constant CDS (3x3 row-major, symmetric positive definite)"));
     k.push_back(real("door", "q_rot", c.q_rot, 3, 1e-9, 1.0, "", "rotational LQR weights (diagonal)"));
-    k.push_back(real("door", "K_c_N_m", &c.K_c_N_m, 1, 0.0, 5000.0, "N/m", "constant part of the stiffness; the rest is paid by the tank"));
+    k.push_back(real("door", "K_c_N_m", c.K_c_N_m, 9, -5000.0, 5000.0, "N/m",
+                     "constant part of the translational stiffness (3x3 row-major, symmetric PSD; paper 1: the path's "
+                     "average stiffness); the rest is paid by the tank"));
+    k.push_back(choice("door", "gmr_input", &c.gmr_input, "measured|desired", {"measured", "desired"},
+                       "the GMR's input: the measured TCP position (paper 1) or the planner's desired one"));
     k.push_back(real("door", "tank_T0_J", &c.tank_T0_J, 1, 0.0, 100.0, "J", "tank energy at start"));
     k.push_back(real("door", "tank_T_low_J", &c.tank_T_low_J, 1, 0.0, 100.0, "J", "T_l: below it nothing is extracted"));
     k.push_back(real("door", "tank_T_high_J", &c.tank_T_high_J, 1, 0.0, 1000.0, "J", "T_u: above it nothing is stored"));
@@ -98,6 +102,17 @@ const char *ctrl_mode_name(CtrlMode m)
     return names[static_cast<int>(m)];
 }
 
+bool symmetric_psd3(const double A[9])
+{
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < i; ++j)
+            if (std::fabs(A[3 * i + j] - A[3 * j + i]) > 1e-9 * (1.0 + std::fabs(A[3 * i + j]))) return false;
+    // leading and all principal minors >= 0 (a 3x3 is PSD iff all its principal minors are)
+    const double a = A[0], b = A[1], c = A[2], d = A[4], e = A[5], f = A[8], tol = -1e-9 * (1.0 + a * a + d * d + f * f);
+    return a >= 0 && d >= 0 && f >= 0 && a * d - b * b >= tol && a * f - c * c >= tol && d * f - e * e >= tol &&
+           a * (d * f - e * e) - b * (b * f - e * c) + c * (b * e - d * c) >= tol * (1.0 + std::fabs(a) + std::fabs(d) + std::fabs(f));
+}
+
 bool load_ctrl_config(const std::string &path, CtrlConfig &cfg, std::string &error)
 {
     std::string text;
@@ -121,6 +136,10 @@ bool load_ctrl_config_text(const std::string &text, const std::string &path, Ctr
                 error = path + ": door.case3_cds must be symmetric";
                 return false;
             }
+    if (!symmetric_psd3(c.K_c_N_m)) {
+        error = path + ": door.K_c_N_m must be symmetric positive semi-definite";
+        return false;
+    }
     cfg = c;
     return true;
 }

@@ -12,6 +12,7 @@ enum class GuidedLaw { Off, Velocity, Adaptive, Ilc };
 enum class GuidedBase { Admittance, Transparent };
 enum class GuidedInertia { Constant, Arm };  // the order of vi_guided_inertia
 enum class LawAxes { Xyz, Xy };
+enum class GmrInput { Measured, Desired };
 
 struct CtrlConfig {
     std::string path;
@@ -31,7 +32,10 @@ struct CtrlConfig {
     double r = 1e-6, scale = 1040.37, zeta = 0.70710678118654752;
     double case3_cds[9] = {0.6, 0, 0, 0, 0.6, 0, 0, 0, 0.6};  // the constant CDS of Case 3 (3x3 row-major, SPD)
     double q_rot[3] = {1e-4, 1e-4, 1e-4};       // rotational LQR weights
-    double K_c_N_m = 200.0;                     // constant part of the translational stiffness (tank)
+    // constant part of the translational stiffness (tank; paper 1: the average along the path, set by the
+    // door experiment for each case), 3x3 row-major, symmetric positive semi-definite
+    double K_c_N_m[9] = {200.0, 0, 0, 0, 200.0, 0, 0, 0, 200.0};
+    GmrInput gmr_input = GmrInput::Measured;    // the GMR's input: measured TCP position (paper 1) or desired
     double tank_T0_J = 1.0, tank_T_low_J = 0.2, tank_T_high_J = 5.0;
 
     // hold and guided: constant Cartesian impedance about the reference
@@ -62,6 +66,8 @@ struct CtrlConfig {
 };
 
 bool load_ctrl_config(const std::string &path, CtrlConfig &cfg, std::string &error);
+// A 3x3 row-major matrix is symmetric positive semi-definite (within rounding).
+bool symmetric_psd3(const double A[9]);
 // The same for TOML text in memory (path names it in messages); cfg is changed only on success.
 bool load_ctrl_config_text(const std::string &text, const std::string &path, CtrlConfig &cfg, std::string &error);
 std::string ctrl_config_help();

@@ -172,11 +172,12 @@ struct Controller {
                 error = "door.case3_cds must be positive definite with eigenvalues / r inside the gain table";
                 return false;
             }
+            door_p.gmr_desired = cfg.gmr_input == varimp::GmrInput::Desired;
             // the constant part: K_c translational, and the (constant) rotational LQR stiffness
             for (int i = 0; i < 3; ++i) {
                 double k, d;
                 if (vi_lqr_table_gains(&lqr, cfg.q_rot[i] / cfg.r, &k, &d) != VI_OK) { error = "door.q_rot / door.r outside the gain table"; return false; }
-                door_p.K_c[7 * i] = cfg.K_c_N_m;
+                for (int j = 0; j < 3; ++j) door_p.K_c[6 * i + j] = cfg.K_c_N_m[3 * i + j];
                 door_p.K_c[7 * (i + 3)] = k;
             }
             door_p.impedance = ip;
@@ -254,6 +255,7 @@ struct Controller {
             std::memcpy(in.O_R_d, task.O_R_d, sizeof in.O_R_d);
             std::memcpy(in.O_v_d, task.O_v_d, sizeof in.O_v_d);
             in.gmr_frozen = task.gmr_frozen;
+            tm.gmr_frozen = static_cast<int8_t>(task.gmr_frozen ? 1 : 0);
             in.faults_in = faults_in;
             static vi_door_output out;  // large: kept out of the stack frame
             vi_door_step(&door_s, &door_p, &in, &out);

@@ -40,10 +40,10 @@ def test_door_experiment_runs_and_reports(tmp_path):
 
 
 def tank_depletes(tmp_path, plan):
-    """Fault: the tank depletes. Case 1 with a tank of 0.1 uJ above T_l (and no constant stiffness beyond the
-    default K_c): where the varying stiffness would take more than the tank holds, the tank cuts it (the applied
-    translational stiffness is K_c = 200 N/m exactly), raises TANK_DEPLETED in telemetry for those steps only
-    (not latched), and never falls below T_l."""
+    """Fault: the tank depletes. Case 1 with a tank of 0.1 uJ above T_l: where the varying stiffness would take
+    more than the tank holds, the tank cuts it (the applied translational stiffness is K_c, Case 1's average along
+    the path, exactly), raises TANK_DEPLETED in telemetry for those steps only (not latched), and never falls
+    below T_l."""
     import lcm
     import numpy as np
     from varimp import telemetry_t
@@ -61,8 +61,11 @@ def tank_depletes(tmp_path, plan):
     print(f"tank: depleted in {depleted.sum()} of {len(tm)} steps, minimum {min(m.tank_energy_J for m in tm):.7f} J")
     assert 0 < depleted.sum() < len(tm)
     assert min(m.tank_energy_J for m in tm) >= 0.2 - 1e-12
-    assert np.allclose(K[depleted], 200.0 * np.eye(3).reshape(9), atol=1e-9)   # the varying part cut
-    assert np.abs(K[~depleted] - 200.0 * np.eye(3).reshape(9)).max() > 100.0  # and present elsewhere
+    K_c = np.array(plan["K_c_N_m"]["1"])                 # Case 1's average stiffness along the path
+    K_c = 0.5 * (K_c + K_c.T)
+    print(f"tank: |K - K_c| up to {np.abs(K[~depleted] - K_c.reshape(9)).max():.1f} N/m where not cut")
+    assert np.allclose(K[depleted], K_c.reshape(9), atol=1e-6)   # the varying part cut
+    assert np.abs(K[~depleted] - K_c.reshape(9)).max() > 50.0     # and present elsewhere
 
 
 @pytest.mark.netns_only

@@ -268,12 +268,43 @@ static void test_empty_tank_takes_the_varying_torque_out(void **state)
     assert_true(s.tank.T_J >= 0.2 - 1e-12);
 }
 
+/* paper 1's GMR input is the measured TCP position; gmr_desired takes the planner's desired one instead */
+static void test_gmr_input_measured_or_desired(void **state)
+{
+    (void)state;
+    vi_door_input in;
+    memset(&in, 0, sizeof in);
+    memcpy(in.q_rad, q0, sizeof q0);
+    double p_meas[3], R[9];
+    vi_panda_fk(q0, VI_PANDA_TCP, p_meas, R);
+    memcpy(in.O_p_d_m, p_meas, sizeof p_meas);
+    memcpy(in.O_R_d, R, sizeof R);
+    in.O_p_d_m[0] += 0.2; /* the plan runs 20 cm ahead along x, where the model's CDS differs */
+    double cds_meas[9], cds_des[9];
+    assert_int_equal(vi_gmr_cds(&gmr, p_meas, cds_meas, NULL), VI_OK);
+    assert_int_equal(vi_gmr_cds(&gmr, in.O_p_d_m, cds_des, NULL), VI_OK);
+    assert_true(fabs(cds_meas[0] - cds_des[0]) > 1e-3);
+    for (int desired = 0; desired <= 1; ++desired) {
+        vi_door_params p;
+        make_params(&p, VI_CASE_GMR_SCALED);
+        p.gmr_desired = desired;
+        vi_door_state s;
+        init_state(&s, &p, 1.0);
+        vi_door_output out;
+        assert_int_equal(vi_door_step(&s, &p, &in, &out), VI_OK);
+        const double *cds = desired ? cds_des : cds_meas;
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) assert_true(fabs(out.K[6 * i + j] - 1040.37 * cds[3 * i + j]) < 1e-9);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_no_allocation_in_100k_steps_of_every_case),
         cmocka_unit_test(test_no_allocation_in_100k_guided_and_hold_steps),
         cmocka_unit_test(test_case1_gains_are_the_lqr_of_the_gmr_cds),
+        cmocka_unit_test(test_gmr_input_measured_or_desired),
         cmocka_unit_test(test_empty_tank_takes_the_varying_torque_out),
     };
     return cmocka_run_group_tests(tests, setup, NULL);

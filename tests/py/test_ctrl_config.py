@@ -31,6 +31,8 @@ def test_round_trip(tmp_path):
     second = check(again)
     assert second.returncode == 0 and second.stdout == first.stdout
     assert 'mode = "door"' in first.stdout and "case = 2" in first.stdout and 'model = "m.gmr"' in first.stdout
+    # paper 1's defaults: the GMR of the measured TCP position; K_c a full 3x3 (isotropic 200 N/m until a case sets it)
+    assert 'gmr_input = "measured"' in first.stdout and "K_c_N_m = [200, 0, 0, 0, 200, 0, 0, 0, 200]" in first.stdout
 
 
 BAD = [
@@ -42,6 +44,11 @@ BAD = [
     ("[door]\nmodel = 3\n", "door.model: must be a non-empty quoted string"),
     ("[door]\ncase3_cds = [1, 0.5, 0, 0, 1, 0, 0, 0, 1]\n", "door.case3_cds must be symmetric"),
     ("[door]\ntank_T0_J = 0.1\n", "door.tank_T_low_J < door.tank_T0_J"),
+    ("[door]\nK_c_N_m = [100, 0, 0, 0, -5, 0, 0, 0, 100]\n", "door.K_c_N_m must be symmetric positive semi-definite"),
+    ("[door]\nK_c_N_m = [100, 90, 0, 90, 80, 0, 0, 0, 100]\n", "door.K_c_N_m must be symmetric positive semi-definite"),
+    ("[door]\nK_c_N_m = [100, 1, 0, 0, 80, 0, 0, 0, 100]\n", "door.K_c_N_m must be symmetric positive semi-definite"),
+    ("[door]\nK_c_N_m = 200\n", "door.K_c_N_m: must be an array of 9 numbers"),
+    ("[door]\ngmr_input = \"planned\"\n", "door.gmr_input: must be one of measured|desired"),
     ("[guided]\nlaw = \"magic\"\n", "guided.law: must be one of off|velocity|adaptive|ilc"),
     ("[wheels]\nn = 4\n", ":1: unknown table [wheels]"),
     ("[controller\n", ":1:"),

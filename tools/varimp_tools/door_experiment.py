@@ -127,9 +127,12 @@ def prepare(a):
             "cds_eig_span": [float(min(np.linalg.eigvalsh(c).min() for c in cds)), float(max(np.linalg.eigvalsh(c).max() for c in cds))],
             "cds_xy_ratio_span": [float(min(xy_ratio(c) for c in cds)), float(max(xy_ratio(c) for c in cds))],
             "runs": {}}
+    # paper 1: "the average stiffness along the whole path was considered as the constant stiffness in each case"
+    K_c = {1: np.mean(K1, axis=0), 2: scale * np.mean(cds, axis=0), 3: lqr_K([cds[0]], a.r)[0]}
+    plan["K_c_N_m"] = {str(c): K.tolist() for c, K in K_c.items()}
     for name, case in RUNS.items():
         cfg = out / f"{name}.ctrl.toml"
-        write_config(cfg, {**base, "door.case": case})
+        write_config(cfg, {**base, "door.case": case, "door.K_c_N_m": 0.5 * (K_c[case] + K_c[case].T)})
         scene_text = text
         if name == "intervention":
             torque, t0, t1 = a.intervention
@@ -226,9 +229,9 @@ def analyse(plan, name):
     dot = lambda a, b: np.sum(a * b, axis=1)
     d = {"t": t["plant_step"] * 1e-3, "state": t["state"], "e_c": dot(e, u_r), "e_f": dot(e, u_t), "F_c": dot(F, u_r),
          "F_f": dot(F, u_t), "tank": t["tank_energy_J"], "angle": g["door_angle_rad"], "x": p[:, 0], "y": p[:, 1],
-         "kxx": K[:, 0, 0], "kxy": K[:, 0, 1], "kyy": K[:, 1, 1], "k_c": np.einsum("ni,nij,nj->n", u_r, K[:, :2, :2], u_r),
+         "kxx": K[:, 0, 0], "kxy": K[:, 0, 1], "kyy": K[:, 1, 1], "K": t["K_trans_N_m"], "k_c": np.einsum("ni,nij,nj->n", u_r, K[:, :2, :2], u_r),
          "k_f": np.einsum("ni,nij,nj->n", u_t, K[:, :2, :2], u_t),
-         "tank_cut": (t["fault_bits"] & (1 << 5)) != 0}
+         "tank_cut": (t["fault_bits"] & (1 << 5)) != 0, "frozen": t["gmr_frozen"] != 0}
     return d, len(tm["seq"]), len(gt["step"])
 
 
@@ -381,9 +384,11 @@ def door_claims(m, plan):
     else:
         frozen = claims.NO_DIFF
     add("intervention: the stiffness stays frozen while the hand stands still", frozen,
-        f"still for {iv['still_in_window_s']:.2f} s of the window, largest change of K_xx there {iv['K_change_in_window_N_m']:.3g} N/m",
+        f"GMR held for {iv['still_in_window_s']:.2f} s of the window, largest step-to-step change of K there "
+        f"{iv['K_change_in_window_N_m']:.3g} N/m",
         "the hand never stood still in the window" if frozen == claims.NO_DIFF else
-        f"K_xx changed by {iv['K_change_in_window_N_m']:.3g} N/m while the TCP moved slower than {plan['still_speed_m_s']} m/s",
+        f"K changed by up to {iv['K_change_in_window_N_m']:.3g} N/m from one step to the next while the TCP moved slower "
+        f"than {plan['still_speed_m_s']} m/s",
         runs=("intervention",))
     completes = iv["paused_s"] > 0 and iv["done"] and abs(iv["final_angle_rad"] - plan["target_rad"]) <= math.radians(5.0)
     add("intervention: the robot waits while held and then completes the opening", claims.HOLDS if completes else claims.FAILS,
@@ -417,13 +422,15 @@ def cmd_report(a):
         m[name]["k_c_end_N_m"] = float(np.mean(d["k_c"][last]))
         err = np.hypot(d["e_c"], d["e_f"])
         m[name]["paused_s"] = float(np.sum(err > plan["max_error_m"]) * 1e-3)
-        speed = np.hypot(np.gradient(d["x"], d["t"]), np.gradient(d["y"], d["t"]))
-        still = (d["state"] == 2) & (speed < plan["still_speed_m_s"])
+        # the controller's own still test (TCP slower than door.still_speed_m_s): the GMR input held
+        still = (d["state"] == 2) & d["frozen"]
         m[name]["frozen_s"] = float(np.sum(still) * 1e-3)
         torque, t0, t1 = plan["intervention"]
-        w = (d["t"] >= t0 + 0.5) & (d["t"] < t1) & still
+        w = (d["t"] >= t0) & (d["t"] < t1) & still
+        w[0] = False
         m[name]["still_in_window_s"] = float(np.sum(w) * 1e-3)
-        m[name]["K_change_in_window_N_m"] = float(np.ptp(d["kxx"][w])) if np.any(w) else float("nan")
+        # while held, K must not move from one step to the next
+        m[name]["K_change_in_window_N_m"] = float(np.max(np.abs(np.diff(d["K"], axis=0)[w[1:]]))) if np.any(w) else float("nan")
         m[name]["K_max_N_m"] = float(np.max(np.abs(d["kxx"])))
         counts[name] = (n_tm, n_gt)
     figures(plan, data, out)
@@ -431,7 +438,10 @@ def cmd_report(a):
              f"Door: radius {plan['radius_m']} m, nominal hinge {np.round(plan['nominal_hinge_m'], 4).tolist()} m, "
              f"real hinge off it by {plan['hinge_offset_m']} m; target {math.degrees(plan['target_rad']):.0f} deg. "
              f"Case 2 scale {plan['case2_scale']:.1f} (mean x-y stiffness-ellipse area equal to Case 1's along the path); "
-             f"Case 3: Case 1's CDS at the start. Constrained = along the panel (towards the real hinge), "
+             f"Case 3: Case 1's CDS at the start. GMR input: the measured TCP position. The tank's constant stiffness K_c "
+             f"is each case's average along the planned path (x-y diagonal "
+             + ", ".join(f"Case {c} {K[0][0]:.0f}/{K[1][1]:.0f} N/m" for c, K in plan["K_c_N_m"].items()) + "). "
+             f"Constrained = along the panel (towards the real hinge), "
              f"free = along the arc; errors p - p_d and the handle's force on the hand, during the opening phase.", "",
              "| | Case 1 (GMR + LQR) | Case 2 (GMR + scaled CDS) | Case 3 (constant CDS + LQR) |", "|---|---|---|---|"]
     rows = [("tracking error, free: RMS / peak [mm]", "e_free_rms_mm", "e_free_peak_mm"),
@@ -453,8 +463,8 @@ def cmd_report(a):
     lines += ["", f"## External intervention (Fig. 5c): {torque} Nm against the door from {t0} s to {t1} s, Case 1", "",
               f"Final angle {iv['final_angle_rad']:.3f} rad (target {plan['target_rad']:.3f}); peak tracking error "
               f"{max(iv['e_free_peak_mm'], iv['e_constrained_peak_mm']):.1f} mm; the planner waited (error above 50 mm) for "
-              f"{iv['paused_s']:.2f} s; the hand stood still for {iv['still_in_window_s']:.2f} s of the window (largest change of "
-              f"K_xx there {iv['K_change_in_window_N_m']:.3g} N/m); lowest tank {iv['tank_min_J']:.3f} J; "
+              f"{iv['paused_s']:.2f} s; the GMR input was held for {iv['still_in_window_s']:.2f} s of the window (largest "
+              f"step-to-step change of K there {iv['K_change_in_window_N_m']:.3g} N/m); lowest tank {iv['tank_min_J']:.3f} J; "
               + ("valid" if iv["valid"] else f"INVALID: {iv['invalid_reason']}") + ".", "",
               "Figures: fig5ab_error_force.png, fig4a_paths_stiffness.png, fig4b_tank.png, fig5c_intervention.png. Logs: "
               + ", ".join(f"{n}.telemetry.lcmlog ({counts[n][0]} messages), {n}.ground_truth.lcmlog ({counts[n][1]})" for n in plan["runs"]), ""]
