@@ -77,7 +77,7 @@ def test_level_claims_need_every_level():
 
 def door_metrics(**case3):
     base = {"valid": True, "e_free_rms_mm": 1.0, "F_free_rms_N": 0.2, "F_free_mean_N": 0.17, "k_f_mean_N_m": 900.0,
-            "F_constrained_peak_N": 24.0, "k_c_peak_N_m": 1000.0, "e_constrained_peak_mm": 27.0, "F_constrained_end_N": 24.0,
+            "F_constrained_peak_N": 24.0, "k_c_peak_N_m": 1000.0, "F_constrained_peak_pct": 50.0, "k_c_at_F_peak_N_m": 900.0, "e_constrained_peak_mm": 27.0, "F_constrained_end_N": 24.0,
             "k_c_end_N_m": 890.0, "e_constrained_end_mm": 27.0, "tank_cut_steps": 0, "tank_min_J": 0.9, "paused_s": 0.0,
             "done": True, "final_angle_rad": 1.05, "e_free_peak_mm": 2.0, "still_in_window_s": 0.0,
             "K_change_in_window_N_m": float("nan"), "K_max_N_m": 1000.0}

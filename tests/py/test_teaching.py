@@ -72,13 +72,27 @@ def test_eigenvalue_order_over_realistic_postures_and_spd():
 def test_every_demonstrated_cds_is_spd():
     demos = demonstrations.synthesise()
     assert len(demos) == 5 and all(abs(np.diff(d.time_s).mean() - 0.01) < 1e-9 for d in demos)
+    person = demonstrations.Person()
     for d in demos:
-        assert np.allclose(np.linalg.norm(d.elbow - d.shoulder, axis=1), 0.30)
-        assert np.allclose(np.linalg.norm(d.hand - d.elbow, axis=1), 0.28)
+        # a 1.75 m adult: upper arm 0.186 H = 0.3255 m, elbow to grip (0.146 + 0.4 x 0.108) H = 0.3311 m
+        assert np.allclose(np.linalg.norm(d.elbow - d.shoulder, axis=1), 0.186 * 1.75)
+        assert np.allclose(np.linalg.norm(d.hand - d.elbow, axis=1), 0.18920 * 1.75)
         C, lam, _ = arm_stiffness.cds(d.shoulder, d.elbow, d.hand)
         assert np.all(np.linalg.eigvalsh(C) > 0)
-        assert np.all(lam[:, 0] > lam[:, 1]) and np.all(lam[:, 1] > lam[:, 2])
+        assert np.all(lam[:, 0] > lam[:, 1])
+        # eq. 4's median > minor exactly where d1 d2 < alpha1 / alpha2 (0.0903 m^2); an adult's arm
+        # (0.3255 x 0.3311 = 0.108 m^2 at most) passes it only when stretched far enough
+        area = np.linalg.norm(np.cross(d.elbow - d.shoulder, d.hand - d.shoulder), axis=1)
+        assert np.array_equal(lam[:, 1] > lam[:, 2], area < 0.2450 / 2.7118)
         np.linalg.cholesky(C)
+    # standing where a person pulls this door: in front of its plane, beside its handle, shoulder at 0.818 H
+    task = demonstrations.DoorTask()
+    sh = person.shoulder_m(task)
+    handle0 = demonstrations.handle_path(task, np.zeros(1), 1.0)[0]
+    assert sh[0] == pytest.approx(handle0[0] - 0.40) and sh[1] == pytest.approx(handle0[1] - 0.15)
+    assert sh[2] - (task.handle_z_m - 1.05) == pytest.approx(0.818 * 1.75)
+    reach = np.linalg.norm(demos[0].hand - demos[0].shoulder, axis=1) / (person.upper_arm_m + person.forearm_m)
+    assert 0.6 < reach.min() and reach.max() < 0.95   # within a comfortable reach, never a straight arm
     # seeded: the same seed gives the same data, another seed other trials
     again = demonstrations.synthesise()
     assert np.array_equal(demos[3].elbow, again[3].elbow)
@@ -206,5 +220,5 @@ def test_k_choice_follows_the_curve():
 
 
 def test_unreachable_door_is_refused_by_name(tmp_path):
-    r = run_teach("--out", str(tmp_path / "o"), "--shoulder", "-0.5", "0", "0.65", "--quiet")
-    assert r.returncode == 1 and "--shoulder" in r.stderr and not (tmp_path / "o").exists(), r.stderr
+    r = run_teach("--out", str(tmp_path / "o"), "--front", "0.9", "--quiet")
+    assert r.returncode == 1 and "--front" in r.stderr and not (tmp_path / "o").exists(), r.stderr

@@ -7,12 +7,19 @@ extra columns are ignored):
 Positions are in the robot base frame O [m], time in seconds, strictly increasing. Each row must be a human
 arm: both segments (shoulder-elbow, elbow-hand) SEGMENT_RANGE_M long, every point within REACH_M of O.
 
-The synthesiser places a two-segment arm (upper arm, forearm) with its shoulder in front of a hinged
-door and moves the hand along the handle's arc: handle at hinge + R (-sin phi, -cos phi, 0) at the
-handle height, phi from 0 to the opening angle on a minimum-jerk profile. The elbow sits on the circle of
-positions the two segment lengths allow, turned about the shoulder-hand axis by the swivel angle from
-the lowest point of that circle (an elbow hanging slightly out, the natural posture of a pulling arm). Trials differ by the shoulder's place, the swivel angle
-and the duration (seeded).
+The synthesiser is a standing adult who pulls the door open with one hand, as paper 1's Fig. 1 shows: a
+two-segment arm (upper arm, forearm to the grip) whose lengths and shoulder height follow the body height
+(anthropometric fractions of stature: Winter, Biomechanics and Motor Control of Human Movement, 4th ed.,
+2009, Fig. 4.1, after Drillis and Contini 1966: acromion 0.818 H, upper arm 0.186 H, forearm 0.146 H, hand
+0.108 H with the grip 0.4 of the way along it). The person stands in front of the closed door on the side it
+opens to (front_m from its plane) and beside the handle, away from the hinge (lateral_m along the panel), so
+the door swings past them; the floor is handle_above_floor_m below the handle (DIN 18101: 1.05 m). The hand
+moves along the handle's arc: handle at hinge + R (-sin phi, -cos phi, 0) at the handle height, phi from 0
+to the opening angle on a minimum-jerk profile. The elbow sits on the circle of positions the two segment
+lengths allow, turned about the shoulder-hand axis by the swivel angle from the lowest point of that circle
+(an elbow hanging slightly out, the natural posture of a pulling arm). Only the data is expressed in the
+robot base frame O: the person is where a person would stand to open this door. Trials differ by the
+shoulder's place, the swivel angle and the duration (seeded).
 """
 import csv
 import dataclasses
@@ -120,14 +127,37 @@ class DoorTask:
 
 
 @dataclasses.dataclass
-class HumanArm:
-    shoulder_m: tuple = (0.10, 0.00, 0.65)   # nominal shoulder centre in O
-    upper_arm_m: float = 0.30
-    forearm_m: float = 0.28
-    swivel_rad: float = math.radians(25.0)   # elbow turned about the shoulder-hand axis from its lowest point
+class Person:
+    """A standing adult opening the door (fractions of stature: Winter 2009, after Drillis and Contini 1966)."""
+    height_m: float = 1.75                   # body height (stature)
+    front_m: float = 0.40                    # shoulder in front of the closed door's plane, on the side it opens to
+    lateral_m: float = 0.15                  # shoulder beyond the closed handle along the panel, away from the hinge
+    swivel_rad: float = math.radians(30.0)   # elbow turned about the shoulder-hand axis from its lowest point
+    handle_above_floor_m: float = 1.05       # DIN 18101
     shoulder_jitter_m: float = 0.02          # per trial, uniform in each axis
     swivel_jitter_rad: float = math.radians(5.0)
     duration_jitter: float = 0.1             # per trial, relative
+
+    @property
+    def upper_arm_m(self):
+        return 0.186 * self.height_m
+
+    @property
+    def forearm_m(self):
+        """Elbow to the grip: forearm plus 0.4 of the hand."""
+        return (0.146 + 0.4 * 0.108) * self.height_m
+
+    def shoulder_m(self, task):
+        """The shoulder in O for this door: in front of its closed plane, beside its handle, at 0.818 H."""
+        hinge = np.asarray(task.hinge_xy_m, float)
+        handle0 = handle_path(task, np.zeros(1), 1.0)[0]
+        panel = (handle0[:2] - hinge) / task.radius_m                  # hinge -> handle, door closed
+        opens = np.array([-panel[1], panel[0]])                        # where the handle goes first
+        if np.dot(handle_path(task, np.array([0.5]), 1.0)[0][:2] - handle0[:2], opens) < 0:
+            opens = -opens
+        xy = handle0[:2] + self.front_m * opens + self.lateral_m * panel
+        z = task.handle_z_m - self.handle_above_floor_m + 0.818 * self.height_m
+        return np.array([xy[0], xy[1], z])
 
 
 def handle_path(task, t, duration_s):
@@ -145,7 +175,8 @@ def elbow_positions(shoulder, hand, upper_m, fore_m, swivel_rad):
     if np.any(d >= upper_m + fore_m) or np.any(d <= abs(upper_m - fore_m)):
         worst = float(d.max())
         raise DemoError(f"the hand is {worst:.3f} m from the shoulder but the arm reaches "
-                        f"{upper_m + fore_m:.3f} m: move the shoulder (--shoulder) or the door (--hinge, --door-radius)")
+                        f"{upper_m + fore_m:.3f} m: stand closer (--front, --lateral), taller (--height) or move the door "
+                        f"(--hinge, --door-radius)")
     u = d_vec / d[:, None]
     a = (upper_m**2 - fore_m**2 + d**2) / (2 * d)
     rho = np.sqrt(upper_m**2 - a**2)
@@ -158,17 +189,18 @@ def elbow_positions(shoulder, hand, upper_m, fore_m, swivel_rad):
     return shoulder + a[:, None] * u + rho[:, None] * (np.cos(swivel_rad) * e1 + np.sin(swivel_rad) * e2)
 
 
-def synthesise(n_demos=5, rate_hz=100.0, seed=1, task=None, arm=None):
+def synthesise(n_demos=5, rate_hz=100.0, seed=1, task=None, person=None):
     task = task or DoorTask()
-    arm = arm or HumanArm()
+    person = person or Person()
     rng = np.random.default_rng(seed)
     demos = []
+    base = person.shoulder_m(task)
     for i in range(n_demos):
-        T = task.duration_s * (1 + rng.uniform(-arm.duration_jitter, arm.duration_jitter))
+        T = task.duration_s * (1 + rng.uniform(-person.duration_jitter, person.duration_jitter))
         t = np.arange(0.0, T + 0.5 / rate_hz, 1.0 / rate_hz)
         hand = handle_path(task, t, T)
-        shoulder = np.tile(np.asarray(arm.shoulder_m) + rng.uniform(-1, 1, 3) * arm.shoulder_jitter_m, (len(t), 1))
-        swivel = arm.swivel_rad + rng.uniform(-1, 1) * arm.swivel_jitter_rad
-        elbow = elbow_positions(shoulder, hand, arm.upper_arm_m, arm.forearm_m, swivel)
+        shoulder = np.tile(base + rng.uniform(-1, 1, 3) * person.shoulder_jitter_m, (len(t), 1))
+        swivel = person.swivel_rad + rng.uniform(-1, 1) * person.swivel_jitter_rad
+        elbow = elbow_positions(shoulder, hand, person.upper_arm_m, person.forearm_m, swivel)
         demos.append(Demo(f"demo_{i + 1:02d}", t, shoulder, elbow, hand))
     return demos

@@ -25,7 +25,7 @@ import tomllib
 
 import numpy as np
 
-from varimp_tools import claims, run_validity
+from varimp_tools import claims, demonstrations, run_validity
 from varimp_tools.logged_run import RunFailed, run_logged
 from varimp_tools.run_log import LogError, read_run
 
@@ -99,6 +99,13 @@ def xy_ratio(c):
     return float(w[1] / w[0])
 
 
+def major_to_panel_deg(c, theta):
+    """Angle [deg, 0..90] between a CDS's x-y major axis and the nominal panel at opening angle theta."""
+    w, V = np.linalg.eigh(np.asarray(c)[:2, :2])
+    panel = np.array([math.sin(theta), math.cos(theta)])      # handle -> hinge
+    return float(math.degrees(math.acos(min(1.0, abs(float(V[:, 1] @ panel))))))
+
+
 def prepare(a):
     """Scene, nominal door, model and the four runs' configs and scenes, written under out/."""
     out = pathlib.Path(a.out)
@@ -112,8 +119,10 @@ def prepare(a):
     if not a.model:
         run_tool([sys.executable, "-m", "varimp_tools.teach", "--out", str(out / "teach"), "--quiet",
                   "--hinge", repr(float(hinge[0])), repr(float(hinge[1])), "--door-radius", repr(float(R)),
-                  "--handle-height", repr(float(tcp[2])), "--opening-deg", repr(a.opening_deg), "--duration", repr(a.open_s)])
-    path = [handle(hinge, R, th, tcp[2]) for th in np.linspace(0.0, target, 60)]
+                  "--handle-height", repr(float(tcp[2])), "--opening-deg", repr(a.opening_deg), "--duration", repr(a.open_s),
+                  "--height", repr(a.height), "--front", repr(a.front), "--lateral", repr(a.lateral), "--swivel-deg", repr(a.swivel_deg)])
+    thetas = np.linspace(0.0, target, 60)
+    path = [handle(hinge, R, th, tcp[2]) for th in thetas]
     cds = gmr_cds(model, path)
     K1 = lqr_K(cds, a.r)
     area1 = np.mean([np.linalg.det(k[:2, :2]) for k in K1])
@@ -126,11 +135,17 @@ def prepare(a):
             "intervention": list(a.intervention), "door_friction_Nm": door["friction_Nm"],
             "cds_eig_span": [float(min(np.linalg.eigvalsh(c).min() for c in cds)), float(max(np.linalg.eigvalsh(c).max() for c in cds))],
             "cds_xy_ratio_span": [float(min(xy_ratio(c) for c in cds)), float(max(xy_ratio(c) for c in cds))],
+            "cds_xy_ratio": [xy_ratio(c) for c in cds],
+            "cds_major_to_panel_deg": [major_to_panel_deg(c, th) for c, th in zip(cds, thetas)],
+            "demonstrator": None if a.model else {"height_m": a.height, "front_m": a.front, "lateral_m": a.lateral,
+                                                  "swivel_deg": a.swivel_deg},
             "runs": {}}
     # paper 1: "the average stiffness along the whole path was considered as the constant stiffness in each case"
     K_c = {1: np.mean(K1, axis=0), 2: scale * np.mean(cds, axis=0), 3: lqr_K([cds[0]], a.r)[0]}
     plan["K_c_N_m"] = {str(c): K.tolist() for c, K in K_c.items()}
     for name, case in RUNS.items():
+        if name not in a.runs:
+            continue
         cfg = out / f"{name}.ctrl.toml"
         write_config(cfg, {**base, "door.case": case, "door.K_c_N_m": 0.5 * (K_c[case] + K_c[case].T)})
         scene_text = text
@@ -246,7 +261,10 @@ def metrics(d, plan):
             "final_angle_rad": float(d["angle"][-1]), "target_rad": plan["target_rad"],
             "tank_min_J": float(np.min(d["tank"])), "tank_cut_steps": int(np.sum(d["tank_cut"])), "done": bool(d["state"][-1] >= 3),
             "F_free_mean_N": float(np.mean(np.abs(d["F_f"][opening]))), "k_f_mean_N_m": float(np.mean(d["k_f"][opening])),
-            "k_c_peak_N_m": float(np.max(d["k_c"][opening]))}
+            "k_c_peak_N_m": float(np.max(d["k_c"][opening])),
+            # where along the opening the constrained force peaks, and the stiffness along the panel there
+            "F_constrained_peak_pct": float(100 * np.argmax(np.abs(d["F_c"][opening])) / max(np.sum(opening) - 1, 1)),
+            "k_c_at_F_peak_N_m": float(d["k_c"][opening][np.argmax(np.abs(d["F_c"][opening]))])}
 
 
 def figures(plan, data, out):
@@ -313,6 +331,8 @@ def figures(plan, data, out):
     fig.savefig(out / "fig4b_tank.png", dpi=110)
     plt.close(fig)
 
+    if "intervention" not in data:
+        return ["fig5ab_error_force.png", "fig4a_paths_stiffness.png", "fig4b_tank.png"]
     d = data["intervention"]
     torque, t0, t1 = plan["intervention"]
     fig, ax = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
@@ -332,6 +352,7 @@ def figures(plan, data, out):
     fig.tight_layout()
     fig.savefig(out / "fig5c_intervention.png", dpi=110)
     plt.close(fig)
+    return ["fig5ab_error_force.png", "fig4a_paths_stiffness.png", "fig4b_tank.png", "fig5c_intervention.png"]
 
 
 def door_claims(m, plan):
@@ -339,7 +360,7 @@ def door_claims(m, plan):
     where it does not hold, a reason from the data. A claim on an invalid run is not measured."""
     c1, c2, c3 = m["case1"], m["case2"], m["case3"]
     out = []
-    invalid = [n for n in ("case1", "case2", "case3", "intervention") if not m[n]["valid"]]
+    invalid = [n for n in m if not m[n]["valid"]]
 
     def add(text, outcome, numbers, why, runs=("case1", "case2", "case3")):
         bad = [n for n in runs if n in invalid]
@@ -363,7 +384,9 @@ def door_claims(m, plan):
     add("constrained direction: Case 2's interaction force is the largest",
         claims.highest(c2["F_constrained_peak_N"], (c1["F_constrained_peak_N"], c3["F_constrained_peak_N"])),
         f"peak {three('F_constrained_peak_N')} N",
-        f"the stiffness along the panel peaks at {three('k_c_peak_N_m', '{:.0f}')} N/m and the constrained error at "
+        f"the constrained force peaks {three('F_constrained_peak_pct', '{:.0f}')} % of the "
+        f"way through the opening, where the stiffness along the panel is {three('k_c_at_F_peak_N_m', '{:.0f}')} N/m (its "
+        f"peak over the opening {three('k_c_peak_N_m', '{:.0f}')} N/m) and the constrained error peaks at "
         f"{three('e_constrained_peak_mm', '{:.1f}')} mm")
     add("constrained direction: Case 3 ends with a larger interaction force than Case 1",
         claims.highest(c3["F_constrained_end_N"], (c1["F_constrained_end_N"],)),
@@ -377,6 +400,8 @@ def door_claims(m, plan):
         f"steps cut {' / '.join(str(c) for c in cut)}; the tank came down from {plan['tank_T0_J']:.3f} J to "
         f"{three('tank_min_J', '{:.3f}')} J (T_l {plan['tank_T_low_J']} J)",
         f"the energy the varying stiffness took exceeded what the tank held above T_l in {sum(cut)} steps")
+    if "intervention" not in m:
+        return out
     iv = m["intervention"]
     torque, t0, t1 = plan["intervention"]
     if iv["still_in_window_s"] > 0:
@@ -433,7 +458,7 @@ def cmd_report(a):
         m[name]["K_change_in_window_N_m"] = float(np.max(np.abs(np.diff(d["K"], axis=0)[w[1:]]))) if np.any(w) else float("nan")
         m[name]["K_max_N_m"] = float(np.max(np.abs(d["kxx"])))
         counts[name] = (n_tm, n_gt)
-    figures(plan, data, out)
+    figs = figures(plan, data, out)
     lines = ["# Door opening, paper 1 (Section III), reproduced in simulation", "",
              f"Door: radius {plan['radius_m']} m, nominal hinge {np.round(plan['nominal_hinge_m'], 4).tolist()} m, "
              f"real hinge off it by {plan['hinge_offset_m']} m; target {math.degrees(plan['target_rad']):.0f} deg. "
@@ -441,8 +466,15 @@ def cmd_report(a):
              f"Case 3: Case 1's CDS at the start. GMR input: the measured TCP position. The tank's constant stiffness K_c "
              f"is each case's average along the planned path (x-y diagonal "
              + ", ".join(f"Case {c} {K[0][0]:.0f}/{K[1][1]:.0f} N/m" for c, K in plan["K_c_N_m"].items()) + "). "
-             f"Constrained = along the panel (towards the real hinge), "
-             f"free = along the arc; errors p - p_d and the handle's force on the hand, during the opening phase.", "",
+             + (f"Demonstrator: a standing adult of {plan['demonstrator']['height_m']} m, shoulder "
+                f"{plan['demonstrator']['front_m']} m in front of the closed door and {plan['demonstrator']['lateral_m']} m "
+                f"beside its handle, elbow swivel {plan['demonstrator']['swivel_deg']:.0f} deg (the default stance, chosen "
+                f"before any claim was looked at; make stance-study varies it); the CDS's x-y axis ratio along the path "
+                f"{plan['cds_xy_ratio_span'][0]:.2f}..{plan['cds_xy_ratio_span'][1]:.2f}, its major axis "
+                f"{min(plan['cds_major_to_panel_deg']):.0f}..{max(plan['cds_major_to_panel_deg']):.0f} deg from the panel. "
+                if plan.get("demonstrator") else "")
+             + "Constrained = along the panel (towards the real hinge), "
+             "free = along the arc; errors p - p_d and the handle's force on the hand, during the opening phase.", "",
              "| | Case 1 (GMR + LQR) | Case 2 (GMR + scaled CDS) | Case 3 (constant CDS + LQR) |", "|---|---|---|---|"]
     rows = [("tracking error, free: RMS / peak [mm]", "e_free_rms_mm", "e_free_peak_mm"),
             ("tracking error, constrained: RMS / peak [mm]", "e_constrained_rms_mm", "e_constrained_peak_mm"),
@@ -458,15 +490,17 @@ def cmd_report(a):
         lines += ["", "## Invalid runs (their claims are not measured)", ""] + [f"- {n}: {m[n]['invalid_reason']}" for n in bad]
     lines += ["", "## Paper 1's claims against our data", ""]
     lines += [claims.render(c) for c in door_claims(m, plan)]
-    iv = m["intervention"]
-    torque, t0, t1 = plan["intervention"]
-    lines += ["", f"## External intervention (Fig. 5c): {torque} Nm against the door from {t0} s to {t1} s, Case 1", "",
-              f"Final angle {iv['final_angle_rad']:.3f} rad (target {plan['target_rad']:.3f}); peak tracking error "
-              f"{max(iv['e_free_peak_mm'], iv['e_constrained_peak_mm']):.1f} mm; the planner waited (error above 50 mm) for "
-              f"{iv['paused_s']:.2f} s; the GMR input was held for {iv['still_in_window_s']:.2f} s of the window (largest "
-              f"step-to-step change of K there {iv['K_change_in_window_N_m']:.3g} N/m); lowest tank {iv['tank_min_J']:.3f} J; "
-              + ("valid" if iv["valid"] else f"INVALID: {iv['invalid_reason']}") + ".", "",
-              "Figures: fig5ab_error_force.png, fig4a_paths_stiffness.png, fig4b_tank.png, fig5c_intervention.png. Logs: "
+    if "intervention" in m:
+        iv = m["intervention"]
+        torque, t0, t1 = plan["intervention"]
+        lines += ["", f"## External intervention (Fig. 5c): {torque} Nm against the door from {t0} s to {t1} s, Case 1", "",
+                  f"Final angle {iv['final_angle_rad']:.3f} rad (target {plan['target_rad']:.3f}); peak tracking error "
+                  f"{max(iv['e_free_peak_mm'], iv['e_constrained_peak_mm']):.1f} mm; the planner waited (error above "
+                  f"{1e3 * plan['max_error_m']:.0f} mm) for {iv['paused_s']:.2f} s; the GMR input was held for "
+                  f"{iv['still_in_window_s']:.2f} s of the window (largest step-to-step change of K there "
+                  f"{iv['K_change_in_window_N_m']:.3g} N/m); lowest tank {iv['tank_min_J']:.3f} J; "
+                  + ("valid" if iv["valid"] else f"INVALID: {iv['invalid_reason']}") + "."]
+    lines += ["", "Figures: " + ", ".join(figs) + ". Logs: "
               + ", ".join(f"{n}.telemetry.lcmlog ({counts[n][0]} messages), {n}.ground_truth.lcmlog ({counts[n][1]})" for n in plan["runs"]), ""]
     (out / "report.md").write_text("\n".join(lines))
     (out / "metrics.json").write_text(json.dumps(m, indent=2))
@@ -488,6 +522,15 @@ def main(argv=None):
     r.add_argument("--out", default="out/door", help="output folder (default: %(default)s)")
     r.add_argument("--can", default="socketcan:vcan0", help="CAN link URI (default: %(default)s)")
     r.add_argument("--model", help="GMR model file (default: train one for the nominal door)")
+    person = demonstrations.Person()
+    r.add_argument("--height", type=float, default=person.height_m, help="the demonstrator's body height [m] (default: %(default)s)")
+    r.add_argument("--front", type=float, default=person.front_m,
+                   help="the demonstrator's shoulder in front of the closed door [m] (default: %(default)s)")
+    r.add_argument("--lateral", type=float, default=person.lateral_m,
+                   help="the demonstrator's shoulder beside the handle, away from the hinge [m] (default: %(default)s)")
+    r.add_argument("--swivel-deg", type=float, default=math.degrees(person.swivel_rad),
+                   help="the demonstrator's elbow swivel [deg] (default: %(default)s)")
+    r.add_argument("--runs", default=",".join(RUNS), help="runs to make, of %(default)s (default: all)")
     r.add_argument("--opening-deg", type=float, default=60.0, help="target opening [deg] (default: %(default)s)")
     r.add_argument("--open-s", type=float, default=6.0, help="planned opening time [s] (default: %(default)s)")
     r.add_argument("--r", type=float, default=1e-6, help="LQR control weight (paper 1: %(default)s)")
@@ -502,6 +545,9 @@ def main(argv=None):
     if a.cmd == "run":
         if not 5.0 <= a.opening_deg <= 130.0:
             fail(f"--opening-deg must be in [5, 130], got {a.opening_deg}")
+        a.runs = a.runs.split(",")
+        if not set(a.runs) <= set(RUNS) or not {"case1", "case2", "case3"} <= set(a.runs):
+            fail(f"--runs: case1, case2 and case3 and optionally intervention, got {','.join(a.runs)}")
         return cmd_run(a)
     return cmd_report(a)
 
