@@ -3,6 +3,7 @@
 #                 and the intervention run, lock-step over real SocketCAN (inside User-Mode Linux where the
 #                 kernel has no CAN), logged to LCM logs; summary table, out/door/report.md and figures
 #   make experiments  paper 2's experiments (virtual fields, levels, carving, grinding): out/<experiment>/
+#   make stance-study paper 1 over the demonstrator's stance: out/stance/report.md
 #   make          build everything into build/
 #   make test     every test suite: C unit tests, Python tests, and the bus tests on real SocketCAN
 #                 (inside User-Mode Linux where the kernel has no CAN) and udp_multicast (network namespace)
@@ -21,7 +22,7 @@ VENV_PY := $(CURDIR)/.venv/bin/python
 PYTHONPATH_TOOLS := $(CURDIR)/tools:$(CURDIR)/build/gen/lcm/python
 export PYTHONPATH := $(PYTHONPATH_TOOLS)
 
-.PHONY: all deps build test test-c test-py test-bus bench asan fuzz valgrind teach demo experiments clean
+.PHONY: all deps build test test-c test-py test-bus bench asan fuzz valgrind teach demo experiments stance-study clean
 
 all: build
 
@@ -104,6 +105,10 @@ experiments: build
 	  tests/run_isolated.sh --netns -- $(VENV_PY) -m varimp_tools.guided_experiment run --experiment $$e --out out/$$e --subjects $$n; \
 	  $(VENV_PY) -m varimp_tools.guided_experiment report --out out/$$e; \
 	done
+
+# paper 1 over the demonstrator's stance (body height, where they stand, elbow swivel): out/stance/report.md
+stance-study: build
+	@tests/run_isolated.sh --netns -- $(VENV_PY) -m varimp_tools.stance_study --out out/stance
 
 clean:
 	rm -rf build

@@ -44,6 +44,12 @@ std::vector<Key> keys(CtrlConfig &c)
     k.push_back(real("door", "K_c_N_m", c.K_c_N_m, 9, -5000.0, 5000.0, "N/m",
                      "constant part of the translational stiffness (3x3 row-major, symmetric PSD; paper 1: the path's "
                      "average stiffness); the rest is paid by the tank"));
+    k.push_back(choice("door", "hinge", &c.hinge, "estimate|nominal", {"estimate", "nominal"},
+                       "the planner's circle: the nominal one (paper 1's fixed circle), or about the hinge fitted to the "
+                       "hand's path (estimate: opens a door whose hinge sits off the nominal one to its target)"));
+    k.push_back(real("door", "estimate_arc_m", &c.estimate_arc_m, 1, 0.005, 0.5, "m", "hinge fit used once the hand is this far from the grasp"));
+    k.push_back(real("door", "estimate_tau_s", &c.estimate_tau_s, 1, 0.01, 10.0, "s", "time constant of the planner's hinge towards the fit"));
+    k.push_back(real("door", "max_hinge_shift_m", &c.max_hinge_shift_m, 1, 0.001, 0.5, "m", "fits further off the nominal hinge are ignored"));
     k.push_back(choice("door", "gmr_input", &c.gmr_input, "measured|desired", {"measured", "desired"},
                        "the GMR's input: the measured TCP position (paper 1) or the planner's desired one"));
     k.push_back(real("door", "tank_T0_J", &c.tank_T0_J, 1, 0.0, 100.0, "J", "tank energy at start"));

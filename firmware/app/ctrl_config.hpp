@@ -13,6 +13,7 @@ enum class GuidedBase { Admittance, Transparent };
 enum class GuidedInertia { Constant, Arm };  // the order of vi_guided_inertia
 enum class LawAxes { Xyz, Xy };
 enum class GmrInput { Measured, Desired };
+enum class DoorHinge { Estimate, Nominal };
 
 struct CtrlConfig {
     std::string path;
@@ -36,6 +37,8 @@ struct CtrlConfig {
     // door experiment for each case), 3x3 row-major, symmetric positive semi-definite
     double K_c_N_m[9] = {200.0, 0, 0, 0, 200.0, 0, 0, 0, 200.0};
     GmrInput gmr_input = GmrInput::Measured;    // the GMR's input: measured TCP position (paper 1) or desired
+    DoorHinge hinge = DoorHinge::Nominal;       // the planner's circle: the nominal one (paper 1) or about the fitted hinge
+    double estimate_arc_m = 0.03, estimate_tau_s = 0.5, max_hinge_shift_m = 0.1;
     double tank_T0_J = 1.0, tank_T_low_J = 0.2, tank_T_high_J = 5.0;
 
     // hold and guided: constant Cartesian impedance about the reference

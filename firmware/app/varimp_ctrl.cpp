@@ -189,7 +189,8 @@ struct Controller {
             vi_output_chain_init(&door_s.chain);
             task_p = {{cfg.hinge_m[0], cfg.hinge_m[1]}, cfg.handle_z_m, cfg.radius_m, cfg.target_rad, cfg.open_s,
                       cfg.max_error_m, cfg.still_speed_m_s, cfg.reach_m, cfg.settle_s, cfg.grasp_s, cfg.release_s,
-                      cfg.approach_speed_m_s, 1e-3};
+                      cfg.approach_speed_m_s, 1e-3, cfg.hinge == varimp::DoorHinge::Estimate ? 1 : 0,
+                      cfg.estimate_arc_m, cfg.estimate_tau_s, cfg.max_hinge_shift_m};
             if (vi_door_task_init(&task_s, &task_p, p, R) != VI_OK) { error = "door: bad task parameters"; return false; }
         } else if (cfg.mode == CtrlMode::Hold || cfg.mode == CtrlMode::Guided) {
             guided_p.admittance = {{cfg.M_kg, cfg.M_kg, cfg.M_kg}, {cfg.B_Ns_m, cfg.B_Ns_m, cfg.B_Ns_m}, 1e-3};

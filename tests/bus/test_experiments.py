@@ -29,8 +29,9 @@ def test_door_experiment_runs_and_reports(tmp_path):
     out = tool("varimp_tools.door_experiment", "report", "--out", str(tmp_path))
     m = json.loads((tmp_path / "metrics.json").read_text())
     plan = json.loads((tmp_path / "plan.json").read_text())
-    for case in ("case1", "case2", "case3"):
-        assert m[case]["final_angle_rad"] > 0.9 * plan["target_rad"] and m[case]["tank_min_J"] > 0.2
+    for case in ("case1", "case2", "case3", "intervention"):
+        assert m[case]["valid"] and m[case]["done"], m[case]
+        assert abs(m[case]["opened_angle_rad"] - plan["target_rad"]) < 0.0873 and m[case]["tank_min_J"] > 0.2
     report = (tmp_path / "report.md").read_text()
     assert "| tracking error, free: RMS / peak [mm] |" in report and "## Paper 1's claims against our data" in report
     for fig in ("fig5ab_error_force.png", "fig4a_paths_stiffness.png", "fig4b_tank.png", "fig5c_intervention.png"):

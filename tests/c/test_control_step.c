@@ -115,7 +115,7 @@ static void test_no_allocation_in_100k_steps_of_every_case(void **state)
         memset(&in, 0, sizeof in);
         double prev[7] = {0};
         /* the door task runs beside it (its plan is not fed in: the freeze toggles below are wanted) */
-        const vi_door_task_params tp = {{0.46, 0.3}, 0.4, 0.3, 1.0, 20.0, 0.05, 0.005, 0.01, 0.1, 0.2, 0.2, 0.05, 1e-3};
+        const vi_door_task_params tp = {{0.46, 0.3}, 0.4, 0.3, 1.0, 20.0, 0.05, 0.005, 0.01, 0.1, 0.2, 0.2, 0.05, 1e-3, 0, 0.0, 0.0, 0.0};
         vi_door_task_state ts;
         double p0[3], R0[9];
         vi_panda_fk(q0, VI_PANDA_TCP, p0, R0);

@@ -4,6 +4,7 @@
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
+#include <stdio.h>
 #include <string.h>
 
 #include <cmocka.h>
@@ -11,7 +12,7 @@
 #include "app/door_task.h"
 #include "common/vi_error.h"
 
-static const vi_door_task_params P = {{0.5, 0.3}, 0.4, 0.3, 1.0, 2.0, 0.05, 0.005, 0.01, 0.1, 0.2, 0.2, 0.05, 1e-3};
+static const vi_door_task_params P = {{0.5, 0.3}, 0.4, 0.3, 1.0, 2.0, 0.05, 0.005, 0.01, 0.1, 0.2, 0.2, 0.05, 1e-3, 0, 0.0, 0.0, 0.0};
 static const double R0[9] = {1, 0, 0, 0, -1, 0, 0, 0, -1};
 
 static void test_plan_by_hand(void **state)
@@ -120,10 +121,79 @@ static void test_bad_parameters(void **state)
     assert_int_equal(vi_door_task_init(&s, &bad, p, R0), VI_E_ARG);
 }
 
+/* the Kasa fit by hand: points of a known circle give it back exactly; points on a line give no circle */
+static void test_circle_fit(void **state)
+{
+    (void)state;
+    double S[9] = {0}, L[9] = {0};
+    for (int k = 0; k < 40; ++k) {
+        const double t = 0.02 * k, x = 0.03 + 0.33 * cos(t) - (0.03 + 0.33), y = 0.33 + 0.33 * sin(t) - 0.33;
+        const double z = x * x + y * y, add[9] = {x * x, x * y, y * y, x, y, 1.0, x * z, y * z, z};
+        for (int i = 0; i < 9; ++i) S[i] += add[i];
+        const double lx = 0.01 * k, ly = 0.5 * lx, lz = lx * lx + ly * ly, line[9] = {lx * lx, lx * ly, ly * ly, lx, ly, 1.0, lx * lz, ly * lz, lz};
+        for (int i = 0; i < 9; ++i) L[i] += line[i];
+    }
+    double c[2], r;
+    assert_int_equal(vi_circle_fit(S, c, &r), 1);
+    assert_true(fabs(c[0] - (-0.33)) < 1e-9 && fabs(c[1] - 0.0) < 1e-9 && fabs(r - 0.33) < 1e-9);
+    assert_int_equal(vi_circle_fit(L, c, &r), 0);
+}
+
+/* The real hinge 3 cm off the nominal one along x and y: the hand, held on the real door's arc by the
+ * compliance along the panel, goes where the plan points on that arc, or lags it by 0.1 rad (a closing spring
+ * against the hand's stiffness). With the estimate the planner's hinge ends within 2 mm of the real one and
+ * the real door at the target within 1 deg, lag or not; with the nominal circle it ends more than 5 deg short. */
+static void test_hinge_estimate_opens_an_offset_door_to_its_target(void **state)
+{
+    (void)state;
+    for (int run = 0; run < 3; ++run) {
+        const int estimate = run > 0;
+        const double lag = run == 2 ? 0.1 : 0.0;
+        vi_door_task_params p = P;
+        p.estimate_hinge = estimate;
+        p.estimate_arc_m = 0.03;
+        p.estimate_tau_s = 0.3;
+        p.max_hinge_shift_m = 0.1;
+        vi_door_task_state s;
+        vi_door_task_output out;
+        double h[3];
+        vi_door_handle(&p, 0.0, h);
+        assert_int_equal(vi_door_task_init(&s, &p, h, R0), VI_OK);
+        const double c[2] = {p.hinge_m[0] + 0.03, p.hinge_m[1] + 0.03};
+        const double R = hypot(h[0] - c[0], h[1] - c[1]), phi0 = atan2(h[1] - c[1], h[0] - c[0]);
+        double hand[3] = {h[0], h[1], h[2]}, v[3] = {0, 0, 0}, opened = 0.0;
+        for (int k = 0; k < 9000; ++k) {
+            vi_door_task_step(&s, &p, hand, v, &out);
+            if (s.phase == VI_DOOR_OPEN) opened = phi0 - atan2(hand[1] - c[1], hand[0] - c[0]); /* as the hand lets go */
+            /* the hand on the real arc where the plan points, turned back by the lag (not behind the grasp) */
+            const double phi_d = atan2(out.O_p_d_m[1] - c[1], out.O_p_d_m[0] - c[0]);
+            const double phi = fmin(phi0, phi_d + (s.phase == VI_DOOR_OPEN ? lag : 0.0));
+            const double nx = c[0] + R * cos(phi), ny = c[1] + R * sin(phi);
+            v[0] = (nx - hand[0]) / 1e-3;
+            v[1] = (ny - hand[1]) / 1e-3;
+            hand[0] = nx;
+            hand[1] = ny;
+        }
+        assert_int_equal(s.phase, VI_DOOR_DONE);
+        printf("hinge %s, lag %.1f rad: real door opened %.2f deg of %.2f; planner's hinge %.1f / %.1f mm off the real one\n",
+               estimate ? "estimate" : "nominal", lag, opened * 57.29577951308232, p.target_rad * 57.29577951308232,
+               1e3 * (s.O_hinge_m[0] - c[0]), 1e3 * (s.O_hinge_m[1] - c[1]));
+        if (estimate) {
+            assert_true(s.fit_used);
+            assert_true(hypot(s.O_hinge_m[0] - c[0], s.O_hinge_m[1] - c[1]) < 2e-3);
+            assert_true(fabs(opened - p.target_rad) < 1.0 / 57.29577951308232);
+        } else {
+            assert_true(fabs(opened - p.target_rad) > 5.0 / 57.29577951308232);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_plan_by_hand),
+        cmocka_unit_test(test_circle_fit),
+        cmocka_unit_test(test_hinge_estimate_opens_an_offset_door_to_its_target),
         cmocka_unit_test(test_phases_and_the_plan),
         cmocka_unit_test(test_planner_waits_beyond_5cm_and_the_gmr_freezes),
         cmocka_unit_test(test_bad_parameters),

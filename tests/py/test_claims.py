@@ -79,7 +79,7 @@ def door_metrics(**case3):
     base = {"valid": True, "e_free_rms_mm": 1.0, "F_free_rms_N": 0.2, "F_free_mean_N": 0.17, "k_f_mean_N_m": 900.0,
             "F_constrained_peak_N": 24.0, "k_c_peak_N_m": 1000.0, "F_constrained_peak_pct": 50.0, "k_c_at_F_peak_N_m": 900.0, "e_constrained_peak_mm": 27.0, "F_constrained_end_N": 24.0,
             "k_c_end_N_m": 890.0, "e_constrained_end_mm": 27.0, "tank_cut_steps": 0, "tank_min_J": 0.9, "paused_s": 0.0,
-            "done": True, "final_angle_rad": 1.05, "e_free_peak_mm": 2.0, "still_in_window_s": 0.0,
+            "done": True, "final_angle_rad": 1.05, "opened_angle_rad": 1.05, "e_free_peak_mm": 2.0, "still_in_window_s": 0.0,
             "K_change_in_window_N_m": float("nan"), "K_max_N_m": 1000.0}
     m = {"case1": dict(base), "case2": {**base, "e_free_rms_mm": 1.5, "F_constrained_peak_N": 26.0},
          "case3": {**base, "e_free_rms_mm": 2.0, **case3},
@@ -99,7 +99,7 @@ def test_door_claims_outcomes_and_invalid_runs():
     assert c[3]["verdict"] == claims.FAILS and "890 N/m in Case 1 against 890 N/m in Case 3" in c[3]["why"]
     assert c[4]["verdict"] == claims.FAILS and "steps cut 0 / 0 / 7" in c[4]["numbers"]
     m["intervention"]["K_change_in_window_N_m"] = 12.0
-    m["intervention"]["final_angle_rad"] = 0.8
+    m["intervention"]["opened_angle_rad"] = 0.8
     c = door_claims(m, plan)
     assert c[5]["verdict"] == claims.FAILS and c[6]["verdict"] == claims.FAILS and "14.2 deg short" in c[6]["why"]
     m["intervention"]["still_in_window_s"] = 0.0

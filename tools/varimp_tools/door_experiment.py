@@ -24,6 +24,7 @@ import time
 import tomllib
 
 import numpy as np
+import tomli_w
 
 from varimp_tools import claims, demonstrations, run_validity
 from varimp_tools.logged_run import RunFailed, run_logged
@@ -32,7 +33,11 @@ from varimp_tools.run_log import LogError, read_run
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BIN = pathlib.Path(os.environ.get("VARIMP_BIN_DIR", ROOT / "build" / "bin"))
 RUNS = {"case1": 1, "case2": 2, "case3": 3, "intervention": 1}
-DEFAULT_INTERVENTION = (15.0, 4.0, 6.0)  # torque [Nm] resisting the opening (holds it against the robot), from, to [s]
+# The intervention is a force at the handle [N] resisting the opening, from, to [s]: someone holding the door. A
+# force, not a hinge torque, so that it means the same to the arm on any door (the torque is F times the real
+# door's radius); 50 N is more than the arm's compliance along the arc yields before its planner waits (stiffness
+# ~800 N/m times the 5 cm rule: ~40 N), so the robot is held and waits, as in paper 1's Fig. 5c.
+DEFAULT_INTERVENTION = (50.0, 4.0, 6.0)
 
 
 def fail(msg):
@@ -53,7 +58,7 @@ def resolved_scene(scene):
     s = tomllib.loads(text)
     if s["scene"]["kind"] != "door":
         fail(f"{scene}: scene.kind must be \"door\", is \"{s['scene']['kind']}\"")
-    return text, s
+    return s
 
 
 def start_tcp(q0):
@@ -77,20 +82,13 @@ def lqr_K(cds_list, r):
     return [np.array([float(v) for v in line.split()[:9]]).reshape(3, 3) for line in out.splitlines()]
 
 
-def toml_value(v):
-    if isinstance(v, (list, tuple, np.ndarray)):
-        return "[" + ", ".join(repr(float(x)) for x in np.ravel(v)) + "]"
-    if isinstance(v, str):
-        return json.dumps(v)
-    return repr(v)
-
-
 def write_config(path, values):
+    """A controller config from {"table.key": value} (numpy arrays as flat lists)."""
     tables = {}
     for key, v in values.items():
         table, name = key.split(".")
-        tables.setdefault(table, []).append(f"{name} = {toml_value(v)}")
-    path.write_text("".join(f"[{t}]\n" + "\n".join(lines) + "\n" for t, lines in tables.items()))
+        tables.setdefault(table, {})[name] = [float(x) for x in np.ravel(v)] if isinstance(v, (list, tuple, np.ndarray)) else v
+    path.write_text(tomli_w.dumps(tables))
 
 
 def xy_ratio(c):
@@ -110,7 +108,7 @@ def prepare(a):
     """Scene, nominal door, model and the four runs' configs and scenes, written under out/."""
     out = pathlib.Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    text, s = resolved_scene(a.scene)
+    s = resolved_scene(a.scene)
     door = s["door"]
     R, target = door["radius_m"], math.radians(a.opening_deg)
     tcp = start_tcp(s["arm"]["q0_rad"])
@@ -127,10 +125,10 @@ def prepare(a):
     K1 = lqr_K(cds, a.r)
     area1 = np.mean([np.linalg.det(k[:2, :2]) for k in K1])
     scale = math.sqrt(area1 / np.mean([np.linalg.det(c[:2, :2]) for c in cds]))
-    base = {"controller.mode": "door", "door.model": str(model.resolve()), "door.hinge_m": hinge[:2],
+    base = {"controller.mode": "door", "door.hinge": a.hinge, "door.model": str(model.resolve()), "door.hinge_m": hinge[:2],
             "door.handle_z_m": float(tcp[2]), "door.radius_m": float(R), "door.target_rad": target, "door.open_s": a.open_s,
             "door.r": a.r, "door.scale": scale, "door.case3_cds": cds[0]}
-    plan = {"nominal_hinge_m": hinge[:2].tolist(), "radius_m": R, "handle_z_m": float(tcp[2]), "target_rad": target,
+    plan = {"hinge_planner": a.hinge, "nominal_hinge_m": hinge[:2].tolist(), "radius_m": R, "handle_z_m": float(tcp[2]), "target_rad": target,
             "hinge_offset_m": door["hinge_offset_m"], "case2_scale": scale, "case3_cds": cds[0].tolist(),
             "intervention": list(a.intervention), "door_friction_Nm": door["friction_Nm"],
             "cds_eig_span": [float(min(np.linalg.eigvalsh(c).min() for c in cds)), float(max(np.linalg.eigvalsh(c).max() for c in cds))],
@@ -148,12 +146,13 @@ def prepare(a):
             continue
         cfg = out / f"{name}.ctrl.toml"
         write_config(cfg, {**base, "door.case": case, "door.K_c_N_m": 0.5 * (K_c[case] + K_c[case].T)})
-        scene_text = text
+        scene = json.loads(json.dumps(s))  # deep copy of the resolved scene
         if name == "intervention":
-            torque, t0, t1 = a.intervention
-            scene_text = replace_intervention(text, torque, t0, t1)
+            force, t0, t1 = a.intervention
+            real_radius = float(np.linalg.norm(tcp[:2] - (hinge + np.array(door["hinge_offset_m"]))))
+            scene["door"]["intervention"] = {"torque_Nm": force * real_radius, "start_s": t0, "end_s": t1}
         scene_path = out / f"{name}.scene.toml"
-        scene_path.write_text(scene_text)
+        scene_path.write_text(tomli_w.dumps(scene))
         plan["runs"][name] = {"case": case, "config": str(cfg), "scene": str(scene_path),
                               "log": {k: str(out / f"{name}.{k}.lcmlog") for k in ("telemetry", "ground_truth")}}
     # the thresholds the controller applied, as it resolved its config (every case shares them)
@@ -162,18 +161,6 @@ def prepare(a):
                  "still_speed_m_s": cfg["still_speed_m_s"]})
     (out / "plan.json").write_text(json.dumps(plan, indent=2))
     return plan
-
-
-def replace_intervention(text, torque, t0, t1):
-    lines, out, inside = text.splitlines(), [], False
-    for line in lines:
-        if line.startswith("["):
-            inside = line.strip() == "[door.intervention]"
-        elif inside:
-            key = line.split("=")[0].strip()
-            line = {"torque_Nm": f"torque_Nm = {torque!r}", "start_s": f"start_s = {t0!r}", "end_s": f"end_s = {t1!r}"}.get(key, line)
-        out.append(line)
-    return "\n".join(out) + "\n"
 
 
 def cmd_run(a):
@@ -203,6 +190,15 @@ def invalid_exit(plan, allow):
     return 0
 
 
+DONE, OPEN = 4, 2  # firmware/app/door_task.h: VI_DOOR_DONE, VI_DOOR_OPEN
+
+
+def opened_angle(tm, gt, at):
+    """The real door's angle at the end of the opening phase (before the hand lets go) [rad]."""
+    rows = np.flatnonzero((tm["state"] == OPEN) & (at >= 0))
+    return float(gt["door_angle_rad"][at[rows[-1]]]) if len(rows) else float(gt["door_angle_rad"][-1])
+
+
 def validity(plan, name):
     """The run's validity (varimp_tools.run_validity): the task is the door opened, the controller's door
     state machine done and the door within 5 deg of the target."""
@@ -213,11 +209,11 @@ def validity(plan, name):
         tm, gt, at = read_run(run["log"])
     except LogError as e:
         return {"valid": False, "invalid_reason": str(e)}
-    angle, target = float(gt["door_angle_rad"][-1]), plan["target_rad"]
-    done = int(tm["state"][-1]) >= 3 and abs(angle - target) <= math.radians(5.0)
+    angle, target = opened_angle(tm, gt, at), plan["target_rad"]
+    done = int(tm["state"][-1]) == DONE and abs(angle - target) <= math.radians(5.0)
     r = run_validity.check(tm, gt, at, run.get("ctrl", {}), run.get("plant", {}),
-                           (done, f"door state {int(tm['state'][-1])} (3 = done), door at {math.degrees(angle):.1f} deg "
-                                  f"of {math.degrees(target):.1f}"))
+                           (done, f"door task state {int(tm['state'][-1])} at the end ({DONE} = done), door opened to "
+                                  f"{math.degrees(angle):.1f} deg of {math.degrees(target):.1f} (within 5 required)"))
     r.pop("wrench_refused_steps")
     return r
 
@@ -259,7 +255,8 @@ def metrics(d, plan):
             "F_constrained_rms_N": rms(d["F_c"]), "F_constrained_peak_N": peak(d["F_c"]),
             "F_free_rms_N": rms(d["F_f"]), "F_free_peak_N": peak(d["F_f"]),
             "final_angle_rad": float(d["angle"][-1]), "target_rad": plan["target_rad"],
-            "tank_min_J": float(np.min(d["tank"])), "tank_cut_steps": int(np.sum(d["tank_cut"])), "done": bool(d["state"][-1] >= 3),
+            "opened_angle_rad": float(d["angle"][np.flatnonzero(opening)[-1]]),
+            "tank_min_J": float(np.min(d["tank"])), "tank_cut_steps": int(np.sum(d["tank_cut"])), "done": bool(d["state"][-1] == DONE),
             "F_free_mean_N": float(np.mean(np.abs(d["F_f"][opening]))), "k_f_mean_N_m": float(np.mean(d["k_f"][opening])),
             "k_c_peak_N_m": float(np.max(d["k_c"][opening])),
             # where along the opening the constrained force peaks, and the stiffness along the panel there
@@ -348,7 +345,7 @@ def figures(plan, data, out):
         a.legend(loc="upper left", fontsize=8)
     ax[2].set_ylabel("N/m")
     ax[3].set_xlabel("time [s]")
-    fig.suptitle(f"Paper 1, Fig. 5c: {torque} Nm against the door from {t0} to {t1} s (Case 1)")
+    fig.suptitle(f"Paper 1, Fig. 5c: {torque} N at the handle against the opening from {t0} to {t1} s (Case 1)")
     fig.tight_layout()
     fig.savefig(out / "fig5c_intervention.png", dpi=110)
     plt.close(fig)
@@ -415,12 +412,12 @@ def door_claims(m, plan):
         f"K changed by up to {iv['K_change_in_window_N_m']:.3g} N/m from one step to the next while the TCP moved slower "
         f"than {plan['still_speed_m_s']} m/s",
         runs=("intervention",))
-    completes = iv["paused_s"] > 0 and iv["done"] and abs(iv["final_angle_rad"] - plan["target_rad"]) <= math.radians(5.0)
+    completes = iv["paused_s"] > 0 and iv["done"] and abs(iv["opened_angle_rad"] - plan["target_rad"]) <= math.radians(5.0)
     add("intervention: the robot waits while held and then completes the opening", claims.HOLDS if completes else claims.FAILS,
         f"the planner waited {iv['paused_s']:.2f} s (error above {1e3 * plan['max_error_m']:.0f} mm); final angle "
-        f"{iv['final_angle_rad']:.3f} rad of {plan['target_rad']:.3f}",
+        f"{iv['opened_angle_rad']:.3f} rad of {plan['target_rad']:.3f} at the end of the opening",
         f"the error never exceeded {1e3 * plan['max_error_m']:.0f} mm (peak {max(iv['e_free_peak_mm'], iv['e_constrained_peak_mm']):.1f} mm)"
-        if iv["paused_s"] <= 0 else f"the door ended {math.degrees(plan['target_rad'] - iv['final_angle_rad']):.1f} deg short, done {iv['done']}",
+        if iv["paused_s"] <= 0 else f"the door ended {math.degrees(plan['target_rad'] - iv['opened_angle_rad']):.1f} deg short, done {iv['done']}",
         runs=("intervention",))
     return out
 
@@ -463,7 +460,7 @@ def cmd_report(a):
              f"Door: radius {plan['radius_m']} m, nominal hinge {np.round(plan['nominal_hinge_m'], 4).tolist()} m, "
              f"real hinge off it by {plan['hinge_offset_m']} m; target {math.degrees(plan['target_rad']):.0f} deg. "
              f"Case 2 scale {plan['case2_scale']:.1f} (mean x-y stiffness-ellipse area equal to Case 1's along the path); "
-             f"Case 3: Case 1's CDS at the start. GMR input: the measured TCP position. The tank's constant stiffness K_c "
+             f"Case 3: Case 1's CDS at the start. Planner: {'the nominal circle (paper 1)' if plan.get('hinge_planner', 'nominal') == 'nominal' else 'the circle about the hinge fitted to the hand path'}. GMR input: the measured TCP position. The tank's constant stiffness K_c "
              f"is each case's average along the planned path (x-y diagonal "
              + ", ".join(f"Case {c} {K[0][0]:.0f}/{K[1][1]:.0f} N/m" for c, K in plan["K_c_N_m"].items()) + "). "
              + (f"Demonstrator: a standing adult of {plan['demonstrator']['height_m']} m, shoulder "
@@ -482,7 +479,7 @@ def cmd_report(a):
             ("interaction force, constrained: RMS / peak [N]", "F_constrained_rms_N", "F_constrained_peak_N")]
     for label, a_key, b_key in rows:
         lines.append(f"| {label} | " + " | ".join(f"{m[c][a_key]:.2f} / {m[c][b_key]:.2f}" for c in ("case1", "case2", "case3")) + " |")
-    lines.append("| final door angle [rad] | " + " | ".join(f"{m[c]['final_angle_rad']:.3f}" for c in ("case1", "case2", "case3")) + " |")
+    lines.append("| door angle at the end of the opening [rad] | " + " | ".join(f"{m[c]['opened_angle_rad']:.3f}" for c in ("case1", "case2", "case3")) + " |")
     lines.append(f"| lowest tank energy [J] (T_l = {plan['tank_T_low_J']}) | " + " | ".join(f"{m[c]['tank_min_J']:.3f}" for c in ("case1", "case2", "case3")) + " |")
     lines.append("| steps the tank cut the varying stiffness | " + " | ".join(str(m[c]["tank_cut_steps"]) for c in ("case1", "case2", "case3")) + " |")
     bad = [n for n in plan["runs"] if not m[n]["valid"]]
@@ -493,8 +490,9 @@ def cmd_report(a):
     if "intervention" in m:
         iv = m["intervention"]
         torque, t0, t1 = plan["intervention"]
-        lines += ["", f"## External intervention (Fig. 5c): {torque} Nm against the door from {t0} s to {t1} s, Case 1", "",
-                  f"Final angle {iv['final_angle_rad']:.3f} rad (target {plan['target_rad']:.3f}); peak tracking error "
+        lines += ["", f"## External intervention (Fig. 5c): {torque} N at the handle against the opening from {t0} s to {t1} s, "
+                  "Case 1", "",
+                  f"Door angle at the end of the opening {iv['opened_angle_rad']:.3f} rad (target {plan['target_rad']:.3f}); peak tracking error "
                   f"{max(iv['e_free_peak_mm'], iv['e_constrained_peak_mm']):.1f} mm; the planner waited (error above "
                   f"{1e3 * plan['max_error_m']:.0f} mm) for {iv['paused_s']:.2f} s; the GMR input was held for "
                   f"{iv['still_in_window_s']:.2f} s of the window (largest step-to-step change of K there "
@@ -507,7 +505,7 @@ def cmd_report(a):
     table = [f"{'':34s} {'Case 1':>16s} {'Case 2':>16s} {'Case 3':>16s}"]
     for label, a_key, b_key in rows:
         table.append(f"{label.split(':')[0] + ' RMS/peak':34s} " + " ".join(f"{m[c][a_key]:7.2f} /{m[c][b_key]:7.2f}" for c in ("case1", "case2", "case3")))
-    table.append(f"{'final angle [rad]':34s} " + " ".join(f"{m[c]['final_angle_rad']:16.3f}" for c in ("case1", "case2", "case3")))
+    table.append(f"{'opened angle [rad]':34s} " + " ".join(f"{m[c]['opened_angle_rad']:16.3f}" for c in ("case1", "case2", "case3")))
     table.append(f"{'lowest tank [J]':34s} " + " ".join(f"{m[c]['tank_min_J']:16.3f}" for c in ("case1", "case2", "case3")))
     print("\n".join(table))
     print(f"door_experiment: report in {out / 'report.md'}, figures in {out}/")
@@ -531,12 +529,17 @@ def main(argv=None):
     r.add_argument("--swivel-deg", type=float, default=math.degrees(person.swivel_rad),
                    help="the demonstrator's elbow swivel [deg] (default: %(default)s)")
     r.add_argument("--runs", default=",".join(RUNS), help="runs to make, of %(default)s (default: all)")
+    r.add_argument("--hinge", choices=("nominal", "estimate"), default="nominal",
+                   help="the planner's circle: nominal (paper 1: the mismatch with the real door is what the cases' "
+                        "impedances absorb) or estimate (fitted to the hand's path: opens any door of the envelope to its "
+                        "target) (default: %(default)s)")
     r.add_argument("--opening-deg", type=float, default=60.0, help="target opening [deg] (default: %(default)s)")
     r.add_argument("--open-s", type=float, default=6.0, help="planned opening time [s] (default: %(default)s)")
     r.add_argument("--r", type=float, default=1e-6, help="LQR control weight (paper 1: %(default)s)")
     r.add_argument("--duration-s", type=float, default=11.0, help="simulated time per run [s] (default: %(default)s)")
-    r.add_argument("--intervention", type=float, nargs=3, metavar=("NM", "FROM_S", "TO_S"), default=DEFAULT_INTERVENTION,
-                   help="the intervention run's torque against the door and window (default: %(default)s)")
+    r.add_argument("--intervention", type=float, nargs=3, metavar=("N", "FROM_S", "TO_S"), default=DEFAULT_INTERVENTION,
+                   help="the intervention run's force at the handle against the opening [N] and its window [s] "
+                        "(default: %(default)s)")
     p = sub.add_parser("report", help="figures and report.md from the logs")
     p.add_argument("--out", default="out/door", help="folder of the runs (default: %(default)s)")
     for x in (r, p):

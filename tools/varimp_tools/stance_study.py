@@ -1,0 +1,176 @@
+"""Paper 1 over the demonstrator's stance: where the person stands to pull the door (in front of it, beside
+its handle), their body height and elbow swivel shape the CDS (eqs. 1-4), and with it what the three
+impedance cases do. For each stance this trains the model from that person's demonstrations, runs Cases 1-3
+on the door (varimp_tools.door_experiment), and reports the CDS's x-y axis ratio and major-axis angle
+against the panel along the path, and which of paper 1's claims hold.
+
+    python -m varimp_tools.stance_study --out out/stance        (inside tests/run_isolated.sh --netns)
+
+Writes out/stance/report.md, stance.json and fig_stance.png; each stance's runs under out/stance/<stance>/.
+The default demonstrations (make demo) are one stance of this grid, chosen before any claim was looked at."""
+import argparse
+import itertools
+import json
+import math
+import pathlib
+import queue
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from varimp_tools import claims, demonstrations
+from varimp_tools.door_experiment import door_claims
+
+GRID = {"height_m": (1.60, 1.75, 1.90), "front_m": (0.30, 0.45), "lateral_m": (0.0, 0.15, 0.30), "swivel_deg": (15.0, 45.0)}
+CASE_CLAIMS = 4  # the first four door claims compare the cases (free error, free force, constrained peak, end)
+SHORT = ["free error C1 lowest", "free force C1 lowest", "constrained peak C2 largest", "end force C3 > C1"]
+
+
+def fail(msg):
+    print(f"stance_study: {msg}", file=sys.stderr)
+    sys.exit(1)
+
+
+def stance_name(s):
+    return f"H{s['height_m']:.2f}_f{s['front_m']:.2f}_l{s['lateral_m']:.2f}_s{s['swivel_deg']:.0f}"
+
+
+def run_stance(stance, out, port, scene):
+    """One stance: teach + Cases 1-3 + report. Returns its record (or why it could not be run)."""
+    d = out / stance_name(stance)
+    args = ["--height", repr(stance["height_m"]), "--front", repr(stance["front_m"]), "--lateral", repr(stance["lateral_m"]),
+            "--swivel-deg", repr(stance["swivel_deg"])]
+    run = subprocess.run([sys.executable, "-m", "varimp_tools.door_experiment", "run", "--out", str(d), "--scene", str(scene),
+                          "--can", f"udpmc:239.74.163.2:{port}", "--runs", "case1,case2,case3", "--allow-invalid", *args],
+                         capture_output=True, text=True)
+    if run.returncode != 0:
+        reason = (run.stderr.strip().splitlines() or ["failed"])[-1]
+        return {**stance, "ran": False, "reason": reason}
+    rep = subprocess.run([sys.executable, "-m", "varimp_tools.door_experiment", "report", "--out", str(d), "--allow-invalid"],
+                         capture_output=True, text=True)
+    if rep.returncode != 0:
+        return {**stance, "ran": False, "reason": (rep.stderr.strip().splitlines() or ["report failed"])[-1]}
+    plan = json.loads((d / "plan.json").read_text())
+    m = json.loads((d / "metrics.json").read_text())
+    verdicts = [c["verdict"] for c in door_claims(m, plan)[:CASE_CLAIMS]]
+    ratio, angle = np.array(plan["cds_xy_ratio"]), np.array(plan["cds_major_to_panel_deg"])
+    return {**stance, "ran": True, "xy_ratio_mean": float(ratio.mean()), "xy_ratio_min": float(ratio.min()),
+            "xy_ratio_max": float(ratio.max()), "angle_start_deg": float(angle[0]), "angle_mid_deg": float(angle[len(angle) // 2]),
+            "angle_end_deg": float(angle[-1]), "verdicts": verdicts,
+            "e_free_rms_mm": [m[c]["e_free_rms_mm"] for c in ("case1", "case2", "case3")],
+            "F_constrained_peak_N": [m[c]["F_constrained_peak_N"] for c in ("case1", "case2", "case3")],
+            "F_constrained_end_N": [m[c]["F_constrained_end_N"] for c in ("case1", "case2", "case3")],
+            "valid": all(m[c]["valid"] for c in ("case1", "case2", "case3"))}
+
+
+def figure(rows, out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    ran = [r for r in rows if r["ran"]]
+    fig, ax = plt.subplots(1, CASE_CLAIMS, figsize=(16, 4), sharey=True)
+    marks = {claims.HOLDS: ("o", "tab:green"), claims.FAILS: ("x", "tab:red"), claims.NO_DIFF: ("s", "0.6"),
+             claims.NOT_MEASURED: ("^", "k")}
+    for k, a in enumerate(ax):
+        for verdict, (mk, col) in marks.items():
+            sel = [r for r in ran if r["verdicts"][k] == verdict]
+            if sel:
+                a.scatter([r["xy_ratio_mean"] for r in sel], [r["angle_mid_deg"] for r in sel], marker=mk, color=col, label=verdict)
+        a.set_title(SHORT[k], fontsize=9)
+        a.set_xlabel("CDS x-y axis ratio (mean along the path)")
+    ax[0].set_ylabel("major axis vs panel, mid-opening [deg]")
+    ax[0].legend(fontsize=7)
+    fig.suptitle("Paper 1's claims over the demonstrator's stance (each point one stance)")
+    fig.tight_layout()
+    fig.savefig(out / "fig_stance.png", dpi=110)
+    plt.close(fig)
+
+
+def report(rows, out, default, wall_s):
+    ran = [r for r in rows if r["ran"]]
+    lines = ["# Paper 1 over the demonstrator's stance", "",
+             f"{len(rows)} stances (body height x shoulder in front of the closed door x beside its handle x elbow swivel: "
+             + " x ".join(f"{k} {list(v)}" for k, v in GRID.items()) + f"), {len(ran)} within the person's reach; for each, the "
+             "model trained from that person's demonstrations and Cases 1-3 on the door of make demo. The default stance "
+             f"({stance_name(default)}) was chosen before any claim was looked at, as a plausible person pulling this door: it "
+             "is one row here, not the one that makes the claims hold.", "",
+             "| stance | CDS x-y ratio mean (min..max) | major axis vs panel start / mid / end [deg] | "
+             + " | ".join(SHORT) + " |", "|---|---|---|" + "---|" * CASE_CLAIMS]
+    for r in rows:
+        mark = " (default)" if all(r[k] == default[k] for k in GRID) else ""
+        if not r["ran"]:
+            lines.append(f"| {stance_name(r)}{mark} | not run: {r['reason']} | |" + " |" * CASE_CLAIMS)
+            continue
+        lines.append(f"| {stance_name(r)}{mark} | {r['xy_ratio_mean']:.2f} ({r['xy_ratio_min']:.2f}..{r['xy_ratio_max']:.2f}) | "
+                     f"{r['angle_start_deg']:.0f} / {r['angle_mid_deg']:.0f} / {r['angle_end_deg']:.0f} | "
+                     + " | ".join(r["verdicts"]) + " |")
+    lines += ["", "## Which stances make which claims hold", ""]
+    for k, name in enumerate(SHORT):
+        held = [r for r in ran if r["verdicts"][k] == claims.HOLDS]
+        failed = [r for r in ran if r["verdicts"][k] == claims.FAILS]
+        line = f"- {name}: holds in {len(held)} of {len(ran)} stances, fails in {len(failed)}"
+        if held and failed:
+            a = np.array([r["xy_ratio_mean"] for r in held])
+            b = np.array([r["xy_ratio_mean"] for r in failed])
+            ah = np.array([r["angle_mid_deg"] for r in held])
+            bh = np.array([r["angle_mid_deg"] for r in failed])
+            line += (f"; CDS x-y ratio {a.mean():.2f} +- {a.std():.2f} where it holds vs {b.mean():.2f} +- {b.std():.2f} where it "
+                     f"fails, mid-opening major axis {ah.mean():.0f} vs {bh.mean():.0f} deg from the panel")
+        for key, vals in GRID.items():
+            rate = [np.mean([r["verdicts"][k] == claims.HOLDS for r in ran if r[key] == v]) if any(r[key] == v for r in ran)
+                    else float("nan") for v in vals]
+            line += f"; by {key}: " + ", ".join(f"{v} {100 * x:.0f} %" for v, x in zip(vals, rate))
+        lines.append(line)
+    lines += ["", f"Figure: fig_stance.png. {len(rows)} stances in {wall_s:.0f} s.", ""]
+    (out / "report.md").write_text("\n".join(lines))
+    return lines
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", default="out/stance", help="output folder (default: %(default)s)")
+    ap.add_argument("--scene", default=str(pathlib.Path(__file__).resolve().parents[2] / "sim_plant" / "scenes" / "door.toml"),
+                    help="door scene (default: %(default)s)")
+    ap.add_argument("--workers", type=int, default=2, help="stances in parallel (default: %(default)s)")
+    a = ap.parse_args(argv)
+    if not 1 <= a.workers <= 8:
+        ap.error("--workers must be in [1, 8]")
+    out = pathlib.Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    p = demonstrations.Person()
+    default = {"height_m": p.height_m, "front_m": p.front_m, "lateral_m": p.lateral_m, "swivel_deg": math.degrees(p.swivel_rad)}
+    stances = [dict(zip(GRID, v)) for v in itertools.product(*GRID.values())]
+    if not any(all(math.isclose(s[k], default[k]) for k in GRID) for s in stances):
+        stances.append(default)
+    ports = queue.Queue()
+    for w in range(a.workers):
+        ports.put(43213 + w)
+    t0 = time.monotonic()
+    done = [0]
+
+    def work(s):
+        port = ports.get()
+        try:
+            return run_stance(s, out, port, a.scene)
+        finally:
+            ports.put(port)
+            done[0] += 1
+            print(f"stance_study: {done[0]}/{len(stances)} stances, {time.monotonic() - t0:.0f} s", file=sys.stderr, flush=True)
+
+    with ThreadPoolExecutor(max_workers=a.workers) as pool:
+        rows = list(pool.map(work, stances))
+    (out / "stance.json").write_text(json.dumps(rows, indent=2))
+    figure(rows, out)
+    lines = report(rows, out, default, time.monotonic() - t0)
+    print("\n".join(l for l in lines if l.startswith("- ")))
+    print(f"stance_study: report in {out / 'report.md'}")
+    if not any(r["ran"] for r in rows):
+        fail("no stance could be run")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
