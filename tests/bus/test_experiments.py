@@ -3,12 +3,15 @@ nearly empty energy tank: the depletion fault) and paper 2's
 non-repetitive field experiment (1 subject, 1 trial, 3 laws), each run logged, the report made from the
 logs (netns: udp_multicast)."""
 import json
+import math
 import os
 import pathlib
 import subprocess
 import sys
+import tomllib
 
 import pytest
+import tomli_w
 
 from conftest import ROOT
 
@@ -108,3 +111,30 @@ def test_guided_run_with_a_safety_reaction_is_invalid_and_fails_the_runner(tmp_p
     report = (out / "report.md").read_text()
     assert "2 of 3 valid" in report and "## Invalid runs (excluded from every number below)" in report
     assert "- s1_t1_adaptive: controller refused the human wrench" in report
+
+
+@pytest.mark.netns_only
+@pytest.mark.parametrize("experiment,field", [
+    ("field_nonrep", {"kind": "linear", "k_N_m": [40.0, 10.0], "b_Ns_m": [-3.0, 6.0]}),
+    ("field_rep", {"kind": "periodic", "k_N_m": [10.0, 40.0], "wk_rad_m": [100.0, 200.0], "b_Ns_m": [-2.0, 4.0],
+                   "wb_rad_m": [60.0, 30.0]}),
+])
+def test_guided_experiment_on_a_users_field(tmp_path, experiment, field):
+    """Any linear or periodic field a user gives: anisotropic, with negative damping along x. Every run valid,
+    the report made, E and J finite for each law; the repetitive one counts its iterations."""
+    base = tomllib.loads((ROOT / "sim_plant" / "scenes" / ("field_linear.toml" if field["kind"] == "linear"
+                                                            else "field_periodic.toml")).read_text())
+    base["field"] = {**base["field"], **field}
+    scene = tmp_path / "my_field.toml"
+    scene.write_text(tomli_w.dumps(base))
+    out = tmp_path / "out"
+    tool("varimp_tools.guided_experiment", "run", "--experiment", experiment, "--scene", str(scene), "--out", str(out),
+         "--subjects", "1", "--trials", "1")
+    tool("varimp_tools.guided_experiment", "report", "--out", str(out))
+    rows = json.loads((out / "metrics.json").read_text())
+    assert len(rows) == 3 and all(r["valid"] for r in rows)
+    assert all(math.isfinite(r["E"]) and math.isfinite(r["J"]) and r["E"] > 0 for r in rows)
+    if experiment == "field_rep":
+        assert all(len(r["E_pass"]) == 4 for r in rows)
+    plan = json.loads((out / "plan.json").read_text())
+    assert plan["scene"]["field"]["b_Ns_m"] == field["b_Ns_m"]
