@@ -4,6 +4,7 @@
 #                 kernel has no CAN), logged to LCM logs; summary table, out/door/report.md and figures
 #   make experiments  paper 2's experiments (virtual fields, levels, carving, grinding): out/<experiment>/
 #   make stance-study paper 1 over the demonstrator's stance: out/stance/report.md
+#   make results-readme the README's results section from those reports
 #   make          build everything into build/
 #   make test     every test suite: C unit tests, Python tests, and the bus tests on real SocketCAN
 #                 (inside User-Mode Linux where the kernel has no CAN) and udp_multicast (network namespace)
@@ -22,7 +23,7 @@ VENV_PY := $(CURDIR)/.venv/bin/python
 PYTHONPATH_TOOLS := $(CURDIR)/tools:$(CURDIR)/build/gen/lcm/python
 export PYTHONPATH := $(PYTHONPATH_TOOLS)
 
-.PHONY: all deps build test test-c test-py test-bus bench asan fuzz valgrind teach demo experiments stance-study clean
+.PHONY: all deps build test test-c test-py test-bus bench asan fuzz valgrind teach demo experiments stance-study results-readme clean
 
 all: build
 
@@ -109,6 +110,11 @@ experiments: build
 # paper 1 over the demonstrator's stance (body height, where they stand, elbow swivel): out/stance/report.md
 stance-study: build
 	@tests/run_isolated.sh --netns -- $(VENV_PY) -m varimp_tools.stance_study --out out/stance
+
+# the README's results section and its figures (docs/results/), from the reports of make demo,
+# make experiments and make stance-study
+results-readme:
+	@$(VENV_PY) -m varimp_tools.results_readme --out out --readme README.md --figures docs/results
 
 clean:
 	rm -rf build

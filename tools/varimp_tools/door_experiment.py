@@ -486,7 +486,8 @@ def cmd_report(a):
     if bad:
         lines += ["", "## Invalid runs (their claims are not measured)", ""] + [f"- {n}: {m[n]['invalid_reason']}" for n in bad]
     lines += ["", "## Paper 1's claims against our data", ""]
-    lines += [claims.render(c) for c in door_claims(m, plan)]
+    verdicts = door_claims(m, plan)
+    lines += [claims.render(c) for c in verdicts]
     if "intervention" in m:
         iv = m["intervention"]
         torque, t0, t1 = plan["intervention"]
@@ -502,6 +503,7 @@ def cmd_report(a):
               + ", ".join(f"{n}.telemetry.lcmlog ({counts[n][0]} messages), {n}.ground_truth.lcmlog ({counts[n][1]})" for n in plan["runs"]), ""]
     (out / "report.md").write_text("\n".join(lines))
     (out / "metrics.json").write_text(json.dumps(m, indent=2))
+    (out / "claims.json").write_text(json.dumps(verdicts, indent=2))
     table = [f"{'':34s} {'Case 1':>16s} {'Case 2':>16s} {'Case 3':>16s}"]
     for label, a_key, b_key in rows:
         table.append(f"{label.split(':')[0] + ' RMS/peak':34s} " + " ".join(f"{m[c][a_key]:7.2f} /{m[c][b_key]:7.2f}" for c in ("case1", "case2", "case3")))

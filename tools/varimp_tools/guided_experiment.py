@@ -455,7 +455,9 @@ def cmd_report(a):
         for si in range(1, len(plan["subjects"]) + 1):
             lines.append(f"| {si} | " + " | ".join("%.4f / %.4f" % (mean(rows, l, "E", None, si), mean(rows, l, "J", None, si)) for l in laws) + " |")
     lines += ["", "## Paper 2's claims against our data", ""]
-    lines += [claims.render(c) for c in paper2_claims(rows, laws, plan["levels"], rep)]
+    verdicts = paper2_claims(rows, laws, plan["levels"], rep)
+    (out / "claims.json").write_text(json.dumps(verdicts, indent=2))
+    lines += [claims.render(c) for c in verdicts]
     lines += work_table(rows, laws, levels)
     if not plan["levels"] and (None, learn) in series:
         figs += figures(out, plan, rows, series, laws)
