@@ -242,12 +242,16 @@ def analyse(plan, name):
          "F_f": dot(F, u_t), "tank": t["tank_energy_J"], "angle": g["door_angle_rad"], "x": p[:, 0], "y": p[:, 1],
          "kxx": K[:, 0, 0], "kxy": K[:, 0, 1], "kyy": K[:, 1, 1], "K": t["K_trans_N_m"], "k_c": np.einsum("ni,nij,nj->n", u_r, K[:, :2, :2], u_r),
          "k_f": np.einsum("ni,nij,nj->n", u_t, K[:, :2, :2], u_t),
-         "tank_cut": (t["fault_bits"] & (1 << 5)) != 0, "frozen": t["gmr_frozen"] != 0}
+         "tank_cut": (t["fault_bits"] & (1 << 5)) != 0, "frozen": t["gmr_frozen"] != 0,
+         # how far the plan lies off the real door's arc (through the grasp point): the handle holds the hand on it
+         "plan_off_arc": np.linalg.norm(t["O_p_EE_d_m"][:, :2] - hinge, axis=1) - np.linalg.norm(p[0, :2] - hinge)}
     return d, len(tm["seq"]), len(gt["step"])
 
 
 def metrics(d, plan):
     opening = d["state"] == 2
+    idx = np.flatnonzero(opening)
+    first = idx[: len(idx) // 2]   # up to the middle of the opening
     def rms(v): return float(np.sqrt(np.mean(v[opening] ** 2)))
     def peak(v): return float(np.max(np.abs(v[opening])))
     return {"e_constrained_rms_mm": 1e3 * rms(d["e_c"]), "e_constrained_peak_mm": 1e3 * peak(d["e_c"]),
@@ -259,6 +263,10 @@ def metrics(d, plan):
             "tank_min_J": float(np.min(d["tank"])), "tank_cut_steps": int(np.sum(d["tank_cut"])), "done": bool(d["state"][-1] == DONE),
             "F_free_mean_N": float(np.mean(np.abs(d["F_f"][opening]))), "k_f_mean_N_m": float(np.mean(d["k_f"][opening])),
             "k_c_peak_N_m": float(np.max(d["k_c"][opening])),
+            "e_constrained_first_half_rms_mm": 1e3 * float(np.sqrt(np.mean(d["e_c"][first] ** 2))),
+            "F_constrained_first_half_rms_N": float(np.sqrt(np.mean(d["F_c"][first] ** 2))),
+            "k_c_first_half_N_m": float(np.mean(d["k_c"][first])),
+            "plan_off_arc_first_half_rms_mm": 1e3 * float(np.sqrt(np.mean(d["plan_off_arc"][first] ** 2))),
             # where along the opening the constrained force peaks, and the stiffness along the panel there
             "F_constrained_peak_pct": float(100 * np.argmax(np.abs(d["F_c"][opening])) / max(np.sum(opening) - 1, 1)),
             "k_c_at_F_peak_N_m": float(d["k_c"][opening][np.argmax(np.abs(d["F_c"][opening]))])}
@@ -378,6 +386,14 @@ def door_claims(m, plan):
         f"along the arc the handle's force turns the door: the scene's hinge friction over the radius is {friction_N:.2f} N and "
         f"the mean force along the arc {three('F_free_mean_N')} N, within {100 * np.ptp([x['F_free_rms_N'] for x in (c1, c2, c3)]) / max(c1['F_free_rms_N'], 1e-12):.1f} % "
         f"of each other")
+    add("constrained direction: up to the middle of the opening Cases 2 and 3 track with less error than Case 1",
+        claims.all_of([claims.compare(c2["e_constrained_first_half_rms_mm"], c1["e_constrained_first_half_rms_mm"]),
+                       claims.compare(c3["e_constrained_first_half_rms_mm"], c1["e_constrained_first_half_rms_mm"])]),
+        f"RMS over the first half {three('e_constrained_first_half_rms_mm')} mm",
+        f"the planned path lies {three('plan_off_arc_first_half_rms_mm')} mm (RMS) off the real door's arc, on which the "
+        f"handle holds the hand, so the error along the panel is that offset whatever the stiffness "
+        f"({three('k_c_first_half_N_m', '{:.0f}')} N/m there); the stiffness sets the force along the panel, "
+        f"{three('F_constrained_first_half_rms_N')} N RMS")
     add("constrained direction: Case 2's interaction force is the largest",
         claims.highest(c2["F_constrained_peak_N"], (c1["F_constrained_peak_N"], c3["F_constrained_peak_N"])),
         f"peak {three('F_constrained_peak_N')} N",

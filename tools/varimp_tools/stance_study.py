@@ -25,8 +25,9 @@ from varimp_tools import claims, demonstrations
 from varimp_tools.door_experiment import door_claims
 
 GRID = {"height_m": (1.60, 1.75, 1.90), "front_m": (0.30, 0.45), "lateral_m": (0.0, 0.15, 0.30), "swivel_deg": (15.0, 45.0)}
-CASE_CLAIMS = 4  # the first four door claims compare the cases (free error, free force, constrained peak, end)
-SHORT = ["free error C1 lowest", "free force C1 lowest", "constrained peak C2 largest", "end force C3 > C1"]
+CASE_CLAIMS = 5  # the first five door claims compare the cases (free error and force, constrained error, peak, end)
+SHORT = ["free error C1 lowest", "free force C1 lowest", "constrained error C2, C3 < C1 (1st half)",
+         "constrained peak C2 largest", "end force C3 > C1"]
 
 
 def fail(msg):
