@@ -181,13 +181,7 @@ def cmd_run(a):
 
 
 def invalid_exit(plan, allow):
-    bad = [n for n, r in plan["runs"].items() if not r["valid"]]
-    for n in bad:
-        print(f"door_experiment: invalid run {n}: {plan['runs'][n]['invalid_reason']}", file=sys.stderr)
-    if bad and not allow:
-        print(f"door_experiment: {len(bad)} of {len(plan['runs'])} runs invalid (--allow-invalid to go on)", file=sys.stderr)
-        return 1
-    return 0
+    return run_validity.exit_code("door_experiment", list(plan["runs"].items()), allow)
 
 
 DONE, OPEN = 4, 2  # firmware/app/door_task.h: VI_DOOR_DONE, VI_DOOR_OPEN

@@ -145,14 +145,7 @@ def cmd_run(a):
 
 
 def invalid_exit(rows, allow):
-    """Names every invalid run on stderr; 1 when there is one and invalid runs are not allowed."""
-    bad = [r for r in rows if not r["valid"]]
-    for r in bad:
-        print(f"guided_experiment: invalid run {r['name']}: {r['invalid_reason']}", file=sys.stderr)
-    if bad and not allow:
-        print(f"guided_experiment: {len(bad)} of {len(rows)} runs invalid (--allow-invalid to go on)", file=sys.stderr)
-        return 1
-    return 0
+    return run_validity.exit_code("guided_experiment", [(r["name"], r) for r in rows], allow)
 
 
 # ---- analysis (from the logs) ----

@@ -12,6 +12,8 @@ A run is invalid when
 - the controller stopped answering before the plant stopped (the telemetry ends early);
 - the task did not finish (the runner's own test: the human's last pass, the door's target angle).
 """
+import sys
+
 import numpy as np
 
 FAULTS = {0: "NONFINITE_COMMAND", 1: "LAW_INPUT", 2: "STATE_STALE", 3: "STATE_INVALID", 4: "WRENCH_BOUND",
@@ -79,3 +81,15 @@ def check(tm, gt, at, ctrl, plant, finished=(True, "")):
         reasons.append(f"task not finished: {not_done}")
     return {"valid": not reasons, "invalid_reason": "; ".join(reasons) if reasons else None,
             "wrench_refused_steps": refused}
+
+
+def exit_code(tool, runs, allow):
+    """runs: [(name, record with "valid" and "invalid_reason")]. Names every invalid run on stderr; 1 when there is
+    one and invalid runs are not allowed (--allow-invalid), else 0."""
+    bad = [(n, r) for n, r in runs if not r["valid"]]
+    for n, r in bad:
+        print(f"{tool}: invalid run {n}: {r['invalid_reason']}", file=sys.stderr)
+    if bad and not allow:
+        print(f"{tool}: {len(bad)} of {len(runs)} runs invalid (--allow-invalid to go on)", file=sys.stderr)
+        return 1
+    return 0
