@@ -160,6 +160,41 @@ class Person:
         return np.array([xy[0], xy[1], z])
 
 
+def add_person_arguments(ap):
+    """The demonstrator's stance as command-line options (teach, door_experiment); person_from(args) reads them."""
+    p = Person()
+    ap.add_argument("--height", type=float, default=p.height_m,
+                    help="the demonstrator's body height [m]; segment lengths and shoulder height follow it (default: %(default)s)")
+    ap.add_argument("--front", type=float, default=p.front_m,
+                    help="shoulder in front of the closed door's plane, on its opening side [m] (default: %(default)s)")
+    ap.add_argument("--lateral", type=float, default=p.lateral_m,
+                    help="shoulder beyond the closed handle along the panel, away from the hinge [m] (default: %(default)s)")
+    ap.add_argument("--swivel-deg", type=float, default=math.degrees(p.swivel_rad),
+                    help="elbow swivel from its lowest point [deg] (default: %(default)s)")
+    ap.add_argument("--handle-above-floor", type=float, default=p.handle_above_floor_m,
+                    help="the handle's height above the floor the person stands on [m] (default: %(default)s)")
+
+
+def person_arguments_error(a):
+    """What is out of an adult's range in the stance options, or None."""
+    for name, v, lo, hi in (("--height", a.height, 1.4, 2.1), ("--front", a.front, 0.0, 1.0), ("--lateral", a.lateral, -0.5, 1.0),
+                            ("--handle-above-floor", a.handle_above_floor, 0.6, 1.4)):
+        if not (lo <= v <= hi):
+            return f"{name} must be in [{lo}, {hi}] m (an adult standing at a door), got {v}"
+    return None
+
+
+def person_from(a):
+    return Person(height_m=a.height, front_m=a.front, lateral_m=a.lateral, swivel_rad=math.radians(a.swivel_deg),
+                  handle_above_floor_m=a.handle_above_floor)
+
+
+def person_argv(a):
+    """The stance options again, to pass on to teach."""
+    return ["--height", repr(a.height), "--front", repr(a.front), "--lateral", repr(a.lateral), "--swivel-deg", repr(a.swivel_deg),
+            "--handle-above-floor", repr(a.handle_above_floor)]
+
+
 def handle_path(task, t, duration_s):
     s = np.clip(t / duration_s, 0.0, 1.0)
     phi = task.opening_rad * (10 * s**3 - 15 * s**4 + 6 * s**5)

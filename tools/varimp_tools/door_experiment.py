@@ -118,7 +118,7 @@ def prepare(a):
         run_tool([sys.executable, "-m", "varimp_tools.teach", "--out", str(out / "teach"), "--quiet",
                   "--hinge", repr(float(hinge[0])), repr(float(hinge[1])), "--door-radius", repr(float(R)),
                   "--handle-height", repr(float(tcp[2])), "--opening-deg", repr(a.opening_deg), "--duration", repr(a.open_s),
-                  "--height", repr(a.height), "--front", repr(a.front), "--lateral", repr(a.lateral), "--swivel-deg", repr(a.swivel_deg)])
+                  *demonstrations.person_argv(a)])
     thetas = np.linspace(0.0, target, 60)
     path = [handle(hinge, R, th, tcp[2]) for th in thetas]
     cds = gmr_cds(model, path)
@@ -136,7 +136,7 @@ def prepare(a):
             "cds_xy_ratio": [xy_ratio(c) for c in cds],
             "cds_major_to_panel_deg": [major_to_panel_deg(c, th) for c, th in zip(cds, thetas)],
             "demonstrator": None if a.model else {"height_m": a.height, "front_m": a.front, "lateral_m": a.lateral,
-                                                  "swivel_deg": a.swivel_deg},
+                                                  "swivel_deg": a.swivel_deg, "handle_above_floor_m": a.handle_above_floor},
             "runs": {}}
     # paper 1: "the average stiffness along the whole path was considered as the constant stiffness in each case"
     K_c = {1: np.mean(K1, axis=0), 2: scale * np.mean(cds, axis=0), 3: lqr_K([cds[0]], a.r)[0]}
@@ -532,14 +532,7 @@ def main(argv=None):
     r.add_argument("--out", default="out/door", help="output folder (default: %(default)s)")
     r.add_argument("--can", default="socketcan:vcan0", help="CAN link URI (default: %(default)s)")
     r.add_argument("--model", help="GMR model file (default: train one for the nominal door)")
-    person = demonstrations.Person()
-    r.add_argument("--height", type=float, default=person.height_m, help="the demonstrator's body height [m] (default: %(default)s)")
-    r.add_argument("--front", type=float, default=person.front_m,
-                   help="the demonstrator's shoulder in front of the closed door [m] (default: %(default)s)")
-    r.add_argument("--lateral", type=float, default=person.lateral_m,
-                   help="the demonstrator's shoulder beside the handle, away from the hinge [m] (default: %(default)s)")
-    r.add_argument("--swivel-deg", type=float, default=math.degrees(person.swivel_rad),
-                   help="the demonstrator's elbow swivel [deg] (default: %(default)s)")
+    demonstrations.add_person_arguments(r)
     r.add_argument("--runs", default=",".join(RUNS), help="runs to make, of %(default)s (default: all)")
     r.add_argument("--hinge", choices=("nominal", "estimate"), default="nominal",
                    help="the planner's circle: nominal (paper 1: the mismatch with the real door is what the cases' "
@@ -560,6 +553,8 @@ def main(argv=None):
     if a.cmd == "run":
         if not 5.0 <= a.opening_deg <= 130.0:
             fail(f"--opening-deg must be in [5, 130], got {a.opening_deg}")
+        if demonstrations.person_arguments_error(a):
+            fail(demonstrations.person_arguments_error(a))
         a.runs = a.runs.split(",")
         if not set(a.runs) <= set(RUNS) or not {"case1", "case2", "case3"} <= set(a.runs):
             fail(f"--runs: case1, case2 and case3 and optionally intervention, got {','.join(a.runs)}")

@@ -37,8 +37,7 @@ def run(args):
     task = demonstrations.DoorTask(hinge_xy_m=tuple(args.hinge), radius_m=args.door_radius,
                                    handle_z_m=args.handle_height, opening_rad=math.radians(args.opening_deg),
                                    duration_s=args.duration)
-    person = demonstrations.Person(height_m=args.height, front_m=args.front, lateral_m=args.lateral,
-                                   swivel_rad=math.radians(args.swivel_deg), handle_above_floor_m=args.handle_above_floor)
+    person = demonstrations.person_from(args)
     source = args.demos or "the synthesised demonstrations"
     if args.demos:
         files = sorted(pathlib.Path(args.demos).glob("*.csv"))
@@ -94,7 +93,6 @@ def main(argv=None):
     ap.add_argument("--rate-hz", type=float, default=100.0, help="synthesised sample rate (default: %(default)s)")
     ap.add_argument("--seed", type=int, default=1, help="random seed (default: %(default)s)")
     door = demonstrations.DoorTask()
-    human = demonstrations.Person()
     ap.add_argument("--hinge", type=float, nargs=2, default=door.hinge_xy_m, metavar=("X", "Y"),
                     help="door hinge axis in the robot base frame [m] (default: %(default)s)")
     ap.add_argument("--door-radius", type=float, default=door.radius_m, help="hinge to handle [m] (default: %(default)s)")
@@ -102,16 +100,7 @@ def main(argv=None):
     ap.add_argument("--opening-deg", type=float, default=math.degrees(door.opening_rad),
                     help="opening angle [deg] (default: %(default)s)")
     ap.add_argument("--duration", type=float, default=door.duration_s, help="opening time [s] (default: %(default)s)")
-    ap.add_argument("--height", type=float, default=human.height_m,
-                    help="the demonstrator's body height [m]; segment lengths and shoulder height follow it (default: %(default)s)")
-    ap.add_argument("--front", type=float, default=human.front_m,
-                    help="shoulder in front of the closed door's plane, on its opening side [m] (default: %(default)s)")
-    ap.add_argument("--lateral", type=float, default=human.lateral_m,
-                    help="shoulder beyond the closed handle along the panel, away from the hinge [m] (default: %(default)s)")
-    ap.add_argument("--swivel-deg", type=float, default=math.degrees(human.swivel_rad),
-                    help="elbow swivel from its lowest point [deg] (default: %(default)s)")
-    ap.add_argument("--handle-above-floor", type=float, default=human.handle_above_floor_m,
-                    help="the handle's height above the floor the person stands on [m] (default: %(default)s)")
+    demonstrations.add_person_arguments(ap)
     ap.add_argument("--alpha1", type=float, default=arm_stiffness.ALPHA1, help="eq. 4 (default: %(default)s)")
     ap.add_argument("--alpha2", type=float, default=arm_stiffness.ALPHA2, help="eq. 4 (default: %(default)s)")
     ap.add_argument("--k-max", type=int, default=10, help="largest K of the sweep (default: %(default)s)")
@@ -131,10 +120,8 @@ def main(argv=None):
     for name, v in (("--door-radius", a.door_radius), ("--duration", a.duration), ("--opening-deg", a.opening_deg)):
         if not (v > 0 and math.isfinite(v)):
             ap.error(f"{name} must be a positive number, got {v}")
-    for name, v, lo, hi in (("--height", a.height, 1.4, 2.1), ("--front", a.front, 0.0, 1.0), ("--lateral", a.lateral, -0.5, 1.0),
-                            ("--handle-above-floor", a.handle_above_floor, 0.6, 1.4)):
-        if not (lo <= v <= hi):
-            ap.error(f"{name} must be in [{lo}, {hi}] m (an adult standing at a door), got {v}")
+    if demonstrations.person_arguments_error(a):
+        ap.error(demonstrations.person_arguments_error(a))
     try:
         s = run(a)
     except (demonstrations.DemoError, training.TrainingError, arm_stiffness.PostureError) as e:
