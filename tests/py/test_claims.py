@@ -58,6 +58,19 @@ def test_paper2_claims_hold_fail_and_no_difference():
     assert "yields to by 10.0 / 5.0 mm" in same[0]["why"]
 
 
+def test_subjects_are_the_samples_not_their_repeated_trials():
+    # 2 subjects x 5 identical trials: learning 15 % below control off in each subject, inside the subjects' spread.
+    # Per subject: no measurable difference; the 10 runs pooled as if independent would say it holds.
+    rows = []
+    for s, base in ((1, 0.08), (2, 0.10)):
+        for t in range(5):
+            for law, f in (("off", 1.0), ("velocity", 1.5), ("adaptive", 0.85)):
+                rows.append({**row(law, base * f, 0.2, t), "subject": s})
+    assert paper2_claims(rows, LAWS, [], False)[0]["verdict"] == claims.NO_DIFF
+    pooled = {law: [r["E"] for r in rows if r["law"] == law] for law in ("off", "adaptive")}
+    assert len(pooled["off"]) == 10 and claims.compare(pooled["adaptive"], pooled["off"]) == claims.HOLDS
+
+
 def test_invalid_runs_do_not_count():
     rows = rows_of({"off": 0.08, "velocity": 0.1, "adaptive": 0.03}, {"off": 0.2, "velocity": 0.3, "adaptive": 0.1})
     rows.append(row("adaptive", 5.0, 5.0, 9, valid=False))

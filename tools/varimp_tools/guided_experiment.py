@@ -247,6 +247,15 @@ def values(rows, law, key, level=None, subject=None):
             and (subject is None or r["subject"] == subject)]
 
 
+def samples(rows, law, key, level=None):
+    """The independent samples of key for a verdict: one mean per subject (a subject's trials are repeated measures,
+    identical where the scene has no timing variation), or with a single subject its trials."""
+    subs = sorted({r["subject"] for r in rows if r["valid"] and r["law"] == law and r["level"] == level and key in r})
+    if len(subs) < 2:
+        return values(rows, law, key, level)
+    return [float(np.mean(values(rows, law, key, level, s))) for s in subs]
+
+
 def mean(rows, law, key, level=None, subject=None):
     v = values(rows, law, key, level, subject)
     return float(np.mean(v)) if v else float("nan")
@@ -258,7 +267,7 @@ def effort_why(rows, laws, L):
     w = {law: {k: mean(rows, law, k, L) for k in ("J", "W_h_drive_J", "W_h_brake_J", "W_env_J", "W_law_J", "W_dhat_J",
                                                    "d_hat_lag_s")} for law in laws}
     for other in laws[:-1]:
-        if claims.compare(values(rows, learn, "J", L), values(rows, other, "J", L)) == claims.HOLDS:
+        if claims.compare(samples(rows, learn, "J", L), samples(rows, other, "J", L)) == claims.HOLDS:
             continue
         a, b = w[learn], w[other]
         out.append(f"{LAW_NAMES[other]}: J {b['J']:.3f} J vs learning {a['J']:.3f} J. Work on the motion, {LAW_NAMES[other]} / "
@@ -276,7 +285,7 @@ def error_why(rows, laws, L):
     hold against (|d + u| in the plane), and the deflection it gives a K_h arm."""
     learn, out = laws[-1], []
     for other in laws[:-1]:
-        if claims.compare(values(rows, learn, "E", L), values(rows, other, "E", L)) == claims.HOLDS:
+        if claims.compare(samples(rows, learn, "E", L), samples(rows, other, "E", L)) == claims.HOLDS:
             continue
         f = {law: mean(rows, law, "F_net_mean_N", L) for law in (learn, other)}
         K = mean(rows, learn, "K_h_N_m", L)
@@ -299,7 +308,7 @@ def paper2_claims(rows, laws, levels, repetitive):
     out = []
 
     def lowest(key, L=None):
-        return claims.lowest(values(rows, learn, key, L), [values(rows, o, key, L) for o in others])
+        return claims.lowest(samples(rows, learn, key, L), [samples(rows, o, key, L) for o in others])
 
     if levels:
         for key, label, sel, why in (("J", "lower effort J than velocity-based and control off at every level", levels, effort_why),
@@ -319,7 +328,7 @@ def paper2_claims(rows, laws, levels, repetitive):
     out.append(claims.claim(f"impedance learning needs the least effort J (eq. {27 if repetitive else 25})", lowest("J"),
                             fmt(rows, laws, "J") + " J", effort_why(rows, laws, None)))
     if repetitive:
-        first, last = values(rows, learn, "E_first"), values(rows, learn, "E_last")
+        first, last = samples(rows, learn, "E_first"), samples(rows, learn, "E_last")
         per_pass = [r["E_pass"] for r in rows if r["valid"] and r["law"] == learn]
         n = min(len(p) for p in per_pass) if per_pass else 0
         nums = (f"E per iteration {', '.join(f'{np.mean([p[k] for p in per_pass]):.4f}' for k in range(n))} m s; iterations "
@@ -331,7 +340,7 @@ def paper2_claims(rows, laws, levels, repetitive):
                f"learning's last-iteration E {np.mean(last):.4f} m s vs first {np.mean(first):.4f} m s")
         out.append(claims.claim("with impedance learning the last iteration's error is below the first's",
                                 claims.compare(last, first), nums, why))
-    rel = values(rows, learn, "d_hat_rel_err")
+    rel = samples(rows, learn, "d_hat_rel_err")
     if rel:
         fit = mean(rows, learn, "d_fit_rel_err")
         nums = (f"|d^ - d| / |d| {100 * mean(rows, learn, 'd_hat_rel_err_first'):.0f} % in the first half of the task "
@@ -339,7 +348,7 @@ def paper2_claims(rows, laws, levels, repetitive):
         why = (f"the best constant eq. 6 model d = K x + K_v x' + k_p fitted to the applied disturbance over the second half "
                f"leaves {100 * fit:.0f} % of it unexplained, and d^ lags d by {mean(rows, learn, 'd_hat_lag_s'):.2f} s")
         out.append(claims.claim("the learned disturbance approaches the applied one (error lower in the second half)",
-                                claims.compare(rel, values(rows, learn, "d_hat_rel_err_first")), nums, why))
+                                claims.compare(rel, samples(rows, learn, "d_hat_rel_err_first")), nums, why))
     return out
 
 
@@ -387,7 +396,10 @@ def cmd_report(a):
              f"laws: {', '.join(LAW_NAMES[l] for l in laws)}. E = int ||x - x_h|| dt (eq. 29) and J = int |f_h' v| dt "
              f"({'eq. 27' if rep else 'eq. 25'}) over the task window ({'the last iteration' if rep else 'the pass'}: from "
              f"the target's first to its last moving step) in the task plane (x, y: paper 2's n = 2); E_3d / J_3d: the same "
-             f"window in 3-D. P_E, P_F (eqs. 30-31): ratio of the means over trials. Mean +- std over the valid runs: "
+             f"window in 3-D. P_E, P_F (eqs. 30-31): ratio of the means over trials. Verdicts take one sample per subject "
+             f"(a subject's trials are repeated measures"
+             + (", identical here: the scene has no pass-to-pass timing variation" if not plan["scene"]["human"]["timing_variation"] else "")
+             + f"), or the trials of a single subject. Mean +- std over the valid runs: "
              f"{len(rows) - len(invalid)} of {len(rows)} valid.", ""]
     if invalid:
         lines += ["## Invalid runs (excluded from every number below)", ""] + \
