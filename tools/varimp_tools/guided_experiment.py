@@ -22,7 +22,7 @@ import subprocess
 import sys
 import time
 import tomllib
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 import numpy as np
 import tomli_w
@@ -135,8 +135,11 @@ def cmd_run(a):
         list(pool.map(work, jobs))
     print()
     for job in jobs:
-        tm, gt, at, _ = load(job) if "run_error" not in job else (None, None, None, None)
-        job.update(validity(job, tm, gt, at))
+        try:
+            tm, gt, at, _ = load(job) if "run_error" not in job else (None, None, None, None)
+            job.update(validity(job, tm, gt, at))
+        except LogError as e:
+            job.update({"valid": False, "invalid_reason": f"logs unreadable: {e}", "wrench_refused_steps": 0})
     plan = {"experiment": a.experiment, "repetitive": repetitive, "laws": list(laws), "levels": list(levels or []),
             "subjects": subs, "trials": a.trials, "base_scene": str(base), "scene": scene, "configs": configs,
             "jobs": jobs, "wall_s": time.monotonic() - t0}
@@ -152,10 +155,7 @@ def invalid_exit(rows, allow):
 
 def load(job):
     """The run's per-step arrays on the ground-truth steps the controller answered (varimp_tools.run_log)."""
-    try:
-        tm, gt, at = read_run(job["log"])
-    except LogError as e:
-        fail(f"{job['name']}: {e}")
+    tm, gt, at = read_run(job["log"])  # LogError: the caller makes the run invalid
     ok = at >= 0
     g = {k: v[at[ok]] for k, v in gt.items()}
     t = {k: v[ok] for k, v in tm.items()}
@@ -371,6 +371,19 @@ def mean_std(rows, law, key, L=None):
     return (float(np.mean(v)), float(np.std(v))) if v else (float("nan"), float("nan"))
 
 
+def job_metrics(job, repetitive, configs):
+    """One run's row of metrics.json and its series for the figures (None for a run that left no logs)."""
+    head = {k: job[k] for k in ("name", "law", "subject", "trial", "level")}
+    if "run_error" in job:
+        return {**head, **validity(job, None, None, None)}, None
+    cfg = configs[job["law"]]
+    try:
+        m, s = metrics(job, repetitive, cfg)
+    except LogError as e:
+        return {**head, "valid": False, "invalid_reason": f"logs unreadable: {e}", "wrench_refused_steps": 0}, None
+    return {**head, **m, "iteration_still_s": cfg["guided"]["iteration_still_s"]}, s
+
+
 def cmd_report(a):
     out = pathlib.Path(a.out)
     if not (out / "plan.json").exists():
@@ -379,15 +392,11 @@ def cmd_report(a):
     rep, laws = plan["repetitive"], plan["laws"]
     learn = laws[-1]
     rows, series = [], {}
-    for job in plan["jobs"]:
-        if "run_error" in job:
-            rows.append({**{k: job[k] for k in ("name", "law", "subject", "trial", "level")}, **validity(job, None, None, None)})
-            continue
-        cfg = plan["configs"][job["law"]]
-        m, s = metrics(job, rep, cfg)
-        rows.append({**{k: job[k] for k in ("name", "law", "subject", "trial", "level")}, **m,
-                     "iteration_still_s": cfg["guided"]["iteration_still_s"]})
-        if m["valid"]:
+    with ProcessPoolExecutor(max_workers=a.workers) as pool:  # reading the logs is the cost: one process a core
+        done = list(pool.map(job_metrics, plan["jobs"], [rep] * len(plan["jobs"]), [plan["configs"]] * len(plan["jobs"])))
+    for job, (row, s) in zip(plan["jobs"], done):
+        rows.append(row)
+        if s is not None and row["valid"]:
             series.setdefault((job["level"], job["law"]), s)  # the first valid run of each, for the figures
     (out / "metrics.json").write_text(json.dumps(rows, indent=2))
     invalid = [r for r in rows if not r["valid"]]
@@ -524,6 +533,7 @@ def main(argv=None):
     r.add_argument("--configs", help="folder of the controller configs paper2_<law>.toml (default: %(default)s)")
     p = sub.add_parser("report", help="tables and figures from the logs")
     p.add_argument("--out", required=True)
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes reading the logs (default: %(default)s)")
     for x in (r, p):
         x.add_argument("--allow-invalid", action="store_true",
                        help="exit 0 even when runs are invalid (they are still excluded and listed)")

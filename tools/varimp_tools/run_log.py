@@ -28,7 +28,11 @@ def read_run(logs):
         path = pathlib.Path(logs[key])
         if not path.exists():
             raise LogError(f"{path}: missing")
-        msgs = [t.decode(ev.data) for ev in lcm.EventLog(str(path), "r") if ev.channel == CHANNELS[key]]
+        try:
+            msgs = [t.decode(ev.data) for ev in lcm.EventLog(str(path), "r") if ev.channel == CHANNELS[key]]
+        except (ValueError, OSError) as e:  # LCM checks the type's fingerprint: a log of another build's type
+            raise LogError(f"{path}: cannot decode {CHANNELS[key]} as this build's {t.__name__} ({e}): "
+                           "a log written before the message type changed?") from None
         if not msgs:
             raise LogError(f"{path}: no {CHANNELS[key]} messages")
         got[key] = _arrays(msgs)
