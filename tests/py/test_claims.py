@@ -123,3 +123,20 @@ def test_door_claims_outcomes_and_invalid_runs():
     m["case2"]["valid"] = False
     c = door_claims(m, plan)
     assert [x["verdict"] for x in c[:6]] == [claims.NOT_MEASURED] * 6 and c[0]["numbers"] == "invalid: case2"
+
+
+def test_a_level_without_valid_runs_is_not_measured():
+    rows = []
+    for L in (3, 4, 5):
+        rows += rows_of({"off": 0.08, "velocity": 0.1, "adaptive": 0.03}, {"off": 0.2, "velocity": 0.3, "adaptive": 0.1}, level=L)
+    for r in rows:
+        if r["level"] == 5 and r["law"] == "off":
+            r["valid"] = False   # e.g. the human's wrench refused above the bound
+    c = paper2_claims(rows, LAWS, [3, 4, 5], False)
+    assert c[0]["verdict"] == claims.HOLDS and c[0]["claim"].endswith("(of the levels measured)")
+    assert "L5 not measured" in c[0]["numbers"] and "not measured at L5 (valid runs: control off 0, velocity-based 3" in c[0]["numbers"]
+    assert claims.compare([], [1.0]) == claims.NOT_MEASURED and claims.all_of([claims.HOLDS, claims.NOT_MEASURED]) == claims.NOT_MEASURED
+    for r in rows:
+        if r["law"] == "off":
+            r["valid"] = False
+    assert paper2_claims(rows, LAWS, [3, 4, 5], False)[0]["verdict"] == claims.NOT_MEASURED

@@ -10,7 +10,7 @@ import math
 import numpy as np
 
 HOLDS, FAILS, NO_DIFF = "holds", "does NOT hold", "no measurable difference"
-NOT_MEASURED = "not measured"  # the claim's run is invalid
+NOT_MEASURED = "not measured"  # the claim's runs are invalid
 REL_TOL = 0.02
 
 
@@ -22,7 +22,9 @@ def _mean_se(v):
 
 def compare(a, b, rel_tol=REL_TOL):
     """Is a lower than b? a, b: a value or the values over trials. HOLDS (a measurably lower), FAILS
-    (measurably higher) or NO_DIFF."""
+    (measurably higher), NO_DIFF, or NOT_MEASURED when either has no value (its runs were invalid)."""
+    if np.size(a) == 0 or np.size(b) == 0:
+        return NOT_MEASURED
     (ma, sa), (mb, sb) = _mean_se(a), _mean_se(b)
     if not (math.isfinite(ma) and math.isfinite(mb)):
         return NO_DIFF
@@ -36,23 +38,24 @@ def compare(a, b, rel_tol=REL_TOL):
 def lowest(a, others, rel_tol=REL_TOL):
     """a lower than each of others: FAILS if any other is measurably lower, else NO_DIFF if any pair cannot
     be told apart, else HOLDS."""
-    outcomes = [compare(a, o, rel_tol) for o in others]
-    if FAILS in outcomes:
-        return FAILS
-    return NO_DIFF if NO_DIFF in outcomes else HOLDS
+    return all_of([compare(a, o, rel_tol) for o in others])
 
 
 def highest(a, others, rel_tol=REL_TOL):
     """a higher than each of others (lowest of the negated values)."""
+    if np.size(a) == 0 or any(np.size(o) == 0 for o in others):
+        return NOT_MEASURED
     return lowest(-np.asarray(a, float), [-np.asarray(o, float) for o in others], rel_tol)
 
 
 def all_of(outcomes):
-    """Combined verdict of several comparisons that must all hold."""
+    """Combined verdict of several comparisons that must all hold: FAILS if one fails, else NOT_MEASURED if one
+    could not be measured, else NO_DIFF if one shows no measurable difference, else HOLDS."""
     outcomes = list(outcomes)
-    if FAILS in outcomes:
-        return FAILS
-    return NO_DIFF if NO_DIFF in outcomes else HOLDS
+    for o in (FAILS, NOT_MEASURED, NO_DIFF):
+        if o in outcomes:
+            return o
+    return HOLDS
 
 
 def claim(text, outcome, numbers, why=""):

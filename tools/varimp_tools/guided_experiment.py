@@ -320,8 +320,15 @@ def paper2_claims(rows, laws, levels, repetitive):
             nums = f"P_{'F' if key == 'J' else 'E'} learning " + ", ".join(f"L{L} {v:.0f}" for L, v in zip(sel, p[learn])) \
                 + " % vs velocity-based " + ", ".join(f"{v:.0f}" for v in p[others[-1]]) + " %; per level: " \
                 + ", ".join(f"L{L} {o}" for L, o in per.items())
-            reasons = [f"at L{L}: {why(rows, laws, L)}" for L, o in per.items() if o != claims.HOLDS]
-            out.append(claims.claim(f"impedance learning has {label}", claims.all_of(per.values()), nums, "; ".join(reasons)))
+            unmeasured = [L for L, o in per.items() if o == claims.NOT_MEASURED]
+            if unmeasured:
+                nums += "; not measured at " + ", ".join(
+                    f"L{L} (valid runs: " + ", ".join(f"{LAW_NAMES[l]} {len(values(rows, l, key, L))}" for l in laws) + ")"
+                    for L in unmeasured)
+            measured = [o for o in per.values() if o != claims.NOT_MEASURED]
+            reasons = [f"at L{L}: {why(rows, laws, L)}" for L, o in per.items() if o in (claims.FAILS, claims.NO_DIFF)]
+            out.append(claims.claim(f"impedance learning has {label}" + (" (of the levels measured)" if unmeasured and measured else ""),
+                                    claims.all_of(measured) if measured else claims.NOT_MEASURED, nums, "; ".join(reasons)))
         return out
     out.append(claims.claim("impedance learning has the lowest total error E (eq. 29)", lowest("E"), fmt(rows, laws, "E") + " m s",
                             error_why(rows, laws, None)))

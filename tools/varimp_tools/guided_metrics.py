@@ -55,6 +55,8 @@ def improvement_percent(reference, other):
     ratio of means, 100 (mean(reference) - mean(other)) / mean(reference); plus the paired per-trial ratios'
     mean and standard deviation (nan when the trials do not pair up)."""
     ref, oth = np.asarray(reference, float), np.asarray(other, float)
+    if not len(ref) or not len(oth):  # a condition without valid runs
+        return float("nan"), float("nan"), float("nan")
     p = 100.0 * (np.mean(ref) - np.mean(oth)) / np.mean(ref)
     if len(ref) != len(oth) or not len(ref):
         return float(p), float("nan"), float("nan")
