@@ -93,19 +93,20 @@ demo: build
 	@echo "== door experiment (paper 1): 3 cases + intervention, lock-step on vcan0 (out/door/)"
 	@tests/run_isolated.sh --vcan -- $(VENV_PY) -m varimp_tools.door_experiment run --scene $(DOOR_SCENE) --out out/door --can socketcan:vcan0
 	@$(VENV_PY) -m varimp_tools.door_experiment report --out out/door
-	@echo "== paper 2, non-repetitive virtual field: off / velocity-based / adaptive, 6 subjects (out/field_nonrep/)"
-	@tests/run_isolated.sh --netns -- $(VENV_PY) -m varimp_tools.guided_experiment run --experiment field_nonrep --out out/field_nonrep --trials 1
-	@$(VENV_PY) -m varimp_tools.guided_experiment report --out out/field_nonrep
+	@echo "== paper 2, non-repetitive virtual field: off / velocity-based / adaptive, 6 subjects x 1 trial (out/demo_field_nonrep/; make experiments: out/field_nonrep/)"
+	@tests/run_isolated.sh --netns -- $(VENV_PY) -m varimp_tools.guided_experiment run --experiment field_nonrep --out out/demo_field_nonrep --trials 1
+	@$(VENV_PY) -m varimp_tools.guided_experiment report --out out/demo_field_nonrep
 
 # paper 2's experiments (6 subjects x 5 trials; the level sweeps with 1 subject), udp_multicast in a network namespace
 EXPERIMENTS := field_nonrep field_rep levels_nonrep levels_rep carving grinding
+# every experiment runs and reports; an experiment with invalid runs (listed in its report) fails make at the end
 experiments: build
-	@for e in $(EXPERIMENTS); do \
+	@rc=0; for e in $(EXPERIMENTS); do \
 	  case $$e in levels_*) n=1;; *) n=6;; esac; \
 	  echo "== paper 2: $$e ($$n subjects, out/$$e/)"; \
-	  tests/run_isolated.sh --netns -- $(VENV_PY) -m varimp_tools.guided_experiment run --experiment $$e --out out/$$e --subjects $$n; \
-	  $(VENV_PY) -m varimp_tools.guided_experiment report --out out/$$e; \
-	done
+	  tests/run_isolated.sh --netns -- $(VENV_PY) -m varimp_tools.guided_experiment run --experiment $$e --out out/$$e --subjects $$n --allow-invalid; \
+	  $(VENV_PY) -m varimp_tools.guided_experiment report --out out/$$e || rc=1; \
+	done; exit $$rc
 
 # paper 1 over the demonstrator's stance (body height, where they stand, elbow swivel): out/stance/report.md
 stance-study: build
