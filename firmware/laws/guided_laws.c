@@ -264,15 +264,12 @@ int vi_ilc_step(vi_ilc_state *s, const vi_ilc_params *p, const vi_guided_input *
     t.s1_m = s->path_m + speed * p->dt_s;
     const int in_T_bar = (double)s->k < p->T_bar_s / p->dt_s + 0.5;
     const int learning = !s->ended && in_T_bar && (by_path ? t.s0_m < p->path_max_m : s->k < s->samples);
-    if (learning) {
-        apply_term(s, p, &t, 1.0);
-        if (s->ring) {
-            s->ring[s->ring_next] = t;
-            s->ring_next = (s->ring_next + 1) % p->hold_steps;
-            if (s->ring_count < p->hold_steps) s->ring_count++;
-        }
-    } else if (s->ring) {
-        s->ring_count = 0;  /* a step without a term breaks the run of steps that can be taken back */
+    t.learned = learning;
+    if (learning) apply_term(s, p, &t, 1.0);
+    if (s->ring) {  /* every step of the iteration, learned or not, so that a still spell is counted right */
+        s->ring[s->ring_next] = t;
+        s->ring_next = (s->ring_next + 1) % p->hold_steps;
+        if (s->ring_count < p->hold_steps) s->ring_count++;
     }
     vi_guided_gains g;
     gains_at(s, p, &g);  /* K^_i: this step's term included (eq. 20) */
@@ -288,7 +285,7 @@ int vi_ilc_end_iteration(vi_ilc_state *s, const vi_ilc_params *p, size_t still_s
     const size_t n = still_steps < s->ring_count ? still_steps : s->ring_count;
     for (size_t m = 0; m < n; ++m) {
         s->ring_next = (s->ring_next + p->hold_steps - 1) % p->hold_steps;
-        apply_term(s, p, &s->ring[s->ring_next], -1.0);
+        if (s->ring[s->ring_next].learned) apply_term(s, p, &s->ring[s->ring_next], -1.0);
     }
     s->ring_count -= n;
     s->ended = 1;

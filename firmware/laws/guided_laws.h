@@ -101,6 +101,7 @@ typedef struct vi_ilc_term {  /* one step's eq. 21 term, kept to take it back */
     double de[VI_GUIDED_DIM], x[VI_GUIDED_DIM], dx[VI_GUIDED_DIM], lambda[VI_GUIDED_DIM];
     double s0_m, s1_m;  /* path indexing: the step's path interval */
     size_t k;           /* time indexing: the step's sample */
+    int learned;        /* 0: the step added no term (past T_bar or path_max): nothing to take back */
 } vi_ilc_term;
 typedef struct vi_ilc_state {
     vi_guided_gains *profile;  /* T_bar / dt + 1 (time) or path_max / path_step + 1 (path) samples */
@@ -109,7 +110,7 @@ typedef struct vi_ilc_state {
     double path_m;             /* path length travelled within the current iteration */
     unsigned iteration;        /* iterations begun */
     int ended;                 /* the iteration's end was found: hold the gains until the next begins */
-    vi_ilc_term *ring;         /* the last hold_steps steps' terms */
+    vi_ilc_term *ring;         /* the last hold_steps steps of this iteration (their terms, or none) */
     size_t ring_next, ring_count;
 } vi_ilc_state;
 /* Sizes and zeroes the profile and the ring (the only allocations). VI_OK, VI_E_ARG, VI_E_SYS (out of memory). */

@@ -315,6 +315,15 @@ static void test_ilc_holds_the_gains_after_T_i(void **state)
         vi_ilc_begin_iteration(&s);
         assert_int_equal(vi_ilc_step(&s, &p, &moving, &out), VI_OK);
         assert_true(s.profile[0].K[0] > before[0].K[0] + 1e-6); /* the next iteration learns again */
+        /* a spell that outlasts learning (past T_bar: 1 s here) holds nothing more to take back and is no error */
+        for (int k = 0; k < 990; ++k) assert_int_equal(vi_ilc_step(&s, &p, &moving, &out), VI_OK);
+        memcpy(before, s.profile, s.samples * sizeof *before);
+        for (int k = 0; k < 30; ++k) assert_int_equal(vi_ilc_step(&s, &p, &slow, &out), VI_OK);  /* 10 learn, 20 past T_bar */
+        assert_int_equal(vi_ilc_end_iteration(&s, &p, 30), VI_OK);
+        double worst2 = 0.0;
+        for (size_t j = 0; j < s.samples; ++j) worst2 = fmax(worst2, fabs(s.profile[j].K[0] - before[j].K[0]));
+        assert_true(worst2 < 1e-15);
+        vi_ilc_begin_iteration(&s);
         /* a longer spell than the ring holds: what it held is taken back, and the caller is told */
         for (int k = 0; k < 50; ++k) assert_int_equal(vi_ilc_step(&s, &p, &slow, &out), VI_OK);
         assert_int_equal(vi_ilc_end_iteration(&s, &p, 50), VI_E_RANGE);
