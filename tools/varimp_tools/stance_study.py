@@ -49,6 +49,8 @@ def run_stance(stance, out, port, scene):
                          capture_output=True, text=True)
     if run.returncode != 0:
         reason = (run.stderr.strip().splitlines() or ["failed"])[-1]
+        if "teach: " in reason:  # the person cannot reach the handle from there: say that, not the command line
+            reason = "out of reach: " + reason.split("teach: ", 1)[1].split(": stand closer")[0]
         return {**stance, "ran": False, "reason": reason}
     rep = subprocess.run([sys.executable, "-m", "varimp_tools.door_experiment", "report", "--out", str(d), "--allow-invalid"],
                          capture_output=True, text=True)
@@ -112,7 +114,9 @@ def report(rows, out, default, wall_s):
     for k, name in enumerate(SHORT):
         held = [r for r in ran if r["verdicts"][k] == claims.HOLDS]
         failed = [r for r in ran if r["verdicts"][k] == claims.FAILS]
-        line = f"- {name}: holds in {len(held)} of {len(ran)} stances, fails in {len(failed)}"
+        same = [r for r in ran if r["verdicts"][k] == claims.NO_DIFF]
+        line = (f"- {name}: holds in {len(held)} of {len(ran)} stances, fails in {len(failed)}, no measurable difference "
+                f"in {len(same)}")
         if held and failed:
             a = np.array([r["xy_ratio_mean"] for r in held])
             b = np.array([r["xy_ratio_mean"] for r in failed])
@@ -125,7 +129,7 @@ def report(rows, out, default, wall_s):
                     else float("nan") for v in vals]
             line += f"; by {key}: " + ", ".join(f"{v} {100 * x:.0f} %" for v, x in zip(vals, rate))
         lines.append(line)
-    lines += ["", f"Figure: fig_stance.png. {len(rows)} stances in {wall_s:.0f} s.", ""]
+    lines += ["", f"Figure: fig_stance.png. {len(rows)} stances" + (f" in {wall_s:.0f} s." if wall_s == wall_s else "."), ""]
     (out / "report.md").write_text("\n".join(lines))
     return lines
 
@@ -136,6 +140,7 @@ def main(argv=None):
     ap.add_argument("--scene", default=str(pathlib.Path(__file__).resolve().parents[2] / "sim_plant" / "scenes" / "door.toml"),
                     help="door scene (default: %(default)s)")
     ap.add_argument("--workers", type=int, default=2, help="stances in parallel (default: %(default)s)")
+    ap.add_argument("--report-only", action="store_true", help="remake report.md and the figure from stance.json")
     a = ap.parse_args(argv)
     if not 1 <= a.workers <= 8:
         ap.error("--workers must be in [1, 8]")
@@ -143,6 +148,18 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     p = demonstrations.Person()
     default = {"height_m": p.height_m, "front_m": p.front_m, "lateral_m": p.lateral_m, "swivel_deg": math.degrees(p.swivel_rad)}
+    if a.report_only:
+        if not (out / "stance.json").exists():
+            fail(f"{out / 'stance.json'}: missing (run the study first)")
+        rows = json.loads((out / "stance.json").read_text())
+        for r in rows:
+            if not r["ran"] and "teach: " in r["reason"]:
+                r["reason"] = "out of reach: " + r["reason"].split("teach: ", 1)[1].split(": stand closer")[0]
+        figure(rows, out)
+        study = json.loads((out / "study.json").read_text()) if (out / "study.json").exists() else {}
+        report(rows, out, default, study.get("wall_s", float("nan")))
+        print(f"stance_study: report in {out / 'report.md'}")
+        return 0
     stances = [dict(zip(GRID, v)) for v in itertools.product(*GRID.values())]
     if not any(all(math.isclose(s[k], default[k]) for k in GRID) for s in stances):
         stances.append(default)
@@ -164,6 +181,7 @@ def main(argv=None):
     with ThreadPoolExecutor(max_workers=a.workers) as pool:
         rows = list(pool.map(work, stances))
     (out / "stance.json").write_text(json.dumps(rows, indent=2))
+    (out / "study.json").write_text(json.dumps({"wall_s": time.monotonic() - t0, "workers": a.workers}))
     figure(rows, out)
     lines = report(rows, out, default, time.monotonic() - t0)
     print("\n".join(l for l in lines if l.startswith("- ")))
