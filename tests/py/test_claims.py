@@ -56,8 +56,8 @@ def test_paper2_claims_hold_fail_and_no_difference():
     assert same[0]["verdict"] == claims.NO_DIFF
     assert "|d + u| averages 3.00 N under control off and 1.50 N with learning" in same[0]["why"]
     assert "yields to by 10.0 / 5.0 mm" in same[0]["why"]
-    # 0.0795 vs 0.08 over 3 identical trials: -0.0005 against the 2 % of 0.08 = 0.0016
-    assert "the difference +0.0005 m s against the smallest measurable 0.0016 m s" in same[0]["why"]
+    # 0.0795 vs 0.08 over 3 identical trials: 0.0005 below, against the 2 % of 0.08 = 0.0016
+    assert "learning 0.0005 m s below control off, the smallest measurable difference 0.0016 m s" in same[0]["why"]
 
 
 def test_subjects_are_the_samples_not_their_repeated_trials():

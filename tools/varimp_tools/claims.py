@@ -35,12 +35,12 @@ def compare(a, b, rel_tol=REL_TOL):
     return HOLDS if diff > 0 else FAILS
 
 
-def margin(a, b, unit="", rel_tol=REL_TOL):
-    """Why a and b can or cannot be told apart, as text: their difference against the smallest measurable one."""
+def margin(a, b, unit="", names=("a", "b"), rel_tol=REL_TOL):
+    """How far a lies above or below b, against the smallest difference that is measurable, as text."""
     (ma, sa), (mb, sb) = _mean_se(a), _mean_se(b)
     bound = max(rel_tol * max(abs(ma), abs(mb)), 2.0 * math.hypot(sa, sb))
-    return (f"the difference {mb - ma:+.4g}{unit} against the smallest measurable {bound:.4g}{unit} "
-            f"(2 % or twice its standard error over {np.size(a)} and {np.size(b)} samples)")
+    return (f"{names[0]} {abs(ma - mb):.4g}{unit} {'below' if ma < mb else 'above'} {names[1]}, the smallest measurable "
+            f"difference {bound:.4g}{unit} (2 % or twice its standard error over {np.size(a)} and {np.size(b)} samples)")
 
 
 def lowest(a, others, rel_tol=REL_TOL):

@@ -271,7 +271,7 @@ def effort_why(rows, laws, L):
             continue
         a, b = w[learn], w[other]
         out.append(f"{LAW_NAMES[other]}: J {b['J']:.3f} J vs learning {a['J']:.3f} J "
-                   f"({claims.margin(samples(rows, learn, 'J', L), samples(rows, other, 'J', L), ' J')}). Work on the motion, {LAW_NAMES[other]} / "
+                   f"({claims.margin(samples(rows, learn, 'J', L), samples(rows, other, 'J', L), ' J', ('learning', LAW_NAMES[other]))}). Work on the motion, {LAW_NAMES[other]} / "
                    f"learning: environment {b['W_env_J']:+.3f} / {a['W_env_J']:+.3f} J, law {b['W_law_J']:+.3f} / {a['W_law_J']:+.3f} J "
                    f"(of it learning's -d^ {a['W_dhat_J']:+.3f} J), human driving {b['W_h_drive_J']:.3f} / {a['W_h_drive_J']:.3f} J "
                    f"and braking {b['W_h_brake_J']:.3f} / {a['W_h_brake_J']:.3f} J; J = |drive| + |brake|, so learning's "
@@ -291,7 +291,7 @@ def error_why(rows, laws, L):
         f = {law: mean(rows, law, "F_net_mean_N", L) for law in (learn, other)}
         K = mean(rows, learn, "K_h_N_m", L)
         out.append(f"{LAW_NAMES[other]}: E {mean(rows, other, 'E', L):.4f} vs learning {mean(rows, learn, 'E', L):.4f} m s "
-                   f"({claims.margin(samples(rows, learn, 'E', L), samples(rows, other, 'E', L), ' m s')}); "
+                   f"({claims.margin(samples(rows, learn, 'E', L), samples(rows, other, 'E', L), ' m s', ('learning', LAW_NAMES[other]))}); "
                    f"the net force of environment and law on the arm |d + u| averages {f[other]:.2f} N under {LAW_NAMES[other]} "
                    f"and {f[learn]:.2f} N with learning (applied |d| {mean(rows, learn, 'd_mean_N', L):.2f} N), which a "
                    f"{K:.0f} N/m arm yields to by {1e3 * f[other] / K:.1f} / {1e3 * f[learn] / K:.1f} mm; RMS error "
@@ -347,7 +347,7 @@ def paper2_claims(rows, laws, levels, repetitive):
         why = (f"the shortest still spell between passes is {min(still):.2f} s against the {thr} s iteration rule, so "
                f"iterations ran together" if still and min(still) < thr else
                f"learning's last-iteration E {np.mean(last):.4f} m s vs first {np.mean(first):.4f} m s: "
-               + claims.margin(last, first, " m s"))
+               + claims.margin(last, first, " m s", ("the last", "the first")))
         out.append(claims.claim("with impedance learning the last iteration's error is below the first's",
                                 claims.compare(last, first), nums, why))
     rel = samples(rows, learn, "d_hat_rel_err")

@@ -60,7 +60,8 @@ def door_section(d):
 def paper2_section(d, name):
     rows, plan, verdicts = load(d / "metrics.json"), load(d / "plan.json"), load(d / "claims.json")
     valid = [r for r in rows if r["valid"]]
-    lines = [f"#### {name} (out/{name}/report.md): {len(plan['subjects'])} subjects x {plan['trials']} trials"
+    n = len(plan["subjects"])
+    lines = [f"#### {name} (out/{name}/report.md): {n} subject{'s' if n != 1 else ''} x {plan['trials']} trials"
              + (f", levels {plan['levels']}" if plan["levels"] else "") + f", {len(valid)} of {len(rows)} runs valid", ""]
     if not plan["levels"]:
         lines += ["| | " + " | ".join(LAW[l] for l in plan["laws"]) + " |", "|---|" + "---|" * len(plan["laws"])]
