@@ -149,6 +149,29 @@ static void test_no_allocation_in_100k_steps_of_every_case(void **state)
                s.chain.faults);
         assert_int_equal(allocations, 0);
     }
+    /* the door task with the hinge estimate, through a whole opening of a door whose hinge sits 3 cm off in x and y
+     * (the hand on the real arc): its circle fit is nine running sums, nothing allocated */
+    const vi_door_task_params ep = {{0.5, 0.3}, 0.4, 0.3, 1.0, 2.0, 0.05, 0.005, 0.01, 0.1, 0.2, 0.2, 0.05, 1e-3, 1, 0.03, 0.3, 0.1};
+    double h[3];
+    vi_door_handle(&ep, 0.0, h);
+    const double R0[9] = {1, 0, 0, 0, -1, 0, 0, 0, -1}, c[2] = {0.53, 0.33}, R = hypot(h[0] - c[0], h[1] - c[1]);
+    vi_door_task_state es;
+    assert_int_equal(vi_door_task_init(&es, &ep, h, R0), VI_OK);
+    double hand[3] = {h[0], h[1], h[2]}, v[3] = {0, 0, 0};
+    vi_door_task_output eo;
+    allocations = 0;
+    counting = 1;
+    for (int k = 0; k < 6000; ++k) {
+        vi_door_task_step(&es, &ep, hand, v, &eo);
+        const double dx = eo.O_p_d_m[0] - c[0], dy = eo.O_p_d_m[1] - c[1], d = hypot(dx, dy);
+        v[0] = (c[0] + R * dx / d - hand[0]) / 1e-3;
+        v[1] = (c[1] + R * dy / d - hand[1]) / 1e-3;
+        hand[0] = c[0] + R * dx / d;
+        hand[1] = c[1] + R * dy / d;
+    }
+    counting = 0;
+    assert_true(es.fit_used && es.phase == VI_DOOR_DONE);
+    assert_int_equal(allocations, 0);
     /* the counter itself works */
     counting = 1;
     void *volatile probe = malloc(16);
