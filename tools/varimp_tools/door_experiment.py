@@ -131,7 +131,6 @@ def prepare(a):
     plan = {"hinge_planner": a.hinge, "nominal_hinge_m": hinge[:2].tolist(), "radius_m": R, "handle_z_m": float(tcp[2]), "target_rad": target,
             "hinge_offset_m": door["hinge_offset_m"], "case2_scale": scale, "case3_cds": cds[0].tolist(),
             "intervention": list(a.intervention), "door_friction_Nm": door["friction_Nm"],
-            "cds_eig_span": [float(min(np.linalg.eigvalsh(c).min() for c in cds)), float(max(np.linalg.eigvalsh(c).max() for c in cds))],
             "cds_xy_ratio_span": [float(min(xy_ratio(c) for c in cds)), float(max(xy_ratio(c) for c in cds))],
             "cds_xy_ratio": [xy_ratio(c) for c in cds],
             "cds_major_to_panel_deg": [major_to_panel_deg(c, th) for c, th in zip(cds, thetas)],
@@ -243,12 +242,27 @@ def analyse(plan, name):
 
 
 def metrics(d, plan):
+    """Paper 1's metrics of one run (series from analyse): error and force along the panel and the arc over the
+    opening, its first half and last 20 %, the tank, and the intervention's window."""
     opening = d["state"] == 2
     idx = np.flatnonzero(opening)
     first = idx[: len(idx) // 2]   # up to the middle of the opening
+    last = idx[int(0.8 * len(idx)):]
     def rms(v): return float(np.sqrt(np.mean(v[opening] ** 2)))
     def peak(v): return float(np.max(np.abs(v[opening])))
-    return {"e_constrained_rms_mm": 1e3 * rms(d["e_c"]), "e_constrained_peak_mm": 1e3 * peak(d["e_c"]),
+    # the controller's own still test (TCP slower than door.still_speed_m_s): the GMR input held
+    torque, t0, t1 = plan["intervention"]
+    w = (d["t"] >= t0) & (d["t"] < t1) & opening & d["frozen"]
+    w[0] = False
+    return {"F_constrained_end_N": float(np.mean(np.abs(d["F_c"][last]))),
+            "e_constrained_end_mm": float(1e3 * np.mean(np.abs(d["e_c"][last]))),
+            "k_c_end_N_m": float(np.mean(d["k_c"][last])),
+            "paused_s": float(np.sum(np.hypot(d["e_c"], d["e_f"]) > plan["max_error_m"]) * 1e-3),
+            "still_in_window_s": float(np.sum(w) * 1e-3),
+            # while held, K must not move from one step to the next
+            "K_change_in_window_N_m": float(np.max(np.abs(np.diff(d["K"], axis=0)[w[1:]]))) if np.any(w) else float("nan"),
+            "K_max_N_m": float(np.max(np.abs(d["kxx"]))),
+            "e_constrained_rms_mm": 1e3 * rms(d["e_c"]), "e_constrained_peak_mm": 1e3 * peak(d["e_c"]),
             "e_free_rms_mm": 1e3 * rms(d["e_f"]), "e_free_peak_mm": 1e3 * peak(d["e_f"]),
             "F_constrained_rms_N": rms(d["F_c"]), "F_constrained_peak_N": peak(d["F_c"]),
             "F_free_rms_N": rms(d["F_f"]), "F_free_peak_N": peak(d["F_f"]),
@@ -446,24 +460,6 @@ def cmd_report(a):
             fail(f"{name}: {run['invalid_reason']} (no logs to report)")
         data[name], n_tm, n_gt = analyse(plan, name)
         m[name] = {**metrics(data[name], plan), "valid": run["valid"], "invalid_reason": run["invalid_reason"]}
-        d = data[name]
-        opening = np.flatnonzero(d["state"] == 2)
-        last = opening[int(0.8 * len(opening)):]
-        m[name]["F_constrained_end_N"] = float(np.mean(np.abs(d["F_c"][last])))
-        m[name]["e_constrained_end_mm"] = float(1e3 * np.mean(np.abs(d["e_c"][last])))
-        m[name]["k_c_end_N_m"] = float(np.mean(d["k_c"][last]))
-        err = np.hypot(d["e_c"], d["e_f"])
-        m[name]["paused_s"] = float(np.sum(err > plan["max_error_m"]) * 1e-3)
-        # the controller's own still test (TCP slower than door.still_speed_m_s): the GMR input held
-        still = (d["state"] == 2) & d["frozen"]
-        m[name]["frozen_s"] = float(np.sum(still) * 1e-3)
-        torque, t0, t1 = plan["intervention"]
-        w = (d["t"] >= t0) & (d["t"] < t1) & still
-        w[0] = False
-        m[name]["still_in_window_s"] = float(np.sum(w) * 1e-3)
-        # while held, K must not move from one step to the next
-        m[name]["K_change_in_window_N_m"] = float(np.max(np.abs(np.diff(d["K"], axis=0)[w[1:]]))) if np.any(w) else float("nan")
-        m[name]["K_max_N_m"] = float(np.max(np.abs(d["kxx"])))
         counts[name] = (n_tm, n_gt)
     figs = figures(plan, data, out)
     lines = ["# Door opening, paper 1 (Section III), reproduced in simulation", "",
