@@ -6,6 +6,7 @@ otherwise). Shortened runs (4 s opening, 8 s each); the model is trained once pe
 import itertools
 import json
 import os
+import queue
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
@@ -43,10 +44,18 @@ def test_every_corner_of_the_door_envelope_opens_in_all_three_cases(tmp_path):
         assert p.returncode == 0, p.stderr
         models[R] = out / "teach" / "model.gmr"
 
+    ports = queue.Queue()  # one bus per worker: a port is handed back only when its run has ended
+    for port in (43114, 43115):
+        ports.put(port)
+
     def corner(i_c):
         i, c = i_c
         out = tmp_path / f"corner{i}"
-        p = door_run(out, scene_file(tmp_path / f"corner{i}.toml", *c), 43114 + i % 2, models[c[0]])
+        port = ports.get()
+        try:
+            p = door_run(out, scene_file(tmp_path / f"corner{i}.toml", *c), port, models[c[0]])
+        finally:
+            ports.put(port)
         plan = json.loads((out / "plan.json").read_text()) if (out / "plan.json").exists() else {"runs": {}}
         return c, p, plan
 

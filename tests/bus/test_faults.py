@@ -9,10 +9,12 @@ import contextlib
 import gc
 import json
 import os
-import random
 import signal
+import socket
 import subprocess
+import sys
 import time
+from pathlib import Path
 
 import can
 import pytest
@@ -26,6 +28,8 @@ Q0 = [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]
 STATE_STALE, STATE_INVALID, WRENCH_BOUND = 1 << 2, 1 << 3, 1 << 4
 DEADLINE, PLANT_BRAKED = 1 << 6, 1 << 7
 pytestmark = pytest.mark.netns_only
+HERE = Path(__file__).parent
+SO_RCVBUFFORCE = 33  # <asm-generic/socket.h>; Python's socket module does not name it (root may exceed rmem_max)
 
 
 class StandIn:
@@ -86,6 +90,13 @@ class StandIn:
                 self.overruns = int(v["Overruns"])
             if left <= 0:
                 return
+
+    def drain_until_quiet(self, quiet_s):
+        """Everything still queued, until nothing has come for quiet_s."""
+        n = -1
+        while n != len(self.commands) + len(self.status):
+            n = len(self.commands) + len(self.status)
+            self.drain(time.monotonic() + quiet_s)
 
     def run(self, n, corrupt=None, period_s=1e-3):
         """n states about period_s apart; returns their steps and the time of the last."""
@@ -209,30 +220,28 @@ def test_a_braked_plant_stops_the_controller(ctrl):
 
 def test_flood_of_random_frames_keeps_the_controller_answering_within_its_deadline(ctrl_slow_stale):
     ctrl = ctrl_slow_stale
-    rng = random.Random(7)
-    lengths = [0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64]
-    # any ID but the controller's own two (a node sending those is a spoofer: see README, Safety)
-    ids = [i for i in range(0x800) if i not in (TC.frame_id, CS.frame_id)]
-    healthy, _ = ctrl.run(100)
-    sent, steps = 0, []
-    t0 = time.monotonic()
-    while time.monotonic() - t0 < 5.0:  # 5 s: a state about every 1 ms, random frames kept at 10,000 per second
+    # the stand-in hears the flood too: a queue deep enough for all of it, so a frame it misses is not counted
+    # against the controller (python-can keeps its one socket private; its default queue drops half of them here)
+    ctrl.bus._multicast._socket.setsockopt(socket.SOL_SOCKET, SO_RCVBUFFORCE, 256 << 20)
+    ctrl.run(100)
+    flood = subprocess.Popen([sys.executable, str(HERE / "flood.py"), GROUP, str(PORT), "10000", "5", "7",
+                              str(TC.frame_id), str(CS.frame_id)], stdout=subprocess.PIPE, text=True)
+    steps, t0 = [], time.monotonic()
+    while flood.poll() is None:  # a state about every 1 ms while the flood lasts
         steps.append(ctrl.state())
-        while sent < 10000 * (time.monotonic() - t0) + 10:
-            n = rng.choice(lengths)
-            ctrl.bus.send(can.Message(arbitration_id=rng.choice(ids), data=bytes(rng.getrandbits(8) for _ in range(n)),
-                                      is_fd=True, bitrate_switch=True, is_extended_id=False))
-            sent += 1
-        ctrl.drain(time.monotonic() + 2e-4)
+        ctrl.drain(time.monotonic() + 1e-3)
     wall = time.monotonic() - t0
-    ctrl.drain(time.monotonic() + 0.05)
-    rate = sent / wall
+    ctrl.drain_until_quiet(0.2)
+    report = json.loads(flood.stdout.read())
+    rate = report["sent"] / report["wall_s"]
+    steps = steps[:-1]  # the last state went out as the flood ended: its answer may still be on its way
     answered = [s for s in steps if s in ctrl.commands]
     taus = [ctrl.commands[s][1] for s in answered]
     during = [fb for t, fb in ctrl.status if t0 <= t <= t0 + wall]
-    print(f"flood: {sent} random frames in {wall:.2f} s ({rate:.0f}/s), {len(answered)} of {len(steps)} states answered")
-    assert rate >= 10000, rate
-    assert len(answered) >= 0.99 * len(steps)
+    print(f"flood: {report['sent']} random frames in {report['wall_s']:.2f} s ({rate:.0f}/s), "
+          f"{len(answered)} of {len(steps)} states answered")
+    assert report["sent"] >= 50000 and report["wall_s"] < 5.1, report  # 10,000 per second for 5 s
+    assert len(answered) == len(steps), sorted(set(steps) - set(answered))[:10]
     gaps = [b - a for a, b in zip(ctrl.sent_s, ctrl.sent_s[1:]) if a >= t0]
     print(f"flood: longest gap between states sent {1e3 * max(gaps):.1f} ms")
     assert max(gaps) < 0.2, "the stand-in stalled beyond stale_ms: the test measures nothing"
