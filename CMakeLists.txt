@@ -6,6 +6,8 @@ set(VARIMP_PYTHON "${CMAKE_SOURCE_DIR}/.venv/bin/python" CACHE FILEPATH "python 
 option(VARIMP_SANITIZE "build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VARIMP_FUZZ "also build the libFuzzer targets (needs clang: make fuzz)" OFF)
 
+# compile_commands.json: tests/py/test_dbc_rename.py recompiles the bus glue against a changed DBC with it
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
 set(CMAKE_C_EXTENSIONS OFF)
@@ -78,23 +80,26 @@ target_compile_options(varimp_lcmtypes PRIVATE ${VARIMP_GENERATED_WARNINGS})
 set(DBC "${CMAKE_SOURCE_DIR}/firmware/protocol/varimp.dbc")
 add_custom_command(
   OUTPUT ${GEN}/protocol/varimp_dbc.c ${GEN}/protocol/varimp_dbc.h ${GEN}/protocol/varimp_dbc_table.c
+         ${GEN}/protocol/varimp_frames.h ${GEN}/protocol/varimp_frames.c
   COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN}/protocol
   COMMAND "${VARIMP_PYTHON}" -m cantools generate_c_source --use-round --database-name varimp_dbc
           -o ${GEN}/protocol ${DBC} > /dev/null
   COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/tools
           "${VARIMP_PYTHON}" -m varimp_tools.dbc_ctable ${DBC} ${GEN}/protocol/varimp_dbc_table.c
-  DEPENDS ${DBC} ${CMAKE_SOURCE_DIR}/tools/varimp_tools/dbc_ctable.py
-  COMMENT "cantools: C codec from varimp.dbc")
+  COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/tools
+          "${VARIMP_PYTHON}" -m varimp_tools.dbc_frames ${DBC} ${GEN}/protocol/varimp_frames.h ${GEN}/protocol/varimp_frames.c
+  DEPENDS ${DBC} ${CMAKE_SOURCE_DIR}/tools/varimp_tools/dbc_ctable.py ${CMAKE_SOURCE_DIR}/tools/varimp_tools/dbc_frames.py
+  COMMENT "cantools: C codec, signal table and typed frames from varimp.dbc")
 
 add_library(varimp_common STATIC firmware/common/vi_error.c firmware/common/vi_args.c firmware/common/vi_realtime.c)
 target_include_directories(varimp_common PUBLIC firmware)
 target_compile_options(varimp_common PRIVATE ${VARIMP_STRICT})
 
 add_library(varimp_protocol STATIC
-  ${GEN}/protocol/varimp_dbc.c ${GEN}/protocol/varimp_dbc_table.c
+  ${GEN}/protocol/varimp_dbc.c ${GEN}/protocol/varimp_dbc_table.c ${GEN}/protocol/varimp_frames.c
   firmware/protocol/dbc_table.c firmware/protocol/frame_guard.c firmware/protocol/frame_codec.c
   firmware/protocol/signal_map.c)
-target_include_directories(varimp_protocol PUBLIC firmware ${GEN}/protocol)
+target_include_directories(varimp_protocol PUBLIC firmware ${GEN}/protocol ${GEN})
 target_link_libraries(varimp_protocol PUBLIC varimp_common m)
 target_compile_options(varimp_protocol PRIVATE ${VARIMP_STRICT})
 
@@ -121,6 +126,17 @@ add_library(varimp_control STATIC firmware/app/control_step.c firmware/app/door_
 target_link_libraries(varimp_control PUBLIC varimp_laws)
 target_compile_options(varimp_control PRIVATE ${VARIMP_STRICT})
 
+# the simulated plant's own safety (pure C, unit-tested alone)
+add_library(varimp_plant_guard STATIC sim_plant/bus/plant_guard.c)
+target_include_directories(varimp_plant_guard PUBLIC sim_plant/bus)
+target_link_libraries(varimp_plant_guard PUBLIC varimp_protocol m)
+target_compile_options(varimp_plant_guard PRIVATE ${VARIMP_STRICT})
+
+# every safety latch of the controller (pure; the DBC's value tables are checked against it at compile time)
+add_library(varimp_supervisor STATIC firmware/app/supervisor.c)
+target_link_libraries(varimp_supervisor PUBLIC varimp_robot varimp_protocol)
+target_compile_options(varimp_supervisor PRIVATE ${VARIMP_STRICT})
+
 # ---- programs ----
 add_executable(varimp_math firmware/app/varimp_math.cpp)
 target_link_libraries(varimp_math PRIVATE varimp_robot varimp_laws)
@@ -131,20 +147,23 @@ target_link_libraries(varimp_canprobe PRIVATE varimp_io varimp_protocol)
 target_compile_options(varimp_canprobe PRIVATE ${VARIMP_STRICT})
 
 
-add_library(varimp_sim STATIC sim_plant/arm_model.cpp sim_plant/ode_arm.cpp sim_plant/plant_loop.cpp sim_plant/door.cpp
-  sim_plant/scene.cpp sim_plant/scene_world.cpp sim_plant/virtual_field.cpp sim_plant/surface_contact.cpp
-  sim_plant/human_operator.cpp sim_plant/joint_friction.cpp)
+# the simulated Panda, by responsibility: physics (URDF arm in ODE), scene (door, human, fields, contact),
+# bus (the step loop on CAN and the plant's guard)
+add_library(varimp_sim STATIC sim_plant/physics/arm_model.cpp sim_plant/physics/ode_arm.cpp sim_plant/physics/joint_friction.cpp
+  sim_plant/scene/scene.cpp sim_plant/scene/scene_world.cpp sim_plant/scene/door.cpp sim_plant/scene/virtual_field.cpp
+  sim_plant/scene/surface_contact.cpp sim_plant/scene/human_operator.cpp
+  sim_plant/bus/plant_loop.cpp)
 add_library(varimp_toml STATIC firmware/common/toml_keys.cpp)
 target_include_directories(varimp_toml PUBLIC firmware)
 target_link_libraries(varimp_toml PUBLIC tomlplusplus::tomlplusplus)
 target_compile_options(varimp_toml PRIVATE ${VARIMP_STRICT})
-target_include_directories(varimp_sim PUBLIC sim_plant)
-target_link_libraries(varimp_sim PUBLIC varimp_io varimp_protocol varimp_lcmtypes PkgConfig::ODE urdfdom::urdfdom_model console_bridge::console_bridge Eigen3::Eigen
+target_include_directories(varimp_sim PUBLIC sim_plant/physics sim_plant/scene sim_plant/bus)
+target_link_libraries(varimp_sim PUBLIC varimp_plant_guard varimp_io varimp_protocol varimp_lcmtypes PkgConfig::ODE urdfdom::urdfdom_model console_bridge::console_bridge Eigen3::Eigen
   varimp_toml)
 target_compile_options(varimp_sim PRIVATE ${VARIMP_STRICT})
 
-add_executable(varimp_ctrl firmware/app/varimp_ctrl.cpp firmware/app/ctrl_config.cpp)
-target_link_libraries(varimp_ctrl PRIVATE varimp_control varimp_toml varimp_io varimp_protocol varimp_lcmtypes Eigen3::Eigen)
+add_executable(varimp_ctrl firmware/app/varimp_ctrl.cpp firmware/app/ctrl_modes.cpp firmware/app/ctrl_config.cpp)
+target_link_libraries(varimp_ctrl PRIVATE varimp_control varimp_supervisor varimp_toml varimp_io varimp_protocol varimp_lcmtypes Eigen3::Eigen)
 target_compile_options(varimp_ctrl PRIVATE ${VARIMP_STRICT})
 
 add_executable(plant_probe tests/plant/plant_probe.cpp)
@@ -152,7 +171,7 @@ set_target_properties(plant_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_B
 target_link_libraries(plant_probe PRIVATE varimp_sim)
 target_compile_options(plant_probe PRIVATE ${VARIMP_STRICT})
 
-add_executable(varimp_plant sim_plant/varimp_plant_main.cpp)
+add_executable(varimp_plant sim_plant/bus/varimp_plant_main.cpp)
 target_link_libraries(varimp_plant PRIVATE varimp_sim)
 target_compile_definitions(varimp_plant PRIVATE VARIMP_DEFAULT_URDF="${CMAKE_SOURCE_DIR}/sim_plant/models/panda.urdf")
 target_compile_options(varimp_plant PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${VARIMP_STRICT}> $<$<COMPILE_LANGUAGE:C>:${VARIMP_STRICT}>)
@@ -179,6 +198,7 @@ endfunction()
 varimp_c_test(test_frame_guard varimp_protocol)
 varimp_c_test(test_udpmc_codec varimp_io)
 varimp_c_test(test_dbc_codec varimp_protocol)
+varimp_c_test(test_typed_frames varimp_protocol)
 add_dependencies(test_dbc_codec dbc_vectors)
 set_tests_properties(test_dbc_codec PROPERTIES ENVIRONMENT "VARIMP_DBC_VECTORS=${DBC_VECTORS}")
 varimp_c_test(test_lcm_memq varimp_lcmtypes)
@@ -193,6 +213,8 @@ varimp_c_test(test_control_step varimp_control)
 target_include_directories(test_control_step PRIVATE tests/c)
 varimp_c_test(test_door_task varimp_control)
 varimp_c_test(test_guided_step varimp_control)
+varimp_c_test(test_supervisor varimp_supervisor)
+varimp_c_test(test_plant_guard varimp_plant_guard)
 target_include_directories(test_guided_step PRIVATE tests/c)
 target_sources(test_guided_laws PRIVATE tests/c/guided_sim.c)
 target_include_directories(test_guided_laws PRIVATE tests/c)

@@ -36,17 +36,20 @@ build/build.ninja build/Makefile: CMakeLists.txt | deps
 build: deps build/Makefile
 	@cmake --build build -j $(JOBS) > build/build.log 2>&1 || { cat build/build.log; echo "make: build failed (log: build/build.log)"; exit 1; }
 
-test: build test-c test-py test-bus
+# the suites one after the other, each after the build, also under make -j (they share the machine's cores
+# and the bus tests time real-time reactions)
+test: build
+	@$(MAKE) --no-print-directory -j1 test-c test-py test-bus
 
-test-c:
+test-c: build
 	@echo "== C unit tests (ctest)"
-	@ctest --test-dir build --output-on-failure
+	@ctest --test-dir build --output-on-failure --no-tests=error
 
-test-py:
+test-py: build
 	@echo "== Python tests (pytest, host)"
 	@$(VENV_PY) -m pytest -q tests/py
 
-test-bus:
+test-bus: build
 	@echo "== bus tests: udp_multicast and LCM udpm in a network namespace"
 	@tests/run_isolated.sh --netns -- $(VENV_PY) -m pytest -q -p no:cacheprovider --color=no tests/bus -m "not socketcan"
 	@echo "== bus tests: SocketCAN vcan0 (User-Mode Linux unless the host has vcan), udp_multicast, LCM udpm"

@@ -1,5 +1,5 @@
 """Independent numpy references of the plant's scene laws, written from the papers and the documented
-models (sim_plant/scene.hpp), shared by the law tests (tests/py) and the bus tests (tests/bus)."""
+models (sim_plant/scene/scene.hpp), shared by the law tests (tests/py) and the bus tests (tests/bus)."""
 import numpy as np
 
 

@@ -39,7 +39,8 @@ static int translational(vi_door_state *s, const vi_door_params *p, const vi_doo
 
 int vi_door_step(vi_door_state *s, const vi_door_params *p, const vi_door_input *in, vi_door_output *out)
 {
-    uint32_t faults = in->faults_in;
+    const uint32_t faults = in->faults_in;
+    out->status = 0;
     double Kt[9], Dt[9], Kr[9] = {0}, Dr[9] = {0};
     int rc = translational(s, p, in, Kt, Dt);
     for (int i = 0; i < 3 && rc == VI_OK; ++i) rc = vi_lqr_table_gains(s->lqr, p->q_rot[i] / p->r, &Kr[4 * i], &Dr[4 * i]);
@@ -66,7 +67,7 @@ int vi_door_step(vi_door_state *s, const vi_door_params *p, const vi_door_input 
     const int rc_tank = vi_tank_step(&s->tank, &p->tank, &tank_in, &out->tank);
     if (rc == VI_OK) rc = rc_tank;
     if (!out->tank.varying_on) {
-        faults |= (rc_tank == VI_OK) ? VI_FAULT_TANK_DEPLETED : 0;
+        out->status |= (rc_tank == VI_OK) ? VI_STATUS_TANK_DEPLETED : 0u;
         double F_var[6];
         for (int i = 0; i < 6; ++i) {
             F_var[i] = 0.0;
@@ -76,9 +77,9 @@ int vi_door_step(vi_door_state *s, const vi_door_params *p, const vi_door_input 
             for (int i = 0; i < 6; ++i) out->impedance.tau_Nm[j] -= out->impedance.O_J[7 * i + j] * F_var[i];
         for (int i = 0; i < 36; ++i) out->K[i] = p->K_c[i];
     }
-    /* a depleted tank is reported, not latched into a stop: the robot keeps K_c */
-    const uint32_t latch = (faults & ~(uint32_t)VI_FAULT_TANK_DEPLETED) | (rc != VI_OK ? VI_FAULT_LAW_INPUT : 0u);
+    /* a depleted tank is a status, not latched into a stop: the robot keeps K_c */
+    const uint32_t latch = faults | (rc != VI_OK ? VI_FAULT_LAW_INPUT : 0u);
     vi_output_chain_step(&s->chain, &p->chain, out->impedance.tau_Nm, latch, out->tau_Nm);
-    out->faults = s->chain.faults | (faults & VI_FAULT_TANK_DEPLETED);
+    out->faults = s->chain.faults;
     return rc;
 }

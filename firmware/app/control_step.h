@@ -56,7 +56,8 @@ typedef struct vi_door_output {
     double K[36], D[36];         /* impedance applied this step */
     vi_impedance_output impedance;
     vi_tank_output tank;
-    uint32_t faults;             /* latched */
+    uint32_t faults;             /* latched (vi_fault) */
+    uint32_t status;             /* this step's vi_status bits (TANK_DEPLETED) */
 } vi_door_output;
 
 /* VI_OK, or the first law's error code (the output chain still produced a safe command). */

@@ -8,19 +8,9 @@
 namespace varimp {
 namespace {
 
-std::vector<Key> keys(CtrlConfig &c)
+// [door]: paper 1's task, model, gains and tank
+void add_door_keys(CtrlConfig &c, std::vector<Key> &k)
 {
-    std::vector<Key> k;
-    k.push_back(choice("controller", "mode", &c.mode, "door|hold|guided|damping", {"door", "hold", "guided", "damping"},
-                       "door (paper 1), hold (constant impedance at the start pose), guided (paper 2), damping (diagnostic)"));
-    k.push_back(real("controller", "deadline_us", &c.deadline_us, 1, 1.0, 1000.0, "us",
-                     "real time: state in to command out slower than this counts as a deadline miss"));
-    k.push_back(real("controller", "max_deadline_misses", &c.max_deadline_misses, 1, 1.0, 1000.0, "",
-                     "real time: steps in a row slower than deadline_us that latch a fault (safe command)"));
-    k.push_back(real("controller", "max_invalid_states", &c.max_invalid_states, 1, 1.0, 1000.0, "",
-                     "refused JointState frames (CRC, counter, length) in a row that latch a fault (safe command)"));
-    k.push_back(real("controller", "stale_ms", &c.stale_ms, 1, 2.0, 1000.0, "ms",
-                     "real time: no joint state for this long latches a fault (safe command until restart)"));
     k.push_back(integer("door", "case", &c.impedance_case, 1, 3,
                         "paper 1's case: 1 GMR + LQR, 2 GMR + scaled CDS, 3 constant CDS + LQR"));
     k.push_back(text("door", "model", &c.model, "GMR model file (tools: make teach)"));
@@ -55,6 +45,11 @@ std::vector<Key> keys(CtrlConfig &c)
     k.push_back(real("door", "tank_T0_J", &c.tank_T0_J, 1, 0.0, 100.0, "J", "tank energy at start"));
     k.push_back(real("door", "tank_T_low_J", &c.tank_T_low_J, 1, 0.0, 100.0, "J", "T_l: below it nothing is extracted"));
     k.push_back(real("door", "tank_T_high_J", &c.tank_T_high_J, 1, 0.0, 1000.0, "J", "T_u: above it nothing is stored"));
+}
+
+// [cartesian], [guided], [damping]: the impedance base, paper 2's laws, the diagnostic mode
+void add_guided_keys(CtrlConfig &c, std::vector<Key> &k)
+{
     k.push_back(real("cartesian", "K_trans_N_m", &c.K_trans_N_m, 1, 0.0, 10000.0, "N/m", "hold/guided translational stiffness"));
     k.push_back(real("cartesian", "D_trans_Ns_m", &c.D_trans_Ns_m, 1, 0.0, 1000.0, "Ns/m", "hold/guided translational damping"));
     k.push_back(real("cartesian", "K_rot_Nm_rad", &c.K_rot_Nm_rad, 1, 0.0, 500.0, "Nm/rad", "hold/guided rotational stiffness"));
@@ -97,6 +92,23 @@ std::vector<Key> keys(CtrlConfig &c)
                      "a FtWrench frame holds this long, then the human force is taken as zero"));
     k.push_back(real("damping", "damping_Nms_rad", &c.damping_Nms_rad, 1, 0.0, 100.0, "Nms/rad", "joints 1-4 (5-7: a fifth)"));
     k.push_back(real("damping", "offset_Nm", c.offset_Nm, 7, -87.0, 87.0, "Nm", "constant joint torques"));
+}
+
+std::vector<Key> keys(CtrlConfig &c)
+{
+    std::vector<Key> k;
+    k.push_back(choice("controller", "mode", &c.mode, "door|hold|guided|damping", {"door", "hold", "guided", "damping"},
+                       "door (paper 1), hold (constant impedance at the start pose), guided (paper 2), damping (diagnostic)"));
+    k.push_back(real("controller", "deadline_us", &c.deadline_us, 1, 1.0, 1000.0, "us",
+                     "real time: state in to command out slower than this counts as a deadline miss"));
+    k.push_back(integer("controller", "max_deadline_misses", &c.max_deadline_misses, 1, 1000,
+                     "real time: steps in a row slower than deadline_us that latch a fault (safe command)"));
+    k.push_back(integer("controller", "max_invalid_states", &c.max_invalid_states, 1, 1000,
+                     "refused JointState frames (CRC, counter, length) in a row that latch a fault (safe command)"));
+    k.push_back(real("controller", "stale_ms", &c.stale_ms, 1, 2.0, 1000.0, "ms",
+                     "real time: no joint state for this long latches a fault (safe command until restart)"));
+    add_door_keys(c, k);
+    add_guided_keys(c, k);
     return k;
 }
 

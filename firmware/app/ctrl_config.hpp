@@ -19,8 +19,8 @@ struct CtrlConfig {
     std::string path;
     CtrlMode mode = CtrlMode::Hold;
     double deadline_us = 500.0;       // real time: a step slower than this from state in to command out is a miss
-    double max_deadline_misses = 20.0;  // steps in a row slower than deadline_us that latch DEADLINE
-    double max_invalid_states = 20.0;  // refused joint-state frames in a row that latch STATE_INVALID
+    long max_deadline_misses = 20;    // steps in a row slower than deadline_us that latch DEADLINE
+    long max_invalid_states = 20;     // refused joint-state frames in a row that latch STATE_INVALID
     double stale_ms = 20.0;           // no joint state for this long after the first: fault, safe command
 
     // door (paper 1)

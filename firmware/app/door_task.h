@@ -2,7 +2,7 @@
  * and the circular trajectory planner, as a pure step over a fixed-size state.
  *
  * The controller knows the door only nominally: hinge (x, y) and handle height in O, radius R, axis -z,
- * closed handle at hinge + (0, -R), opening towards -x (sim_plant/door.hpp uses the same convention).
+ * closed handle at hinge + (0, -R), opening towards -x (sim_plant/scene/door.hpp uses the same convention).
  * Opening follows the planned angle theta_d(tau) = theta_target * s(tau / T_open), s the quintic
  * 10 s^3 - 15 s^4 + 6 s^5, on the circle p_d = hinge + R (-sin theta_d, -cos theta_d, 0) at the handle
  * height, the hand turning with the door: R_d = Rz(-theta_d) R_0. The planner's clock tau stops while

@@ -109,13 +109,15 @@ int vi_guided_step(vi_guided_state *s, const vi_guided_params *p, const vi_guide
     memset(out->O_u_N, 0, sizeof out->O_u_N);
     memset(out->O_d_hat_N, 0, sizeof out->O_d_hat_N);
     out->iteration = s->iteration;
+    out->status = 0;
     if (in->follow) {
         double f[3] = {0, 0, 0};
         const double mag = sqrt(in->O_f_h_N[0] * in->O_f_h_N[0] + in->O_f_h_N[1] * in->O_f_h_N[1] + in->O_f_h_N[2] * in->O_f_h_N[2]);
-        if (!(mag <= p->wrench_bound_N)) faults |= VI_FAULT_WRENCH_BOUND;  /* also NaN: not followed */
+        if (!(mag <= p->wrench_bound_N)) out->status |= VI_STATUS_WRENCH_BOUND;  /* also NaN: not followed */
         else memcpy(f, in->O_f_h_N, sizeof f);
-        (void)eq5_inertia(s, p, in->q_rad);  /* singular: last step's M, the arm is about to be stopped anyway */
-        rc = vi_admittance_step_inertia(&s->admittance, &p->admittance, s->O_M_kg, f, s->O_p_r_m, s->O_v_r_m_s);
+        rc = eq5_inertia(s, p, in->q_rad);  /* singular: last step's M is kept, and LAW_INPUT latches */
+        const int rc_adm = vi_admittance_step_inertia(&s->admittance, &p->admittance, s->O_M_kg, f, s->O_p_r_m, s->O_v_r_m_s);
+        if (rc == VI_OK) rc = rc_adm;
     } else {
         memset(s->O_v_r_m_s, 0, sizeof s->O_v_r_m_s);
     }
@@ -145,8 +147,8 @@ int vi_guided_step(vi_guided_state *s, const vi_guided_params *p, const vi_guide
         for (int j = 0; j < 7; ++j)  /* tau += J_v^T u */
             for (int i = 0; i < 3; ++i) out->impedance.tau_Nm[j] += out->impedance.O_J[7 * i + j] * out->O_u_N[i];
     }
-    const uint32_t latch = (faults & ~(uint32_t)VI_FAULT_WRENCH_BOUND) | (rc != VI_OK ? VI_FAULT_LAW_INPUT : 0u);
+    const uint32_t latch = faults | (rc != VI_OK ? VI_FAULT_LAW_INPUT : 0u);
     vi_output_chain_step(&s->chain, &p->chain, out->impedance.tau_Nm, latch, out->tau_Nm);
-    out->faults = s->chain.faults | (faults & VI_FAULT_WRENCH_BOUND);
+    out->faults = s->chain.faults;
     return rc;
 }

@@ -77,7 +77,8 @@ typedef struct vi_guided_step_output {
     double K[36], D[36];              /* impedance applied this step (the transparent base: no spring) */
     double O_u_N[3], O_d_hat_N[3];    /* the law's force and learned disturbance */
     unsigned iteration;
-    uint32_t faults;                  /* latched chain faults | this step's wrench fault */
+    uint32_t faults;                  /* latched chain faults (vi_fault) */
+    uint32_t status;                  /* this step's vi_status bits (WRENCH_BOUND) */
 } vi_guided_step_output;
 
 /* Reference at the TCP pose of q, at rest. VI_E_ARG on bad parameters (or the arm's inertia asked for at a

@@ -111,6 +111,69 @@ int parse_options(int argc, char **argv, Options &o)
     return 0;
 }
 
+
+// One input row through the command: its output row printed; false after reporting why not.
+bool eval_row(const Options &o, const vi_lqr_table &table, const vi_gmr_model &model, const double *in, long line_no)
+{
+    switch (o.command) {
+    case Command::Fk: {
+        double out[12];
+        vi_panda_fk(in, o.frame, out, out + 3);
+        print_row(out, 12);
+        return true;
+    }
+    case Command::Jacobian: {
+        double J[6 * VI_PANDA_DOF];
+        vi_panda_jacobian(in, o.frame, J);
+        print_row(J, 6 * VI_PANDA_DOF);
+        return true;
+    }
+    case Command::Mass: {
+        double M[VI_PANDA_DOF * VI_PANDA_DOF];
+        vi_panda_mass_matrix(in, M);
+        print_row(M, VI_PANDA_DOF * VI_PANDA_DOF);
+        return true;
+    }
+    case Command::Lambda: {
+        double L[36];
+        if (vi_panda_cartesian_inertia(in, o.frame, L) != VI_OK) {
+            std::fprintf(stderr, "varimp_math lambda: stdin line %ld: singular configuration\n", line_no);
+            return false;
+        }
+        print_row(L, 36);
+        return true;
+    }
+    case Command::Lqr: {
+        const double Q[9] = {in[0], in[1], in[2], in[1], in[3], in[4], in[2], in[4], in[5]};
+        double KD[18];
+        const int rc = vi_lqr_gains(&table, Q, o.r, KD, KD + 9);
+        if (rc != VI_OK) {
+            std::fprintf(stderr, "varimp_math lqr: stdin line %ld: %s\n", line_no,
+                         rc == VI_E_RANGE ? "Q is not SPD or an eigenvalue / r lies outside the table [1, 1e12]"
+                                          : vi_strerror(rc));
+            return false;
+        }
+        print_row(KD, 18);
+        return true;
+    }
+    case Command::Gmr: {
+        double cds[9];
+        vi_gmr_cds(&model, in, cds, nullptr);
+        print_row(cds, 9);
+        return true;
+    }
+    case Command::GmrRaw: {
+        double out[VI_GMR_OUTPUT + VI_GMR_MAX_COMPONENTS];
+        vi_gmr_regress(&model, in, out);
+        double cds[9];
+        vi_gmr_cds(&model, in, cds, out + VI_GMR_OUTPUT);
+        print_row(out, VI_GMR_OUTPUT + model.components);
+        return true;
+    }
+    }
+    return false;
+}
+
 }  // namespace
 
 int main(int argc, char **argv)
@@ -155,62 +218,7 @@ int main(int argc, char **argv)
             std::fprintf(stderr, "varimp_math %s: stdin line %ld: %s\n", argv[1], line_no, why);
             return 1;
         }
-        switch (o.command) {
-        case Command::Fk: {
-            double out[12];
-            vi_panda_fk(in, o.frame, out, out + 3);
-            print_row(out, 12);
-            break;
-        }
-        case Command::Jacobian: {
-            double J[6 * VI_PANDA_DOF];
-            vi_panda_jacobian(in, o.frame, J);
-            print_row(J, 6 * VI_PANDA_DOF);
-            break;
-        }
-        case Command::Mass: {
-            double M[VI_PANDA_DOF * VI_PANDA_DOF];
-            vi_panda_mass_matrix(in, M);
-            print_row(M, VI_PANDA_DOF * VI_PANDA_DOF);
-            break;
-        }
-        case Command::Lambda: {
-            double L[36];
-            if (vi_panda_cartesian_inertia(in, o.frame, L) != VI_OK) {
-                std::fprintf(stderr, "varimp_math lambda: stdin line %ld: singular configuration\n", line_no);
-                return 1;
-            }
-            print_row(L, 36);
-            break;
-        }
-        case Command::Lqr: {
-            const double Q[9] = {in[0], in[1], in[2], in[1], in[3], in[4], in[2], in[4], in[5]};
-            double KD[18];
-            const int rc = vi_lqr_gains(&table, Q, o.r, KD, KD + 9);
-            if (rc != VI_OK) {
-                std::fprintf(stderr, "varimp_math lqr: stdin line %ld: %s\n", line_no,
-                             rc == VI_E_RANGE ? "Q is not SPD or an eigenvalue / r lies outside the table [1, 1e12]"
-                                              : vi_strerror(rc));
-                return 1;
-            }
-            print_row(KD, 18);
-            break;
-        }
-        case Command::Gmr: {
-            double cds[9];
-            vi_gmr_cds(&model, in, cds, nullptr);
-            print_row(cds, 9);
-            break;
-        }
-        case Command::GmrRaw: {
-            double out[VI_GMR_OUTPUT + VI_GMR_MAX_COMPONENTS];
-            vi_gmr_regress(&model, in, out);
-            double cds[9];
-            vi_gmr_cds(&model, in, cds, out + VI_GMR_OUTPUT);
-            print_row(out, VI_GMR_OUTPUT + model.components);
-            break;
-        }
-        }
+        if (!eval_row(o, table, model, in, line_no)) return 1;
     }
     return 0;
 }

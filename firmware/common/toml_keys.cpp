@@ -153,12 +153,20 @@ std::string number_text(double x)
     return buf;
 }
 
+// A TOML string for any text (quotes, backslashes, control characters escaped): toml++'s own formatter.
+std::string quoted(const std::string &text)
+{
+    std::ostringstream out;
+    out << toml::toml_formatter{toml::value<std::string>(text), toml::format_flags::none};  // "..." always
+    return out.str();
+}
+
 std::string value_text(const Key &k)
 {
     switch (k.type) {
     case Type::Boolean: return *k.boolean ? "true" : "false";
-    case Type::Choice: return "\"" + k.get_choice() + "\"";
-    case Type::Text: return "\"" + *k.text + "\"";
+    case Type::Choice: return quoted(k.get_choice());
+    case Type::Text: return quoted(*k.text);
     case Type::Integer: return std::to_string(*k.integer_out);
     case Type::Real:
         if (k.n == 1) return number_text(*k.real);

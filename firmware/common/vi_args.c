@@ -1,6 +1,7 @@
 #include "common/vi_args.h"
 
 #include <errno.h>
+#include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -29,4 +30,18 @@ int vi_parse_double(const char *prog, const char *opt, const char *text, double 
     }
     *out = v;
     return 0;
+}
+
+int vi_next_option(int argc, char **argv, const struct option *options, const char *prog, vi_bus_options *bus)
+{
+    for (;;) {
+        const int key = getopt_long(argc, argv, "h", options, NULL);
+        switch (key) {
+        case 'c': bus->uri = optarg; break;
+        case 'l': bus->lockstep = 1; break;
+        case 'd': if (vi_parse_double(prog, "--duration-s", optarg, 1e-3, 1e6, &bus->duration_s)) return '!'; break;
+        case 'R': if (vi_parse_long(prog, "--rt", optarg, 1, 99, &bus->rt_prio)) return '!'; break;
+        default: return key;
+        }
+    }
 }

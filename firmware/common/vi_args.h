@@ -11,6 +11,26 @@ extern "C" {
 int vi_parse_long(const char *prog, const char *opt, const char *text, long lo, long hi, long *out);
 int vi_parse_double(const char *prog, const char *opt, const char *text, double lo, double hi, double *out);
 
+/* The options both 1 kHz processes (varimp_ctrl, varimp_plant) take, parsed in one place. */
+typedef struct vi_bus_options {
+    const char *uri;    /* --can URI */
+    int lockstep;       /* --lockstep */
+    double duration_s;  /* --duration-s S (< 0: not given) */
+    long rt_prio;       /* --rt PRIO (0: not given) */
+} vi_bus_options;
+
+/* getopt_long entries for them (keys 'c', 'l', 'd', 'R'), and for --check ('k') and --help ('h'), which
+ * both have too and handle themselves; to put first in a program's own table. */
+#define VI_BUS_LONG_OPTIONS                                                                     \
+    {"can", required_argument, 0, 'c'}, {"lockstep", no_argument, 0, 'l'},                      \
+    {"duration-s", required_argument, 0, 'd'}, {"rt", required_argument, 0, 'R'},               \
+    {"check", no_argument, 0, 'k'}, { "help", no_argument, 0, 'h' }
+
+struct option;
+/* getopt_long over options: the bus options are parsed into *bus; returns the key of the next other option
+ * (optarg set as getopt_long sets it), '!' after reporting a bad bus option value, -1 at the end. */
+int vi_next_option(int argc, char **argv, const struct option *options, const char *prog, vi_bus_options *bus);
+
 #ifdef __cplusplus
 }
 #endif

@@ -91,3 +91,12 @@ void vi_can_close(vi_can_link *link)
     link->rx_fd = link->tx_fd = -1;
     link->backend = VI_CAN_CLOSED;
 }
+
+int vi_can_open_for(vi_can_link *link, const char *uri, const char *prog)
+{
+    const int rc = vi_can_open(link, uri);
+    if (rc == VI_OK) return 0;
+    fprintf(stderr, "%s: cannot open --can %s: %s%s\n", prog, uri, rc == VI_E_SYS ? "" : "unknown URI form, expected ",
+            rc == VI_E_SYS ? strerror(errno) : vi_can_uri_help());
+    return rc == VI_E_ARG ? 2 : 1;
+}

@@ -52,6 +52,10 @@ int vi_can_send(vi_can_link *link, const vi_can_frame *f);
  * VI_E_SYS or VI_E_CLOSED. Malformed input is counted and skipped within the same wait. EINTR returns 0. */
 int vi_can_recv(vi_can_link *link, vi_can_frame *f, int64_t timeout_us);
 
+/* vi_can_open for a program: 0, or the exit code (2 for a bad URI, 1 for a system error) after printing
+ * "PROG: cannot open --can URI: why" to stderr. */
+int vi_can_open_for(vi_can_link *link, const char *uri, const char *prog);
+
 /* Closes the link; safe to call twice. */
 void vi_can_close(vi_can_link *link);
 

@@ -1,9 +1,12 @@
 """A babbling node: random CAN FD frames (any ID but the controller's own two, any FD length) on the
-udp_multicast bus at a steady rate, from its own process so the plant stand-in's timing is not its timing.
+udp_multicast bus at a steady rate, from its own process so the plant stand-in's timing is not its timing,
+and at a lower priority (nice 10), as a babbling node is another ECU: on this 2-core VM it would otherwise
+take the controller's CPU, and the test would measure the scheduler, not the controller.
 Prints {"sent": n, "wall_s": s} when done.
 
 usage: flood.py GROUP PORT RATE_PER_S SECONDS SEED EXCLUDED_ID..."""
 import json
+import os
 import random
 import sys
 import time
@@ -14,6 +17,7 @@ LENGTHS = [0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64]
 
 
 def main(group, port, rate_per_s, seconds, seed, *excluded):
+    os.nice(10)
     rng = random.Random(int(seed))
     ids = [i for i in range(0x800) if i not in {int(x) for x in excluded}]
     rate_per_s, seconds = float(rate_per_s), float(seconds)

@@ -14,8 +14,9 @@ import pytest
 import tomli_w
 
 from conftest import ROOT
+from varimp_tools import protocol
 
-TANK_DEPLETED = 1 << 5  # firmware/common/vi_faults.h
+TANK_DEPLETED = protocol.values(protocol.load_dbc(), "CtrlStatus", "Status")["TANK_DEPLETED"]  # a status bit
 ENV = {**os.environ, "PYTHONPATH": f"{ROOT / 'tools'}:{ROOT / 'build' / 'gen' / 'lcm' / 'python'}"}
 
 
@@ -60,7 +61,8 @@ def tank_depletes(tmp_path, plan):
     logs = {k: tmp_path / f"tank.{k}.lcmlog" for k in ("telemetry", "ground_truth")}
     run_logged("udpmc:239.74.163.2:43113", run["scene"], cfg, logs)
     tm = [telemetry_t.decode(e.data) for e in lcm.EventLog(str(logs["telemetry"]), "r")]
-    depleted = np.array([m.fault_bits & TANK_DEPLETED != 0 for m in tm])
+    depleted = np.array([m.status_bits & TANK_DEPLETED != 0 for m in tm])
+    assert not any(m.fault_bits for m in tm)  # reported, never latched
     K = np.array([m.K_trans_N_m for m in tm])
     print(f"tank: depleted in {depleted.sum()} of {len(tm)} steps, minimum {min(m.tank_energy_J for m in tm):.7f} J")
     assert 0 < depleted.sum() < len(tm)

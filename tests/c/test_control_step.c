@@ -274,7 +274,8 @@ static void test_empty_tank_takes_the_varying_torque_out(void **state)
         cut_seen = !out.tank.varying_on;
     }
     assert_true(cut_seen);
-    assert_true(out.faults & VI_FAULT_TANK_DEPLETED);
+    assert_true(out.status & VI_STATUS_TANK_DEPLETED);
+    assert_int_equal(out.faults, 0);
     assert_true(out.K[0] == p.K_c[0]);
     /* the torque before the chain equals the impedance with K_c alone */
     vi_impedance_input imp;

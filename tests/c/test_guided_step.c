@@ -76,11 +76,12 @@ static void test_bound_and_transparent_base(void **state)
     assert_true(fabs(out.impedance.O_F[1]) > 10.0);
     in.O_f_h_N[2] = 100.0;        /* beyond the 60 N bound: not followed, flagged, not latched */
     assert_int_equal(vi_guided_step(&s, &p, &in, &out), VI_OK);
-    assert_true(out.faults & VI_FAULT_WRENCH_BOUND);
+    assert_true(out.status & VI_STATUS_WRENCH_BOUND);
+    assert_int_equal(out.faults, 0);
     assert_true(fabs(s.O_v_r_m_s[2]) < 1e-9);  /* not followed (rounding of eq. 5 at rest only) */
     in.O_f_h_N[2] = 0.0;
     assert_int_equal(vi_guided_step(&s, &p, &in, &out), VI_OK);
-    assert_false(out.faults & VI_FAULT_WRENCH_BOUND);
+    assert_false(out.status & VI_STATUS_WRENCH_BOUND);
     vi_guided_free(&s);
 }
 

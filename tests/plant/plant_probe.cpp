@@ -9,7 +9,7 @@
 //   bench STEPS DOOR q1..q7            -> plant steps per second (1 ms steps: TCP state, scene wrenches,
 //                                         gravity compensation, ODE step; DOOR 1: the door scene, grasped at
 //                                         the start TCP, else the free scene)
-// The scene laws, on the scene of the last `scene FILE` line (task coordinates, see sim_plant/scene.hpp):
+// The scene laws, on the scene of the last `scene FILE` line (task coordinates, see sim_plant/scene/scene.hpp):
 //   scene FILE                         -> "ok", or the loader's error on stderr and exit 1
 //   field x y z vx vy vz               -> d [N]
 //   contact x y z vx vy vz t           -> F [N], penetration depth [m]

@@ -35,6 +35,21 @@ def test_round_trip(tmp_path):
     assert 'gmr_input = "measured"' in first.stdout and "K_c_N_m = [200, 0, 0, 0, 200, 0, 0, 0, 200]" in first.stdout
 
 
+def test_check_prints_valid_toml_for_any_path_and_integers_as_integers(tmp_path):
+    import tomllib
+    path = 'models/a "quoted" \\ name\twith tab.gmr'
+    cfg = tmp_path / "odd.toml"
+    cfg.write_text("[door]\nmodel = " + '"' + path.replace("\\", "\\\\").replace('"', '\\"').replace("\t", "\\t") + '"\n')
+    first = check(cfg)
+    assert first.returncode == 0, first.stderr
+    parsed = tomllib.loads(first.stdout)  # valid TOML, the path back as it was
+    assert parsed["door"]["model"] == path
+    assert parsed["controller"]["max_invalid_states"] == 20 and isinstance(parsed["controller"]["max_invalid_states"], int)
+    again = tmp_path / "again.toml"
+    again.write_text(first.stdout)
+    assert check(again).stdout == first.stdout
+
+
 BAD = [
     ("[controller]\nmode = \"fly\"\n", "controller.mode: must be one of door|hold|guided|damping"),
     ("[controller]\nmood = \"door\"\n", ":2: unknown key controller.mood"),

@@ -26,9 +26,11 @@ import tomllib
 import numpy as np
 import tomli_w
 
-from varimp_tools import claims, demonstrations, run_validity
+from varimp_tools import claims, demonstrations, protocol, run_validity
 from varimp_tools.logged_run import RunFailed, run_logged
 from varimp_tools.run_log import LogError, read_run
+
+TANK_DEPLETED = protocol.values(run_validity.DB, "CtrlStatus", "Status")["TANK_DEPLETED"]
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BIN = pathlib.Path(os.environ.get("VARIMP_BIN_DIR", ROOT / "build" / "bin"))
@@ -235,7 +237,7 @@ def analyse(plan, name):
          "F_f": dot(F, u_t), "tank": t["tank_energy_J"], "angle": g["door_angle_rad"], "x": p[:, 0], "y": p[:, 1],
          "kxx": K[:, 0, 0], "kxy": K[:, 0, 1], "kyy": K[:, 1, 1], "K": t["K_trans_N_m"], "k_c": np.einsum("ni,nij,nj->n", u_r, K[:, :2, :2], u_r),
          "k_f": np.einsum("ni,nij,nj->n", u_t, K[:, :2, :2], u_t),
-         "tank_cut": (t["fault_bits"] & (1 << 5)) != 0, "frozen": t["gmr_frozen"] != 0,
+         "tank_cut": (t["status_bits"] & TANK_DEPLETED) != 0, "frozen": t["gmr_frozen"] != 0,
          # how far the plan lies off the real door's arc (through the grasp point): the handle holds the hand on it
          "plan_off_arc": np.linalg.norm(t["O_p_EE_d_m"][:, :2] - hinge, axis=1) - np.linalg.norm(p[0, :2] - hinge)}
     return d, len(tm["seq"]), len(gt["step"])

@@ -39,3 +39,15 @@ def encode(db, name, values, counter):
     full["Crc"] = 0
     full["Counter"] = 0
     return seal(m.frame_id, m.encode(full, scaling=True, strict=True), counter)
+
+
+def values(db, message, signal):
+    """The value table (VAL_) of a signal as {name: value}: fault bits, modes, states by the DBC's names
+    (the firmware's enums are generated from the same tables, and checked against vi_faults.h)."""
+    choices = db.get_message_by_name(message).get_signal_by_name(signal).choices or {}
+    return {str(name): int(value) for value, name in choices.items()}
+
+
+def bit_names(table, bits):
+    """Names of the single-bit entries of a value table set in bits (multi-bit entries are left out)."""
+    return [name for name, v in table.items() if v and not v & (v - 1) and int(bits) & v]

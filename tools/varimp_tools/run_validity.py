@@ -3,9 +3,9 @@ measurement of a paper's law. Pure functions of the run's arrays (varimp_tools.r
 JSON summaries, so the tests can make any run invalid by hand.
 
 A run is invalid when
-- the controller latched a fault (firmware/common/vi_faults.h; TANK_DEPLETED is a per-step status of the
-  tank, reported by the door claims, not a fault of the run);
-- the controller refused the human's wrench (WRENCH_BOUND) in any step: it then did not follow the hand;
+- the controller latched a fault (telemetry fault_bits, the DBC's CtrlStatus.Faults table; the per-step
+  status bits, CtrlStatus.Status, are apart: TANK_DEPLETED is reported by the door claims, not a fault);
+- the controller refused the human's wrench (status WRENCH_BOUND) in any step: it then did not follow the hand;
 - the controller refused joint states (bad frames or states the Panda cannot be in) or missed its
   deadline, by its summary;
 - the plant braked (its watchdog or an E-stop) or latched a fault, by its summary or its ground truth;
@@ -16,17 +16,19 @@ import sys
 
 import numpy as np
 
-FAULTS = {0: "NONFINITE_COMMAND", 1: "LAW_INPUT", 2: "STATE_STALE", 3: "STATE_INVALID", 4: "WRENCH_BOUND",
-          5: "TANK_DEPLETED", 6: "DEADLINE", 7: "PLANT_BRAKED"}
-STATUS_ONLY = 1 << 5           # TANK_DEPLETED: the tank's per-step cut, not a fault of the run
-WRENCH_BOUND = 1 << 4
-PLANT_STATES = {0: "init", 1: "running", 2: "braking", 3: "fault"}
+from varimp_tools import protocol
+
+DB = protocol.load_dbc()
+FAULTS = protocol.values(DB, "CtrlStatus", "Faults")
+WRENCH_BOUND = protocol.values(DB, "CtrlStatus", "Status")["WRENCH_BOUND"]
+BAD_LIMITS = {v: k.lower().replace("_", " ") for k, v in protocol.values(DB, "CtrlStatus", "BadLimit").items()}
+PLANT_STATES = {v: k.lower() for k, v in protocol.values(DB, "PlantStatus", "State").items()}
 # The Panda's rated joint speeds [rad/s] (FCI limits, as firmware/robot/panda_limits.c and the URDF)
 DQ_MAX_RAD_S = np.array([2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61])
 
 
 def fault_names(bits):
-    return [name for b, name in FAULTS.items() if int(bits) & (1 << b)]
+    return protocol.bit_names(FAULTS, bits)
 
 
 def joint_at(gt, row):
@@ -40,24 +42,25 @@ def joint_at(gt, row):
 def check(tm, gt, at, ctrl, plant, finished=(True, "")):
     """{"valid": bool, "invalid_reason": str | None, ...counts}. finished: (task done, what was not done)."""
     reasons = []
-    bits = tm["fault_bits"].astype(np.int64)
-    latched = bits & ~STATUS_ONLY & ~WRENCH_BOUND
+    latched = tm["fault_bits"].astype(np.int64)
     if np.any(latched):
         i = int(np.flatnonzero(latched)[0])
         step = int(tm["plant_step"][i])
         row = at[i] if at[i] >= 0 else int(np.searchsorted(gt["step"], step).clip(0, len(gt["step"]) - 1))
-        reasons.append(f"controller latched {'+'.join(fault_names(latched[i]))} at plant step {step} "
-                       f"({joint_at(gt, row)})")
-    refused = int(np.sum((bits & WRENCH_BOUND) != 0))
+        where = (f"joint {int(tm['bad_joint'][i])} {BAD_LIMITS[int(tm['bad_limit'][i])]} in the state it was sent"
+                 if int(tm["bad_joint"][i]) else joint_at(gt, row))
+        reasons.append(f"controller latched {'+'.join(fault_names(latched[i]))} at plant step {step} ({where})")
+    status = tm["status_bits"].astype(np.int64)
+    refused = int(np.sum((status & WRENCH_BOUND) != 0))
     if refused:
-        i = int(np.flatnonzero(bits & WRENCH_BOUND)[0])
+        i = int(np.flatnonzero(status & WRENCH_BOUND)[0])
         f = np.linalg.norm(tm["O_F_human_N"], axis=1)
         reasons.append(f"controller refused the human wrench (WRENCH_BOUND) in {refused} steps from plant step "
                        f"{int(tm['plant_step'][i])} (largest |f_h| {f.max():.1f} N)")
-    summary_faults = int(ctrl.get("faults", 0)) & ~STATUS_ONLY & ~WRENCH_BOUND
+    summary_faults = int(ctrl.get("faults", 0))
     if summary_faults and not np.any(latched):
         reasons.append(f"controller latched {'+'.join(fault_names(summary_faults))} (summary)")
-    for key, what in (("rejected", "CAN frames rejected"), ("implausible_states", "implausible joint states refused"),
+    for key, what in (("rejected", "CAN frames rejected"), ("implausible_states", "implausible joint states"),
                       ("overruns", "deadline misses")):
         if int(ctrl.get(key, 0)) > 0:
             reasons.append(f"controller: {int(ctrl[key])} {what}")

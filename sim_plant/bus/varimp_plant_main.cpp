@@ -1,4 +1,4 @@
-// varimp_plant: the simulated Panda on the CAN bus (sim_plant/plant_loop.hpp): ODE arm from the URDF,
+// varimp_plant: the simulated Panda on the CAN bus (sim_plant/bus/plant_loop.hpp): ODE arm from the URDF,
 // gravity compensated as the real robot is, lock-step or real-time clock, watchdog brake, the scene of a
 // TOML file (door, virtual fields, carving and grinding contact, the human operator), LCM ground truth.
 #include <getopt.h>
@@ -63,79 +63,84 @@ int check_urdf(const char *path, const char *tcp_link)
     return 0;
 }
 
-}  // namespace
-
-int main(int argc, char **argv)
-{
-    static const option options[] = {{"can", required_argument, nullptr, 'c'},
-                                     {"lockstep", no_argument, nullptr, 'l'},
-                                     {"duration-s", required_argument, nullptr, 'd'},
-                                     {"watchdog-ms", required_argument, nullptr, 'w'},
-                                     {"urdf", required_argument, nullptr, 'u'},
-                                     {"lcm", required_argument, nullptr, 'm'},
-                                     {"scene", required_argument, nullptr, 's'},
-                                     {"check", no_argument, nullptr, 'k'},
-                                     {"scene-help", no_argument, nullptr, 'H'},
-                                     {"rt", required_argument, nullptr, 'T'},
-                                     {"help", no_argument, nullptr, 'h'},
-                                     {nullptr, 0, nullptr, 0}};
-    const char *uri = nullptr, *urdf_path = nullptr, *scene_path = nullptr;
+struct Options {
+    vi_bus_options bus{nullptr, 0, -1.0, 0};  // --can, --lockstep, --duration-s (simulated time), --rt
+    const char *urdf_path = nullptr, *scene_path = nullptr;
     bool check_only = false;
-    long rt_prio = 0;
-    double duration_s = -1.0;
-    varimp::PlantConfig cfg;
-    cfg.lockstep = false;
+};
+
+// -1: go on; else the exit code (help printed, or a bad option reported)
+int parse_options(int argc, char **argv, Options &o, varimp::PlantConfig &cfg)
+{
+    static const option options[] = {VI_BUS_LONG_OPTIONS, {"watchdog-ms", required_argument, nullptr, 'w'},
+                                     {"urdf", required_argument, nullptr, 'u'}, {"lcm", required_argument, nullptr, 'm'},
+                                     {"scene", required_argument, nullptr, 's'}, {"scene-help", no_argument, nullptr, 'H'},
+                                     {nullptr, 0, nullptr, 0}};
     int c;
-    while ((c = getopt_long(argc, argv, "h", options, nullptr)) != -1) {
+    while ((c = vi_next_option(argc, argv, options, "varimp_plant", &o.bus)) != -1) {
         switch (c) {
-        case 'c': uri = optarg; break;
-        case 'l': cfg.lockstep = true; break;
-        case 'u': urdf_path = optarg; break;
+        case '!': return 2;
+        case 'u': o.urdf_path = optarg; break;
         case 'm': cfg.lcm_url = optarg; break;
-        case 's': scene_path = optarg; break;
-        case 'k': check_only = true; break;
+        case 's': o.scene_path = optarg; break;
+        case 'k': o.check_only = true; break;
         case 'H': std::fputs(varimp::scene_help().c_str(), stdout); return 0;
-        case 'T': if (vi_parse_long("varimp_plant", "--rt", optarg, 1, 99, &rt_prio)) return 2; break;
-        case 'd':
-            if (vi_parse_double("varimp_plant", "--duration-s", optarg, 1e-3, 1e6, &duration_s)) return 2;
-            break;
-        case 'w':
-            if (vi_parse_double("varimp_plant", "--watchdog-ms", optarg, 1.0, 1000.0, &cfg.watchdog_ms)) return 2;
-            break;
+        case 'w': if (vi_parse_double("varimp_plant", "--watchdog-ms", optarg, 1.0, 1000.0, &cfg.watchdog_ms)) return 2; break;
         case 'h': usage(stdout); return 0;
         default: usage(stderr); return 2;
         }
     }
-    std::string error;
-    if (scene_path && !varimp::load_scene(scene_path, cfg.scene, error)) {
-        std::fprintf(stderr, "varimp_plant: %s\n", error.c_str());
-        return 1;
-    }
-    if (duration_s > 0) cfg.scene.duration_s = duration_s;
-    if (check_only) {
-        if (!scene_path) { std::fprintf(stderr, "varimp_plant: --check needs --scene FILE\n"); return 2; }
-        std::fputs(varimp::scene_toml(cfg.scene).c_str(), stdout);
-        return 0;
-    }
-    if (optind != argc || (!uri && !urdf_path)) { usage(stderr); return 2; }
-    if (!uri) return check_urdf(urdf_path, "panda_tcp");
+    if (!o.check_only && (optind != argc || (!o.bus.uri && !o.urdf_path))) { usage(stderr); return 2; }
+    cfg.lockstep = o.bus.lockstep != 0;
+    return -1;
+}
 
-    varimp::ArmModel arm;
-    if (!varimp::load_arm(urdf_path ? urdf_path : VARIMP_DEFAULT_URDF, "panda_tcp", arm, error)) {
+// The scene (and --check): -1 to go on, else the exit code.
+int configure(const Options &o, varimp::PlantConfig &cfg)
+{
+    std::string error;
+    if (o.scene_path && !varimp::load_scene(o.scene_path, cfg.scene, error)) {
         std::fprintf(stderr, "varimp_plant: %s\n", error.c_str());
         return 1;
     }
-    if (rt_prio > 0 && vi_realtime_enter("varimp_plant", rt_prio) != 0) return 1;
+    if (o.bus.duration_s > 0) cfg.scene.duration_s = o.bus.duration_s;
+    if (!o.check_only) return -1;
+    if (!o.scene_path) { std::fprintf(stderr, "varimp_plant: --check needs --scene FILE\n"); return 2; }
+    std::fputs(varimp::scene_toml(cfg.scene).c_str(), stdout);
+    return 0;
+}
+
+void summary(const varimp::PlantReport &r)
+{
+    std::printf("{\"steps\": %ld, \"commands\": %ld, \"last_command_step\": %ld, \"brake_step\": %ld, \"resets\": %ld, "
+                "\"faults\": %u, \"wall_s\": %.3f, \"human_msgs\": %ld, \"rx_rejected\": %llu, \"refused_commands\": %ld, \"human_rejected\": %ld}\n",
+                r.steps, r.commands, r.last_command_step, r.brake_step, r.resets, r.faults, r.wall_s, r.human_msgs,
+                static_cast<unsigned long long>(r.rx.unknown_id + r.rx.bad_length + r.rx.bad_crc + r.rx.bad_counter),
+                r.refused_commands, r.human_rejected);
+}
+
+}  // namespace
+
+int main(int argc, char **argv)
+{
+    Options o;
+    static varimp::PlantConfig cfg;
+    cfg.lockstep = false;
+    int rc = parse_options(argc, argv, o, cfg);
+    if (rc >= 0) return rc;
+    if ((rc = configure(o, cfg)) >= 0) return rc;
+    if (!o.bus.uri) return check_urdf(o.urdf_path, "panda_tcp");
+    static varimp::ArmModel arm;
+    std::string error;
+    if (!varimp::load_arm(o.urdf_path ? o.urdf_path : VARIMP_DEFAULT_URDF, "panda_tcp", arm, error)) {
+        std::fprintf(stderr, "varimp_plant: %s\n", error.c_str());
+        return 1;
+    }
+    if (o.bus.rt_prio > 0 && vi_realtime_enter("varimp_plant", o.bus.rt_prio) != 0) return 1;
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     vi_can_link link;
-    const int rc = vi_can_open(&link, uri);
-    if (rc != VI_OK) {
-        std::fprintf(stderr, "varimp_plant: cannot open --can %s: %s%s\n", uri,
-                     rc == VI_E_SYS ? "" : "unknown URI form, expected ",
-                     rc == VI_E_SYS ? std::strerror(errno) : vi_can_uri_help());
-        return rc == VI_E_ARG ? 2 : 1;
-    }
+    if ((rc = vi_can_open_for(&link, o.bus.uri, "varimp_plant")) != 0) return rc;
     varimp::PlantReport r;
     const bool ok = varimp::run_plant(arm, cfg, link, &running, r, error);
     vi_can_close(&link);
@@ -143,10 +148,6 @@ int main(int argc, char **argv)
         std::fprintf(stderr, "varimp_plant: %s\n", error.c_str());
         return 1;
     }
-    std::printf("{\"steps\": %ld, \"commands\": %ld, \"last_command_step\": %ld, \"brake_step\": %ld, \"resets\": %ld, "
-                "\"faults\": %u, \"wall_s\": %.3f, \"human_msgs\": %ld, \"rx_rejected\": %llu, \"refused_commands\": %ld, \"human_rejected\": %ld}\n",
-                r.steps, r.commands, r.last_command_step, r.brake_step, r.resets, r.faults, r.wall_s, r.human_msgs,
-                static_cast<unsigned long long>(r.rx.unknown_id + r.rx.bad_length + r.rx.bad_crc + r.rx.bad_counter),
-                r.refused_commands, r.human_rejected);
+    summary(r);
     return 0;
 }

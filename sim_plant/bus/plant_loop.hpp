@@ -1,12 +1,15 @@
 // The plant process's step loop on the CAN bus: JointState k out (and PlantStatus every 10 steps), the
 // TorqueCommand for k in, one ODE step. Two clocks on the same code path:
-//  - lock-step: waits for the command that answers state k (StateStep == k), then steps; no wall clock;
+//  - lock-step: waits for the command that answers state k (StateStep == k), then steps; no wall clock.
+//    Braked, it waits for each answer only up to one step's dt_s of wall time, then steps on (no longer
+//    than a 1 kHz clock, never running ahead unanswered), so a controller can always answer it and
+//    control resumes after a release;
 //  - real time: a 1 kHz absolute-deadline clock; the latest valid command is applied at each tick.
 // Until the first valid command the arm is held (braked, no fault); in lock-step the first state is
-// repeated every 100 ms until a controller answers. Watchdog: then no valid command for watchdog_ms of
-// simulated time brakes the arm (hinge motors hold it,
-// gravity still compensated), reports it in PlantStatus (State 2, fault bit) and recovers only on an
-// explicit reset: an EmergencyStop frame with Active = 0. EmergencyStop with Active = 1 brakes at once.
+// repeated every 100 ms until a controller answers. What brakes the arm and what a release clears is the
+// plant guard's (bus/plant_guard.h): the torque-limit and rate reflex, the watchdog (watchdog_ms of
+// simulated time without a valid command), EmergencyStop Active = 1 (brake) and Active = 0 (the explicit
+// reset: clears every latched fault). Braked, the hinge motors hold the arm, gravity still compensated.
 // With lcm_url set, the plant's ground truth goes out on LCM every step (encoded into a fixed buffer).
 // The scene's wrenches (human, virtual field, contact) act at the TCP; the human's goes out as the F/T
 // sensor's FtWrench frame every step unless it comes from CAN FtWrench frames itself (human.source = "can").
@@ -22,16 +25,10 @@
 extern "C" {
 #include "io/can_link.h"
 #include "protocol/frame_codec.h"
+#include "plant_guard.h"
 }
 
 namespace varimp {
-
-enum PlantFault : unsigned {
-    kPlantFaultWatchdog = 1u << 0,  // no valid torque command within the watchdog time
-    kPlantFaultEstop = 1u << 1,     // an EmergencyStop frame asked for a stop
-    kPlantFaultTorqueLimit = 1u << 2,  // a torque command beyond the joint's limit: refused (not applied)
-    kPlantFaultTorqueRate = 1u << 3,   // a torque command changing faster than rate_max_Nm_s: refused
-};
 
 struct PlantConfig {
     bool lockstep = true;
@@ -49,11 +46,11 @@ struct PlantReport {
     long steps = 0;
     long commands = 0;                 // valid commands applied
     long human_rejected = 0;           // human wrenches (CAN or LCM) refused: bounds, rate, validity
-    long refused_commands = 0;         // commands beyond the torque limits (refused, latch kPlantFaultTorqueLimit)
+    long refused_commands = 0;         // commands beyond the torque limits (refused: TORQUE_LIMIT or TORQUE_RATE latched)
     long last_command_step = -1;
     long brake_step = -1;              // first braked step, -1 if never
     long resets = 0;
-    unsigned faults = 0;               // latched PlantFault bits (cleared by a reset)
+    unsigned faults = 0;               // latched vi_plant_fault bits (cleared by a reset)
     double wall_s = 0.0;
     vi_frame_rx_stats rx{};
     vi_can_link_stats link{};

@@ -1,0 +1,246 @@
+#include "app/ctrl_modes.hpp"
+
+#include <cmath>
+#include <cstring>
+
+#include <Eigen/Dense>
+
+extern "C" {
+#include "common/vi_error.h"
+#include "robot/panda_kinematics.h"
+}
+
+namespace varimp {
+namespace {
+
+constexpr int kDof = Controller::kDof;
+
+void quat(const double R[9], double q[4])
+{
+    const Eigen::Matrix3d M = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(R);
+    const Eigen::Quaterniond e(M);
+    q[0] = e.w(); q[1] = e.x(); q[2] = e.y(); q[3] = e.z();
+}
+
+void diag6(double kt, double kr, double out[36])
+{
+    std::memset(out, 0, 36 * sizeof *out);
+    for (int i = 0; i < 3; ++i) { out[7 * i] = kt; out[7 * (i + 3)] = kr; }
+}
+
+// the 6x6 impedance as telemetry's translational and rotational 3x3 blocks
+void gains_copy(const double K[36], const double D[36], varimp_telemetry_t &tm)
+{
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            tm.K_trans_N_m[3 * i + j] = K[6 * i + j];
+            tm.K_rot_Nm_rad[3 * i + j] = K[6 * (i + 3) + j + 3];
+            tm.D_trans_Ns_m[3 * i + j] = D[6 * i + j];
+            tm.D_rot_Nms_rad[3 * i + j] = D[6 * (i + 3) + j + 3];
+        }
+}
+
+// TCP pose, desired pose and errors as telemetry's
+void pose_copy(const vi_impedance_output &imp, const double O_p_d_m[3], const double O_R_d[9], varimp_telemetry_t &tm)
+{
+    std::memcpy(tm.O_p_EE_m, imp.O_p_m, sizeof tm.O_p_EE_m);
+    quat(imp.O_R, tm.O_quat_EE);
+    for (int i = 0; i < 3; ++i) {
+        tm.e_pos_m[i] = -imp.e[i];  // telemetry: p - p_d
+        tm.e_rot_rad[i] = imp.e[3 + i];
+    }
+    std::memcpy(tm.O_p_EE_d_m, O_p_d_m, sizeof tm.O_p_EE_d_m);
+    quat(O_R_d, tm.O_quat_EE_d);
+}
+
+}  // namespace
+
+bool Controller::prepare(std::string &error)
+{
+    if (cfg.mode != CtrlMode::Door) return true;
+    if (cfg.impedance_case != 3) {
+        char err[512];
+        if (vi_gmr_model_load(cfg.model.c_str(), &gmr, err, sizeof err) != VI_OK) {
+            error = std::string("door.model: ") + err;
+            return false;
+        }
+        if (gmr.input_dim != 3) { error = "door.model: " + cfg.model + " must take the 3-D TCP position as input"; return false; }
+    }
+    if (vi_lqr_table_init(&lqr, 1e-3, 1.0, 1e12, 1201) != VI_OK) { error = "the LQR gain table failed its checks"; return false; }
+    return true;
+}
+
+bool Controller::init(const double q[kDof], std::string &error)
+{
+    vi_impedance_params ip{};
+    ip.k_ns_Nm_rad = cfg.k_ns_Nm_rad;
+    ip.d_ns_Nms_rad = cfg.d_ns_Nms_rad;
+    ip.pinv_damping = cfg.pinv_damping;
+    std::memcpy(ip.q_ns_rad, q, sizeof ip.q_ns_rad);
+    if (cfg.mode == CtrlMode::Door && !init_door(q, ip, error)) return false;
+    if ((cfg.mode == CtrlMode::Hold || cfg.mode == CtrlMode::Guided) && !init_guided(q, ip, error)) return false;
+    vi_output_chain_panda(&damping_chain_p, 1e-3);
+    vi_output_chain_init(&damping_chain);
+    ready = true;
+    return true;
+}
+
+bool Controller::init_door(const double q[kDof], const vi_impedance_params &ip, std::string &error)
+{
+    double p[3], R[9];
+    vi_panda_fk(q, VI_PANDA_TCP, p, R);
+    door_p.impedance_case = static_cast<vi_impedance_case>(cfg.impedance_case);
+    door_p.r = cfg.r;
+    door_p.scale = cfg.scale;
+    door_p.zeta = cfg.zeta;
+    std::memcpy(door_p.Q_const, cfg.case3_cds, sizeof door_p.Q_const);
+    for (int i = 0; i < 3; ++i) door_p.q_rot[i] = cfg.q_rot[i];
+    double K3[9], D3[9];
+    if (cfg.impedance_case == 3 && vi_lqr_gains(&lqr, door_p.Q_const, cfg.r, K3, D3) != VI_OK) {
+        error = "door.case3_cds must be positive definite with eigenvalues / r inside the gain table";
+        return false;
+    }
+    door_p.gmr_desired = cfg.gmr_input == GmrInput::Desired;
+    // the constant part: K_c translational, and the (constant) rotational LQR stiffness
+    for (int i = 0; i < 3; ++i) {
+        double k, d;
+        if (vi_lqr_table_gains(&lqr, cfg.q_rot[i] / cfg.r, &k, &d) != VI_OK) { error = "door.q_rot / door.r outside the gain table"; return false; }
+        for (int j = 0; j < 3; ++j) door_p.K_c[6 * i + j] = cfg.K_c_N_m[3 * i + j];
+        door_p.K_c[7 * (i + 3)] = k;
+    }
+    door_p.impedance = ip;
+    door_p.tank = {cfg.tank_T_low_J, cfg.tank_T_high_J, 1e-3};
+    vi_output_chain_panda(&door_p.chain, 1e-3);
+    door_s.gmr = &gmr;
+    door_s.lqr = &lqr;
+    if (vi_tank_init(&door_s.tank, &door_p.tank, cfg.tank_T0_J) != VI_OK) { error = "door.tank_*: bad tank levels"; return false; }
+    vi_output_chain_init(&door_s.chain);
+    task_p = {{cfg.hinge_m[0], cfg.hinge_m[1]}, cfg.handle_z_m, cfg.radius_m, cfg.target_rad, cfg.open_s,
+              cfg.max_error_m, cfg.still_speed_m_s, cfg.reach_m, cfg.settle_s, cfg.grasp_s, cfg.release_s,
+              cfg.approach_speed_m_s, 1e-3, cfg.hinge == DoorHinge::Estimate ? 1 : 0,
+              cfg.estimate_arc_m, cfg.estimate_tau_s, cfg.max_hinge_shift_m};
+    if (vi_door_task_init(&task_s, &task_p, p, R) != VI_OK) { error = "door: bad task parameters"; return false; }
+    return true;
+}
+
+bool Controller::init_guided(const double q[kDof], const vi_impedance_params &ip, std::string &error)
+{
+    guided_p.admittance = {{cfg.M_kg, cfg.M_kg, cfg.M_kg}, {cfg.B_Ns_m, cfg.B_Ns_m, cfg.B_Ns_m}, 1e-3};
+    diag6(cfg.K_trans_N_m, cfg.K_rot_Nm_rad, guided_p.K);
+    diag6(cfg.D_trans_Ns_m, cfg.D_rot_Nms_rad, guided_p.D);
+    guided_p.wrench_bound_N = cfg.wrench_bound_N;
+    guided_p.base = static_cast<vi_guided_base>(cfg.base);
+    guided_p.inertia = static_cast<vi_guided_inertia>(cfg.inertia);
+    for (int i = 0; i < 3; ++i) guided_p.law_axis[i] = i < 2 || cfg.law_axes == LawAxes::Xyz;
+    guided_p.law = static_cast<vi_guided_law>(cfg.law);
+    guided_p.D_transparent_Ns_m = cfg.D_transparent_Ns_m;
+    guided_p.iteration_speed_m_s = cfg.iteration_speed_m_s;
+    guided_p.iteration_still_s = cfg.iteration_still_s;
+    for (int i = 0; i < 3; ++i) {
+        guided_p.velocity.a[i] = cfg.vel_a;
+        guided_p.velocity.b[i] = cfg.vel_b;
+        guided_p.velocity.c[i] = cfg.vel_c;
+        guided_p.adaptive.A_f[i] = cfg.ad_A_f;
+        guided_p.adaptive.A_d[i] = cfg.ad_A_d;
+        guided_p.adaptive.A_c[i] = cfg.ad_A_c;
+        guided_p.adaptive.K_e[i] = cfg.ad_K_e;
+        guided_p.ilc.A[i] = cfg.ilc_A;
+        guided_p.ilc.A_v[i] = cfg.ilc_A_v;
+        guided_p.ilc.A_p[i] = cfg.ilc_A_p;
+        guided_p.ilc.K_e[i] = cfg.ilc_K_e;
+    }
+    guided_p.adaptive.dt_s = 1e-3;
+    guided_p.ilc.eta_m_s = cfg.ilc_eta;
+    guided_p.ilc.mu_m_s = cfg.ilc_mu;
+    guided_p.ilc.T_bar_s = cfg.ilc_T_bar_s;
+    guided_p.ilc.dt_s = 1e-3;
+    guided_p.ilc.path_step_m = cfg.ilc_path_step_m;
+    guided_p.ilc.path_max_m = cfg.ilc_path_max_m;
+    guided_p.ilc.hold_steps = static_cast<size_t>(std::ceil(cfg.iteration_still_s / 1e-3)) + 1;
+    guided_p.impedance = ip;
+    vi_output_chain_panda(&guided_p.chain, 1e-3);
+    if (vi_guided_init(&guided_s, &guided_p, q) != VI_OK) { error = "guided: bad parameters"; return false; }
+    return true;
+}
+
+void Controller::step(const double q[kDof], const double dq[kDof], const double O_f_h_N[3], uint32_t faults_in,
+                      double tau_Nm[kDof], varimp_telemetry_t &tm)
+{
+    switch (cfg.mode) {
+    case CtrlMode::Door: step_door(q, dq, faults_in, tau_Nm, tm); break;
+    case CtrlMode::Hold:
+    case CtrlMode::Guided: step_guided(q, dq, O_f_h_N, faults_in, tau_Nm, tm); break;
+    case CtrlMode::Damping: step_damping(q, dq, faults_in, tau_Nm, tm); break;
+    }
+    for (int i = 0; i < 3; ++i) tm.O_F_human_N[i] = O_f_h_N[i];
+    tm.mode = static_cast<int8_t>(cfg.mode);
+    std::memcpy(tm.q_rad, q, sizeof tm.q_rad);
+    std::memcpy(tm.dq_rad_s, dq, sizeof tm.dq_rad_s);
+    std::memcpy(tm.tau_cmd_Nm, tau_Nm, sizeof tm.tau_cmd_Nm);
+}
+
+void Controller::step_door(const double q[kDof], const double dq[kDof], uint32_t faults_in, double tau_Nm[kDof],
+                           varimp_telemetry_t &tm)
+{
+    double p[3], R[9], J[42], v[3] = {0, 0, 0};
+    vi_panda_fk_jacobian(q, VI_PANDA_TCP, p, R, J);
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < kDof; ++j) v[i] += J[7 * i + j] * dq[j];
+    vi_door_task_output task;
+    vi_door_task_step(&task_s, &task_p, p, v, &task);
+    vi_door_input in;
+    std::memcpy(in.q_rad, q, sizeof in.q_rad);
+    std::memcpy(in.dq_rad_s, dq, sizeof in.dq_rad_s);
+    std::memcpy(in.O_p_d_m, task.O_p_d_m, sizeof in.O_p_d_m);
+    std::memcpy(in.O_R_d, task.O_R_d, sizeof in.O_R_d);
+    std::memcpy(in.O_v_d, task.O_v_d, sizeof in.O_v_d);
+    in.gmr_frozen = task.gmr_frozen;
+    in.faults_in = faults_in;
+    static vi_door_output out;  // large: kept out of the stack frame
+    vi_door_step(&door_s, &door_p, &in, &out);
+    std::memcpy(tau_Nm, out.tau_Nm, kDof * sizeof *tau_Nm);
+    gains_copy(out.K, out.D, tm);
+    pose_copy(out.impedance, task.O_p_d_m, task.O_R_d, tm);
+    tm.gmr_frozen = static_cast<int8_t>(task.gmr_frozen ? 1 : 0);
+    tm.tank_energy_J = door_s.tank.T_J;
+    tm.state = static_cast<int8_t>(task_s.phase);
+    tm.fault_bits = static_cast<int32_t>(out.faults);
+    tm.status_bits = static_cast<int32_t>(out.status);
+}
+
+void Controller::step_guided(const double q[kDof], const double dq[kDof], const double O_f_h_N[3], uint32_t faults_in,
+                             double tau_Nm[kDof], varimp_telemetry_t &tm)
+{
+    vi_guided_step_input in;
+    std::memcpy(in.q_rad, q, sizeof in.q_rad);
+    std::memcpy(in.dq_rad_s, dq, sizeof in.dq_rad_s);
+    std::memcpy(in.O_f_h_N, O_f_h_N, sizeof in.O_f_h_N);
+    in.follow = cfg.mode == CtrlMode::Guided;
+    in.faults_in = faults_in;
+    static vi_guided_step_output out;
+    vi_guided_step(&guided_s, &guided_p, &in, &out);
+    std::memcpy(tau_Nm, out.tau_Nm, kDof * sizeof *tau_Nm);
+    gains_copy(out.K, out.D, tm);
+    pose_copy(out.impedance, guided_s.O_p_r_m, guided_s.O_R_r, tm);
+    tm.fault_bits = static_cast<int32_t>(out.faults);
+    tm.status_bits = static_cast<int32_t>(out.status);
+    tm.law = static_cast<int8_t>(cfg.law);
+    tm.iteration = static_cast<int32_t>(out.iteration);
+    std::memcpy(tm.O_u_N, out.O_u_N, sizeof tm.O_u_N);
+    std::memcpy(tm.O_d_hat_N, out.O_d_hat_N, sizeof tm.O_d_hat_N);
+}
+
+void Controller::step_damping(const double q[kDof], const double dq[kDof], uint32_t faults_in, double tau_Nm[kDof],
+                              varimp_telemetry_t &tm)
+{
+    double raw[kDof], R[9];
+    for (int i = 0; i < kDof; ++i) raw[i] = cfg.offset_Nm[i] - (i < 4 ? cfg.damping_Nms_rad : cfg.damping_Nms_rad / 5.0) * dq[i];
+    vi_output_chain_step(&damping_chain, &damping_chain_p, raw, faults_in, tau_Nm);
+    vi_panda_fk(q, VI_PANDA_TCP, tm.O_p_EE_m, R);
+    quat(R, tm.O_quat_EE);
+    std::memcpy(tm.O_p_EE_d_m, tm.O_p_EE_m, sizeof tm.O_p_EE_d_m);
+    quat(R, tm.O_quat_EE_d);
+    tm.fault_bits = static_cast<int32_t>(damping_chain.faults);
+}
+
+}  // namespace varimp

@@ -1,0 +1,54 @@
+// The controller's modes behind one interface: set up from the configuration (model and gain table before
+// the bus opens, the rest at the first joint state), then one step per joint state that runs the mode's
+// pure step function and fills the telemetry. No I/O, no clock; nothing allocates after prepare().
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "app/ctrl_config.hpp"
+#include "varimp_telemetry_t.h"
+
+extern "C" {
+#include "app/control_step.h"
+#include "app/door_task.h"
+#include "app/guided_step.h"
+#include "laws/gmr_model.h"
+}
+
+namespace varimp {
+
+struct Controller {
+    static constexpr int kDof = 7;
+    CtrlConfig cfg;
+    vi_gmr_model gmr{};
+    vi_lqr_table lqr{};
+    vi_door_params door_p{};
+    vi_door_state door_s{};
+    vi_door_task_params task_p{};
+    vi_door_task_state task_s{};
+    vi_guided_params guided_p{};
+    vi_guided_state guided_s{};
+    vi_output_chain_params damping_chain_p{};  // the diagnostic mode passes the same output chain
+    vi_output_chain_state damping_chain{};
+    bool ready = false;
+
+    // Model file and gain table, before the bus opens (a bad model stops the start, not the first step).
+    bool prepare(std::string &error);
+    // The rest, at the first joint state: everything that depends on the start posture.
+    bool init(const double q[kDof], std::string &error);
+    // One step: torques and telemetry (mode, gains, errors, fault_bits, status_bits) from the joint state,
+    // the human's force in O [N] and the faults latched outside the laws.
+    void step(const double q[kDof], const double dq[kDof], const double O_f_h_N[3], uint32_t faults_in, double tau_Nm[kDof],
+              varimp_telemetry_t &tm);
+
+private:
+    bool init_door(const double q[kDof], const vi_impedance_params &ip, std::string &error);
+    bool init_guided(const double q[kDof], const vi_impedance_params &ip, std::string &error);
+    void step_door(const double q[kDof], const double dq[kDof], uint32_t faults_in, double tau_Nm[kDof], varimp_telemetry_t &tm);
+    void step_guided(const double q[kDof], const double dq[kDof], const double O_f_h_N[3], uint32_t faults_in,
+                     double tau_Nm[kDof], varimp_telemetry_t &tm);
+    void step_damping(const double q[kDof], const double dq[kDof], uint32_t faults_in, double tau_Nm[kDof], varimp_telemetry_t &tm);
+};
+
+}  // namespace varimp

@@ -1,0 +1,48 @@
+"""The shape the glue must keep (issue "Glue as thin as the laws"): no function in firmware/app/ or sim_plant/
+longer than 80 lines by ctags' start and end lines, so a program's main reads like a table of contents and
+the loop bodies are named functions; and the bus glue comes from the DBC's generated typed frames, not from
+signal names looked up as strings."""
+import json
+import pathlib
+import re
+import shutil
+import subprocess
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+MAX_LINES = 80
+
+
+def functions(paths):
+    out = subprocess.run(["ctags", "--output-format=json", "--fields=+ne", "--kinds-C=f", "--kinds-C++=f", "-f", "-",
+                          *map(str, paths)], capture_output=True, text=True, check=True).stdout
+    return [json.loads(line) for line in out.splitlines() if line.startswith("{")]
+
+
+def glue_sources():
+    return sorted(p for d in ("firmware/app", "sim_plant") for p in (ROOT / d).rglob("*")
+                  if p.suffix in (".c", ".cpp", ".h", ".hpp"))
+
+
+def test_no_function_in_the_programs_is_longer_than_80_lines():
+    assert shutil.which("ctags"), "universal-ctags is missing (tools/install-deps.sh installs it)"
+    tags = functions(glue_sources())
+    assert len(tags) > 100 and any(t["name"] == "main" for t in tags)  # ctags read them all
+    long = sorted((t["end"] - t["line"] + 1, f"{pathlib.Path(t['path']).relative_to(ROOT)}:{t['line']} {t['name']}")
+                  for t in tags if "end" in t and t["end"] - t["line"] + 1 > MAX_LINES)
+    assert not long, long
+
+
+def test_the_measure_sees_a_long_function(tmp_path):
+    src = tmp_path / "long.c"
+    src.write_text("int f(void)\n{\n" + "    int x = 0;\n" * 85 + "    return 0;\n}\n")
+    (t,) = functions([src])
+    assert t["end"] - t["line"] + 1 == 89
+
+
+def test_controller_and_plant_use_the_typed_frames_not_signal_names():
+    for rel in ("firmware/app/varimp_ctrl.cpp", "sim_plant/bus/plant_loop.cpp"):
+        text = (ROOT / rel).read_text()
+        assert "varimp_frames.h" in text, rel
+        assert not re.search(r"vi_dbc_(find_name|signal_index)|vi_signal_series", text), rel
