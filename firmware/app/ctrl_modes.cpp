@@ -58,7 +58,7 @@ void pose_copy(const vi_impedance_output &imp, const double O_p_d_m[3], const do
 bool Controller::prepare(std::string &error)
 {
     if (cfg.mode != CtrlMode::Door) return true;
-    if (cfg.impedance_case != 3) {
+    if (cfg.door.impedance_case != VI_CASE_CONST_LQR) {
         char err[512];
         if (vi_gmr_model_load(cfg.model.c_str(), &gmr, err, sizeof err) != VI_OK) {
             error = std::string("door.model: ") + err;
@@ -72,11 +72,8 @@ bool Controller::prepare(std::string &error)
 
 bool Controller::init(const double q[kDof], std::string &error)
 {
-    vi_impedance_params ip{};
-    ip.k_ns_Nm_rad = cfg.k_ns_Nm_rad;
-    ip.d_ns_Nms_rad = cfg.d_ns_Nms_rad;
-    ip.pinv_damping = cfg.pinv_damping;
-    std::memcpy(ip.q_ns_rad, q, sizeof ip.q_ns_rad);
+    vi_impedance_params ip = cfg.impedance;
+    std::memcpy(ip.q_ns_rad, q, sizeof ip.q_ns_rad);  // the nullspace posture: the start posture
     if (cfg.mode == CtrlMode::Door && !init_door(q, ip, error)) return false;
     if ((cfg.mode == CtrlMode::Hold || cfg.mode == CtrlMode::Guided) && !init_guided(q, ip, error)) return false;
     vi_output_chain_panda(&damping_chain_p, 1e-3);
@@ -89,74 +86,42 @@ bool Controller::init_door(const double q[kDof], const vi_impedance_params &ip, 
 {
     double p[3], R[9];
     vi_panda_fk(q, VI_PANDA_TCP, p, R);
-    door_p.impedance_case = static_cast<vi_impedance_case>(cfg.impedance_case);
-    door_p.r = cfg.r;
-    door_p.scale = cfg.scale;
-    door_p.zeta = cfg.zeta;
-    std::memcpy(door_p.Q_const, cfg.case3_cds, sizeof door_p.Q_const);
-    for (int i = 0; i < 3; ++i) door_p.q_rot[i] = cfg.q_rot[i];
+    door_p = cfg.door;
     double K3[9], D3[9];
-    if (cfg.impedance_case == 3 && vi_lqr_gains(&lqr, door_p.Q_const, cfg.r, K3, D3) != VI_OK) {
+    if (door_p.impedance_case == VI_CASE_CONST_LQR && vi_lqr_gains(&lqr, door_p.Q_const, door_p.r, K3, D3) != VI_OK) {
         error = "door.case3_cds must be positive definite with eigenvalues / r inside the gain table";
         return false;
     }
-    door_p.gmr_desired = cfg.gmr_input == GmrInput::Desired;
     // the constant part: K_c translational, and the (constant) rotational LQR stiffness
+    std::memset(door_p.K_c, 0, sizeof door_p.K_c);
     for (int i = 0; i < 3; ++i) {
         double k, d;
-        if (vi_lqr_table_gains(&lqr, cfg.q_rot[i] / cfg.r, &k, &d) != VI_OK) { error = "door.q_rot / door.r outside the gain table"; return false; }
+        if (vi_lqr_table_gains(&lqr, door_p.q_rot[i] / door_p.r, &k, &d) != VI_OK) { error = "door.q_rot / door.r outside the gain table"; return false; }
         for (int j = 0; j < 3; ++j) door_p.K_c[6 * i + j] = cfg.K_c_N_m[3 * i + j];
         door_p.K_c[7 * (i + 3)] = k;
     }
     door_p.impedance = ip;
-    door_p.tank = {cfg.tank_T_low_J, cfg.tank_T_high_J, 1e-3};
+    door_p.tank.dt_s = 1e-3;
     vi_output_chain_panda(&door_p.chain, 1e-3);
     door_s.gmr = &gmr;
     door_s.lqr = &lqr;
     if (vi_tank_init(&door_s.tank, &door_p.tank, cfg.tank_T0_J) != VI_OK) { error = "door.tank_*: bad tank levels"; return false; }
     vi_output_chain_init(&door_s.chain);
-    task_p = {{cfg.hinge_m[0], cfg.hinge_m[1]}, cfg.handle_z_m, cfg.radius_m, cfg.target_rad, cfg.open_s,
-              cfg.max_error_m, cfg.still_speed_m_s, cfg.reach_m, cfg.settle_s, cfg.grasp_s, cfg.release_s,
-              cfg.approach_speed_m_s, 1e-3, cfg.hinge == DoorHinge::Estimate ? 1 : 0,
-              cfg.estimate_arc_m, cfg.estimate_tau_s, cfg.max_hinge_shift_m};
+    task_p = cfg.task;
+    task_p.dt_s = 1e-3;
     if (vi_door_task_init(&task_s, &task_p, p, R) != VI_OK) { error = "door: bad task parameters"; return false; }
     return true;
 }
 
 bool Controller::init_guided(const double q[kDof], const vi_impedance_params &ip, std::string &error)
 {
-    guided_p.admittance = {{cfg.M_kg, cfg.M_kg, cfg.M_kg}, {cfg.B_Ns_m, cfg.B_Ns_m, cfg.B_Ns_m}, 1e-3};
+    guided_p = cfg.guided;
+    guided_p.admittance.dt_s = guided_p.adaptive.dt_s = guided_p.ilc.dt_s = 1e-3;
     diag6(cfg.K_trans_N_m, cfg.K_rot_Nm_rad, guided_p.K);
     diag6(cfg.D_trans_Ns_m, cfg.D_rot_Nms_rad, guided_p.D);
-    guided_p.wrench_bound_N = cfg.wrench_bound_N;
-    guided_p.base = static_cast<vi_guided_base>(cfg.base);
-    guided_p.inertia = static_cast<vi_guided_inertia>(cfg.inertia);
     for (int i = 0; i < 3; ++i) guided_p.law_axis[i] = i < 2 || cfg.law_axes == LawAxes::Xyz;
-    guided_p.law = static_cast<vi_guided_law>(cfg.law);
-    guided_p.D_transparent_Ns_m = cfg.D_transparent_Ns_m;
-    guided_p.iteration_speed_m_s = cfg.iteration_speed_m_s;
-    guided_p.iteration_still_s = cfg.iteration_still_s;
-    for (int i = 0; i < 3; ++i) {
-        guided_p.velocity.a[i] = cfg.vel_a;
-        guided_p.velocity.b[i] = cfg.vel_b;
-        guided_p.velocity.c[i] = cfg.vel_c;
-        guided_p.adaptive.A_f[i] = cfg.ad_A_f;
-        guided_p.adaptive.A_d[i] = cfg.ad_A_d;
-        guided_p.adaptive.A_c[i] = cfg.ad_A_c;
-        guided_p.adaptive.K_e[i] = cfg.ad_K_e;
-        guided_p.ilc.A[i] = cfg.ilc_A;
-        guided_p.ilc.A_v[i] = cfg.ilc_A_v;
-        guided_p.ilc.A_p[i] = cfg.ilc_A_p;
-        guided_p.ilc.K_e[i] = cfg.ilc_K_e;
-    }
-    guided_p.adaptive.dt_s = 1e-3;
-    guided_p.ilc.eta_m_s = cfg.ilc_eta;
-    guided_p.ilc.mu_m_s = cfg.ilc_mu;
-    guided_p.ilc.T_bar_s = cfg.ilc_T_bar_s;
-    guided_p.ilc.dt_s = 1e-3;
-    guided_p.ilc.path_step_m = cfg.ilc_path_step_m;
-    guided_p.ilc.path_max_m = cfg.ilc_path_max_m;
-    guided_p.ilc.hold_steps = static_cast<size_t>(std::ceil(cfg.iteration_still_s / 1e-3)) + 1;
+    // eq. 21's hold after T_i: the still spell that reveals the end of an iteration, in steps
+    guided_p.ilc.hold_steps = static_cast<size_t>(std::ceil(guided_p.iteration_still_s / 1e-3)) + 1;
     guided_p.impedance = ip;
     vi_output_chain_panda(&guided_p.chain, 1e-3);
     if (vi_guided_init(&guided_s, &guided_p, q) != VI_OK) { error = "guided: bad parameters"; return false; }
@@ -224,7 +189,7 @@ void Controller::step_guided(const double q[kDof], const double dq[kDof], const 
     pose_copy(out.impedance, guided_s.O_p_r_m, guided_s.O_R_r, tm);
     tm.fault_bits = static_cast<int32_t>(out.faults);
     tm.status_bits = static_cast<int32_t>(out.status);
-    tm.law = static_cast<int8_t>(cfg.law);
+    tm.law = static_cast<int8_t>(guided_p.law);
     tm.iteration = static_cast<int32_t>(out.iteration);
     std::memcpy(tm.O_u_N, out.O_u_N, sizeof tm.O_u_N);
     std::memcpy(tm.O_d_hat_N, out.O_d_hat_N, sizeof tm.O_d_hat_N);

@@ -24,8 +24,8 @@ _Static_assert((int)VI_CTRL_STATUS_BAD_LIMIT_NONFINITE == (int)VI_LIMIT_NONFINIT
 
 int vi_supervisor_check(const vi_supervisor_params *p)
 {
-    if (!(p->stale_s > 0.0) || !isfinite(p->stale_s) || !(p->deadline_s > 0.0) || !isfinite(p->deadline_s) ||
-        !(p->wrench_timeout_s > 0.0) || !isfinite(p->wrench_timeout_s) || p->max_invalid_states < 1 ||
+    if (!(p->stale_ms > 0.0) || !isfinite(p->stale_ms) || !(p->deadline_us > 0.0) || !isfinite(p->deadline_us) ||
+        !(p->wrench_timeout_ms > 0.0) || !isfinite(p->wrench_timeout_ms) || p->max_invalid_states < 1 ||
         p->max_deadline_misses < 1)
         return VI_E_ARG;
     return VI_OK;
@@ -33,12 +33,12 @@ int vi_supervisor_check(const vi_supervisor_params *p)
 
 void vi_supervisor_init(vi_supervisor_state *s)
 {
-    *s = (vi_supervisor_state){.last_state_s = -1.0, .wrench_until_s = -1.0, .bad_limit = VI_LIMIT_NONE};
+    *s = (vi_supervisor_state){.last_state_s = -1.0, .wrench_s = -1.0, .bad_limit = VI_LIMIT_NONE};
 }
 
 void vi_supervisor_tick(vi_supervisor_state *s, const vi_supervisor_params *p, double t_s)
 {
-    if (!p->lockstep && s->last_state_s >= 0.0 && t_s - s->last_state_s >= p->stale_s) s->faults |= VI_FAULT_STATE_STALE;
+    if (!p->lockstep && s->last_state_s >= 0.0 && 1e3 * (t_s - s->last_state_s) >= p->stale_ms) s->faults |= VI_FAULT_STATE_STALE;
 }
 
 vi_sup_action vi_supervisor_on_state(vi_supervisor_state *s, const vi_supervisor_params *p, const vi_sup_state_event *e)
@@ -64,9 +64,9 @@ vi_sup_action vi_supervisor_on_state(vi_supervisor_state *s, const vi_supervisor
     return VI_SUP_ANSWER;
 }
 
-void vi_supervisor_step_done(vi_supervisor_state *s, const vi_supervisor_params *p, double step_s)
+void vi_supervisor_step_done(vi_supervisor_state *s, const vi_supervisor_params *p, double step_us)
 {
-    if (p->lockstep || !(step_s > p->deadline_s)) {
+    if (p->lockstep || !(step_us > p->deadline_us)) {
         s->miss_run = 0;
         return;
     }
@@ -76,12 +76,13 @@ void vi_supervisor_step_done(vi_supervisor_state *s, const vi_supervisor_params 
 
 void vi_supervisor_on_wrench(vi_supervisor_state *s, const vi_supervisor_params *p, double t_s)
 {
-    s->wrench_until_s = t_s + p->wrench_timeout_s;
+    (void)p;
+    s->wrench_s = t_s;
 }
 
-int vi_supervisor_wrench_fresh(const vi_supervisor_state *s, double t_s)
+int vi_supervisor_wrench_fresh(const vi_supervisor_state *s, const vi_supervisor_params *p, double t_s)
 {
-    return s->wrench_until_s >= 0.0 && t_s <= s->wrench_until_s;
+    return s->wrench_s >= 0.0 && 1e3 * (t_s - s->wrench_s) <= p->wrench_timeout_ms;
 }
 
 vi_limit vi_supervisor_limit(const double q_rad[7], const double dq_rad_s[7], int joint, int is_velocity)

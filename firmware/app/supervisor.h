@@ -7,10 +7,12 @@
  *     (length, CRC, counter)      (one refused frame is a missed cycle: no answer)
  *   state the arm cannot be in    STATE_IMPLAUSIBLE, answered safe      the first one (joint and limit kept)
  *   state with PlantMode bit 0    PLANT_BRAKED                         the first one
- *   no state for stale_s          STATE_STALE (real time only)         t - last state >= stale_s
- *   step slower than deadline_s   DEADLINE (real time only)            the max_deadline_misses-th in a row
- *   FtWrench                      - (dead-man: the force is zero        t > last wrench + wrench_timeout_s
+ *   no state for stale_ms         STATE_STALE (real time only)         t - last state >= stale_ms
+ *   step slower than deadline_us  DEADLINE (real time only)            the max_deadline_misses-th in a row
+ *   FtWrench                      - (dead-man: the force is zero        t > last wrench + wrench_timeout_ms
  *                                   once it is older)
+ * The parameters are the configuration's keys themselves ([controller] stale_ms, deadline_us,
+ * max_invalid_states, max_deadline_misses; [guided] wrench_timeout_ms: ctrl_config.cpp binds them here).
  * In lock-step the plant's time stands still while it waits, so wall time neither goes stale nor misses
  * deadlines. Nothing here allocates, reads a clock or does I/O. */
 #ifndef VI_SUPERVISOR_H
@@ -23,11 +25,11 @@ extern "C" {
 #endif
 
 typedef struct vi_supervisor_params {
-    double stale_s;                /* no accepted joint state for this long latches STATE_STALE [s] */
-    double deadline_s;             /* state in to command out slower than this is a miss [s] */
-    uint32_t max_invalid_states;   /* refused JointState frames in a row that latch STATE_INVALID (>= 1) */
-    uint32_t max_deadline_misses;  /* misses in a row that latch DEADLINE (>= 1) */
-    double wrench_timeout_s;       /* an FtWrench holds for this long [s] */
+    double stale_ms;               /* no accepted joint state for this long latches STATE_STALE [ms] */
+    double deadline_us;            /* state in to command out slower than this is a miss [us] */
+    long max_invalid_states;       /* refused JointState frames in a row that latch STATE_INVALID (>= 1) */
+    long max_deadline_misses;      /* misses in a row that latch DEADLINE (>= 1) */
+    double wrench_timeout_ms;      /* an FtWrench holds for this long [ms] */
     int lockstep;                  /* 1: the plant waits for every answer (no stale, no deadline) */
 } vi_supervisor_params;
 
@@ -48,14 +50,14 @@ typedef enum {
 
 typedef struct vi_supervisor_state {
     uint32_t faults;          /* latched vi_fault bits */
-    uint32_t invalid_run;     /* refused JointState frames since the last accepted one */
-    uint32_t miss_run;        /* deadline misses in a row */
+    long invalid_run;         /* refused JointState frames since the last accepted one */
+    long miss_run;            /* deadline misses in a row */
     uint64_t overruns;        /* deadline misses in all */
     uint64_t implausible;     /* states the arm cannot be in, in all */
     int bad_joint;            /* 1-7: joint of the first implausible state; 0 none */
     vi_limit bad_limit;       /* the check that state failed */
     double last_state_s;      /* when the last accepted state came; < 0 none yet */
-    double wrench_until_s;    /* the last FtWrench holds until then; < 0 none */
+    double wrench_s;          /* when the last FtWrench came; < 0 none */
 } vi_supervisor_state;
 
 /* A frame with the JointState ID. frame_ok: it passed the frame guard (length, CRC, counter); then
@@ -76,12 +78,12 @@ void vi_supervisor_init(vi_supervisor_state *s);
 vi_sup_action vi_supervisor_on_state(vi_supervisor_state *s, const vi_supervisor_params *p, const vi_sup_state_event *e);
 /* No frame came; now is t_s. */
 void vi_supervisor_tick(vi_supervisor_state *s, const vi_supervisor_params *p, double t_s);
-/* A step took step_s from state in to command out. */
-void vi_supervisor_step_done(vi_supervisor_state *s, const vi_supervisor_params *p, double step_s);
+/* A step took step_us from state in to command out. */
+void vi_supervisor_step_done(vi_supervisor_state *s, const vi_supervisor_params *p, double step_us);
 /* An FtWrench was accepted at t_s. */
 void vi_supervisor_on_wrench(vi_supervisor_state *s, const vi_supervisor_params *p, double t_s);
 /* 1 when the latest FtWrench still holds at t_s (the dead-man), else 0. */
-int vi_supervisor_wrench_fresh(const vi_supervisor_state *s, double t_s);
+int vi_supervisor_wrench_fresh(const vi_supervisor_state *s, const vi_supervisor_params *p, double t_s);
 
 /* The limit a state failed, from vi_panda_state_check's joint and velocity flag and the state itself. */
 vi_limit vi_supervisor_limit(const double q_rad[7], const double dq_rad_s[7], int joint, int is_velocity);

@@ -193,8 +193,8 @@ struct Loop {
 
     Loop(const Options &opt, Controller &c, vi_can_link &l, lcm_t *lc) : o(opt), ctl(c), link(l), lcm(lc)
     {
-        sp = {1e-3 * ctl.cfg.stale_ms, 1e-6 * ctl.cfg.deadline_us, static_cast<uint32_t>(ctl.cfg.max_invalid_states),
-              static_cast<uint32_t>(ctl.cfg.max_deadline_misses), 1e-3 * ctl.cfg.wrench_timeout_ms, o.bus.lockstep};
+        sp = ctl.cfg.supervisor;
+        sp.lockstep = o.bus.lockstep;
         vi_supervisor_init(&sup);
         vi_frame_rx_init(&rx, 16, 8);
     }
@@ -266,7 +266,7 @@ struct Loop {
             std::memcpy(last_dq, js.Qd, sizeof last_dq);
             if (!ctl.ready && !ctl.init(js.Q, error)) { std::fprintf(stderr, "varimp_ctrl: %s\n", error.c_str()); return 1; }
         }
-        if (!vi_supervisor_wrench_fresh(&sup, t_in)) O_f_h_N[0] = O_f_h_N[1] = O_f_h_N[2] = 0.0;  // dead-man
+        if (!vi_supervisor_wrench_fresh(&sup, &sp, t_in)) O_f_h_N[0] = O_f_h_N[1] = O_f_h_N[2] = 0.0;  // dead-man
         std::memset(&tm, 0, sizeof tm);
         vi_torque_command_msg tc{};
         // the safe command: the mode's step on the last usable state, with the fault latched (it ramps to zero)
@@ -284,7 +284,7 @@ struct Loop {
         const double step_us = 1e6 * (vi_monotonic_s() - t_in);
         worst_us = step_us > worst_us ? step_us : worst_us;
         window_us = step_us > window_us ? step_us : window_us;
-        vi_supervisor_step_done(&sup, &sp, 1e-6 * step_us);
+        vi_supervisor_step_done(&sup, &sp, step_us);
         const bool status_due = action == VI_SUP_SAFE || (o.bus.lockstep ? answered % 10 == 0 : vi_monotonic_s() - last_status_s >= 10e-3);
         if (rc == VI_OK && status_due) rc = send_status();
         if (rc != VI_OK) { std::fprintf(stderr, "varimp_ctrl: sending: %s\n", vi_strerror(rc)); return 1; }

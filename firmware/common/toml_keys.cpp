@@ -22,9 +22,50 @@ Key real(const char *table, const char *name, double *field, int n, double lo, d
 
 Key integer(const char *table, const char *name, long *field, double lo, double hi, const char *help)
 {
-    Key k{table, name, Type::Integer, lo, hi, "", help};
-    k.integer_out = field;
+    Key k = integer<long>(table, name, field, 0, lo, hi, help);
+    k.has_default = false;  // the field's value before loading is the default
     return k;
+}
+
+Key real(const char *table, const char *name, double *field, int n, std::vector<double> def, double lo, double hi,
+         const char *unit, const char *help)
+{
+    Key k = real(table, name, field, n, lo, hi, unit, help);
+    k.has_default = true;
+    k.def_real = std::move(def);
+    return k;
+}
+
+Key real_each(const char *table, const char *name, double *field, int n, double def, double lo, double hi,
+              const char *unit, const char *help)
+{
+    Key k = real(table, name, field, n, {def}, lo, hi, unit, help);
+    k.each = true;
+    return k;
+}
+
+Key text(const char *table, const char *name, std::string *field, const char *def, const char *help)
+{
+    Key k = text(table, name, field, help);
+    k.has_default = true;
+    k.def_text = def;
+    return k;
+}
+
+void apply_defaults(std::vector<Key> &keys)
+{
+    for (Key &k : keys) {
+        if (!k.has_default) continue;
+        switch (k.type) {
+        case Type::Real:
+            for (int i = 0; i < k.n; ++i) k.real[i] = k.def_real[k.def_real.size() == 1 ? 0 : static_cast<size_t>(i)];
+            break;
+        case Type::Integer: k.set_integer(k.def_integer); break;
+        case Type::Choice: k.set_choice(k.def_choice); break;
+        case Type::Text: *k.text = k.def_text; break;
+        case Type::Boolean: break;
+        }
+    }
 }
 
 Key boolean(const char *table, const char *name, bool *field, const char *help)
@@ -86,15 +127,15 @@ bool read_key(const std::string &file, const Key &k, const toml::node &v, std::s
         if (!v.is_integer()) { error = where + ": must be an integer"; return false; }
         const double x = static_cast<double>(*v.value<int64_t>());
         if (!in_range(x, "")) return false;
-        *k.integer_out = static_cast<long>(x);
+        k.set_integer(static_cast<long>(x));
         return true;
     }
     case Type::Real:
-        if (k.n == 1) {
+        if (k.n == 1 || k.each) {
             double x;
             if (!number(v, x)) { error = where + ": must be a number"; return false; }
             if (!in_range(x, "")) return false;
-            *k.real = x;
+            for (int i = 0; i < k.n; ++i) k.real[i] = x;
         } else {
             const toml::array *a = v.as_array();
             if (!a || static_cast<int>(a->size()) != k.n) {
@@ -112,7 +153,6 @@ bool read_key(const std::string &file, const Key &k, const toml::node &v, std::s
             }
             for (int i = 0; i < k.n; ++i) k.real[i] = tmp[i];
         }
-        if (k.given) *k.given = true;
         return true;
     }
     return false;
@@ -138,6 +178,7 @@ bool walk(const std::string &file, const toml::table &tbl, const std::string &pr
             if (prefix == k.table && key == k.name) match = &k;
         if (!match) { error = file + at(node) + ": unknown key " + prefix + "." + key; return false; }
         if (!read_key(file, *match, node, error)) return false;
+        if (match->given) *match->given = true;  // any type of key
     }
     return true;
 }
@@ -167,9 +208,9 @@ std::string value_text(const Key &k)
     case Type::Boolean: return *k.boolean ? "true" : "false";
     case Type::Choice: return quoted(k.get_choice());
     case Type::Text: return quoted(*k.text);
-    case Type::Integer: return std::to_string(*k.integer_out);
+    case Type::Integer: return std::to_string(k.get_integer());
     case Type::Real:
-        if (k.n == 1) return number_text(*k.real);
+        if (k.n == 1 || k.each) return number_text(*k.real);
         std::string out = "[";
         for (int i = 0; i < k.n; ++i) out += (i ? ", " : "") + number_text(k.real[i]);
         return out + "]";

@@ -1,5 +1,6 @@
-// Configuration files in TOML where every key is declared once, with its type, default (the bound
-// field's value before loading), range, unit and meaning: the loader refuses unknown tables and keys,
+// Configuration files in TOML where every key is declared once, with its type, default (declared with the
+// key and set by apply_defaults, or, for keys declared without one, the bound field's value before
+// loading), range, unit and meaning: the loader refuses unknown tables and keys,
 // wrong types, values out of range and malformed TOML with FILE:LINE: table.key: what; the same table
 // prints the help and the resolved file. Used by the plant's scenes and the controller's config.
 #pragma once
@@ -21,13 +22,20 @@ struct Key {
     const char *unit, *help;
     double *real = nullptr;
     int n = 1;                                           // Real: array length (1: a scalar)
-    long *integer_out = nullptr;
+    bool each = false;                                   // Real: one TOML number, written to all n fields
+    std::function<void(long)> set_integer;               // Integer: the bound field, of any integral or enum type
+    std::function<long()> get_integer;
     bool *boolean = nullptr;
     std::string *text = nullptr;
     const char *choices = nullptr;                       // "a|b|c"
     std::function<bool(const std::string &)> set_choice; // false: not one of choices
     std::function<std::string()> get_choice;
     bool *given = nullptr;                               // set when the file holds the key
+    // the declared default (has_default): def_real (n values, or 1 for all n), def_integer, def_text, def_choice
+    bool has_default = false;
+    std::vector<double> def_real;
+    long def_integer = 0;
+    std::string def_text, def_choice;
 };
 
 template <class E>
@@ -44,6 +52,40 @@ Key choice(const char *table, const char *name, E *field, const char *choices, s
     k.get_choice = [field, names] { return std::string(names[static_cast<size_t>(*field)]); };
     return k;
 }
+
+// The same with its default declared here: def is the field's value for the name names[def].
+template <class E>
+Key choice(const char *table, const char *name, E *field, E def, const char *choices, std::vector<const char *> names,
+           const char *help)
+{
+    Key k = choice(table, name, field, choices, names, help);
+    k.has_default = true;
+    k.def_choice = names[static_cast<size_t>(def)];
+    return k;
+}
+
+// An integer key bound to a field of any integral or enum type T, with its default.
+template <class T>
+Key integer(const char *table, const char *name, T *field, long def, double lo, double hi, const char *help)
+{
+    Key k{table, name, Type::Integer, lo, hi, "", help};
+    k.set_integer = [field](long v) { *field = static_cast<T>(v); };
+    k.get_integer = [field] { return static_cast<long>(*field); };
+    k.has_default = true;
+    k.def_integer = def;
+    return k;
+}
+
+// A real key with its default: def holds n values (an array key), or one for all n.
+Key real(const char *table, const char *name, double *field, int n, std::vector<double> def, double lo, double hi,
+         const char *unit, const char *help);
+// One TOML number written to each of n fields (a per-axis parameter the file sets for all axes), with its default.
+Key real_each(const char *table, const char *name, double *field, int n, double def, double lo, double hi,
+              const char *unit, const char *help);
+// A text key with its default.
+Key text(const char *table, const char *name, std::string *field, const char *def, const char *help);
+// Every field to its declared default (keys without one are left as they are).
+void apply_defaults(std::vector<Key> &keys);
 
 Key real(const char *table, const char *name, double *field, int n, double lo, double hi, const char *unit,
          const char *help, bool *given = nullptr);

@@ -12,8 +12,8 @@
 #include "common/vi_faults.h"
 #include "robot/panda_limits.h"
 
-static const vi_supervisor_params P = {.stale_s = 0.015625, .deadline_s = 0.00048828125, .max_invalid_states = 20,
-                                       .max_deadline_misses = 20, .wrench_timeout_s = 0.0625, .lockstep = 0};
+static const vi_supervisor_params P = {.stale_ms = 15.625, .deadline_us = 500.0, .max_invalid_states = 20,
+                                       .max_deadline_misses = 20, .wrench_timeout_ms = 62.5, .lockstep = 0};
 
 static vi_sup_state_event good(double t_s) { return (vi_sup_state_event){t_s, 1, -1, VI_LIMIT_NONE, 0}; }
 static vi_sup_state_event corrupt(double t_s) { return (vi_sup_state_event){t_s, 0, -1, VI_LIMIT_NONE, 0}; }
@@ -26,10 +26,10 @@ static void test_params_are_checked(void **state)
     p.max_invalid_states = 0;
     assert_int_equal(vi_supervisor_check(&p), VI_E_ARG);
     p = P;
-    p.stale_s = 0.0;
+    p.stale_ms = 0.0;
     assert_int_equal(vi_supervisor_check(&p), VI_E_ARG);
     p = P;
-    p.wrench_timeout_s = 1.0 / 0.0;
+    p.wrench_timeout_ms = 1.0 / 0.0;
     assert_int_equal(vi_supervisor_check(&p), VI_E_ARG);
 }
 
@@ -59,7 +59,7 @@ static void test_state_invalid_on_the_20th_refused_state_in_a_row_not_the_19th(v
     assert_int_equal(s.faults, VI_FAULT_STATE_INVALID);
 }
 
-static void test_stale_at_exactly_stale_s(void **state)
+static void test_stale_at_exactly_stale_ms(void **state)
 {
     (void)state;
     vi_supervisor_state s;
@@ -90,7 +90,7 @@ static void test_a_late_state_is_stale_itself_and_lockstep_never_is(void **state
     e = good(0.5);
     vi_supervisor_on_state(&s, &lock, &e);
     vi_supervisor_tick(&s, &lock, 1000.0);
-    vi_supervisor_step_done(&s, &lock, 1.0);
+    vi_supervisor_step_done(&s, &lock, 1e6);
     assert_int_equal(s.faults, 0);
     assert_int_equal(s.overruns, 0);
 }
@@ -100,14 +100,14 @@ static void test_deadline_after_exactly_max_deadline_misses(void **state)
     (void)state;
     vi_supervisor_state s;
     vi_supervisor_init(&s);
-    vi_supervisor_step_done(&s, &P, P.deadline_s);  /* at the deadline is in time */
+    vi_supervisor_step_done(&s, &P, 500.0);  /* at the deadline is in time */
     assert_int_equal(s.overruns, 0);
-    for (int i = 0; i < 19; ++i) vi_supervisor_step_done(&s, &P, 0.001);
-    vi_supervisor_step_done(&s, &P, 0.0001);  /* in time: the run starts again */
-    for (int i = 0; i < 19; ++i) vi_supervisor_step_done(&s, &P, 0.001);
+    for (int i = 0; i < 19; ++i) vi_supervisor_step_done(&s, &P, 500.5);
+    vi_supervisor_step_done(&s, &P, 100.0);  /* in time: the run starts again */
+    for (int i = 0; i < 19; ++i) vi_supervisor_step_done(&s, &P, 1000.0);
     assert_int_equal(s.faults, 0);
     assert_int_equal(s.overruns, 38);
-    vi_supervisor_step_done(&s, &P, 0.001);
+    vi_supervisor_step_done(&s, &P, 1000.0);
     assert_int_equal(s.faults, VI_FAULT_DEADLINE);
     assert_int_equal(s.overruns, 39);
 }
@@ -169,11 +169,11 @@ static void test_wrench_dead_man_at_wrench_timeout(void **state)
     (void)state;
     vi_supervisor_state s;
     vi_supervisor_init(&s);
-    assert_false(vi_supervisor_wrench_fresh(&s, 0.0));
+    assert_false(vi_supervisor_wrench_fresh(&s, &P, 0.0));
     vi_supervisor_on_wrench(&s, &P, 1.0);
-    assert_true(vi_supervisor_wrench_fresh(&s, 1.0));
-    assert_true(vi_supervisor_wrench_fresh(&s, 1.0625));
-    assert_false(vi_supervisor_wrench_fresh(&s, 1.0625 + 0.0009765625));
+    assert_true(vi_supervisor_wrench_fresh(&s, &P, 1.0));
+    assert_true(vi_supervisor_wrench_fresh(&s, &P, 1.0625));  /* 62.5 ms later: still holds */
+    assert_false(vi_supervisor_wrench_fresh(&s, &P, 1.0625 + 0.0009765625));
 }
 
 int main(void)
@@ -181,7 +181,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_params_are_checked),
         cmocka_unit_test(test_state_invalid_on_the_20th_refused_state_in_a_row_not_the_19th),
-        cmocka_unit_test(test_stale_at_exactly_stale_s),
+        cmocka_unit_test(test_stale_at_exactly_stale_ms),
         cmocka_unit_test(test_a_late_state_is_stale_itself_and_lockstep_never_is),
         cmocka_unit_test(test_deadline_after_exactly_max_deadline_misses),
         cmocka_unit_test(test_plant_braked_on_the_first_braked_state),

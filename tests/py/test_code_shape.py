@@ -46,3 +46,16 @@ def test_controller_and_plant_use_the_typed_frames_not_signal_names():
         text = (ROOT / rel).read_text()
         assert "varimp_frames.h" in text, rel
         assert not re.search(r"vi_dbc_(find_name|signal_index)|vi_signal_series", text), rel
+
+
+def test_controller_parameters_are_declared_once():
+    """One name per parameter: the configuration struct holds no defaults of its own (they are declared with
+    the key, ctrl_config.cpp), and the modes take the step params straight from it instead of copying field by
+    field (the only assignments from cfg in ctrl_modes.cpp are whole params structs or derived values)."""
+    hpp = (ROOT / "firmware/app/ctrl_config.hpp").read_text()
+    struct = hpp[hpp.index("struct CtrlConfig {"):hpp.index("};", hpp.index("struct CtrlConfig {"))]
+    assert not re.search(r"=\s*[-0-9{\"]", struct), "a default in ctrl_config.hpp: declare it with its key"
+    modes = (ROOT / "firmware/app/ctrl_modes.cpp").read_text()
+    copies = re.findall(r"(\w+_p(?:\.\w+)+)\s*=\s*cfg\.(\w+)", modes)
+    assert not copies, copies
+    assert "door_p = cfg.door" in modes and "guided_p = cfg.guided" in modes and "task_p = cfg.task" in modes

@@ -47,7 +47,8 @@ def generate(dbc_path, database_name):
     db = cantools.database.load_file(str(dbc_path))
     out = [f"/* Generated from {pathlib.Path(dbc_path).name} by tools/varimp_tools/dbc_ctable.py. Do not edit. */",
            "#include <math.h>", "#include <stddef.h>",
-           f'#include "{database_name}.h"', '#include "protocol/dbc_table.h"', '#include "common/vi_error.h"', ""]
+           f'#include "{database_name}.h"', '#include "protocol/dbc_table.h"', '#include "protocol/varimp_frames.h"',
+           '#include "common/vi_error.h"', ""]
     entries = []
     if len(db.messages) > MAX_MESSAGES:
         raise ValueError(f"{dbc_path}: {len(db.messages)} messages, the firmware holds at most {MAX_MESSAGES}")
@@ -92,6 +93,9 @@ def generate(dbc_path, database_name):
     out.extend(entries)
     out.append("};")
     out.append(f"const size_t vi_dbc_message_count = {len(entries)}u;")
+    # the typed frames (dbc_frames.py) index this table: both are generated from the same DBC
+    out.append(f"_Static_assert(sizeof vi_dbc_messages / sizeof vi_dbc_messages[0] == VI_DBC_MESSAGE_COUNT, "
+               '"the typed frames and the signal table come from different DBCs");')
     return "\n".join(out) + "\n"
 
 
