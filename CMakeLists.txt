@@ -1,5 +1,8 @@
 cmake_minimum_required(VERSION 3.25)
-project(varimp VERSION 0.1.0 LANGUAGES C CXX)
+# the one version of varimp: tools/VERSION (the Python package reads it too); every program prints it (--version)
+file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/tools/VERSION" VARIMP_VERSION LIMIT_COUNT 1)
+project(varimp VERSION ${VARIMP_VERSION} LANGUAGES C CXX)
+add_compile_definitions(VARIMP_VERSION="${PROJECT_VERSION}")
 
 # The Makefile passes the project venv's python (tools/install-deps.sh makes it).
 set(VARIMP_PYTHON "${CMAKE_SOURCE_DIR}/.venv/bin/python" CACHE FILEPATH "python of the project venv")
@@ -173,7 +176,8 @@ target_compile_options(plant_probe PRIVATE ${VARIMP_STRICT})
 
 add_executable(varimp_plant sim_plant/bus/varimp_plant_main.cpp)
 target_link_libraries(varimp_plant PRIVATE varimp_sim)
-target_compile_definitions(varimp_plant PRIVATE VARIMP_DEFAULT_URDF="${CMAKE_SOURCE_DIR}/sim_plant/models/panda.urdf")
+# the data the programs find beside their bin/ (share/varimp/), in the build tree as after make install
+configure_file(sim_plant/models/panda.urdf ${CMAKE_BINARY_DIR}/share/varimp/models/panda.urdf COPYONLY)
 target_compile_options(varimp_plant PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${VARIMP_STRICT}> $<$<COMPILE_LANGUAGE:C>:${VARIMP_STRICT}>)
 
 # ---- tests ----
@@ -272,3 +276,26 @@ add_executable(bench_laws tests/bench/bench_laws.c)
 set_target_properties(bench_laws PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
 target_link_libraries(bench_laws PRIVATE varimp_control)
 target_compile_options(bench_laws PRIVATE ${VARIMP_STRICT})
+
+# ---- make install PREFIX=...: the programs and the data they find beside their bin/ ----
+include(GNUInstallDirs)
+install(TARGETS varimp_ctrl varimp_plant varimp_canprobe varimp_math RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES firmware/protocol/varimp.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/varimp)
+install(FILES sim_plant/models/panda.urdf DESTINATION ${CMAKE_INSTALL_DATADIR}/varimp/models)
+install(DIRECTORY firmware/app/configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/varimp/configs FILES_MATCHING PATTERN "*.toml")
+install(DIRECTORY sim_plant/scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/varimp/scenes FILES_MATCHING PATTERN "*.toml")
+install(DIRECTORY lcm_types/ DESTINATION ${CMAKE_INSTALL_DATADIR}/varimp/lcm_types FILES_MATCHING PATTERN "*.lcm")
+install(DIRECTORY ${GEN}/lcm/c/ ${GEN}/lcm/cpp/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/varimp/lcm)
+install(FILES docs/varimp-ctrl.service DESTINATION ${CMAKE_INSTALL_DATADIR}/varimp/systemd)
+
+# a Debian package of the same (make deb)
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME varimp)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_CONTACT "varimp developers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "variable-impedance controller and simulated plant for the Franka Emika Panda on CAN")
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_STRIP_FILES ON)
+set(CPACK_PACKAGING_INSTALL_PREFIX /opt/varimp)
+set(CPACK_OUTPUT_FILE_PREFIX ${CMAKE_BINARY_DIR}/packages)
+include(CPack)

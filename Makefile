@@ -11,6 +11,7 @@
 #   make bench    the benchmarks; JSON results under out/bench/
 #   make asan     the C tests under AddressSanitizer and UndefinedBehaviorSanitizer (build/asan/)
 #   make teach    demonstrations -> GMM -> the model file and figures (out/teach/)
+#   make install  PREFIX=/opt/varimp: the programs and their data (default PREFIX /usr/local); make deb: a .deb
 #   make clean    remove build/ (keeps .venv)
 
 SHELL := /bin/bash
@@ -20,10 +21,9 @@ JOBS ?= $(shell nproc)
 export ASAN_OPTIONS := detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1
 VENV_PY := $(CURDIR)/.venv/bin/python
-PYTHONPATH_TOOLS := $(CURDIR)/tools:$(CURDIR)/build/gen/lcm/python
-export PYTHONPATH := $(PYTHONPATH_TOOLS)
+# the tools and the generated LCM types are installed into the venv (tools/install-deps.sh): no PYTHONPATH
 
-.PHONY: all deps build test test-c test-py test-bus bench asan fuzz valgrind teach demo experiments stance-study results-readme clean
+.PHONY: all deps build install deb test test-c test-py test-bus bench asan fuzz valgrind teach demo experiments stance-study results-readme clean
 
 all: build
 
@@ -35,6 +35,16 @@ build/build.ninja build/Makefile: CMakeLists.txt | deps
 
 build: deps build/Makefile
 	@cmake --build build -j $(JOBS) > build/build.log 2>&1 || { cat build/build.log; echo "make: build failed (log: build/build.log)"; exit 1; }
+
+# the programs and their data (share/varimp: DBC, URDF, configs, scenes, LCM types, the systemd unit)
+PREFIX ?= /usr/local
+install: build
+	@cmake --install build --prefix $(PREFIX)
+
+# a Debian package installing to /opt/varimp (build/packages/)
+deb: build
+	@cd build && cpack > cpack.log 2>&1 || { cat cpack.log; exit 1; }
+	@ls build/packages/*.deb
 
 # the suites one after the other, each after the build, also under make -j (they share the machine's cores
 # and the bus tests time real-time reactions)

@@ -38,3 +38,15 @@ if [ "$want" != "$have" ] || [ ! -x "$venv/bin/python" ]; then
     "$venv/bin/python" -m pip install -q --disable-pip-version-check -r "$req" >>"$log" 2>&1 || fail "pip install failed"
     echo "$want" > "$venv/.requirements.sha256"
 fi
+
+# The tools themselves: the varimp-tools package, editable (the sources stay in tools/varimp_tools), with its
+# console scripts in .venv/bin; and the LCM types the build generates (build/gen/lcm/python/varimp) on the
+# venv's path through a .pth file, as an editable install puts its own sources there.
+pkg=$(cat "$top/tools/pyproject.toml" "$top/tools/VERSION" | sha256sum | cut -d' ' -f1)
+if [ "$pkg" != "$(cat "$venv/.package.sha256" 2>/dev/null || true)" ]; then
+    "$venv/bin/python" -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation -e "$top/tools" \
+        >>"$log" 2>&1 || fail "pip install -e tools failed"
+    echo "$pkg" > "$venv/.package.sha256"
+fi
+site=$("$venv/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
+echo "$top/build/gen/lcm/python" > "$site/varimp_lcm_types.pth"

@@ -27,7 +27,7 @@ static void usage(FILE *out)
 {
     fprintf(out,
             "usage: varimp_canprobe --can URI send [--count N] [--period-us US] [--seed S] [--messages A,B]\n"
-            "       varimp_canprobe --can URI recv [--count N] [--timeout-ms MS]\n"
+            "       varimp_canprobe --can URI recv [--count N] [--timeout-ms MS]      varimp_canprobe --version\n"
             "  --can URI        %s\n"
             "  send             send N rounds (default 1) of the chosen DBC messages (default all), one every\n"
             "                   --period-us microseconds (default 1000); values seeded by --seed (default 1)\n"
@@ -162,7 +162,8 @@ int main(int argc, char **argv)
         {"can", required_argument, NULL, 'c'},       {"count", required_argument, NULL, 'n'},
         {"period-us", required_argument, NULL, 'p'}, {"seed", required_argument, NULL, 's'},
         {"messages", required_argument, NULL, 'm'},  {"timeout-ms", required_argument, NULL, 't'},
-        {"help", no_argument, NULL, 'h'},            {NULL, 0, NULL, 0}};
+        {"help", no_argument, NULL, 'h'},            {"version", no_argument, NULL, 'V'},
+        {NULL, 0, NULL, 0}};
     const char *uri = NULL, *messages = NULL;
     long count = -1, period_us = 1000, seed = 1, timeout_ms = 5000;
     int c;
@@ -176,6 +177,7 @@ int main(int argc, char **argv)
         case 'm': messages = optarg; break;
         case 't': bad = vi_parse_long("varimp_canprobe", "--timeout-ms", optarg, 0, 86400000L, &timeout_ms); break;
         case 'h': usage(stdout); return 0;
+        case 'V': printf("varimp_canprobe %s\n", VARIMP_VERSION); return 0;
         default: usage(stderr); return 2;
         }
         if (bad) return 2;

@@ -55,7 +55,7 @@ void usage(FILE *out)
     std::fprintf(out,
                  "usage: varimp_ctrl --can URI [--config FILE.toml] [--lockstep] [--steps N] [--duration-s S]\n"
                  "                   [--idle-exit-s S] [--no-lcm] [--damping NMS_RAD] [--offset J:NM ...]\n"
-                 "       varimp_ctrl --config FILE --check      varimp_ctrl --config-help\n"
+                 "       varimp_ctrl --config FILE --check      varimp_ctrl --config-help      varimp_ctrl --version\n"
                  "  --can URI           CAN link: %s\n"
                  "  --config FILE       controller configuration (TOML; default: mode = hold, defaults below)\n"
                  "  --check             with --config: validate it, print it resolved, exit\n"
@@ -108,6 +108,7 @@ int parse_options(int argc, char **argv, Options &o)
     while ((c = vi_next_option(argc, argv, options, "varimp_ctrl", &o.bus)) != -1) {
         switch (c) {
         case '!': return 2;
+        case 'V': return 0;
         case 'f': o.config_path = optarg; break;
         case 'k': o.check_only = true; break;
         case 'H': std::fputs(varimp::ctrl_config_help().c_str(), stdout); return 0;

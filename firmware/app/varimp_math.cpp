@@ -29,6 +29,7 @@ void usage(FILE *out)
                  "       varimp_math gmr --model FILE  in: the model's input vector; out: CDS 3x3 row-major\n"
                  "       varimp_math gmr-raw --model FILE   in: as gmr; out: the 6 regressed Cholesky entries\n"
                  "                                     before the SPD floors, then the K weights h_k\n"
+                 "       varimp_math --version\n"
                  "Frames: the flange (or with --tcp the TCP) in the robot base frame O.\n"
                  "One case per stdin line; a bad line is reported on stderr with its number, exit status 1.\n");
 }
@@ -178,6 +179,10 @@ bool eval_row(const Options &o, const vi_lqr_table &table, const vi_gmr_model &m
 
 int main(int argc, char **argv)
 {
+    if (argc >= 2 && !std::strcmp(argv[1], "--version")) {
+        std::printf("varimp_math %s\n", VARIMP_VERSION);
+        return 0;
+    }
     if (argc >= 2 && (!std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))) {
         usage(stdout);
         return 0;

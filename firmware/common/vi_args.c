@@ -41,6 +41,7 @@ int vi_next_option(int argc, char **argv, const struct option *options, const ch
         case 'l': bus->lockstep = 1; break;
         case 'd': if (vi_parse_double(prog, "--duration-s", optarg, 1e-3, 1e6, &bus->duration_s)) return '!'; break;
         case 'R': if (vi_parse_long(prog, "--rt", optarg, 1, 99, &bus->rt_prio)) return '!'; break;
+        case 'V': printf("%s %s\n", prog, VARIMP_VERSION); return 'V';
         default: return key;
         }
     }

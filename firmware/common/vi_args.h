@@ -24,11 +24,12 @@ typedef struct vi_bus_options {
 #define VI_BUS_LONG_OPTIONS                                                                     \
     {"can", required_argument, 0, 'c'}, {"lockstep", no_argument, 0, 'l'},                      \
     {"duration-s", required_argument, 0, 'd'}, {"rt", required_argument, 0, 'R'},               \
-    {"check", no_argument, 0, 'k'}, { "help", no_argument, 0, 'h' }
+    {"check", no_argument, 0, 'k'}, {"help", no_argument, 0, 'h'}, { "version", no_argument, 0, 'V' }
 
 struct option;
 /* getopt_long over options: the bus options are parsed into *bus; returns the key of the next other option
- * (optarg set as getopt_long sets it), '!' after reporting a bad bus option value, -1 at the end. */
+ * (optarg set as getopt_long sets it), '!' after reporting a bad bus option value, 'V' after printing
+ * "PROG VERSION" (--version: the caller exits 0), -1 at the end. */
 int vi_next_option(int argc, char **argv, const struct option *options, const char *prog, vi_bus_options *bus);
 
 #ifdef __cplusplus

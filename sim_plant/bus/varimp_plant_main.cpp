@@ -11,6 +11,8 @@
 
 #include <string>
 
+#include <unistd.h>
+
 #include "arm_model.hpp"
 #include "plant_loop.hpp"
 
@@ -21,13 +23,26 @@
 namespace {
 
 volatile sig_atomic_t running = 1;
+
+// The Panda's URDF where the build and the install both put it: PREFIX/share/varimp/models/panda.urdf for
+// PREFIX/bin/varimp_plant (build/ mirrors that layout), found from this program's own path, so an installed
+// or moved tree works without a path compiled in.
+std::string default_urdf()
+{
+    char exe[4096];
+    const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (n <= 0) return "share/varimp/models/panda.urdf";
+    std::string dir(exe, static_cast<size_t>(n));
+    dir = dir.substr(0, dir.rfind('/'));            // PREFIX/bin
+    return dir.substr(0, dir.rfind('/')) + "/share/varimp/models/panda.urdf";
+}
 void on_signal(int) { running = 0; }
 
 void usage(FILE *out)
 {
     std::fprintf(out,
                  "usage: varimp_plant --can URI [--scene FILE] [--lockstep] [--duration-s S] [--watchdog-ms MS] [--lcm URL] [--urdf FILE]\n"
-                 "       varimp_plant --scene FILE --check    varimp_plant --scene-help\n"
+                 "       varimp_plant --scene FILE --check    varimp_plant --scene-help    varimp_plant --version\n"
                  "       varimp_plant --urdf FILE            (check a URDF and exit)\n"
                  "  --can URI         CAN link: %s\n"
                  "  --lockstep        wait for the command of each state before stepping (default: real time, 1 kHz)\n"
@@ -39,12 +54,13 @@ void usage(FILE *out)
                  "  --check           with --scene: validate it, print the resolved scene as TOML and exit\n"
                  "  --scene-help      print every scene key with its default, range and unit, and exit\n"
                  "  --rt PRIO         real-time: mlockall and SCHED_FIFO at PRIO (1..99; needs root or CAP_SYS_NICE)\n"
-                 "  --urdf FILE       the robot (default %s); alone: load it as the plant would\n"
+                 "  --urdf FILE       the robot (default: share/varimp/models/panda.urdf beside this program's bin/,\n"
+                 "                    here %s); alone: load it as the plant would\n"
                  "                    (urdfdom; serial chain, limits, inertias, TCP link 'panda_tcp'), print it, exit\n"
                  "The arm starts at rest at the scene's arm.q0_rad (default (0, -0.3, 0, -2.2, 0, 1.9, 0.785) rad), gravity compensated.\n"
                  "Braked by the watchdog or an EmergencyStop, it recovers on an EmergencyStop frame with Active = 0.\n"
                  "Prints a JSON summary at the end.\n",
-                 vi_can_uri_help(), VARIMP_DEFAULT_URDF);
+                 vi_can_uri_help(), default_urdf().c_str());
 }
 
 int check_urdf(const char *path, const char *tcp_link)
@@ -80,6 +96,7 @@ int parse_options(int argc, char **argv, Options &o, varimp::PlantConfig &cfg)
     while ((c = vi_next_option(argc, argv, options, "varimp_plant", &o.bus)) != -1) {
         switch (c) {
         case '!': return 2;
+        case 'V': return 0;
         case 'u': o.urdf_path = optarg; break;
         case 'm': cfg.lcm_url = optarg; break;
         case 's': o.scene_path = optarg; break;
@@ -132,7 +149,8 @@ int main(int argc, char **argv)
     if (!o.bus.uri) return check_urdf(o.urdf_path, "panda_tcp");
     static varimp::ArmModel arm;
     std::string error;
-    if (!varimp::load_arm(o.urdf_path ? o.urdf_path : VARIMP_DEFAULT_URDF, "panda_tcp", arm, error)) {
+    const std::string urdf = o.urdf_path ? o.urdf_path : default_urdf();
+    if (!varimp::load_arm(urdf.c_str(), "panda_tcp", arm, error)) {
         std::fprintf(stderr, "varimp_plant: %s\n", error.c_str());
         return 1;
     }

@@ -7,15 +7,11 @@ import json
 import os
 import pathlib
 import subprocess
-import sys
 
 import can
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tools"))
-sys.path.insert(0, str(ROOT / "tests"))
-sys.path.insert(0, str(ROOT / "build" / "gen" / "lcm" / "python"))
+ROOT = pathlib.Path(__file__).resolve().parents[2]  # varimp_tools and the LCM types come from the venv (make)
 # make asan points these at the sanitized build
 BIN = pathlib.Path(os.environ.get("VARIMP_BIN_DIR", ROOT / "build" / "bin"))
 TESTBIN = pathlib.Path(os.environ.get("VARIMP_TESTBIN_DIR", ROOT / "build" / "tests"))

@@ -143,7 +143,7 @@ def test_lcm_human_force_pushes_and_reaches_the_controller_as_ftwrench():
                 state["last"] = now
             while (f := bus.recv(timeout=0)) is not None:
                 if f.arbitration_id == DB.get_message_by_name("FtWrench").frame_id:
-                    frames.append(DB.decode_message(f.arbitration_id, bytes(f.data)))
+                    frames.append(DB.decode_message(f.arbitration_id, bytes(f.data), decode_choices=False))
 
         summary = {}
         got = run_plant_collect(["--scene", str(SCENES / "push_lcm.toml"), "--duration-s", "2.5", "--watchdog-ms", "50"],

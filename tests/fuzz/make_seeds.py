@@ -8,7 +8,6 @@
 import pathlib
 import shutil
 import struct
-import sys
 
 import can
 import cantools
@@ -17,8 +16,7 @@ from can.interfaces.udp_multicast.utils import pack_message
 from sklearn.mixture import GaussianMixture
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tools"))
-from varimp_tools import gmr_model, protocol  # noqa: E402
+from varimp_tools import gmr_model, protocol  # noqa: E402  (installed in the venv by make)
 
 OUT = ROOT / "tests" / "fuzz" / "corpus"
 

@@ -22,7 +22,7 @@ import sys
 
 import cantools
 
-from varimp_tools import atomic
+from varimp_tools import add_version, atomic
 
 FD_ARBITRATION_BITS = 17
 FD_TAIL_BITS = 13
@@ -100,6 +100,7 @@ def print_table(r, out=sys.stdout):
 def main(argv=None):
     ap = argparse.ArgumentParser(description="Bus load of the DBC's periodic traffic, worst-case bit stuffing.",
                                  epilog=__doc__.split("\n\n", 1)[1], formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_version(ap)
     ap.add_argument("dbc", nargs="?", default="firmware/protocol/varimp.dbc", help="DBC file (default: %(default)s)")
     ap.add_argument("--nominal-bitrate", type=float, default=1e6, help="arbitration/classic bit rate [bit/s]")
     ap.add_argument("--data-bitrate", type=float, default=5e6, help="CAN FD data-phase bit rate [bit/s]")

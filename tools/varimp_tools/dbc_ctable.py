@@ -12,7 +12,7 @@ import sys
 import cantools
 from cantools.database.can.c_source import camel_to_snake_case
 
-from varimp_tools import atomic
+from varimp_tools import add_version, atomic
 
 
 MAX_MESSAGES = 16  # VI_FRAME_MAX_MESSAGES in firmware/protocol/frame_codec.h
@@ -101,6 +101,7 @@ def generate(dbc_path, database_name):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_version(ap)
     ap.add_argument("dbc", help="the DBC file (firmware/protocol/varimp.dbc)")
     ap.add_argument("output", help="the C file to write")
     ap.add_argument("--database-name", default="varimp_dbc",

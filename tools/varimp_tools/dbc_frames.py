@@ -14,7 +14,7 @@ import sys
 import cantools
 from cantools.database.can.c_source import camel_to_snake_case
 
-from varimp_tools import atomic
+from varimp_tools import add_version, atomic
 from varimp_tools.dbc_ctable import raw_max, raw_min
 
 GUARD_SIGNALS = ("Crc", "Counter")
@@ -118,6 +118,7 @@ def generate(dbc_path):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_version(ap)
     ap.add_argument("dbc", help="the DBC file (firmware/protocol/varimp.dbc)")
     ap.add_argument("header", help="the C header to write (protocol/varimp_frames.h)")
     ap.add_argument("source", help="the C file to write")

@@ -26,8 +26,9 @@ import tomllib
 import numpy as np
 import tomli_w
 
-from varimp_tools import claims, demonstrations, protocol, run_validity
+from varimp_tools import add_version, claims, demonstrations, protocol, run_validity
 from varimp_tools.logged_run import RunFailed, run_logged
+from varimp_tools.progress import Progress
 from varimp_tools.run_log import LogError, read_run
 
 TANK_DEPLETED = protocol.values(run_validity.DB, "CtrlStatus", "Status")["TANK_DEPLETED"]
@@ -166,6 +167,7 @@ def prepare(a):
 
 def cmd_run(a):
     plan = prepare(a)
+    bar = Progress(len(plan["runs"]), "run", "door runs")
     for name, run in plan["runs"].items():
         t0 = time.monotonic()
         try:
@@ -177,6 +179,8 @@ def cmd_run(a):
         print(f"door_experiment: {name} (case {run['case']}): {run['wall_s']:.1f} s, "
               + ("valid" if run["valid"] else f"INVALID: {run['invalid_reason']}")
               + f", logs {run['log']['telemetry']}, {run['log']['ground_truth']}", flush=True)
+        bar.step()
+    bar.close()
     pathlib.Path(a.out, "plan.json").write_text(json.dumps(plan, indent=2))
     return invalid_exit(plan, a.allow_invalid)
 
@@ -524,6 +528,7 @@ def cmd_report(a):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_version(ap)
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="run the four door runs (inside an isolated network) and log them")
     r.add_argument("--scene", default=str(ROOT / "sim_plant" / "scenes" / "door.toml"), help="door scene (default: %(default)s)")

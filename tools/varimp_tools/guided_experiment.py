@@ -27,7 +27,8 @@ from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 import numpy as np
 import tomli_w
 
-from varimp_tools import claims, guided_metrics, run_validity
+from varimp_tools import add_version, claims, guided_metrics, run_validity
+from varimp_tools.progress import Progress
 from varimp_tools.logged_run import RunFailed, run_logged
 from varimp_tools.run_log import LogError, read_run
 
@@ -115,7 +116,7 @@ def cmd_run(a):
                                  "scene": str(path), "config": str(config_dir / f"paper2_{law}.toml"),
                                  "log": {k: str(out / "runs" / f"{name}.{k}.lcmlog") for k in ("telemetry", "ground_truth")}})
     t0 = time.monotonic()
-    done = [0]
+    bar = Progress(len(jobs), "run", a.experiment)
     ports = queue.Queue()  # one bus per worker: two runs never share a multicast port
     for w in range(a.workers):
         ports.put(43113 + w)
@@ -126,14 +127,11 @@ def cmd_run(a):
             run_one(job, port)
         finally:
             ports.put(port)
-        done[0] += 1
-        n = len(jobs)
-        bar = "#" * (30 * done[0] // n)
-        print(f"\r[{bar:30s}] {done[0]}/{n} runs, {time.monotonic() - t0:.0f} s", end="", flush=True)
+        bar.step()
 
-    with ThreadPoolExecutor(max_workers=a.workers) as pool:
+    with ThreadPoolExecutor(max_workers=a.workers) as pool, bar:
         list(pool.map(work, jobs))
-    print()
+    print(f"guided_experiment: {len(jobs)} runs in {time.monotonic() - t0:.0f} s", flush=True)
     for job in jobs:
         try:
             tm, gt, at, _ = load(job) if "run_error" not in job else (None, None, None, None)
@@ -531,6 +529,7 @@ def figures(out, plan, rows, series, laws):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_version(ap)
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="run an experiment (inside a network namespace) and log every run")
     r.add_argument("--experiment", required=True, help=", ".join(EXPERIMENTS))

@@ -51,3 +51,17 @@ def values(db, message, signal):
 def bit_names(table, bits):
     """Names of the single-bit entries of a value table set in bits (multi-bit entries are left out)."""
     return [name for name, v in table.items() if v and not v & (v - 1) and int(bits) & v]
+
+
+def parse_can_uri(uri):
+    """The C programs' --can URI for python-can: socketcan:IFACE -> ("socketcan", IFACE, None),
+    udpmc:GROUP:PORT -> ("udp_multicast", GROUP, PORT). ValueError naming the URI otherwise."""
+    kind, _, rest = uri.partition(":")
+    if kind == "socketcan" and rest and ":" not in rest:
+        return "socketcan", rest, None
+    if kind == "udpmc":
+        group, _, port = rest.rpartition(":")
+        if group and port.isdigit() and 0 < int(port) < 65536:
+            return "udp_multicast", group, int(port)
+    raise ValueError(f"--can {uri!r}: expected socketcan:IFACE (e.g. socketcan:vcan0) or udpmc:GROUP:PORT "
+                     "(e.g. udpmc:239.74.163.2:43113)")

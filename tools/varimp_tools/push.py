@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from varimp_tools import protocol, textfile
+from varimp_tools import add_version, protocol, textfile
 
 
 MAX_FORCE_N = 500.0      # per axis, for every command (the plant's own bound is lower: scene human.max_force_N)
@@ -33,14 +33,28 @@ def fail(msg, status=2):
     sys.exit(status)
 
 
-def open_bus(a):
+def bus_args(a, ap):
+    """(interface, channel, port) from --can URI, or from the older --interface/--channel/--port."""
+    old = (a.interface, a.channel, a.port) != (None, None, None)
+    if a.can and old:
+        ap.error("--can replaces --interface/--channel/--port: give one form")
+    if not old:
+        try:
+            return protocol.parse_can_uri(a.can or "socketcan:vcan0")
+        except ValueError as e:
+            ap.error(str(e))
+    interface = a.interface or "socketcan"
+    return interface, a.channel or "vcan0", (a.port or 43113) if interface == "udp_multicast" else None
+
+
+def open_bus(interface, channel, port):
     import can
     try:
-        if a.interface == "socketcan":
-            return can.Bus(interface="socketcan", channel=a.channel, fd=True)
-        return can.Bus(interface="udp_multicast", channel=a.channel, port=a.port, fd=True)
+        if interface == "socketcan":
+            return can.Bus(interface="socketcan", channel=channel, fd=True)
+        return can.Bus(interface="udp_multicast", channel=channel, port=port, fd=True)
     except (OSError, can.CanError) as e:
-        fail(f"cannot open {a.interface} channel {a.channel}: {e}", 1)
+        fail(f"cannot open {interface} channel {channel}: {e}", 1)
 
 
 class Sender:
@@ -103,8 +117,7 @@ def read_profile(path):
 def operator(a, sender):
     """Paper 2's eq. 2 without feedforward: f_h = K_h (x_h - x) - K_hv (x' - x_h'), x from telemetry."""
     import lcm
-    sys.path.insert(0, str(protocol.DBC_PATH.parents[2] / "build" / "gen" / "lcm" / "python"))
-    from varimp import telemetry_t
+    from varimp import telemetry_t  # the generated LCM types, installed with the tools (make)
     state = {"p": None}
     lc = lcm.LCM()
     lc.subscribe("VARIMP_TELEMETRY", lambda ch, data: state.__setitem__("p", np.array(telemetry_t.decode(data).O_p_EE_m)))
@@ -130,9 +143,12 @@ def operator(a, sender):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--interface", choices=("socketcan", "udp_multicast"), default="socketcan", help="python-can interface")
-    ap.add_argument("--channel", default="vcan0", help="socketcan: the interface; udp_multicast: the group (default: %(default)s)")
-    ap.add_argument("--port", type=int, default=43113, help="udp_multicast port (default: %(default)s)")
+    add_version(ap)
+    ap.add_argument("--can", metavar="URI", help="the bus, as the C programs take it: socketcan:IFACE or udpmc:GROUP:PORT "
+                    "(default: socketcan:vcan0)")
+    ap.add_argument("--interface", choices=("socketcan", "udp_multicast"), help="older form of --can: python-can interface")
+    ap.add_argument("--channel", help="older form of --can: socketcan interface or udp_multicast group (default vcan0)")
+    ap.add_argument("--port", type=int, help="older form of --can: udp_multicast port (default 43113)")
     ap.add_argument("--rate-hz", type=float, default=100.0, help="frames per second (default: %(default)s)")
     sub = ap.add_subparsers(dest="cmd", required=True)
     c = sub.add_parser("constant", help="a constant force")
@@ -150,13 +166,13 @@ def main(argv=None):
     o.add_argument("--max-force", type=float, default=40.0, help="per axis [N] (default: %(default)s)")
     a = ap.parse_args(argv)
     if not 1.0 <= a.rate_hz <= 1000.0:
-        fail(f"--rate-hz must be in [1, 1000], got {a.rate_hz}")
+        ap.error(f"--rate-hz must be in [1, 1000], got {a.rate_hz}")
     profile = read_profile(a.file) if a.cmd == "csv" else None
     if a.cmd == "constant" and (not 0 < a.duration_s <= MAX_DURATION_S or not all(abs(f) <= MAX_FORCE_N for f in a.force)):
-        fail(f"--duration-s in (0, {MAX_DURATION_S:g}] and |force| <= {MAX_FORCE_N:g} N per axis")
+        ap.error(f"--duration-s in (0, {MAX_DURATION_S:g}] and |force| <= {MAX_FORCE_N:g} N per axis")
     if a.cmd == "operator" and not (0 < a.size_m <= 0.5 and 0.5 <= a.period_s <= 600 and 0 < a.duration_s <= 3600 and a.max_force > 0):
-        fail("operator: --size-m in (0, 0.5], --period-s in [0.5, 600], --duration-s in (0, 3600], --max-force > 0")
-    bus = open_bus(a)  # only after every argument is checked
+        ap.error("operator: --size-m in (0, 0.5], --period-s in [0.5, 600], --duration-s in (0, 3600], --max-force > 0")
+    bus = open_bus(*bus_args(a, ap))  # only after every argument is checked
     sender = Sender(bus)
     try:
         if a.cmd == "constant":

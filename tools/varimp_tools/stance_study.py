@@ -21,8 +21,9 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from varimp_tools import claims, demonstrations
+from varimp_tools import add_version, claims, demonstrations
 from varimp_tools.door_experiment import door_claims
+from varimp_tools.progress import Progress
 
 GRID = {"height_m": (1.60, 1.75, 1.90), "front_m": (0.30, 0.45), "lateral_m": (0.0, 0.15, 0.30), "swivel_deg": (15.0, 45.0)}
 CASE_CLAIMS = 5  # the first five door claims compare the cases (free error and force, constrained error, peak, end)
@@ -136,6 +137,7 @@ def report(rows, out, default, wall_s):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_version(ap)
     ap.add_argument("--out", default="out/stance", help="output folder (default: %(default)s)")
     ap.add_argument("--scene", default=str(pathlib.Path(__file__).resolve().parents[2] / "sim_plant" / "scenes" / "door.toml"),
                     help="door scene (default: %(default)s)")
@@ -167,7 +169,7 @@ def main(argv=None):
     for w in range(a.workers):
         ports.put(43213 + w)
     t0 = time.monotonic()
-    done = [0]
+    bar = Progress(len(stances), "stance", "stance study")
 
     def work(s):
         port = ports.get()
@@ -175,11 +177,11 @@ def main(argv=None):
             return run_stance(s, out, port, a.scene)
         finally:
             ports.put(port)
-            done[0] += 1
-            print(f"stance_study: {done[0]}/{len(stances)} stances, {time.monotonic() - t0:.0f} s", file=sys.stderr, flush=True)
+            bar.step()
 
-    with ThreadPoolExecutor(max_workers=a.workers) as pool:
+    with ThreadPoolExecutor(max_workers=a.workers) as pool, bar:
         rows = list(pool.map(work, stances))
+    print(f"stance_study: {len(stances)} stances in {time.monotonic() - t0:.0f} s", file=sys.stderr, flush=True)
     (out / "stance.json").write_text(json.dumps(rows, indent=2))
     (out / "study.json").write_text(json.dumps({"wall_s": time.monotonic() - t0, "workers": a.workers}))
     figure(rows, out)

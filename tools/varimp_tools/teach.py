@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from . import arm_stiffness, atomic, demonstrations, gmr_model, plots, training
+from . import add_version, arm_stiffness, atomic, demonstrations, gmr_model, plots, training
 
 
 def atomic_figure(path, draw, *args):
@@ -87,6 +87,7 @@ def run(args):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0], epilog=__doc__.split("\n\n", 1)[1],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_version(ap)
     ap.add_argument("--out", default="out/teach", help="output folder (default: %(default)s)")
     ap.add_argument("--demos", help="folder of demonstration CSV files (default: synthesise)")
     ap.add_argument("--n-demos", type=int, default=5, help="synthesised demonstrations (default: %(default)s)")

@@ -6,7 +6,6 @@ K is chosen from the curve of converged average log-likelihood against K (the pa
 gradient of converged average log-likelihood ... with respect to accumulative values of K"): the smallest
 K after which one more component adds less than `knee` (default 10 %) of what the second one added.
 """
-import sys
 import time
 
 import numpy as np
@@ -49,26 +48,16 @@ def fit(X, k, seed=0, reg_covar=1e-6, tol=1e-4, max_iter=500):
     return gmm
 
 
-def progress(i, n, label, out=sys.stderr):
-    width = 30
-    filled = int(width * i / n)
-    out.write(f"\r{label} [{'#' * filled}{'.' * (width - filled)}] {i}/{n}")
-    if i == n:
-        out.write("\n")
-    out.flush()
-
-
 def sweep(X, k_max=10, seed=0, show_progress=True):
     """[(K, converged average log-likelihood, iterations, seconds)] for K = 1..k_max."""
+    from varimp_tools.progress import Progress
     curve = []
-    for k in range(1, k_max + 1):
-        if show_progress:
-            progress(k - 1, k_max, "GMM sweep over K")
-        t0 = time.perf_counter()
-        g = fit(X, k, seed)
-        curve.append((k, float(g.score(X)), int(g.n_iter_), time.perf_counter() - t0))
-    if show_progress:
-        progress(k_max, k_max, "GMM sweep over K")
+    with Progress(k_max if show_progress else 0, "K", "GMM sweep over K") as bar:
+        for k in range(1, k_max + 1):
+            t0 = time.perf_counter()
+            g = fit(X, k, seed)
+            curve.append((k, float(g.score(X)), int(g.n_iter_), time.perf_counter() - t0))
+            bar.step()
     return curve
 
 
