@@ -3,6 +3,7 @@ cmake_minimum_required(VERSION 3.25)
 file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/tools/VERSION" VARIMP_VERSION LIMIT_COUNT 1)
 project(varimp VERSION ${VARIMP_VERSION} LANGUAGES C CXX)
 add_compile_definitions(VARIMP_VERSION="${PROJECT_VERSION}")
+include(GNUInstallDirs)
 
 # The Makefile passes the project venv's python (tools/install-deps.sh makes it).
 set(VARIMP_PYTHON "${CMAKE_SOURCE_DIR}/.venv/bin/python" CACHE FILEPATH "python of the project venv")
@@ -78,6 +79,25 @@ add_library(varimp_lcmtypes STATIC ${LCM_C_SOURCES})
 target_include_directories(varimp_lcmtypes SYSTEM PUBLIC ${GEN}/lcm/c ${GEN}/lcm/cpp)
 target_link_libraries(varimp_lcmtypes PUBLIC lcm_static)
 target_compile_options(varimp_lcmtypes PRIVATE ${VARIMP_GENERATED_WARNINGS})
+
+# Java types in a jar for LCM's Java tools (lcm-spy, lcm-logplayer-gui): `java -cp lcm.jar:varimp_lcm.jar
+# lcm.spy.Spy` decodes telemetry, ground truth and human force by name (the wheel ships lcm.jar)
+find_package(Java 11 COMPONENTS Development)
+if(Java_FOUND)
+  set(LCM_JAR "${VARIMP_SITE}/share/java/lcm.jar")
+  set(LCM_JAVA_JAR "${CMAKE_BINARY_DIR}/share/varimp/java/varimp_lcm.jar")
+  add_custom_command(
+    OUTPUT ${LCM_JAVA_JAR}
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${GEN}/lcm/java ${GEN}/lcm/java_classes
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN}/lcm/java ${GEN}/lcm/java_classes ${CMAKE_BINARY_DIR}/share/varimp/java
+    COMMAND "${LCM_GEN}" -j --jpath ${GEN}/lcm/java ${LCM_TYPES}
+    COMMAND ${Java_JAVAC_EXECUTABLE} -nowarn -cp ${LCM_JAR} -d ${GEN}/lcm/java_classes ${GEN}/lcm/java/varimp/*.java
+    COMMAND ${Java_JAR_EXECUTABLE} cf ${LCM_JAVA_JAR} -C ${GEN}/lcm/java_classes .
+    DEPENDS ${LCM_TYPES}
+    COMMENT "lcm-gen + javac: the LCM types for lcm-spy (varimp_lcm.jar)")
+  add_custom_target(varimp_lcm_java ALL DEPENDS ${LCM_JAVA_JAR})
+  install(FILES ${LCM_JAVA_JAR} ${LCM_JAR} DESTINATION ${CMAKE_INSTALL_DATADIR}/varimp/java)
+endif()
 
 # ---- CAN protocol: C codec generated from the DBC by cantools, plus its signal table ----
 set(DBC "${CMAKE_SOURCE_DIR}/firmware/protocol/varimp.dbc")
@@ -203,6 +223,7 @@ varimp_c_test(test_frame_guard varimp_protocol)
 varimp_c_test(test_udpmc_codec varimp_io)
 varimp_c_test(test_dbc_codec varimp_protocol)
 varimp_c_test(test_typed_frames varimp_protocol)
+varimp_c_test(test_json_text varimp_common)
 add_dependencies(test_dbc_codec dbc_vectors)
 set_tests_properties(test_dbc_codec PROPERTIES ENVIRONMENT "VARIMP_DBC_VECTORS=${DBC_VECTORS}")
 varimp_c_test(test_lcm_memq varimp_lcmtypes)
@@ -278,7 +299,6 @@ target_link_libraries(bench_laws PRIVATE varimp_control)
 target_compile_options(bench_laws PRIVATE ${VARIMP_STRICT})
 
 # ---- make install PREFIX=...: the programs and the data they find beside their bin/ ----
-include(GNUInstallDirs)
 install(TARGETS varimp_ctrl varimp_plant varimp_canprobe varimp_math RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES firmware/protocol/varimp.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/varimp)
 install(FILES sim_plant/models/panda.urdf DESTINATION ${CMAKE_INSTALL_DATADIR}/varimp/models)

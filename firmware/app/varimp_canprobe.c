@@ -120,7 +120,8 @@ static int do_recv(vi_can_link *link, long count, long timeout_ms)
     vi_frame_rx_init(&rx, 16, 8);
     struct timespec start, now;
     clock_gettime(CLOCK_MONOTONIC, &start);
-    printf("{\"ready\": \"%s\"}\n", link->uri); /* the link is open: peers may send now */
+    char uri[512];
+    printf("{\"ready\": \"%s\"}\n", vi_json_escape(uri, sizeof uri, link->uri)); /* the link is open: peers may send now */
     fflush(stdout);
     int status = 0;
     while (running && (count <= 0 || (long)rx.stats.accepted < count)) {

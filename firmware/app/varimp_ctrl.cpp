@@ -328,16 +328,20 @@ struct Loop {
         return n < 0 || lcm_publish(lcm, "VARIMP_TELEMETRY", tm_buf, static_cast<unsigned>(n)) != 0 ? -1 : 0;
     }
 
+    // one JSON object on stdout (mode names are fixed identifiers; a non-finite number is null)
     void summary() const
     {
-        std::printf("{\"mode\": \"%s\", \"answered\": %ld, \"rejected\": %llu, \"overruns\": %llu, \"worst_step_us\": %.1f, "
-                    "\"state_period_mean_us\": %.2f, \"state_period_std_us\": %.2f, \"state_period_max_us\": %.1f, "
-                    "\"states_late_1p5ms\": %ld, \"wall_s\": %.3f, \"door_phase\": %d, \"tank_J\": %.4f, \"faults\": %u, "
+        char w[32], pm[32], ps[32], px[32], wall[32], tank[32];
+        std::printf("{\"mode\": \"%s\", \"answered\": %ld, \"rejected\": %llu, \"overruns\": %llu, \"worst_step_us\": %s, "
+                    "\"state_period_mean_us\": %s, \"state_period_std_us\": %s, \"state_period_max_us\": %s, "
+                    "\"states_late_1p5ms\": %ld, \"wall_s\": %s, \"door_phase\": %d, \"tank_J\": %s, \"faults\": %u, "
                     "\"implausible_states\": %llu, \"bad_joint\": %d, \"bad_limit\": %d}\n",
                     varimp::ctrl_mode_name(ctl.cfg.mode), answered, static_cast<unsigned long long>(rejected()),
-                    static_cast<unsigned long long>(sup.overruns), worst_us, 1e6 * periods.mean(), 1e6 * periods.std_dev(),
-                    1e6 * periods.max, periods.late, vi_monotonic_s() - t0, static_cast<int>(ctl.task_s.phase), ctl.door_s.tank.T_J,
-                    sup.faults, static_cast<unsigned long long>(sup.implausible), sup.bad_joint, static_cast<int>(sup.bad_limit));
+                    static_cast<unsigned long long>(sup.overruns), vi_json_number(w, worst_us, 1),
+                    vi_json_number(pm, 1e6 * periods.mean(), 2), vi_json_number(ps, 1e6 * periods.std_dev(), 2),
+                    vi_json_number(px, 1e6 * periods.max, 1), periods.late, vi_json_number(wall, vi_monotonic_s() - t0, 3),
+                    static_cast<int>(ctl.task_s.phase), vi_json_number(tank, ctl.door_s.tank.T_J, 4), sup.faults,
+                    static_cast<unsigned long long>(sup.implausible), sup.bad_joint, static_cast<int>(sup.bad_limit));
     }
 };
 

@@ -32,6 +32,26 @@ int vi_parse_double(const char *prog, const char *opt, const char *text, double 
     return 0;
 }
 
+char *vi_json_escape(char *dst, size_t n, const char *s)
+{
+    size_t k = 0;
+    for (; *s && k + 7 < n; ++s) {
+        const unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\') { dst[k++] = '\\'; dst[k++] = (char)c; }
+        else if (c < 0x20) k += (size_t)snprintf(dst + k, n - k, "\\u%04x", c);
+        else dst[k++] = (char)c;
+    }
+    if (n) dst[k < n ? k : n - 1] = '\0';
+    return dst;
+}
+
+char *vi_json_number(char *buf, double x, int decimals)
+{
+    if (isfinite(x)) snprintf(buf, 32, "%.*f", decimals, x);
+    else snprintf(buf, 32, "null");
+    return buf;
+}
+
 int vi_next_option(int argc, char **argv, const struct option *options, const char *prog, vi_bus_options *bus)
 {
     for (;;) {

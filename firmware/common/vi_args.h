@@ -3,6 +3,8 @@
 #ifndef VI_ARGS_H
 #define VI_ARGS_H
 
+#include <stddef.h>
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -25,6 +27,14 @@ typedef struct vi_bus_options {
     {"can", required_argument, 0, 'c'}, {"lockstep", no_argument, 0, 'l'},                      \
     {"duration-s", required_argument, 0, 'd'}, {"rt", required_argument, 0, 'R'},               \
     {"check", no_argument, 0, 'k'}, {"help", no_argument, 0, 'h'}, { "version", no_argument, 0, 'V' }
+
+/* x as a JSON number with `decimals` decimals into buf (>= 32 bytes), or null when it is NaN or Inf (JSON has
+ * neither): for the programs' JSON summaries. Returns buf. */
+char *vi_json_number(char *buf, double x, int decimals);
+
+/* s as the inside of a JSON string (quotes, backslashes and control characters escaped) into dst[n],
+ * truncated to fit. Returns dst. */
+char *vi_json_escape(char *dst, size_t n, const char *s);
 
 struct option;
 /* getopt_long over options: the bus options are parsed into *bus; returns the key of the next other option

@@ -1,8 +1,9 @@
-/* The Panda's joint position and velocity limits (libfranka / FCI, ../shared/reference/panda.md) and the
- * plausibility check of a received joint state: a CRC-valid state the arm cannot be in is a corrupted sensor
- * or plant, refused like a bad frame. The CAN encoding cannot carry NaN or Inf; a plant clips a value beyond a
- * signal's range to the range's end, and a non-finite one to its lower end (+-8.39 rad, +-83.9 rad/s), which
- * lie outside these limits, so the check catches those too. Pure function, no allocation. */
+/* The Panda's joint position and velocity limits (Franka Emika's FCI documentation, robot and interface
+ * specifications) and the plausibility check of a received joint state: a CRC-valid state the arm cannot be
+ * in is a corrupted sensor or plant (the controller's supervisor latches STATE_IMPLAUSIBLE at once). The
+ * CAN encoding cannot carry NaN or Inf; a plant clips a value beyond a signal's range to the range's end,
+ * and a non-finite one to its lower end (+-8.39 rad, +-83.9 rad/s), which lie outside these limits, so the
+ * check catches those too. Pure function, no allocation. */
 #ifndef VI_PANDA_LIMITS_H
 #define VI_PANDA_LIMITS_H
 

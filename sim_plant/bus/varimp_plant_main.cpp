@@ -129,9 +129,10 @@ int configure(const Options &o, varimp::PlantConfig &cfg)
 
 void summary(const varimp::PlantReport &r)
 {
+    char wall[32];
     std::printf("{\"steps\": %ld, \"commands\": %ld, \"last_command_step\": %ld, \"brake_step\": %ld, \"resets\": %ld, "
-                "\"faults\": %u, \"wall_s\": %.3f, \"human_msgs\": %ld, \"rx_rejected\": %llu, \"refused_commands\": %ld, \"human_rejected\": %ld}\n",
-                r.steps, r.commands, r.last_command_step, r.brake_step, r.resets, r.faults, r.wall_s, r.human_msgs,
+                "\"faults\": %u, \"wall_s\": %s, \"human_msgs\": %ld, \"rx_rejected\": %llu, \"refused_commands\": %ld, \"human_rejected\": %ld}\n",
+                r.steps, r.commands, r.last_command_step, r.brake_step, r.resets, r.faults, vi_json_number(wall, r.wall_s, 3), r.human_msgs,
                 static_cast<unsigned long long>(r.rx.unknown_id + r.rx.bad_length + r.rx.bad_crc + r.rx.bad_counter),
                 r.refused_commands, r.human_rejected);
 }

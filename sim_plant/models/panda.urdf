@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
-<!-- Franka Emika Panda for the varimp plant, written from ../shared/reference/panda.md:
-     joint frames (Craig DH as URDF origins), limits from libfranka/FCI, inertials identified by Gaz et al.,
+<!-- Franka Emika Panda for the varimp plant: joint frames (Craig DH as URDF origins) and limits from Franka
+     Emika's FCI documentation (frankaemika.github.io/docs, robot and interface specifications), inertials identified by Gaz et al.,
      IEEE RA-L 4(4) 2019 (as used by franka_ros). The hand is rotated -pi/4 about the flange z axis and the
      TCP lies 0.1034 m further along z. The two fingers (0.015 kg each) are modelled as point-like masses
      4.5 cm beyond the hand frame (their inertials are not in the reference); link 7 + hand + fingers is

@@ -59,3 +59,11 @@ def test_controller_parameters_are_declared_once():
     copies = re.findall(r"(\w+_p(?:\.\w+)+)\s*=\s*cfg\.(\w+)", modes)
     assert not copies, copies
     assert "door_p = cfg.door" in modes and "guided_p = cfg.guided" in modes and "task_p = cfg.task" in modes
+
+
+def test_sources_cite_public_references_not_the_workspace():
+    """A user has the repository, not the development workspace: no file points into ../shared."""
+    out = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    hits = [f for f in out if not f.startswith("tests/py/test_code_shape.py") and (ROOT / f).is_file()
+            and "../shared/" in (ROOT / f).read_text(errors="replace")]
+    assert not hits, hits

@@ -1,5 +1,5 @@
-"""varimp_math fk/jacobian against an independent numpy product of the Craig DH transforms of
-../shared/reference/panda.md, at 1000 random configurations; bad input lines are named."""
+"""varimp_math fk/jacobian against an independent numpy product of the Panda's Craig DH transforms (Franka
+Emika's FCI documentation, written out below), at 1000 random configurations; bad input lines are named."""
 import subprocess
 
 import numpy as np
