@@ -1,12 +1,18 @@
 <?xml version="1.0"?>
 <!-- Franka Emika Panda for the varimp plant: joint frames (Craig DH as URDF origins) and limits from Franka
-     Emika's FCI documentation (frankaemika.github.io/docs, robot and interface specifications), inertials identified by Gaz et al.,
-     IEEE RA-L 4(4) 2019 (as used by franka_ros). The hand is rotated -pi/4 about the flange z axis and the
-     TCP lies 0.1034 m further along z. The two fingers (0.015 kg each) are modelled as point-like masses
-     4.5 cm beyond the hand frame (their inertials are not in the reference); link 7 + hand + fingers is
-     then 1.4955 kg as the reference states. Joint damping and friction live in the plant, not here. -->
+     Emika's FCI documentation (frankaemika.github.io/docs, robot and interface specifications), inertials
+     identified by Gaz et al., IEEE RA-L 4(4) 2019 (as used by franka_ros). The hand is rotated -pi/4 about
+     the flange z axis and the TCP lies 0.1034 m further along z. The two fingers (0.015 kg each) are
+     modelled as point-like masses 4.5 cm beyond the hand frame (their inertials are not in the reference);
+     link 7 + hand + fingers is then 1.4955 kg as the reference states. Joint damping and friction live in
+     the plant, not here. Visuals, for viewers only (the plant simulates the inertials): a cylinder from each
+     link's frame to its child joint, a sphere where the two coincide, a box for the hand. -->
 <robot name="panda">
   <link name="panda_link0">
+    <visual>
+      <origin xyz="0 0 0.1665" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.333"/></geometry>
+    </visual>
     <inertial>
       <origin xyz="-0.041018 -0.00014 0.049974" rpy="0 0 0"/>
       <mass value="0.629769"/>
@@ -14,6 +20,10 @@
     </inertial>
   </link>
   <link name="panda_link1">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+    </visual>
     <inertial>
       <origin xyz="0.003875 0.002081 -0.04762" rpy="0 0 0"/>
       <mass value="4.970684"/>
@@ -21,6 +31,10 @@
     </inertial>
   </link>
   <link name="panda_link2">
+    <visual>
+      <origin xyz="0 -0.158 0" rpy="1.5708 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.316"/></geometry>
+    </visual>
     <inertial>
       <origin xyz="-0.003141 -0.02872 0.003495" rpy="0 0 0"/>
       <mass value="0.646926"/>
@@ -28,6 +42,10 @@
     </inertial>
   </link>
   <link name="panda_link3">
+    <visual>
+      <origin xyz="0.04125 0 0" rpy="0 1.5708 0"/>
+      <geometry><cylinder radius="0.055" length="0.0825"/></geometry>
+    </visual>
     <inertial>
       <origin xyz="0.027518 0.039252 -0.066502" rpy="0 0 0"/>
       <mass value="3.228604"/>
@@ -35,6 +53,10 @@
     </inertial>
   </link>
   <link name="panda_link4">
+    <visual>
+      <origin xyz="-0.04125 0.192 0" rpy="-1.5708 -0.211627 0.211627"/>
+      <geometry><cylinder radius="0.055" length="0.392762"/></geometry>
+    </visual>
     <inertial>
       <origin xyz="-0.05317 0.104419 0.027454" rpy="0 0 0"/>
       <mass value="3.587895"/>
@@ -42,6 +64,10 @@
     </inertial>
   </link>
   <link name="panda_link5">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.05"/></geometry>
+    </visual>
     <inertial>
       <origin xyz="-0.011953 0.041065 -0.038437" rpy="0 0 0"/>
       <mass value="1.225946"/>
@@ -49,6 +75,10 @@
     </inertial>
   </link>
   <link name="panda_link6">
+    <visual>
+      <origin xyz="0.044 0 0" rpy="0 1.5708 0"/>
+      <geometry><cylinder radius="0.045" length="0.088"/></geometry>
+    </visual>
     <inertial>
       <origin xyz="0.060149 -0.014117 -0.010517" rpy="0 0 0"/>
       <mass value="1.666555"/>
@@ -56,6 +86,10 @@
     </inertial>
   </link>
   <link name="panda_link7">
+    <visual>
+      <origin xyz="0 0 0.0535" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.107"/></geometry>
+    </visual>
     <inertial>
       <origin xyz="0.010517 -0.004252 0.061597" rpy="0 0 0"/>
       <mass value="0.735522"/>
@@ -118,6 +152,10 @@
     <origin xyz="0 0 0.107" rpy="0 0 0"/>
   </joint>
   <link name="panda_hand">
+    <visual>
+      <origin xyz="0 0 0.03" rpy="0 0 0"/>
+      <geometry><box size="0.06 0.2 0.06"/></geometry>
+    </visual>
     <inertial>
       <origin xyz="-0.01 0 0.03" rpy="0 0 0"/>
       <mass value="0.73"/>

@@ -21,7 +21,7 @@ CORNERS = list(itertools.product((0.2, 0.5), (1.0, 8.0), (0.0, 0.5), (0.0, 2.0),
 
 
 def door_run(out, scene, port, model=None):
-    args = [sys.executable, "-m", "varimp_tools.door_experiment", "run", "--out", str(out), "--scene", str(scene),
+    args = [sys.executable, "-m", "varimp_tools.door_experiment", "run", "--no-rrd", "--out", str(out), "--scene", str(scene),
             "--can", f"udpmc:239.74.163.2:{port}", "--runs", "case1,case2,case3", "--hinge", "estimate",
             "--open-s", "4", "--duration-s", "8"] + (["--model", str(model)] if model else [])
     return subprocess.run(args, capture_output=True, text=True, env=ENV, timeout=600)

@@ -28,7 +28,7 @@ def tool(*args, rc=0):
 
 @pytest.mark.netns_only
 def test_door_experiment_runs_and_reports(tmp_path):
-    tool("varimp_tools.door_experiment", "run", "--out", str(tmp_path), "--can", "udpmc:239.74.163.2:43113",
+    tool("varimp_tools.door_experiment", "run", "--no-rrd", "--out", str(tmp_path), "--can", "udpmc:239.74.163.2:43113",
          "--duration-s", "8", "--open-s", "4")
     out = tool("varimp_tools.door_experiment", "report", "--out", str(tmp_path))
     m = json.loads((tmp_path / "metrics.json").read_text())

@@ -26,7 +26,7 @@ import tomllib
 import numpy as np
 import tomli_w
 
-from varimp_tools import add_version, claims, demonstrations, protocol, run_validity
+from varimp_tools import add_version, claims, demonstrations, protocol, run_validity, view
 from varimp_tools.logged_run import RunFailed, run_logged
 from varimp_tools.progress import Progress
 from varimp_tools.run_log import LogError, read_run
@@ -176,6 +176,9 @@ def cmd_run(a):
             run["run_error"] = str(e)
         run["wall_s"] = time.monotonic() - t0
         run.update(validity(plan, name))
+        if a.rrd and "run_error" not in run:  # a rerun recording beside the logs (varimp-view; rerun OUT.rrd opens it)
+            run["rrd"] = str(pathlib.Path(a.out) / f"{name}.rrd")
+            view.record(list(run["log"].values()), run["rrd"], tomllib.loads(pathlib.Path(run["scene"]).read_text()))
         print(f"door_experiment: {name} (case {run['case']}): {run['wall_s']:.1f} s, "
               + ("valid" if run["valid"] else f"INVALID: {run['invalid_reason']}")
               + f", logs {run['log']['telemetry']}, {run['log']['ground_truth']}", flush=True)
@@ -535,6 +538,8 @@ def main(argv=None):
     r.add_argument("--out", default="out/door", help="output folder (default: %(default)s)")
     r.add_argument("--can", default="socketcan:vcan0", help="CAN link URI (default: %(default)s)")
     r.add_argument("--model", help="GMR model file (default: train one for the nominal door)")
+    r.add_argument("--no-rrd", dest="rrd", action="store_false",
+                   help="no rerun recording per run (default: OUT/RUN.rrd beside the logs, about 15 s and 8 MB each)")
     demonstrations.add_person_arguments(r)
     r.add_argument("--runs", default=",".join(RUNS), help="runs to make, of %(default)s (default: all)")
     r.add_argument("--hinge", choices=("nominal", "estimate"), default="nominal",

@@ -27,7 +27,7 @@ from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 import numpy as np
 import tomli_w
 
-from varimp_tools import add_version, claims, guided_metrics, run_validity
+from varimp_tools import add_version, claims, guided_metrics, run_validity, view
 from varimp_tools.progress import Progress
 from varimp_tools.logged_run import RunFailed, run_logged
 from varimp_tools.run_log import LogError, read_run
@@ -83,12 +83,17 @@ def subject_scene(s, subject, trial_seed, level):
     return s
 
 
-def run_one(job, port):
-    """One logged run; a program that fails makes the run invalid, it does not stop the experiment."""
+def run_one(job, port, rrd=False):
+    """One logged run; a program that fails makes the run invalid, it does not stop the experiment. rrd: also
+    a rerun recording beside the logs (varimp-view)."""
     try:
         job["plant"], job["ctrl"] = run_logged(f"udpmc:239.74.163.2:{port}", job["scene"], job["config"], job["log"])
     except RunFailed as e:
         job["run_error"] = str(e)
+        return
+    if rrd:
+        job["rrd"] = str(pathlib.Path(job["log"]["telemetry"]).with_name(f"{job['name']}.rrd"))
+        view.record(list(job["log"].values()), job["rrd"])
 
 
 def cmd_run(a):
@@ -124,7 +129,7 @@ def cmd_run(a):
     def work(job):
         port = ports.get()
         try:
-            run_one(job, port)
+            run_one(job, port, a.rrd)
         finally:
             ports.put(port)
         bar.step()
@@ -535,6 +540,7 @@ def main(argv=None):
     r.add_argument("--experiment", required=True, help=", ".join(EXPERIMENTS))
     r.add_argument("--scene", help="base scene instead of the experiment's (any field, carving or grinding scene)")
     r.add_argument("--out", required=True, help="output folder")
+    r.add_argument("--rrd", action="store_true", help="a rerun recording per run beside its logs (varimp-view; ~10 s each)")
     r.add_argument("--subjects", type=int, default=6, help="simulated subjects (default: %(default)s)")
     r.add_argument("--trials", type=int, default=5, help="trials per subject (default: %(default)s)")
     r.add_argument("--seed", type=int, default=1, help="seed of the subjects (default: %(default)s)")

@@ -45,7 +45,7 @@ def run_stance(stance, out, port, scene):
     d = out / stance_name(stance)
     args = ["--height", repr(stance["height_m"]), "--front", repr(stance["front_m"]), "--lateral", repr(stance["lateral_m"]),
             "--swivel-deg", repr(stance["swivel_deg"])]
-    run = subprocess.run([sys.executable, "-m", "varimp_tools.door_experiment", "run", "--out", str(d), "--scene", str(scene),
+    run = subprocess.run([sys.executable, "-m", "varimp_tools.door_experiment", "run", "--no-rrd", "--out", str(d), "--scene", str(scene),
                           "--can", f"udpmc:239.74.163.2:{port}", "--runs", "case1,case2,case3", "--allow-invalid", *args],
                          capture_output=True, text=True)
     if run.returncode != 0:
