@@ -1,6 +1,7 @@
 """LCM's Java tools (lcm-spy, lcm-logplayer-gui) on our data: the build's varimp_lcm.jar holds the Java
-classes of every varimp LCM type; a Java program (tests/java/DecodeEach.java) decodes a message of each,
-encoded here by the Python types, with LCM's fingerprint check, and reads the values back."""
+classes of every varimp LCM type; a Java program (tests/java/DecodeEach.java) finds each message's class
+through lcm-spy's own type database (by fingerprint, scanning the class path as lcm-spy does) and decodes a
+message of each, encoded here by the Python types, reading the values back."""
 import shutil
 import subprocess
 
@@ -35,8 +36,9 @@ def test_java_decodes_each_type(tmp_path):
     subprocess.run(["javac", "-cp", cp, "-d", str(tmp_path), str(ROOT / "tests" / "java" / "DecodeEach.java")], check=True)
     r = subprocess.run(["java", "-cp", f"{cp}:{tmp_path}", "DecodeEach", *files], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
-    got = dict(line.split("=", 1) for line in r.stdout.splitlines())
-    assert got == {"telemetry_t.seq": "7", "telemetry_t.q_rad[3]": "0.3", "telemetry_t.fault_bits": "4",
+    got = dict(line.split("=", 1) for line in r.stdout.splitlines() if "=" in line)  # (the type database prints its scan too)
+    assert got == {"spy[0]": "varimp.telemetry_t", "spy[1]": "varimp.ground_truth_t", "spy[2]": "varimp.human_force_t",
+                   "telemetry_t.seq": "7", "telemetry_t.q_rad[3]": "0.3", "telemetry_t.fault_bits": "4",
                    "ground_truth_t.step": "11", "ground_truth_t.door_angle_rad": "0.5",
                    "human_force_t.O_F_N[0]": "-8.0", "human_force_t.valid_for_ms": "50"}, got
 
@@ -49,3 +51,4 @@ def test_a_message_of_another_type_is_refused(tmp_path):
     r = subprocess.run(["java", "-cp", f"{cp}:{tmp_path}", "DecodeEach", str(tmp_path / "tm"), str(tmp_path / "tm"), str(tmp_path / "tm")],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode != 0 and "IOException" in r.stderr and "telemetry_t.seq=0" in r.stdout
+    assert "spy[1]=varimp.telemetry_t" in r.stdout  # lcm-spy names it by its own fingerprint
