@@ -107,8 +107,6 @@ int parse_options(int argc, char **argv, Options &o)
     int c;
     while ((c = vi_next_option(argc, argv, options, "varimp_ctrl", &o.bus)) != -1) {
         switch (c) {
-        case '!': return 2;
-        case 'V': return 0;
         case 'f': o.config_path = optarg; break;
         case 'k': o.check_only = true; break;
         case 'H': std::fputs(varimp::ctrl_config_help().c_str(), stdout); return 0;

@@ -59,9 +59,9 @@ int vi_next_option(int argc, char **argv, const struct option *options, const ch
         switch (key) {
         case 'c': bus->uri = optarg; break;
         case 'l': bus->lockstep = 1; break;
-        case 'd': if (vi_parse_double(prog, "--duration-s", optarg, 1e-3, 1e6, &bus->duration_s)) return '!'; break;
-        case 'R': if (vi_parse_long(prog, "--rt", optarg, 1, 99, &bus->rt_prio)) return '!'; break;
-        case 'V': printf("%s %s\n", prog, VARIMP_VERSION); return 'V';
+        case 'd': if (vi_parse_double(prog, "--duration-s", optarg, 1e-3, 1e6, &bus->duration_s)) exit(2); break;
+        case 'R': if (vi_parse_long(prog, "--rt", optarg, 1, 99, &bus->rt_prio)) exit(2); break;
+        case 'V': printf("%s %s\n", prog, VARIMP_VERSION); exit(0);
         default: return key;
         }
     }

@@ -38,8 +38,9 @@ char *vi_json_escape(char *dst, size_t n, const char *s);
 
 struct option;
 /* getopt_long over options: the bus options are parsed into *bus; returns the key of the next other option
- * (optarg set as getopt_long sets it), '!' after reporting a bad bus option value, 'V' after printing
- * "PROG VERSION" (--version: the caller exits 0), -1 at the end. */
+ * (optarg set as getopt_long sets it), -1 at the end. Like argparse, it ends the program itself for the two
+ * answers that need nothing else: --version prints "PROG VERSION" and exits 0, a bad bus option value is
+ * reported and exits 2 (called before anything is opened or allocated). */
 int vi_next_option(int argc, char **argv, const struct option *options, const char *prog, vi_bus_options *bus);
 
 #ifdef __cplusplus

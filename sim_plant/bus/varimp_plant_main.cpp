@@ -95,8 +95,6 @@ int parse_options(int argc, char **argv, Options &o, varimp::PlantConfig &cfg)
     int c;
     while ((c = vi_next_option(argc, argv, options, "varimp_plant", &o.bus)) != -1) {
         switch (c) {
-        case '!': return 2;
-        case 'V': return 0;
         case 'u': o.urdf_path = optarg; break;
         case 'm': cfg.lcm_url = optarg; break;
         case 's': o.scene_path = optarg; break;
