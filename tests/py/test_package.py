@@ -45,3 +45,16 @@ def test_c_programs_print_the_same_version():
     for prog in ("varimp_ctrl", "varimp_plant", "varimp_canprobe", "varimp_math"):
         r = subprocess.run([str(ROOT / "build" / "bin" / prog), "--version"], capture_output=True, text=True, timeout=30)
         assert r.returncode == 0 and r.stdout.strip() == f"{prog} {version}", (prog, r.stdout, r.stderr)
+
+
+def test_argument_errors_exit_2_with_usage():
+    """argparse's convention on every tool: a bad argument is exit 2 with the usage line, before any work."""
+    bin_ = ROOT / ".venv" / "bin"
+    for argv in ([bin_ / "varimp-door", "run", "--opening-deg", "200"],
+                 [bin_ / "varimp-door", "run", "--runs", "case1"],
+                 [bin_ / "varimp-experiment", "run", "--experiment", "nope", "--out", "/tmp/x"],
+                 [bin_ / "varimp-experiment", "run", "--experiment", "field_nonrep", "--out", "/tmp/x", "--subjects", "0"],
+                 [bin_ / "varimp-mcap", "a.lcmlog", "out.txt"], [bin_ / "varimp-view", "--log", "a", "--save", "x.png"],
+                 [bin_ / "varimp-push", "--rate-hz", "0", "constant", "--force", "0", "0", "0"]):
+        r = subprocess.run(list(map(str, argv)), capture_output=True, text=True, env=BARE, cwd="/tmp", timeout=60)
+        assert r.returncode == 2 and r.stderr.startswith("usage:"), (argv, r.returncode, r.stderr[-300:])

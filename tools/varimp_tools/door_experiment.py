@@ -560,12 +560,12 @@ def main(argv=None):
     a = ap.parse_args(argv)
     if a.cmd == "run":
         if not 5.0 <= a.opening_deg <= 130.0:
-            fail(f"--opening-deg must be in [5, 130], got {a.opening_deg}")
+            r.error(f"--opening-deg must be in [5, 130], got {a.opening_deg}")
         if demonstrations.person_arguments_error(a):
-            fail(demonstrations.person_arguments_error(a))
+            r.error(demonstrations.person_arguments_error(a))
         a.runs = a.runs.split(",")
         if not set(a.runs) <= set(RUNS) or not {"case1", "case2", "case3"} <= set(a.runs):
-            fail(f"--runs: case1, case2 and case3 and optionally intervention, got {','.join(a.runs)}")
+            r.error(f"--runs: case1, case2 and case3 and optionally intervention, got {','.join(a.runs)}")
         return cmd_run(a)
     return cmd_report(a)
 

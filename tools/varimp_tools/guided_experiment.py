@@ -537,7 +537,7 @@ def main(argv=None):
     add_version(ap)
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="run an experiment (inside a network namespace) and log every run")
-    r.add_argument("--experiment", required=True, help=", ".join(EXPERIMENTS))
+    r.add_argument("--experiment", required=True, choices=list(EXPERIMENTS), help="the experiment")
     r.add_argument("--scene", help="base scene instead of the experiment's (any field, carving or grinding scene)")
     r.add_argument("--out", required=True, help="output folder")
     r.add_argument("--rrd", action="store_true", help="a rerun recording per run beside its logs (varimp-view; ~10 s each)")
@@ -555,7 +555,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     if a.cmd == "run":
         if not (1 <= a.subjects <= 50 and 1 <= a.trials <= 50 and 1 <= a.workers <= 8):
-            fail("--subjects and --trials in [1, 50], --workers in [1, 8]")
+            r.error("--subjects and --trials in [1, 50], --workers in [1, 8]")
         return cmd_run(a)
     return cmd_report(a)
 
