@@ -16,7 +16,9 @@ Without --save it opens the rerun viewer (a display is needed); with --save it w
 import argparse
 import math
 import pathlib
+import signal
 import sys
+import time
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -219,13 +221,21 @@ def live(url, out_rrd, urdf_path):
         rr.log("series/position_error_m", rr.Scalars(float(np.linalg.norm(m.e_pos_m))))
         rr.log("series/fault_bits", rr.Scalars(float(m.fault_bits)))
 
-    lc.subscribe("VARIMP_GROUND_TRUTH", on_gt)
-    lc.subscribe("VARIMP_TELEMETRY", on_tm)
-    try:
-        while True:
+    # a deep queue: the 1 kHz streams arrive faster than one message is drawn; LCM's default (30) drops them
+    for sub in (lc.subscribe("VARIMP_GROUND_TRUTH", on_gt), lc.subscribe("VARIMP_TELEMETRY", on_tm)):
+        sub.set_queue_capacity(100000)
+    # Ctrl-C (or SIGTERM) ends it; a signal inside LCM's wait surfaces as OSError (EINTR), not as
+    # KeyboardInterrupt, so the handler only sets a flag and the loop ends on it
+    stop = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.append(True))
+    while not stop:
+        try:
             lc.handle_timeout(100)
-    except KeyboardInterrupt:
-        pass
+        except OSError:
+            time.sleep(0.01)  # Python runs a pending signal's handler between bytecodes: let it set the flag
+            if not stop:
+                raise
     rr.disconnect()
 
 
