@@ -85,6 +85,18 @@ def test_guided_experiment_runs_and_reports(tmp_path):
     report = (tmp_path / "report.md").read_text()
     assert "total error E" in report and "## Paper 2's claims against our data" in report
     assert (tmp_path / "fig_error_disturbance.png").stat().st_size > 10000
+    # a rerun recording per run beside its logs (the runner's default), one sample per logged step
+    from rerun.chunk import RrdReader
+    from varimp_tools.run_log import read_run
+    plan = json.loads((tmp_path / "plan.json").read_text())
+    for job in plan["jobs"]:
+        assert job["rrd"] == str(tmp_path / "runs" / f"{job['name']}.rrd")
+    job = plan["jobs"][-1]
+    tm, gt, _ = read_run(job["log"])
+    rows = {}
+    for c in RrdReader(job["rrd"]).stream():
+        rows[c.entity_path] = rows.get(c.entity_path, 0) + c.num_rows
+    assert rows["/series/tank_J"] == len(tm["seq"]) and rows["/world/robot/panda_hand"] == len(gt["step"])
 
 
 @pytest.mark.netns_only

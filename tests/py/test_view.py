@@ -82,3 +82,11 @@ def test_bad_arguments(tmp_path):
     r = subprocess.run([tool], capture_output=True, text=True)
     assert r.returncode == 2
     assert view.STIFFNESS_M_PER_N_M == 0.01 / 200.0 and view.FORCE_M_PER_N == 0.01 / 2.0  # the rules the README states
+
+
+def test_a_corrupt_log_is_named_and_nothing_written(tmp_path):
+    bad = tmp_path / "bad.lcmlog"
+    bad.write_bytes(b"\x01" * 64)
+    out = tmp_path / "x.rrd"
+    r = subprocess.run([str(ROOT / ".venv" / "bin" / "varimp-view"), "--log", str(bad), "--save", str(out)], capture_output=True, text=True)
+    assert r.returncode == 1 and f"{bad}: byte 0: not an LCM log event" in r.stderr and not out.exists()

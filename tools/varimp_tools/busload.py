@@ -15,14 +15,13 @@ CRC delimiter count at the nominal rate):
                           with dynamic stuff = floor((22 + 8n - 1) / 4) - 4 over SOF..data.
 """
 import argparse
-import json
 import math
 import pathlib
 import sys
 
 import cantools
 
-from varimp_tools import add_version, atomic
+from varimp_tools import add_version, locations, strict_json
 
 FD_ARBITRATION_BITS = 17
 FD_TAIL_BITS = 13
@@ -101,7 +100,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description="Bus load of the DBC's periodic traffic, worst-case bit stuffing.",
                                  epilog=__doc__.split("\n\n", 1)[1], formatter_class=argparse.RawDescriptionHelpFormatter)
     add_version(ap)
-    ap.add_argument("dbc", nargs="?", default="firmware/protocol/varimp.dbc", help="DBC file (default: %(default)s)")
+    ap.add_argument("dbc", nargs="?", default=str(locations.data("dbc")), help="DBC file (default: %(default)s)")
     ap.add_argument("--nominal-bitrate", type=float, default=1e6, help="arbitration/classic bit rate [bit/s]")
     ap.add_argument("--data-bitrate", type=float, default=5e6, help="CAN FD data-phase bit rate [bit/s]")
     ap.add_argument("--limit-percent", type=float, default=50.0,
@@ -119,7 +118,7 @@ def main(argv=None):
     if a.json:
         path = pathlib.Path(a.json)
         path.parent.mkdir(parents=True, exist_ok=True)
-        atomic.write_text(path, json.dumps(r, indent=2) + "\n")
+        strict_json.write(path, r)
     if r["fd_load_percent"] >= a.limit_percent:
         print(f"busload: CAN FD load {r['fd_load_percent']:.1f} % reaches the limit of {a.limit_percent:g} %",
               file=sys.stderr)

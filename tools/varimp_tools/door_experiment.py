@@ -16,7 +16,6 @@ Case 1's CDS at the start."""
 import argparse
 import json
 import math
-import os
 import pathlib
 import subprocess
 import sys
@@ -26,15 +25,13 @@ import tomllib
 import numpy as np
 import tomli_w
 
-from varimp_tools import add_version, claims, demonstrations, protocol, run_validity, view
+from varimp_tools import add_version, claims, demonstrations, locations, protocol, run_validity, strict_json, view
 from varimp_tools.logged_run import RunFailed, run_logged
 from varimp_tools.progress import Progress
 from varimp_tools.run_log import LogError, read_run
 
 TANK_DEPLETED = protocol.values(run_validity.DB, "CtrlStatus", "Status")["TANK_DEPLETED"]
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-BIN = pathlib.Path(os.environ.get("VARIMP_BIN_DIR", ROOT / "build" / "bin"))
 RUNS = {"case1": 1, "case2": 2, "case3": 3, "intervention": 1}
 # The intervention is a force at the handle [N] resisting the opening, from, to [s]: someone holding the door. A
 # force, not a hinge torque, so that it means the same to the arm on any door (the torque is F times the real
@@ -57,7 +54,7 @@ def run_tool(args, text=None):
 
 def resolved_scene(scene):
     """The scene as the plant reads it (every key, defaults filled in)."""
-    text = run_tool([str(BIN / "varimp_plant"), "--scene", str(scene), "--check"])
+    text = run_tool([str(locations.program("varimp_plant")), "--scene", str(scene), "--check"])
     s = tomllib.loads(text)
     if s["scene"]["kind"] != "door":
         fail(f"{scene}: scene.kind must be \"door\", is \"{s['scene']['kind']}\"")
@@ -65,7 +62,7 @@ def resolved_scene(scene):
 
 
 def start_tcp(q0):
-    out = run_tool([str(BIN / "varimp_math"), "fk", "--tcp"], " ".join(map(repr, q0)) + "\n").split()
+    out = run_tool([str(locations.program("varimp_math")), "fk", "--tcp"], " ".join(map(repr, q0)) + "\n").split()
     return np.array([float(v) for v in out[:3]])
 
 
@@ -74,14 +71,14 @@ def handle(hinge, R, theta, z):
 
 
 def gmr_cds(model, points):
-    out = run_tool([str(BIN / "varimp_math"), "gmr", "--model", str(model)],
+    out = run_tool([str(locations.program("varimp_math")), "gmr", "--model", str(model)],
                    "".join(" ".join(repr(float(v)) for v in p) + "\n" for p in points))
     return [np.array([float(v) for v in line.split()]).reshape(3, 3) for line in out.splitlines()]
 
 
 def lqr_K(cds_list, r):
     text = "".join(" ".join(repr(float(c[i, j])) for i, j in ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))) + "\n" for c in cds_list)
-    out = run_tool([str(BIN / "varimp_math"), "lqr", "--r", repr(r), "--dt", "0.001"], text)
+    out = run_tool([str(locations.program("varimp_math")), "lqr", "--r", repr(r), "--dt", "0.001"], text)
     return [np.array([float(v) for v in line.split()[:9]]).reshape(3, 3) for line in out.splitlines()]
 
 
@@ -158,10 +155,10 @@ def prepare(a):
         plan["runs"][name] = {"case": case, "config": str(cfg), "scene": str(scene_path),
                               "log": {k: str(out / f"{name}.{k}.lcmlog") for k in ("telemetry", "ground_truth")}}
     # the thresholds the controller applied, as it resolved its config (every case shares them)
-    cfg = tomllib.loads(run_tool([str(BIN / "varimp_ctrl"), "--config", plan["runs"]["case1"]["config"], "--check"]))["door"]
+    cfg = tomllib.loads(run_tool([str(locations.program("varimp_ctrl")), "--config", plan["runs"]["case1"]["config"], "--check"]))["door"]
     plan.update({"tank_T_low_J": cfg["tank_T_low_J"], "tank_T0_J": cfg["tank_T0_J"], "max_error_m": cfg["max_error_m"],
                  "still_speed_m_s": cfg["still_speed_m_s"]})
-    (out / "plan.json").write_text(json.dumps(plan, indent=2))
+    strict_json.write(out / "plan.json", plan)
     return plan
 
 
@@ -184,7 +181,7 @@ def cmd_run(a):
               + f", logs {run['log']['telemetry']}, {run['log']['ground_truth']}", flush=True)
         bar.step()
     bar.close()
-    pathlib.Path(a.out, "plan.json").write_text(json.dumps(plan, indent=2))
+    strict_json.write(pathlib.Path(a.out, "plan.json"), plan)
     return invalid_exit(plan, a.allow_invalid)
 
 
@@ -439,8 +436,8 @@ def door_claims(m, plan):
     else:
         frozen = claims.NO_DIFF
     add("intervention: the stiffness stays frozen while the hand stands still", frozen,
-        f"GMR held for {iv['still_in_window_s']:.2f} s of the window, largest step-to-step change of K there "
-        f"{iv['K_change_in_window_N_m']:.3g} N/m",
+        f"GMR held for {iv['still_in_window_s']:.2f} s of the window" + (
+            f", largest step-to-step change of K there {iv['K_change_in_window_N_m']:.3g} N/m" if frozen != claims.NO_DIFF else ""),
         "the hand never stood still in the window" if frozen == claims.NO_DIFF else
         f"K changed by up to {iv['K_change_in_window_N_m']:.3g} N/m from one step to the next while the TCP moved slower "
         f"than {plan['still_speed_m_s']} m/s",
@@ -517,8 +514,8 @@ def cmd_report(a):
     lines += ["", "Figures: " + ", ".join(figs) + ". Logs: "
               + ", ".join(f"{n}.telemetry.lcmlog ({counts[n][0]} messages), {n}.ground_truth.lcmlog ({counts[n][1]})" for n in plan["runs"]), ""]
     (out / "report.md").write_text("\n".join(lines))
-    (out / "metrics.json").write_text(json.dumps(m, indent=2))
-    (out / "claims.json").write_text(json.dumps(verdicts, indent=2))
+    strict_json.write(out / "metrics.json", m)
+    strict_json.write(out / "claims.json", verdicts)
     table = [f"{'':34s} {'Case 1':>16s} {'Case 2':>16s} {'Case 3':>16s}"]
     for label, a_key, b_key in rows:
         table.append(f"{label.split(':')[0] + ' RMS/peak':34s} " + " ".join(f"{m[c][a_key]:7.2f} /{m[c][b_key]:7.2f}" for c in ("case1", "case2", "case3")))
@@ -534,12 +531,12 @@ def main(argv=None):
     add_version(ap)
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="run the four door runs (inside an isolated network) and log them")
-    r.add_argument("--scene", default=str(ROOT / "sim_plant" / "scenes" / "door.toml"), help="door scene (default: %(default)s)")
+    r.add_argument("--scene", default=str(locations.data("scenes") / "door.toml"), help="door scene (default: %(default)s)")
     r.add_argument("--out", default="out/door", help="output folder (default: %(default)s)")
     r.add_argument("--can", default="socketcan:vcan0", help="CAN link URI (default: %(default)s)")
     r.add_argument("--model", help="GMR model file (default: train one for the nominal door)")
     r.add_argument("--no-rrd", dest="rrd", action="store_false",
-                   help="no rerun recording per run (default: OUT/RUN.rrd beside the logs, about 15 s and 8 MB each)")
+                   help="no rerun recording per run (default: OUT/RUN.rrd beside the logs, about 1 s and 8 MB each)")
     demonstrations.add_person_arguments(r)
     r.add_argument("--runs", default=",".join(RUNS), help="runs to make, of %(default)s (default: all)")
     r.add_argument("--hinge", choices=("nominal", "estimate"), default="nominal",

@@ -27,15 +27,11 @@ from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 import numpy as np
 import tomli_w
 
-from varimp_tools import add_version, claims, guided_metrics, run_validity, view
+from varimp_tools import add_version, claims, guided_metrics, locations, run_validity, strict_json, view
 from varimp_tools.progress import Progress
 from varimp_tools.logged_run import RunFailed, run_logged
 from varimp_tools.run_log import LogError, read_run
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-BIN = pathlib.Path(os.environ.get("VARIMP_BIN_DIR", ROOT / "build" / "bin"))
-SCENES = ROOT / "sim_plant" / "scenes"
-CONFIGS = ROOT / "firmware" / "app" / "configs"
 EXPERIMENTS = {
     # name: (scene, laws, repetitive, levels)
     "field_nonrep": ("field_linear.toml", ("off", "velocity", "adaptive"), False, None),
@@ -63,7 +59,7 @@ def subjects(n, seed):
 
 def resolved(program, flag, path):
     """A scene (varimp_plant) or controller config (varimp_ctrl) as the program resolves it, as data."""
-    p = subprocess.run([str(BIN / program), flag, str(path), "--check"], capture_output=True, text=True)
+    p = subprocess.run([str(locations.program(program)), flag, str(path), "--check"], capture_output=True, text=True)
     if p.returncode != 0:
         fail(p.stderr.strip())
     return tomllib.loads(p.stdout)
@@ -100,8 +96,8 @@ def cmd_run(a):
     if a.experiment not in EXPERIMENTS:
         fail(f"--experiment must be one of {', '.join(EXPERIMENTS)}")
     base, laws, repetitive, levels = EXPERIMENTS[a.experiment]
-    base = pathlib.Path(a.scene) if a.scene else SCENES / base
-    config_dir = pathlib.Path(a.configs) if a.configs else CONFIGS
+    base = pathlib.Path(a.scene) if a.scene else locations.data("scenes") / base
+    config_dir = pathlib.Path(a.configs) if a.configs else locations.data("configs")
     out = pathlib.Path(a.out)
     (out / "runs").mkdir(parents=True, exist_ok=True)
     subs = subjects(a.subjects, a.seed)
@@ -146,7 +142,7 @@ def cmd_run(a):
     plan = {"experiment": a.experiment, "repetitive": repetitive, "laws": list(laws), "levels": list(levels or []),
             "subjects": subs, "trials": a.trials, "base_scene": str(base), "scene": scene, "configs": configs,
             "jobs": jobs, "wall_s": time.monotonic() - t0}
-    (out / "plan.json").write_text(json.dumps(plan, indent=2))
+    strict_json.write(out / "plan.json", plan)
     return invalid_exit(jobs, a.allow_invalid)
 
 
@@ -411,7 +407,7 @@ def cmd_report(a):
         rows.append(row)
         if s is not None and row["valid"]:
             series.setdefault((job["level"], job["law"]), s)  # the first valid run of each, for the figures
-    (out / "metrics.json").write_text(json.dumps(rows, indent=2))
+    strict_json.write(out / "metrics.json", rows)
     invalid = [r for r in rows if not r["valid"]]
     lines = [f"# Paper 2, {plan['experiment']}: simulated subjects on the simulated Panda", "",
              f"Base scene {pathlib.Path(plan['base_scene']).name}; {len(plan['subjects'])} subjects x {plan['trials']} trials; "
@@ -483,7 +479,7 @@ def cmd_report(a):
             lines.append(f"| {si} | " + " | ".join("%.4f / %.4f" % (mean(rows, l, "E", None, si), mean(rows, l, "J", None, si)) for l in laws) + " |")
     lines += ["", "## Paper 2's claims against our data", ""]
     verdicts = paper2_claims(rows, laws, plan["levels"], rep)
-    (out / "claims.json").write_text(json.dumps(verdicts, indent=2))
+    strict_json.write(out / "claims.json", verdicts)
     lines += [claims.render(c) for c in verdicts]
     lines += work_table(rows, laws, levels)
     if not plan["levels"] and (None, learn) in series:
@@ -540,7 +536,8 @@ def main(argv=None):
     r.add_argument("--experiment", required=True, choices=list(EXPERIMENTS), help="the experiment")
     r.add_argument("--scene", help="base scene instead of the experiment's (any field, carving or grinding scene)")
     r.add_argument("--out", required=True, help="output folder")
-    r.add_argument("--rrd", action="store_true", help="a rerun recording per run beside its logs (varimp-view; ~10 s each)")
+    r.add_argument("--no-rrd", dest="rrd", action="store_false",
+                   help="no rerun recording per run (default: runs/RUN.rrd beside its logs, about 1 s and 10 MB each)")
     r.add_argument("--subjects", type=int, default=6, help="simulated subjects (default: %(default)s)")
     r.add_argument("--trials", type=int, default=5, help="trials per subject (default: %(default)s)")
     r.add_argument("--seed", type=int, default=1, help="seed of the subjects (default: %(default)s)")

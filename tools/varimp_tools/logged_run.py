@@ -7,8 +7,7 @@ import pathlib
 import subprocess
 import time
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-BIN = pathlib.Path(os.environ.get("VARIMP_BIN_DIR", ROOT / "build" / "bin"))
+from varimp_tools import locations
 
 
 class RunFailed(RuntimeError):
@@ -21,11 +20,11 @@ def run_logged(can_uri, scene, config, logs, plant_args=(), timeout_s=900):
     for f in logs.values():
         f.unlink(missing_ok=True)
     env = {**os.environ, "LCM_DEFAULT_URL": f"file://{logs['telemetry']}?mode=w"}
-    plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", can_uri, "--lockstep", "--lcm",
+    plant = subprocess.Popen([str(locations.program("varimp_plant")), "--can", can_uri, "--lockstep", "--lcm",
                               f"file://{logs['ground_truth']}?mode=w", "--scene", str(scene), *plant_args],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(0.1)
-    ctrl = subprocess.Popen([str(BIN / "varimp_ctrl"), "--can", can_uri, "--lockstep", "--config", str(config),
+    ctrl = subprocess.Popen([str(locations.program("varimp_ctrl")), "--can", can_uri, "--lockstep", "--config", str(config),
                              "--idle-exit-s", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     try:
         p_out, p_err = plant.communicate(timeout=timeout_s)

@@ -19,7 +19,7 @@ import math
 import pathlib
 import sys
 
-from varimp_tools import add_version
+from varimp_tools import add_version, strict_json
 
 TOPICS = {"VARIMP_TELEMETRY": "/varimp/telemetry", "VARIMP_GROUND_TRUTH": "/varimp/ground_truth",
           "VARIMP_HUMAN_FORCE": "/varimp/human_force"}
@@ -109,7 +109,7 @@ def export(logs, out_path):
                 records += [(topic, POSE_IN_FRAME, pose(t_ns, p, q)) for topic, p, q in poses(ev.channel, msg)]
                 for topic, schema, data in records:
                     w.add_message(channel(topic, schema), log_time=t_ns, publish_time=t_ns,
-                                  data=json.dumps(data, allow_nan=False).encode(), sequence=counts.get(topic, 0))
+                                  data=strict_json.dumps(data).encode(), sequence=counts.get(topic, 0))
                     counts[topic] = counts.get(topic, 0) + 1
         w.finish()
     tmp.replace(out_path)  # whole or not at all
@@ -133,7 +133,7 @@ def main(argv=None):
     except (OSError, ValueError) as e:
         print(f"varimp-mcap: {e}", file=sys.stderr)
         return 1
-    print(json.dumps({"out": a.out, "messages": counts, "skipped_other_channels": skipped}))
+    print(strict_json.dumps({"out": a.out, "messages": counts, "skipped_other_channels": skipped}))
     return 0
 
 

@@ -1,7 +1,6 @@
 """Figures of paper 1, Fig. 3: demonstrated hand paths with stiffness ellipses (left) and the GMR
 reproduction along a planned circular trajectory (right), both in the X-Y plane of O. The right figure
 is computed by the firmware's GMR (varimp_math gmr), so it shows what the robot will use."""
-import pathlib
 import subprocess
 
 import matplotlib
@@ -11,8 +10,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Ellipse  # noqa: E402
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-VARIMP_MATH = ROOT / "build" / "bin" / "varimp_math"
+from varimp_tools import locations  # noqa: E402
+
+VARIMP_MATH = locations.program("varimp_math")
 ELLIPSE_SCALE_M = 0.03  # semi-axis drawn for a CDS eigenvalue of 1
 
 

@@ -6,10 +6,14 @@ import pathlib
 import cantools
 from crccheck.crc import Crc16CcittFalse
 
-DBC_PATH = pathlib.Path(__file__).resolve().parents[2] / "firmware" / "protocol" / "varimp.dbc"
+from varimp_tools import locations
+
+DBC_PATH = locations.data("dbc")
 
 
 def load_dbc(path=DBC_PATH):
+    if not pathlib.Path(path).is_file():
+        raise FileNotFoundError(f"{path}: the varimp DBC is not there (programs and data: {locations.where()})")
     return cantools.database.load_file(str(path))
 
 

@@ -21,7 +21,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from varimp_tools import add_version, claims, demonstrations
+from varimp_tools import add_version, claims, demonstrations, locations, strict_json
 from varimp_tools.door_experiment import door_claims
 from varimp_tools.progress import Progress
 
@@ -139,7 +139,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_version(ap)
     ap.add_argument("--out", default="out/stance", help="output folder (default: %(default)s)")
-    ap.add_argument("--scene", default=str(pathlib.Path(__file__).resolve().parents[2] / "sim_plant" / "scenes" / "door.toml"),
+    ap.add_argument("--scene", default=str(locations.data("scenes") / "door.toml"),
                     help="door scene (default: %(default)s)")
     ap.add_argument("--workers", type=int, default=2, help="stances in parallel (default: %(default)s)")
     ap.add_argument("--report-only", action="store_true", help="remake report.md and the figure from stance.json")
@@ -182,8 +182,8 @@ def main(argv=None):
     with ThreadPoolExecutor(max_workers=a.workers) as pool, bar:
         rows = list(pool.map(work, stances))
     print(f"stance_study: {len(stances)} stances in {time.monotonic() - t0:.0f} s", file=sys.stderr, flush=True)
-    (out / "stance.json").write_text(json.dumps(rows, indent=2))
-    (out / "study.json").write_text(json.dumps({"wall_s": time.monotonic() - t0, "workers": a.workers}))
+    strict_json.write(out / "stance.json", rows)
+    strict_json.write(out / "study.json", {"wall_s": time.monotonic() - t0, "workers": a.workers})
     figure(rows, out)
     lines = report(rows, out, default, time.monotonic() - t0)
     print("\n".join(l for l in lines if l.startswith("- ")))

@@ -9,7 +9,6 @@ fig3_demonstrations.png, fig3_reproduction.png, teach.json (summary). Every file
 on bad input nothing is written and the message names the file, line and column.
 """
 import argparse
-import json
 import math
 import pathlib
 import sys
@@ -17,7 +16,7 @@ import time
 
 import numpy as np
 
-from . import add_version, arm_stiffness, atomic, demonstrations, gmr_model, plots, training
+from . import add_version, arm_stiffness, atomic, demonstrations, gmr_model, plots, strict_json, training
 
 
 def atomic_figure(path, draw, *args):
@@ -80,7 +79,7 @@ def run(args):
     summary = dict(demonstrations=len(demos), samples=int(len(X)), components=int(k), model=str(model_path),
                    sweep=[dict(K=c[0], avg_log_likelihood=c[1], iterations=c[2], seconds=c[3]) for c in curve],
                    seconds=time.perf_counter() - t0)
-    atomic.write_text(out / "teach.json", json.dumps(summary, indent=2) + "\n")
+    strict_json.write(out / "teach.json", summary)
     return summary
 
 

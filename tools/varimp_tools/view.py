@@ -23,19 +23,14 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from varimp_tools import add_version
+from varimp_tools import add_version, locations, run_log
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
 STIFFNESS_M_PER_N_M = 0.01 / 200.0
 FORCE_M_PER_N = 0.01 / 2.0
-CHANNELS = {"VARIMP_TELEMETRY": "telemetry", "VARIMP_GROUND_TRUTH": "ground_truth"}
 
 
 def default_urdf():
-    for p in (ROOT / "sim_plant" / "models" / "panda.urdf", pathlib.Path(sys.prefix) / "share" / "varimp" / "models" / "panda.urdf"):
-        if p.exists():
-            return p
-    return ROOT / "sim_plant" / "models" / "panda.urdf"
+    return locations.data("models") / "panda.urdf"
 
 
 def rpy_matrix(rpy):
@@ -71,14 +66,20 @@ class Urdf:
         self.base = root.findall("link")[0].get("name")
 
     def poses(self, q):
-        """{link: 4x4 pose in O} for joint angles q (the revolute joints in file order)."""
-        T = {self.base: np.eye(4)}
+        """{link: 4x4 pose in O} for joint angles q (the revolute joints in file order); q of shape (N, n)
+        gives (N, 4, 4) poses, one per row."""
+        q = np.asarray(q, float)
+        lead = q.shape[:-1]
+        T = {self.base: np.broadcast_to(np.eye(4), lead + (4, 4))}
         k = 0
         for typ, parent, child, T_pj in self.joints:
             Tj = T[parent] @ T_pj
             if typ == "revolute":
-                c, s = math.cos(q[k]), math.sin(q[k])
-                Tj = Tj @ np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+                c, s = np.cos(q[..., k]), np.sin(q[..., k])
+                Rz = np.zeros(lead + (4, 4))
+                Rz[..., 0, 0], Rz[..., 0, 1], Rz[..., 1, 0], Rz[..., 1, 1] = c, -s, s, c
+                Rz[..., 2, 2] = Rz[..., 3, 3] = 1.0
+                Tj = Tj @ Rz
                 k += 1
             T[child] = Tj
         return T
@@ -89,105 +90,100 @@ def quat_xyzw(R):
     return Rotation.from_matrix(R).as_quat()
 
 
-def log_robot_geometry(rr, urdf):
+def log_robot_geometry(rec, urdf):
     """Each link's visuals, once (static), in the link's own entity frame."""
+    import rerun as rr
     for link, vis in urdf.visuals.items():
         for i, (T, kind, d) in enumerate(vis):
             path = f"world/robot/{link}/visual{i}"
-            rr.log(path, rr.Transform3D(translation=T[:3, 3], mat3x3=T[:3, :3]), static=True)
+            rec.log(path, rr.Transform3D(translation=T[:3, 3], mat3x3=T[:3, :3]), static=True)
             if kind == "cylinder":
-                rr.log(path + "/shape", rr.Cylinders3D(lengths=[d["length"]], radii=[d["radius"]], colors=[(200, 200, 210)]), static=True)
+                rec.log(path + "/shape", rr.Cylinders3D(lengths=[d["length"]], radii=[d["radius"]], colors=[(200, 200, 210)]), static=True)
             elif kind == "sphere":
-                rr.log(path + "/shape", rr.Ellipsoids3D(half_sizes=[[d["radius"]] * 3], colors=[(200, 200, 210)], fill_mode="solid"), static=True)
+                rec.log(path + "/shape", rr.Ellipsoids3D(half_sizes=[[d["radius"]] * 3], colors=[(200, 200, 210)], fill_mode="solid"), static=True)
             elif kind == "box":
-                rr.log(path + "/shape", rr.Boxes3D(sizes=[d["size"]], colors=[(120, 120, 130)], fill_mode="solid"), static=True)
+                rec.log(path + "/shape", rr.Boxes3D(sizes=[d["size"]], colors=[(120, 120, 130)], fill_mode="solid"), static=True)
 
 
 def stiffness_ellipsoid(K3):
-    """Half-sizes [m] and rotation (xyzw) of K's ellipsoid: eigenvalues times STIFFNESS_M_PER_N_M."""
-    S = 0.5 * (np.asarray(K3).reshape(3, 3) + np.asarray(K3).reshape(3, 3).T)
-    w, V = np.linalg.eigh(S)
-    if np.linalg.det(V) < 0:
-        V[:, 0] = -V[:, 0]
-    return np.clip(w, 0.0, None) * STIFFNESS_M_PER_N_M, quat_xyzw(V)
+    """Half-sizes [m] and rotation (xyzw) of K's ellipsoid: eigenvalues times STIFFNESS_M_PER_N_M. K3: one
+    row-major 3x3 (9 values) or N of them (N, 9), giving (3,), (4,) or (N, 3), (N, 4)."""
+    K = np.asarray(K3, float).reshape(-1, 3, 3)
+    w, V = np.linalg.eigh(0.5 * (K + np.swapaxes(K, 1, 2)))
+    V[np.linalg.det(V) < 0, :, 0] *= -1.0  # a rotation, not a reflection
+    half, quat = np.clip(w, 0.0, None) * STIFFNESS_M_PER_N_M, quat_xyzw(V)
+    return (half[0], quat[0]) if np.ndim(K3) == 1 else (half, quat)
 
 
-def read_logs(paths):
-    import lcm
-    from varimp import ground_truth_t, telemetry_t
-    types = {"telemetry": telemetry_t, "ground_truth": ground_truth_t}
-    got = {"telemetry": [], "ground_truth": []}
-    for p in paths:
-        for ev in lcm.EventLog(str(p), "r"):
-            key = CHANNELS.get(ev.channel)
-            if key:
-                got[key].append(types[key].decode(ev.data))
-    return got
-
-
-def log_ground_truth(rr, urdf, gt, scene):
-    steps = np.array([m.step for m in gt], dtype=np.int64)
-    idx = [rr.TimeColumn("step", sequence=steps)]
-    poses = [urdf.poses(m.q_rad) for m in gt]
+def log_ground_truth(rec, urdf, gt, scene):
+    """gt: the ground truth's arrays (varimp_tools.run_log), one sample per step on the "step" timeline."""
+    import rerun as rr
+    idx = [rr.TimeColumn("step", sequence=gt["step"])]
+    n = len(gt["step"])
+    ones = np.ones(n, int)
+    poses = urdf.poses(gt["q_rad"])
     for link in urdf.visuals:
-        rr.send_columns(f"world/robot/{link}", indexes=idx, columns=rr.Transform3D.columns(
-            translation=np.array([P[link][:3, 3] for P in poses]), mat3x3=np.array([P[link][:3, :3] for P in poses])))
-    p = np.array([m.O_p_TCP_m for m in gt])
-    rr.send_columns("world/tcp", indexes=idx, columns=rr.Points3D.columns(positions=p).partition(np.ones(len(p), int)))
+        rec.send_columns(f"world/robot/{link}", indexes=idx, columns=rr.Transform3D.columns(  # quaternions: rerun
+            translation=poses[link][:, :3, 3], quaternion=quat_xyzw(poses[link][:, :3, :3])))  # encodes mat3x3 per row
+    p = gt["O_p_TCP_m"]
+    rec.send_columns("world/tcp", indexes=idx, columns=rr.Points3D.columns(positions=p).partition(ones))
     for name, field in (("human", "O_W_human"), ("contact", "O_W_contact"), ("disturbance", "O_W_disturbance")):
-        f = np.array([getattr(m, field)[:3] for m in gt]) * FORCE_M_PER_N
-        rr.send_columns(f"world/force/{name}", indexes=idx, columns=rr.Arrows3D.columns(origins=p, vectors=f).partition(np.ones(len(p), int)))
-    rr.log("world/paths/tcp", rr.LineStrips3D([p], colors=[(40, 160, 255)]), static=True)
+        rec.send_columns(f"world/force/{name}", indexes=idx, columns=rr.Arrows3D.columns(
+            origins=p, vectors=gt[field][:, :3] * FORCE_M_PER_N).partition(ones))
+    rec.log("world/paths/tcp", rr.LineStrips3D([p], colors=[(40, 160, 255)]), static=True)
     door = (scene or {}).get("door")
     if door is not None:
         hinge = np.array(door.get("hinge_m", [0.4635, 0.30]))[:2] + np.array(door.get("hinge_offset_m", [0.0, 0.0]))
         R = door.get("radius_m", 0.30)
-        angle = np.array([m.door_angle_rad for m in gt])
-        # the panel from the hinge through the closed handle at hinge + (0, -R), opening towards -x
-        centres = np.c_[hinge[0] - 0.5 * R * np.sin(angle), hinge[1] - 0.5 * R * np.cos(angle), np.full(len(angle), 0.40)]
-        quats = np.array([quat_xyzw(rpy_matrix([0, 0, -a])) for a in angle])
-        rr.send_columns("world/door", indexes=idx, columns=rr.Boxes3D.columns(
-            centers=centres, half_sizes=np.tile([0.01, 0.5 * R, 0.40], (len(angle), 1)), quaternions=quats).partition(np.ones(len(angle), int)))
+        angle = gt["door_angle_rad"]
+        # the panel from the hinge through the closed handle at hinge + (0, -R), opening towards -x: a turn
+        # of -angle about z (quaternion xyzw (0, 0, sin(-angle/2), cos(-angle/2)))
+        centres = np.c_[hinge[0] - 0.5 * R * np.sin(angle), hinge[1] - 0.5 * R * np.cos(angle), np.full(n, 0.40)]
+        quats = np.c_[np.zeros(n), np.zeros(n), -np.sin(0.5 * angle), np.cos(0.5 * angle)]
+        rec.send_columns("world/door", indexes=idx, columns=rr.Boxes3D.columns(
+            centers=centres, half_sizes=np.tile([0.01, 0.5 * R, 0.40], (n, 1)), quaternions=quats).partition(ones))
 
 
-def log_telemetry(rr, tm):
-    steps = np.array([m.plant_step for m in tm], dtype=np.int64)
-    idx = [rr.TimeColumn("step", sequence=steps)]
-    pd = np.array([m.O_p_EE_d_m for m in tm])
-    p = np.array([m.O_p_EE_m for m in tm])
-    ones = np.ones(len(tm), int)
-    rr.send_columns("world/tcp_desired", indexes=idx, columns=rr.Points3D.columns(positions=pd).partition(ones))
-    ell = [stiffness_ellipsoid(m.K_trans_N_m) for m in tm]
-    rr.send_columns("world/stiffness", indexes=idx, columns=rr.Ellipsoids3D.columns(
-        centers=p, half_sizes=np.array([h for h, _ in ell]), quaternions=np.array([q for _, q in ell])).partition(ones))
-    rr.log("world/paths/tcp_desired", rr.LineStrips3D([pd], colors=[(255, 140, 0)]), static=True)
-    series = {"series/tank_J": [m.tank_energy_J for m in tm],
-              "series/position_error_m": [float(np.linalg.norm(m.e_pos_m)) for m in tm],
-              "series/fault_bits": [float(m.fault_bits) for m in tm],
-              "series/status_bits": [float(m.status_bits) for m in tm]}
+def log_telemetry(rec, tm):
+    """tm: the telemetry's arrays, on the ground truth's "step" timeline (plant_step)."""
+    import rerun as rr
+    idx = [rr.TimeColumn("step", sequence=tm["plant_step"])]
+    pd, p = tm["O_p_EE_d_m"], tm["O_p_EE_m"]
+    ones = np.ones(len(p), int)
+    rec.send_columns("world/tcp_desired", indexes=idx, columns=rr.Points3D.columns(positions=pd).partition(ones))
+    half, quat = stiffness_ellipsoid(tm["K_trans_N_m"])
+    rec.send_columns("world/stiffness", indexes=idx, columns=rr.Ellipsoids3D.columns(
+        centers=p, half_sizes=half, quaternions=quat).partition(ones))
+    rec.log("world/paths/tcp_desired", rr.LineStrips3D([pd], colors=[(255, 140, 0)]), static=True)
+    series = {"series/tank_J": tm["tank_energy_J"], "series/position_error_m": np.linalg.norm(tm["e_pos_m"], axis=1),
+              "series/fault_bits": tm["fault_bits"], "series/status_bits": tm["status_bits"]}
     for axis in range(3):
-        series[f"series/learned_disturbance_N/{'xyz'[axis]}"] = [m.O_d_hat_N[axis] for m in tm]
+        series[f"series/learned_disturbance_N/{'xyz'[axis]}"] = tm["O_d_hat_N"][:, axis]
     for path, values in series.items():
-        rr.send_columns(path, indexes=idx, columns=rr.Scalars.columns(scalars=np.array(values, dtype=float)))
+        rec.send_columns(path, indexes=idx, columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=float)))
 
 
 def record(logs, out_rrd=None, scene=None, urdf_path=None, spawn=False):
     """A recording of the run in these LCM logs: saved to out_rrd, or shown in a spawned viewer.
     Returns {"telemetry": n, "ground_truth": n} messages logged."""
     import rerun as rr
-    data = read_logs(logs)
-    rr.init("varimp", spawn=spawn)
+    data = run_log.read_logs(logs)
+    if all(v is None for v in data.values()):  # before anything is written
+        raise run_log.LogError(f"no varimp telemetry or ground truth in {' '.join(map(str, logs))}")
+    rec = rr.RecordingStream("varimp")  # its own stream, not the global one: runners record from threads
     if out_rrd:
-        rr.save(str(out_rrd))
-    rr.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        rec.save(str(out_rrd))
+    elif spawn:
+        rec.spawn()
+    rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     urdf = Urdf(urdf_path or default_urdf())
-    log_robot_geometry(rr, urdf)
-    if data["ground_truth"]:
-        log_ground_truth(rr, urdf, data["ground_truth"], scene)
-    if data["telemetry"]:
-        log_telemetry(rr, data["telemetry"])
-    rr.disconnect()  # flushes the file sink
-    return {k: len(v) for k, v in data.items()}
+    log_robot_geometry(rec, urdf)
+    if data["ground_truth"] is not None:
+        log_ground_truth(rec, urdf, data["ground_truth"], scene)
+    if data["telemetry"] is not None:
+        log_telemetry(rec, data["telemetry"])
+    rec.disconnect()  # flushes the file sink
+    return {k: 0 if v is None else len(v["utime_us"]) for k, v in data.items()}
 
 
 def live(url, out_rrd, urdf_path):
@@ -195,31 +191,33 @@ def live(url, out_rrd, urdf_path):
     import lcm
     import rerun as rr
     from varimp import ground_truth_t, telemetry_t
-    rr.init("varimp", spawn=out_rrd is None)
+    rec = rr.RecordingStream("varimp")
     if out_rrd:
-        rr.save(str(out_rrd))
+        rec.save(str(out_rrd))
+    else:
+        rec.spawn()
     urdf = Urdf(urdf_path or default_urdf())
-    log_robot_geometry(rr, urdf)
+    log_robot_geometry(rec, urdf)
     lc = lcm.LCM(url)
 
     def on_gt(_, data):
         m = ground_truth_t.decode(data)
-        rr.set_time("step", sequence=m.step)
+        rec.set_time("step", sequence=m.step)
         for link, P in urdf.poses(m.q_rad).items():
             if link in urdf.visuals:
-                rr.log(f"world/robot/{link}", rr.Transform3D(translation=P[:3, 3], mat3x3=P[:3, :3]))
-        rr.log("world/tcp", rr.Points3D([m.O_p_TCP_m]))
-        rr.log("world/force/human", rr.Arrows3D(origins=[m.O_p_TCP_m], vectors=[np.array(m.O_W_human[:3]) * FORCE_M_PER_N]))
+                rec.log(f"world/robot/{link}", rr.Transform3D(translation=P[:3, 3], mat3x3=P[:3, :3]))
+        rec.log("world/tcp", rr.Points3D([m.O_p_TCP_m]))
+        rec.log("world/force/human", rr.Arrows3D(origins=[m.O_p_TCP_m], vectors=[np.array(m.O_W_human[:3]) * FORCE_M_PER_N]))
 
     def on_tm(_, data):
         m = telemetry_t.decode(data)
-        rr.set_time("step", sequence=m.plant_step)
-        rr.log("world/tcp_desired", rr.Points3D([m.O_p_EE_d_m]))
+        rec.set_time("step", sequence=m.plant_step)
+        rec.log("world/tcp_desired", rr.Points3D([m.O_p_EE_d_m]))
         h, q = stiffness_ellipsoid(m.K_trans_N_m)
-        rr.log("world/stiffness", rr.Ellipsoids3D(centers=[m.O_p_EE_m], half_sizes=[h], quaternions=[q]))
-        rr.log("series/tank_J", rr.Scalars(m.tank_energy_J))
-        rr.log("series/position_error_m", rr.Scalars(float(np.linalg.norm(m.e_pos_m))))
-        rr.log("series/fault_bits", rr.Scalars(float(m.fault_bits)))
+        rec.log("world/stiffness", rr.Ellipsoids3D(centers=[m.O_p_EE_m], half_sizes=[h], quaternions=[q]))
+        rec.log("series/tank_J", rr.Scalars(m.tank_energy_J))
+        rec.log("series/position_error_m", rr.Scalars(float(np.linalg.norm(m.e_pos_m))))
+        rec.log("series/fault_bits", rr.Scalars(float(m.fault_bits)))
 
     # a deep queue: the 1 kHz streams arrive faster than one message is drawn; LCM's default (30) drops them
     for sub in (lc.subscribe("VARIMP_GROUND_TRUTH", on_gt), lc.subscribe("VARIMP_TELEMETRY", on_tm)):
@@ -236,7 +234,7 @@ def live(url, out_rrd, urdf_path):
             time.sleep(0.01)  # Python runs a pending signal's handler between bytecodes: let it set the flag
             if not stop:
                 raise
-    rr.disconnect()
+    rec.disconnect()
 
 
 def main(argv=None):
@@ -266,9 +264,10 @@ def main(argv=None):
         if not pathlib.Path(p).is_file():
             print(f"varimp-view: {p}: no such file", file=sys.stderr)
             return 1
-    counts = record(a.log, a.save, scene, a.urdf, spawn=not a.save)
-    if not any(counts.values()):
-        print(f"varimp-view: no varimp telemetry or ground truth in {' '.join(a.log)}", file=sys.stderr)
+    try:
+        counts = record(a.log, a.save, scene, a.urdf, spawn=not a.save)
+    except run_log.LogError as e:
+        print(f"varimp-view: {e}", file=sys.stderr)
         return 1
     print(f"varimp-view: {counts['telemetry']} telemetry and {counts['ground_truth']} ground-truth steps"
           + (f" in {a.save}" if a.save else ""))

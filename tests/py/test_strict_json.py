@@ -1,0 +1,51 @@
+"""Report files are strict JSON: non-finite numbers are null, numpy values plain, text escaped, and the
+readers of our own reports (door_claims on a metrics.json read back) work on what was written."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from test_claims import door_metrics
+from varimp_tools import claims, strict_json
+from varimp_tools.door_experiment import door_claims
+
+
+def strict_loads(text):
+    def refuse(name):
+        raise ValueError(f"{name} is not JSON")
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_non_finite_numbers_are_null_and_numpy_values_plain():
+    doc = {"a": float("nan"), "b": [1.0, float("inf"), -float("inf")], "c": np.float64("nan"), "d": np.array([0.5, np.nan]),
+           "e": np.int64(3), "f": np.bool_(True), "g": (np.float32(0.25),), "h": 'say "hi"\n\\', "i": None}
+    got = strict_loads(strict_json.dumps(doc))
+    assert got == {"a": None, "b": [1.0, None, None], "c": None, "d": [0.5, None], "e": 3, "f": True, "g": [0.25],
+                   "h": 'say "hi"\n\\', "i": None}
+    assert type(got["e"]) is int and type(got["f"]) is bool
+
+
+def test_a_value_json_cannot_hold_is_an_error_not_output():
+    with pytest.raises(TypeError):
+        strict_json.dumps({"x": object()})
+
+
+def test_write_is_atomic_and_indented(tmp_path):
+    p = tmp_path / "metrics.json"
+    strict_json.write(p, {"x": math.nan})
+    assert p.read_text() == '{\n  "x": null\n}\n'
+    with pytest.raises(TypeError):
+        strict_json.write(p, {"x": object()})
+    assert p.read_text() == '{\n  "x": null\n}\n' and [f.name for f in tmp_path.iterdir()] == ["metrics.json"]
+
+
+def test_door_claims_read_back_from_a_written_metrics_file(tmp_path):
+    m, plan = door_metrics(F_constrained_end_N=30.0)
+    m["intervention"]["still_in_window_s"] = 0.0
+    m["intervention"]["K_change_in_window_N_m"] = float("nan")  # no still window: no value, written as null
+    strict_json.write(tmp_path / "metrics.json", m)
+    back = strict_loads((tmp_path / "metrics.json").read_text())
+    assert back["intervention"]["K_change_in_window_N_m"] is None
+    assert [c["verdict"] for c in door_claims(back, plan)] == [c["verdict"] for c in door_claims(m, plan)]
+    assert door_claims(back, plan)[6]["verdict"] == claims.NO_DIFF
