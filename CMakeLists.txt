@@ -141,11 +141,12 @@ target_link_libraries(varimp_robot PUBLIC Eigen3::Eigen)
 target_compile_options(varimp_robot PRIVATE ${VARIMP_STRICT} $<$<COMPILE_LANGUAGE:CXX>:${VARIMP_FIRMWARE_CXX}>)
 add_library(varimp_laws STATIC firmware/laws/lqr_gains.cpp firmware/laws/gmr.cpp firmware/laws/gmr_model.c
   firmware/laws/energy_tank.c firmware/laws/cartesian_impedance.cpp
-  firmware/laws/output_chain.c firmware/laws/guided_laws.c)
+  firmware/laws/output_chain.c firmware/laws/guided_laws.c firmware/laws/ilc_heap.c)
 target_include_directories(varimp_laws PUBLIC firmware)
 target_link_libraries(varimp_laws PUBLIC varimp_robot varimp_common Eigen3::Eigen)
 target_compile_options(varimp_laws PRIVATE ${VARIMP_STRICT} $<$<COMPILE_LANGUAGE:CXX>:${VARIMP_FIRMWARE_CXX}>)
-add_library(varimp_control STATIC firmware/app/control_step.c firmware/app/door_task.c firmware/app/guided_step.c)
+add_library(varimp_control STATIC firmware/app/control_step.c firmware/app/door_task.c firmware/app/door_mode.c firmware/app/guided_step.c
+            firmware/app/guided_heap.c)
 target_link_libraries(varimp_control PUBLIC varimp_laws)
 target_compile_options(varimp_control PRIVATE ${VARIMP_STRICT})
 

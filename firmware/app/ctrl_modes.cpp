@@ -74,42 +74,21 @@ bool Controller::init(const double q[kDof], std::string &error)
 {
     vi_impedance_params ip = cfg.impedance;
     std::memcpy(ip.q_ns_rad, q, sizeof ip.q_ns_rad);  // the nullspace posture: the start posture
-    if (cfg.mode == CtrlMode::Door && !init_door(q, ip, error)) return false;
+    if (cfg.mode == CtrlMode::Door) {
+        vi_door_mode_config c{};
+        c.door = cfg.door;
+        c.task = cfg.task;
+        std::memcpy(c.K_c_N_m, cfg.K_c_N_m, sizeof c.K_c_N_m);
+        c.tank_T0_J = cfg.tank_T0_J;
+        c.impedance = ip;
+        c.dt_s = 1e-3;
+        const char *why = "";
+        if (vi_door_mode_init(&door, &c, &gmr, &lqr, q, &why) != VI_OK) { error = why; return false; }
+    }
     if ((cfg.mode == CtrlMode::Hold || cfg.mode == CtrlMode::Guided) && !init_guided(q, ip, error)) return false;
     vi_output_chain_panda(&damping_chain_p, 1e-3);
     vi_output_chain_init(&damping_chain);
     ready = true;
-    return true;
-}
-
-bool Controller::init_door(const double q[kDof], const vi_impedance_params &ip, std::string &error)
-{
-    double p[3], R[9];
-    vi_panda_fk(q, VI_PANDA_TCP, p, R);
-    door_p = cfg.door;
-    double K3[9], D3[9];
-    if (door_p.impedance_case == VI_CASE_CONST_LQR && vi_lqr_gains(&lqr, door_p.Q_const, door_p.r, K3, D3) != VI_OK) {
-        error = "door.case3_cds must be positive definite with eigenvalues / r inside the gain table";
-        return false;
-    }
-    // the constant part: K_c translational, and the (constant) rotational LQR stiffness
-    std::memset(door_p.K_c, 0, sizeof door_p.K_c);
-    for (int i = 0; i < 3; ++i) {
-        double k, d;
-        if (vi_lqr_table_gains(&lqr, door_p.q_rot[i] / door_p.r, &k, &d) != VI_OK) { error = "door.q_rot / door.r outside the gain table"; return false; }
-        for (int j = 0; j < 3; ++j) door_p.K_c[6 * i + j] = cfg.K_c_N_m[3 * i + j];
-        door_p.K_c[7 * (i + 3)] = k;
-    }
-    door_p.impedance = ip;
-    door_p.tank.dt_s = 1e-3;
-    vi_output_chain_panda(&door_p.chain, 1e-3);
-    door_s.gmr = &gmr;
-    door_s.lqr = &lqr;
-    if (vi_tank_init(&door_s.tank, &door_p.tank, cfg.tank_T0_J) != VI_OK) { error = "door.tank_*: bad tank levels"; return false; }
-    vi_output_chain_init(&door_s.chain);
-    task_p = cfg.task;
-    task_p.dt_s = 1e-3;
-    if (vi_door_task_init(&task_s, &task_p, p, R) != VI_OK) { error = "door: bad task parameters"; return false; }
     return true;
 }
 
@@ -147,28 +126,14 @@ void Controller::step(const double q[kDof], const double dq[kDof], const double 
 void Controller::step_door(const double q[kDof], const double dq[kDof], uint32_t faults_in, double tau_Nm[kDof],
                            varimp_telemetry_t &tm)
 {
-    double p[3], R[9], J[42], v[3] = {0, 0, 0};
-    vi_panda_fk_jacobian(q, VI_PANDA_TCP, p, R, J);
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < kDof; ++j) v[i] += J[7 * i + j] * dq[j];
-    vi_door_task_output task;
-    vi_door_task_step(&task_s, &task_p, p, v, &task);
-    vi_door_input in;
-    std::memcpy(in.q_rad, q, sizeof in.q_rad);
-    std::memcpy(in.dq_rad_s, dq, sizeof in.dq_rad_s);
-    std::memcpy(in.O_p_d_m, task.O_p_d_m, sizeof in.O_p_d_m);
-    std::memcpy(in.O_R_d, task.O_R_d, sizeof in.O_R_d);
-    std::memcpy(in.O_v_d, task.O_v_d, sizeof in.O_v_d);
-    in.gmr_frozen = task.gmr_frozen;
-    in.faults_in = faults_in;
-    static vi_door_output out;  // large: kept out of the stack frame
-    vi_door_step(&door_s, &door_p, &in, &out);
+    vi_door_mode_step(&door, q, dq, faults_in);
+    const vi_door_output &out = door.out;
     std::memcpy(tau_Nm, out.tau_Nm, kDof * sizeof *tau_Nm);
     gains_copy(out.K, out.D, tm);
-    pose_copy(out.impedance, task.O_p_d_m, task.O_R_d, tm);
-    tm.gmr_frozen = static_cast<int8_t>(task.gmr_frozen ? 1 : 0);
-    tm.tank_energy_J = door_s.tank.T_J;
-    tm.state = static_cast<int8_t>(task_s.phase);
+    pose_copy(out.impedance, door.task.O_p_d_m, door.task.O_R_d, tm);
+    tm.gmr_frozen = static_cast<int8_t>(door.task.gmr_frozen ? 1 : 0);
+    tm.tank_energy_J = door.door_s.tank.T_J;
+    tm.state = static_cast<int8_t>(door.task_s.phase);
     tm.fault_bits = static_cast<int32_t>(out.faults);
     tm.status_bits = static_cast<int32_t>(out.status);
 }

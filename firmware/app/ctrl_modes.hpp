@@ -11,7 +11,7 @@
 
 extern "C" {
 #include "app/control_step.h"
-#include "app/door_task.h"
+#include "app/door_mode.h"
 #include "app/guided_step.h"
 #include "laws/gmr_model.h"
 }
@@ -23,10 +23,7 @@ struct Controller {
     CtrlConfig cfg;
     vi_gmr_model gmr{};
     vi_lqr_table lqr{};
-    vi_door_params door_p{};
-    vi_door_state door_s{};
-    vi_door_task_params task_p{};
-    vi_door_task_state task_s{};
+    vi_door_mode door{};  // paper 1's mode (app/door_mode.h)
     vi_guided_params guided_p{};
     vi_guided_state guided_s{};
     vi_output_chain_params damping_chain_p{};  // the diagnostic mode passes the same output chain
@@ -43,7 +40,6 @@ struct Controller {
               varimp_telemetry_t &tm);
 
 private:
-    bool init_door(const double q[kDof], const vi_impedance_params &ip, std::string &error);
     bool init_guided(const double q[kDof], const vi_impedance_params &ip, std::string &error);
     void step_door(const double q[kDof], const double dq[kDof], uint32_t faults_in, double tau_Nm[kDof], varimp_telemetry_t &tm);
     void step_guided(const double q[kDof], const double dq[kDof], const double O_f_h_N[3], uint32_t faults_in,

@@ -25,7 +25,7 @@ static int eq5_inertia(vi_guided_state *s, const vi_guided_params *p, const doub
     return VI_OK;
 }
 
-int vi_guided_init(vi_guided_state *s, const vi_guided_params *p, const double q_rad[7])
+int vi_guided_init_in(vi_guided_state *s, const vi_guided_params *p, const double q_rad[7], const vi_ilc_storage *ilc_mem)
 {
     if (!vi_all_finite(q_rad, 7) || !(p->wrench_bound_N > 0.0) || !vi_all_finite(p->K, 36) || !vi_all_finite(p->D, 36) ||
         !(p->D_transparent_Ns_m >= 0.0) || !(p->iteration_speed_m_s > 0.0) || !(p->iteration_still_s > 0.0) ||
@@ -37,15 +37,10 @@ int vi_guided_init(vi_guided_state *s, const vi_guided_params *p, const double q
     int rc = vi_admittance_init(&s->admittance, &p->admittance, s->O_p_r_m, NULL);
     if (rc == VI_OK) rc = eq5_inertia(s, p, q_rad);
     if (rc == VI_OK) rc = vi_adaptive_init(&s->gains, NULL);
-    if (rc == VI_OK && p->law == VI_LAW_ILC) rc = vi_ilc_init(&s->ilc, &p->ilc);
+    if (rc == VI_OK && p->law == VI_LAW_ILC) rc = ilc_mem ? vi_ilc_init_in(&s->ilc, &p->ilc, ilc_mem) : VI_E_ARG;
     if (rc != VI_OK) return rc;
     vi_output_chain_init(&s->chain);
     return VI_OK;
-}
-
-void vi_guided_free(vi_guided_state *s)
-{
-    if (s->ilc.profile) vi_ilc_free(&s->ilc);
 }
 
 /* paper 2's end-of-iteration rule: still for iteration_still_s ends one (T_i was the spell's start: the

@@ -81,8 +81,12 @@ typedef struct vi_guided_step_output {
     uint32_t status;                  /* this step's vi_status bits (WRENCH_BOUND) */
 } vi_guided_step_output;
 
-/* Reference at the TCP pose of q, at rest. VI_E_ARG on bad parameters (or the arm's inertia asked for at a
- * singular q), VI_E_SYS without memory (ILC). */
+/* Reference at the TCP pose of q, at rest; the ILC (law VI_LAW_ILC) works in ilc_mem (see vi_ilc_init_in;
+ * NULL for the other laws). VI_E_ARG on bad parameters (or the arm's inertia asked for at a singular q),
+ * VI_E_RANGE when ilc_mem is too small. */
+int vi_guided_init_in(vi_guided_state *s, const vi_guided_params *p, const double q_rad[7], const vi_ilc_storage *ilc_mem);
+/* Host only (firmware/app/guided_heap.c): the ILC's storage from the heap (VI_E_SYS without memory);
+ * vi_guided_free gives it back. */
 int vi_guided_init(vi_guided_state *s, const vi_guided_params *p, const double q_rad[7]);
 void vi_guided_free(vi_guided_state *s);
 int vi_guided_step(vi_guided_state *s, const vi_guided_params *p, const vi_guided_step_input *in, vi_guided_step_output *out);

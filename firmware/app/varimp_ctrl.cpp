@@ -338,7 +338,7 @@ struct Loop {
                     static_cast<unsigned long long>(sup.overruns), vi_json_number(w, worst_us, 1),
                     vi_json_number(pm, 1e6 * periods.mean(), 2), vi_json_number(ps, 1e6 * periods.std_dev(), 2),
                     vi_json_number(px, 1e6 * periods.max, 1), periods.late, vi_json_number(wall, vi_monotonic_s() - t0, 3),
-                    static_cast<int>(ctl.task_s.phase), vi_json_number(tank, ctl.door_s.tank.T_J, 4), sup.faults,
+                    static_cast<int>(ctl.door.task_s.phase), vi_json_number(tank, ctl.door.door_s.tank.T_J, 4), sup.faults,
                     static_cast<unsigned long long>(sup.implausible), sup.bad_joint, static_cast<int>(sup.bad_limit));
     }
 };

@@ -124,7 +124,8 @@ static int integer_line(parser *p, const char *key, int lo, int hi, int *out)
     return VI_OK;
 }
 
-int vi_gmr_model_parse(const char *text, size_t n, const char *name, vi_gmr_model *m, char *err, size_t err_size)
+/* keep (may be NULL) gets the model's parameters as read, before vi_gmr_init derives the model from them */
+static int parse(const char *text, size_t n, const char *name, vi_gmr_model *m, vi_gmr_params *keep, char *err, size_t err_size)
 {
     parser p = {text, text + n, name, text, text, 0, err, err_size};
     char buf[64], msg[192];
@@ -206,10 +207,21 @@ int vi_gmr_model_parse(const char *text, size_t n, const char *name, vi_gmr_mode
         }
         return fail(&p, rc, msg);
     }
+    if (keep) *keep = params;
     return VI_OK;
 }
 
+int vi_gmr_model_parse(const char *text, size_t n, const char *name, vi_gmr_model *m, char *err, size_t err_size)
+{
+    return parse(text, n, name, m, NULL, err, err_size);
+}
+
 int vi_gmr_model_load(const char *path, vi_gmr_model *m, char *err, size_t err_size)
+{
+    return vi_gmr_model_load_params(path, m, NULL, err, err_size);
+}
+
+int vi_gmr_model_load_params(const char *path, vi_gmr_model *m, vi_gmr_params *params, char *err, size_t err_size)
 {
     FILE *f = fopen(path, "rb");
     if (!f) {
@@ -228,5 +240,5 @@ int vi_gmr_model_load(const char *path, vi_gmr_model *m, char *err, size_t err_s
         snprintf(err, err_size, "%s: larger than %d bytes", path, VI_GMR_MODEL_MAX_BYTES);
         return VI_E_ARG;
     }
-    return vi_gmr_model_parse(text, n, path, m, err, err_size);
+    return parse(text, n, path, m, params, err, err_size);
 }

@@ -34,6 +34,9 @@ int vi_gmr_model_parse(const char *text, size_t n, const char *name, vi_gmr_mode
 
 /* Reads and parses the file at path (at most VI_GMR_MODEL_MAX_BYTES; init only: uses stdio). */
 int vi_gmr_model_load(const char *path, vi_gmr_model *m, char *err, size_t err_size);
+/* The same, also giving the parameters as read (params may be NULL): what a microcontroller build, which
+ * has no file system, compiles in as a struct and hands to vi_gmr_init (tests/m7/golden_gen.cpp). */
+int vi_gmr_model_load_params(const char *path, vi_gmr_model *m, vi_gmr_params *params, char *err, size_t err_size);
 
 #ifdef __cplusplus
 }

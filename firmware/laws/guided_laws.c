@@ -1,7 +1,6 @@
 #include "laws/guided_laws.h"
 
 #include <math.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "common/vi_error.h"
@@ -160,29 +159,29 @@ int vi_adaptive_step(vi_guided_gains *s, const vi_adaptive_params *p, const vi_g
 
 /* ---- iterative impedance learning ---- */
 
-int vi_ilc_init(vi_ilc_state *s, const vi_ilc_params *p)
+size_t vi_ilc_samples(const vi_ilc_params *p)
 {
-    memset(s, 0, sizeof *s);
     const int by_path = p->path_step_m > 0.0;
     if (!(p->dt_s > 0.0) || !(p->T_bar_s >= p->dt_s) || !(p->T_bar_s / p->dt_s < 1e7) || !(p->eta_m_s > 0.0) ||
         !(p->mu_m_s > 0.0) || !(p->path_step_m >= 0.0) || !isfinite(p->path_step_m) || p->hold_steps > 10000000u ||
         (by_path && !(p->path_max_m >= p->path_step_m && p->path_max_m / p->path_step_m < 1e7)))
-        return VI_E_ARG;
-    s->samples = (size_t)ceil(by_path ? p->path_max_m / p->path_step_m : p->T_bar_s / p->dt_s) + 1;
-    s->profile = calloc(s->samples, sizeof *s->profile);
-    s->ring = p->hold_steps ? calloc(p->hold_steps, sizeof *s->ring) : NULL;
-    if (!s->profile || (p->hold_steps && !s->ring)) {
-        vi_ilc_free(s);
-        return VI_E_SYS;
-    }
-    return VI_OK;
+        return 0;
+    return (size_t)ceil(by_path ? p->path_max_m / p->path_step_m : p->T_bar_s / p->dt_s) + 1;
 }
 
-void vi_ilc_free(vi_ilc_state *s)
+int vi_ilc_init_in(vi_ilc_state *s, const vi_ilc_params *p, const vi_ilc_storage *mem)
 {
-    free(s->profile);
-    free(s->ring);
     memset(s, 0, sizeof *s);
+    const size_t samples = vi_ilc_samples(p);
+    if (!samples) return VI_E_ARG;
+    if (!mem->profile || mem->profile_samples < samples || (p->hold_steps && (!mem->ring || mem->ring_steps < p->hold_steps)))
+        return VI_E_RANGE;
+    s->samples = samples;
+    s->profile = mem->profile;
+    s->ring = p->hold_steps ? mem->ring : NULL;
+    memset(s->profile, 0, samples * sizeof *s->profile);
+    if (s->ring) memset(s->ring, 0, p->hold_steps * sizeof *s->ring);
+    return VI_OK;
 }
 
 void vi_ilc_begin_iteration(vi_ilc_state *s)

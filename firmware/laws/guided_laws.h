@@ -113,7 +113,20 @@ typedef struct vi_ilc_state {
     vi_ilc_term *ring;         /* the last hold_steps steps of this iteration (their terms, or none) */
     size_t ring_next, ring_count;
 } vi_ilc_state;
-/* Sizes and zeroes the profile and the ring (the only allocations). VI_OK, VI_E_ARG, VI_E_SYS (out of memory). */
+/* The memory the ILC works in, the caller's: static arrays on a microcontroller, the heap on a host
+ * (vi_ilc_init). profile: at least vi_ilc_samples(p) entries; ring: at least p->hold_steps. */
+typedef struct vi_ilc_storage {
+    vi_guided_gains *profile;
+    size_t profile_samples;
+    vi_ilc_term *ring;
+    size_t ring_steps;
+} vi_ilc_storage;
+/* The profile length p needs (T_bar / dt + 1 or path_max / path_step + 1), 0 for parameters out of range. */
+size_t vi_ilc_samples(const vi_ilc_params *p);
+/* Zeroes the storage and starts the ILC in it. VI_OK, VI_E_ARG (parameters), VI_E_RANGE (storage too small). */
+int vi_ilc_init_in(vi_ilc_state *s, const vi_ilc_params *p, const vi_ilc_storage *mem);
+/* Host only (firmware/laws/ilc_heap.c, not in the microcontroller build): the storage from the heap.
+ * VI_OK, VI_E_ARG, VI_E_SYS (out of memory); vi_ilc_free gives it back. */
 int vi_ilc_init(vi_ilc_state *s, const vi_ilc_params *p);
 void vi_ilc_free(vi_ilc_state *s);
 /* Starts iteration i + 1 at t = 0 (the caller detects iterations: paper 2, speed below a threshold). */
