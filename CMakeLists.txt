@@ -120,8 +120,7 @@ target_compile_options(varimp_common PRIVATE ${VARIMP_STRICT})
 
 add_library(varimp_protocol STATIC
   ${GEN}/protocol/varimp_dbc.c ${GEN}/protocol/varimp_dbc_table.c ${GEN}/protocol/varimp_frames.c
-  firmware/protocol/dbc_table.c firmware/protocol/frame_guard.c firmware/protocol/frame_codec.c
-  firmware/protocol/signal_map.c)
+  firmware/protocol/dbc_table.c firmware/protocol/frame_guard.c firmware/protocol/frame_codec.c)
 target_include_directories(varimp_protocol PUBLIC firmware ${GEN}/protocol ${GEN})
 target_link_libraries(varimp_protocol PUBLIC varimp_common m)
 target_compile_options(varimp_protocol PRIVATE ${VARIMP_STRICT})
@@ -320,3 +319,10 @@ set(CPACK_STRIP_FILES ON)
 set(CPACK_PACKAGING_INSTALL_PREFIX /opt/varimp)
 set(CPACK_OUTPUT_FILE_PREFIX ${CMAKE_BINARY_DIR}/packages)
 include(CPack)
+
+# ---- Cortex-M7 check, host side: the golden vectors the target replays (make cross-m7) ----
+add_executable(golden_gen tests/m7/golden_gen.cpp tests/m7/golden_sets.c firmware/app/ctrl_modes.cpp firmware/app/ctrl_config.cpp)
+set_target_properties(golden_gen PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
+target_include_directories(golden_gen PRIVATE tests/m7)
+target_link_libraries(golden_gen PRIVATE varimp_control varimp_supervisor varimp_toml varimp_protocol varimp_lcmtypes Eigen3::Eigen)
+target_compile_options(golden_gen PRIVATE ${VARIMP_STRICT})

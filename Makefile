@@ -9,6 +9,7 @@
 #   make test     every test suite: C unit tests, Python tests, and the bus tests on real SocketCAN
 #                 (inside User-Mode Linux where the kernel has no CAN) and udp_multicast (network namespace)
 #   make bench    the benchmarks; JSON results under out/bench/
+#   make cross-m7 the control core on a Cortex-M7 (QEMU mps2-an500): golden vectors, sizes, instructions (out/bench/m7.json)
 #   make asan     the C tests under AddressSanitizer and UndefinedBehaviorSanitizer (build/asan/)
 #   make teach    demonstrations -> GMM -> the model file and figures (out/teach/)
 #   make install  PREFIX=/opt/varimp: the programs and their data (default PREFIX /usr/local); make deb: a .deb
@@ -23,7 +24,7 @@ export UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1
 VENV_PY := $(CURDIR)/.venv/bin/python
 # the tools and the generated LCM types are installed into the venv (tools/install-deps.sh): no PYTHONPATH
 
-.PHONY: all deps build install deb test test-c test-py test-bus bench asan fuzz valgrind teach demo experiments stance-study results-readme clean
+.PHONY: all deps build install deb test test-c test-py test-bus bench cross-m7 asan fuzz valgrind teach demo experiments stance-study results-readme clean
 
 all: build
 
@@ -76,6 +77,18 @@ bench: build
 	@build/bench/bench_laws > out/bench/laws-c.json
 	@$(VENV_PY) tests/bench/bench_reference.py out/bench/laws-c.json out/bench/laws.json; rc=$$?; rm -f out/bench/laws-c.json; \
 	 echo "bench: results in out/bench/busload.json, codec.json, teach.json, plant.json, laws.json"; exit $$rc
+
+# the control core cross-built for a Cortex-M7 and run on QEMU: the host writes golden vectors (the recorded
+# closed-loop inputs through the core, tests/m7/golden_gen.cpp), the target replays and compares them
+M7 := build/m7
+cross-m7: build
+	@mkdir -p $(M7)/gen
+	@xz -dc tests/m7/door_case1.steps.xz > $(M7)/door.steps && xz -dc tests/m7/guided_s1_t1.steps.xz > $(M7)/guided.steps
+	@build/tests/golden_gen tests/m7/door_case1.toml firmware/app/configs $(M7)/door.steps $(M7)/guided.steps $(M7)/gen
+	@cmake -S firmware/targets/m7 -B $(M7)/cmake -DCMAKE_TOOLCHAIN_FILE=$(CURDIR)/firmware/targets/m7/cortex-m7.cmake \
+	  -DVARIMP_GEN=$(CURDIR)/build/gen -DVARIMP_GOLDEN=$(CURDIR)/$(M7)/gen > $(M7)/configure.log || { cat $(M7)/configure.log; exit 1; }
+	@cmake --build $(M7)/cmake -j$(JOBS) > $(M7)/build.log || { tail -30 $(M7)/build.log; exit 1; }
+	@$(VENV_PY) tests/m7/run_m7.py $(M7)/cmake out/bench/m7.json
 
 asan: deps
 	@cmake -S . -B build/asan -DVARIMP_PYTHON=$(VENV_PY) -DVARIMP_SANITIZE=ON > build/asan-cmake.log 2>&1 || { cat build/asan-cmake.log; exit 1; }

@@ -4,6 +4,8 @@
 
 #include <Eigen/Dense>
 
+#include "common/vi_spd.h"
+
 #include "common/vi_error.h"
 #include "common/vi_finite.h"
 
@@ -54,15 +56,16 @@ extern "C" int vi_gmr_init(vi_gmr_model *m, const vi_gmr_params *p, int *bad_com
             }
         }
         if (!S.isApprox(S.transpose(), 1e-12)) return VI_E_RANGE;
-        Eigen::LLT<MatJ> llt_joint(S);
-        if (llt_joint.info() != Eigen::Success) return VI_E_RANGE;  // the joint covariance must be SPD
+        double L[kMaxJoint * kMaxJoint];
+        if (!vi_chol(S.data(), dj, L)) return VI_E_RANGE;  // the joint covariance must be SPD
         const MatX Sxx = S.topLeftCorner(din, din);
         const MatYX Syx = S.bottomLeftCorner(kOut, din);
-        Eigen::LLT<MatX> llt(Sxx);
-        if (llt.info() != Eigen::Success) return VI_E_RANGE;
-        const MatX Sxx_inv = llt.solve(MatX::Identity(din, din));
+        if (!vi_chol(Sxx.data(), din, L)) return VI_E_RANGE;
+        MatX Sxx_inv(din, din);
+        vi_chol_inverse(L, din, Sxx_inv.data());
         const MatYX A = Syx * Sxx_inv;
-        const double log_det = 2.0 * llt.matrixLLT().diagonal().array().log().sum();
+        double log_det = 0.0;
+        for (int i = 0; i < din; ++i) log_det += 2.0 * std::log(L[i * din + i]);
         m->log_norm[k] = std::log(p->weight[k]) - 0.5 * log_det - 0.5 * din * kLog2Pi;
         for (int i = 0; i < din; ++i) {
             m->mu_x[k][i] = p->mean[k][i];

@@ -4,6 +4,8 @@
 
 #include <Eigen/Dense>
 
+#include "common/vi_spd.h"
+
 #include "common/vi_error.h"
 
 namespace {
@@ -73,24 +75,35 @@ extern "C" void vi_panda_mass_matrix(const double q_rad[VI_PANDA_DOF], double M_
 
 extern "C" int vi_panda_cartesian_inertia(const double q_rad[VI_PANDA_DOF], vi_panda_frame frame, double Lambda_out[36])
 {
-    using Mat6 = Eigen::Matrix<double, 6, 6>;
     double M_raw[VI_PANDA_DOF * VI_PANDA_DOF], J_raw[6 * VI_PANDA_DOF];
     vi_panda_mass_matrix(q_rad, M_raw);
     vi_panda_jacobian(q_rad, frame, J_raw);
-    const Mat7 M = Eigen::Map<const Eigen::Matrix<double, VI_PANDA_DOF, VI_PANDA_DOF, Eigen::RowMajor>>(M_raw);
-    const Eigen::Matrix<double, 6, VI_PANDA_DOF> J =
-        Eigen::Map<const Eigen::Matrix<double, 6, VI_PANDA_DOF, Eigen::RowMajor>>(J_raw);
-    const Eigen::LLT<Mat7> M_llt(M);
-    const Mat6 A = J * M_llt.solve(J.transpose());  // J M^-1 J^T: the Cartesian mobility
-    const Eigen::LLT<Mat6> A_llt(A);
-    Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> Lambda(Lambda_out);
+    // A = J M^-1 J^T, the Cartesian mobility: M^-1 J^T one column per Cholesky solve
+    double L_M[VI_PANDA_DOF * VI_PANDA_DOF], A[36], L_A[36];
+    const int M_spd = vi_chol(M_raw, VI_PANDA_DOF, L_M);
+    double MinvJt[VI_PANDA_DOF][6];
+    for (int c = 0; c < 6 && M_spd; ++c) {
+        double x[VI_PANDA_DOF];
+        for (int i = 0; i < VI_PANDA_DOF; ++i) x[i] = J_raw[c * VI_PANDA_DOF + i];
+        vi_chol_solve(L_M, VI_PANDA_DOF, x);
+        for (int i = 0; i < VI_PANDA_DOF; ++i) MinvJt[i][c] = x[i];
+    }
+    double diag_max = 0.0;
+    for (int r = 0; r < 6 && M_spd; ++r)
+        for (int c = 0; c < 6; ++c) {
+            double s = 0.0;
+            for (int i = 0; i < VI_PANDA_DOF; ++i) s += J_raw[r * VI_PANDA_DOF + i] * MinvJt[i][c];
+            A[6 * r + c] = s;
+            if (r == c && s > diag_max) diag_max = s;
+        }
     // near a singularity A loses rank and Lambda grows without bound along the lost direction
-    const double floor = 1e-9 * A.diagonal().maxCoeff();
-    if (M_llt.info() != Eigen::Success || A_llt.info() != Eigen::Success ||
-        A_llt.matrixL().toDenseMatrix().diagonal().minCoeff() <= std::sqrt(floor)) {
-        Lambda.setZero();
+    const double floor = 1e-9 * diag_max;
+    int ok = M_spd && vi_chol(A, 6, L_A);
+    for (int i = 0; i < 6 && ok; ++i) ok = L_A[7 * i] > std::sqrt(floor);
+    if (!ok) {
+        for (int i = 0; i < 36; ++i) Lambda_out[i] = 0.0;
         return VI_E_ARG;
     }
-    Lambda = A_llt.solve(Mat6::Identity());
+    vi_chol_inverse(L_A, 6, Lambda_out);
     return VI_OK;
 }

@@ -141,6 +141,29 @@ static void test_adaptive_update_by_hand(void **state)
     assert_near(g.k_p[1], 1.0 - 4 * 0.05 * 0.01, 1e-15);
 }
 
+/* caller storage (the microcontroller's static arrays): sized by vi_ilc_samples, refused when too small,
+ * zeroed on init, and the same law as the heap variant's */
+static void test_ilc_in_caller_storage(void **state)
+{
+    (void)state;
+    const vi_ilc_params p = {{1, 1, 1}, {0.5, 0.5, 0.5}, {0.2, 0.2, 0.2}, {0.1, 0.1, 0.1}, 1.0, 0.01, 0.005, 1e-3, 0.0, 0.0, 3};
+    assert_int_equal(vi_ilc_samples(&p), 6u);
+    vi_guided_gains profile[6];
+    vi_ilc_term ring[3];
+    memset(profile, 0x7f, sizeof profile);
+    vi_ilc_state s;
+    const vi_ilc_storage small = {profile, 5, ring, 3}, no_ring = {profile, 6, ring, 2}, enough = {profile, 6, ring, 3};
+    assert_int_equal(vi_ilc_init_in(&s, &p, &small), VI_E_RANGE);
+    assert_int_equal(vi_ilc_init_in(&s, &p, &no_ring), VI_E_RANGE);
+    assert_int_equal(vi_ilc_init_in(&s, &p, &enough), VI_OK);
+    assert_ptr_equal(s.profile, profile);
+    assert_true(profile[5].K[0] == 0.0 && profile[0].k_p[2] == 0.0);
+    vi_ilc_params bad = p;
+    bad.eta_m_s = 0.0;
+    assert_int_equal(vi_ilc_samples(&bad), 0u);
+    assert_int_equal(vi_ilc_init_in(&s, &bad, &enough), VI_E_ARG);
+}
+
 static void test_ilc_update_guard_and_hold(void **state)
 {
     (void)state;
@@ -396,6 +419,7 @@ int main(void)
         cmocka_unit_test(test_ilc_path_profile_covers_every_node_once_at_any_speed),
         cmocka_unit_test(test_ilc_holds_the_gains_after_T_i),
         cmocka_unit_test(test_adaptive_identifies_the_field_in_one_trial),
+        cmocka_unit_test(test_ilc_in_caller_storage),
         cmocka_unit_test(test_ilc_path_indexing_by_hand),
         cmocka_unit_test(test_ilc_learns_the_periodic_field_over_iterations_of_different_lengths),
         cmocka_unit_test(test_ilc_with_the_papers_parameters_improves_tracking),

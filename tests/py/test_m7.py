@@ -1,0 +1,36 @@
+"""The control core on a Cortex-M7 (make cross-m7): the golden-vector replay passes on QEMU's mps2-an500
+within each set's stated bound, the door step stays within its instruction budget, the core holds no
+static RAM of its own, and the no-heap link rule refuses an object that allocates, naming the symbols."""
+import json
+import subprocess
+
+from conftest import ROOT
+
+M7 = ROOT / "build" / "m7" / "cmake"
+
+
+def test_golden_vectors_replay_on_the_m7():
+    r = subprocess.run(["make", "-s", "cross-m7"], cwd=ROOT, capture_output=True, text=True, timeout=1200)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    m = json.loads((ROOT / "out" / "bench" / "m7.json").read_text())
+    assert m["pass"]
+    sets = m["sets"]
+    expected = {"libm", "fk_jacobian", "gmr_init", "gmr_cds", "lqr_table_init", "lqr_gains", "impedance_step", "door_step",
+                "guided_velocity_step", "guided_adaptive_step", "guided_ilc_step"}
+    assert set(sets) == expected
+    for name, s in sets.items():
+        assert s["pass"] and s["max_rel_err"] <= s["tolerance"], name
+        bound = float("inf") if name == "libm" else 1e-9 if name.startswith("guided") else 1e-12
+        assert s["tolerance"] == bound, name  # the bounds the README states
+    assert sets["door_step"]["calls"] == 11000 and sets["door_step"]["values"] == 11000 * 11
+    assert sets["door_step"]["instructions_max"] <= 48000  # the budget: 10 % of 1 ms at 480 MHz, CPI ~1
+    assert sets["lqr_table_init"]["bit_identical"] == sets["lqr_table_init"]["values"] == 2 * 1201
+    assert all(v["static_ram_bytes"] == 0 for k, v in m["modules"].items() if not k.startswith("m7_replay"))  # state: the caller's
+
+
+def test_the_m7_link_refuses_the_heap():
+    r = subprocess.run(["cmake", "--build", str(M7), "--target", "m7_heap_probe.elf"], capture_output=True, text=True,
+                       timeout=600)
+    assert r.returncode != 0
+    assert "undefined reference to `__wrap_malloc'" in r.stdout + r.stderr
+    assert "undefined reference to `__wrap__Znwj'" in r.stdout + r.stderr
