@@ -10,6 +10,7 @@
 #                 (inside User-Mode Linux where the kernel has no CAN) and udp_multicast (network namespace)
 #   make bench    the benchmarks; JSON results under out/bench/
 #   make cross-m7 the control core on a Cortex-M7 (QEMU mps2-an500): golden vectors, sizes, instructions (out/bench/m7.json)
+#   make cross-aarch64 varimp_ctrl for arm64 Linux, run under qemu-aarch64 in the door Case 1 closed loop, compared with the native one
 #   make asan     the C tests under AddressSanitizer and UndefinedBehaviorSanitizer (build/asan/)
 #   make teach    demonstrations -> GMM -> the model file and figures (out/teach/)
 #   make install  PREFIX=/opt/varimp: the programs and their data (default PREFIX /usr/local); make deb: a .deb
@@ -24,7 +25,7 @@ export UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1
 VENV_PY := $(CURDIR)/.venv/bin/python
 # the tools and the generated LCM types are installed into the venv (tools/install-deps.sh): no PYTHONPATH
 
-.PHONY: all deps build install deb test test-c test-py test-bus bench cross-m7 asan fuzz valgrind teach demo experiments stance-study results-readme clean
+.PHONY: all deps build install deb test test-c test-py test-bus bench cross-m7 cross-aarch64 asan fuzz valgrind teach demo experiments stance-study results-readme clean
 
 all: build
 
@@ -89,6 +90,16 @@ cross-m7: build
 	  -DVARIMP_GEN=$(CURDIR)/build/gen -DVARIMP_GOLDEN=$(CURDIR)/$(M7)/gen > $(M7)/configure.log || { cat $(M7)/configure.log; exit 1; }
 	@cmake --build $(M7)/cmake -j$(JOBS) > $(M7)/build.log || { tail -30 $(M7)/build.log; exit 1; }
 	@$(VENV_PY) tests/m7/run_m7.py $(M7)/cmake out/bench/m7.json
+
+# varimp_ctrl cross-built for arm64 Linux (static; LCM from its arm64 wheel), run under qemu-aarch64 against
+# the x86-64 plant over udp_multicast in a network namespace: door Case 1, compared with the native controller
+A64 := build/aarch64
+cross-aarch64: build
+	@tools/install-cross-deps.sh $(CURDIR)/$(A64)/lcm
+	@cmake -S firmware/targets/aarch64 -B $(A64)/cmake -DCMAKE_TOOLCHAIN_FILE=$(CURDIR)/firmware/targets/aarch64/aarch64-linux-gnu.cmake \
+	  -DVARIMP_GEN=$(CURDIR)/build/gen -DVARIMP_LCM_ARM64=$(CURDIR)/$(A64)/lcm > $(A64)/configure.log || { cat $(A64)/configure.log; exit 1; }
+	@cmake --build $(A64)/cmake -j$(JOBS) > $(A64)/build.log 2>&1 || { tail -30 $(A64)/build.log; exit 1; }
+	@tests/run_isolated.sh --netns -- $(VENV_PY) tests/aarch64/compare_door.py $(A64)/cmake/varimp_ctrl $(A64)/compare
 
 asan: deps
 	@cmake -S . -B build/asan -DVARIMP_PYTHON=$(VENV_PY) -DVARIMP_SANITIZE=ON > build/asan-cmake.log 2>&1 || { cat build/asan-cmake.log; exit 1; }

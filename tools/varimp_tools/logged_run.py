@@ -14,8 +14,9 @@ class RunFailed(RuntimeError):
     pass
 
 
-def run_logged(can_uri, scene, config, logs, plant_args=(), timeout_s=900):
-    """logs: {"telemetry": path, "ground_truth": path}. Returns the plant's and the controller's JSON summaries."""
+def run_logged(can_uri, scene, config, logs, plant_args=(), timeout_s=900, ctrl_cmd=None):
+    """logs: {"telemetry": path, "ground_truth": path}. Returns the plant's and the controller's JSON summaries.
+    ctrl_cmd: the controller's command instead of this install's varimp_ctrl (e.g. [qemu-aarch64, a cross build])."""
     logs = {k: pathlib.Path(logs[k]).resolve() for k in ("telemetry", "ground_truth")}
     for f in logs.values():
         f.unlink(missing_ok=True)
@@ -24,7 +25,7 @@ def run_logged(can_uri, scene, config, logs, plant_args=(), timeout_s=900):
                               f"file://{logs['ground_truth']}?mode=w", "--scene", str(scene), *plant_args],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(0.1)
-    ctrl = subprocess.Popen([str(locations.program("varimp_ctrl")), "--can", can_uri, "--lockstep", "--config", str(config),
+    ctrl = subprocess.Popen([*(ctrl_cmd or [str(locations.program("varimp_ctrl"))]), "--can", can_uri, "--lockstep", "--config", str(config),
                              "--idle-exit-s", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     try:
         p_out, p_err = plant.communicate(timeout=timeout_s)
