@@ -12,7 +12,7 @@ debian_packages=(
     build-essential cmake pkg-config python3-venv
     libeigen3-dev libode-dev liburdfdom-dev liburdfdom-headers-dev libcmocka-dev libglib2.0-dev libtomlplusplus-dev
     can-utils user-mode-linux kmod iproute2 valgrind universal-ctags openjdk-17-jdk-headless xz-utils
-    gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
+    gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-dev qemu-system-arm
 )
 
 fail() { echo "install-deps: $1 (see $log)" >&2; tail -n 20 "$log" >&2 || true; exit 1; }

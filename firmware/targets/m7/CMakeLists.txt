@@ -58,9 +58,13 @@ target_include_directories(m7_replay.elf PRIVATE ${TOP}/tests/m7 ${VARIMP_GOLDEN
 target_compile_options(m7_replay.elf PRIVATE ${CORE_FLAGS})
 target_link_libraries(m7_replay.elf PRIVATE ${CORE} m7_board m)
 target_link_options(m7_replay.elf PRIVATE ${TARGET_LINK} -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/m7_replay.map)
+# linked by the C driver: the core needs nothing of libstdc++'s runtime (only its headers:
+# libstdc++-arm-none-eabi-dev), and the map shows no member of it was ever pulled in
+set_target_properties(m7_replay.elf PROPERTIES LINKER_LANGUAGE C)
 
 # the no-heap rule shown failing: the same core plus one object that allocates (built only on request)
 add_executable(m7_heap_probe.elf EXCLUDE_FROM_ALL ${TOP}/tests/m7/heap_probe.cpp)
 target_compile_options(m7_heap_probe.elf PRIVATE ${CORE_FLAGS})
 target_link_libraries(m7_heap_probe.elf PRIVATE ${CORE} m7_board m)
 target_link_options(m7_heap_probe.elf PRIVATE ${TARGET_LINK})
+set_target_properties(m7_heap_probe.elf PROPERTIES LINKER_LANGUAGE C)
