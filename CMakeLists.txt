@@ -221,6 +221,7 @@ endfunction()
 
 varimp_c_test(test_frame_guard varimp_protocol)
 varimp_c_test(test_udpmc_codec varimp_io)
+varimp_c_test(test_can_uri varimp_io)
 varimp_c_test(test_dbc_codec varimp_protocol)
 varimp_c_test(test_typed_frames varimp_protocol)
 varimp_c_test(test_json_text varimp_common)

@@ -12,7 +12,8 @@
 
 const char *vi_can_uri_help(void)
 {
-    return "socketcan:IFACE (e.g. socketcan:vcan0) or udpmc:GROUP:PORT (e.g. udpmc:239.74.163.2:43113)";
+    return "socketcan:IFACE (e.g. socketcan:vcan0) or udpmc:GROUP:PORT[:TTL] (e.g. udpmc:239.74.163.2:43113; TTL 0 keeps "
+           "it on this host, default 1)";
 }
 
 int vi_can_open(vi_can_link *link, const char *uri)

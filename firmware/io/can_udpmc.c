@@ -16,11 +16,13 @@
 static const char default_group[] = "239.74.163.2"; /* python-can's IPv4 default */
 enum { DEFAULT_PORT = 43113, MULTICAST_TTL = 1 };
 
-/* "GROUP:PORT", "GROUP" or "" -> address; VI_E_ARG unless GROUP is an IPv4 multicast address. */
-static int parse_group_port(const char *spec, struct sockaddr_in *out)
+/* "GROUP:PORT:TTL", "GROUP:PORT", "GROUP" or "" -> address and multicast TTL (default 1, python-can's; 0
+ * keeps every datagram on this host); VI_E_ARG unless GROUP is an IPv4 multicast address, PORT in 1..65535
+ * and TTL in 0..255. */
+static int parse_group_port(const char *spec, struct sockaddr_in *out, int *ttl)
 {
     char group[INET_ADDRSTRLEN] = "";
-    long port = DEFAULT_PORT;
+    long port = DEFAULT_PORT, hops = MULTICAST_TTL;
     const char *colon = strchr(spec, ':');
     const size_t glen = colon ? (size_t)(colon - spec) : strlen(spec);
     if (glen >= sizeof group) return VI_E_ARG;
@@ -31,20 +33,28 @@ static int parse_group_port(const char *spec, struct sockaddr_in *out)
         char *end = NULL;
         errno = 0;
         port = strtol(colon + 1, &end, 10);
-        if (errno || end == colon + 1 || *end != '\0' || port < 1 || port > 65535) return VI_E_ARG;
+        if (errno || end == colon + 1 || (*end != '\0' && *end != ':') || port < 1 || port > 65535) return VI_E_ARG;
+        if (*end == ':') {
+            const char *t = end + 1;
+            errno = 0;
+            hops = strtol(t, &end, 10);
+            if (errno || end == t || *end != '\0' || hops < 0 || hops > 255) return VI_E_ARG;
+        }
     }
     memset(out, 0, sizeof *out);
     out->sin_family = AF_INET;
     out->sin_port = htons((uint16_t)port);
     if (inet_pton(AF_INET, group, &out->sin_addr) != 1) return VI_E_ARG;
     if (!IN_MULTICAST(ntohl(out->sin_addr.s_addr))) return VI_E_ARG;
+    *ttl = (int)hops;
     return VI_OK;
 }
 
 int vi_can_udpmc_open(vi_can_link *link, const char *group_port)
 {
     struct sockaddr_in group;
-    if (parse_group_port(group_port, &group) != VI_OK) return VI_E_ARG;
+    int ttl;
+    if (parse_group_port(group_port, &group, &ttl) != VI_OK) return VI_E_ARG;
     link->backend = VI_CAN_UDPMC;
 
     /* Member socket: bound to the group and port (shared with python-can peers on this host). */
@@ -61,7 +71,6 @@ int vi_can_udpmc_open(vi_can_link *link, const char *group_port)
     /* Sender socket: its own ephemeral port, so the member socket can tell our echoes from peers'. */
     link->tx_fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     if (link->tx_fd < 0) return VI_E_SYS;
-    const int ttl = MULTICAST_TTL;
     const unsigned char loop = 1; /* peers on this host must hear us */
     if (setsockopt(link->tx_fd, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, sizeof ttl) < 0 ||
         setsockopt(link->tx_fd, IPPROTO_IP, IP_MULTICAST_LOOP, &loop, sizeof loop) < 0)

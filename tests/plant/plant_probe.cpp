@@ -9,6 +9,11 @@
 //   bench STEPS DOOR q1..q7            -> plant steps per second (1 ms steps: TCP state, scene wrenches,
 //                                         gravity compensation, ODE step; DOOR 1: the door scene, grasped at
 //                                         the start TCP, else the free scene)
+//   torques STEPS G q1..q7 a1..a7 f1..f7
+//                                      -> q at 1 s and at the end, then steps per second: 1 ms steps from
+//                                         rest under tau_i(t) = a_i cos(2 pi f_i t) [Nm], gravity G [m/s^2]
+//                                         (the torque sequence of the MuJoCo and pinocchio anchors,
+//                                         tests/bench/bench_anchors.py)
 // The scene laws, on the scene of the last `scene FILE` line (task coordinates, see sim_plant/scene/scene.hpp):
 //   scene FILE                         -> "ok", or the loader's error on stderr and exit 1
 //   field x y z vx vy vz               -> d [N]
@@ -156,6 +161,25 @@ int main(int argc, char **argv)
             clock_gettime(CLOCK_MONOTONIC, &t1);
             const double s = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
             std::printf("%.1f", (double)steps / s);
+        } else if (cmd == "torques" && (int)v.size() == 2 + 3 * n) {
+            OdeArm sim;
+            if (!sim.init(arm, v.data() + 2, 1e-3, v[1], err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+            const double *amp = v.data() + 2 + n, *f = amp + n;
+            double q1[kMaxJoints] = {0}, q[kMaxJoints], tau[kMaxJoints];
+            timespec t0, t1;
+            clock_gettime(CLOCK_MONOTONIC, &t0);
+            const long steps = std::lround(v[0]);
+            for (long k = 0; k < steps; ++k) {
+                const double t = 1e-3 * (double)k;
+                for (int i = 0; i < n; ++i) tau[i] = amp[i] * std::cos(2.0 * M_PI * f[i] * t);
+                sim.step(tau);
+                if (k + 1 == 1000) sim.state(q1, nullptr);
+            }
+            clock_gettime(CLOCK_MONOTONIC, &t1);
+            sim.state(q, nullptr);
+            print(q1, n, true);
+            print(q, n, false);
+            std::printf(" %.1f", (double)steps / ((double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec)));
         } else if (cmd == "field" && v.size() == 6) {
             const Eigen::Vector3d d = field_force(scene.field, Eigen::Vector3d(v.data()), Eigen::Vector3d(v.data() + 3));
             print(d.data(), 3, true);

@@ -44,9 +44,11 @@ def bare(*args):
 
 def test_the_bus_is_named_as_the_c_programs_name_it():
     from varimp_tools import protocol
-    assert protocol.parse_can_uri("socketcan:vcan0") == ("socketcan", "vcan0", None)
-    assert protocol.parse_can_uri("udpmc:239.74.163.2:43113") == ("udp_multicast", "239.74.163.2", 43113)
-    for bad in ("vcan0", "socketcan:", "udpmc:239.74.163.2", "udpmc:239.74.163.2:99999", "tcp:x"):
+    assert protocol.parse_can_uri("socketcan:vcan0") == ("socketcan", "vcan0", None, None)
+    assert protocol.parse_can_uri("udpmc:239.74.163.2:43113") == ("udp_multicast", "239.74.163.2", 43113, 1)
+    assert protocol.parse_can_uri("udpmc:239.74.163.2:43113:0") == ("udp_multicast", "239.74.163.2", 43113, 0)
+    for bad in ("vcan0", "socketcan:", "udpmc:239.74.163.2", "udpmc:239.74.163.2:99999", "tcp:x",
+                "udpmc:239.74.163.2:43113:256", "udpmc:239.74.163.2:43113:-1", "udpmc:239.74.163.2:43113:1:2"):
         with pytest.raises(ValueError, match="socketcan:IFACE"):
             protocol.parse_can_uri(bad)
     out = bare("--can", "udpmc:239.74.163.2", "constant", "--force", "0", "1", "0")

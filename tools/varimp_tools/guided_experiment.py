@@ -543,6 +543,13 @@ def main(argv=None):
     r.add_argument("--seed", type=int, default=1, help="seed of the subjects (default: %(default)s)")
     r.add_argument("--workers", type=int, default=2, help="runs in parallel (default: %(default)s)")
     r.add_argument("--configs", help="folder of the controller configs paper2_<law>.toml (default: %(default)s)")
+    from varimp_tools import sweep  # here: sweep imports this module
+    w = sub.add_parser("sweep", help="a grid of runs on Dask distributed (varimp_tools.sweep)", description=sweep.__doc__,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    w.add_argument("--grid", required=True, metavar="GRID.toml", help="the grid (see varimp_tools.sweep)")
+    w.add_argument("--out", required=True, help="output folder, shared by the workers")
+    w.add_argument("--scheduler", default="local", help="local (a LocalCluster here), tcp://HOST:PORT, or serial")
+    w.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="local workers (default: cores, %(default)s)")
     p = sub.add_parser("report", help="tables and figures from the logs")
     p.add_argument("--out", required=True)
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes reading the logs (default: %(default)s)")
@@ -554,6 +561,10 @@ def main(argv=None):
         if not (1 <= a.subjects <= 50 and 1 <= a.trials <= 50 and 1 <= a.workers <= 8):
             r.error("--subjects and --trials in [1, 50], --workers in [1, 8]")
         return cmd_run(a)
+    if a.cmd == "sweep":
+        if not (a.scheduler in ("local", "serial") or a.scheduler.startswith("tcp://")) or not 1 <= a.workers <= 64:
+            w.error("--scheduler local, serial or tcp://HOST:PORT; --workers in [1, 64]")
+        return sweep.cmd_sweep(a)
     return cmd_report(a)
 
 

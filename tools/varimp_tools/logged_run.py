@@ -5,6 +5,7 @@ import json
 import os
 import pathlib
 import subprocess
+import tempfile
 import time
 
 from varimp_tools import locations
@@ -21,21 +22,41 @@ def run_logged(can_uri, scene, config, logs, plant_args=(), timeout_s=900, ctrl_
     for f in logs.values():
         f.unlink(missing_ok=True)
     env = {**os.environ, "LCM_DEFAULT_URL": f"file://{logs['telemetry']}?mode=w"}
-    plant = subprocess.Popen([str(locations.program("varimp_plant")), "--can", can_uri, "--lockstep", "--lcm",
-                              f"file://{logs['ground_truth']}?mode=w", "--scene", str(scene), *plant_args],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(0.1)
-    ctrl = subprocess.Popen([*(ctrl_cmd or [str(locations.program("varimp_ctrl"))]), "--can", can_uri, "--lockstep", "--config", str(config),
-                             "--idle-exit-s", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
-    try:
-        p_out, p_err = plant.communicate(timeout=timeout_s)
-        c_out, c_err = ctrl.communicate(timeout=60)
-    finally:
-        for p in (plant, ctrl):
-            if p.poll() is None:
-                p.kill()
-    if plant.returncode != 0:
-        raise RunFailed(f"varimp_plant ({scene}): {p_err.strip()}")
-    if ctrl.returncode != 0:
-        raise RunFailed(f"varimp_ctrl ({config}): {c_err.strip()}")
-    return json.loads(p_out.splitlines()[-1]), json.loads(c_out.splitlines()[-1])
+    # the programs' output goes to files, not pipes: nothing blocks however much they print while we wait
+    with tempfile.TemporaryFile("w+") as p_out, tempfile.TemporaryFile("w+") as p_err, \
+            tempfile.TemporaryFile("w+") as c_out, tempfile.TemporaryFile("w+") as c_err:
+        plant = subprocess.Popen([str(locations.program("varimp_plant")), "--can", can_uri, "--lockstep", "--lcm",
+                                  f"file://{logs['ground_truth']}?mode=w", "--scene", str(scene), *plant_args],
+                                 stdout=p_out, stderr=p_err, text=True)
+        time.sleep(0.1)
+        ctrl = subprocess.Popen([*(ctrl_cmd or [str(locations.program("varimp_ctrl"))]), "--can", can_uri, "--lockstep",
+                                 "--config", str(config), "--idle-exit-s", "1"], stdout=c_out, stderr=c_err, text=True, env=env)
+        try:
+            # a controller that cannot start ends the run at once, with its own reason (not the plant's wait for it)
+            deadline = time.monotonic() + timeout_s
+            while plant.poll() is None and ctrl.poll() in (None, 0) and time.monotonic() < deadline:
+                time.sleep(0.05)
+            if plant.poll() is None and ctrl.poll() is None:
+                raise RunFailed(f"varimp_plant ({scene}): no end within {timeout_s} s")
+            ctrl_failed_first = plant.poll() is None
+            if ctrl.poll() is None or ctrl.returncode == 0:
+                ctrl.wait(timeout=60)
+            plant.wait(timeout=1.0 if ctrl.returncode else 60)
+        except subprocess.TimeoutExpired:
+            pass
+        finally:
+            for proc in (plant, ctrl):
+                if proc.poll() is None:
+                    proc.kill()
+                    proc.wait()
+        text = {}
+        for name, f in (("p_out", p_out), ("p_err", p_err), ("c_out", c_out), ("c_err", c_err)):
+            f.seek(0)
+            text[name] = f.read()
+    failures = [("varimp_ctrl", config, ctrl.returncode, text["c_err"]), ("varimp_plant", scene, plant.returncode, text["p_err"])]
+    if not ctrl_failed_first:  # whichever failed first says why: the other often only waited for it in vain
+        failures.reverse()
+    for program, what, rc, err in failures:
+        if rc != 0:
+            raise RunFailed(f"{program} ({what}): {err.strip() or f'exit status {rc}'}")
+    return json.loads(text["p_out"].splitlines()[-1]), json.loads(text["c_out"].splitlines()[-1])

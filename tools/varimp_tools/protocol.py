@@ -58,14 +58,16 @@ def bit_names(table, bits):
 
 
 def parse_can_uri(uri):
-    """The C programs' --can URI for python-can: socketcan:IFACE -> ("socketcan", IFACE, None),
-    udpmc:GROUP:PORT -> ("udp_multicast", GROUP, PORT). ValueError naming the URI otherwise."""
+    """The C programs' --can URI for python-can: socketcan:IFACE -> ("socketcan", IFACE, None, None),
+    udpmc:GROUP:PORT[:TTL] -> ("udp_multicast", GROUP, PORT, TTL or 1: python-can's hop_limit). ValueError
+    naming the URI otherwise."""
     kind, _, rest = uri.partition(":")
     if kind == "socketcan" and rest and ":" not in rest:
-        return "socketcan", rest, None
+        return "socketcan", rest, None, None
     if kind == "udpmc":
-        group, _, port = rest.rpartition(":")
-        if group and port.isdigit() and 0 < int(port) < 65536:
-            return "udp_multicast", group, int(port)
-    raise ValueError(f"--can {uri!r}: expected socketcan:IFACE (e.g. socketcan:vcan0) or udpmc:GROUP:PORT "
-                     "(e.g. udpmc:239.74.163.2:43113)")
+        parts = rest.split(":")
+        if len(parts) in (2, 3) and parts[0] and all(p.isdigit() for p in parts[1:]) and 0 < int(parts[1]) < 65536 \
+                and (len(parts) == 2 or int(parts[2]) <= 255):
+            return "udp_multicast", parts[0], int(parts[1]), int(parts[2]) if len(parts) == 3 else 1
+    raise ValueError(f"--can {uri!r}: expected socketcan:IFACE (e.g. socketcan:vcan0) or udpmc:GROUP:PORT[:TTL] "
+                     "(e.g. udpmc:239.74.163.2:43113; TTL 0 keeps it on this host)")

@@ -34,7 +34,7 @@ def fail(msg, status=2):
 
 
 def bus_args(a, ap):
-    """(interface, channel, port) from --can URI, or from the older --interface/--channel/--port."""
+    """(interface, channel, port, ttl) from --can URI, or from the older --interface/--channel/--port."""
     old = (a.interface, a.channel, a.port) != (None, None, None)
     if a.can and old:
         ap.error("--can replaces --interface/--channel/--port: give one form")
@@ -44,15 +44,16 @@ def bus_args(a, ap):
         except ValueError as e:
             ap.error(str(e))
     interface = a.interface or "socketcan"
-    return interface, a.channel or "vcan0", (a.port or 43113) if interface == "udp_multicast" else None
+    udp = interface == "udp_multicast"
+    return interface, a.channel or "vcan0", (a.port or 43113) if udp else None, 1 if udp else None
 
 
-def open_bus(interface, channel, port):
+def open_bus(interface, channel, port, ttl):
     import can
     try:
         if interface == "socketcan":
             return can.Bus(interface="socketcan", channel=channel, fd=True)
-        return can.Bus(interface="udp_multicast", channel=channel, port=port, fd=True)
+        return can.Bus(interface="udp_multicast", channel=channel, port=port, hop_limit=ttl, fd=True)
     except (OSError, can.CanError) as e:
         fail(f"cannot open {interface} channel {channel}: {e}", 1)
 
