@@ -54,6 +54,58 @@ void golden_impedance(const vi_impedance_params *p, const double in[GOLDEN_IMP_I
     memcpy(out + 7, y.O_F, sizeof y.O_F);
 }
 
+void golden_tank(vi_tank_state *s, const vi_tank_params *p, const double in[GOLDEN_TANK_IN], double out[GOLDEN_TANK_OUT])
+{
+    vi_tank_input x;
+    memcpy(x.v_err, in, sizeof x.v_err);
+    memcpy(x.e, in + 6, sizeof x.e);
+    memcpy(x.D, in + 12, sizeof x.D);
+    memcpy(x.K_var, in + 48, sizeof x.K_var);
+    vi_tank_output y;
+    vi_tank_step(s, p, &x, &y);
+    const double o[GOLDEN_TANK_OUT] = {y.varying_on, y.stored_J, y.delivered_J, y.spilled_J, s->T_J};
+    memcpy(out, o, sizeof o);
+}
+
+void golden_chain(vi_output_chain_state *s, const vi_output_chain_params *p, const double in[GOLDEN_CHAIN_IN],
+                  double out[GOLDEN_CHAIN_OUT])
+{
+    vi_output_chain_step(s, p, in, 0, out);
+}
+
+void golden_velocity(const vi_velocity_law_params *p, const double in[GOLDEN_VEL_IN], double out[GOLDEN_VEL_OUT])
+{
+    vi_velocity_law_step(p, in, out);
+}
+
+static void learn_input(const double in[GOLDEN_LEARN_IN], vi_guided_input *x)
+{
+    memcpy(x->x_m, in, sizeof x->x_m);
+    memcpy(x->dx_m_s, in + 3, sizeof x->dx_m_s);
+    memcpy(x->x_r_m, in + 6, sizeof x->x_r_m);
+    memcpy(x->dx_r_m_s, in + 9, sizeof x->dx_r_m_s);
+}
+
+void golden_adaptive(vi_guided_gains *s, const vi_adaptive_params *p, const double in[GOLDEN_LEARN_IN], double out[GOLDEN_LEARN_OUT])
+{
+    vi_guided_input x;
+    learn_input(in, &x);
+    vi_guided_output y;
+    vi_adaptive_step(s, p, &x, &y);
+    memcpy(out, y.u_N, sizeof y.u_N);
+    memcpy(out + 3, y.d_hat_N, sizeof y.d_hat_N);
+}
+
+void golden_ilc(vi_ilc_state *s, const vi_ilc_params *p, const double in[GOLDEN_LEARN_IN], double out[GOLDEN_LEARN_OUT])
+{
+    vi_guided_input x;
+    learn_input(in, &x);
+    vi_guided_output y;
+    vi_ilc_step(s, p, &x, &y);
+    memcpy(out, y.u_N, sizeof y.u_N);
+    memcpy(out + 3, y.d_hat_N, sizeof y.d_hat_N);
+}
+
 void golden_door_step(vi_door_mode *m, const int32_t counts[GOLDEN_DOOR_IN], double out[GOLDEN_DOOR_OUT])
 {
     double q[7], dq[7];

@@ -196,6 +196,39 @@ int main(void)
         }
         ok &= report(&s, ipt);
     }
+    /* each law alone (after the door set: the tank's parameters are the door mode's) */
+    static vi_tank_state tank;
+    static vi_output_chain_state chain;
+    static vi_output_chain_params chain_p;
+    static vi_guided_gains gains;
+    static vi_ilc_state ilc;
+    vi_tank_init(&tank, &door.door_p.tank, golden_door_config.tank_T0_J);
+    vi_output_chain_panda(&chain_p, 1e-3);
+    vi_output_chain_init(&chain);
+    vi_adaptive_init(&gains, NULL);
+    const int ilc_rc = vi_ilc_init_in(&ilc, &golden_guided_params[2].ilc, &mem);
+    static const char *const laws[5] = {"tank_step", "output_chain_step", "velocity_law", "adaptive_law_step", "ilc_law_step"};
+    static const int width[5] = {GOLDEN_TANK_OUT, GOLDEN_CHAIN_OUT, GOLDEN_VEL_OUT, GOLDEN_LEARN_OUT, GOLDEN_LEARN_OUT};
+    const double *const want_of[5] = {golden_tank_out, golden_chain_out, golden_vel_out, golden_adaptive_out, golden_ilc_out};
+    for (int l = 0; l < 5; ++l) {
+        start(&s, laws[l], GOLDEN_LAW_STEPS, TOL);
+        s.rc = l == 4 ? ilc_rc : VI_OK;
+        scales(want_of[l], GOLDEN_LAW_STEPS, width[l], scale);
+        for (int k = 0; k < GOLDEN_LAW_STEPS; ++k) {
+            tic(&s);
+            switch (l) {
+            case 0: golden_tank(&tank, &door.door_p.tank, &golden_tank_in[GOLDEN_TANK_IN * k], y); break;
+            case 1: golden_chain(&chain, &chain_p, &golden_chain_in[GOLDEN_CHAIN_IN * k], y); break;
+            case 2: golden_velocity(&golden_guided_params[0].velocity, &golden_vel_in[GOLDEN_VEL_IN * k], y); break;
+            case 3: golden_adaptive(&gains, &golden_guided_params[1].adaptive, &golden_learn_in[GOLDEN_LEARN_IN * k], y); break;
+            default: golden_ilc(&ilc, &golden_guided_params[2].ilc, &golden_learn_in[GOLDEN_LEARN_IN * k], y); break;
+            }
+            toc(&s);
+            compare(&s, y, &want_of[l][width[l] * k], width[l], scale);
+        }
+        ok &= report(&s, ipt);
+    }
+
     /* the RAM the integrator provides for the state (the core itself holds none) */
     vi_sh_write("{\"state_bytes\": {\"vi_gmr_model\": "), vi_sh_write_u64(sizeof gmr);
     vi_sh_write(", \"vi_lqr_table\": "), vi_sh_write_u64(sizeof lqr), vi_sh_write(", \"vi_door_mode\": "), vi_sh_write_u64(sizeof door);

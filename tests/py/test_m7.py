@@ -16,7 +16,8 @@ def test_golden_vectors_replay_on_the_m7():
     assert m["pass"]
     sets = m["sets"]
     expected = {"libm", "fk_jacobian", "gmr_init", "gmr_cds", "lqr_table_init", "lqr_gains", "impedance_step", "door_step",
-                "guided_velocity_step", "guided_adaptive_step", "guided_ilc_step"}
+                "guided_velocity_step", "guided_adaptive_step", "guided_ilc_step", "tank_step", "output_chain_step", "velocity_law",
+                "adaptive_law_step", "ilc_law_step"}
     assert set(sets) == expected
     for name, s in sets.items():
         assert s["pass"] and s["max_rel_err"] <= s["tolerance"], name
@@ -25,6 +26,9 @@ def test_golden_vectors_replay_on_the_m7():
     assert sets["door_step"]["calls"] == 11000 and sets["door_step"]["values"] == 11000 * 11
     assert sets["door_step"]["instructions_max"] <= 48000  # the budget: 10 % of 1 ms at 480 MHz, CPI ~1
     assert sets["lqr_table_init"]["bit_identical"] == sets["lqr_table_init"]["values"] == 2 * 1201
+    for law in ("tank_step", "output_chain_step", "velocity_law", "adaptive_law_step", "ilc_law_step"):
+        # no libm call and no Eigen kernel inside: the same operations in the same order, bit for bit
+        assert sets[law]["bit_identical"] == sets[law]["values"] > 0, law
     assert all(v["static_ram_bytes"] == 0 for k, v in m["modules"].items() if not k.startswith("m7_replay"))  # state: the caller's
 
 

@@ -541,7 +541,7 @@ def main(argv=None):
     r.add_argument("--subjects", type=int, default=6, help="simulated subjects (default: %(default)s)")
     r.add_argument("--trials", type=int, default=5, help="trials per subject (default: %(default)s)")
     r.add_argument("--seed", type=int, default=1, help="seed of the subjects (default: %(default)s)")
-    r.add_argument("--workers", type=int, default=2, help="runs in parallel (default: %(default)s)")
+    r.add_argument("--workers", type=int, default=min(os.cpu_count() or 1, 8), help="runs in parallel (default: the cores, %(default)s)")
     r.add_argument("--configs", help="folder of the controller configs paper2_<law>.toml (default: %(default)s)")
     from varimp_tools import sweep  # here: sweep imports this module
     w = sub.add_parser("sweep", help="a grid of runs on Dask distributed (varimp_tools.sweep)", description=sweep.__doc__,
