@@ -188,6 +188,7 @@ struct Loop {
     double O_f_h_N[3] = {0, 0, 0}, last_q[kDof] = {0}, last_dq[kDof] = {0};
     PeriodStats periods;
     varimp_telemetry_t tm{};  // the latest step's, sent in CtrlStatus too
+    vi_torque_command_msg last_tc{};  // the latest command, sent again for a repeated state in lock-step
     uint8_t tm_buf[8192] = {0};
 
     Loop(const Options &opt, Controller &c, vi_can_link &l, lcm_t *lc) : o(opt), ctl(c), link(l), lcm(lc)
@@ -260,6 +261,15 @@ struct Loop {
     int answer(const vi_joint_state_msg &js, double t_in, vi_sup_action action)
     {
         std::string error;
+        // lock-step: a state repeated (the plant repeats its first one until a controller answers) gets the
+        // same command again; the mode steps once per plant step, so a slow start changes nothing
+        if (o.bus.lockstep && action == VI_SUP_ANSWER && js.Step == last_step && ctl.ready) {
+            vi_can_frame cmd;
+            int rc = vi_torque_command_pack(&last_tc, tc_counter++, &cmd);
+            if (rc == VI_OK) rc = vi_can_send(&link, &cmd);
+            if (rc != VI_OK) { std::fprintf(stderr, "varimp_ctrl: sending: %s\n", vi_strerror(rc)); return 1; }
+            return -1;
+        }
         if (action == VI_SUP_ANSWER) {
             std::memcpy(last_q, js.Q, sizeof last_q);
             std::memcpy(last_dq, js.Qd, sizeof last_dq);
@@ -277,6 +287,7 @@ struct Loop {
         tm.bad_limit = static_cast<int8_t>(sup.bad_limit);
         tc.StateStep = js.Step;
         tc.CmdMode = VI_TORQUE_COMMAND_CMD_MODE_TORQUE_OVER_GRAVITY;
+        last_tc = tc;
         vi_can_frame cmd;
         int rc = vi_torque_command_pack(&tc, tc_counter++, &cmd);
         if (rc == VI_OK) rc = vi_can_send(&link, &cmd);

@@ -2,7 +2,7 @@
 qemu-aarch64, against the same x86-64 plant over udp_multicast (run it in a network namespace:
 tests/run_isolated.sh --netns, as make cross-aarch64 does). Prints the door metrics of both (paper 1's,
 varimp_tools.door_experiment) and their differences, and how far the torques and the path diverge; writes
-them as JSON. Exit status 1 if either run fails or is invalid.
+them as JSON. Exit status 1 if either run fails or is invalid, or a metric differs by more than 1e-9 relative.
 
     python tests/aarch64/compare_door.py ARM64_VARIMP_CTRL OUT_DIR
 """
@@ -21,6 +21,7 @@ from varimp_tools import door_experiment, logged_run, run_log, strict_json
 HERE = pathlib.Path(__file__).resolve().parent
 SCENE = HERE.parent / "m7" / "door_case1.scene.toml"
 CONFIG = HERE.parent / "m7" / "door_case1.toml"
+REL_BOUND = 1e-9  # the arm64 controller's door metrics against the native one's (README states it)
 METRICS = ("e_free_rms_mm", "e_constrained_rms_mm", "F_free_rms_N", "F_constrained_rms_N", "F_constrained_peak_N",
            "opened_angle_rad", "tank_min_J")
 
@@ -71,8 +72,11 @@ def main():
           + (f", first difference at step {first}, largest {t['max_abs_diff_Nm']:.3e} Nm" if first is not None else "")
           + f"; TCP paths within {result['tcp_path_max_diff_m']:.3e} m; wall {result['runs']['native']['wall_s']} s native, "
           f"{result['runs']['aarch64']['wall_s']} s arm64 under QEMU")
-    ok = all(r["valid"] for r in result["runs"].values())
-    if not ok:
+    off = [k for k in METRICS if abs(b[k] - a[k]) > REL_BOUND * max(abs(a[k]), 1e-12)]
+    if off:
+        print(f"compare_door: metrics differ by more than {REL_BOUND:g} relative: {', '.join(off)}", file=sys.stderr)
+    ok = all(r["valid"] for r in result["runs"].values()) and not off
+    if not all(r["valid"] for r in result["runs"].values()):
         print("compare_door: a run is invalid: " + "; ".join(f"{k}: {r['invalid_reason']}" for k, r in result["runs"].items()
                                                             if not r["valid"]), file=sys.stderr)
     return 0 if ok else 1

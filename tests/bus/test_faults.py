@@ -190,6 +190,30 @@ def test_cantools_decode_prints_the_controllers_mode_state_and_faults_by_name(ct
     assert "Faults: STATE_STALE" in decoded()
 
 
+def test_a_repeated_state_in_lockstep_gets_the_same_command_and_steps_nothing():
+    """The plant repeats its first state until a controller answers: in lock-step the controller answers a
+    repeat with the same command and does not step its mode again (here the output chain's rate limit,
+    1 Nm per step towards the 2 Nm offset, shows any extra step)."""
+    with controller("--lockstep", "--damping", "5", "--offset", "1:2.0") as plant:
+        got = []
+
+        def answer():
+            end = time.monotonic() + 2.0
+            while time.monotonic() < end:
+                m = plant.bus.recv(timeout=0.5)
+                if m is not None and m.arbitration_id == TC.frame_id:
+                    v = TC.decode(m.data, decode_choices=False)
+                    got.append((int(v["StateStep"]), round(v["Tau1"], 4)))
+                    return
+            raise AssertionError("no answer")
+
+        for step in (0, 0, 0, 1, 2):
+            plant.step = step
+            plant.state()
+            answer()
+    assert got == [(0, 1.0), (0, 1.0), (0, 1.0), (1, 2.0), (2, 2.0)], got
+
+
 def test_plant_death_latches_stale_reports_it_and_commands_the_safe_torque(ctrl):
     healthy, t_last = ctrl.run(300)
     answered = [ctrl.commands[s][1] for s in healthy if s in ctrl.commands]
