@@ -25,12 +25,21 @@ def run_logged(can_uri, scene, config, logs, plant_args=(), timeout_s=900, ctrl_
     # the programs' output goes to files, not pipes: nothing blocks however much they print while we wait
     with tempfile.TemporaryFile("w+") as p_out, tempfile.TemporaryFile("w+") as p_err, \
             tempfile.TemporaryFile("w+") as c_out, tempfile.TemporaryFile("w+") as c_err:
-        plant = subprocess.Popen([str(locations.program("varimp_plant")), "--can", can_uri, "--lockstep", "--lcm",
-                                  f"file://{logs['ground_truth']}?mode=w", "--scene", str(scene), *plant_args],
-                                 stdout=p_out, stderr=p_err, text=True)
+        plant_cmd = [str(locations.program("varimp_plant")), "--can", can_uri, "--lockstep", "--lcm",
+                     f"file://{logs['ground_truth']}?mode=w", "--scene", str(scene), *plant_args]
+        ctrl_cmd = [*(ctrl_cmd or [str(locations.program("varimp_ctrl"))]), "--can", can_uri, "--lockstep", "--config",
+                    str(config), "--idle-exit-s", "1"]
+        try:  # a program that cannot be started fails this run, not the caller's experiment
+            plant = subprocess.Popen(plant_cmd, stdout=p_out, stderr=p_err, text=True)
+        except OSError as e:
+            raise RunFailed(f"cannot start {plant_cmd[0]}: {e.strerror}") from None
         time.sleep(0.1)
-        ctrl = subprocess.Popen([*(ctrl_cmd or [str(locations.program("varimp_ctrl"))]), "--can", can_uri, "--lockstep",
-                                 "--config", str(config), "--idle-exit-s", "1"], stdout=c_out, stderr=c_err, text=True, env=env)
+        try:
+            ctrl = subprocess.Popen(ctrl_cmd, stdout=c_out, stderr=c_err, text=True, env=env)
+        except OSError as e:
+            plant.kill()
+            plant.wait()
+            raise RunFailed(f"cannot start {ctrl_cmd[0]}: {e.strerror}") from None
         try:
             # a controller that cannot start ends the run at once, with its own reason (not the plant's wait for it)
             deadline = time.monotonic() + timeout_s
