@@ -537,7 +537,7 @@ def main(argv=None):
     r.add_argument("--scene", help="base scene instead of the experiment's (any field, carving or grinding scene)")
     r.add_argument("--out", required=True, help="output folder")
     r.add_argument("--no-rrd", dest="rrd", action="store_false",
-                   help="no rerun recording per run (default: runs/RUN.rrd beside its logs, about 1 s and 10 MB each)")
+                   help="no rerun recording per run (default: runs/RUN.rrd beside its logs, about 1 s and 8-30 MB each)")
     r.add_argument("--subjects", type=int, default=6, help="simulated subjects (default: %(default)s)")
     r.add_argument("--trials", type=int, default=5, help="trials per subject (default: %(default)s)")
     r.add_argument("--seed", type=int, default=1, help="seed of the subjects (default: %(default)s)")
