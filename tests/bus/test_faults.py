@@ -384,6 +384,12 @@ class LockstepPlant:
                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         self.bus = can.Bus(interface="udp_multicast", channel=GROUP, port=PORT, fd=True)
         self.tc_counter = 0
+        for name in ("TorqueCommand", "EmergencyStop"):  # cantools builds its codecs on first use: not mid-run
+            protocol.encode(DB, name, {}, 0)
+        # a collection pauses this stand-in ~27 ms: braked, the plant waits 1 ms per state, so those states
+        # would go unanswered and the test would measure the garbage collector (as the controller() helper)
+        gc.collect()
+        gc.disable()
 
     def frames(self):
         deadline = time.monotonic() + 60
@@ -403,6 +409,7 @@ class LockstepPlant:
 
     def finish(self):
         """The plant's JSON summary and its ground truth, once it has ended."""
+        gc.enable()
         try:
             self.bus.shutdown()
             out, err = self.proc.communicate(timeout=30)
@@ -564,8 +571,11 @@ def test_estop_then_release_then_normal_control_in_lockstep(tmp_path):
     assert stop_step <= p["brake_step"] <= stop_step + 1
     assert any(int(s["Faults"]) & PLANT_FAULT["ESTOP"] and int(s["State"]) == 2 for s in status)
     assert int(status[-1]["Faults"]) == 0 and int(status[-1]["State"]) == 1
-    # braked, it waited for each answer (up to one 1 ms step) instead of running ahead unanswered
-    assert p["commands"] >= 0.95 * p["steps"], p
+    # running, every state was answered (lock-step waits for it); braked, the plant waits for each answer up
+    # to one 1 ms step instead of running ahead: a state goes unanswered only while braked, and then only when
+    # this stand-in took longer than that (a loaded machine), so the braked states keep a period near 1 ms
+    braked_states = sum(1 for g in gt if g.plant_state == 2)  # from the ground truth: how long it really braked
+    assert 0 < braked_states and p["steps"] - braked_states <= p["commands"] <= p["steps"], (p, braked_states)
     assert braked_gaps and sum(braked_gaps) / len(braked_gaps) >= 0.3e-3
     by_step = {g.step: g for g in gt}
     braked = [g for g in gt if p["brake_step"] < g.step < release_step]

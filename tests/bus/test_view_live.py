@@ -21,7 +21,9 @@ def test_live_lcm_into_a_recording(tmp_path):
     viewer = subprocess.Popen([str(ROOT / ".venv" / "bin" / "varimp-view"), "--lcm", LCM_URL, "--save", str(out)],
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        time.sleep(3.0)  # the viewer imports rerun and subscribes
+        # the viewer imports rerun, reads the URDF and subscribes, then says so: only then does the traffic start
+        line = viewer.stderr.readline()
+        assert line.startswith("varimp-view: listening on "), line + viewer.stderr.read()
         lc = lcm.LCM(LCM_URL)
         for k in range(N):
             gt = ground_truth_t()

@@ -222,6 +222,7 @@ def live(url, out_rrd, urdf_path):
     # a deep queue: the 1 kHz streams arrive faster than one message is drawn; LCM's default (30) drops them
     for sub in (lc.subscribe("VARIMP_GROUND_TRUTH", on_gt), lc.subscribe("VARIMP_TELEMETRY", on_tm)):
         sub.set_queue_capacity(100000)
+    print(f"varimp-view: listening on {url}", file=sys.stderr, flush=True)  # subscribed: what comes now is kept
     # Ctrl-C (or SIGTERM) ends it; a signal inside LCM's wait surfaces as OSError (EINTR), not as
     # KeyboardInterrupt, so the handler only sets a flag and the loop ends on it
     stop = []
@@ -234,6 +235,15 @@ def live(url, out_rrd, urdf_path):
             time.sleep(0.01)  # Python runs a pending signal's handler between bytecodes: let it set the flag
             if not stop:
                 raise
+    # what arrived before the signal is kept: draw what is still queued (a slow viewer lags the stream),
+    # for at most 10 s when the traffic goes on
+    end = time.monotonic() + 10.0
+    while time.monotonic() < end:
+        try:
+            if lc.handle_timeout(0) <= 0:
+                break
+        except OSError:
+            continue
     rec.disconnect()
 
 
