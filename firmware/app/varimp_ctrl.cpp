@@ -55,6 +55,7 @@ void usage(FILE *out)
     std::fprintf(out,
                  "usage: varimp_ctrl --can URI [--config FILE.toml] [--lockstep] [--steps N] [--duration-s S]\n"
                  "                   [--idle-exit-s S] [--no-lcm] [--damping NMS_RAD] [--offset J:NM ...]\n"
+                 "                   [--spin-us US] [--profile] [--rt PRIO]\n"
                  "       varimp_ctrl --config FILE --check      varimp_ctrl --config-help      varimp_ctrl --version\n"
                  "  --can URI           CAN link: %s\n"
                  "  --config FILE       controller configuration (TOML; default: mode = hold, defaults below)\n"
@@ -68,15 +69,19 @@ void usage(FILE *out)
                  "                      LCM_DEFAULT_URL, LCM's default udpm://239.255.76.67:7667?ttl=0 when unset)\n"
                  "  --rt PRIO           real-time: lock memory (mlockall) and run SCHED_FIFO at PRIO (1..99; needs root\n"
                  "                      or CAP_SYS_NICE); refused settings are an error\n"
+                 "  --profile           time each phase of a step (wait, accept, law, send, telemetry, idle) and print\n"
+                 "                      the means in the summary (phase_us_per_step)\n"
+                 "  --spin-us US        poll the bus for US microseconds before sleeping in a wait (default: 200 in\n"
+                 "                      lock-step on more than one CPU, else 0)\n"
                  "  --damping B, --offset J:NM   diagnostic mode damping: tau = offset - B dq (joints 5-7: B/5)\n"
                  "Prints a JSON summary at the end.\n",
                  vi_can_uri_help());
 }
 
 struct Options {
-    vi_bus_options bus{nullptr, 0, -1.0, 0};  // --can, --lockstep, --duration-s (wall time), --rt
+    vi_bus_options bus{nullptr, 0, -1.0, 0, -1};  // --can, --lockstep, --duration-s (wall time), --rt, --spin-us
     const char *config_path = nullptr;
-    bool check_only = false, use_lcm = true, damping_flags = false;
+    bool check_only = false, use_lcm = true, damping_flags = false, profile = false;
     double idle_exit_s = -1.0, damping = 5.0, offset[kDof] = {0};
     long max_steps = -1;
 };
@@ -102,7 +107,7 @@ int parse_options(int argc, char **argv, Options &o)
     static const option options[] = {
         VI_BUS_LONG_OPTIONS,
         {"config", required_argument, nullptr, 'f'}, {"config-help", no_argument, nullptr, 'H'}, {"steps", required_argument, nullptr, 'n'},
-        {"idle-exit-s", required_argument, nullptr, 'i'}, {"no-lcm", no_argument, nullptr, 'L'}, {"damping", required_argument, nullptr, 'b'},
+        {"idle-exit-s", required_argument, nullptr, 'i'}, {"no-lcm", no_argument, nullptr, 'L'}, {"profile", no_argument, nullptr, 'p'}, {"damping", required_argument, nullptr, 'b'},
         {"offset", required_argument, nullptr, 'o'}, {nullptr, 0, nullptr, 0}};
     int c;
     while ((c = vi_next_option(argc, argv, options, "varimp_ctrl", &o.bus)) != -1) {
@@ -113,6 +118,7 @@ int parse_options(int argc, char **argv, Options &o)
         case 'n': if (vi_parse_long("varimp_ctrl", "--steps", optarg, 1, 1000000000L, &o.max_steps)) return 2; break;
         case 'i': if (vi_parse_double("varimp_ctrl", "--idle-exit-s", optarg, 1e-3, 1e6, &o.idle_exit_s)) return 2; break;
         case 'L': o.use_lcm = false; break;
+        case 'p': o.profile = true; break;
         case 'b': if (vi_parse_double("varimp_ctrl", "--damping", optarg, 0.0, 100.0, &o.damping)) return 2; o.damping_flags = true; break;
         case 'o': if (!parse_offset(optarg, o)) return 2; o.damping_flags = true; break;
         case 'h': usage(stdout); return 0;
@@ -190,6 +196,19 @@ struct Loop {
     varimp_telemetry_t tm{};  // the latest step's, sent in CtrlStatus too
     vi_torque_command_msg last_tc{};  // the latest command, sent again for a repeated state in lock-step
     uint8_t tm_buf[8192] = {0};
+    // wall time per phase, summed after the first answer [s]: waiting on the bus, accepting and checking frames, the mode's law,
+    // packing and sending, the telemetry
+    // (and idle: waits that ended without a frame, e.g. the --idle-exit-s at the end)
+    enum Phase { kWait, kAccept, kLaw, kSend, kTelemetry, kIdle, kPhases };
+    double phase_s[kPhases] = {0};
+    double lap_t = 0.0;
+    void lap(Phase ph)  // a clock read: a system call in UML, so only with --profile
+    {
+        if (!o.profile) return;
+        const double now = vi_monotonic_s();
+        phase_s[ph] += now - lap_t;
+        lap_t = now;
+    }
 
     Loop(const Options &opt, Controller &c, vi_can_link &l, lcm_t *lc) : o(opt), ctl(c), link(l), lcm(lc)
     {
@@ -199,17 +218,24 @@ struct Loop {
         vi_frame_rx_init(&rx, 16, 8);
     }
 
+    // The dead-man's clock for the human's force: the wall clock in real time; in lock-step the plant's time,
+    // the latest state's step (a wrench that came after state k is from step k), since the plant stands still
+    // while a held-up controller catches up, and a run must not depend on how long that took [s]
+    double wrench_clock_s(double wall_s, double step) const { return o.bus.lockstep ? std::fmax(step, 0.0) * 1e-3 : wall_s; }
+
     uint64_t rejected() const { return rx.stats.unknown_id + rx.stats.bad_length + rx.stats.bad_crc + rx.stats.bad_counter; }
 
     // 0 on a clean end, 1 after reporting a link or LCM failure
     int run()
     {
-        t0 = vi_monotonic_s();
+        t0 = lap_t = vi_monotonic_s();
         while (running && (o.max_steps < 0 || answered < o.max_steps) && (o.bus.duration_s < 0 || vi_monotonic_s() - t0 < o.bus.duration_s)) {
             vi_can_frame frame;
             const int got = vi_can_recv(&link, &frame, o.bus.lockstep ? 2000 : 5);
+            lap(got > 0 ? kWait : kIdle);
             if (got < 0) { std::fprintf(stderr, "varimp_ctrl: receiving: %s (%s)\n", vi_strerror(got), std::strerror(errno)); return 1; }
             const int rc = got == 0 ? idle() : on_frame(frame);
+            lap(kAccept);  // what is left of this frame's handling: its checks
             if (rc != -1) return rc;
         }
         return 0;
@@ -237,7 +263,7 @@ struct Loop {
             vi_ft_wrench_msg ft;
             vi_ft_wrench_read(v, &ft);
             O_f_h_N[0] = ft.Fx; O_f_h_N[1] = ft.Fy; O_f_h_N[2] = ft.Fz;
-            vi_supervisor_on_wrench(&sup, &sp, t_in);
+            vi_supervisor_on_wrench(&sup, &sp, wrench_clock_s(t_in, last_step));
             return -1;
         }
         if (frame.id != VI_JOINT_STATE_ID) return -1;
@@ -275,7 +301,8 @@ struct Loop {
             std::memcpy(last_dq, js.Qd, sizeof last_dq);
             if (!ctl.ready && !ctl.init(js.Q, error)) { std::fprintf(stderr, "varimp_ctrl: %s\n", error.c_str()); return 1; }
         }
-        if (!vi_supervisor_wrench_fresh(&sup, &sp, t_in)) O_f_h_N[0] = O_f_h_N[1] = O_f_h_N[2] = 0.0;  // dead-man
+        if (!vi_supervisor_wrench_fresh(&sup, &sp, wrench_clock_s(t_in, js.Step))) O_f_h_N[0] = O_f_h_N[1] = O_f_h_N[2] = 0.0;  // dead-man
+        lap(kAccept);
         std::memset(&tm, 0, sizeof tm);
         vi_torque_command_msg tc{};
         // the safe command: the mode's step on the last usable state, with the fault latched (it ramps to zero)
@@ -288,24 +315,36 @@ struct Loop {
         tc.StateStep = js.Step;
         tc.CmdMode = VI_TORQUE_COMMAND_CMD_MODE_TORQUE_OVER_GRAVITY;
         last_tc = tc;
-        vi_can_frame cmd;
-        int rc = vi_torque_command_pack(&tc, tc_counter++, &cmd);
-        if (rc == VI_OK) rc = vi_can_send(&link, &cmd);
-        const double step_us = 1e6 * (vi_monotonic_s() - t_in);
+        lap(kLaw);
+        // the command and, when due, the heartbeat in one system call (its StepTime: the steps before this one)
+        vi_can_frame out[2];
+        int rc = vi_torque_command_pack(&tc, tc_counter++, &out[0]);
+        const bool status_due = action == VI_SUP_SAFE || (o.bus.lockstep ? answered % 10 == 0 : vi_monotonic_s() - last_status_s >= 10e-3);
+        if (rc == VI_OK && status_due) rc = pack_status(out[1]);
+        if (rc == VI_OK) rc = vi_can_send_many(&link, out, status_due ? 2 : 1);
+        const double step_us = 1e6 * (vi_monotonic_s() - t_in);  // state in to command out
         worst_us = step_us > worst_us ? step_us : worst_us;
         window_us = step_us > window_us ? step_us : window_us;
         vi_supervisor_step_done(&sup, &sp, step_us);
-        const bool status_due = action == VI_SUP_SAFE || (o.bus.lockstep ? answered % 10 == 0 : vi_monotonic_s() - last_status_s >= 10e-3);
-        if (rc == VI_OK && status_due) rc = send_status();
         if (rc != VI_OK) { std::fprintf(stderr, "varimp_ctrl: sending: %s\n", vi_strerror(rc)); return 1; }
+        lap(kSend);
         if (lcm && publish(t_in, step_us, js.Step) != 0) { std::fprintf(stderr, "varimp_ctrl: publishing telemetry on LCM failed\n"); return 1; }
-        if (js.Step != last_step) answered++;
+        lap(kTelemetry);
+        if (js.Step != last_step && ++answered == 1)  // the start (waiting for the plant, init) is no step's cost
+            for (double &p : phase_s) p = 0.0;
         last_step = js.Step;
         return -1;
     }
 
     // CtrlStatus: the controller's heartbeat and fault report, from the latest step
     int send_status()
+    {
+        vi_can_frame sf;
+        const int r = pack_status(sf);
+        return r == VI_OK ? vi_can_send(&link, &sf) : r;
+    }
+
+    int pack_status(vi_can_frame &sf)
     {
         vi_ctrl_status_msg cs{};
         cs.State = ctl.cfg.mode == CtrlMode::Door ? tm.state + 1 : VI_CTRL_STATUS_STATE_NONE;
@@ -318,11 +357,8 @@ struct Loop {
         cs.TankEnergy = tm.tank_energy_J < 65.535 ? tm.tank_energy_J : 65.535;
         cs.StepTime = window_us < 65535 ? window_us : 65535;
         window_us = 0.0;
-        vi_can_frame sf;
-        int r = vi_ctrl_status_pack(&cs, cs_counter++, &sf);
-        if (r == VI_OK) r = vi_can_send(&link, &sf);
         last_status_s = vi_monotonic_s();
-        return r;
+        return vi_ctrl_status_pack(&cs, cs_counter++, &sf);
     }
 
     int publish(double t_in, double step_us, double plant_step)
@@ -344,13 +380,20 @@ struct Loop {
         std::printf("{\"mode\": \"%s\", \"answered\": %ld, \"rejected\": %llu, \"overruns\": %llu, \"worst_step_us\": %s, "
                     "\"state_period_mean_us\": %s, \"state_period_std_us\": %s, \"state_period_max_us\": %s, "
                     "\"states_late_1p5ms\": %ld, \"wall_s\": %s, \"door_phase\": %d, \"tank_J\": %s, \"faults\": %u, "
-                    "\"implausible_states\": %llu, \"bad_joint\": %d, \"bad_limit\": %d}\n",
+                    "\"implausible_states\": %llu, \"bad_joint\": %d, \"bad_limit\": %d",
                     varimp::ctrl_mode_name(ctl.cfg.mode), answered, static_cast<unsigned long long>(rejected()),
                     static_cast<unsigned long long>(sup.overruns), vi_json_number(w, worst_us, 1),
                     vi_json_number(pm, 1e6 * periods.mean(), 2), vi_json_number(ps, 1e6 * periods.std_dev(), 2),
                     vi_json_number(px, 1e6 * periods.max, 1), periods.late, vi_json_number(wall, vi_monotonic_s() - t0, 3),
                     static_cast<int>(ctl.door.task_s.phase), vi_json_number(tank, ctl.door.door_s.tank.T_J, 4), sup.faults,
                     static_cast<unsigned long long>(sup.implausible), sup.bad_joint, static_cast<int>(sup.bad_limit));
+        static const char *const names[kPhases] = {"wait", "accept", "law", "send", "telemetry", "idle"};
+        for (int ph = 0; o.profile && ph < kPhases; ++ph) {
+            char us[32];
+            std::printf("%s\"%s\": %s", ph ? ", " : ", \"phase_us_per_step\": {", names[ph],
+                        vi_json_number(us, answered > 1 ? 1e6 * phase_s[ph] / static_cast<double>(answered - 1) : 0.0, 2));
+        }
+        std::printf("%s}\n", o.profile ? "}" : "");
     }
 };
 
@@ -388,6 +431,7 @@ int main(int argc, char **argv)
         if (lcm) lcm_destroy(lcm);
         return rc;
     }
+    link.spin_us = vi_bus_spin_us(&o.bus);
     static Loop loop(o, ctl, link, lcm);
     const int status = loop.run();
     vi_can_close(&link);

@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <unistd.h>
 
 int vi_parse_long(const char *prog, const char *opt, const char *text, long lo, long hi, long *out)
 {
@@ -52,6 +53,12 @@ char *vi_json_number(char *buf, double x, int decimals)
     return buf;
 }
 
+long vi_bus_spin_us(const vi_bus_options *bus)
+{
+    if (bus->spin_us >= 0) return bus->spin_us;
+    return bus->lockstep && sysconf(_SC_NPROCESSORS_ONLN) > 1 ? 200 : 0;
+}
+
 int vi_next_option(int argc, char **argv, const struct option *options, const char *prog, vi_bus_options *bus)
 {
     for (;;) {
@@ -61,6 +68,7 @@ int vi_next_option(int argc, char **argv, const struct option *options, const ch
         case 'l': bus->lockstep = 1; break;
         case 'd': if (vi_parse_double(prog, "--duration-s", optarg, 1e-3, 1e6, &bus->duration_s)) exit(2); break;
         case 'R': if (vi_parse_long(prog, "--rt", optarg, 1, 99, &bus->rt_prio)) exit(2); break;
+        case 'P': if (vi_parse_long(prog, "--spin-us", optarg, 0, 100000, &bus->spin_us)) exit(2); break;
         case 'V': printf("%s %s\n", prog, VARIMP_VERSION); exit(0);
         default: return key;
         }

@@ -3,6 +3,8 @@
 
 #include <errno.h>
 #include <poll.h>
+#include <sched.h>
+#include <sys/socket.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -19,7 +21,8 @@ const char *vi_can_uri_help(void)
 int vi_can_open(vi_can_link *link, const char *uri)
 {
     if (!link || !uri) return VI_E_ARG;
-    *link = (vi_can_link){.backend = VI_CAN_CLOSED, .rx_fd = -1, .tx_fd = -1};
+    memset(link, 0, sizeof *link);
+    link->rx_fd = link->tx_fd = -1;
     if (strlen(uri) >= sizeof link->uri) return VI_E_ARG;
     int rc;
     if (strncmp(uri, "socketcan:", 10) == 0) rc = vi_can_socketcan_open(link, uri + 10);
@@ -36,18 +39,59 @@ int vi_can_open(vi_can_link *link, const char *uri)
     return VI_OK;
 }
 
-int vi_can_send(vi_can_link *link, const vi_can_frame *f)
+int vi_can_send(vi_can_link *link, const vi_can_frame *f) { return vi_can_send_many(link, f, 1); }
+
+int vi_can_send_many(vi_can_link *link, const vi_can_frame *f, int n)
 {
-    if (!link || !f) return VI_E_ARG;
-    if (!vi_can_frame_valid(f)) return VI_E_MALFORMED;
+    if (!link || !f || n < 1 || n > VI_CAN_BATCH) return VI_E_ARG;
+    for (int i = 0; i < n; ++i)
+        if (!vi_can_frame_valid(&f[i])) return VI_E_MALFORMED;
     int rc;
     switch (link->backend) {
-    case VI_CAN_SOCKETCAN: rc = vi_can_socketcan_send(link, f); break;
-    case VI_CAN_UDPMC: rc = vi_can_udpmc_send(link, f); break;
+    case VI_CAN_SOCKETCAN: rc = vi_can_socketcan_send(link, f, n); break;
+    case VI_CAN_UDPMC: rc = vi_can_udpmc_send(link, f, n); break;
     default: return VI_E_CLOSED;
     }
-    if (rc == VI_OK) link->stats.tx_frames++;
+    if (rc == VI_OK) link->stats.tx_frames += (uint64_t)n;
     return rc;
+}
+
+int vi_can_send_queue(int fd, struct mmsghdr *msgs, int n)
+{
+    for (int done = 0; done < n;) {
+        const int k = sendmmsg(fd, msgs + done, (unsigned)(n - done), 0);
+        if (k < 0 && errno == EINTR) continue;
+        if (k < 0) return VI_E_SYS;
+        for (int i = done; i < done + k; ++i)
+            if (msgs[i].msg_len != msgs[i].msg_hdr.msg_iov[0].iov_len) { errno = EIO; return VI_E_SYS; }
+        done += k;
+    }
+    return VI_OK;
+}
+
+int vi_can_fill_queue(vi_can_link *link, int recv_flags)
+{
+    vi_can_rx_queue *q = &link->rxq;
+    struct mmsghdr msgs[VI_CAN_BATCH];
+    struct iovec iov[VI_CAN_BATCH];
+    memset(msgs, 0, sizeof msgs);
+    for (int i = 0; i < VI_CAN_BATCH; ++i) {
+        iov[i] = (struct iovec){.iov_base = q->raw[i], .iov_len = sizeof q->raw[i]};
+        msgs[i].msg_hdr.msg_iov = &iov[i];
+        msgs[i].msg_hdr.msg_iovlen = 1;
+        msgs[i].msg_hdr.msg_name = &q->from[i];
+        msgs[i].msg_hdr.msg_namelen = sizeof q->from[i];
+    }
+    int n;
+    do n = recvmmsg(link->rx_fd, msgs, VI_CAN_BATCH, recv_flags | MSG_DONTWAIT, NULL); while (n < 0 && errno == EINTR);
+    if (n < 0) return (errno == EAGAIN || errno == EWOULDBLOCK) ? 0 : VI_E_SYS;
+    for (int i = 0; i < n; ++i) {
+        q->len[i] = msgs[i].msg_len;
+        q->from_len[i] = msgs[i].msg_hdr.msg_namelen;
+    }
+    q->count = n;
+    q->next = 0;
+    return n;
 }
 
 static int64_t now_us(void)
@@ -57,11 +101,40 @@ static int64_t now_us(void)
     return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
 }
 
+/* The next frame: from what the last read queued, else (fill) from one read of the socket without waiting.
+ * 1, 0 (none, or only skipped ones), < 0 error. */
+static int read_one(vi_can_link *link, vi_can_frame *f, int fill)
+{
+    vi_can_rx_queue *q = &link->rxq;
+    for (;; fill = 0) {
+        while (q->next < q->count) {
+            const int i = q->next++;
+            const int rc = link->backend == VI_CAN_SOCKETCAN ? vi_can_socketcan_take(link, i, f) : vi_can_udpmc_take(link, i, f);
+            if (rc == 1) {
+                link->stats.rx_frames++;
+                return 1;
+            }
+        }
+        if (!fill) return 0;
+        const int n = link->backend == VI_CAN_SOCKETCAN ? vi_can_socketcan_fill(link) : vi_can_udpmc_fill(link);
+        if (n <= 0) return n;
+    }
+}
+
 int vi_can_recv(vi_can_link *link, vi_can_frame *f, int64_t timeout_us)
 {
     if (!link || !f) return VI_E_ARG;
     if (link->backend == VI_CAN_CLOSED) return VI_E_CLOSED;
+    int rc = read_one(link, f, 0);  /* queued by an earlier read: no system call */
+    if (rc != 0) return rc;
     const int64_t deadline = timeout_us < 0 ? INT64_MAX : now_us() + timeout_us;
+    if (link->spin_us > 0) {
+        const int64_t spin_end = now_us() + link->spin_us;
+        do {
+            if ((rc = read_one(link, f, 1)) != 0) return rc;
+            sched_yield();
+        } while (now_us() < spin_end && now_us() < deadline);
+    }
     for (;;) {
         int wait_ms = -1;
         if (timeout_us >= 0) {
@@ -73,13 +146,7 @@ int vi_can_recv(vi_can_link *link, vi_can_frame *f, int64_t timeout_us)
         const int n = poll(&p, 1, wait_ms);
         if (n < 0) return errno == EINTR ? 0 : VI_E_SYS;
         if (n == 0) return 0;
-        const int rc = link->backend == VI_CAN_SOCKETCAN ? vi_can_socketcan_read(link, f)
-                                                         : vi_can_udpmc_read(link, f);
-        if (rc == 1) {
-            link->stats.rx_frames++;
-            return 1;
-        }
-        if (rc < 0) return rc;
+        if ((rc = read_one(link, f, 1)) != 0) return rc;
         if (timeout_us >= 0 && now_us() >= deadline) return 0;
     }
 }
@@ -91,6 +158,7 @@ void vi_can_close(vi_can_link *link)
     if (link->tx_fd >= 0) close(link->tx_fd);
     link->rx_fd = link->tx_fd = -1;
     link->backend = VI_CAN_CLOSED;
+    link->rxq.count = link->rxq.next = 0;
 }
 
 int vi_can_open_for(vi_can_link *link, const char *uri, const char *prog)

@@ -6,7 +6,10 @@
  *                          joins with interface="udp_multicast". Datagrams this link sent are dropped.
  *
  * No allocation: a vi_can_link is plain storage the caller owns. Errors are return codes; a malformed
- * frame or datagram is counted in the stats and skipped, never returned and never fatal. */
+ * frame or datagram is counted in the stats and skipped, never returned and never fatal.
+ * One system call moves several frames: vi_can_send_many sends a batch (sendmmsg: still one datagram or
+ * frame each on the bus), and a receive reads all that is queued, up to VI_CAN_BATCH (recvmmsg), and
+ * hands them out in order. */
 #ifndef VI_CAN_LINK_H
 #define VI_CAN_LINK_H
 
@@ -14,12 +17,13 @@
 #include <stdint.h>
 
 #include "io/can_frame.h"
+#include "io/udpmc_codec.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-enum { VI_CAN_URI_MAX = 96 };
+enum { VI_CAN_URI_MAX = 96, VI_CAN_BATCH = 8, VI_CAN_RAW_MAX = VI_UDPMC_MAX_DATAGRAM + 1 };
 
 typedef struct vi_can_link_stats {
     uint64_t tx_frames;      /* frames sent */
@@ -31,6 +35,16 @@ typedef struct vi_can_link_stats {
 
 typedef enum { VI_CAN_CLOSED = 0, VI_CAN_SOCKETCAN, VI_CAN_UDPMC } vi_can_backend;
 
+/* What one read took off the socket, not yet handed out: datagrams (udpmc, one spare byte shows an
+ * oversized one) or struct canfd_frame (socketcan), as read. */
+typedef struct vi_can_rx_queue {
+    uint8_t raw[VI_CAN_BATCH][VI_CAN_RAW_MAX];
+    uint32_t len[VI_CAN_BATCH];               /* bytes read (udpmc: the datagram's real length) */
+    struct sockaddr_in from[VI_CAN_BATCH];    /* udpmc: the sender */
+    uint32_t from_len[VI_CAN_BATCH];
+    int count, next;
+} vi_can_rx_queue;
+
 typedef struct vi_can_link {
     vi_can_backend backend;
     int rx_fd;                   /* socketcan: the one socket; udpmc: the group member */
@@ -38,6 +52,8 @@ typedef struct vi_can_link {
     int fd_frames;               /* socketcan: 1 when CAN FD frames are enabled on the socket */
     struct sockaddr_in self;     /* udpmc: our sender's address, to drop our own echoes */
     vi_can_link_stats stats;
+    int64_t spin_us;             /* vi_can_recv polls this long before it sleeps (0 after vi_can_open) */
+    vi_can_rx_queue rxq;
     char uri[VI_CAN_URI_MAX];
 } vi_can_link;
 
@@ -48,8 +64,14 @@ int vi_can_open(vi_can_link *link, const char *uri);
  * classic-only socket), VI_E_SYS, VI_E_CLOSED. */
 int vi_can_send(vi_can_link *link, const vi_can_frame *f);
 
+/* Sends n (1..VI_CAN_BATCH) frames in this order with one system call; the same codes as vi_can_send,
+ * checked for every frame before any is sent (VI_E_ARG for n out of range). */
+int vi_can_send_many(vi_can_link *link, const vi_can_frame *f, int n);
+
 /* Waits up to timeout_us (0: poll, < 0: forever) for one valid frame. 1 with *f filled, 0 on timeout,
- * VI_E_SYS or VI_E_CLOSED. Malformed input is counted and skipped within the same wait. EINTR returns 0. */
+ * VI_E_SYS or VI_E_CLOSED. Malformed input is counted and skipped within the same wait. EINTR returns 0.
+ * The first link->spin_us of the wait read the socket without sleeping: a peer's answer that comes within
+ * them is taken without the two wake-ups a sleeping receiver costs. */
 int vi_can_recv(vi_can_link *link, vi_can_frame *f, int64_t timeout_us);
 
 /* vi_can_open for a program: 0, or the exit code (2 for a bad URI, 1 for a system error) after printing
@@ -62,13 +84,22 @@ void vi_can_close(vi_can_link *link);
 /* One line naming the URI forms, for --help texts. */
 const char *vi_can_uri_help(void);
 
-/* Backends (can_socketcan.c, can_udpmc.c); callers use the functions above. */
+/* Backends (can_socketcan.c, can_udpmc.c); callers use the functions above. send: n valid frames.
+ * fill: what is queued on the socket, without waiting, into link->rxq (count, or VI_E_SYS).
+ * take: rxq entry i as a frame: 1, or 0 when it is skipped (counted in the stats). */
 int vi_can_socketcan_open(vi_can_link *link, const char *iface);
-int vi_can_socketcan_send(vi_can_link *link, const vi_can_frame *f);
-int vi_can_socketcan_read(vi_can_link *link, vi_can_frame *f); /* 1 frame, 0 skipped, < 0 error */
+int vi_can_socketcan_send(vi_can_link *link, const vi_can_frame *f, int n);
+int vi_can_socketcan_fill(vi_can_link *link);
+int vi_can_socketcan_take(vi_can_link *link, int i, vi_can_frame *f);
 int vi_can_udpmc_open(vi_can_link *link, const char *group_port);
-int vi_can_udpmc_send(vi_can_link *link, const vi_can_frame *f);
-int vi_can_udpmc_read(vi_can_link *link, vi_can_frame *f); /* 1 frame, 0 skipped, < 0 error */
+int vi_can_udpmc_send(vi_can_link *link, const vi_can_frame *f, int n);
+int vi_can_udpmc_fill(vi_can_link *link);
+int vi_can_udpmc_take(vi_can_link *link, int i, vi_can_frame *f);
+/* recvmmsg into link->rxq with recv_flags; count, or VI_E_SYS (can_link.c) */
+int vi_can_fill_queue(vi_can_link *link, int recv_flags);
+/* sendmmsg of msgs[n] (one iovec each) until all are sent whole: VI_OK or VI_E_SYS (can_link.c) */
+struct mmsghdr;
+int vi_can_send_queue(int fd, struct mmsghdr *msgs, int n);
 
 #ifdef __cplusplus
 }

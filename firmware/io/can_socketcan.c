@@ -34,33 +34,38 @@ int vi_can_socketcan_open(vi_can_link *link, const char *iface)
     return VI_OK;
 }
 
-int vi_can_socketcan_send(vi_can_link *link, const vi_can_frame *f)
+int vi_can_socketcan_send(vi_can_link *link, const vi_can_frame *f, int n)
 {
-    struct canfd_frame raw;
-    memset(&raw, 0, sizeof raw);
-    raw.can_id = f->id | ((f->flags & VI_CAN_FLAG_EXTENDED) ? CAN_EFF_FLAG : 0u);
-    raw.len = f->len;
-    memcpy(raw.data, f->data, f->len);
-    size_t size = CAN_MTU;
-    if (f->flags & VI_CAN_FLAG_FD) {
-        if (!link->fd_frames) return VI_E_UNSUPPORTED;
-        raw.flags = (uint8_t)(CANFD_FDF | ((f->flags & VI_CAN_FLAG_BRS) ? CANFD_BRS : 0));
-        size = CANFD_MTU;
+    struct canfd_frame raw[VI_CAN_BATCH];
+    struct iovec iov[VI_CAN_BATCH];
+    struct mmsghdr msgs[VI_CAN_BATCH];
+    memset(raw, 0, sizeof raw);
+    memset(msgs, 0, sizeof msgs);
+    for (int i = 0; i < n; ++i) {
+        raw[i].can_id = f[i].id | ((f[i].flags & VI_CAN_FLAG_EXTENDED) ? CAN_EFF_FLAG : 0u);
+        raw[i].len = f[i].len;
+        memcpy(raw[i].data, f[i].data, f[i].len);
+        size_t size = CAN_MTU;
+        if (f[i].flags & VI_CAN_FLAG_FD) {
+            if (!link->fd_frames) return VI_E_UNSUPPORTED;
+            raw[i].flags = (uint8_t)(CANFD_FDF | ((f[i].flags & VI_CAN_FLAG_BRS) ? CANFD_BRS : 0));
+            size = CANFD_MTU;
+        }
+        iov[i] = (struct iovec){.iov_base = &raw[i], .iov_len = size};
+        msgs[i].msg_hdr.msg_iov = &iov[i];
+        msgs[i].msg_hdr.msg_iovlen = 1;
     }
-    ssize_t n;
-    do n = write(link->rx_fd, &raw, size); while (n < 0 && errno == EINTR);
-    if (n < 0) return VI_E_SYS;
-    if ((size_t)n != size) { errno = EIO; return VI_E_SYS; }
-    return VI_OK;
+    return vi_can_send_queue(link->rx_fd, msgs, n);
 }
 
-int vi_can_socketcan_read(vi_can_link *link, vi_can_frame *f)
+int vi_can_socketcan_fill(vi_can_link *link) { return vi_can_fill_queue(link, 0); }
+
+int vi_can_socketcan_take(vi_can_link *link, int i, vi_can_frame *f)
 {
     struct canfd_frame raw;
-    ssize_t n;
-    do n = read(link->rx_fd, &raw, sizeof raw); while (n < 0 && errno == EINTR);
-    if (n < 0) return (errno == EAGAIN || errno == EWOULDBLOCK) ? 0 : VI_E_SYS;
+    const size_t n = link->rxq.len[i];
     if (n != CAN_MTU && n != CANFD_MTU) { link->stats.rx_malformed++; return 0; }
+    memcpy(&raw, link->rxq.raw[i], n);
     if (raw.can_id & (CAN_ERR_FLAG | CAN_RTR_FLAG)) { link->stats.rx_unsupported++; return 0; }
     vi_can_frame out = {0};
     const int extended = (raw.can_id & CAN_EFF_FLAG) != 0;

@@ -2,6 +2,7 @@
 #define _GNU_SOURCE
 #include <arpa/inet.h>
 #include <errno.h>
+#include <linux/filter.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -50,6 +51,23 @@ static int parse_group_port(const char *spec, struct sockaddr_in *out, int *ttl)
     return VI_OK;
 }
 
+/* Our own datagrams come back to our member socket (IP_MULTICAST_LOOP, which peers on this host need):
+ * a socket filter drops them in the kernel, so they cost no wake-up and no read. Best effort: without it
+ * vi_can_udpmc_take drops them. A UDP socket's filter sees the datagram from its UDP header on. */
+static void own_echo_filter(int fd, const struct sockaddr_in *self)
+{
+    struct sock_filter code[] = {
+        BPF_STMT(BPF_LD | BPF_H | BPF_ABS, 0),                                   /* UDP source port */
+        BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, ntohs(self->sin_port), 0, 3),
+        BPF_STMT(BPF_LD | BPF_W | BPF_ABS, (uint32_t)SKF_NET_OFF + 12),          /* IPv4 source address */
+        BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, ntohl(self->sin_addr.s_addr), 0, 1),
+        BPF_STMT(BPF_RET | BPF_K, 0),                                            /* ours: drop */
+        BPF_STMT(BPF_RET | BPF_K, 0xffffffffu),                                  /* keep */
+    };
+    const struct sock_fprog prog = {.len = sizeof code / sizeof code[0], .filter = code};
+    (void)setsockopt(fd, SOL_SOCKET, SO_ATTACH_FILTER, &prog, sizeof prog);
+}
+
 int vi_can_udpmc_open(vi_can_link *link, const char *group_port)
 {
     struct sockaddr_in group;
@@ -78,39 +96,41 @@ int vi_can_udpmc_open(vi_can_link *link, const char *group_port)
     if (connect(link->tx_fd, (const struct sockaddr *)&group, sizeof group) < 0) return VI_E_SYS;
     socklen_t len = sizeof link->self;
     if (getsockname(link->tx_fd, (struct sockaddr *)&link->self, &len) < 0) return VI_E_SYS;
+    own_echo_filter(link->rx_fd, &link->self);
     return VI_OK;
 }
 
-int vi_can_udpmc_send(vi_can_link *link, const vi_can_frame *f)
+int vi_can_udpmc_send(vi_can_link *link, const vi_can_frame *f, int n)
 {
     struct timespec ts;
     clock_gettime(CLOCK_REALTIME, &ts);
-    uint8_t buf[VI_UDPMC_MAX_DATAGRAM];
-    const int n = vi_udpmc_encode(f, (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9, buf, sizeof buf);
-    if (n < 0) return n;
-    ssize_t sent;
-    do sent = send(link->tx_fd, buf, (size_t)n, 0); while (sent < 0 && errno == EINTR);
-    if (sent < 0) return VI_E_SYS;
-    if (sent != n) { errno = EIO; return VI_E_SYS; }
-    return VI_OK;
+    const double stamp_s = (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+    uint8_t buf[VI_CAN_BATCH][VI_UDPMC_MAX_DATAGRAM];
+    struct iovec iov[VI_CAN_BATCH];
+    struct mmsghdr msgs[VI_CAN_BATCH];
+    memset(msgs, 0, sizeof msgs);
+    for (int i = 0; i < n; ++i) {
+        const int len = vi_udpmc_encode(&f[i], stamp_s, buf[i], sizeof buf[i]);
+        if (len < 0) return len;
+        iov[i] = (struct iovec){.iov_base = buf[i], .iov_len = (size_t)len};
+        msgs[i].msg_hdr.msg_iov = &iov[i];
+        msgs[i].msg_hdr.msg_iovlen = 1;
+    }
+    return vi_can_send_queue(link->tx_fd, msgs, n);
 }
 
-int vi_can_udpmc_read(vi_can_link *link, vi_can_frame *f)
+int vi_can_udpmc_fill(vi_can_link *link) { return vi_can_fill_queue(link, MSG_TRUNC); }
+
+int vi_can_udpmc_take(vi_can_link *link, int i, vi_can_frame *f)
 {
-    uint8_t buf[VI_UDPMC_MAX_DATAGRAM + 1]; /* one spare byte shows an oversized datagram */
-    struct sockaddr_in from;
-    socklen_t from_len = sizeof from;
-    ssize_t n;
-    do n = recvfrom(link->rx_fd, buf, sizeof buf, MSG_TRUNC, (struct sockaddr *)&from, &from_len);
-    while (n < 0 && errno == EINTR);
-    if (n < 0) return (errno == EAGAIN || errno == EWOULDBLOCK) ? 0 : VI_E_SYS;
-    if (from_len == sizeof from && from.sin_port == link->self.sin_port &&
-        from.sin_addr.s_addr == link->self.sin_addr.s_addr) {
-        link->stats.rx_own_echo++;
+    const vi_can_rx_queue *q = &link->rxq;
+    if (q->from_len[i] == sizeof q->from[i] && q->from[i].sin_port == link->self.sin_port &&
+        q->from[i].sin_addr.s_addr == link->self.sin_addr.s_addr) {
+        link->stats.rx_own_echo++;  /* only when the kernel filter (own_echo_filter) is missing */
         return 0;
     }
-    if ((size_t)n > VI_UDPMC_MAX_DATAGRAM) { link->stats.rx_malformed++; return 0; }
-    const int rc = vi_udpmc_decode(buf, (size_t)n, f, NULL);
+    if (q->len[i] > VI_UDPMC_MAX_DATAGRAM) { link->stats.rx_malformed++; return 0; }
+    const int rc = vi_udpmc_decode(q->raw[i], q->len[i], f, NULL);
     if (rc == VI_E_UNSUPPORTED) { link->stats.rx_unsupported++; return 0; }
     if (rc != VI_OK) { link->stats.rx_malformed++; return 0; }
     return 1;

@@ -155,14 +155,31 @@ struct Plant {
         const double t_start = vi_monotonic_s();
         next_tick = t_start;
         static Sensed s;  // large (kinematics, ground truth): out of the stack frame
+        double t = t_start;
+        const auto lap = [&](PlantReport::Phase ph) {  // closes phase ph at now (a clock read: a system call in UML)
+            if (!cfg.profile) return;
+            const double now = vi_monotonic_s();
+            r.phase_s[ph] += now - t;
+            t = now;
+        };
         for (long k = 0; k < steps && *running; ++k) {
             sense(k, s);
-            if (!send_outputs(k, s) || !receive(k, s.js)) return false;
+            lap(PlantReport::kSense);
+            if (!send_outputs(k, s)) return false;
+            lap(PlantReport::kSend);
+            if (!receive(k, s.js)) return false;
+            lap(PlantReport::kWait);
+            if (k == 0) {  // the controller's start is not a step's cost
+                t = vi_monotonic_s();
+                r.startup_s = t - t_start;
+                for (double &p : r.phase_s) p = 0.0;
+            }
             vi_plant_guard_tick(&guard, &gp, k);
-            if (!actuate(k, s)) return false;
+            if (!actuate(k, s, lap)) return false;
             r.steps = k + 1;
         }
         r.wall_s = vi_monotonic_s() - t_start;
+        r.running_wall_s = r.steps > 0 ? r.wall_s - r.startup_s : 0.0;
         report();
         return true;
     }
@@ -196,35 +213,48 @@ struct Plant {
         vi_joint_state_clip(&s.js);  // a state beyond a signal's range is still sent, saturated
     }
 
+    // Packs m as the next frame of out[n] (counted in n); false with the error message if it cannot be packed.
     template <typename Msg>
-    bool send(int (*pack)(const Msg *, uint8_t, vi_can_frame *), const Msg &m, uint8_t &counter, const char *name)
+    bool pack(int (*packer)(const Msg *, uint8_t, vi_can_frame *), const Msg &m, uint8_t &counter, const char *name,
+              vi_can_frame *out, int &n)
     {
-        vi_can_frame frame;
-        int rc = pack(&m, counter++, &frame);
-        if (rc == VI_OK) rc = vi_can_send(&link, &frame);
-        if (rc != VI_OK) error = std::string("sending ") + name + ": " + vi_strerror(rc) + (rc == VI_E_SYS ? std::string(" (") + std::strerror(errno) + ")" : "");
+        const int rc = packer(&m, counter++, &out[n]);
+        if (rc != VI_OK) error = std::string("packing ") + name + ": " + vi_strerror(rc);
+        n += rc == VI_OK;
         return rc == VI_OK;
     }
 
-    // JointState, the F/T sensor's FtWrench (unless the human comes from CAN) and every 10 steps PlantStatus
+    bool send_frames(const vi_can_frame *frames, int n, const char *names)
+    {
+        const int rc = vi_can_send_many(&link, frames, n);
+        if (rc != VI_OK) error = std::string("sending ") + names + ": " + vi_strerror(rc) + (rc == VI_E_SYS ? std::string(" (") + std::strerror(errno) + ")" : "");
+        return rc == VI_OK;
+    }
+
+    // JointState, the F/T sensor's FtWrench (unless the human comes from CAN) and every 10 steps PlantStatus,
+    // in this order and in one system call
     bool send_outputs(long k, const Sensed &s)
     {
-        if (!send(vi_joint_state_pack, s.js, js_counter, "JointState")) return false;
+        vi_can_frame out[3];
+        int n = 0;
+        if (!pack(vi_joint_state_pack, s.js, js_counter, "JointState", out, n)) return false;
         if (cfg.scene.human.source != HumanSource::Can) {
             vi_ft_wrench_msg ft{};
             ft.Source = cfg.scene.human.source == HumanSource::Lcm ? VI_FT_WRENCH_SOURCE_LCM_MESSAGE : VI_FT_WRENCH_SOURCE_PLANT_OPERATOR_MODEL;
             ft.Fx = s.wr.human[0]; ft.Fy = s.wr.human[1]; ft.Fz = s.wr.human[2];
             ft.Tx = s.wr.human[3]; ft.Ty = s.wr.human[4]; ft.Tz = s.wr.human[5];
             vi_ft_wrench_clip(&ft);
-            if (!send(vi_ft_wrench_pack, ft, ft_counter, "FtWrench")) return false;
+            if (!pack(vi_ft_wrench_pack, ft, ft_counter, "FtWrench", out, n)) return false;
         }
-        if (k % 10 != 0) return true;
-        vi_plant_status_msg ps{};
-        ps.State = guard.braking ? VI_PLANT_STATUS_STATE_BRAKING : VI_PLANT_STATUS_STATE_RUNNING;
-        ps.Faults = guard.faults;
-        ps.Step = static_cast<double>(k);
-        ps.CmdAge = std::fmin(65535.0, static_cast<double>(k - guard.last_valid) * cfg.dt_s * 1e3);
-        return send(vi_plant_status_pack, ps, ps_counter, "PlantStatus");
+        if (k % 10 == 0) {
+            vi_plant_status_msg ps{};
+            ps.State = guard.braking ? VI_PLANT_STATUS_STATE_BRAKING : VI_PLANT_STATUS_STATE_RUNNING;
+            ps.Faults = guard.faults;
+            ps.Step = static_cast<double>(k);
+            ps.CmdAge = std::fmin(65535.0, static_cast<double>(k - guard.last_valid) * cfg.dt_s * 1e3);
+            if (!pack(vi_plant_status_pack, ps, ps_counter, "PlantStatus", out, n)) return false;
+        }
+        return send_frames(out, n, "JointState, FtWrench, PlantStatus");
     }
 
     // Lock-step: until the command for k comes; braked, only up to one dt_s of wall time (then it steps on),
@@ -241,7 +271,9 @@ struct Plant {
         bool got = false;
         while (!(cfg.lockstep && got)) {
             if (cfg.lockstep && !guard.started && vi_monotonic_s() >= next_repeat) {
-                if (!send(vi_joint_state_pack, js, js_counter, "JointState")) return false;
+                vi_can_frame frame;
+                int n = 0;
+                if (!pack(vi_joint_state_pack, js, js_counter, "JointState", &frame, n) || !send_frames(&frame, 1, "JointState")) return false;
                 next_repeat += 0.1;
             }
             const double left = wait_until - vi_monotonic_s();
@@ -307,7 +339,8 @@ struct Plant {
     }
 
     // The guard's torque on top of gravity compensation, the ground truth, then one ODE step.
-    bool actuate(long k, Sensed &s)
+    template <typename Lap>
+    bool actuate(long k, Sensed &s, const Lap &lap)
     {
         sim.brake(vi_plant_guard_held(&guard) != 0, arm.tau_max_Nm);
         double g[kMaxJoints] = {0}, tau_f[kMaxJoints] = {0}, tau_motor[kMaxJoints] = {0}, tau_net[kMaxJoints];
@@ -315,15 +348,18 @@ struct Plant {
         joint_friction(cfg.scene.friction, arm.dof, s.dq, tau_f);
         vi_plant_guard_torque(&guard, &gp, tau_motor);
         for (int i = 0; i < arm.dof; ++i) tau_applied[i] = tau_motor[i] + g[i];
+        lap(PlantReport::kPhysics);
         if (lcm.lcm && !publish_ground_truth(k, s, tau_motor, tau_f)) return false;
         for (int n = 0; lcm.lcm && cfg.scene.human.source == HumanSource::Lcm && n < 16; ++n) {  // drain, bounded
             const int rc = lcm_handle_timeout(lcm.lcm, 0);
             if (rc < 0) { error = "reading LCM failed"; return false; }
             if (rc == 0) break;
         }
+        lap(PlantReport::kGroundTruth);
         world.apply(s.wr, Eigen::Vector3d(s.gt.O_p_TCP_m), static_cast<double>(k) * cfg.dt_s);
         for (int i = 0; i < arm.dof; ++i) tau_net[i] = tau_applied[i] + tau_f[i];
         sim.step(tau_net);
+        lap(PlantReport::kPhysics);
         return true;
     }
 

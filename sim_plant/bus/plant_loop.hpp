@@ -38,6 +38,7 @@ struct PlantConfig {
     double rate_max_Nm_s = 1000.0;     // the Panda's torque-rate limit: a faster-changing command is refused
     double lockstep_wait_ms = 500.0;   // wall time to wait for the command of one step in lock-step
     double startup_wait_s = 30.0;      // lock-step: wall time for a controller to answer the first state
+    bool profile = false;              // time each phase of a step (PlantReport::phase_s)
     const char *lcm_url = nullptr;     // ground truth on VARIMP_GROUND_TRUTH every step (and, with human.source =
                                        // "lcm", human_force_t in on VARIMP_HUMAN_FORCE); NULL: off
 };
@@ -52,10 +53,17 @@ struct PlantReport {
     long resets = 0;
     unsigned faults = 0;               // latched vi_plant_fault bits (cleared by a reset)
     double wall_s = 0.0;
+    double startup_s = 0.0;            // wall time to the first answered state (the controller's start)
+    double running_wall_s = 0.0;       // wall time after it: steps - 1 round trips
     vi_frame_rx_stats rx{};
     vi_can_link_stats link{};
     long human_msgs = 0;               // FtWrench frames (source can) or LCM messages (source lcm) applied
+    // wall time per phase of a step, summed over the steps after the first answered one [s]: where a
+    // lock-step round trip goes
+    enum Phase { kSense, kSend, kWait, kGroundTruth, kPhysics, kPhases };
+    double phase_s[kPhases] = {0};
 };
+inline const char *const kPlantPhaseNames[PlantReport::kPhases] = {"sense", "send", "wait", "ground_truth", "physics"};
 
 // Runs until duration_s of simulated time, or until *running is 0. false + message on a link error.
 bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, volatile sig_atomic_t *running,

@@ -42,6 +42,7 @@ void usage(FILE *out)
 {
     std::fprintf(out,
                  "usage: varimp_plant --can URI [--scene FILE] [--lockstep] [--duration-s S] [--watchdog-ms MS] [--lcm URL] [--urdf FILE]\n"
+                 "                    [--spin-us US] [--profile] [--rt PRIO]\n"
                  "       varimp_plant --scene FILE --check    varimp_plant --scene-help    varimp_plant --version\n"
                  "       varimp_plant --urdf FILE            (check a URDF and exit)\n"
                  "  --can URI         CAN link: %s\n"
@@ -54,6 +55,10 @@ void usage(FILE *out)
                  "  --check           with --scene: validate it, print the resolved scene as TOML and exit\n"
                  "  --scene-help      print every scene key with its default, range and unit, and exit\n"
                  "  --rt PRIO         real-time: mlockall and SCHED_FIFO at PRIO (1..99; needs root or CAP_SYS_NICE)\n"
+                 "  --profile         time each phase of a step (sense, send, wait, ground truth, physics) and print\n"
+                 "                    the means in the summary (phase_us_per_step; costs a clock read per phase)\n"
+                 "  --spin-us US      poll the bus for US microseconds before sleeping in a wait (default: 200 in\n"
+                 "                    lock-step on more than one CPU, else 0)\n"
                  "  --urdf FILE       the robot (default: share/varimp/models/panda.urdf beside this program's bin/,\n"
                  "                    here %s); alone: load it as the plant would\n"
                  "                    (urdfdom; serial chain, limits, inertias, TCP link 'panda_tcp'), print it, exit\n"
@@ -80,7 +85,7 @@ int check_urdf(const char *path, const char *tcp_link)
 }
 
 struct Options {
-    vi_bus_options bus{nullptr, 0, -1.0, 0};  // --can, --lockstep, --duration-s (simulated time), --rt
+    vi_bus_options bus{nullptr, 0, -1.0, 0, -1};  // --can, --lockstep, --duration-s (simulated time), --rt, --spin-us
     const char *urdf_path = nullptr, *scene_path = nullptr;
     bool check_only = false;
 };
@@ -90,13 +95,14 @@ int parse_options(int argc, char **argv, Options &o, varimp::PlantConfig &cfg)
 {
     static const option options[] = {VI_BUS_LONG_OPTIONS, {"watchdog-ms", required_argument, nullptr, 'w'},
                                      {"urdf", required_argument, nullptr, 'u'}, {"lcm", required_argument, nullptr, 'm'},
-                                     {"scene", required_argument, nullptr, 's'}, {"scene-help", no_argument, nullptr, 'H'},
+                                     {"scene", required_argument, nullptr, 's'}, {"scene-help", no_argument, nullptr, 'H'}, {"profile", no_argument, nullptr, 'p'},
                                      {nullptr, 0, nullptr, 0}};
     int c;
     while ((c = vi_next_option(argc, argv, options, "varimp_plant", &o.bus)) != -1) {
         switch (c) {
         case 'u': o.urdf_path = optarg; break;
         case 'm': cfg.lcm_url = optarg; break;
+        case 'p': cfg.profile = true; break;
         case 's': o.scene_path = optarg; break;
         case 'k': o.check_only = true; break;
         case 'H': std::fputs(varimp::scene_help().c_str(), stdout); return 0;
@@ -125,14 +131,21 @@ int configure(const Options &o, varimp::PlantConfig &cfg)
     return 0;
 }
 
-void summary(const varimp::PlantReport &r)
+void summary(const varimp::PlantReport &r, bool profiled)
 {
-    char wall[32];
+    char wall[32], startup[32], running_s[32];
     std::printf("{\"steps\": %ld, \"commands\": %ld, \"last_command_step\": %ld, \"brake_step\": %ld, \"resets\": %ld, "
-                "\"faults\": %u, \"wall_s\": %s, \"human_msgs\": %ld, \"rx_rejected\": %llu, \"refused_commands\": %ld, \"human_rejected\": %ld}\n",
+                "\"faults\": %u, \"wall_s\": %s, \"human_msgs\": %ld, \"rx_rejected\": %llu, \"refused_commands\": %ld, \"human_rejected\": %ld, "
+                "\"startup_s\": %s, \"running_wall_s\": %s",
                 r.steps, r.commands, r.last_command_step, r.brake_step, r.resets, r.faults, vi_json_number(wall, r.wall_s, 3), r.human_msgs,
                 static_cast<unsigned long long>(r.rx.unknown_id + r.rx.bad_length + r.rx.bad_crc + r.rx.bad_counter),
-                r.refused_commands, r.human_rejected);
+                r.refused_commands, r.human_rejected, vi_json_number(startup, r.startup_s, 3), vi_json_number(running_s, r.running_wall_s, 4));
+    for (int ph = 0; profiled && ph < varimp::PlantReport::kPhases; ++ph) {
+        char us[32];
+        std::printf("%s\"%s\": %s", ph ? ", " : ", \"phase_us_per_step\": {", varimp::kPlantPhaseNames[ph],
+                    vi_json_number(us, r.steps > 1 ? 1e6 * r.phase_s[ph] / static_cast<double>(r.steps - 1) : 0.0, 2));
+    }
+    std::printf("%s}\n", profiled ? "}" : "");
 }
 
 }  // namespace
@@ -158,6 +171,7 @@ int main(int argc, char **argv)
     std::signal(SIGTERM, on_signal);
     vi_can_link link;
     if ((rc = vi_can_open_for(&link, o.bus.uri, "varimp_plant")) != 0) return rc;
+    link.spin_us = vi_bus_spin_us(&o.bus);
     varimp::PlantReport r;
     const bool ok = varimp::run_plant(arm, cfg, link, &running, r, error);
     vi_can_close(&link);
@@ -165,6 +179,6 @@ int main(int argc, char **argv)
         std::fprintf(stderr, "varimp_plant: %s\n", error.c_str());
         return 1;
     }
-    summary(r);
+    summary(r, cfg.profile);
     return 0;
 }

@@ -11,7 +11,7 @@ import msgpack
 import pytest
 from can.interfaces.udp_multicast.utils import pack_message
 
-from conftest import BIN, GROUP, PORT, URIS, python_bus, run_probe
+from conftest import BIN, GROUP, PORT, TESTBIN, URIS, python_bus, run_probe
 from varimp_tools import protocol
 
 DB = protocol.load_dbc()
@@ -136,3 +136,13 @@ def test_python_to_c_with_bad_frames(backend):
     assert stats["accepted"] == 5 and stats["bad_length"] == 2 and stats["bad_crc"] == 1
     assert stats["unknown_id"] == 1 and stats["bad_counter"] == 0
     assert stats["link"]["rx_malformed"] == (2 if backend == "udpmc" else 0)
+
+
+def test_batches_of_frames(backend):
+    """The link's batched send and receive, and on udpmc the kernel filter of our own datagrams
+    (tests/c/test_can_link_batch.c, CMocka)."""
+    uri = URIS[backend].rsplit(":", 1)[0] + ":43141" if backend == "udpmc" else URIS[backend]
+    r = subprocess.run([str(TESTBIN / "test_can_link_batch")], capture_output=True, text=True, timeout=60,
+                       env={**__import__("os").environ, "VARIMP_TEST_CAN_URI": uri})
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "PASSED" in r.stdout + r.stderr and "FAILED" not in r.stdout + r.stderr

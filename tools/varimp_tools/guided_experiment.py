@@ -6,6 +6,7 @@ figure comes from the logs.
 
     python -m varimp_tools.guided_experiment run    --experiment field_nonrep --out out/field_nonrep
     python -m varimp_tools.guided_experiment report --out out/field_nonrep
+    python -m varimp_tools.guided_experiment all    --out out          (every experiment, one pool of runs)
 
 `run` talks udp_multicast CAN: run it inside tests/run_isolated.sh --netns (make experiments does).
 Experiments: field_nonrep, field_rep, levels_nonrep, levels_rep, carving, grinding. Subjects differ in
@@ -92,21 +93,20 @@ def run_one(job, port, rrd=False):
         view.record(list(job["log"].values()), job["rrd"])
 
 
-def cmd_run(a):
-    if a.experiment not in EXPERIMENTS:
-        fail(f"--experiment must be one of {', '.join(EXPERIMENTS)}")
-    base, laws, repetitive, levels = EXPERIMENTS[a.experiment]
-    base = pathlib.Path(a.scene) if a.scene else locations.data("scenes") / base
-    config_dir = pathlib.Path(a.configs) if a.configs else locations.data("configs")
-    out = pathlib.Path(a.out)
+def plan(experiment, out, n_subjects, trials, seed, scene_path=None, configs_path=None):
+    """The experiment's runs (jobs, each with its scene file written under out/runs) and its plan."""
+    base, laws, repetitive, levels = EXPERIMENTS[experiment]
+    base = pathlib.Path(scene_path) if scene_path else locations.data("scenes") / base
+    config_dir = pathlib.Path(configs_path) if configs_path else locations.data("configs")
+    out = pathlib.Path(out)
     (out / "runs").mkdir(parents=True, exist_ok=True)
-    subs = subjects(a.subjects, a.seed)
+    subs = subjects(n_subjects, seed)
     scene = resolved("varimp_plant", "--scene", base)
     configs = {law: resolved("varimp_ctrl", "--config", config_dir / f"paper2_{law}.toml") for law in laws}
     jobs = []
     for level in levels or (None,):
         for si, sub in enumerate(subs):
-            for trial in range(a.trials):
+            for trial in range(trials):
                 s = subject_scene(scene, sub, 1000 * si + trial + 1, level)
                 for law in laws:
                     name = f"{'' if level is None else f'L{level}_'}s{si + 1}_t{trial + 1}_{law}"
@@ -116,33 +116,73 @@ def cmd_run(a):
                                  "K_h_N_m": sub["K_h_N_m"], "passes": s["human"]["iterations"],
                                  "scene": str(path), "config": str(config_dir / f"paper2_{law}.toml"),
                                  "log": {k: str(out / "runs" / f"{name}.{k}.lcmlog") for k in ("telemetry", "ground_truth")}})
-    t0 = time.monotonic()
-    bar = Progress(len(jobs), "run", a.experiment)
+    return jobs, {"experiment": experiment, "repetitive": repetitive, "laws": list(laws), "levels": list(levels or []),
+                  "subjects": subs, "trials": trials, "base_scene": str(base), "scene": scene, "configs": configs}
+
+
+def check(job):
+    """The run's validity from its logs, into the job."""
+    try:
+        tm, gt, at, _ = load(job) if "run_error" not in job else (None, None, None, None)
+        job.update(validity(job, tm, gt, at))
+    except LogError as e:
+        job.update({"valid": False, "invalid_reason": f"logs unreadable: {e}", "wrench_refused_steps": 0})
+
+
+def execute(jobs, workers, rrd, label):
+    """Every job on one pool of `workers` runs at a time, each on its own multicast port, checked as it ends
+    (the longest first, so that no long run starts last and runs alone)."""
+    bar = Progress(len(jobs), "run", label)
     ports = queue.Queue()  # one bus per worker: two runs never share a multicast port
-    for w in range(a.workers):
+    for w in range(workers):
         ports.put(43113 + w)
 
     def work(job):
         port = ports.get()
         try:
-            run_one(job, port, a.rrd)
+            run_one(job, port, rrd)
         finally:
             ports.put(port)
+        check(job)
         bar.step()
 
-    with ThreadPoolExecutor(max_workers=a.workers) as pool, bar:
-        list(pool.map(work, jobs))
+    longest_first = sorted(jobs, key=lambda j: -tomllib.loads(pathlib.Path(j["scene"]).read_text())["scene"]["duration_s"])
+    with ThreadPoolExecutor(max_workers=workers) as pool, bar:
+        list(pool.map(work, longest_first))
+
+
+def finish(out, meta, jobs, wall_s):
+    strict_json.write(pathlib.Path(out) / "plan.json", {**meta, "jobs": jobs, "wall_s": wall_s})
+
+
+def cmd_run(a):
+    if a.experiment not in EXPERIMENTS:
+        fail(f"--experiment must be one of {', '.join(EXPERIMENTS)}")
+    t0 = time.monotonic()
+    jobs, meta = plan(a.experiment, a.out, a.subjects, a.trials, a.seed, a.scene, a.configs)
+    execute(jobs, a.workers, a.rrd, a.experiment)
     print(f"guided_experiment: {len(jobs)} runs in {time.monotonic() - t0:.0f} s", flush=True)
-    for job in jobs:
-        try:
-            tm, gt, at, _ = load(job) if "run_error" not in job else (None, None, None, None)
-            job.update(validity(job, tm, gt, at))
-        except LogError as e:
-            job.update({"valid": False, "invalid_reason": f"logs unreadable: {e}", "wrench_refused_steps": 0})
-    plan = {"experiment": a.experiment, "repetitive": repetitive, "laws": list(laws), "levels": list(levels or []),
-            "subjects": subs, "trials": a.trials, "base_scene": str(base), "scene": scene, "configs": configs,
-            "jobs": jobs, "wall_s": time.monotonic() - t0}
-    strict_json.write(out / "plan.json", plan)
+    finish(a.out, meta, jobs, time.monotonic() - t0)
+    return invalid_exit(jobs, a.allow_invalid)
+
+
+# paper 2's design: 6 subjects x 5 trials; the level sweeps with 1 subject (5 trials at each level)
+ALL_SUBJECTS = {"levels_nonrep": 1, "levels_rep": 1}
+
+
+def cmd_all(a):
+    """Every experiment's runs on one pool (out/<experiment>/ each, as `run` writes it)."""
+    t0 = time.monotonic()
+    planned = {e: plan(e, pathlib.Path(a.out) / e, ALL_SUBJECTS.get(e, 6), a.trials, a.seed, configs_path=a.configs)
+               for e in EXPERIMENTS}
+    jobs = [j for js, _ in planned.values() for j in js]
+    execute(jobs, a.workers, a.rrd, "all")
+    wall_s = time.monotonic() - t0
+    for e, (js, meta) in planned.items():
+        finish(pathlib.Path(a.out) / e, meta, js, wall_s)
+        bad = sum(not j["valid"] for j in js)
+        print(f"guided_experiment: {e}: {len(js)} runs, {bad} invalid", flush=True)
+    print(f"guided_experiment: {len(jobs)} runs of {len(planned)} experiments in {wall_s:.0f} s", flush=True)
     return invalid_exit(jobs, a.allow_invalid)
 
 
@@ -543,6 +583,14 @@ def main(argv=None):
     r.add_argument("--seed", type=int, default=1, help="seed of the subjects (default: %(default)s)")
     r.add_argument("--workers", type=int, default=min(os.cpu_count() or 1, 8), help="runs in parallel (default: the cores, %(default)s)")
     r.add_argument("--configs", help="folder of the controller configs paper2_<law>.toml (default: %(default)s)")
+    al = sub.add_parser("all", help="every experiment on one pool of runs (out/<experiment>/; make experiments)")
+    al.add_argument("--out", required=True, help="the folder of the experiments' folders")
+    al.add_argument("--rrd", action="store_true", help="a rerun recording per run too (1-3 s and 8-30 MB each; "
+                    "varimp-view --log ... --save makes one from a run's logs later)")
+    al.add_argument("--trials", type=int, default=5, help="trials per subject (default: %(default)s)")
+    al.add_argument("--seed", type=int, default=1, help="seed of the subjects (default: %(default)s)")
+    al.add_argument("--workers", type=int, default=min(os.cpu_count() or 1, 8), help="runs in parallel (default: the cores, %(default)s)")
+    al.add_argument("--configs", help="folder of the controller configs paper2_<law>.toml (default: the install's)")
     from varimp_tools import sweep  # here: sweep imports this module
     w = sub.add_parser("sweep", help="a grid of runs on Dask distributed (varimp_tools.sweep)", description=sweep.__doc__,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -553,7 +601,7 @@ def main(argv=None):
     p = sub.add_parser("report", help="tables and figures from the logs")
     p.add_argument("--out", required=True)
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes reading the logs (default: %(default)s)")
-    for x in (r, p):
+    for x in (r, al, p):
         x.add_argument("--allow-invalid", action="store_true",
                        help="exit 0 even when runs are invalid (they are still excluded and listed)")
     a = ap.parse_args(argv)
@@ -561,6 +609,10 @@ def main(argv=None):
         if not (1 <= a.subjects <= 50 and 1 <= a.trials <= 50 and 1 <= a.workers <= 8):
             r.error("--subjects and --trials in [1, 50], --workers in [1, 8]")
         return cmd_run(a)
+    if a.cmd == "all":
+        if not (1 <= a.trials <= 50 and 1 <= a.workers <= 8):
+            al.error("--trials in [1, 50], --workers in [1, 8]")
+        return cmd_all(a)
     if a.cmd == "sweep":
         if not (a.scheduler in ("local", "serial") or a.scheduler.startswith("tcp://")) or not 1 <= a.workers <= 64:
             w.error("--scheduler local, serial or tcp://HOST:PORT; --workers in [1, 64]")

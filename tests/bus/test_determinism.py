@@ -1,0 +1,66 @@
+"""Lock-step runs are deterministic: the same seed gives the same logs whatever the worker count and however
+long the controller is held up, byte for byte in every ground-truth message and in every telemetry field
+but the two that read the wall clock (utime_us: when the state came; step_time_us: how long the step took)."""
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from varimp_tools import run_log
+from varimp_tools.logged_run import run_logged
+
+from conftest import BIN, ROOT
+
+WALL_CLOCK = {"telemetry": {"utime_us", "step_time_us"}, "ground_truth": set()}
+
+
+def records(path, key):
+    """Every message of the log's channel for key as one structured array of its wire bytes."""
+    evs, raw = run_log.events(path)
+    mine = [(off, n) for ch, off, n, _ in evs if ch == run_log.CHANNELS[key]]
+    return np.frombuffer(b"".join(raw[off:off + n] for off, n in mine), dtype=run_log.wire_dtype(run_log.types()[key]))
+
+
+def assert_same_logs(a, b, what):
+    for key in ("ground_truth", "telemetry"):
+        ra, rb = records(a[key], key), records(b[key], key)
+        assert len(ra) == len(rb) > 1000, (what, key, len(ra), len(rb))
+        for name in ra.dtype.names:
+            if name in WALL_CLOCK[key]:
+                continue
+            differ = np.flatnonzero([x.tobytes() != y.tobytes() for x, y in zip(ra[name], rb[name])])
+            assert len(differ) == 0, f"{what}: {key}.{name} differs first in message {differ[0]} of {len(ra)}"
+
+
+def experiment(out, workers):
+    subprocess.run([sys.executable, "-m", "varimp_tools.guided_experiment", "run", "--experiment", "field_nonrep",
+                    "--subjects", "1", "--trials", "2", "--workers", str(workers), "--no-rrd", "--out", str(out)],
+                   check=True, capture_output=True, text=True, timeout=600)
+    return {p.name.split(".")[0]: {k: out / "runs" / f"{p.name.split('.')[0]}.{k}.lcmlog" for k in ("telemetry", "ground_truth")}
+            for p in sorted((out / "runs").glob("*.scene.toml"))}
+
+
+@pytest.mark.netns_only  # a multicast run of its own per worker: lossless on the host kernel
+def test_the_worker_count_changes_no_byte(tmp_path):
+    serial, parallel = experiment(tmp_path / "w1", 1), experiment(tmp_path / "w2", 2)
+    assert sorted(serial) == sorted(parallel) and len(serial) == 6
+    for name in serial:
+        assert_same_logs(serial[name], parallel[name], name)
+
+
+@pytest.mark.netns_only
+def test_a_controller_held_up_changes_no_byte(tmp_path):
+    """SIGSTOP holds the controller for 300 ms (longer than the 100 ms wrench timeout) in the middle of a
+    guided run: in lock-step the plant waits, and the controller's dead-man on the human's force counts the
+    plant's time, not the wall clock, so nothing in the run changes."""
+    scene = ROOT / "sim_plant" / "scenes" / "field_linear.toml"
+    config = ROOT / "firmware" / "app" / "configs" / "paper2_adaptive.toml"
+    held = ["sh", "-c", '"$0" "$@" & c=$!; sleep 0.4; kill -STOP $c; sleep 0.3; kill -CONT $c; wait $c',
+            str(BIN / "varimp_ctrl")]
+    logs = {}
+    for name, ctrl_cmd in (("free", None), ("held", held)):
+        logs[name] = {k: tmp_path / f"{name}.{k}.lcmlog" for k in ("telemetry", "ground_truth")}
+        plant, ctrl = run_logged("udpmc:239.74.163.2:43151", scene, config, logs[name], ctrl_cmd=ctrl_cmd)
+        assert plant["commands"] == plant["steps"] and plant["brake_step"] == -1, (name, plant)
+    assert_same_logs(logs["free"], logs["held"], "held 300 ms")

@@ -1,0 +1,139 @@
+/* The CAN link's batches on a real bus (run by tests/bus/test_can_link.py inside tests/run_isolated.sh, with
+ * the URI in VARIMP_TEST_CAN_URI): vi_can_send_many sends its frames in order and nothing when one is
+ * invalid; a receive hands out more frames than one read takes (VI_CAN_BATCH) in order, skips and counts a
+ * malformed one between them, and a receiver that spins takes the same frames. On udpmc our own
+ * datagrams never come back to us (the kernel filter: rx_own_echo stays 0). */
+#define _GNU_SOURCE
+#include <arpa/inet.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+
+#include "common/vi_error.h"
+#include "io/can_link.h"
+
+static const char *uri(void) { return getenv("VARIMP_TEST_CAN_URI"); }
+
+static vi_can_frame frame(uint32_t id, uint8_t tag)
+{
+    vi_can_frame f = {.id = id, .len = 8, .flags = 0};
+    for (int i = 0; i < 8; ++i) f.data[i] = (uint8_t)(tag + i);
+    return f;
+}
+
+typedef struct {
+    vi_can_link tx, rx;
+} pair;
+
+static int open_pair(void **state)
+{
+    static pair p;
+    if (vi_can_open(&p.tx, uri()) != VI_OK || vi_can_open(&p.rx, uri()) != VI_OK) return -1;
+    *state = &p;
+    return 0;
+}
+
+static int close_pair(void **state)
+{
+    pair *p = *state;
+    vi_can_close(&p->tx);
+    vi_can_close(&p->rx);
+    return 0;
+}
+
+/* what rx receives within timeout_us per frame, into got[max]; returns the count */
+static int drain(vi_can_link *rx, vi_can_frame *got, int max, int64_t timeout_us)
+{
+    int n = 0;
+    while (n < max && vi_can_recv(rx, &got[n], timeout_us) == 1) n++;
+    return n;
+}
+
+static void test_a_batch_arrives_in_order_beyond_one_read(void **state)
+{
+    pair *p = *state;
+    enum { kFrames = 3 * VI_CAN_BATCH - 1 };
+    vi_can_frame sent[kFrames];
+    for (int i = 0; i < kFrames; ++i) sent[i] = frame(0x100 + (uint32_t)i, (uint8_t)(3 * i));
+    for (int i = 0; i < kFrames; i += VI_CAN_BATCH) {
+        const int n = kFrames - i < VI_CAN_BATCH ? kFrames - i : VI_CAN_BATCH;
+        assert_int_equal(vi_can_send_many(&p->tx, &sent[i], n), VI_OK);
+    }
+    vi_can_frame got[kFrames + 1];
+    assert_int_equal(drain(&p->rx, got, kFrames + 1, 200000), kFrames);
+    for (int i = 0; i < kFrames; ++i) {
+        assert_int_equal(got[i].id, sent[i].id);
+        assert_memory_equal(got[i].data, sent[i].data, 8);
+    }
+    assert_int_equal(p->tx.stats.tx_frames, kFrames);
+    assert_int_equal(p->rx.stats.rx_frames, kFrames);
+    /* the sender hears none of its own frames */
+    vi_can_frame echo;
+    assert_int_equal(vi_can_recv(&p->tx, &echo, 50000), 0);
+    assert_int_equal(p->tx.stats.rx_own_echo, 0);
+}
+
+static void test_an_invalid_frame_sends_nothing(void **state)
+{
+    pair *p = *state;
+    vi_can_frame batch[3] = {frame(0x200, 1), frame(0x201, 2), frame(0x202, 3)};
+    batch[1].len = 9; /* no classic frame has 9 bytes */
+    assert_int_equal(vi_can_send_many(&p->tx, batch, 3), VI_E_MALFORMED);
+    assert_int_equal(vi_can_send_many(&p->tx, batch, 0), VI_E_ARG);
+    assert_int_equal(vi_can_send_many(&p->tx, batch, VI_CAN_BATCH + 1), VI_E_ARG);
+    vi_can_frame got;
+    assert_int_equal(vi_can_recv(&p->rx, &got, 100000), 0);
+}
+
+/* udpmc: a datagram that is no frame, between two frames, is skipped and counted */
+static void test_a_malformed_datagram_between_frames_is_skipped(void **state)
+{
+    pair *p = *state;
+    if (p->rx.backend != VI_CAN_UDPMC) skip();
+    const vi_can_frame a = frame(0x300, 10), b = frame(0x301, 20);
+    assert_int_equal(vi_can_send(&p->tx, &a), VI_OK);
+    static const uint8_t junk[] = {0xc1, 0x00, 0x01};
+    assert_int_equal(send(p->tx.tx_fd, junk, sizeof junk, 0), (ssize_t)sizeof junk);
+    assert_int_equal(vi_can_send(&p->tx, &b), VI_OK);
+    usleep(20000); /* all three queued: one read takes them together */
+    vi_can_frame got[3];
+    assert_int_equal(drain(&p->rx, got, 3, 100000), 2);
+    assert_int_equal(got[0].id, a.id);
+    assert_int_equal(got[1].id, b.id);
+    assert_int_equal(p->rx.stats.rx_malformed, 1);
+}
+
+static void test_a_spinning_receiver_takes_the_same_frames(void **state)
+{
+    pair *p = *state;
+    p->rx.spin_us = 200;
+    vi_can_frame sent[4] = {frame(0x400, 0), frame(0x401, 1), frame(0x402, 2), frame(0x403, 3)};
+    assert_int_equal(vi_can_send_many(&p->tx, sent, 4), VI_OK);
+    vi_can_frame got[5];
+    assert_int_equal(drain(&p->rx, got, 5, 100000), 4);
+    for (int i = 0; i < 4; ++i) assert_int_equal(got[i].id, sent[i].id);
+    p->rx.spin_us = 0;
+}
+
+int main(void)
+{
+    if (!uri()) {
+        fprintf(stderr, "test_can_link_batch: set VARIMP_TEST_CAN_URI (run it through tests/run_isolated.sh)\n");
+        return 2;
+    }
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup_teardown(test_a_batch_arrives_in_order_beyond_one_read, open_pair, close_pair),
+        cmocka_unit_test_setup_teardown(test_an_invalid_frame_sends_nothing, open_pair, close_pair),
+        cmocka_unit_test_setup_teardown(test_a_malformed_datagram_between_frames_is_skipped, open_pair, close_pair),
+        cmocka_unit_test_setup_teardown(test_a_spinning_receiver_takes_the_same_frames, open_pair, close_pair),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
