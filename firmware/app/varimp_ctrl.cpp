@@ -198,9 +198,11 @@ struct Loop {
     uint8_t tm_buf[8192] = {0};
     // wall time per phase, summed after the first answer [s]: waiting on the bus, accepting and checking frames, the mode's law,
     // packing and sending, the telemetry
-    // (and idle: waits that ended without a frame, e.g. the --idle-exit-s at the end)
+    // (and idle: waits that ended without a frame, up to the last answered state: the --idle-exit-s
+    // at the end is no step's cost)
     enum Phase { kWait, kAccept, kLaw, kSend, kTelemetry, kIdle, kPhases };
     double phase_s[kPhases] = {0};
+    double idle_s_at_last_answer = 0.0;
     double lap_t = 0.0;
     void lap(Phase ph)  // a clock read: a system call in UML, so only with --profile
     {
@@ -332,6 +334,7 @@ struct Loop {
         lap(kTelemetry);
         if (js.Step != last_step && ++answered == 1)  // the start (waiting for the plant, init) is no step's cost
             for (double &p : phase_s) p = 0.0;
+        idle_s_at_last_answer = phase_s[kIdle];
         last_step = js.Step;
         return -1;
     }
@@ -390,8 +393,9 @@ struct Loop {
         static const char *const names[kPhases] = {"wait", "accept", "law", "send", "telemetry", "idle"};
         for (int ph = 0; o.profile && ph < kPhases; ++ph) {
             char us[32];
+            const double s = ph == kIdle ? idle_s_at_last_answer : phase_s[ph];
             std::printf("%s\"%s\": %s", ph ? ", " : ", \"phase_us_per_step\": {", names[ph],
-                        vi_json_number(us, answered > 1 ? 1e6 * phase_s[ph] / static_cast<double>(answered - 1) : 0.0, 2));
+                        vi_json_number(us, answered > 1 ? 1e6 * s / static_cast<double>(answered - 1) : 0.0, 2));
         }
         std::printf("%s}\n", o.profile ? "}" : "");
     }

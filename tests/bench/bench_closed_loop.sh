@@ -22,6 +22,7 @@
 set -euo pipefail
 top=$(cd "$(dirname "$0")/../.." && pwd)
 out=$1
+mkdir -p "$(dirname "$out")"
 tmp=$top/build/bench-closed-loop
 mkdir -p "$tmp"
 printf '[controller]\nmode = "door"\n[door]\ncase = 3\n' > "$tmp/door.toml"

@@ -5,6 +5,7 @@
 set -euo pipefail
 top=$(cd "$(dirname "$0")/../.." && pwd)
 out=$1
+mkdir -p "$(dirname "$out")"
 probe() { echo "bench 200000 $1 0 -0.3 0 -2.2 0 1.9 0.785" | "$top/build/tests/plant_probe" "$top/sim_plant/models/panda.urdf"; }
 steps_per_s=$(probe 0)
 door_steps_per_s=$(probe 1)
