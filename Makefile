@@ -78,7 +78,7 @@ bench: build
 	@tests/bench/bench_closed_loop.sh out/bench/closed_loop.json
 	@build/bench/bench_laws > out/bench/laws-c.json
 	@$(VENV_PY) tests/bench/bench_reference.py out/bench/laws-c.json out/bench/laws.json; rc=$$?; rm -f out/bench/laws-c.json; \
-	 echo "bench: results in out/bench/busload.json, codec.json, teach.json, plant.json, plant_anchors.json, laws.json"; exit $$rc
+	 echo "bench: results in out/bench/busload.json, codec.json, teach.json, plant.json, plant_anchors.json, closed_loop.json, laws.json"; exit $$rc
 
 # the control core cross-built for a Cortex-M7 and run on QEMU: the host writes golden vectors (the recorded
 # closed-loop inputs through the core, tests/m7/golden_gen.cpp), the target replays and compares them
