@@ -2,7 +2,7 @@
 each claim's three outcomes, holds, does not hold and no measurable difference, and a reason built from the
 numbers where it does not hold."""
 from varimp_tools import claims
-from varimp_tools.guided_experiment import paper2_claims
+from varimp_tools.guided_experiment import paper2_claims, work_table
 
 
 def test_compare_three_outcomes():
@@ -137,6 +137,12 @@ def test_a_level_without_valid_runs_is_not_measured():
     c = paper2_claims(rows, LAWS, [3, 4, 5], False)
     assert c[0]["verdict"] == claims.HOLDS and c[0]["claim"].endswith("(of the levels measured)")
     assert "L5 not measured" in c[0]["numbers"] and "not measured at L5 (valid runs: control off 0, velocity-based 3" in c[0]["numbers"]
+    # P_F at L5 has no control-off mean to compare with: the text says "-", never "nan"
+    assert "P_F learning L3 50, L4 50, L5 - % vs velocity-based -50, -50, - %" in c[0]["numbers"]
+    table = "\n".join(work_table(rows, LAWS, [3, 4, 5]))
+    assert "| 5 | control off | - | - | - | - | - | - |" in table and "nan" not in table.lower()
+    assert "| 5 | velocity-based | +0.300 |" in table
+    assert claims.num(float("nan")) == "-" and claims.num(float("inf"), ".1f") == "-" and claims.num(-1.25, "+.1f") == "-1.2"
     assert claims.compare([], [1.0]) == claims.NOT_MEASURED and claims.all_of([claims.HOLDS, claims.NOT_MEASURED]) == claims.NOT_MEASURED
     for r in rows:
         if r["law"] == "off":

@@ -14,6 +14,11 @@ NOT_MEASURED = "not measured"  # the claim's runs are invalid
 REL_TOL = 0.02
 
 
+def num(v, spec=".4f"):
+    """A number for a report's text, "-" where there is none (no valid run measured it), never "nan"."""
+    return format(v, spec) if math.isfinite(v) else "-"
+
+
 def _mean_se(v):
     v = np.atleast_1d(np.asarray(v, float))
     se = float(np.std(v, ddof=1) / math.sqrt(len(v))) if len(v) > 1 else 0.0

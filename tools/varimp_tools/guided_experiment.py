@@ -358,8 +358,8 @@ def paper2_claims(rows, laws, levels, repetitive):
             per = {L: lowest(key, L) for L in sel}
             p = {law: [guided_metrics.improvement_percent(values(rows, "off", key, L), values(rows, law, key, L))[0]
                        for L in sel] for law in others[1:] + [learn]}
-            nums = f"P_{'F' if key == 'J' else 'E'} learning " + ", ".join(f"L{L} {v:.0f}" for L, v in zip(sel, p[learn])) \
-                + " % vs velocity-based " + ", ".join(f"{v:.0f}" for v in p[others[-1]]) + " %; per level: " \
+            nums = f"P_{'F' if key == 'J' else 'E'} learning " + ", ".join(f"L{L} {claims.num(v, '.0f')}" for L, v in zip(sel, p[learn])) \
+                + " % vs velocity-based " + ", ".join(claims.num(v, ".0f") for v in p[others[-1]]) + " %; per level: " \
                 + ", ".join(f"L{L} {o}" for L, o in per.items())
             unmeasured = [L for L, o in per.items() if o == claims.NOT_MEASURED]
             if unmeasured:
@@ -411,7 +411,7 @@ def work_table(rows, laws, levels):
     for L in levels:
         for law in laws:
             lines.append("| " + (f"{L} | " if lvl else "") + f"{LAW_NAMES[law]} | "
-                         + " | ".join(f"{mean(rows, law, k, L):+.3f}" for k in keys) + " |")
+                         + " | ".join(claims.num(mean(rows, law, k, L), "+.3f") for k in keys) + " |")
     return lines
 
 
@@ -475,9 +475,9 @@ def cmd_report(a):
             for law in laws[1:]:
                 pe[law].append(guided_metrics.improvement_percent(values(rows, "off", "E", L), values(rows, law, "E", L)))
                 pf[law].append(guided_metrics.improvement_percent(values(rows, "off", "J", L), values(rows, law, "J", L)))
-            lines.append(f"| {L} | {pe[laws[1]][-1][0]:.1f} | {pe[learn][-1][0]:.1f} | {pf[laws[1]][-1][0]:.1f} | "
-                         f"{pf[learn][-1][0]:.1f} | {pe[learn][-1][1]:.1f} +- {pe[learn][-1][2]:.1f} / "
-                         f"{pf[learn][-1][1]:.1f} +- {pf[learn][-1][2]:.1f} |")
+            c = [claims.num(v, ".1f") for v in (pe[laws[1]][-1][0], pe[learn][-1][0], pf[laws[1]][-1][0], pf[learn][-1][0],
+                                                pe[learn][-1][1], pe[learn][-1][2], pf[learn][-1][1], pf[learn][-1][2])]
+            lines.append(f"| {L} | {c[0]} | {c[1]} | {c[2]} | {c[3]} | {c[4]} +- {c[5]} / {c[6]} +- {c[7]} |")
         fig, ax = plt.subplots(1, 2, figsize=(10, 4))
         for law in laws[1:]:
             ax[0].plot(levels, [p[0] for p in pe[law]], "o-", label=LAW_NAMES[law])
@@ -494,29 +494,30 @@ def cmd_report(a):
         figs.append("fig6_levels.png")
         if rep:
             lines += ["", "Iterations counted by paper 2's rule with impedance learning (mean over trials): "
-                      + ", ".join(f"L{L} {mean(rows, learn, 'iterations_counted', L):.1f}" for L in levels)
+                      + ", ".join(f"L{L} {claims.num(mean(rows, learn, 'iterations_counted', L), '.1f')}" for L in levels)
                       + f" of {plan['scene']['human']['iterations']} passes; shortest still spell between passes: "
-                      + ", ".join(f"L{L} {np.min([min(r['still_run_s']) for r in rows if r['valid'] and r['law'] == learn and r['level'] == L and r['still_run_s']] or [np.nan]):.2f} s"
+                      + ", ".join(f"L{L} {claims.num(np.min([min(r['still_run_s']) for r in rows if r['valid'] and r['law'] == learn and r['level'] == L and r['still_run_s']] or [np.nan]), '.2f')} s"
                                   for L in levels)]
     else:
         lines += ["| | " + " | ".join(LAW_NAMES[l] for l in laws) + " |", "|---|" + "---|" * len(laws)]
         for key, label in (("E", "total error E [m s]"), ("J", "effort J [J]"), ("E_3d", "E_3d, 3-D [m s]"), ("J_3d", "J_3d, 3-D [J]"),
                            ("rms_err_mm", "RMS tracking error [mm]"), ("window_s", "task window [s]")):
-            lines.append(f"| {label} | " + " | ".join("%.4f +- %.4f" % mean_std(rows, l, key) for l in laws) + " |")
+            lines.append(f"| {label} | " + " | ".join("%s +- %s" % tuple(map(claims.num, mean_std(rows, l, key))) for l in laws) + " |")
         if rep:
             lines.append("| E first / last iteration [m s] | " + " | ".join(
-                "%.4f / %.4f" % (mean(rows, l, "E_first"), mean(rows, l, "E_last")) for l in laws) + " |")
+                "%s / %s" % (claims.num(mean(rows, l, "E_first")), claims.num(mean(rows, l, "E_last"))) for l in laws) + " |")
         lines.append("| learned-disturbance error (second half) | " + " | ".join(
-            ("%.0f %% +- %.0f %%" % tuple(100 * np.array(mean_std(rows, l, "d_hat_rel_err")))) if l in ("adaptive", "ilc") else "-" for l in laws) + " |")
+            ("%s %% +- %s %%" % tuple(claims.num(100 * x, ".0f") for x in mean_std(rows, l, "d_hat_rel_err"))) if l in ("adaptive", "ilc") else "-" for l in laws) + " |")
         for law in laws[1:]:
             pe = guided_metrics.improvement_percent(values(rows, "off", "E"), values(rows, law, "E"))
             pf = guided_metrics.improvement_percent(values(rows, "off", "J"), values(rows, law, "J"))
             lines.append(f"| P_E / P_F, {LAW_NAMES[law]} [%] | " + " | ".join(
-                (f"{pe[0]:.1f} / {pf[0]:.1f} (paired {pe[1]:.1f} +- {pe[2]:.1f} / {pf[1]:.1f} +- {pf[2]:.1f})" if l == law else "-")
+                ("%s / %s (paired %s +- %s / %s +- %s)" % tuple(claims.num(v, ".1f") for v in (pe[0], pf[0], pe[1], pe[2], pf[1], pf[2]))
+                 if l == law else "-")
                 for l in laws) + " |")
         lines += ["", "Per subject (mean over trials): E [m s] / J [J]", "", "| subject | " + " | ".join(laws) + " |", "|---|" + "---|" * len(laws)]
         for si in range(1, len(plan["subjects"]) + 1):
-            lines.append(f"| {si} | " + " | ".join("%.4f / %.4f" % (mean(rows, l, "E", None, si), mean(rows, l, "J", None, si)) for l in laws) + " |")
+            lines.append(f"| {si} | " + " | ".join("%s / %s" % (claims.num(mean(rows, l, "E", None, si)), claims.num(mean(rows, l, "J", None, si))) for l in laws) + " |")
     lines += ["", "## Paper 2's claims against our data", ""]
     verdicts = paper2_claims(rows, laws, plan["levels"], rep)
     strict_json.write(out / "claims.json", verdicts)
