@@ -509,7 +509,7 @@ def cmd_report(a):
                   f"{max(iv['e_free_peak_mm'], iv['e_constrained_peak_mm']):.1f} mm; the planner waited (error above "
                   f"{1e3 * plan['max_error_m']:.0f} mm) for {iv['paused_s']:.2f} s; the GMR input was held for "
                   f"{iv['still_in_window_s']:.2f} s of the window (largest step-to-step change of K there "
-                  f"{iv['K_change_in_window_N_m']:.3g} N/m); lowest tank {iv['tank_min_J']:.3f} J; "
+                  f"{claims.num(iv['K_change_in_window_N_m'], '.3g')} N/m); lowest tank {iv['tank_min_J']:.3f} J; "
                   + ("valid" if iv["valid"] else f"INVALID: {iv['invalid_reason']}") + "."]
     lines += ["", "Figures: " + ", ".join(figs) + ". Logs: "
               + ", ".join(f"{n}.telemetry.lcmlog ({counts[n][0]} messages), {n}.ground_truth.lcmlog ({counts[n][1]})" for n in plan["runs"]), ""]
