@@ -126,7 +126,8 @@ target_link_libraries(varimp_protocol PUBLIC varimp_common m)
 target_compile_options(varimp_protocol PRIVATE ${VARIMP_STRICT})
 
 add_library(varimp_io STATIC
-  firmware/io/can_link.c firmware/io/can_socketcan.c firmware/io/can_udpmc.c firmware/io/udpmc_codec.c)
+  firmware/io/can_link.c firmware/io/can_socketcan.c firmware/io/can_udpmc.c firmware/io/can_shm.c
+  firmware/io/udpmc_codec.c)
 target_include_directories(varimp_io PUBLIC firmware)
 target_link_libraries(varimp_io PUBLIC varimp_common m)
 target_compile_options(varimp_io PRIVATE ${VARIMP_STRICT})
@@ -222,6 +223,7 @@ endfunction()
 varimp_c_test(test_frame_guard varimp_protocol)
 varimp_c_test(test_udpmc_codec varimp_io)
 varimp_c_test(test_can_uri varimp_io)
+varimp_c_test(test_can_shm varimp_io)
 # needs a bus (multicast or vcan0): run by tests/bus/test_can_link.py inside tests/run_isolated.sh, not by ctest
 add_executable(test_can_link_batch tests/c/test_can_link_batch.c)
 set_target_properties(test_can_link_batch PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")

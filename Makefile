@@ -135,14 +135,15 @@ demo: build
 	@tests/run_isolated.sh --netns -- $(VENV_PY) -m varimp_tools.guided_experiment run --experiment field_nonrep --out out/demo_field_nonrep --trials 1
 	@$(VENV_PY) -m varimp_tools.guided_experiment report --out out/demo_field_nonrep
 
-# paper 2's experiments (6 subjects x 5 trials; the level sweeps with 1 subject), udp_multicast in a network
-# namespace, all their runs on one pool (guided_experiment all; no .rrd per run: varimp-view --log ... --save
-# makes one from a run's logs)
+# paper 2's experiments (6 subjects x 5 trials; the level sweeps with 1 subject), all their runs on one pool
+# (guided_experiment all), each run's plant and controller on a shared-memory CAN bus of their own (no network:
+# --bus udpmc inside tests/run_isolated.sh --netns gives the same logs); no .rrd per run: varimp-view --log ...
+# --save makes one from a run's logs
 EXPERIMENTS := field_nonrep field_rep levels_nonrep levels_rep carving grinding
 # every experiment runs and reports; an experiment with invalid runs (listed in its report) fails make at the end
 experiments: build
 	@echo "== paper 2: $(EXPERIMENTS) (out/<experiment>/)"
-	@tests/run_isolated.sh --netns -- $(VENV_PY) -m varimp_tools.guided_experiment all --out out --allow-invalid
+	@$(VENV_PY) -m varimp_tools.guided_experiment all --out out --allow-invalid
 	@rc=0; for e in $(EXPERIMENTS); do \
 	  $(VENV_PY) -m varimp_tools.guided_experiment report --out out/$$e || rc=1; \
 	done; exit $$rc

@@ -14,8 +14,8 @@
 
 const char *vi_can_uri_help(void)
 {
-    return "socketcan:IFACE (e.g. socketcan:vcan0) or udpmc:GROUP:PORT[:TTL] (e.g. udpmc:239.74.163.2:43113; TTL 0 keeps "
-           "it on this host, default 1)";
+    return "socketcan:IFACE (e.g. socketcan:vcan0), udpmc:GROUP:PORT[:TTL] (e.g. udpmc:239.74.163.2:43113; TTL 0 keeps "
+           "it on this host, default 1) or shm:NAME (shared memory between programs on this host, NAME of [A-Za-z0-9._-])";
 }
 
 int vi_can_open(vi_can_link *link, const char *uri)
@@ -28,6 +28,7 @@ int vi_can_open(vi_can_link *link, const char *uri)
     if (strncmp(uri, "socketcan:", 10) == 0) rc = vi_can_socketcan_open(link, uri + 10);
     else if (strcmp(uri, "udpmc") == 0) rc = vi_can_udpmc_open(link, "");
     else if (strncmp(uri, "udpmc:", 6) == 0) rc = vi_can_udpmc_open(link, uri + 6);
+    else if (strncmp(uri, "shm:", 4) == 0) rc = vi_can_shm_open(link, uri + 4);
     else return VI_E_ARG;
     if (rc != VI_OK) {
         const int saved = errno;
@@ -50,6 +51,7 @@ int vi_can_send_many(vi_can_link *link, const vi_can_frame *f, int n)
     switch (link->backend) {
     case VI_CAN_SOCKETCAN: rc = vi_can_socketcan_send(link, f, n); break;
     case VI_CAN_UDPMC: rc = vi_can_udpmc_send(link, f, n); break;
+    case VI_CAN_SHM: rc = vi_can_shm_send(link, f, n); break;
     default: return VI_E_CLOSED;
     }
     if (rc == VI_OK) link->stats.tx_frames += (uint64_t)n;
@@ -109,14 +111,18 @@ static int read_one(vi_can_link *link, vi_can_frame *f, int fill)
     for (;; fill = 0) {
         while (q->next < q->count) {
             const int i = q->next++;
-            const int rc = link->backend == VI_CAN_SOCKETCAN ? vi_can_socketcan_take(link, i, f) : vi_can_udpmc_take(link, i, f);
+            const int rc = link->backend == VI_CAN_SOCKETCAN ? vi_can_socketcan_take(link, i, f)
+                           : link->backend == VI_CAN_SHM     ? vi_can_shm_take(link, i, f)
+                                                             : vi_can_udpmc_take(link, i, f);
             if (rc == 1) {
                 link->stats.rx_frames++;
                 return 1;
             }
         }
         if (!fill) return 0;
-        const int n = link->backend == VI_CAN_SOCKETCAN ? vi_can_socketcan_fill(link) : vi_can_udpmc_fill(link);
+        const int n = link->backend == VI_CAN_SOCKETCAN ? vi_can_socketcan_fill(link)
+                      : link->backend == VI_CAN_SHM     ? vi_can_shm_fill(link)
+                                                        : vi_can_udpmc_fill(link);
         if (n <= 0) return n;
     }
 }
@@ -142,8 +148,13 @@ int vi_can_recv(vi_can_link *link, vi_can_frame *f, int64_t timeout_us)
             /* round up, so a short timeout still waits instead of spinning */
             wait_ms = left <= 0 ? 0 : (int)((left + 999) / 1000);
         }
-        struct pollfd p = {.fd = link->rx_fd, .events = POLLIN};
-        const int n = poll(&p, 1, wait_ms);
+        int n;
+        if (link->backend == VI_CAN_SHM) {
+            n = vi_can_shm_wait(link, wait_ms);
+        } else {
+            struct pollfd p = {.fd = link->rx_fd, .events = POLLIN};
+            n = poll(&p, 1, wait_ms);
+        }
         if (n < 0) return errno == EINTR ? 0 : VI_E_SYS;
         if (n == 0) return 0;
         if ((rc = read_one(link, f, 1)) != 0) return rc;
@@ -154,6 +165,7 @@ int vi_can_recv(vi_can_link *link, vi_can_frame *f, int64_t timeout_us)
 void vi_can_close(vi_can_link *link)
 {
     if (!link) return;
+    if (link->backend == VI_CAN_SHM) vi_can_shm_close(link);
     if (link->rx_fd >= 0) close(link->rx_fd);
     if (link->tx_fd >= 0) close(link->tx_fd);
     link->rx_fd = link->tx_fd = -1;
@@ -165,7 +177,11 @@ int vi_can_open_for(vi_can_link *link, const char *uri, const char *prog)
 {
     const int rc = vi_can_open(link, uri);
     if (rc == VI_OK) return 0;
-    fprintf(stderr, "%s: cannot open --can %s: %s%s\n", prog, uri, rc == VI_E_SYS ? "" : "unknown URI form, expected ",
-            rc == VI_E_SYS ? strerror(errno) : vi_can_uri_help());
+    const char *why = rc != VI_E_SYS ? vi_can_uri_help()
+                      : errno == EPROTO && strncmp(uri, "shm:", 4) == 0
+                          ? "/dev/shm/varimp-can-NAME is no varimp CAN ring of this layout (another program's, or an older "
+                            "build's): remove it or choose another NAME"
+                          : strerror(errno);
+    fprintf(stderr, "%s: cannot open --can %s: %s%s\n", prog, uri, rc == VI_E_SYS ? "" : "unknown URI form, expected ", why);
     return rc == VI_E_ARG ? 2 : 1;
 }

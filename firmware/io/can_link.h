@@ -4,6 +4,9 @@
  *   udpmc:GROUP:PORT       python-can's udp_multicast format over IPv4 multicast (e.g.
  *                          udpmc:239.74.163.2:43113; "udpmc" alone means that default), TTL 1; python-can
  *                          joins with interface="udp_multicast". Datagrams this link sent are dropped.
+ *   shm:NAME               a bus in shared memory (/dev/shm/varimp-can-NAME) between programs on this host:
+ *                          the same frames without the kernel's network path, for lock-step co-simulation
+ *                          (can_shm.c). Frames this link sent are not returned to it.
  *
  * No allocation: a vi_can_link is plain storage the caller owns. Errors are return codes; a malformed
  * frame or datagram is counted in the stats and skipped, never returned and never fatal.
@@ -23,17 +26,20 @@
 extern "C" {
 #endif
 
-enum { VI_CAN_URI_MAX = 96, VI_CAN_BATCH = 8, VI_CAN_RAW_MAX = VI_UDPMC_MAX_DATAGRAM + 1 };
+enum { VI_CAN_URI_MAX = 96, VI_CAN_BATCH = 8, VI_CAN_RAW_MAX = VI_UDPMC_MAX_DATAGRAM + 1, VI_CAN_SHM_SLOTS = 4096 };
 
 typedef struct vi_can_link_stats {
     uint64_t tx_frames;      /* frames sent */
     uint64_t rx_frames;      /* frames returned by vi_can_recv */
     uint64_t rx_malformed;   /* datagrams or frames that are no valid CAN frame (skipped) */
     uint64_t rx_unsupported; /* remote and error frames (skipped) */
-    uint64_t rx_own_echo;    /* udpmc: our own datagrams looped back (skipped) */
+    uint64_t rx_own_echo;    /* udpmc, shm: our own frames looped back (skipped) */
+    uint64_t rx_lost;        /* shm: frames overwritten before this link read them */
 } vi_can_link_stats;
 
-typedef enum { VI_CAN_CLOSED = 0, VI_CAN_SOCKETCAN, VI_CAN_UDPMC } vi_can_backend;
+typedef enum { VI_CAN_CLOSED = 0, VI_CAN_SOCKETCAN, VI_CAN_UDPMC, VI_CAN_SHM } vi_can_backend;
+
+struct vi_can_shm_bus;
 
 /* What one read took off the socket, not yet handed out: datagrams (udpmc, one spare byte shows an
  * oversized one) or struct canfd_frame (socketcan), as read. */
@@ -47,13 +53,16 @@ typedef struct vi_can_rx_queue {
 
 typedef struct vi_can_link {
     vi_can_backend backend;
-    int rx_fd;                   /* socketcan: the one socket; udpmc: the group member */
+    int rx_fd;                   /* socketcan: the one socket; udpmc: the group member; shm: the segment */
     int tx_fd;                   /* udpmc: a connected sender with its own port (-1 for socketcan) */
     int fd_frames;               /* socketcan: 1 when CAN FD frames are enabled on the socket */
     struct sockaddr_in self;     /* udpmc: our sender's address, to drop our own echoes */
     vi_can_link_stats stats;
     int64_t spin_us;             /* vi_can_recv polls this long before it sleeps (0 after vi_can_open) */
     vi_can_rx_queue rxq;
+    struct vi_can_shm_bus *shm;  /* shm: the mapped segment */
+    uint32_t shm_id;             /* shm: this link's id on the bus */
+    uint64_t shm_cursor;         /* shm: the next ring index this link reads */
     char uri[VI_CAN_URI_MAX];
 } vi_can_link;
 
@@ -95,6 +104,17 @@ int vi_can_udpmc_open(vi_can_link *link, const char *group_port);
 int vi_can_udpmc_send(vi_can_link *link, const vi_can_frame *f, int n);
 int vi_can_udpmc_fill(vi_can_link *link);
 int vi_can_udpmc_take(vi_can_link *link, int i, vi_can_frame *f);
+int vi_can_shm_open(vi_can_link *link, const char *name);
+int vi_can_shm_send(vi_can_link *link, const vi_can_frame *f, int n);
+int vi_can_shm_fill(vi_can_link *link);
+int vi_can_shm_take(vi_can_link *link, int i, vi_can_frame *f);
+/* shm: sleeps until a frame may be there (1), wait_ms passed (0; < 0: no limit) or an error (VI_E_SYS) */
+int vi_can_shm_wait(vi_can_link *link, int wait_ms);
+void vi_can_shm_close(vi_can_link *link);
+
+/* Removes the shm segment of NAME (the one "shm:NAME" opens); VI_OK also when there is none, VI_E_ARG for a
+ * bad NAME. Programs that are still open on it keep their mapping. */
+int vi_can_shm_unlink(const char *name);
 /* recvmmsg into link->rxq with recv_flags; count, or VI_E_SYS (can_link.c) */
 int vi_can_fill_queue(vi_can_link *link, int recv_flags);
 /* sendmmsg of msgs[n] (one iovec each) until all are sent whole: VI_OK or VI_E_SYS (can_link.c) */

@@ -258,7 +258,7 @@ struct Plant {
     }
 
     // Lock-step: until the command for k comes; braked, only up to one dt_s of wall time (then it steps on),
-    // so a controller that is slower than the plant still finds a state it can answer after a release. The first state is repeated every 100 ms until a controller
+    // so a controller that is slower than the plant still finds a state it can answer after a release. The first state is repeated every 10 ms until a controller
     // answers (startup_wait_s). Real time: until the next tick of the 1 kHz clock.
     bool receive(long k, const vi_joint_state_msg &js)
     {
@@ -267,14 +267,15 @@ struct Plant {
                                   : !guard.started   ? t_step + cfg.startup_wait_s
                                   : guard.braking    ? t_step + cfg.dt_s
                                                      : t_step + cfg.lockstep_wait_ms * 1e-3;
-        double next_repeat = t_step + 0.1;
+        constexpr double kRepeat_s = 0.01;  // a controller that opened its link after the first state sent starts within this
+        double next_repeat = t_step + kRepeat_s;
         bool got = false;
         while (!(cfg.lockstep && got)) {
             if (cfg.lockstep && !guard.started && vi_monotonic_s() >= next_repeat) {
                 vi_can_frame frame;
                 int n = 0;
                 if (!pack(vi_joint_state_pack, js, js_counter, "JointState", &frame, n) || !send_frames(&frame, 1, "JointState")) return false;
-                next_repeat += 0.1;
+                next_repeat += kRepeat_s;
             }
             const double left = wait_until - vi_monotonic_s();
             if (left <= 0 && !cfg.lockstep) break;

@@ -6,7 +6,7 @@
 //    control resumes after a release;
 //  - real time: a 1 kHz absolute-deadline clock; the latest valid command is applied at each tick.
 // Until the first valid command the arm is held (braked, no fault); in lock-step the first state is
-// repeated every 100 ms until a controller answers. What brakes the arm and what a release clears is the
+// repeated every 10 ms until a controller answers. What brakes the arm and what a release clears is the
 // plant guard's (bus/plant_guard.h): the torque-limit and rate reflex, the watchdog (watchdog_ms of
 // simulated time without a valid command), EmergencyStop Active = 1 (brake) and Active = 0 (the explicit
 // reset: clears every latched fault). Braked, the hinge motors hold the arm, gravity still compensated.

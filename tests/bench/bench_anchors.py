@@ -49,6 +49,7 @@ def ours():
 
 def mujoco_run():
     import mujoco
+    mujoco.set_mju_user_warning(lambda text: print(f"bench_anchors: MuJoCo: {text}", file=sys.stderr))  # not MUJOCO_LOG.TXT in the CWD
     m = mujoco.MjModel.from_xml_path(str(URDF))
     m.opt.timestep = DT
     m.opt.gravity[:] = 0.0
@@ -61,7 +62,14 @@ def mujoco_run():
         mujoco.mj_step(m, d)
         if k + 1 == 1000:
             q1 = d.qpos.copy()
-    return q1, d.qpos.copy(), STEPS / (time.perf_counter() - t0), mujoco.__version__
+    sps = STEPS / (time.perf_counter() - t0)
+    # an unstable step (NaN, Inf or a huge acceleration) makes MuJoCo reset the state and go on: a number from
+    # such a run anchors nothing
+    bad = {w.name: d.warning[w].number for w in mujoco.mjtWarning.__members__.values()
+           if w != mujoco.mjtWarning.mjNWARNING and d.warning[w].number}
+    if bad:
+        raise SystemExit(f"bench_anchors: MuJoCo warned during the run: {bad}")
+    return q1, d.qpos.copy(), sps, mujoco.__version__
 
 
 def pinocchio_run():

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Closed-loop benchmarks of varimp_ctrl with varimp_plant: lock-step control steps per second in door mode
 # (Case 3: LQR gains, door task, tank, output chain; 10 s of simulated time) over udp_multicast in a network
-# namespace and over SocketCAN vcan0 (inside User-Mode Linux where the host has no CAN); and 60 s in real
+# namespace, over SocketCAN vcan0 (inside User-Mode Linux where the host has no CAN) and over the shared-memory
+# bus (shm:NAME, what make experiments uses; in a netns here only to reuse run()); and 60 s in real
 # time (hold mode, udp_multicast in a network namespace, both processes SCHED_FIFO): deadline misses,
 # joint-state period jitter, and whether the plant's 3 ms watchdog ever braked. Writes JSON to $1.
 #
@@ -37,6 +38,9 @@ door_ctrl="--lockstep --config $tmp/door.toml"
 run --netns udpmc "$door_plant" "$door_ctrl" door-udpmc
 run --netns udpmc "$door_plant --profile" "$door_ctrl --profile" door-udpmc-profile
 run --vcan socketcan:vcan0 "$door_plant" "$door_ctrl" door-vcan
+run --netns "shm:bench-$$" "$door_plant" "$door_ctrl" door-shm
+run --netns "shm:bench-$$" "$door_plant --profile" "$door_ctrl --profile" door-shm-profile
+rm -f "/dev/shm/varimp-can-bench-$$"
 run --vcan socketcan:vcan0 "$door_plant --profile" "$door_ctrl --profile" door-vcan-profile
 # real time with both processes SCHED_FIFO (plant 80, controller 90) and memory locked
 run --netns udpmc "--duration-s 60 --rt 80" "--config $tmp/hold.toml --rt 90" rt-udpmc
@@ -46,7 +50,7 @@ tmp, out = sys.argv[1], sys.argv[2]
 load = lambda n: json.load(open(os.path.join(tmp, n)))
 res = {"benchmark": "closed_loop", "lockstep_door_case3_steps_per_s": {}, "lockstep_startup_s": {},
        "lockstep_phase_us_per_step": {}, "targets": {"udpmc_netns": 20000, "socketcan_vcan0": 3000}}
-for name, key in (("door-udpmc", "udpmc_netns"), ("door-vcan", "socketcan_vcan0")):
+for name, key in (("door-udpmc", "udpmc_netns"), ("door-vcan", "socketcan_vcan0"), ("door-shm", "shm_host")):
     p, c = load(name + "-plant.json"), load(name + "-ctrl.json")
     assert c["answered"] == p["steps"] == p["commands"], (name, c["answered"], p["steps"], p["commands"])
     res["lockstep_door_case3_steps_per_s"][key] = round((p["steps"] - 1) / p["running_wall_s"], 1)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Plant benchmarks: plant-only steps per second (arm alone and the door scene, 1 ms steps) and lock-step round trips per second
 # (varimp_plant + varimp_ctrl in damping mode, 10 s of simulated time, from the first answer on) over udp_multicast in a network namespace and over
-# SocketCAN vcan0 (inside User-Mode Linux where the host has no CAN). Writes JSON to $1.
+# SocketCAN vcan0 (inside User-Mode Linux where the host has no CAN) and over the shared-memory bus (shm:NAME). Writes JSON to $1.
 set -euo pipefail
 top=$(cd "$(dirname "$0")/../.." && pwd)
 out=$1
@@ -17,6 +17,8 @@ run() {  # backend URI -> round trips per second
 }
 udpmc=$(run --netns udpmc)
 socketcan=$(run --vcan socketcan:vcan0)
+shm=$(run --netns "shm:bench-plant-$$")
+rm -f "/dev/shm/varimp-can-bench-plant-$$"
 rm -f "$top/build/bench-plant.json"
 cat > "$out.tmp" <<JSON
 {
@@ -25,7 +27,7 @@ cat > "$out.tmp" <<JSON
   "plant_only_realtime_factor_at_1kHz": $(python3 -c "print(round($steps_per_s / 1000, 1))"),
   "door_scene_steps_per_s": $door_steps_per_s,
   "door_scene_realtime_factor_at_1kHz": $(python3 -c "print(round($door_steps_per_s / 1000, 1))"),
-  "lockstep_round_trips_per_s": {"udpmc_netns": $udpmc, "socketcan_vcan0": $socketcan},
+  "lockstep_round_trips_per_s": {"udpmc_netns": $udpmc, "socketcan_vcan0": $socketcan, "shm": $shm},
   "target": "door scene >= 150,000 steps/s (150x real time at 1 kHz)"
 }
 JSON

@@ -1,6 +1,7 @@
 """Lock-step runs are deterministic: the same seed gives the same logs whatever the worker count and however
-long the controller is held up, byte for byte in every ground-truth message and in every telemetry field
+long the controller is held up and whichever bus carries the frames, byte for byte in every ground-truth message and in every telemetry field
 but the two that read the wall clock (utime_us: when the state came; step_time_us: how long the step took)."""
+import os
 import subprocess
 import sys
 
@@ -8,7 +9,7 @@ import numpy as np
 import pytest
 
 from varimp_tools import run_log
-from varimp_tools.logged_run import run_logged
+from varimp_tools.logged_run import SHM_DIR, run_logged
 
 from conftest import BIN, ROOT
 
@@ -56,7 +57,9 @@ def test_a_controller_held_up_changes_no_byte(tmp_path):
     plant's time, not the wall clock, so nothing in the run changes."""
     scene = ROOT / "sim_plant" / "scenes" / "field_linear.toml"
     config = ROOT / "firmware" / "app" / "configs" / "paper2_adaptive.toml"
-    held = ["sh", "-c", '"$0" "$@" & c=$!; sleep 0.4; kill -STOP $c; sleep 0.3; kill -CONT $c; wait $c',
+    # the wrapper passes on the SIGTERM that ends the controller after the plant's last step (run_logged)
+    held = ["sh", "-c", '"$0" "$@" & c=$!; trap "kill -TERM $c" TERM; sleep 0.4; kill -STOP $c; sleep 0.3; kill -CONT $c; '
+            'wait $c; rc=$?; if [ $rc -gt 128 ]; then wait $c; rc=$?; fi; exit $rc',
             str(BIN / "varimp_ctrl")]
     logs = {}
     for name, ctrl_cmd in (("free", None), ("held", held)):
@@ -64,3 +67,18 @@ def test_a_controller_held_up_changes_no_byte(tmp_path):
         plant, ctrl = run_logged("udpmc:239.74.163.2:43151", scene, config, logs[name], ctrl_cmd=ctrl_cmd)
         assert plant["commands"] == plant["steps"] and plant["brake_step"] == -1, (name, plant)
     assert_same_logs(logs["free"], logs["held"], "held 300 ms")
+
+
+@pytest.mark.netns_only
+def test_the_bus_changes_no_byte(tmp_path):
+    """The same run over udp_multicast and over shared memory (the experiments' default bus): the frames are
+    the same CAN frames, so the logs are too; and the shm segment is gone after the run."""
+    scene = ROOT / "sim_plant" / "scenes" / "field_linear.toml"
+    config = ROOT / "firmware" / "app" / "configs" / "paper2_ilc.toml"
+    logs = {}
+    for name, uri in (("udpmc", "udpmc:239.74.163.2:43152"), ("shm", f"shm:determinism-{os.getpid()}")):
+        logs[name] = {k: tmp_path / f"{name}.{k}.lcmlog" for k in ("telemetry", "ground_truth")}
+        plant, ctrl = run_logged(uri, scene, config, logs[name])
+        assert plant["commands"] == plant["steps"] == ctrl["answered"] and plant["brake_step"] == -1, (name, plant, ctrl)
+    assert not (SHM_DIR / f"varimp-can-determinism-{os.getpid()}").exists()
+    assert_same_logs(logs["udpmc"], logs["shm"], "udpmc against shm")

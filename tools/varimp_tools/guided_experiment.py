@@ -8,7 +8,9 @@ figure comes from the logs.
     python -m varimp_tools.guided_experiment report --out out/field_nonrep
     python -m varimp_tools.guided_experiment all    --out out          (every experiment, one pool of runs)
 
-`run` talks udp_multicast CAN: run it inside tests/run_isolated.sh --netns (make experiments does).
+Each run's plant and controller talk CAN over a bus of their own in shared memory (--bus shm, the default:
+no network, runs anywhere); --bus udpmc takes udp_multicast instead (inside tests/run_isolated.sh --netns).
+Lock-step runs give the same logs on either (tests/bus/test_determinism.py).
 Experiments: field_nonrep, field_rep, levels_nonrep, levels_rep, carving, grinding. Subjects differ in
 arm stiffness and viscosity and in their pace; trials in their pass-to-pass timing (seeded).
 Metrics: total error E = int |x - x_h| dt (eq. 29), effort J = int |f_h' v| dt (eq. 25; eq. 27: the
@@ -30,7 +32,7 @@ import tomli_w
 
 from varimp_tools import add_version, claims, guided_metrics, locations, run_validity, strict_json, view
 from varimp_tools.progress import Progress
-from varimp_tools.logged_run import RunFailed, run_logged
+from varimp_tools.logged_run import BUSES, RunFailed, bus_uri, run_logged
 from varimp_tools.run_log import LogError, read_run
 
 EXPERIMENTS = {
@@ -80,11 +82,11 @@ def subject_scene(s, subject, trial_seed, level):
     return s
 
 
-def run_one(job, port, rrd=False):
-    """One logged run; a program that fails makes the run invalid, it does not stop the experiment. rrd: also
-    a rerun recording beside the logs (varimp-view)."""
+def run_one(job, can_uri, rrd=False):
+    """One logged run over can_uri; a program that fails makes the run invalid, it does not stop the experiment.
+    rrd: also a rerun recording beside the logs (varimp-view)."""
     try:
-        job["plant"], job["ctrl"] = run_logged(f"udpmc:239.74.163.2:{port}", job["scene"], job["config"], job["log"])
+        job["plant"], job["ctrl"] = run_logged(can_uri, job["scene"], job["config"], job["log"])
     except RunFailed as e:
         job["run_error"] = str(e)
         return
@@ -129,20 +131,20 @@ def check(job):
         job.update({"valid": False, "invalid_reason": f"logs unreadable: {e}", "wrench_refused_steps": 0})
 
 
-def execute(jobs, workers, rrd, label):
-    """Every job on one pool of `workers` runs at a time, each on its own multicast port, checked as it ends
-    (the longest first, so that no long run starts last and runs alone)."""
+def execute(jobs, workers, rrd, label, bus="shm"):
+    """Every job on one pool of `workers` runs at a time, each on its own bus (logged_run.bus_uri), checked as
+    it ends (the longest first, so that no long run starts last and runs alone)."""
     bar = Progress(len(jobs), "run", label)
-    ports = queue.Queue()  # one bus per worker: two runs never share a multicast port
+    slots = queue.Queue()  # one bus per worker: two runs never share one
     for w in range(workers):
-        ports.put(43113 + w)
+        slots.put(bus_uri(bus, w))
 
     def work(job):
-        port = ports.get()
+        can_uri = slots.get()
         try:
-            run_one(job, port, rrd)
+            run_one(job, can_uri, rrd)
         finally:
-            ports.put(port)
+            slots.put(can_uri)
         check(job)
         bar.step()
 
@@ -160,7 +162,7 @@ def cmd_run(a):
         fail(f"--experiment must be one of {', '.join(EXPERIMENTS)}")
     t0 = time.monotonic()
     jobs, meta = plan(a.experiment, a.out, a.subjects, a.trials, a.seed, a.scene, a.configs)
-    execute(jobs, a.workers, a.rrd, a.experiment)
+    execute(jobs, a.workers, a.rrd, a.experiment, a.bus)
     print(f"guided_experiment: {len(jobs)} runs in {time.monotonic() - t0:.0f} s", flush=True)
     finish(a.out, meta, jobs, time.monotonic() - t0)
     return invalid_exit(jobs, a.allow_invalid)
@@ -176,7 +178,7 @@ def cmd_all(a):
     planned = {e: plan(e, pathlib.Path(a.out) / e, ALL_SUBJECTS.get(e, 6), a.trials, a.seed, configs_path=a.configs)
                for e in EXPERIMENTS}
     jobs = [j for js, _ in planned.values() for j in js]
-    execute(jobs, a.workers, a.rrd, "all")
+    execute(jobs, a.workers, a.rrd, "all", a.bus)
     wall_s = time.monotonic() - t0
     for e, (js, meta) in planned.items():
         finish(pathlib.Path(a.out) / e, meta, js, wall_s)
@@ -573,7 +575,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_version(ap)
     sub = ap.add_subparsers(dest="cmd", required=True)
-    r = sub.add_parser("run", help="run an experiment (inside a network namespace) and log every run")
+    r = sub.add_parser("run", help="run an experiment and log every run")
     r.add_argument("--experiment", required=True, choices=list(EXPERIMENTS), help="the experiment")
     r.add_argument("--scene", help="base scene instead of the experiment's (any field, carving or grinding scene)")
     r.add_argument("--out", required=True, help="output folder")
@@ -602,6 +604,10 @@ def main(argv=None):
     p = sub.add_parser("report", help="tables and figures from the logs")
     p.add_argument("--out", required=True)
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes reading the logs (default: %(default)s)")
+    for x in (r, al, w):
+        x.add_argument("--bus", choices=BUSES, default="shm",
+                       help="the CAN link between each run's plant and controller: shm (shared memory, no network; default) "
+                            "or udpmc (udp_multicast: run inside a network namespace); lock-step runs give the same logs on either")
     for x in (r, al, p):
         x.add_argument("--allow-invalid", action="store_true",
                        help="exit 0 even when runs are invalid (they are still excluded and listed)")

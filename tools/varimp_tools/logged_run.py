@@ -15,9 +15,39 @@ class RunFailed(RuntimeError):
     pass
 
 
+BUSES = ("shm", "udpmc")
+SHM_DIR = pathlib.Path("/dev/shm")  # where shm_open keeps "shm:NAME"'s segment, varimp-can-NAME (firmware/io/can_shm.c)
+
+
+def bus_uri(kind, slot, ttl=1):
+    """The CAN link of run slot `slot` (a pool's worker, a sweep's job): its own bus, so that concurrent runs never
+    hear each other. shm (shared memory between the run's two programs; no network, the fast one) or udpmc
+    (udp_multicast on a port of its own; run it inside a network namespace, TTL 0 keeps it on this host)."""
+    if kind == "shm":
+        return f"shm:run{os.getpid()}-{slot}"
+    if kind == "udpmc":
+        return f"udpmc:239.74.163.2:{43113 + slot % 20000}" + (f":{ttl}" if ttl != 1 else "")
+    raise ValueError(f"bus must be one of {', '.join(BUSES)}, not {kind!r}")
+
+
+def remove_bus(can_uri):
+    """The shm segment of a run that is over (its two programs are gone); other buses leave nothing behind."""
+    if can_uri.startswith("shm:"):
+        (SHM_DIR / f"varimp-can-{can_uri[4:]}").unlink(missing_ok=True)
+
+
 def run_logged(can_uri, scene, config, logs, plant_args=(), timeout_s=900, ctrl_cmd=None):
     """logs: {"telemetry": path, "ground_truth": path}. Returns the plant's and the controller's JSON summaries.
-    ctrl_cmd: the controller's command instead of this install's varimp_ctrl (e.g. [qemu-aarch64, a cross build])."""
+    ctrl_cmd: the controller's command instead of this install's varimp_ctrl (e.g. [qemu-aarch64, a cross build]);
+    a wrapper must pass SIGTERM on to the controller (exec does), which ends it after the plant's last step.
+    An shm bus is removed when the run is over."""
+    try:
+        return _run_logged(can_uri, scene, config, logs, plant_args, timeout_s, ctrl_cmd)
+    finally:
+        remove_bus(can_uri)
+
+
+def _run_logged(can_uri, scene, config, logs, plant_args, timeout_s, ctrl_cmd):
     logs = {k: pathlib.Path(logs[k]).resolve() for k in ("telemetry", "ground_truth")}
     for f in logs.values():
         f.unlink(missing_ok=True)
@@ -33,7 +63,7 @@ def run_logged(can_uri, scene, config, logs, plant_args=(), timeout_s=900, ctrl_
             plant = subprocess.Popen(plant_cmd, stdout=p_out, stderr=p_err, text=True)
         except OSError as e:
             raise RunFailed(f"cannot start {plant_cmd[0]}: {e.strerror}") from None
-        time.sleep(0.1)
+        # no wait for the plant: it repeats its first state every 10 ms until a controller answers
         try:
             ctrl = subprocess.Popen(ctrl_cmd, stdout=c_out, stderr=c_err, text=True, env=env)
         except OSError as e:
@@ -44,10 +74,15 @@ def run_logged(can_uri, scene, config, logs, plant_args=(), timeout_s=900, ctrl_
             # a controller that cannot start ends the run at once, with its own reason (not the plant's wait for it)
             deadline = time.monotonic() + timeout_s
             while plant.poll() is None and ctrl.poll() in (None, 0) and time.monotonic() < deadline:
-                time.sleep(0.05)
+                time.sleep(0.01)
             if plant.poll() is None and ctrl.poll() is None:
                 raise RunFailed(f"varimp_plant ({scene}): no end within {timeout_s} s")
             ctrl_failed_first = plant.poll() is None
+            if plant.returncode == 0 and ctrl.poll() is None:
+                # in lock-step the plant ends only after the command for its last state came: the controller has
+                # answered every step and is told to stop (it ends the step it is in, writes its summary, exits 0)
+                # instead of waiting out --idle-exit-s, the fallback should it not hear this
+                ctrl.terminate()
             if ctrl.poll() is None or ctrl.returncode == 0:
                 ctrl.wait(timeout=60)
             plant.wait(timeout=1.0 if ctrl.returncode else 60)

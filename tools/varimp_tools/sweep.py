@@ -19,11 +19,12 @@ GRID.toml (every key optional but experiment; a list sweeps, a single value is s
 
 The client plans every run (its scene and controller config written under OUT/runs/, which must be a
 directory the workers share) and submits them; a worker runs the plant and the controller in lock-step
-over its own udp_multicast port with TTL 0 (nothing leaves the host), computes the run's metrics from its logs (varimp_tools.guided_experiment)
+on a bus of their own (--bus shm, the default: shared memory, no network; --bus udpmc: a udp_multicast port
+of its own with TTL 0, nothing leaves the host), computes the run's metrics from its logs (varimp_tools.guided_experiment)
 and returns the metrics and the log paths only. A run that fails is retried once by Dask and then reported
 as failed, not lost. Results: OUT/sweep.json (one row per run), progress on stderr (tqdm), the Dask
-dashboard's address printed. The runs send multicast on the worker's loopback: run the workers inside a
-network namespace (tests/run_isolated.sh --netns) or on nodes where that is allowed.
+dashboard's address printed. With --bus udpmc the runs send multicast on the worker's loopback: run the
+workers inside a network namespace (tests/run_isolated.sh --netns) or on nodes where that is allowed.
 
 --scheduler local (default) starts a LocalCluster of --workers processes here; tcp://HOST:8786 uses a
 running scheduler (every worker needs the same varimp install and the shared OUT); serial runs the same
@@ -38,7 +39,7 @@ import tomli_w
 
 from varimp_tools import guided_experiment as ge
 from varimp_tools import locations, strict_json
-from varimp_tools.logged_run import RunFailed, run_logged
+from varimp_tools.logged_run import RunFailed, bus_uri, run_logged
 from varimp_tools.progress import Progress
 from varimp_tools.run_log import LogError
 
@@ -118,7 +119,8 @@ def execute(job):
     retries it). Each attempt is counted in runs/NAME.attempts."""
     with open(pathlib.Path(job["log"]["telemetry"]).with_name(f"{job['name']}.attempts"), "a") as f:
         f.write(f"{time.time():.3f}\n")
-    plant, ctrl = run_logged(f"udpmc:{GROUP}:{job['port']}:0", job["scene"], job["config"], job["log"])  # TTL 0: this host only
+    can_uri = f"udpmc:{GROUP}:{job['port']}:0" if job.get("bus") == "udpmc" else bus_uri("shm", job["port"])  # TTL 0: this host only
+    plant, ctrl = run_logged(can_uri, job["scene"], job["config"], job["log"])
     row, _ = ge.metrics({**job, "plant": plant, "ctrl": ctrl}, job["repetitive"], job["cfg"])
     return {**summary(job), **row}
 
@@ -171,7 +173,7 @@ def cmd_sweep(a):
     out = pathlib.Path(a.out)
     try:
         grid = tomllib.loads(pathlib.Path(a.grid).read_text())
-        jobs = plan(grid, out)
+        jobs = [{**j, "bus": a.bus} for j in plan(grid, out)]
     except (OSError, tomllib.TOMLDecodeError, GridError) as e:
         ge.fail(f"{a.grid}: {e}")
     t0 = time.monotonic()
