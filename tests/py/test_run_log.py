@@ -115,3 +115,40 @@ def test_the_wire_layout_is_lcms():
     rec = np.frombuffer(m.encode(), dtype=run_log.wire_dtype(ground_truth_t))
     assert rec.dtype.itemsize == len(m.encode()) and rec["step"][0] == 5 and rec["q_rad"][0].tolist() == m.q_rad
     assert struct.pack(">Q", int(rec["_fingerprint"][0])) == ground_truth_t._get_packed_fingerprint()
+
+
+def reference_index(raw):
+    """Event by event, as LCM's reader walks a log (a 28-byte header: sync, number, time, lengths): (channel, data offset, data length, timestamp [us])."""
+    out, at = [], 0
+    while at + 28 <= len(raw):
+        sync, _, t_us, n_ch, n_data = struct.unpack_from(">IqqII", raw, at)
+        assert sync == 0xEDA1DA01
+        if at + 28 + n_ch + n_data > len(raw):
+            break
+        out.append((raw[at + 28:at + 28 + n_ch].decode(), at + 28 + n_ch, n_data, t_us))
+        at += 28 + n_ch + n_data
+    return out
+
+
+@pytest.mark.parametrize("layout", ["one channel", "interleaved", "a longer event inside", "another channel at the end",
+                                    "cut off inside", "a single event"])
+def test_the_fast_index_is_the_event_walk(tmp_path, layout):
+    """index() reads a log of one channel and size at once and the rest event by event: every layout gives
+    what walking the log event by event gives."""
+    rng = np.random.default_rng(3)
+    gts = [random_message(ground_truth_t, rng).encode() for _ in range(40)]
+    events = {"one channel": [("VARIMP_GROUND_TRUTH", m) for m in gts],
+              "interleaved": [(("VARIMP_GROUND_TRUTH", "OTHER")[k % 2], m) for k, m in enumerate(gts)],
+              "a longer event inside": [("VARIMP_GROUND_TRUTH", m + (b"x" if k == 17 else b"")) for k, m in enumerate(gts)],
+              "another channel at the end": [("VARIMP_GROUND_TRUTH", m) for m in gts] + [("VARIMP_TELEMETRY", b"abc")],
+              "cut off inside": [("VARIMP_GROUND_TRUTH", m) for m in gts],
+              "a single event": [("VARIMP_GROUND_TRUTH", gts[0])]}[layout]
+    path = tmp_path / "x.lcmlog"
+    write(path, events)
+    if layout == "cut off inside":
+        path.write_bytes(path.read_bytes()[:-100])
+    raw = path.read_bytes()
+    names, ch, off, n, t_us, raw_read = run_log.index(path)
+    assert raw_read == raw
+    assert [(names[c], o, k, t) for c, o, k, t in zip(ch, off, n, t_us)] == reference_index(raw)
+    assert len(ch) == len(events) - (layout == "cut off inside")

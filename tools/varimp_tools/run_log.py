@@ -34,37 +34,85 @@ def wire_dtype(lcm_type):
     return np.dtype(fields)
 
 
-def events(path):
-    """(channel, data offset, data length, timestamp [us]) of every whole event in the log file, and its
-    bytes. An event cut off at the end of the file (a logger stopped mid-write) ends the log, as LCM's own
-    reader does; a wrong sync word anywhere else is an error naming the byte offset."""
+def index(path):
+    """The whole events of the log file as arrays, and its bytes: (channels, channel [index into channels],
+    data offset, data length, timestamp [us]) per event. An event cut off at the end of the file (a logger
+    stopped mid-write) ends the log, as LCM's own reader does; a wrong sync word anywhere else is an error
+    naming the byte offset. A log that one program wrote holds one channel in events of one size: those are
+    read at once (the loop would cost a Python step per event); any other part event by event."""
     raw = pathlib.Path(path).read_bytes()
-    out, at = [], 0
+    names, parts, at = [], [], 0
+    fast = _uniform_prefix(raw)
+    if fast is not None:
+        name, n_events, stride, off, n_data, t_us = fast
+        names.append(name)
+        parts.append((np.zeros(n_events, np.int64), off, np.full(n_events, n_data, np.int64), t_us))
+        at = n_events * stride
+    rest = []
     while at + _HEADER.size <= len(raw):
-        sync, _, t_us, n_channel, n_data = _HEADER.unpack_from(raw, at)
+        sync, _, t, n_channel, n_data = _HEADER.unpack_from(raw, at)
         if sync != SYNC:
             raise LogError(f"{path}: byte {at}: not an LCM log event (sync word 0x{sync:08X})")
         start = at + _HEADER.size
         if start + n_channel + n_data > len(raw):
             break
-        out.append((raw[start:start + n_channel].decode("utf-8", "replace"), start + n_channel, n_data, t_us))
+        name = raw[start:start + n_channel].decode("utf-8", "replace")
+        if name not in names:
+            names.append(name)
+        rest.append((names.index(name), start + n_channel, n_data, t))
         at = start + n_channel + n_data
-    return out, raw
+    if rest:
+        parts.append(tuple(np.array(c, dtype=np.int64) for c in zip(*rest)))
+    cols = [np.concatenate([part[i] for part in parts]) if parts else np.zeros(0, np.int64) for i in range(4)]
+    return names, *cols, raw
+
+
+def _uniform_prefix(raw):
+    """The longest run of events from the start that repeat the first one's sync word, channel and lengths:
+    (channel, events, bytes per event, data offsets, data length, timestamps [us]), or None."""
+    if len(raw) < _HEADER.size:
+        return None
+    sync, _, _, n_channel, n_data = _HEADER.unpack_from(raw, 0)
+    stride = _HEADER.size + n_channel + n_data
+    n = len(raw) // stride
+    if sync != SYNC or n == 0:
+        return None
+    ev = np.frombuffer(raw, dtype=np.uint8, count=n * stride).reshape(n, stride)
+    same = np.r_[0:4, 20:_HEADER.size + n_channel]  # all but the event number and the timestamp
+    differ = np.flatnonzero((ev[:, same] != ev[0, same]).any(axis=1))
+    n = int(differ[0]) if len(differ) else n
+    if n == 0:
+        return None
+    t_us = ev[:n, 12:20].copy().view(">i8").ravel().astype(np.int64)
+    name = raw[_HEADER.size:_HEADER.size + n_channel].decode("utf-8", "replace")
+    return name, n, stride, np.arange(n, dtype=np.int64) * stride + _HEADER.size + n_channel, n_data, t_us
+
+
+def events(path):
+    """(channel, data offset, data length, timestamp [us]) of every whole event in the log file, and its
+    bytes (index() as tuples)."""
+    names, ch, off, n, t_us, raw = index(path)
+    return [(names[c], int(o), int(k), int(t)) for c, o, k, t in zip(ch, off, n, t_us)], raw
 
 
 def messages(path, channel, lcm_type):
     """Field name -> array over every message on channel in the log (vectors as rows), or None if none;
     integer fields as int64 and booleans as bool, as lcm-gen's decode followed by numpy.array gives them."""
-    evs, raw = events(path)
+    names, ch, off, n, _, raw = index(path)
     dtype = wire_dtype(lcm_type)
-    mine = [(off, n) for ch, off, n, _ in evs if ch == channel]
-    if not mine:
+    if channel not in names:
         return None
-    sizes = {n for _, n in mine}
+    mine = ch == names.index(channel)
+    off, n = off[mine], n[mine]
+    sizes = set(np.unique(n).tolist())
     if sizes != {dtype.itemsize}:
         raise LogError(f"{path}: {channel}: messages of {sorted(sizes)} bytes, {lcm_type.__name__} encodes to "
                        f"{dtype.itemsize}: a log written before the message type changed?")
-    rec = np.frombuffer(b"".join(raw[off:off + n] for off, n in mine), dtype=dtype)
+    step = np.diff(off)
+    if len(step) and (step == step[0]).all() and step[0] >= dtype.itemsize:  # evenly spaced: a view of the file's bytes
+        rec = np.ndarray((len(off),), dtype=dtype, buffer=raw, offset=int(off[0]), strides=(int(step[0]),))
+    else:
+        rec = np.frombuffer(b"".join(raw[o:o + k] for o, k in zip(off.tolist(), n.tolist())), dtype=dtype)
     fingerprint = struct.unpack(">Q", lcm_type._get_packed_fingerprint())[0]
     bad = np.flatnonzero(rec["_fingerprint"] != fingerprint)
     if len(bad):
