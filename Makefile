@@ -148,9 +148,10 @@ experiments: build
 	  $(VENV_PY) -m varimp_tools.guided_experiment report --out out/$$e || rc=1; \
 	done; exit $$rc
 
-# paper 1 over the demonstrator's stance (body height, where they stand, elbow swivel): out/stance/report.md
+# paper 1 over the demonstrator's stance (body height, where they stand, elbow swivel): out/stance/report.md;
+# each run on a shared-memory CAN bus of its own (no network)
 stance-study: build
-	@tests/run_isolated.sh --netns -- $(VENV_PY) -m varimp_tools.stance_study --out out/stance
+	@$(VENV_PY) -m varimp_tools.stance_study --out out/stance
 
 # the README's results section and its figures (docs/results/), from the reports of make demo,
 # make experiments and make stance-study

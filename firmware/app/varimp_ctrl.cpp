@@ -262,6 +262,10 @@ struct Loop {
         double v[VI_DBC_MAX_SIGNALS];
         const int verdict = vi_frame_accept(&rx, &frame, &m, v);
         if (verdict == VI_OK && m == &vi_dbc_messages[VI_MSG_FT_WRENCH]) {
+            // lock-step: the plant repeats its first state alone until a controller answers, so whether step 0's
+            // wrench is heard depends on when this program started; wrenches count from step 1's on, and a run
+            // does not depend on it (test_determinism: the controller started before or after the plant)
+            if (o.bus.lockstep && last_step <= 0.0) return -1;
             vi_ft_wrench_msg ft;
             vi_ft_wrench_read(v, &ft);
             O_f_h_N[0] = ft.Fx; O_f_h_N[1] = ft.Fy; O_f_h_N[2] = ft.Fz;

@@ -177,11 +177,12 @@ int vi_can_open_for(vi_can_link *link, const char *uri, const char *prog)
 {
     const int rc = vi_can_open(link, uri);
     if (rc == VI_OK) return 0;
-    const char *why = rc != VI_E_SYS ? vi_can_uri_help()
-                      : errno == EPROTO && strncmp(uri, "shm:", 4) == 0
-                          ? "/dev/shm/varimp-can-NAME is no varimp CAN ring of this layout (another program's, or an older "
-                            "build's): remove it or choose another NAME"
-                          : strerror(errno);
-    fprintf(stderr, "%s: cannot open --can %s: %s%s\n", prog, uri, rc == VI_E_SYS ? "" : "unknown URI form, expected ", why);
+    if (rc == VI_E_SYS && errno == EPROTO && strncmp(uri, "shm:", 4) == 0) {
+        fprintf(stderr, "%s: cannot open --can %s: /dev/shm/varimp-can-%s is no varimp CAN ring of this layout (another "
+                        "program's, or an older build's): remove it or choose another NAME\n", prog, uri, uri + 4);
+        return 1;
+    }
+    fprintf(stderr, "%s: cannot open --can %s: %s%s\n", prog, uri, rc == VI_E_SYS ? "" : "unknown URI form, expected ",
+            rc == VI_E_SYS ? strerror(errno) : vi_can_uri_help());
     return rc == VI_E_ARG ? 2 : 1;
 }

@@ -4,6 +4,7 @@ but the two that read the wall clock (utime_us: when the state came; step_time_u
 import os
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -82,3 +83,32 @@ def test_the_bus_changes_no_byte(tmp_path):
         assert plant["commands"] == plant["steps"] == ctrl["answered"] and plant["brake_step"] == -1, (name, plant, ctrl)
     assert not (SHM_DIR / f"varimp-can-determinism-{os.getpid()}").exists()
     assert_same_logs(logs["udpmc"], logs["shm"], "udpmc against shm")
+
+
+def run_ordered(tmp_path, name, ctrl_first):
+    """A carving run (the human presses on the surface from step 0, so step 0's wrench is not zero) with the
+    controller started 0.3 s before the plant (it hears the plant's first frames) or after it (it hears only
+    the repeated first state)."""
+    scene = ROOT / "sim_plant" / "scenes" / "carving.toml"
+    config = ROOT / "firmware" / "app" / "configs" / "paper2_adaptive.toml"
+    logs = {k: tmp_path / f"{name}.{k}.lcmlog" for k in ("telemetry", "ground_truth")}
+    uri = f"shm:order-{os.getpid()}-{name}"
+    plant_cmd = [str(BIN / "varimp_plant"), "--can", uri, "--lockstep", "--lcm", f"file://{logs['ground_truth']}?mode=w",
+                 "--scene", str(scene), "--duration-s", "3"]
+    ctrl_cmd = [str(BIN / "varimp_ctrl"), "--can", uri, "--lockstep", "--config", str(config), "--idle-exit-s", "1"]
+    env = {**os.environ, "LCM_DEFAULT_URL": f"file://{logs['telemetry']}?mode=w"}
+    try:
+        first = subprocess.Popen(ctrl_cmd if ctrl_first else plant_cmd, env=env, stdout=subprocess.DEVNULL)
+        time.sleep(0.3)
+        second = subprocess.Popen(plant_cmd if ctrl_first else ctrl_cmd, env=env, stdout=subprocess.DEVNULL)
+        assert first.wait(timeout=120) == 0 and second.wait(timeout=120) == 0
+    finally:
+        (SHM_DIR / f"varimp-can-{uri[4:]}").unlink(missing_ok=True)
+    return logs
+
+
+def test_the_start_order_changes_no_byte(tmp_path):
+    """Whether the controller hears the plant's first frames (it started first) or only the repeated first
+    state (it started later) changes nothing: wrenches count from step 1's on in lock-step."""
+    early, late = run_ordered(tmp_path, "early", True), run_ordered(tmp_path, "late", False)
+    assert_same_logs(early, late, "controller first against plant first")

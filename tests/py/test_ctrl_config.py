@@ -1,5 +1,7 @@
 """varimp_ctrl's configuration: every key declared once; bad files refused naming file, line and key,
 nothing on stdout; the resolved configuration round-trips through --check."""
+import os
+import pathlib
 import subprocess
 
 import pytest
@@ -85,3 +87,20 @@ def test_bad_model_stops_the_start(tmp_path):
         cfg.write_text(f"[controller]\nmode = \"door\"\n[door]\nmodel = \"{model}\"\n")
         out = subprocess.run([str(CTRL), "--config", str(cfg), "--can", "udpmc", "--no-lcm"], capture_output=True, text=True, timeout=10)
         assert out.returncode == 1 and "door.model: " in out.stderr and name in out.stderr, out.stderr
+
+
+def test_a_foreign_shm_segment_or_a_bad_name_stops_the_start_naming_it():
+    """--can shm:NAME on a file in /dev/shm that is no varimp ring (another program's, an older build's):
+    the controller names the file and what to do, exit 1; a NAME with a slash is a bad URI, exit 2."""
+    name = f"pytest-foreign-{os.getpid()}"
+    segment = pathlib.Path("/dev/shm") / f"varimp-can-{name}"
+    segment.write_bytes(b"not a ring")
+    try:
+        out = subprocess.run([str(CTRL), "--can", f"shm:{name}", "--no-lcm"], capture_output=True, text=True, timeout=10)
+    finally:
+        segment.unlink()
+    assert out.returncode == 1
+    assert f"cannot open --can shm:{name}: {segment} is no varimp CAN ring of this layout" in out.stderr
+    assert "remove it or choose another NAME" in out.stderr
+    out = subprocess.run([str(CTRL), "--can", "shm:a/b", "--no-lcm"], capture_output=True, text=True, timeout=10)
+    assert out.returncode == 2 and "unknown URI form" in out.stderr and "shm:NAME" in out.stderr

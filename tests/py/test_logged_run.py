@@ -10,3 +10,20 @@ def test_a_program_that_cannot_start_fails_the_run(tmp_path, monkeypatch):
     logs = {"telemetry": tmp_path / "t.lcmlog", "ground_truth": tmp_path / "g.lcmlog"}
     with pytest.raises(logged_run.RunFailed, match=f"cannot start {tmp_path}/varimp_plant: No such file or directory"):
         logged_run.run_logged("udpmc:239.74.163.2:43199:0", "scene.toml", "ctrl.toml", logs)
+
+
+def test_each_slot_gets_a_bus_of_its_own_and_an_shm_bus_is_removed_after_the_run(tmp_path, monkeypatch):
+    uris = {logged_run.bus_uri(kind, slot) for kind in logged_run.BUSES for slot in range(4)}
+    assert len(uris) == 8 and all(u.startswith(("shm:", "udpmc:239.74.163.2:")) for u in uris)
+    assert logged_run.bus_uri("udpmc", 2, ttl=0) == "udpmc:239.74.163.2:43115:0"
+    with pytest.raises(ValueError, match="bus must be one of shm, udpmc"):
+        logged_run.bus_uri("tcp", 0)
+    monkeypatch.setattr(logged_run, "SHM_DIR", tmp_path)
+    uri = logged_run.bus_uri("shm", 0)
+    segment = tmp_path / f"varimp-can-{uri[4:]}"
+    segment.write_bytes(b"ring")  # what the programs left: removed even when the run fails
+    monkeypatch.setenv("VARIMP_BIN_DIR", str(tmp_path))  # no programs there
+    logs = {"telemetry": tmp_path / "t.lcmlog", "ground_truth": tmp_path / "g.lcmlog"}
+    with pytest.raises(logged_run.RunFailed):
+        logged_run.run_logged(uri, "scene.toml", "ctrl.toml", logs)
+    assert not segment.exists()

@@ -4,7 +4,7 @@ impedance cases do. For each stance this trains the model from that person's dem
 on the door (varimp_tools.door_experiment), and reports the CDS's x-y axis ratio and major-axis angle
 against the panel along the path, and which of paper 1's claims hold.
 
-    python -m varimp_tools.stance_study --out out/stance        (inside tests/run_isolated.sh --netns)
+    python -m varimp_tools.stance_study --out out/stance        (--bus udpmc: inside tests/run_isolated.sh --netns)
 
 Writes out/stance/report.md, stance.json and fig_stance.png; each stance's runs under out/stance/<stance>/.
 The default demonstrations (make demo) are one stance of this grid, chosen before any claim was looked at."""
@@ -23,6 +23,7 @@ import numpy as np
 
 from varimp_tools import add_version, claims, demonstrations, locations, strict_json
 from varimp_tools.door_experiment import door_claims
+from varimp_tools.logged_run import BUSES, bus_uri
 from varimp_tools.progress import Progress
 
 GRID = {"height_m": (1.60, 1.75, 1.90), "front_m": (0.30, 0.45), "lateral_m": (0.0, 0.15, 0.30), "swivel_deg": (15.0, 45.0)}
@@ -40,13 +41,13 @@ def stance_name(s):
     return f"H{s['height_m']:.2f}_f{s['front_m']:.2f}_l{s['lateral_m']:.2f}_s{s['swivel_deg']:.0f}"
 
 
-def run_stance(stance, out, port, scene):
+def run_stance(stance, out, can_uri, scene):
     """One stance: teach + Cases 1-3 + report. Returns its record (or why it could not be run)."""
     d = out / stance_name(stance)
     args = ["--height", repr(stance["height_m"]), "--front", repr(stance["front_m"]), "--lateral", repr(stance["lateral_m"]),
             "--swivel-deg", repr(stance["swivel_deg"])]
     run = subprocess.run([sys.executable, "-m", "varimp_tools.door_experiment", "run", "--no-rrd", "--out", str(d), "--scene", str(scene),
-                          "--can", f"udpmc:239.74.163.2:{port}", "--runs", "case1,case2,case3", "--allow-invalid", *args],
+                          "--can", can_uri, "--runs", "case1,case2,case3", "--allow-invalid", *args],
                          capture_output=True, text=True)
     if run.returncode != 0:
         reason = (run.stderr.strip().splitlines() or ["failed"])[-1]
@@ -142,6 +143,9 @@ def main(argv=None):
     ap.add_argument("--scene", default=str(locations.data("scenes") / "door.toml"),
                     help="door scene (default: %(default)s)")
     ap.add_argument("--workers", type=int, default=2, help="stances in parallel (default: %(default)s)")
+    ap.add_argument("--bus", choices=BUSES, default="shm",
+                    help="each run's CAN link: shm (shared memory, no network; default) or udpmc (udp_multicast: run "
+                         "inside a network namespace); lock-step runs give the same logs on either")
     ap.add_argument("--report-only", action="store_true", help="remake report.md and the figure from stance.json")
     a = ap.parse_args(argv)
     if not 1 <= a.workers <= 8:
@@ -165,18 +169,18 @@ def main(argv=None):
     stances = [dict(zip(GRID, v)) for v in itertools.product(*GRID.values())]
     if not any(all(math.isclose(s[k], default[k]) for k in GRID) for s in stances):
         stances.append(default)
-    ports = queue.Queue()
+    buses = queue.Queue()  # one bus per worker: two stances never share one
     for w in range(a.workers):
-        ports.put(43213 + w)
+        buses.put(bus_uri(a.bus, w + 100))
     t0 = time.monotonic()
     bar = Progress(len(stances), "stance", "stance study")
 
     def work(s):
-        port = ports.get()
+        can_uri = buses.get()
         try:
-            return run_stance(s, out, port, a.scene)
+            return run_stance(s, out, can_uri, a.scene)
         finally:
-            ports.put(port)
+            buses.put(can_uri)
             bar.step()
 
     with ThreadPoolExecutor(max_workers=a.workers) as pool, bar:
