@@ -107,6 +107,7 @@ def run_ordered(tmp_path, name, ctrl_first):
     return logs
 
 
+@pytest.mark.netns_only  # shm needs /dev/shm, which the UML guest of the vcan pass does not have
 def test_the_start_order_changes_no_byte(tmp_path):
     """Whether the controller hears the plant's first frames (it started first) or only the repeated first
     state (it started later) changes nothing: wrenches count from step 1's on in lock-step."""
