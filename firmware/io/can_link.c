@@ -18,18 +18,40 @@ const char *vi_can_uri_help(void)
            "it on this host, default 1) or shm:NAME (shared memory between programs on this host, NAME of [A-Za-z0-9._-])";
 }
 
+int vi_can_poll_wait(vi_can_link *link, int wait_ms)
+{
+    struct pollfd p = {.fd = link->rx_fd, .events = POLLIN};
+    const int n = poll(&p, 1, wait_ms);
+    return n < 0 ? VI_E_SYS : n > 0;
+}
+
+static const vi_can_ops kBackends[] = {
+    {"socketcan:", VI_CAN_SOCKETCAN, vi_can_socketcan_open, vi_can_socketcan_send, vi_can_socketcan_fill,
+     vi_can_socketcan_take, vi_can_poll_wait, NULL},
+    {"udpmc:", VI_CAN_UDPMC, vi_can_udpmc_open, vi_can_udpmc_send, vi_can_udpmc_fill, vi_can_udpmc_take,
+     vi_can_poll_wait, NULL},
+    {"shm:", VI_CAN_SHM, vi_can_shm_open, vi_can_shm_send, vi_can_shm_fill, vi_can_shm_take, vi_can_shm_wait,
+     vi_can_shm_close},
+};
+
 int vi_can_open(vi_can_link *link, const char *uri)
 {
     if (!link || !uri) return VI_E_ARG;
     memset(link, 0, sizeof *link);
     link->rx_fd = link->tx_fd = -1;
     if (strlen(uri) >= sizeof link->uri) return VI_E_ARG;
-    int rc;
-    if (strncmp(uri, "socketcan:", 10) == 0) rc = vi_can_socketcan_open(link, uri + 10);
-    else if (strcmp(uri, "udpmc") == 0) rc = vi_can_udpmc_open(link, "");
-    else if (strncmp(uri, "udpmc:", 6) == 0) rc = vi_can_udpmc_open(link, uri + 6);
-    else if (strncmp(uri, "shm:", 4) == 0) rc = vi_can_shm_open(link, uri + 4);
-    else return VI_E_ARG;
+    const char *name = strcmp(uri, "udpmc") == 0 ? "udpmc:" : uri;  /* "udpmc": the default group and port */
+    const char *rest = NULL;
+    for (size_t i = 0; i < sizeof kBackends / sizeof kBackends[0] && !rest; ++i) {
+        const size_t n = strlen(kBackends[i].scheme);
+        if (strncmp(name, kBackends[i].scheme, n) == 0) {
+            link->ops = &kBackends[i];
+            rest = name + n;
+        }
+    }
+    if (!rest) return VI_E_ARG;
+    link->backend = link->ops->backend;
+    const int rc = link->ops->open(link, rest);
     if (rc != VI_OK) {
         const int saved = errno;
         vi_can_close(link);
@@ -47,13 +69,8 @@ int vi_can_send_many(vi_can_link *link, const vi_can_frame *f, int n)
     if (!link || !f || n < 1 || n > VI_CAN_BATCH) return VI_E_ARG;
     for (int i = 0; i < n; ++i)
         if (!vi_can_frame_valid(&f[i])) return VI_E_MALFORMED;
-    int rc;
-    switch (link->backend) {
-    case VI_CAN_SOCKETCAN: rc = vi_can_socketcan_send(link, f, n); break;
-    case VI_CAN_UDPMC: rc = vi_can_udpmc_send(link, f, n); break;
-    case VI_CAN_SHM: rc = vi_can_shm_send(link, f, n); break;
-    default: return VI_E_CLOSED;
-    }
+    if (!link->ops) return VI_E_CLOSED;
+    const int rc = link->ops->send(link, f, n);
     if (rc == VI_OK) link->stats.tx_frames += (uint64_t)n;
     return rc;
 }
@@ -111,18 +128,13 @@ static int read_one(vi_can_link *link, vi_can_frame *f, int fill)
     for (;; fill = 0) {
         while (q->next < q->count) {
             const int i = q->next++;
-            const int rc = link->backend == VI_CAN_SOCKETCAN ? vi_can_socketcan_take(link, i, f)
-                           : link->backend == VI_CAN_SHM     ? vi_can_shm_take(link, i, f)
-                                                             : vi_can_udpmc_take(link, i, f);
-            if (rc == 1) {
+            if (link->ops->take(link, i, f) == 1) {
                 link->stats.rx_frames++;
                 return 1;
             }
         }
         if (!fill) return 0;
-        const int n = link->backend == VI_CAN_SOCKETCAN ? vi_can_socketcan_fill(link)
-                      : link->backend == VI_CAN_SHM     ? vi_can_shm_fill(link)
-                                                        : vi_can_udpmc_fill(link);
+        const int n = link->ops->fill(link);
         if (n <= 0) return n;
     }
 }
@@ -130,7 +142,7 @@ static int read_one(vi_can_link *link, vi_can_frame *f, int fill)
 int vi_can_recv(vi_can_link *link, vi_can_frame *f, int64_t timeout_us)
 {
     if (!link || !f) return VI_E_ARG;
-    if (link->backend == VI_CAN_CLOSED) return VI_E_CLOSED;
+    if (!link->ops) return VI_E_CLOSED;
     int rc = read_one(link, f, 0);  /* queued by an earlier read: no system call */
     if (rc != 0) return rc;
     const int64_t deadline = timeout_us < 0 ? INT64_MAX : now_us() + timeout_us;
@@ -148,13 +160,7 @@ int vi_can_recv(vi_can_link *link, vi_can_frame *f, int64_t timeout_us)
             /* round up, so a short timeout still waits instead of spinning */
             wait_ms = left <= 0 ? 0 : (int)((left + 999) / 1000);
         }
-        int n;
-        if (link->backend == VI_CAN_SHM) {
-            n = vi_can_shm_wait(link, wait_ms);
-        } else {
-            struct pollfd p = {.fd = link->rx_fd, .events = POLLIN};
-            n = poll(&p, 1, wait_ms);
-        }
+        const int n = link->ops->wait(link, wait_ms);
         if (n < 0) return errno == EINTR ? 0 : VI_E_SYS;
         if (n == 0) return 0;
         if ((rc = read_one(link, f, 1)) != 0) return rc;
@@ -165,11 +171,12 @@ int vi_can_recv(vi_can_link *link, vi_can_frame *f, int64_t timeout_us)
 void vi_can_close(vi_can_link *link)
 {
     if (!link) return;
-    if (link->backend == VI_CAN_SHM) vi_can_shm_close(link);
+    if (link->ops && link->ops->release) link->ops->release(link);
     if (link->rx_fd >= 0) close(link->rx_fd);
     if (link->tx_fd >= 0) close(link->tx_fd);
     link->rx_fd = link->tx_fd = -1;
     link->backend = VI_CAN_CLOSED;
+    link->ops = NULL;
     link->rxq.count = link->rxq.next = 0;
 }
 
@@ -180,6 +187,11 @@ int vi_can_open_for(vi_can_link *link, const char *uri, const char *prog)
     if (rc == VI_E_SYS && errno == EPROTO && strncmp(uri, "shm:", 4) == 0) {
         fprintf(stderr, "%s: cannot open --can %s: /dev/shm/varimp-can-%s is no varimp CAN ring of this layout (another "
                         "program's, or an older build's): remove it or choose another NAME\n", prog, uri, uri + 4);
+        return 1;
+    }
+    if (rc == VI_E_SYS && errno == ENOENT && strncmp(uri, "shm:", 4) == 0) {
+        fprintf(stderr, "%s: cannot open --can %s: this host has no /dev/shm (a tmpfs for shared memory): mount one "
+                        "(mount -t tmpfs shm /dev/shm) or use a udpmc: or socketcan: bus\n", prog, uri);
         return 1;
     }
     fprintf(stderr, "%s: cannot open --can %s: %s%s\n", prog, uri, rc == VI_E_SYS ? "" : "unknown URI form, expected ",

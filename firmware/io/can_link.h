@@ -1,4 +1,4 @@
-/* The CAN link: one small interface over two backends, chosen by URI.
+/* The CAN link: one small interface over three backends, chosen by URI.
  *
  *   socketcan:IFACE        raw AF_CAN socket on IFACE (e.g. socketcan:vcan0), CAN FD enabled, classic too
  *   udpmc:GROUP:PORT       python-can's udp_multicast format over IPv4 multicast (e.g.
@@ -40,6 +40,7 @@ typedef struct vi_can_link_stats {
 typedef enum { VI_CAN_CLOSED = 0, VI_CAN_SOCKETCAN, VI_CAN_UDPMC, VI_CAN_SHM } vi_can_backend;
 
 struct vi_can_shm_bus;
+struct vi_can_ops;
 
 /* What one read took off the socket, not yet handed out: datagrams (udpmc, one spare byte shows an
  * oversized one) or struct canfd_frame (socketcan), as read. */
@@ -53,6 +54,7 @@ typedef struct vi_can_rx_queue {
 
 typedef struct vi_can_link {
     vi_can_backend backend;
+    const struct vi_can_ops *ops; /* the backend's functions (NULL when closed) */
     int rx_fd;                   /* socketcan: the one socket; udpmc: the group member; shm: the segment */
     int tx_fd;                   /* udpmc: a connected sender with its own port (-1 for socketcan) */
     int fd_frames;               /* socketcan: 1 when CAN FD frames are enabled on the socket */
@@ -93,9 +95,24 @@ void vi_can_close(vi_can_link *link);
 /* One line naming the URI forms, for --help texts. */
 const char *vi_can_uri_help(void);
 
-/* Backends (can_socketcan.c, can_udpmc.c); callers use the functions above. send: n valid frames.
- * fill: what is queued on the socket, without waiting, into link->rxq (count, or VI_E_SYS).
- * take: rxq entry i as a frame: 1, or 0 when it is skipped (counted in the stats). */
+/* A backend (can_socketcan.c, can_udpmc.c, can_shm.c): what vi_can_open's URI scheme selects; callers use
+ * the functions above. can_link.c holds the table.
+ *   open: the link from the URI's rest (after the scheme); on failure vi_can_open closes what it opened.
+ *   send: n valid frames. fill: what is queued, without waiting, into link->rxq (count, or VI_E_SYS).
+ *   take: rxq entry i as a frame: 1, or 0 when it is skipped (counted in the stats).
+ *   wait: sleeps until a frame may be there (1), wait_ms passed (0; < 0: no limit) or an error (VI_E_SYS).
+ *   release: what the backend holds besides rx_fd and tx_fd (NULL: nothing). */
+typedef struct vi_can_ops {
+    const char *scheme;
+    vi_can_backend backend;
+    int (*open)(vi_can_link *link, const char *rest);
+    int (*send)(vi_can_link *link, const vi_can_frame *f, int n);
+    int (*fill)(vi_can_link *link);
+    int (*take)(vi_can_link *link, int i, vi_can_frame *f);
+    int (*wait)(vi_can_link *link, int wait_ms);
+    void (*release)(vi_can_link *link);
+} vi_can_ops;
+
 int vi_can_socketcan_open(vi_can_link *link, const char *iface);
 int vi_can_socketcan_send(vi_can_link *link, const vi_can_frame *f, int n);
 int vi_can_socketcan_fill(vi_can_link *link);
@@ -108,9 +125,10 @@ int vi_can_shm_open(vi_can_link *link, const char *name);
 int vi_can_shm_send(vi_can_link *link, const vi_can_frame *f, int n);
 int vi_can_shm_fill(vi_can_link *link);
 int vi_can_shm_take(vi_can_link *link, int i, vi_can_frame *f);
-/* shm: sleeps until a frame may be there (1), wait_ms passed (0; < 0: no limit) or an error (VI_E_SYS) */
 int vi_can_shm_wait(vi_can_link *link, int wait_ms);
 void vi_can_shm_close(vi_can_link *link);
+/* socketcan, udpmc: poll(2) on rx_fd, as vi_can_ops.wait (can_link.c) */
+int vi_can_poll_wait(vi_can_link *link, int wait_ms);
 
 /* Removes the shm segment of NAME (the one "shm:NAME" opens); VI_OK also when there is none, VI_E_ARG for a
  * bad NAME. Programs that are still open on it keep their mapping. */

@@ -81,7 +81,6 @@ int vi_can_shm_open(vi_can_link *link, const char *name)
 {
     char path[64];
     if (shm_path(name, path, sizeof path) != VI_OK) return VI_E_ARG;
-    link->backend = VI_CAN_SHM;
     int fd = shm_open(path, O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
     const int created = fd >= 0;
     if (!created && errno == EEXIST) fd = shm_open(path, O_RDWR | O_CLOEXEC, 0600);

@@ -18,7 +18,6 @@ int vi_can_socketcan_open(vi_can_link *link, const char *iface)
     const int fd = socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
     if (fd < 0) return VI_E_SYS;
     link->rx_fd = fd;
-    link->backend = VI_CAN_SOCKETCAN;
     struct ifreq ifr;
     memset(&ifr, 0, sizeof ifr);
     strncpy(ifr.ifr_name, iface, IFNAMSIZ - 1);

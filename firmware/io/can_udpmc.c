@@ -73,7 +73,6 @@ int vi_can_udpmc_open(vi_can_link *link, const char *group_port)
     struct sockaddr_in group;
     int ttl;
     if (parse_group_port(group_port, &group, &ttl) != VI_OK) return VI_E_ARG;
-    link->backend = VI_CAN_UDPMC;
 
     /* Member socket: bound to the group and port (shared with python-can peers on this host). */
     link->rx_fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);

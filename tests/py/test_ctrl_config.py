@@ -104,3 +104,16 @@ def test_a_foreign_shm_segment_or_a_bad_name_stops_the_start_naming_it():
     assert "remove it or choose another NAME" in out.stderr
     out = subprocess.run([str(CTRL), "--can", "shm:a/b", "--no-lcm"], capture_output=True, text=True, timeout=10)
     assert out.returncode == 2 and "unknown URI form" in out.stderr and "shm:NAME" in out.stderr
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="a private mount namespace needs root")
+def test_a_host_without_dev_shm_is_named_as_the_cause():
+    """shm:NAME needs a tmpfs at /dev/shm (a UML guest or a minimal container may have none): the controller says
+    so and what to do, exit 1, instead of a bare "No such file or directory". An empty /dev in a private mount
+    namespace (unshare -m) stands for such a host; nothing outside the namespace changes."""
+    script = f'mount -t tmpfs varimp-test /dev && exec "{CTRL}" --can shm:nodevshm --no-lcm'
+    out = subprocess.run(["unshare", "-m", "--propagation", "private", "sh", "-c", script],
+                         capture_output=True, text=True, timeout=10)
+    assert out.returncode == 1, out.stderr
+    assert "cannot open --can shm:nodevshm: this host has no /dev/shm" in out.stderr, out.stderr
+    assert "use a udpmc: or socketcan: bus" in out.stderr

@@ -22,7 +22,8 @@ SHM_DIR = pathlib.Path("/dev/shm")  # where shm_open keeps "shm:NAME"'s segment,
 def bus_uri(kind, slot, ttl=1):
     """The CAN link of run slot `slot` (a pool's worker, a sweep's job): its own bus, so that concurrent runs never
     hear each other. shm (shared memory between the run's two programs; no network, the fast one) or udpmc
-    (udp_multicast on a port of its own; run it inside a network namespace, TTL 0 keeps it on this host)."""
+    (udp_multicast on a port of its own, 43113 + slot; run it inside a network namespace, TTL 0 keeps it on this
+    host). Slots in use: the experiment pools 0.., the stance study 100.., a sweep's run i 1000 + i."""
     if kind == "shm":
         return f"shm:run{os.getpid()}-{slot}"
     if kind == "udpmc":

@@ -43,8 +43,7 @@ from varimp_tools.logged_run import RunFailed, bus_uri, run_logged
 from varimp_tools.progress import Progress
 from varimp_tools.run_log import LogError
 
-GROUP = "239.74.163.2"
-BASE_PORT = 44000  # run i uses BASE_PORT + i: concurrent runs never share a bus
+SLOT0 = 1000  # run i is on bus slot SLOT0 + i (logged_run.bus_uri): apart from the pools' and the stance study's
 
 
 class GridError(ValueError):
@@ -109,7 +108,7 @@ def plan(grid, out):
                     jobs.append({"name": name, "law": law, "subject": si + 1, "trial": trial + 1, "level": level, "seed": seed,
                                  "scene_base": str(scene_path), "scene_keys": scene_keys, "params": params,
                                  "K_h_N_m": sub["K_h_N_m"], "passes": s["human"]["iterations"], "scene": str(runs / f"{name}.scene.toml"),
-                                 "config": config, "cfg": cfg, "repetitive": repetitive, "port": BASE_PORT + i % 20000,
+                                 "config": config, "cfg": cfg, "repetitive": repetitive, "slot": SLOT0 + i,
                                  "log": {k: str(runs / f"{name}.{k}.lcmlog") for k in ("telemetry", "ground_truth")}})
     return jobs
 
@@ -119,7 +118,7 @@ def execute(job):
     retries it). Each attempt is counted in runs/NAME.attempts."""
     with open(pathlib.Path(job["log"]["telemetry"]).with_name(f"{job['name']}.attempts"), "a") as f:
         f.write(f"{time.time():.3f}\n")
-    can_uri = f"udpmc:{GROUP}:{job['port']}:0" if job.get("bus") == "udpmc" else bus_uri("shm", job["port"])  # TTL 0: this host only
+    can_uri = bus_uri(job.get("bus", "shm"), job["slot"], ttl=0)  # TTL 0: this host only
     plant, ctrl = run_logged(can_uri, job["scene"], job["config"], job["log"])
     row, _ = ge.metrics({**job, "plant": plant, "ctrl": ctrl}, job["repetitive"], job["cfg"])
     return {**summary(job), **row}
