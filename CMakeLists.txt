@@ -114,39 +114,35 @@ add_custom_command(
   DEPENDS ${DBC} ${CMAKE_SOURCE_DIR}/tools/varimp_tools/dbc_ctable.py ${CMAKE_SOURCE_DIR}/tools/varimp_tools/dbc_frames.py
   COMMENT "cantools: C codec, signal table and typed frames from varimp.dbc")
 
-add_library(varimp_common STATIC firmware/common/vi_error.c firmware/common/vi_args.c firmware/common/vi_realtime.c)
+set(VARIMP_FIRMWARE ${CMAKE_CURRENT_SOURCE_DIR}/firmware)
+set(VARIMP_GEN ${GEN})
+include(firmware/sources.cmake)  # the module lists, shared with the cross builds (firmware/targets/)
+
+add_library(varimp_common STATIC ${VARIMP_COMMON_CORE} ${VARIMP_COMMON_HOSTED})
 target_include_directories(varimp_common PUBLIC firmware)
 target_compile_options(varimp_common PRIVATE ${VARIMP_STRICT})
 
-add_library(varimp_protocol STATIC
-  ${GEN}/protocol/varimp_dbc.c ${GEN}/protocol/varimp_dbc_table.c ${GEN}/protocol/varimp_frames.c
-  firmware/protocol/dbc_table.c firmware/protocol/frame_guard.c firmware/protocol/frame_codec.c)
+add_library(varimp_protocol STATIC ${VARIMP_PROTOCOL_CORE})
 target_include_directories(varimp_protocol PUBLIC firmware ${GEN}/protocol ${GEN})
 target_link_libraries(varimp_protocol PUBLIC varimp_common m)
 target_compile_options(varimp_protocol PRIVATE ${VARIMP_STRICT})
 
-add_library(varimp_io STATIC
-  firmware/io/can_link.c firmware/io/can_socketcan.c firmware/io/can_udpmc.c firmware/io/can_shm.c
-  firmware/io/udpmc_codec.c)
+add_library(varimp_io STATIC ${VARIMP_IO_HOSTED})
 target_include_directories(varimp_io PUBLIC firmware)
 target_link_libraries(varimp_io PUBLIC varimp_common m)
 target_compile_options(varimp_io PRIVATE ${VARIMP_STRICT})
 
 # ---- control math (C++17 subset: Eigen fixed-size types, no exceptions, no RTTI, no heap) ----
 set(VARIMP_FIRMWARE_CXX -fno-exceptions -fno-rtti)
-add_library(varimp_robot STATIC firmware/robot/panda_kinematics.cpp firmware/robot/panda_dynamics.cpp
-            firmware/robot/panda_limits.c)
+add_library(varimp_robot STATIC ${VARIMP_ROBOT_CORE})
 target_include_directories(varimp_robot PUBLIC firmware)
 target_link_libraries(varimp_robot PUBLIC Eigen3::Eigen)
 target_compile_options(varimp_robot PRIVATE ${VARIMP_STRICT} $<$<COMPILE_LANGUAGE:CXX>:${VARIMP_FIRMWARE_CXX}>)
-add_library(varimp_laws STATIC firmware/laws/lqr_gains.cpp firmware/laws/gmr.cpp firmware/laws/gmr_model.c
-  firmware/laws/energy_tank.c firmware/laws/cartesian_impedance.cpp
-  firmware/laws/output_chain.c firmware/laws/guided_laws.c firmware/laws/ilc_heap.c)
+add_library(varimp_laws STATIC ${VARIMP_LAWS_CORE} ${VARIMP_LAWS_HOSTED})
 target_include_directories(varimp_laws PUBLIC firmware)
 target_link_libraries(varimp_laws PUBLIC varimp_robot varimp_common Eigen3::Eigen)
 target_compile_options(varimp_laws PRIVATE ${VARIMP_STRICT} $<$<COMPILE_LANGUAGE:CXX>:${VARIMP_FIRMWARE_CXX}>)
-add_library(varimp_control STATIC firmware/app/control_step.c firmware/app/door_task.c firmware/app/door_mode.c firmware/app/guided_step.c
-            firmware/app/guided_heap.c)
+add_library(varimp_control STATIC ${VARIMP_CONTROL_CORE} ${VARIMP_CONTROL_HOSTED})
 target_link_libraries(varimp_control PUBLIC varimp_laws)
 target_compile_options(varimp_control PRIVATE ${VARIMP_STRICT})
 
@@ -157,7 +153,7 @@ target_link_libraries(varimp_plant_guard PUBLIC varimp_protocol m)
 target_compile_options(varimp_plant_guard PRIVATE ${VARIMP_STRICT})
 
 # every safety latch of the controller (pure; the DBC's value tables are checked against it at compile time)
-add_library(varimp_supervisor STATIC firmware/app/supervisor.c)
+add_library(varimp_supervisor STATIC ${VARIMP_SUPERVISOR_CORE})
 target_link_libraries(varimp_supervisor PUBLIC varimp_robot varimp_protocol)
 target_compile_options(varimp_supervisor PRIVATE ${VARIMP_STRICT})
 
@@ -177,7 +173,7 @@ add_library(varimp_sim STATIC sim_plant/physics/arm_model.cpp sim_plant/physics/
   sim_plant/scene/scene.cpp sim_plant/scene/scene_world.cpp sim_plant/scene/door.cpp sim_plant/scene/virtual_field.cpp
   sim_plant/scene/surface_contact.cpp sim_plant/scene/human_operator.cpp
   sim_plant/bus/plant_loop.cpp)
-add_library(varimp_toml STATIC firmware/common/toml_keys.cpp)
+add_library(varimp_toml STATIC ${VARIMP_TOML_HOSTED})
 target_include_directories(varimp_toml PUBLIC firmware)
 target_link_libraries(varimp_toml PUBLIC tomlplusplus::tomlplusplus)
 target_compile_options(varimp_toml PRIVATE ${VARIMP_STRICT})
@@ -186,7 +182,7 @@ target_link_libraries(varimp_sim PUBLIC varimp_plant_guard varimp_io varimp_prot
   varimp_toml)
 target_compile_options(varimp_sim PRIVATE ${VARIMP_STRICT})
 
-add_executable(varimp_ctrl firmware/app/varimp_ctrl.cpp firmware/app/ctrl_modes.cpp firmware/app/ctrl_config.cpp)
+add_executable(varimp_ctrl ${VARIMP_CTRL_PROGRAM})
 target_link_libraries(varimp_ctrl PRIVATE varimp_control varimp_supervisor varimp_toml varimp_io varimp_protocol varimp_lcmtypes Eigen3::Eigen)
 target_compile_options(varimp_ctrl PRIVATE ${VARIMP_STRICT})
 
@@ -278,7 +274,7 @@ varimp_fuzz_target(fuzz_gmr_model fuzz_gmr_model.c varimp_laws)
 varimp_fuzz_target(fuzz_ctrl_config fuzz_ctrl_config.cpp varimp_toml varimp_control Eigen3::Eigen)
 foreach(kind replay fuzz)
   if(TARGET fuzz_ctrl_config_${kind})
-    target_sources(fuzz_ctrl_config_${kind} PRIVATE firmware/app/ctrl_config.cpp)
+    target_sources(fuzz_ctrl_config_${kind} PRIVATE ${VARIMP_CTRL_CONFIG})
   endif()
 endforeach()
 
@@ -329,7 +325,7 @@ set(CPACK_OUTPUT_FILE_PREFIX ${CMAKE_BINARY_DIR}/packages)
 include(CPack)
 
 # ---- Cortex-M7 check, host side: the golden vectors the target replays (make cross-m7) ----
-add_executable(golden_gen tests/m7/golden_gen.cpp tests/m7/golden_sets.c firmware/app/ctrl_modes.cpp firmware/app/ctrl_config.cpp)
+add_executable(golden_gen tests/m7/golden_gen.cpp tests/m7/golden_sets.c ${VARIMP_CTRL_MODES} ${VARIMP_CTRL_CONFIG})
 set_target_properties(golden_gen PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
 target_include_directories(golden_gen PRIVATE tests/m7)
 target_link_libraries(golden_gen PRIVATE varimp_control varimp_supervisor varimp_toml varimp_protocol varimp_lcmtypes Eigen3::Eigen)

@@ -23,18 +23,9 @@ set(GLIB_INCLUDES /usr/include/glib-2.0 /usr/lib/aarch64-linux-gnu/glib-2.0/incl
 add_compile_definitions(VARIMP_VERSION="${PROJECT_VERSION}" TOML_HEADER_ONLY=1)
 set(F ${TOP}/firmware)
 file(GLOB LCM_C ${VARIMP_GEN}/lcm/c/*.c)
-add_executable(varimp_ctrl
-  ${F}/app/varimp_ctrl.cpp ${F}/app/ctrl_modes.cpp ${F}/app/ctrl_config.cpp ${F}/common/toml_keys.cpp
-  ${F}/app/control_step.c ${F}/app/door_task.c ${F}/app/door_mode.c ${F}/app/guided_step.c ${F}/app/guided_heap.c
-  ${F}/app/supervisor.c
-  ${F}/laws/lqr_gains.cpp ${F}/laws/gmr.cpp ${F}/laws/gmr_model.c ${F}/laws/energy_tank.c ${F}/laws/cartesian_impedance.cpp
-  ${F}/laws/output_chain.c ${F}/laws/guided_laws.c ${F}/laws/ilc_heap.c
-  ${F}/robot/panda_kinematics.cpp ${F}/robot/panda_dynamics.cpp ${F}/robot/panda_limits.c
-  ${F}/protocol/dbc_table.c ${F}/protocol/frame_guard.c ${F}/protocol/frame_codec.c
-  ${VARIMP_GEN}/protocol/varimp_dbc.c ${VARIMP_GEN}/protocol/varimp_dbc_table.c ${VARIMP_GEN}/protocol/varimp_frames.c
-  ${F}/io/can_link.c ${F}/io/can_socketcan.c ${F}/io/can_udpmc.c ${F}/io/udpmc_codec.c
-  ${F}/common/vi_error.c ${F}/common/vi_args.c ${F}/common/vi_realtime.c
-  ${LCM_C})
+set(VARIMP_FIRMWARE ${F})
+include(${F}/sources.cmake)  # the host's module lists: every source the host's varimp_ctrl has
+add_executable(varimp_ctrl ${VARIMP_CTRL_ALL} ${LCM_C})
 target_include_directories(varimp_ctrl PRIVATE ${F} ${VARIMP_GEN}/protocol ${VARIMP_GEN} ${VARIMP_GEN}/lcm/c ${VARIMP_GEN}/lcm/cpp)
 target_include_directories(varimp_ctrl SYSTEM PRIVATE ${EIGEN3_INCLUDE} ${TOMLPP_INCLUDE} ${VARIMP_LCM_ARM64}/include ${GLIB_INCLUDES})
 target_compile_options(varimp_ctrl PRIVATE -O2 -ffp-contract=off -Wall -Wextra -Werror -Wno-psabi)

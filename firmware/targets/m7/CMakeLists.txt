@@ -28,17 +28,14 @@ function(core_module name)
   target_compile_options(${name} PRIVATE ${CORE_FLAGS})
   target_compile_definitions(${name} PUBLIC ${CORE_DEFS})
 endfunction()
-core_module(m7_common ${TOP}/firmware/common/vi_error.c)
-core_module(m7_robot ${TOP}/firmware/robot/panda_kinematics.cpp ${TOP}/firmware/robot/panda_dynamics.cpp
-            ${TOP}/firmware/robot/panda_limits.c)
-core_module(m7_laws ${TOP}/firmware/laws/lqr_gains.cpp ${TOP}/firmware/laws/gmr.cpp ${TOP}/firmware/laws/energy_tank.c
-            ${TOP}/firmware/laws/cartesian_impedance.cpp ${TOP}/firmware/laws/output_chain.c ${TOP}/firmware/laws/guided_laws.c)
-core_module(m7_protocol ${VARIMP_GEN}/protocol/varimp_dbc.c ${VARIMP_GEN}/protocol/varimp_dbc_table.c
-            ${VARIMP_GEN}/protocol/varimp_frames.c ${TOP}/firmware/protocol/dbc_table.c ${TOP}/firmware/protocol/frame_guard.c
-            ${TOP}/firmware/protocol/frame_codec.c)
-core_module(m7_supervisor ${TOP}/firmware/app/supervisor.c)
-core_module(m7_control ${TOP}/firmware/app/control_step.c ${TOP}/firmware/app/door_task.c ${TOP}/firmware/app/door_mode.c
-            ${TOP}/firmware/app/guided_step.c)
+set(VARIMP_FIRMWARE ${TOP}/firmware)
+include(${TOP}/firmware/sources.cmake)  # the host's module lists, their *_CORE parts
+core_module(m7_common ${VARIMP_COMMON_CORE})
+core_module(m7_robot ${VARIMP_ROBOT_CORE})
+core_module(m7_laws ${VARIMP_LAWS_CORE})
+core_module(m7_protocol ${VARIMP_PROTOCOL_CORE})
+core_module(m7_supervisor ${VARIMP_SUPERVISOR_CORE})
+core_module(m7_control ${VARIMP_CONTROL_CORE})
 set(CORE m7_control m7_supervisor m7_protocol m7_laws m7_robot m7_common)
 
 # No heap: any reference to malloc and friends or to operator new/delete is renamed to a __wrap_ symbol
