@@ -95,10 +95,11 @@ def events(path):
     return [(names[c], int(o), int(k), int(t)) for c, o, k, t in zip(ch, off, n, t_us)], raw
 
 
-def messages(path, channel, lcm_type):
+def messages(path, channel, lcm_type, indexed=None):
     """Field name -> array over every message on channel in the log (vectors as rows), or None if none;
-    integer fields as int64 and booleans as bool, as lcm-gen's decode followed by numpy.array gives them."""
-    names, ch, off, n, _, raw = index(path)
+    integer fields as int64 and booleans as bool, as lcm-gen's decode followed by numpy.array gives them.
+    indexed: index(path), when the caller reads several channels of one file."""
+    names, ch, off, n, _, raw = indexed if indexed is not None else index(path)
     dtype = wire_dtype(lcm_type)
     if channel not in names:
         return None
@@ -135,8 +136,9 @@ def read_logs(paths):
     may hold either channel or both, as lcm-logger writes them)."""
     got = {"telemetry": None, "ground_truth": None}
     for p in paths:
+        indexed = index(p)  # once a file, for both channels
         for key, t in types().items():
-            part = messages(p, CHANNELS[key], t)
+            part = messages(p, CHANNELS[key], t, indexed)
             if part is not None:
                 got[key] = part if got[key] is None else {n: np.concatenate([got[key][n], part[n]]) for n in part}
     return got
