@@ -257,7 +257,9 @@ struct Loop {
 
     int on_frame(const vi_can_frame &frame)
     {
-        const double t_in = vi_monotonic_s();
+        // the arrival time of a state; of other frames only in real time (lock-step clocks the wrench by the plant's
+        // steps, and a clock read is a system call in User-Mode Linux)
+        const double t_in = !o.bus.lockstep || frame.id == VI_JOINT_STATE_ID ? vi_monotonic_s() : 0.0;
         const vi_dbc_message *m;
         double v[VI_DBC_MAX_SIGNALS];
         const int verdict = vi_frame_accept(&rx, &frame, &m, v);

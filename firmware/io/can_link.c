@@ -3,6 +3,7 @@
 
 #include <errno.h>
 #include <poll.h>
+#include <sys/select.h>
 #include <sched.h>
 #include <sys/socket.h>
 #include <stdio.h>
@@ -18,18 +19,43 @@ const char *vi_can_uri_help(void)
            "it on this host, default 1) or shm:NAME (shared memory between programs on this host, NAME of [A-Za-z0-9._-])";
 }
 
-int vi_can_poll_wait(vi_can_link *link, int wait_ms)
+int64_t vi_can_now_us(void)
 {
-    struct pollfd p = {.fd = link->rx_fd, .events = POLLIN};
-    const int n = poll(&p, 1, wait_ms);
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+int vi_can_fd_wait(vi_can_link *link, int64_t *left_us)
+{
+    const int fd = link->rx_fd;
+    if (fd < FD_SETSIZE) {
+        /* select, not poll: Linux writes what is left of the timeout back into it, so a wait costs no clock
+         * read (in User-Mode Linux every clock read is a system call of ~35 us) */
+        fd_set readable;
+        FD_ZERO(&readable);
+        FD_SET(fd, &readable);
+        struct timeval tv = {.tv_sec = (time_t)(*left_us / 1000000), .tv_usec = (suseconds_t)(*left_us % 1000000)};
+        const int n = select(fd + 1, &readable, NULL, NULL, *left_us < 0 ? NULL : &tv);
+        if (*left_us >= 0) *left_us = n == 0 ? 0 : (int64_t)tv.tv_sec * 1000000 + tv.tv_usec;
+        return n < 0 ? VI_E_SYS : n > 0;
+    }
+    const int64_t t0 = vi_can_now_us();
+    struct pollfd p = {.fd = fd, .events = POLLIN};
+    /* round up, so a short timeout still waits instead of spinning */
+    const int n = poll(&p, 1, *left_us < 0 ? -1 : (int)((*left_us + 999) / 1000));
+    if (*left_us >= 0) {
+        const int64_t left = *left_us - (vi_can_now_us() - t0);
+        *left_us = n == 0 || left < 0 ? 0 : left;
+    }
     return n < 0 ? VI_E_SYS : n > 0;
 }
 
 static const vi_can_ops kBackends[] = {
     {"socketcan:", VI_CAN_SOCKETCAN, vi_can_socketcan_open, vi_can_socketcan_send, vi_can_socketcan_fill,
-     vi_can_socketcan_take, vi_can_poll_wait, NULL},
+     vi_can_socketcan_take, vi_can_fd_wait, NULL},
     {"udpmc:", VI_CAN_UDPMC, vi_can_udpmc_open, vi_can_udpmc_send, vi_can_udpmc_fill, vi_can_udpmc_take,
-     vi_can_poll_wait, NULL},
+     vi_can_fd_wait, NULL},
     {"shm:", VI_CAN_SHM, vi_can_shm_open, vi_can_shm_send, vi_can_shm_fill, vi_can_shm_take, vi_can_shm_wait,
      vi_can_shm_close},
 };
@@ -113,13 +139,6 @@ int vi_can_fill_queue(vi_can_link *link, int recv_flags)
     return n;
 }
 
-static int64_t now_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
-}
-
 /* The next frame: from what the last read queued, else (fill) from one read of the socket without waiting.
  * 1, 0 (none, or only skipped ones), < 0 error. */
 static int read_one(vi_can_link *link, vi_can_frame *f, int fill)
@@ -141,30 +160,37 @@ static int read_one(vi_can_link *link, vi_can_frame *f, int fill)
 
 int vi_can_recv(vi_can_link *link, vi_can_frame *f, int64_t timeout_us)
 {
-    if (!link || !f) return VI_E_ARG;
+    int64_t left_us = timeout_us < 0 ? -1 : timeout_us;
+    return vi_can_recv_within(link, f, &left_us);
+}
+
+int vi_can_recv_within(vi_can_link *link, vi_can_frame *f, int64_t *left_us)
+{
+    if (!link || !f || !left_us) return VI_E_ARG;
     if (!link->ops) return VI_E_CLOSED;
+    if (*left_us < -1) *left_us = -1;
     int rc = read_one(link, f, 0);  /* queued by an earlier read: no system call */
     if (rc != 0) return rc;
-    const int64_t deadline = timeout_us < 0 ? INT64_MAX : now_us() + timeout_us;
-    if (link->spin_us > 0) {
-        const int64_t spin_end = now_us() + link->spin_us;
+    if (link->spin_us > 0 && *left_us != 0) {
+        const int64_t t0 = vi_can_now_us();
+        const int64_t spin_end = t0 + (*left_us >= 0 && *left_us < link->spin_us ? *left_us : link->spin_us);
         do {
-            if ((rc = read_one(link, f, 1)) != 0) return rc;
+            if ((rc = read_one(link, f, 1)) != 0) break;
             sched_yield();
-        } while (now_us() < spin_end && now_us() < deadline);
+        } while (vi_can_now_us() < spin_end);
+        if (*left_us > 0) {
+            const int64_t left = *left_us - (vi_can_now_us() - t0);
+            *left_us = left > 0 ? left : 0;
+        }
+        if (rc != 0) return rc;
     }
     for (;;) {
-        int wait_ms = -1;
-        if (timeout_us >= 0) {
-            const int64_t left = deadline - now_us();
-            /* round up, so a short timeout still waits instead of spinning */
-            wait_ms = left <= 0 ? 0 : (int)((left + 999) / 1000);
-        }
-        const int n = link->ops->wait(link, wait_ms);
+        /* the common case costs no clock read: the backend's wait says what is left */
+        const int n = link->ops->wait(link, left_us);
         if (n < 0) return errno == EINTR ? 0 : VI_E_SYS;
         if (n == 0) return 0;
         if ((rc = read_one(link, f, 1)) != 0) return rc;
-        if (timeout_us >= 0 && now_us() >= deadline) return 0;
+        if (*left_us == 0) return 0;
     }
 }
 

@@ -85,6 +85,11 @@ int vi_can_send_many(vi_can_link *link, const vi_can_frame *f, int n);
  * them is taken without the two wake-ups a sleeping receiver costs. */
 int vi_can_recv(vi_can_link *link, vi_can_frame *f, int64_t timeout_us);
 
+/* vi_can_recv with the wait as a budget: waits up to *left_us (< 0: forever) and leaves in it what is left
+ * (0 after a timeout), so a caller that waits for one frame among several (a lock-step step's command) keeps
+ * one budget across calls without reading the clock (a system call in User-Mode Linux). */
+int vi_can_recv_within(vi_can_link *link, vi_can_frame *f, int64_t *left_us);
+
 /* vi_can_open for a program: 0, or the exit code (2 for a bad URI, 1 for a system error) after printing
  * "PROG: cannot open --can URI: why" to stderr. */
 int vi_can_open_for(vi_can_link *link, const char *uri, const char *prog);
@@ -100,7 +105,8 @@ const char *vi_can_uri_help(void);
  *   open: the link from the URI's rest (after the scheme); on failure vi_can_open closes what it opened.
  *   send: n valid frames. fill: what is queued, without waiting, into link->rxq (count, or VI_E_SYS).
  *   take: rxq entry i as a frame: 1, or 0 when it is skipped (counted in the stats).
- *   wait: sleeps until a frame may be there (1), wait_ms passed (0; < 0: no limit) or an error (VI_E_SYS).
+ *   wait: sleeps until a frame may be there (1), *left_us passed (0; < 0: no limit) or an error (VI_E_SYS);
+ *         leaves in *left_us what is left of it (0 when it passed).
  *   release: what the backend holds besides rx_fd and tx_fd (NULL: nothing). */
 typedef struct vi_can_ops {
     const char *scheme;
@@ -109,7 +115,7 @@ typedef struct vi_can_ops {
     int (*send)(vi_can_link *link, const vi_can_frame *f, int n);
     int (*fill)(vi_can_link *link);
     int (*take)(vi_can_link *link, int i, vi_can_frame *f);
-    int (*wait)(vi_can_link *link, int wait_ms);
+    int (*wait)(vi_can_link *link, int64_t *left_us);
     void (*release)(vi_can_link *link);
 } vi_can_ops;
 
@@ -125,10 +131,12 @@ int vi_can_shm_open(vi_can_link *link, const char *name);
 int vi_can_shm_send(vi_can_link *link, const vi_can_frame *f, int n);
 int vi_can_shm_fill(vi_can_link *link);
 int vi_can_shm_take(vi_can_link *link, int i, vi_can_frame *f);
-int vi_can_shm_wait(vi_can_link *link, int wait_ms);
+int vi_can_shm_wait(vi_can_link *link, int64_t *left_us);
 void vi_can_shm_close(vi_can_link *link);
-/* socketcan, udpmc: poll(2) on rx_fd, as vi_can_ops.wait (can_link.c) */
-int vi_can_poll_wait(vi_can_link *link, int wait_ms);
+/* socketcan, udpmc: readable rx_fd, as vi_can_ops.wait (can_link.c) */
+int vi_can_fd_wait(vi_can_link *link, int64_t *left_us);
+/* CLOCK_MONOTONIC [us] */
+int64_t vi_can_now_us(void);
 
 /* Removes the shm segment of NAME (the one "shm:NAME" opens); VI_OK also when there is none, VI_E_ARG for a
  * bad NAME. Programs that are still open on it keep their mapping. */

@@ -185,20 +185,24 @@ int vi_can_shm_take(vi_can_link *link, int i, vi_can_frame *f)
     return 1;
 }
 
-int vi_can_shm_wait(vi_can_link *link, int wait_ms)
+int vi_can_shm_wait(vi_can_link *link, int64_t *left_us)
 {
     struct vi_can_shm_bus *bus = link->shm;
     const uint32_t seen = atomic_load(&bus->wake);  /* before looking: a send after this changes it */
     const shm_slot *s = &bus->ring[link->shm_cursor & SHM_MASK];
-    if (atomic_load(&s->seq) >= 2 * link->shm_cursor + 2 || wait_ms == 0) return 1;
-    struct timespec ts = {.tv_sec = wait_ms / 1000, .tv_nsec = (long)(wait_ms % 1000) * 1000000L};
+    if (atomic_load(&s->seq) >= 2 * link->shm_cursor + 2 || *left_us == 0) return 1;
+    const int64_t t0 = *left_us > 0 ? vi_can_now_us() : 0;
+    struct timespec ts = {.tv_sec = (time_t)(*left_us / 1000000), .tv_nsec = (long)(*left_us % 1000000) * 1000L};
     atomic_fetch_add(&bus->sleepers, 1);
-    const long rc = futex(&bus->wake, FUTEX_WAIT, seen, wait_ms < 0 ? NULL : &ts);
+    const long rc = futex(&bus->wake, FUTEX_WAIT, seen, *left_us < 0 ? NULL : &ts);
     const int saved = errno;
     atomic_fetch_sub(&bus->sleepers, 1);
+    if (*left_us > 0) {  /* the futex does not say what is left: the clock (vDSO here; shm is no UML path) */
+        const int64_t left = *left_us - (vi_can_now_us() - t0);
+        *left_us = left > 0 && !(rc != 0 && saved == ETIMEDOUT) ? left : 0;
+    }
     if (rc == 0 || saved == EAGAIN) return 1;
     if (saved == ETIMEDOUT) return 0;
-    if (saved == EINTR) { errno = EINTR; return VI_E_SYS; }
     errno = saved;
     return VI_E_SYS;
 }

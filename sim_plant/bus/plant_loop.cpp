@@ -198,8 +198,10 @@ struct Plant {
             w << m.O_F_N[0], m.O_F_N[1], m.O_F_N[2], m.O_T_Nm[0], m.O_T_Nm[1], m.O_T_Nm[2];
             world.set_external_human(w, vi_monotonic_s() + 1e-3 * m.valid_for_ms);
         }
+        // the wall clock only times an external human's force (Can, Lcm): read it only then (a system call in UML)
+        const bool external = cfg.scene.human.source == HumanSource::Can || cfg.scene.human.source == HumanSource::Lcm;
         s.wr = world.evaluate(static_cast<double>(k) * cfg.dt_s, Eigen::Vector3d(s.gt.O_p_TCP_m), Eigen::Vector3d(s.gt.O_v_TCP),
-                              vi_monotonic_s());
+                              external ? vi_monotonic_s() : 0.0);
         s.js = vi_joint_state_msg{};
         for (int i = 0; i < arm.dof; ++i) {
             s.js.Q[i] = s.q[i];
@@ -262,6 +264,7 @@ struct Plant {
     // answers (startup_wait_s). Real time: until the next tick of the 1 kHz clock.
     bool receive(long k, const vi_joint_state_msg &js)
     {
+        if (cfg.lockstep && guard.started && !guard.braking) return receive_lockstep(k);
         const double t_step = vi_monotonic_s();
         const double wait_until = !cfg.lockstep      ? (next_tick += cfg.dt_s)
                                   : !guard.started   ? t_step + cfg.startup_wait_s
@@ -299,6 +302,23 @@ struct Plant {
             return false;
         }
         return true;
+    }
+
+    // Lock-step, running: the command for k within lockstep_wait_ms, one budget that the link's waits keep (no
+    // clock read a step: in User-Mode Linux each is a system call of ~35 us). Past it the watchdog counts the step.
+    bool receive_lockstep(long k)
+    {
+        int64_t left_us = std::llround(cfg.lockstep_wait_ms * 1e3);
+        for (;;) {
+            vi_can_frame frame;
+            const int n = vi_can_recv_within(&link, &frame, &left_us);
+            if (n < 0) {
+                error = std::string("receiving: ") + vi_strerror(n) + " (" + std::strerror(errno) + ")";
+                return false;
+            }
+            if (n == 0 && (left_us == 0 || !*running)) return true;
+            if (n == 1 && on_frame(k, frame) != 0) return true;  // accepted, or refused (the watchdog counts it)
+        }
     }
 
     // 1: the command for k was accepted, -1: a command was refused, 0: anything else

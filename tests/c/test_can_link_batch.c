@@ -1,7 +1,8 @@
 /* The CAN link's batches on a real bus (run by tests/bus/test_can_link.py inside tests/run_isolated.sh, with
  * the URI in VARIMP_TEST_CAN_URI): vi_can_send_many sends its frames in order and nothing when one is
  * invalid; a receive hands out more frames than one read takes (VI_CAN_BATCH) in order, skips and counts a
- * malformed one between them, and a receiver that spins takes the same frames. On udpmc our own
+ * malformed one between them, a receiver that spins takes the same frames, and a wait's budget is kept across
+ * calls (vi_can_recv_within). On udpmc our own
  * datagrams never come back to us (the kernel filter: rx_own_echo stays 0). */
 #define _GNU_SOURCE
 #include <arpa/inet.h>
@@ -13,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <cmocka.h>
@@ -123,6 +125,43 @@ static void test_a_spinning_receiver_takes_the_same_frames(void **state)
     p->rx.spin_us = 0;
 }
 
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* vi_can_recv_within keeps one budget across calls: a frame already there leaves nearly all of it, a wait that
+ * brings nothing spends it (0 left, after at least that long), and on udpmc a datagram that is no frame does not
+ * start the wait over (it ends within the budget, not a budget after the junk) */
+static void test_a_wait_budget_is_kept_across_calls(void **state)
+{
+    pair *p = *state;
+    const vi_can_frame a = frame(0x500, 1);
+    assert_int_equal(vi_can_send(&p->tx, &a), VI_OK);
+    vi_can_frame got;
+    int64_t left_us = 2000000;
+    assert_int_equal(vi_can_recv_within(&p->rx, &got, &left_us), 1);
+    assert_int_equal(got.id, a.id);
+    assert_true(left_us > 1000000 && left_us <= 2000000);
+    left_us = 100000;
+    double t0 = now_s();
+    assert_int_equal(vi_can_recv_within(&p->rx, &got, &left_us), 0);
+    assert_int_equal(left_us, 0);
+    assert_true(now_s() - t0 >= 0.099);
+    if (p->rx.backend != VI_CAN_UDPMC) return;
+    static const uint8_t junk[] = {0xc1, 0x00, 0x01};
+    left_us = 300000;
+    t0 = now_s();
+    assert_int_equal(send(p->tx.tx_fd, junk, sizeof junk, 0), (ssize_t)sizeof junk);
+    assert_int_equal(vi_can_recv_within(&p->rx, &got, &left_us), 0);
+    const double waited = now_s() - t0;
+    assert_int_equal(left_us, 0);
+    assert_true(waited >= 0.299 && waited < 0.59);
+    assert_int_equal(p->rx.stats.rx_malformed, 1);
+}
+
 int main(void)
 {
     if (!uri()) {
@@ -134,6 +173,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_an_invalid_frame_sends_nothing, open_pair, close_pair),
         cmocka_unit_test_setup_teardown(test_a_malformed_datagram_between_frames_is_skipped, open_pair, close_pair),
         cmocka_unit_test_setup_teardown(test_a_spinning_receiver_takes_the_same_frames, open_pair, close_pair),
+        cmocka_unit_test_setup_teardown(test_a_wait_budget_is_kept_across_calls, open_pair, close_pair),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -122,6 +122,13 @@ static void test_a_waiting_receiver_wakes_for_another_process_and_times_out(void
     double t0 = now_s();
     assert_int_equal(vi_can_recv(&r, &got, 30000), 0);
     assert_true(now_s() - t0 >= 0.029);
+    int64_t spent_us = 30000;  /* a budget that runs out is 0, and stays 0 without a wait */
+    assert_int_equal(vi_can_recv_within(&r, &got, &spent_us), 0);
+    assert_int_equal(spent_us, 0);
+    t0 = now_s();
+    assert_int_equal(vi_can_recv_within(&r, &got, &spent_us), 0);
+    assert_int_equal(spent_us, 0);
+    assert_true(now_s() - t0 < 0.02);
     const pid_t child = fork();
     assert_true(child >= 0);
     if (child == 0) {  /* another process on the same bus, 50 ms later */
@@ -133,11 +140,15 @@ static void test_a_waiting_receiver_wakes_for_another_process_and_times_out(void
         _exit(vi_can_send(&w, &f) == VI_OK ? 0 : 4);
     }
     t0 = now_s();
-    assert_int_equal(vi_can_recv(&r, &got, 5000000), 1);  /* sleeps in the futex until it comes */
+    int64_t left_us = 5000000;
+    assert_int_equal(vi_can_recv_within(&r, &got, &left_us), 1);  /* sleeps in the futex until it comes */
     const double waited = now_s() - t0;
     const vi_can_frame want = frame(0x120, 9);
     assert_memory_equal(&got, &want, sizeof got);
     assert_true(waited >= 0.03 && waited < 4.0);
+    /* what is left of the budget: what it was less the wait (within the two clock reads around it) */
+    assert_true(left_us > 0 && left_us <= 5000000 - (int64_t)(1e6 * waited) + 1000);
+    assert_true(left_us >= 5000000 - (int64_t)(1e6 * waited) - 1000);
     int status;
     assert_int_equal(waitpid(child, &status, 0), child);
     assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
