@@ -18,8 +18,9 @@
 # sendto wakes it, through an IPI in this VM), 15 us reading our own multicast echoes, and one system call
 # per frame; now a lock-step wait polls the socket for 200 us first (--spin-us, on more than one CPU), a
 # kernel socket filter drops our own datagrams, and the frames of a step go out in one sendmmsg and come in
-# with one recvmmsg. Over vcan0 in UML every system call (a clock read too) costs 20-200 us: there the
-# round trip is system calls and UML's context switches, not physics or control.
+# with one recvmmsg. Over vcan0 in UML every system call (a clock read too) costs ~35 us: lock-step waits read
+# no clock (vi_can_recv_within: select(2) keeps the budget), 8 system calls a round trip instead of ~19
+# (door Case 3 850-1,220 -> 1,710-1,920 steps/s); what is left is those and UML's context switches.
 set -euo pipefail
 top=$(cd "$(dirname "$0")/../.." && pwd)
 out=$1

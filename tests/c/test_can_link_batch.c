@@ -13,6 +13,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
+#include <sys/select.h>
 #include <sys/socket.h>
 #include <time.h>
 #include <unistd.h>
@@ -135,9 +137,29 @@ static double now_s(void)
 /* vi_can_recv_within keeps one budget across calls: a frame already there leaves nearly all of it, a wait that
  * brings nothing spends it (0 left, after at least that long), and on udpmc a datagram that is no frame does not
  * start the wait over (it ends within the budget, not a budget after the junk) */
-static void test_a_wait_budget_is_kept_across_calls(void **state)
+static void budget_checks(pair *p);
+
+static void test_a_wait_budget_is_kept_across_calls(void **state) { budget_checks(*state); }
+
+/* the same with the receiver's socket above FD_SETSIZE, where select cannot take it: the poll and clock path */
+static void test_a_wait_budget_is_kept_for_a_high_descriptor(void **state)
 {
     pair *p = *state;
+    struct rlimit lim;
+    assert_int_equal(getrlimit(RLIMIT_NOFILE, &lim), 0);
+    const int high = FD_SETSIZE + 100;
+    if (lim.rlim_cur <= (rlim_t)high) {
+        lim.rlim_cur = lim.rlim_max;
+        if (lim.rlim_cur <= (rlim_t)high || setrlimit(RLIMIT_NOFILE, &lim) != 0) skip();
+    }
+    assert_int_equal(dup2(p->rx.rx_fd, high), high);
+    close(p->rx.rx_fd);
+    p->rx.rx_fd = high;
+    budget_checks(p);
+}
+
+static void budget_checks(pair *p)
+{
     const vi_can_frame a = frame(0x500, 1);
     assert_int_equal(vi_can_send(&p->tx, &a), VI_OK);
     vi_can_frame got;
@@ -174,6 +196,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_a_malformed_datagram_between_frames_is_skipped, open_pair, close_pair),
         cmocka_unit_test_setup_teardown(test_a_spinning_receiver_takes_the_same_frames, open_pair, close_pair),
         cmocka_unit_test_setup_teardown(test_a_wait_budget_is_kept_across_calls, open_pair, close_pair),
+        cmocka_unit_test_setup_teardown(test_a_wait_budget_is_kept_for_a_high_descriptor, open_pair, close_pair),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
