@@ -26,25 +26,30 @@ int64_t vi_can_now_us(void)
     return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
 }
 
+int64_t vi_can_wait_us(int64_t left_us) { return left_us <= 0 ? left_us : (left_us + 999) / 1000 * 1000; }
+
 int vi_can_fd_wait(vi_can_link *link, int64_t *left_us)
 {
     const int fd = link->rx_fd;
+    const int64_t wait_us = vi_can_wait_us(*left_us);
     if (fd < FD_SETSIZE) {
         /* select, not poll: Linux writes what is left of the timeout back into it, so a wait costs no clock
          * read (in User-Mode Linux every clock read is a system call of ~35 us) */
         fd_set readable;
         FD_ZERO(&readable);
         FD_SET(fd, &readable);
-        struct timeval tv = {.tv_sec = (time_t)(*left_us / 1000000), .tv_usec = (suseconds_t)(*left_us % 1000000)};
-        const int n = select(fd + 1, &readable, NULL, NULL, *left_us < 0 ? NULL : &tv);
-        if (*left_us >= 0) *left_us = n == 0 ? 0 : (int64_t)tv.tv_sec * 1000000 + tv.tv_usec;
+        struct timeval tv = {.tv_sec = (time_t)(wait_us / 1000000), .tv_usec = (suseconds_t)(wait_us % 1000000)};
+        const int n = select(fd + 1, &readable, NULL, NULL, wait_us < 0 ? NULL : &tv);
+        if (wait_us >= 0) {
+            const int64_t left = *left_us - (wait_us - ((int64_t)tv.tv_sec * 1000000 + tv.tv_usec));
+            *left_us = n == 0 || left < 0 ? 0 : left;
+        }
         return n < 0 ? VI_E_SYS : n > 0;
     }
     const int64_t t0 = vi_can_now_us();
     struct pollfd p = {.fd = fd, .events = POLLIN};
-    /* round up, so a short timeout still waits instead of spinning */
-    const int n = poll(&p, 1, *left_us < 0 ? -1 : (int)((*left_us + 999) / 1000));
-    if (*left_us >= 0) {
+    const int n = poll(&p, 1, wait_us < 0 ? -1 : (int)(wait_us / 1000));
+    if (wait_us >= 0) {
         const int64_t left = *left_us - (vi_can_now_us() - t0);
         *left_us = n == 0 || left < 0 ? 0 : left;
     }

@@ -79,8 +79,8 @@ int vi_can_send(vi_can_link *link, const vi_can_frame *f);
  * checked for every frame before any is sent (VI_E_ARG for n out of range). */
 int vi_can_send_many(vi_can_link *link, const vi_can_frame *f, int n);
 
-/* Waits up to timeout_us (0: poll, < 0: forever) for one valid frame. 1 with *f filled, 0 on timeout,
- * VI_E_SYS or VI_E_CLOSED. Malformed input is counted and skipped within the same wait. EINTR returns 0.
+/* Waits up to timeout_us (0: poll, < 0: forever; a wait sleeps whole ms, see vi_can_wait_us) for one valid
+ * frame. 1 with *f filled, 0 on timeout, VI_E_SYS or VI_E_CLOSED. Malformed input is counted and skipped within the same wait. EINTR returns 0.
  * The first link->spin_us of the wait read the socket without sleeping: a peer's answer that comes within
  * them is taken without the two wake-ups a sleeping receiver costs. */
 int vi_can_recv(vi_can_link *link, vi_can_frame *f, int64_t timeout_us);
@@ -133,6 +133,10 @@ int vi_can_shm_fill(vi_can_link *link);
 int vi_can_shm_take(vi_can_link *link, int i, vi_can_frame *f);
 int vi_can_shm_wait(vi_can_link *link, int64_t *left_us);
 void vi_can_shm_close(vi_can_link *link);
+/* How long a wait for left_us sleeps: whole milliseconds, rounded up, so that a short timeout still waits
+ * instead of spinning (a real-time loop that asks for 5 us sleeps 1 ms); the budget left is counted from
+ * left_us all the same. */
+int64_t vi_can_wait_us(int64_t left_us);
 /* socketcan, udpmc: readable rx_fd, as vi_can_ops.wait (can_link.c) */
 int vi_can_fd_wait(vi_can_link *link, int64_t *left_us);
 /* CLOCK_MONOTONIC [us] */

@@ -191,8 +191,8 @@ int vi_can_shm_wait(vi_can_link *link, int64_t *left_us)
     const uint32_t seen = atomic_load(&bus->wake);  /* before looking: a send after this changes it */
     const shm_slot *s = &bus->ring[link->shm_cursor & SHM_MASK];
     if (atomic_load(&s->seq) >= 2 * link->shm_cursor + 2 || *left_us == 0) return 1;
-    const int64_t t0 = *left_us > 0 ? vi_can_now_us() : 0;
-    struct timespec ts = {.tv_sec = (time_t)(*left_us / 1000000), .tv_nsec = (long)(*left_us % 1000000) * 1000L};
+    const int64_t t0 = *left_us > 0 ? vi_can_now_us() : 0, wait_us = vi_can_wait_us(*left_us);
+    struct timespec ts = {.tv_sec = (time_t)(wait_us / 1000000), .tv_nsec = (long)(wait_us % 1000000) * 1000L};
     atomic_fetch_add(&bus->sleepers, 1);
     const long rc = futex(&bus->wake, FUTEX_WAIT, seen, *left_us < 0 ? NULL : &ts);
     const int saved = errno;

@@ -167,8 +167,11 @@ static void budget_checks(pair *p)
     assert_int_equal(vi_can_recv_within(&p->rx, &got, &left_us), 1);
     assert_int_equal(got.id, a.id);
     assert_true(left_us > 1000000 && left_us <= 2000000);
+    double t0 = now_s();  /* a short timeout still sleeps (a whole ms), a real-time loop does not spin */
+    assert_int_equal(vi_can_recv(&p->rx, &got, 5), 0);
+    assert_true(now_s() - t0 >= 0.0009);
     left_us = 100000;
-    double t0 = now_s();
+    t0 = now_s();
     assert_int_equal(vi_can_recv_within(&p->rx, &got, &left_us), 0);
     assert_int_equal(left_us, 0);
     assert_true(now_s() - t0 >= 0.099);

@@ -122,6 +122,9 @@ static void test_a_waiting_receiver_wakes_for_another_process_and_times_out(void
     double t0 = now_s();
     assert_int_equal(vi_can_recv(&r, &got, 30000), 0);
     assert_true(now_s() - t0 >= 0.029);
+    t0 = now_s();  /* a short timeout still sleeps (a whole ms), a real-time loop does not spin */
+    assert_int_equal(vi_can_recv(&r, &got, 5), 0);
+    assert_true(now_s() - t0 >= 0.0009);
     int64_t spent_us = 30000;  /* a budget that runs out is 0, and stays 0 without a wait */
     assert_int_equal(vi_can_recv_within(&r, &got, &spent_us), 0);
     assert_int_equal(spent_us, 0);
