@@ -259,17 +259,17 @@ struct Plant {
         return send_frames(out, n, "JointState, FtWrench, PlantStatus");
     }
 
-    // Lock-step: until the command for k comes; braked, only up to one dt_s of wall time (then it steps on),
-    // so a controller that is slower than the plant still finds a state it can answer after a release. The first state is repeated every 10 ms until a controller
-    // answers (startup_wait_s). Real time: until the next tick of the 1 kHz clock.
+    // Lock-step: until the command for k comes (receive_lockstep); braked, only up to one dt_s of wall time (then
+    // it steps on), so a controller that is slower than the plant still finds a state it can answer after a release.
+    // The first state is repeated every 10 ms until a controller answers (startup_wait_s). Real time: until the
+    // next tick of the 1 kHz clock.
     bool receive(long k, const vi_joint_state_msg &js)
     {
         if (cfg.lockstep && guard.started && !guard.braking) return receive_lockstep(k);
         const double t_step = vi_monotonic_s();
-        const double wait_until = !cfg.lockstep      ? (next_tick += cfg.dt_s)
-                                  : !guard.started   ? t_step + cfg.startup_wait_s
-                                  : guard.braking    ? t_step + cfg.dt_s
-                                                     : t_step + cfg.lockstep_wait_ms * 1e-3;
+        const double wait_until = !cfg.lockstep    ? (next_tick += cfg.dt_s)
+                                  : !guard.started ? t_step + cfg.startup_wait_s
+                                                   : t_step + cfg.dt_s;  // braked
         constexpr double kRepeat_s = 0.01;  // a controller that opened its link after the first state sent starts within this
         double next_repeat = t_step + kRepeat_s;
         bool got = false;
@@ -285,10 +285,7 @@ struct Plant {
             const double slice = (cfg.lockstep && !guard.started) ? std::fmin(left, next_repeat - vi_monotonic_s()) : left;
             vi_can_frame frame;
             const int n = vi_can_recv(&link, &frame, slice > 0 ? static_cast<int64_t>(slice * 1e6) : 0);
-            if (n < 0) {
-                error = std::string("receiving: ") + vi_strerror(n) + " (" + std::strerror(errno) + ")";
-                return false;
-            }
+            if (n < 0) return receive_failed(n);
             if (n == 0) {
                 if (vi_monotonic_s() >= wait_until || !*running) break;
                 continue;
@@ -312,13 +309,16 @@ struct Plant {
         for (;;) {
             vi_can_frame frame;
             const int n = vi_can_recv_within(&link, &frame, &left_us);
-            if (n < 0) {
-                error = std::string("receiving: ") + vi_strerror(n) + " (" + std::strerror(errno) + ")";
-                return false;
-            }
+            if (n < 0) return receive_failed(n);
             if (n == 0 && (left_us == 0 || !*running)) return true;
             if (n == 1 && on_frame(k, frame) != 0) return true;  // accepted, or refused (the watchdog counts it)
         }
+    }
+
+    bool receive_failed(int rc)
+    {
+        error = std::string("receiving: ") + vi_strerror(rc) + " (" + std::strerror(errno) + ")";
+        return false;
     }
 
     // 1: the command for k was accepted, -1: a command was refused, 0: anything else
