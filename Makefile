@@ -63,9 +63,9 @@ test-py: build
 
 test-bus: build
 	@echo "== bus tests: udp_multicast and LCM udpm in a network namespace"
-	@tests/run_isolated.sh --netns -- $(VENV_PY) -m pytest -q -p no:cacheprovider --color=no tests/bus -m "not socketcan"
+	@tests/run_isolated.sh --netns -- $(VENV_PY) -m pytest -q -rfER -p no:cacheprovider --color=no tests/bus -m "not socketcan"
 	@echo "== bus tests: SocketCAN vcan0 (User-Mode Linux unless the host has vcan), udp_multicast, LCM udpm"
-	@tests/run_isolated.sh --vcan -- $(VENV_PY) -m pytest -q -p no:cacheprovider --color=no tests/bus -m "not netns_only"
+	@tests/run_isolated.sh --vcan -- $(VENV_PY) -m pytest -q -rfER -p no:cacheprovider --color=no tests/bus -m "not netns_only"
 
 bench: build
 	@mkdir -p out/bench
@@ -111,7 +111,7 @@ asan: deps
 	@# ASan cannot map its shadow memory inside User-Mode Linux, so the socketcan backend runs sanitized
 	@# only where the host kernel has vcan (run_isolated.sh --vcan stays in a namespace there).
 	@VARIMP_BIN_DIR=$(CURDIR)/build/asan/bin VARIMP_TESTBIN_DIR=$(CURDIR)/build/asan/tests \
-	 tests/run_isolated.sh --netns -- $(VENV_PY) -m pytest -q -p no:cacheprovider --color=no tests/bus -m "not socketcan"
+	 tests/run_isolated.sh --netns -- $(VENV_PY) -m pytest -q -rfER -p no:cacheprovider --color=no tests/bus -m "not socketcan"
 
 # 10 s lock-step closed loop with plant and controller under valgrind memcheck (errors and leaks fail it)
 valgrind: build

@@ -442,6 +442,7 @@ int main(int argc, char **argv)
         return rc;
     }
     link.spin_us = vi_bus_spin_us(&o.bus);
+    link.wait_in_read = o.bus.lockstep;  // one system call a wait instead of two (see vi_can_recv)
     static Loop loop(o, ctl, link, lcm);
     const int status = loop.run();
     vi_can_close(&link);

@@ -58,12 +58,26 @@ int vi_can_fd_wait(vi_can_link *link, int64_t *left_us)
 
 static const vi_can_ops kBackends[] = {
     {"socketcan:", VI_CAN_SOCKETCAN, vi_can_socketcan_open, vi_can_socketcan_send, vi_can_socketcan_fill,
-     vi_can_socketcan_take, vi_can_fd_wait, NULL},
-    {"udpmc:", VI_CAN_UDPMC, vi_can_udpmc_open, vi_can_udpmc_send, vi_can_udpmc_fill, vi_can_udpmc_take,
-     vi_can_fd_wait, NULL},
-    {"shm:", VI_CAN_SHM, vi_can_shm_open, vi_can_shm_send, vi_can_shm_fill, vi_can_shm_take, vi_can_shm_wait,
-     vi_can_shm_close},
+     vi_can_socketcan_fill_within, vi_can_socketcan_take, vi_can_fd_wait, NULL, NULL},
+    {"udpmc:", VI_CAN_UDPMC, vi_can_udpmc_open, vi_can_udpmc_send, vi_can_udpmc_fill, vi_can_udpmc_fill_within,
+     vi_can_udpmc_take, vi_can_fd_wait, NULL, NULL},
+    {"shm:", VI_CAN_SHM, vi_can_shm_open, vi_can_shm_send, vi_can_shm_fill, NULL, vi_can_shm_take, vi_can_shm_wait,
+     vi_can_shm_close, vi_can_shm_explain},
 };
+
+/* the backend that uri's scheme names, and in *rest what follows the scheme; NULL for none */
+static const vi_can_ops *find_backend(const char *uri, const char **rest)
+{
+    const char *name = strcmp(uri, "udpmc") == 0 ? "udpmc:" : uri;  /* "udpmc": the default group and port */
+    for (size_t i = 0; i < sizeof kBackends / sizeof kBackends[0]; ++i) {
+        const size_t n = strlen(kBackends[i].scheme);
+        if (strncmp(name, kBackends[i].scheme, n) == 0) {
+            *rest = name + n;
+            return &kBackends[i];
+        }
+    }
+    return NULL;
+}
 
 int vi_can_open(vi_can_link *link, const char *uri)
 {
@@ -71,17 +85,9 @@ int vi_can_open(vi_can_link *link, const char *uri)
     memset(link, 0, sizeof *link);
     link->rx_fd = link->tx_fd = -1;
     if (strlen(uri) >= sizeof link->uri) return VI_E_ARG;
-    const char *name = strcmp(uri, "udpmc") == 0 ? "udpmc:" : uri;  /* "udpmc": the default group and port */
     const char *rest = NULL;
-    for (size_t i = 0; i < sizeof kBackends / sizeof kBackends[0] && !rest; ++i) {
-        const size_t n = strlen(kBackends[i].scheme);
-        if (strncmp(name, kBackends[i].scheme, n) == 0) {
-            link->ops = &kBackends[i];
-            rest = name + n;
-        }
-    }
-    if (!rest) return VI_E_ARG;
-    link->backend = link->ops->backend;
+    link->ops = find_backend(uri, &rest);
+    if (!link->ops) return VI_E_ARG;
     const int rc = link->ops->open(link, rest);
     if (rc != VI_OK) {
         const int saved = errno;
@@ -119,7 +125,9 @@ int vi_can_send_queue(int fd, struct mmsghdr *msgs, int n)
     return VI_OK;
 }
 
-int vi_can_fill_queue(vi_can_link *link, int recv_flags)
+/* recvmmsg into link->rxq: recv_flags as given; a timeout (not NULL) is written back as what is left of it
+ * once a datagram came (Linux). EINTR ends a read that sleeps (VI_E_SYS) so that a signal ends a wait. */
+static int read_queue(vi_can_link *link, int recv_flags, struct timespec *timeout)
 {
     vi_can_rx_queue *q = &link->rxq;
     struct mmsghdr msgs[VI_CAN_BATCH];
@@ -133,7 +141,7 @@ int vi_can_fill_queue(vi_can_link *link, int recv_flags)
         msgs[i].msg_hdr.msg_namelen = sizeof q->from[i];
     }
     int n;
-    do n = recvmmsg(link->rx_fd, msgs, VI_CAN_BATCH, recv_flags | MSG_DONTWAIT, NULL); while (n < 0 && errno == EINTR);
+    do n = recvmmsg(link->rx_fd, msgs, VI_CAN_BATCH, recv_flags, timeout); while (n < 0 && errno == EINTR && (recv_flags & MSG_DONTWAIT));
     if (n < 0) return (errno == EAGAIN || errno == EWOULDBLOCK) ? 0 : VI_E_SYS;
     for (int i = 0; i < n; ++i) {
         q->len[i] = msgs[i].msg_len;
@@ -141,6 +149,40 @@ int vi_can_fill_queue(vi_can_link *link, int recv_flags)
     }
     q->count = n;
     q->next = 0;
+    return n;
+}
+
+int vi_can_fill_queue(vi_can_link *link, int recv_flags) { return read_queue(link, recv_flags | MSG_DONTWAIT, NULL); }
+
+int vi_can_fill_queue_within(vi_can_link *link, int recv_flags, int64_t *left_us)
+{
+    const int64_t wait_us = vi_can_wait_us(*left_us);
+    if (wait_us == 0) return vi_can_fill_queue(link, recv_flags);
+    if (wait_us < 0 || wait_us < link->rx_timeout_us) {
+        /* shorter than the read's timeout (the rest of a budget), or without limit (a read without SO_RCVTIMEO is
+         * restarted after a signal handler with SA_RESTART, select never is): select, as without wait_in_read */
+        int n = 0;
+        while (n == 0 && *left_us != 0) {
+            const int ready = vi_can_fd_wait(link, left_us);
+            if (ready <= 0) return ready;
+            n = vi_can_fill_queue(link, recv_flags);
+        }
+        return n;
+    }
+    /* recvmmsg sleeps for the first datagram up to SO_RCVTIMEO, set only when the wait grows; with it set a
+     * signal ends the read (EINTR, never restarted) */
+    if (wait_us != link->rx_timeout_us) {
+        const struct timeval tv = {.tv_sec = (time_t)(wait_us / 1000000), .tv_usec = (suseconds_t)(wait_us % 1000000)};
+        if (setsockopt(link->rx_fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv) != 0) return VI_E_SYS;
+        link->rx_timeout_us = wait_us;
+    }
+    struct timespec ts = {.tv_sec = (time_t)(wait_us / 1000000), .tv_nsec = (long)(wait_us % 1000000) * 1000};
+    const int n = read_queue(link, recv_flags | MSG_WAITFORONE, &ts);
+    if (n >= 0) {
+        /* nothing came: the whole timeout passed (to a tick); else Linux left in ts what was not waited */
+        const int64_t left = n == 0 ? 0 : *left_us - (wait_us - ((int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000));
+        *left_us = left > 0 ? left : 0;
+    }
     return n;
 }
 
@@ -189,15 +231,18 @@ int vi_can_recv_within(vi_can_link *link, vi_can_frame *f, int64_t *left_us)
         }
         if (rc != 0) return rc;
     }
+    const int in_read = link->wait_in_read && link->ops->fill_within;
     for (;;) {
         /* the common case costs no clock read: the backend's wait says what is left */
-        const int n = link->ops->wait(link, left_us);
+        const int n = in_read ? link->ops->fill_within(link, left_us) : link->ops->wait(link, left_us);
         if (n < 0) return errno == EINTR ? 0 : VI_E_SYS;
         if (n == 0) return 0;
-        if ((rc = read_one(link, f, 1)) != 0) return rc;
+        if ((rc = read_one(link, f, !in_read)) != 0) return rc;
         if (*left_us == 0) return 0;
     }
 }
+
+vi_can_backend vi_can_backend_of(const vi_can_link *link) { return link && link->ops ? link->ops->backend : VI_CAN_CLOSED; }
 
 void vi_can_close(vi_can_link *link)
 {
@@ -206,7 +251,6 @@ void vi_can_close(vi_can_link *link)
     if (link->rx_fd >= 0) close(link->rx_fd);
     if (link->tx_fd >= 0) close(link->tx_fd);
     link->rx_fd = link->tx_fd = -1;
-    link->backend = VI_CAN_CLOSED;
     link->ops = NULL;
     link->rxq.count = link->rxq.next = 0;
 }
@@ -215,17 +259,15 @@ int vi_can_open_for(vi_can_link *link, const char *uri, const char *prog)
 {
     const int rc = vi_can_open(link, uri);
     if (rc == VI_OK) return 0;
-    if (rc == VI_E_SYS && errno == EPROTO && strncmp(uri, "shm:", 4) == 0) {
-        fprintf(stderr, "%s: cannot open --can %s: /dev/shm/varimp-can-%s is no varimp CAN ring of this layout (another "
-                        "program's, or an older build's): remove it or choose another NAME\n", prog, uri, uri + 4);
-        return 1;
-    }
-    if (rc == VI_E_SYS && errno == ENOENT && strncmp(uri, "shm:", 4) == 0) {
-        fprintf(stderr, "%s: cannot open --can %s: this host has no /dev/shm (a tmpfs for shared memory): mount one "
-                        "(mount -t tmpfs shm /dev/shm) or use a udpmc: or socketcan: bus\n", prog, uri);
+    const int err = errno;
+    const char *rest = NULL;
+    const vi_can_ops *ops = rc == VI_E_SYS ? find_backend(uri, &rest) : NULL;
+    char hint[256];
+    if (ops && ops->explain && ops->explain(rest, err, hint, sizeof hint)) {
+        fprintf(stderr, "%s: cannot open --can %s: %s\n", prog, uri, hint);
         return 1;
     }
     fprintf(stderr, "%s: cannot open --can %s: %s%s\n", prog, uri, rc == VI_E_SYS ? "" : "unknown URI form, expected ",
-            rc == VI_E_SYS ? strerror(errno) : vi_can_uri_help());
+            rc == VI_E_SYS ? strerror(err) : vi_can_uri_help());
     return rc == VI_E_ARG ? 2 : 1;
 }

@@ -17,6 +17,7 @@
 #define VI_CAN_LINK_H
 
 #include <netinet/in.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #include "io/can_frame.h"
@@ -53,7 +54,6 @@ typedef struct vi_can_rx_queue {
 } vi_can_rx_queue;
 
 typedef struct vi_can_link {
-    vi_can_backend backend;
     const struct vi_can_ops *ops; /* the backend's functions (NULL when closed) */
     int rx_fd;                   /* socketcan: the one socket; udpmc: the group member; shm: the segment */
     int tx_fd;                   /* udpmc: a connected sender with its own port (-1 for socketcan) */
@@ -61,6 +61,8 @@ typedef struct vi_can_link {
     struct sockaddr_in self;     /* udpmc: our sender's address, to drop our own echoes */
     vi_can_link_stats stats;
     int64_t spin_us;             /* vi_can_recv polls this long before it sleeps (0 after vi_can_open) */
+    int wait_in_read;            /* socketcan, udpmc: 1 to sleep in the read itself, see vi_can_recv (0 after open) */
+    int64_t rx_timeout_us;       /* socketcan, udpmc: SO_RCVTIMEO set on rx_fd (0: none yet) */
     vi_can_rx_queue rxq;
     struct vi_can_shm_bus *shm;  /* shm: the mapped segment */
     uint32_t shm_id;             /* shm: this link's id on the bus */
@@ -82,7 +84,14 @@ int vi_can_send_many(vi_can_link *link, const vi_can_frame *f, int n);
 /* Waits up to timeout_us (0: poll, < 0: forever; a wait sleeps whole ms, see vi_can_wait_us) for one valid
  * frame. 1 with *f filled, 0 on timeout, VI_E_SYS or VI_E_CLOSED. Malformed input is counted and skipped within the same wait. EINTR returns 0.
  * The first link->spin_us of the wait read the socket without sleeping: a peer's answer that comes within
- * them is taken without the two wake-ups a sleeping receiver costs. */
+ * them is taken without the two wake-ups a sleeping receiver costs.
+ * With link->wait_in_read (lock-step) a socketcan or udpmc link sleeps in the read (recvmmsg) instead of in
+ * select and then the read: one system call instead of two (in User-Mode Linux each costs ~35 us). The
+ * kernel counts that read's timeout (SO_RCVTIMEO) in ticks, so a wait that ends with no frame may end up to
+ * a tick (4 ms at HZ=250) early or late: right for a lock-step wait, whose timeout only matters when the
+ * peer is gone, not for a real-time loop's 1 ms waits. A wait shorter than the timeout set before (what is
+ * left of a budget after a skipped frame) sleeps in select as without it, so the timeout is set once; so does
+ * a wait without limit, which a signal must still end (EINTR returns 0 either way). */
 int vi_can_recv(vi_can_link *link, vi_can_frame *f, int64_t timeout_us);
 
 /* vi_can_recv with the wait as a budget: waits up to *left_us (< 0: forever) and leaves in it what is left
@@ -94,6 +103,9 @@ int vi_can_recv_within(vi_can_link *link, vi_can_frame *f, int64_t *left_us);
  * "PROG: cannot open --can URI: why" to stderr. */
 int vi_can_open_for(vi_can_link *link, const char *uri, const char *prog);
 
+/* Which backend the link is open on (VI_CAN_CLOSED when it is not). */
+vi_can_backend vi_can_backend_of(const vi_can_link *link);
+
 /* Closes the link; safe to call twice. */
 void vi_can_close(vi_can_link *link);
 
@@ -104,28 +116,36 @@ const char *vi_can_uri_help(void);
  * the functions above. can_link.c holds the table.
  *   open: the link from the URI's rest (after the scheme); on failure vi_can_open closes what it opened.
  *   send: n valid frames. fill: what is queued, without waiting, into link->rxq (count, or VI_E_SYS).
+ *   fill_within: fill that first sleeps in the read for up to *left_us (!= 0; < 0: no limit) and leaves in it
+ *         what is left: count, 0 when nothing came, VI_E_SYS (NULL: the backend cannot, as shm).
  *   take: rxq entry i as a frame: 1, or 0 when it is skipped (counted in the stats).
  *   wait: sleeps until a frame may be there (1), *left_us passed (0; < 0: no limit) or an error (VI_E_SYS);
  *         leaves in *left_us what is left of it (0 when it passed).
- *   release: what the backend holds besides rx_fd and tx_fd (NULL: nothing). */
+ *   release: what the backend holds besides rx_fd and tx_fd (NULL: nothing).
+ *   explain: why open failed with errno err, for a user, into buf[size] (1), or 0 to let strerror say it
+ *         (NULL: always strerror); rest as for open. */
 typedef struct vi_can_ops {
     const char *scheme;
     vi_can_backend backend;
     int (*open)(vi_can_link *link, const char *rest);
     int (*send)(vi_can_link *link, const vi_can_frame *f, int n);
     int (*fill)(vi_can_link *link);
+    int (*fill_within)(vi_can_link *link, int64_t *left_us);
     int (*take)(vi_can_link *link, int i, vi_can_frame *f);
     int (*wait)(vi_can_link *link, int64_t *left_us);
     void (*release)(vi_can_link *link);
+    int (*explain)(const char *rest, int err, char *buf, size_t size);
 } vi_can_ops;
 
 int vi_can_socketcan_open(vi_can_link *link, const char *iface);
 int vi_can_socketcan_send(vi_can_link *link, const vi_can_frame *f, int n);
 int vi_can_socketcan_fill(vi_can_link *link);
+int vi_can_socketcan_fill_within(vi_can_link *link, int64_t *left_us);
 int vi_can_socketcan_take(vi_can_link *link, int i, vi_can_frame *f);
 int vi_can_udpmc_open(vi_can_link *link, const char *group_port);
 int vi_can_udpmc_send(vi_can_link *link, const vi_can_frame *f, int n);
 int vi_can_udpmc_fill(vi_can_link *link);
+int vi_can_udpmc_fill_within(vi_can_link *link, int64_t *left_us);
 int vi_can_udpmc_take(vi_can_link *link, int i, vi_can_frame *f);
 int vi_can_shm_open(vi_can_link *link, const char *name);
 int vi_can_shm_send(vi_can_link *link, const vi_can_frame *f, int n);
@@ -133,6 +153,7 @@ int vi_can_shm_fill(vi_can_link *link);
 int vi_can_shm_take(vi_can_link *link, int i, vi_can_frame *f);
 int vi_can_shm_wait(vi_can_link *link, int64_t *left_us);
 void vi_can_shm_close(vi_can_link *link);
+int vi_can_shm_explain(const char *name, int err, char *buf, size_t size);
 /* How long a wait for left_us sleeps: whole milliseconds, rounded up, so that a short timeout still waits
  * instead of spinning (a real-time loop that asks for 5 us sleeps 1 ms); the budget left is counted from
  * left_us all the same. */
@@ -145,8 +166,10 @@ int64_t vi_can_now_us(void);
 /* Removes the shm segment of NAME (the one "shm:NAME" opens); VI_OK also when there is none, VI_E_ARG for a
  * bad NAME. Programs that are still open on it keep their mapping. */
 int vi_can_shm_unlink(const char *name);
-/* recvmmsg into link->rxq with recv_flags; count, or VI_E_SYS (can_link.c) */
+/* recvmmsg into link->rxq with recv_flags, without waiting; count, or VI_E_SYS (can_link.c) */
 int vi_can_fill_queue(vi_can_link *link, int recv_flags);
+/* the same, sleeping in recvmmsg for the first datagram as vi_can_ops.fill_within (can_link.c) */
+int vi_can_fill_queue_within(vi_can_link *link, int recv_flags, int64_t *left_us);
 /* sendmmsg of msgs[n] (one iovec each) until all are sent whole: VI_OK or VI_E_SYS (can_link.c) */
 struct mmsghdr;
 int vi_can_send_queue(int fd, struct mmsghdr *msgs, int n);

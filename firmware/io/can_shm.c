@@ -212,3 +212,14 @@ void vi_can_shm_close(vi_can_link *link)
     if (link->shm) munmap(link->shm, sizeof(struct vi_can_shm_bus));
     link->shm = NULL;
 }
+
+int vi_can_shm_explain(const char *name, int err, char *buf, size_t size)
+{
+    if (err == EPROTO)
+        snprintf(buf, size, "/dev/shm/varimp-can-%s is no varimp CAN ring of this layout (another program's, or an "
+                            "older build's): remove it or choose another NAME", name);
+    else if (err == ENOENT)
+        snprintf(buf, size, "this host has no /dev/shm (a tmpfs for shared memory): mount one (mount -t tmpfs shm "
+                            "/dev/shm) or use a udpmc: or socketcan: bus");
+    return err == EPROTO || err == ENOENT;
+}

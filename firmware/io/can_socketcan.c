@@ -59,6 +59,8 @@ int vi_can_socketcan_send(vi_can_link *link, const vi_can_frame *f, int n)
 
 int vi_can_socketcan_fill(vi_can_link *link) { return vi_can_fill_queue(link, 0); }
 
+int vi_can_socketcan_fill_within(vi_can_link *link, int64_t *left_us) { return vi_can_fill_queue_within(link, 0, left_us); }
+
 int vi_can_socketcan_take(vi_can_link *link, int i, vi_can_frame *f)
 {
     struct canfd_frame raw;

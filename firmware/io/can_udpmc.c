@@ -120,6 +120,8 @@ int vi_can_udpmc_send(vi_can_link *link, const vi_can_frame *f, int n)
 
 int vi_can_udpmc_fill(vi_can_link *link) { return vi_can_fill_queue(link, MSG_TRUNC); }
 
+int vi_can_udpmc_fill_within(vi_can_link *link, int64_t *left_us) { return vi_can_fill_queue_within(link, MSG_TRUNC, left_us); }
+
 int vi_can_udpmc_take(vi_can_link *link, int i, vi_can_frame *f)
 {
     const vi_can_rx_queue *q = &link->rxq;

@@ -172,6 +172,7 @@ int main(int argc, char **argv)
     vi_can_link link;
     if ((rc = vi_can_open_for(&link, o.bus.uri, "varimp_plant")) != 0) return rc;
     link.spin_us = vi_bus_spin_us(&o.bus);
+    link.wait_in_read = o.bus.lockstep;  // one system call a wait instead of two (see vi_can_recv)
     varimp::PlantReport r;
     const bool ok = varimp::run_plant(arm, cfg, link, &running, r, error);
     vi_can_close(&link);

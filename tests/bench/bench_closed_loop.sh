@@ -19,8 +19,11 @@
 # per frame; now a lock-step wait polls the socket for 200 us first (--spin-us, on more than one CPU), a
 # kernel socket filter drops our own datagrams, and the frames of a step go out in one sendmmsg and come in
 # with one recvmmsg. Over vcan0 in UML every system call (a clock read too) costs ~35 us: lock-step waits read
-# no clock (vi_can_recv_within: select(2) keeps the budget), 8 system calls a round trip instead of ~19
-# (door Case 3 850-1,220 -> 1,710-1,920 steps/s); what is left is those and UML's context switches.
+# no clock (vi_can_recv_within keeps the budget), 8 system calls a round trip instead of ~19 (door Case 3
+# 850-1,220 -> 1,710-1,920 steps/s), and they sleep in the read itself (wait_in_read: one blocking recvmmsg,
+# not select and then the read), 6 (2026-12-21, 9 interleaved A/B pairs: median 1,388 -> 1,775 steps/s):
+# the plant's send and read, the controller's read, send and the two clock reads that time its step; what is
+# left is those and two of UML's context switches.
 set -euo pipefail
 top=$(cd "$(dirname "$0")/../.." && pwd)
 out=$1

@@ -31,7 +31,8 @@ DEADLINE, PLANT_BRAKED = FAULT["DEADLINE"], FAULT["PLANT_BRAKED"]
 WRENCH_BOUND = protocol.values(DB, "CtrlStatus", "Status")["WRENCH_BOUND"]
 LIMIT = protocol.values(DB, "CtrlStatus", "BadLimit")
 PLANT_FAULT = protocol.values(DB, "PlantStatus", "Faults")
-pytestmark = pytest.mark.netns_only
+# the stand-in plant runs on the wall clock: real time (conftest.py: its reruns)
+pytestmark = [pytest.mark.netns_only, pytest.mark.realtime]
 HERE = Path(__file__).parent
 SO_RCVBUFFORCE = 33  # <asm-generic/socket.h>; Python's socket module does not name it (root may exceed rmem_max)
 
@@ -140,20 +141,25 @@ def controller(*args):
                 p.kill()
 
 
+def damping_config(tmp_path, extra=""):
+    """The damping controller of these tests (tau_1 = 2 Nm at rest) with stale_ms = 200 instead of the default
+    20: this Python stand-in on a 2-core VM pauses for more than 20 ms at times, and the controller then rightly
+    latches STATE_STALE, which is not what most of these tests look at. The staleness tests keep the default."""
+    cfg = tmp_path / "damping.toml"
+    cfg.write_text('[controller]\nmode = "damping"\nstale_ms = 200.0\n' + extra +
+                   '[damping]\ndamping_Nms_rad = 5.0\noffset_Nm = [2.0, 0, 0, 0, 0, 0, 0]\n')
+    return cfg
+
+
 @pytest.fixture
-def ctrl():
-    with controller("--damping", "5", "--offset", "1:2.0") as c:
+def ctrl(tmp_path):
+    with controller("--config", str(damping_config(tmp_path))) as c:
         yield c
 
 
 @pytest.fixture
-def ctrl_slow_stale(tmp_path):
-    """The same controller with stale_ms = 200: the flood test measures throughput, and this stand-in on a
-    2-core VM sometimes pauses for more than the default 20 ms (which the controller then rightly reports)."""
-    cfg = tmp_path / "flood.toml"
-    cfg.write_text('[controller]\nmode = "damping"\nstale_ms = 200.0\n'
-                   '[damping]\ndamping_Nms_rad = 5.0\noffset_Nm = [2.0, 0, 0, 0, 0, 0, 0]\n')
-    with controller("--config", str(cfg)) as c:
+def ctrl_default_stale():
+    with controller("--damping", "5", "--offset", "1:2.0") as c:
         yield c
 
 
@@ -186,7 +192,7 @@ def test_cantools_decode_prints_the_controllers_mode_state_and_faults_by_name(ct
     out = decoded()
     print(out)
     assert "CtrlStatus(" in out and "Mode: DAMPING" in out and "State: NONE" in out and "Faults: NONE" in out
-    ctrl.drain(time.monotonic() + 0.1)  # silent plant: stale
+    ctrl.drain(time.monotonic() + 0.3)  # silent plant: stale after stale_ms (200 ms here)
     assert "Faults: STATE_STALE" in decoded()
 
 
@@ -214,7 +220,8 @@ def test_a_repeated_state_in_lockstep_gets_the_same_command_and_steps_nothing():
     assert got == [(0, 1.0), (0, 1.0), (0, 1.0), (1, 2.0), (2, 2.0)], got
 
 
-def test_plant_death_latches_stale_reports_it_and_commands_the_safe_torque(ctrl):
+def test_plant_death_latches_stale_reports_it_and_commands_the_safe_torque(ctrl_default_stale):
+    ctrl = ctrl_default_stale
     healthy, t_last = ctrl.run(300)
     answered = [ctrl.commands[s][1] for s in healthy if s in ctrl.commands]
     assert len(answered) >= 290 and all(abs(x - 2.0) < 1e-3 for x in answered[10:])
@@ -288,8 +295,7 @@ def test_a_braked_plant_stops_the_controller(ctrl):
     assert all(abs(ctrl.commands[s][1]) < 1e-4 for s in healthy if s in ctrl.commands)
 
 
-def test_flood_of_random_frames_keeps_the_controller_answering_within_its_deadline(ctrl_slow_stale):
-    ctrl = ctrl_slow_stale
+def test_flood_of_random_frames_keeps_the_controller_answering_within_its_deadline(ctrl):
     # the stand-in hears the flood too: a queue deep enough for all of it, so a frame it misses is not counted
     # against the controller (python-can keeps its one socket private; its default queue drops half of them here)
     ctrl.bus._multicast._socket.setsockopt(socket.SOL_SOCKET, SO_RCVBUFFORCE, 256 << 20)
@@ -323,8 +329,10 @@ def test_flood_of_random_frames_keeps_the_controller_answering_within_its_deadli
     assert not bad, (bad[:5], sorted({fb for _, fb in ctrl.status}))  # healthy commands throughout: nothing latched
     assert during and not any(fb & (STATE_INVALID | STATE_STALE) for fb in during), during[-3:]
     # state in to command out within deadline_us (500 us); a late step here is this VM preempting the process
-    # (0-5 of ~3500 measured, up to 1.8 ms), 20 in a row would latch DEADLINE (asserted above: nothing latched)
-    assert ctrl.overruns <= 0.01 * len(steps)
+    # (0-5 of ~3500 measured on calm days, 46 of 2967 on 2026-12-22 when 1-ms sleeps woke up to 52 ms late), 20 in
+    # a row would latch DEADLINE (asserted above: nothing latched). A controller the flood slowed would be late
+    # in most steps.
+    assert ctrl.overruns <= 0.05 * len(steps), (ctrl.overruns, len(steps))
 
 
 def test_human_wrench_beyond_its_bound_is_not_followed_and_flagged(tmp_path):
@@ -332,7 +340,7 @@ def test_human_wrench_beyond_its_bound_is_not_followed_and_flagged(tmp_path):
     CAN while it lasts; 10 N is followed. The bit is not latched: the force is refused, the arm stays under
     control."""
     cfg = tmp_path / "guided.toml"
-    cfg.write_text('[controller]\nmode = "guided"\n[guided]\nwrench_bound_N = 60.0\n')
+    cfg.write_text('[controller]\nmode = "guided"\nstale_ms = 200.0\n[guided]\nwrench_bound_N = 60.0\n')  # as damping_config
     ft = DB.get_message_by_name("FtWrench")
     with controller("--config", str(cfg)) as plant:
         counter = iter(range(10 ** 6))
@@ -474,9 +482,7 @@ def test_a_run_of_missed_deadlines_latches_the_fault_and_the_safe_command(tmp_pa
     """A controller too slow for its deadline: with deadline_us at its 1 us minimum every real step (state in to
     command out, one CAN send included: 8-63 us here) is late; 20 late steps in a row latch DEADLINE (on CAN) and the command ramps to
     zero. The same controller at the default 500 us latches nothing (the healthy runs above)."""
-    cfg = tmp_path / "slow.toml"
-    cfg.write_text('[controller]\nmode = "damping"\ndeadline_us = 1.0\nstale_ms = 200.0\n'
-                   '[damping]\ndamping_Nms_rad = 5.0\noffset_Nm = [2.0, 0, 0, 0, 0, 0, 0]\n')
+    cfg = damping_config(tmp_path, "deadline_us = 1.0\n")
     with controller("--config", str(cfg)) as plant:
         steps, _ = plant.run(200)
         plant.drain(time.monotonic() + 0.05)
@@ -492,16 +498,17 @@ def test_a_run_of_missed_deadlines_latches_the_fault_and_the_safe_command(tmp_pa
 def test_plant_brakes_when_the_controller_dies_or_stalls(tmp_path, how):
     """Faults the plant survives, in real time: the controller (damping mode) runs 1 s with the real plant, then
     is killed (SIGKILL) or stopped (SIGSTOP, continued 300 ms later). The plant brakes when its watchdog runs
-    out, 20 ms here (measured on the one clock both share: ground truth utime_us is CLOCK_MONOTONIC in real
+    out, 100 ms here (measured on the one clock both share: ground truth utime_us is CLOCK_MONOTONIC in real
     time; with the default 3 ms this 2-core VM's scheduling alone sometimes leaves a 3 ms gap in a healthy run,
-    as the lock-step tests' watchdog measures in simulated time). A stalled
+    as the lock-step tests' watchdog measures in simulated time, and with 20 ms a stall of 20-52 ms braked
+    2 of 6 runs on 2026-12-22 before the signal). A stalled
     controller that comes back finds the plant braked and latches PLANT_BRAKED (and STATE_STALE: 300 ms
     without a state), so it commands the safe ramp instead of resuming."""
     import lcm
     from varimp import ground_truth_t
     gt_log = tmp_path / "gt.lcmlog"
     plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", URIS["udpmc"], "--duration-s", "2.5",
-                              "--watchdog-ms", "20", "--lcm", f"file://{gt_log}?mode=w"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                              "--watchdog-ms", "100", "--lcm", f"file://{gt_log}?mode=w"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     ctrl = subprocess.Popen([str(BIN / "varimp_ctrl"), "--can", URIS["udpmc"], "--no-lcm", "--damping", "5",
                              "--idle-exit-s", "0.5"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
@@ -525,13 +532,13 @@ def test_plant_brakes_when_the_controller_dies_or_stalls(tmp_path, how):
     early = [m.step for m in gt if m.plant_state == 2 and m.utime_us * 1e-6 < t_signal]
     assert not early, (early[:3], json.loads(p_out))
     latency = braked[0].utime_us * 1e-6 - t_signal
-    print(f"controller {how}: plant braked {1e3 * latency:.1f} ms after the signal (watchdog 20 ms)")
+    print(f"controller {how}: plant braked {1e3 * latency:.1f} ms after the signal (watchdog 100 ms)")
     p = json.loads(p_out)
-    # exactly the watchdog's 20 steps after the last command it got; in wall time a step or two less when the
-    # real-time clock catches up after a stall of this VM, and within scheduling slack after it
+    # exactly the watchdog's 100 steps after the last command it got; in wall time less when the real-time clock
+    # catches up after a stall of this VM (it steps the missed ticks back to back), more by scheduling slack
     if how == "dies":  # (a stalled controller that resumes commands again after the brake)
-        assert p["brake_step"] - p["last_command_step"] == 20, p
-    assert 0.015 < latency < 0.035, latency
+        assert p["brake_step"] - p["last_command_step"] == 100, p
+    assert 0.075 < latency < 0.125, latency  # 25 ms either side: a stall of either program (90.0-109.4 ms measured)
     assert p["faults"] & PLANT_FAULT["WATCHDOG"]
     if how == "stalls":
         assert ctrl.returncode == 0, c_err
@@ -575,10 +582,14 @@ def test_estop_then_release_then_normal_control_in_lockstep(tmp_path):
     assert int(status[-1]["Faults"]) == 0 and int(status[-1]["State"]) == 1
     # running, every state was answered (lock-step waits for it); braked, the plant waits for each answer up
     # to one 1 ms step instead of running ahead: a state goes unanswered only while braked, and then only when
-    # this stand-in took longer than that (a loaded machine), so the braked states keep a period near 1 ms
+    # this stand-in took longer than that (a loaded machine). A plant that ran ahead (a step is ~20 us) would
+    # leave braked states unanswered at a period far below the stand-in's answer: so either every state was
+    # answered (each braked one at the stand-in's pace, 0.15-0.2 ms on a fast day) or the braked states kept a
+    # period of at least 0.3 ms (waits of up to 1 ms for the answers that came late)
     braked_states = sum(1 for g in gt if g.plant_state == 2)  # from the ground truth: how long it really braked
     assert 0 < braked_states and p["steps"] - braked_states <= p["commands"] <= p["steps"], (p, braked_states)
-    assert braked_gaps and sum(braked_gaps) / len(braked_gaps) >= 0.3e-3
+    mean_braked_period_s = sum(braked_gaps) / max(1, len(braked_gaps))
+    assert braked_gaps and (p["commands"] == p["steps"] or mean_braked_period_s >= 0.3e-3), (p, mean_braked_period_s)
     by_step = {g.step: g for g in gt}
     braked = [g for g in gt if p["brake_step"] < g.step < release_step]
     after = [g for g in gt if g.step > release_step + 2]

@@ -2,9 +2,9 @@
 constant 10 N along +y moves the TCP along +y, seen in the controller's LCM telemetry; hold mode keeps
 the TCP in place under the same push."""
 import os
+import select
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -22,11 +22,13 @@ def push_run(backend, mode, tool_args=("constant", "--force", "0", "10", "0", "-
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, env={**os.environ, "PYTHONPATH": str(ROOT / "tools")})
     try:
-        time.sleep(1.5)  # python-can up and sending
-        assert push.poll() is None, push.stderr.read()
+        # its first frame sent, not a guessed start-up time: in UML importing python-can can outlast the run
+        ready, _, _ = select.select([push.stdout], [], [], 60)
+        line = push.stdout.readline() if ready else ""
+        assert line.startswith("push: sending") and push.poll() is None, (line, push.stderr.read() if push.poll() is not None else "")
         tm, summary = [], {}
         run_plant_collect(["--scene", str(ROOT / "sim_plant" / "scenes" / "push_can.toml"), "--duration-s", "4"],
-                          ["--config", cfg], 20000, backend=backend, telemetry=tm, summary=summary)
+                          ["--config", cfg], backend=backend, telemetry=tm, summary=summary)
     finally:
         push.terminate()
         push.wait(timeout=10)
@@ -75,7 +77,7 @@ def learning_run(law, scene):
     returns (telemetry, ground truth) paired by plant step."""
     tm = []
     gt = run_plant_collect(["--scene", str(ROOT / "sim_plant" / "scenes" / scene)],
-                           ["--config", str(ROOT / "firmware" / "app" / "configs" / f"paper2_{law}.toml")], 50000, telemetry=tm)
+                           ["--config", str(ROOT / "firmware" / "app" / "configs" / f"paper2_{law}.toml")], telemetry=tm)
     by_step = {g.step: g for g in gt}
     return [(m, by_step[m.plant_step]) for m in tm if m.plant_step in by_step]
 

@@ -1,16 +1,18 @@
-"""The plant's scenes on the bus (lock-step with the trivial joint-damping varimp_ctrl, ground truth over
-LCM): the virtual field and the carving contact act as documented at every step (numpy references of
-tests/scene_reference.py on the ground-truth state), the human operator model drags the arm along its
-path, a python-can script's FtWrench frames and LCM human_force_t messages push the arm and expire, and
-the real-time clock keeps 1 kHz."""
+"""The plant's scenes on the bus (lock-step with the trivial joint-damping varimp_ctrl, ground truth in an
+LCM log; real time: over LCM udpm): the plant's ground truth holds every step and its TCP pose equals the
+firmware's kinematics, the door handle stays on the hinge arc, the virtual field and the carving contact act
+as documented at every step (numpy references of tests/scene_reference.py on the ground-truth state), the
+human operator model drags the arm along its path, a python-can script's FtWrench frames and LCM
+human_force_t messages push the arm and expire, and the real-time clock keeps 1 kHz."""
 import math
+import subprocess
 import time
 
 import can
 import numpy as np
 import pytest
 
-from conftest import ROOT, assert_most_steps, python_bus, run_plant_collect
+from conftest import BIN, ROOT, assert_every_step, python_bus, run_plant_collect, write_scene
 from scene_reference import contact, paper2_field
 from varimp_tools import protocol
 
@@ -25,8 +27,8 @@ def task_state(m):
 
 @pytest.mark.netns_only
 def test_field_scene_applies_paper2_field_every_step():
-    got = run_plant_collect(["--scene", str(SCENES / "field_linear.toml"), "--duration-s", "3"], [], 10000)
-    assert_most_steps([m.step for m in got], 3000)
+    got = run_plant_collect(["--scene", str(SCENES / "field_linear.toml"), "--duration-s", "3"], [])
+    assert_every_step([m.step for m in got], 3000)
     x0, _ = task_state(got[0])
     assert x0 == pytest.approx([0.10, 0.0, 0.0], abs=1e-12)     # the circle starts at the start TCP
     worst = 0.0
@@ -49,8 +51,8 @@ def test_field_scene_applies_paper2_field_every_step():
 @pytest.mark.netns_only
 def test_carving_contact_acts_as_documented_every_step():
     scene = SCENES / "carving.toml"
-    got = run_plant_collect(["--scene", str(scene), "--duration-s", "3"], [], 10000)
-    assert_most_steps([m.step for m in got], 3000)
+    got = run_plant_collect(["--scene", str(scene), "--duration-s", "3"], [])
+    assert_every_step([m.step for m in got], 3000)
     c = dict(k=2e4, c=50.0, drag=20.0, mu=0.3, eps=1e-3, offset=0.0, R=0.3, rough=0.0, lam=0.01, A=1.0, f=40.0)
     worst, touching = 0.0, 0
     for m in got:
@@ -64,6 +66,52 @@ def test_carving_contact_acts_as_documented_every_step():
     assert max(m.O_W_contact[2] for m in got) > 0.3             # the board pushes back
 
 
+@pytest.mark.netns_only
+def test_plant_ground_truth_every_step():
+    """The plant publishes its ground truth each step of a lock-step run; the TCP pose it derives from the
+    URDF equals the firmware's DH kinematics, and its TCP twist matches the motion between steps."""
+    got = run_plant_collect(["--duration-s", "1"], ["--offset", "1:4", "--offset", "4:-3"])
+    assert_every_step([m.step for m in got], 1000)
+    q0 = [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]
+    assert list(got[0].q_rad) == pytest.approx(q0, abs=1e-12)
+    fk = subprocess.run([str(BIN / "varimp_math"), "fk", "--tcp"], input=" ".join(map(repr, q0)) + "\n",
+                        capture_output=True, text=True, check=True).stdout.split()
+    assert list(got[0].O_p_TCP_m) == pytest.approx([float(v) for v in fk[:3]], abs=1e-9)
+    for m in got:
+        assert sum(c * c for c in m.O_quat_TCP) == pytest.approx(1.0, abs=1e-12)
+        assert m.sim_time_s == pytest.approx(1e-3 * m.step, abs=1e-12)
+    # the twist against the finite difference of the TCP positions (the arm moves under the damping law)
+    assert max(abs(v) for m in got for v in m.O_v_TCP[:3]) > 0.05   # it moves: joints 1 and 4 are pushed
+    # ODE steps semi-implicitly: the displacement over a step follows the velocity at its end, up to the
+    # curvature of the path within one step (a frame or sign error would show as ~0.05 m/s)
+    worst = 0.0
+    for a, b in zip(got[100:900], got[101:901]):
+        v_fd = [(pb - pa) / 1e-3 for pa, pb in zip(a.O_p_TCP_m, b.O_p_TCP_m)]
+        worst = max(worst, max(abs(f - v) for f, v in zip(v_fd, b.O_v_TCP[:3])))
+    print(f"TCP twist against the finite difference of TCP positions: worst {worst:.1e} m/s")
+    assert worst < 1e-3
+
+
+@pytest.mark.netns_only
+def test_door_handle_follows_the_hinge_arc():
+    """The door scene: the TCP grasps the handle; pushed by the controller, the handle stays on the hinge
+    arc within 1 mm, and the door angle in ground truth matches the handle pose."""
+    radius = 0.3
+    scene = write_scene(f"[scene]\nkind = \"door\"\n[door]\nradius_m = {radius}\n")
+    got = run_plant_collect(["--duration-s", "4", "--scene", scene], ["--offset", "2:-4", "--offset", "4:4"])
+    assert_every_step([m.step for m in got], 4000)
+    hinge = (got[0].O_p_TCP_m[0], got[0].O_p_TCP_m[1] + radius)   # closed: the panel runs along -y
+    radius_err = angle_err = 0.0
+    for m in got:
+        dx, dy = m.O_p_TCP_m[0] - hinge[0], m.O_p_TCP_m[1] - hinge[1]
+        radius_err = max(radius_err, abs(math.hypot(dx, dy) - radius))
+        angle_err = max(angle_err, abs(math.atan2(-dx, -dy) - m.door_angle_rad))
+    print(f"door: opened to {got[-1].door_angle_rad:.3f} rad; handle off the arc by at most {1e3 * radius_err:.4f} mm; "
+          f"angle against the handle pose {angle_err:.1e} rad")
+    assert got[-1].door_angle_rad > 0.2          # it opened
+    assert radius_err < 1e-3 and angle_err < 1e-3
+
+
 def ft_frame(fx, fy, fz, counter, source=1):
     data = protocol.encode(DB, "FtWrench", {"Source": source, "Fx": fx, "Fy": fy, "Fz": fz}, counter)
     return can.Message(arbitration_id=DB.get_message_by_name("FtWrench").frame_id, data=data, is_fd=True,
@@ -75,15 +123,15 @@ def test_can_ftwrench_frames_push_the_arm(backend):
     once the plant runs: the plant applies exactly that wrench at the TCP and the arm moves along +y."""
     state = {"counter": 0, "last": 0.0}
     with python_bus(backend) as bus:
-        def during(lc, got):
+        def during(lc, running):
             now = time.monotonic()
-            if got and state["counter"] < 20 and now - state["last"] >= 0.005:   # once the plant runs
+            if running and state["counter"] < 20 and now - state["last"] >= 0.005:   # once the plant runs
                 bus.send(ft_frame(0.0, 10.0, 0.0, state["counter"] % 256))
                 state["counter"] += 1
                 state["last"] = now
 
         summary = {}
-        got = run_plant_collect(["--scene", str(SCENES / "push_can.toml"), "--duration-s", "6"], [], 20000,
+        got = run_plant_collect(["--scene", str(SCENES / "push_can.toml"), "--duration-s", "6"], [],
                                 backend=backend, during=during, summary=summary)
     pushed = [m for m in got if m.O_W_human[1] != 0.0]
     dy = max(m.O_p_TCP_m[1] for m in got) - got[0].O_p_TCP_m[1]
@@ -96,22 +144,24 @@ def test_can_ftwrench_frames_push_the_arm(backend):
 
 
 @pytest.mark.netns_only
+@pytest.mark.realtime
 def test_can_push_dead_man_in_real_time():
     """Real time: frames every 5 ms for 1.5 s of wall time; the push lasts as long, and ends within the
     scene's 100 ms dead-man time of the last frame."""
     state = {"counter": 0, "t0": None, "last": 0.0}
     with python_bus("udpmc") as bus:
-        def during(lc, got):
+        def during(lc, running):
             now = time.monotonic()
-            state["t0"] = state["t0"] or (now if got else None)
-            if got and now - state["t0"] < 1.5 and now - state["last"] >= 0.005:
+            state["t0"] = state["t0"] or (now if running else None)
+            if running and now - state["t0"] < 1.5 and now - state["last"] >= 0.005:
                 bus.send(ft_frame(0.0, 10.0, 0.0, state["counter"] % 256))
                 state["counter"] += 1
                 state["last"] = now
 
         summary = {}
-        # a lenient watchdog: this test is about the dead-man, not about the scheduler of a shared VM
-        got = run_plant_collect(["--scene", str(SCENES / "push_can.toml"), "--duration-s", "3", "--watchdog-ms", "50"],
+        # a lenient watchdog: this test is about the dead-man, not about the scheduler of a shared VM (with 50 ms
+        # a CI run braked at step 132: a real-time plant that stalls steps the missed ticks back to back, unanswered)
+        got = run_plant_collect(["--scene", str(SCENES / "push_can.toml"), "--duration-s", "3", "--watchdog-ms", "500"],
                                 [], 10000, lockstep=False, during=during, summary=summary)
     assert summary["human_msgs"] > 100 and summary["brake_step"] == -1
     pushed = [m for m in got if m.O_W_human[1] != 0.0]
@@ -125,13 +175,14 @@ def test_can_push_dead_man_in_real_time():
 
 
 @pytest.mark.netns_only
+@pytest.mark.realtime
 def test_lcm_human_force_pushes_and_reaches_the_controller_as_ftwrench():
     from varimp import human_force_t
 
     state = {"seq": 0, "t0": None, "last": 0.0}
     frames = []
     with python_bus("udpmc") as bus:
-        def during(lc, got):
+        def during(lc, running):
             now = time.monotonic()
             state["t0"] = state["t0"] or now
             if now - state["t0"] < 1.0 and now - state["last"] >= 0.01:
@@ -146,7 +197,7 @@ def test_lcm_human_force_pushes_and_reaches_the_controller_as_ftwrench():
                     frames.append(DB.decode_message(f.arbitration_id, bytes(f.data), decode_choices=False))
 
         summary = {}
-        got = run_plant_collect(["--scene", str(SCENES / "push_lcm.toml"), "--duration-s", "2.5", "--watchdog-ms", "50"],
+        got = run_plant_collect(["--scene", str(SCENES / "push_lcm.toml"), "--duration-s", "2.5", "--watchdog-ms", "500"],
                                 [], 10000, lockstep=False, during=during, summary=summary)
     pushed = [m for m in got if m.O_W_human[0] != 0.0]
     assert summary["human_msgs"] > 50 and pushed
@@ -161,6 +212,7 @@ def test_lcm_human_force_pushes_and_reaches_the_controller_as_ftwrench():
 
 
 @pytest.mark.netns_only
+@pytest.mark.realtime
 def test_real_time_clock_keeps_1khz():
     summary = {}
     # the 1 kHz clock, not the controller's scheduling on a shared VM: a 500 ms watchdog (with 50 ms a CI run once
@@ -185,7 +237,7 @@ def test_door_intervention_resists_the_opening(tmp_path):
     for name, torque in (("free", 0.0), ("held", 1.0)):
         scene = tmp_path / f"{name}.toml"
         scene.write_text(f"[scene]\nkind = \"door\"\n[door.intervention]\ntorque_Nm = {torque}\nstart_s = 1.0\nend_s = 3.0\n")
-        runs[name] = run_plant_collect(["--scene", str(scene), "--duration-s", "3"], ["--offset", "2:-4", "--offset", "4:4"], 10000)
+        runs[name] = run_plant_collect(["--scene", str(scene), "--duration-s", "3"], ["--offset", "2:-4", "--offset", "4:4"])
     angle = {name: {m.step: m.door_angle_rad for m in got} for name, got in runs.items()}
     common = sorted(set(angle["free"]) & set(angle["held"]))
     before = [k for k in common if k <= 1000]
@@ -203,8 +255,8 @@ def test_joint_friction_acts_in_the_plant(tmp_path):
     scene = tmp_path / "viscous.toml"
     scene.write_text(f"[friction]\nmodel = \"viscous\"\nviscous_Nms_rad = {b}\n")
     args = ["--offset", "1:3", "--offset", "4:-3"]
-    with_f = run_plant_collect(["--scene", str(scene), "--duration-s", "1"], args, 5000)
-    without = run_plant_collect(["--duration-s", "1"], args, 5000)
+    with_f = run_plant_collect(["--scene", str(scene), "--duration-s", "1"], args)
+    without = run_plant_collect(["--duration-s", "1"], args)
     worst = max(abs(t + bi * dq) for m in with_f for t, bi, dq in zip(m.tau_friction_Nm, b, m.dq_rad_s))
     assert worst < 1e-12
     assert all(t == 0.0 for m in without for t in m.tau_friction_Nm)
@@ -214,6 +266,7 @@ def test_joint_friction_acts_in_the_plant(tmp_path):
 
 
 @pytest.mark.netns_only
+@pytest.mark.realtime
 def test_human_wrench_bounds_on_lcm_and_can():
     """The plant applies a human wrench from outside only within the scene's bounds (human.max_force_N = 100 N by
     default, max_rate_hz = 1100): over LCM, 150 N, NaN and -Inf messages are refused and a burst of 2500 messages per second
@@ -229,8 +282,8 @@ def test_human_wrench_bounds_on_lcm_and_can():
 
     state = {"sent": 0, "t0": None}
 
-    def during(lc, got):
-        if not got:
+    def during(lc, running):
+        if not running:
             return
         if state["sent"] < 50:  # beyond the force bound, or not a number at all
             lc.publish("VARIMP_HUMAN_FORCE", lcm_msg((-150.0, float("nan"), -float("inf"))[state["sent"] % 3], state["sent"]))
@@ -243,7 +296,7 @@ def test_human_wrench_bounds_on_lcm_and_can():
             state["sent"] += 1
 
     summary = {}
-    got = run_plant_collect(["--scene", str(SCENES / "push_lcm.toml"), "--duration-s", "1.5", "--watchdog-ms", "50"],
+    got = run_plant_collect(["--scene", str(SCENES / "push_lcm.toml"), "--duration-s", "1.5", "--watchdog-ms", "500"],
                             [], 10000, lockstep=False, during=during, summary=summary)
     forces = [m.O_W_human[0] for m in got]
     print(f"LCM bounds: {summary['human_msgs']} applied, {summary['human_rejected']} refused of {state['sent']}")
@@ -254,16 +307,16 @@ def test_human_wrench_bounds_on_lcm_and_can():
     assert summary["human_rejected"] >= 50 + 100 and summary["human_msgs"] <= 2200
     state2 = {"counter": 0, "last": 0.0}
     with python_bus("udpmc") as bus:
-        def during_can(lc, got):
+        def during_can(lc, running):
             now = time.monotonic()
-            if got and state2["counter"] < 40 and now - state2["last"] >= 0.005:
+            if running and state2["counter"] < 40 and now - state2["last"] >= 0.005:
                 fy = 150.0 if state2["counter"] < 20 else 10.0
                 bus.send(ft_frame(0.0, fy, 0.0, state2["counter"] % 256))
                 state2["counter"] += 1
                 state2["last"] = now
 
         summary2 = {}
-        got = run_plant_collect(["--scene", str(SCENES / "push_can.toml"), "--duration-s", "6"], [], 20000,
+        got = run_plant_collect(["--scene", str(SCENES / "push_can.toml"), "--duration-s", "6"], [],
                                 during=during_can, summary=summary2)
     assert max(m.O_W_human[1] for m in got) == pytest.approx(10.0, abs=1e-3)   # 150 N never applied
     assert summary2["human_rejected"] == 20 and summary2["human_msgs"] == state2["counter"] - 20 > 0

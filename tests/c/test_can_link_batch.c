@@ -2,7 +2,7 @@
  * the URI in VARIMP_TEST_CAN_URI): vi_can_send_many sends its frames in order and nothing when one is
  * invalid; a receive hands out more frames than one read takes (VI_CAN_BATCH) in order, skips and counts a
  * malformed one between them, a receiver that spins takes the same frames, and a wait's budget is kept across
- * calls (vi_can_recv_within). On udpmc our own
+ * calls (vi_can_recv_within), also when the wait sleeps in the read (wait_in_read, lock-step). On udpmc our own
  * datagrams never come back to us (the kernel filter: rx_own_echo stays 0). */
 #define _GNU_SOURCE
 #include <arpa/inet.h>
@@ -13,13 +13,17 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
 #include <sys/resource.h>
 #include <sys/select.h>
 #include <sys/socket.h>
+#include <sys/time.h>
+#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
 #include <cmocka.h>
+#include <linux/can.h>
 
 #include "common/vi_error.h"
 #include "io/can_link.h"
@@ -97,22 +101,28 @@ static void test_an_invalid_frame_sends_nothing(void **state)
     assert_int_equal(vi_can_recv(&p->rx, &got, 100000), 0);
 }
 
-/* udpmc: a datagram that is no frame, between two frames, is skipped and counted */
+/* What the link cannot hand out, between two frames, is skipped and counted: on udpmc a datagram that is no
+ * frame (rx_malformed), on socketcan a remote frame, which the kernel lets through (rx_unsupported) */
 static void test_a_malformed_datagram_between_frames_is_skipped(void **state)
 {
     pair *p = *state;
-    if (p->rx.backend != VI_CAN_UDPMC) skip();
+    const int udpmc = vi_can_backend_of(&p->rx) == VI_CAN_UDPMC;
     const vi_can_frame a = frame(0x300, 10), b = frame(0x301, 20);
     assert_int_equal(vi_can_send(&p->tx, &a), VI_OK);
-    static const uint8_t junk[] = {0xc1, 0x00, 0x01};
-    assert_int_equal(send(p->tx.tx_fd, junk, sizeof junk, 0), (ssize_t)sizeof junk);
+    if (udpmc) {
+        static const uint8_t junk[] = {0xc1, 0x00, 0x01};
+        assert_int_equal(send(p->tx.tx_fd, junk, sizeof junk, 0), (ssize_t)sizeof junk);
+    } else {
+        const struct can_frame remote = {.can_id = 0x302 | CAN_RTR_FLAG, .can_dlc = 8};
+        assert_int_equal(write(p->tx.rx_fd, &remote, sizeof remote), (ssize_t)sizeof remote);
+    }
     assert_int_equal(vi_can_send(&p->tx, &b), VI_OK);
     usleep(20000); /* all three queued: one read takes them together */
     vi_can_frame got[3];
     assert_int_equal(drain(&p->rx, got, 3, 100000), 2);
     assert_int_equal(got[0].id, a.id);
     assert_int_equal(got[1].id, b.id);
-    assert_int_equal(p->rx.stats.rx_malformed, 1);
+    assert_int_equal(udpmc ? p->rx.stats.rx_malformed : p->rx.stats.rx_unsupported, 1);
 }
 
 static void test_a_spinning_receiver_takes_the_same_frames(void **state)
@@ -175,7 +185,7 @@ static void budget_checks(pair *p)
     assert_int_equal(vi_can_recv_within(&p->rx, &got, &left_us), 0);
     assert_int_equal(left_us, 0);
     assert_true(now_s() - t0 >= 0.099);
-    if (p->rx.backend != VI_CAN_UDPMC) return;
+    if (vi_can_backend_of(&p->rx) != VI_CAN_UDPMC) return;
     static const uint8_t junk[] = {0xc1, 0x00, 0x01};
     left_us = 300000;
     t0 = now_s();
@@ -185,6 +195,112 @@ static void budget_checks(pair *p)
     assert_int_equal(left_us, 0);
     assert_true(waited >= 0.299 && waited < 0.59);
     assert_int_equal(p->rx.stats.rx_malformed, 1);
+}
+
+/* A lock-step wait that sleeps in the read itself (wait_in_read: one system call, not select and then the
+ * read). The read's timeout is counted in the kernel's ticks, so a wait with nothing may end a tick early
+ * (<= 10 ms at HZ >= 100). Checked: a wait with nothing spends its budget; on udpmc a junk datagram does not
+ * start it over; a frame another process sends 50 ms into a 2 s wait ends it, and what is left is the budget
+ * less the wait (Linux writes the rest of recvmmsg's timeout back); the read's timeout is set by the longest
+ * wait, and a shorter rest of a budget waits in select, to the microsecond, without setting it again. */
+static void test_a_wait_in_the_read_keeps_the_budget(void **state)
+{
+    static const double tick_s = 0.010;
+    pair *p = *state;
+    p->rx.wait_in_read = 1;
+    vi_can_frame got;
+    int64_t left_us = 100000;
+    double t0 = now_s();
+    assert_int_equal(vi_can_recv_within(&p->rx, &got, &left_us), 0);
+    double waited = now_s() - t0;
+    assert_int_equal(left_us, 0);
+    assert_true(waited >= 0.1 - tick_s && waited < 0.19);
+    assert_int_equal(p->rx.rx_timeout_us, 100000);
+
+    if (vi_can_backend_of(&p->rx) == VI_CAN_UDPMC) {
+        static const uint8_t junk[] = {0xc1, 0x00, 0x01};
+        left_us = 100000;
+        t0 = now_s();
+        assert_int_equal(send(p->tx.tx_fd, junk, sizeof junk, 0), (ssize_t)sizeof junk);
+        assert_int_equal(vi_can_recv_within(&p->rx, &got, &left_us), 0);
+        waited = now_s() - t0;
+        assert_int_equal(left_us, 0);
+        assert_true(waited >= 0.1 - tick_s && waited < 0.19);
+        assert_int_equal(p->rx.stats.rx_malformed, 1);
+    }
+
+    const vi_can_frame late = frame(0x501, 2);
+    const pid_t child = fork();
+    assert_true(child >= 0);
+    if (child == 0) {
+        usleep(50000);
+        _exit(vi_can_send(&p->tx, &late) == VI_OK ? 0 : 1);
+    }
+    t0 = now_s();  /* after the fork, which takes milliseconds in UML: the wait itself */
+    left_us = 2000000;
+    assert_int_equal(vi_can_recv_within(&p->rx, &got, &left_us), 1);
+    const double waited_us = 1e6 * (now_s() - t0);
+    int status = -1;
+    assert_int_equal(waitpid(child, &status, 0), child);
+    assert_int_equal(status, 0);
+    assert_int_equal(got.id, late.id);
+    assert_true(waited_us >= 40000 && waited_us < 1000000);
+    const double spent_us = (double)(2000000 - left_us);
+    assert_true(spent_us <= waited_us + 1000 && spent_us >= waited_us - 5000);
+    assert_int_equal(p->rx.rx_timeout_us, 2000000);
+
+    left_us = 20000;
+    t0 = now_s();
+    assert_int_equal(vi_can_recv_within(&p->rx, &got, &left_us), 0);
+    assert_int_equal(left_us, 0);
+    assert_true(now_s() - t0 >= 0.0199);
+    assert_int_equal(p->rx.rx_timeout_us, 2000000);
+
+    const vi_can_frame queued = frame(0x502, 3);  /* a frame already there is read at once */
+    assert_int_equal(vi_can_send(&p->tx, &queued), VI_OK);
+    usleep(5000);
+    left_us = 2000000;
+    assert_int_equal(vi_can_recv_within(&p->rx, &got, &left_us), 1);
+    assert_int_equal(got.id, queued.id);
+    assert_true(left_us > 1000000 && left_us <= 2000000);
+}
+
+static void on_alarm(int sig) { (void)sig; }
+
+/* what `wait` returns when SIGALRM (a handler with SA_RESTART, as std::signal installs) comes 100 ms into it,
+ * and how long it took [s] */
+static double interrupted_after(vi_can_link *rx, int64_t wait_us, int *got_rc)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_alarm;
+    sa.sa_flags = SA_RESTART;
+    assert_int_equal(sigaction(SIGALRM, &sa, NULL), 0);
+    const struct itimerval in_100ms = {.it_interval = {0, 0}, .it_value = {0, 100000}};
+    vi_can_frame got;
+    const double t0 = now_s();
+    assert_int_equal(setitimer(ITIMER_REAL, &in_100ms, NULL), 0);
+    int64_t left_us = wait_us;
+    *got_rc = vi_can_recv_within(rx, &got, &left_us);
+    const double took = now_s() - t0;
+    signal(SIGALRM, SIG_DFL);
+    return took;
+}
+
+/* A signal ends a wait that sleeps in the read, as it ends one in select (a program's SIGTERM ends its loop):
+ * a 2 s wait (SO_RCVTIMEO set: the read is never restarted) and one without limit (in select) */
+static void test_a_signal_ends_a_wait_in_the_read(void **state)
+{
+    pair *p = *state;
+    p->rx.wait_in_read = 1;
+    int rc = -1;
+    double took = interrupted_after(&p->rx, 2000000, &rc);
+    assert_int_equal(rc, 0);
+    assert_true(took >= 0.09 && took < 1.0);
+    assert_int_equal(p->rx.rx_timeout_us, 2000000);
+    took = interrupted_after(&p->rx, -1, &rc);
+    assert_int_equal(rc, 0);
+    assert_true(took >= 0.09 && took < 1.0);
 }
 
 int main(void)
@@ -200,6 +316,8 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_a_spinning_receiver_takes_the_same_frames, open_pair, close_pair),
         cmocka_unit_test_setup_teardown(test_a_wait_budget_is_kept_across_calls, open_pair, close_pair),
         cmocka_unit_test_setup_teardown(test_a_wait_budget_is_kept_for_a_high_descriptor, open_pair, close_pair),
+        cmocka_unit_test_setup_teardown(test_a_wait_in_the_read_keeps_the_budget, open_pair, close_pair),
+        cmocka_unit_test_setup_teardown(test_a_signal_ends_a_wait_in_the_read, open_pair, close_pair),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -79,10 +79,12 @@ static void test_frames_reach_the_others_in_order_not_the_sender(void **state)
     assert_int_equal(a.stats.rx_own_echo, 2);
     assert_int_equal(b.stats.rx_frames, 2);
     assert_true(a.shm_id != b.shm_id && b.shm_id != c.shm_id);
+    assert_int_equal(vi_can_backend_of(&a), VI_CAN_SHM);
     vi_can_close(&a);
     vi_can_close(&b);
     vi_can_close(&c);
     vi_can_close(&c);  /* twice: safe */
+    assert_int_equal(vi_can_backend_of(&a), VI_CAN_CLOSED);
 }
 
 static void test_a_lapped_reader_counts_what_it_lost_and_goes_on_in_order(void **state)

@@ -27,3 +27,27 @@ def test_each_slot_gets_a_bus_of_its_own_and_an_shm_bus_is_removed_after_the_run
     with pytest.raises(logged_run.RunFailed):
         logged_run.run_logged(uri, "scene.toml", "ctrl.toml", logs)
     assert not segment.exists()
+
+
+def test_a_pool_gives_each_concurrent_call_a_bus_of_its_own():
+    """map_on_buses: 3 workers, 12 calls that overlap (each holds its bus 20 ms); no two calls at a time on
+    the same bus, only the pool's own buses used (slots 100..102), the results in the items' order."""
+    import threading
+    import time
+
+    in_use, seen, lock, overlap = set(), set(), threading.Lock(), []
+
+    def call(item, can_uri):
+        with lock:
+            assert can_uri not in in_use, f"{can_uri} used by two calls at once"
+            in_use.add(can_uri)
+            seen.add(can_uri)
+            overlap.append(len(in_use))
+        time.sleep(0.02)
+        with lock:
+            in_use.remove(can_uri)
+        return item * 10
+
+    assert logged_run.map_on_buses(call, range(12), 3, "udpmc", first_slot=100) == [i * 10 for i in range(12)]
+    assert seen == {logged_run.bus_uri("udpmc", 100 + w) for w in range(3)}
+    assert max(overlap) == 3  # the calls did overlap: the test saw three at once

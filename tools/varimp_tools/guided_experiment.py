@@ -20,19 +20,18 @@ import argparse
 import json
 import os
 import pathlib
-import queue
 import subprocess
 import sys
 import time
 import tomllib
-from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 import tomli_w
 
 from varimp_tools import add_version, claims, guided_metrics, locations, run_validity, strict_json, view
 from varimp_tools.progress import Progress
-from varimp_tools.logged_run import BUSES, RunFailed, bus_uri, run_logged
+from varimp_tools.logged_run import BUSES, RunFailed, map_on_buses, run_logged
 from varimp_tools.run_log import LogError, read_run
 
 EXPERIMENTS = {
@@ -132,25 +131,18 @@ def check(job):
 
 
 def execute(jobs, workers, rrd, label, bus="shm"):
-    """Every job on one pool of `workers` runs at a time, each on its own bus (logged_run.bus_uri), checked as
+    """Every job on one pool of `workers` runs at a time, each on its own bus (logged_run.map_on_buses), checked as
     it ends (the longest first, so that no long run starts last and runs alone)."""
     bar = Progress(len(jobs), "run", label)
-    slots = queue.Queue()  # one bus per worker: two runs never share one
-    for w in range(workers):
-        slots.put(bus_uri(bus, w))
 
-    def work(job):
-        can_uri = slots.get()
-        try:
-            run_one(job, can_uri, rrd)
-        finally:
-            slots.put(can_uri)
+    def work(job, can_uri):
+        run_one(job, can_uri, rrd)
         check(job)
         bar.step()
 
     longest_first = sorted(jobs, key=lambda j: -tomllib.loads(pathlib.Path(j["scene"]).read_text())["scene"]["duration_s"])
-    with ThreadPoolExecutor(max_workers=workers) as pool, bar:
-        list(pool.map(work, longest_first))
+    with bar:
+        map_on_buses(work, longest_first, workers, bus)
 
 
 def finish(out, meta, jobs, wall_s):

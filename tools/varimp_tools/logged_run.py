@@ -4,9 +4,11 @@ every step is kept whatever the CPU load. Shared by the experiment runners."""
 import json
 import os
 import pathlib
+import queue
 import subprocess
 import tempfile
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 from varimp_tools import locations
 
@@ -29,6 +31,24 @@ def bus_uri(kind, slot, ttl=1):
     if kind == "udpmc":
         return f"udpmc:239.74.163.2:{43113 + slot % 20000}" + (f":{ttl}" if ttl != 1 else "")
     raise ValueError(f"bus must be one of {', '.join(BUSES)}, not {kind!r}")
+
+
+def map_on_buses(fn, items, workers, kind, first_slot=0):
+    """fn(item, can_uri) for every item, `workers` at a time, each call on a bus of its own (bus_uri(kind,
+    first_slot + w) for w < workers): two calls at a time never share one. The results in the items' order."""
+    free = queue.Queue()
+    for w in range(workers):
+        free.put(bus_uri(kind, first_slot + w))
+
+    def on_a_bus(item):
+        can_uri = free.get()
+        try:
+            return fn(item, can_uri)
+        finally:
+            free.put(can_uri)
+
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        return list(pool.map(on_a_bus, items))
 
 
 def remove_bus(can_uri):

@@ -70,6 +70,8 @@ class Sender:
         data = protocol.encode(self.db, "FtWrench", {"Source": 1, "Fx": f[0], "Fy": f[1], "Fz": f[2]}, self.counter % 256)
         self.bus.send(self.can.Message(arbitration_id=self.frame_id, data=data, is_fd=True, bitrate_switch=True,
                                        is_extended_id=False))
+        if self.counter == 0:  # what a script that starts this tool first can wait for
+            print("push: sending", flush=True)
         self.counter += 1
 
 

@@ -13,17 +13,15 @@ import itertools
 import json
 import math
 import pathlib
-import queue
 import subprocess
 import sys
 import time
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
 from varimp_tools import add_version, claims, demonstrations, locations, strict_json
 from varimp_tools.door_experiment import door_claims
-from varimp_tools.logged_run import BUSES, bus_uri
+from varimp_tools.logged_run import BUSES, map_on_buses
 from varimp_tools.progress import Progress
 
 GRID = {"height_m": (1.60, 1.75, 1.90), "front_m": (0.30, 0.45), "lateral_m": (0.0, 0.15, 0.30), "swivel_deg": (15.0, 45.0)}
@@ -169,22 +167,17 @@ def main(argv=None):
     stances = [dict(zip(GRID, v)) for v in itertools.product(*GRID.values())]
     if not any(all(math.isclose(s[k], default[k]) for k in GRID) for s in stances):
         stances.append(default)
-    buses = queue.Queue()  # one bus per worker: two stances never share one
-    for w in range(a.workers):
-        buses.put(bus_uri(a.bus, w + 100))
     t0 = time.monotonic()
     bar = Progress(len(stances), "stance", "stance study")
 
-    def work(s):
-        can_uri = buses.get()
+    def work(s, can_uri):
         try:
             return run_stance(s, out, can_uri, a.scene)
         finally:
-            buses.put(can_uri)
             bar.step()
 
-    with ThreadPoolExecutor(max_workers=a.workers) as pool, bar:
-        rows = list(pool.map(work, stances))
+    with bar:
+        rows = map_on_buses(work, stances, a.workers, a.bus, first_slot=100)
     print(f"stance_study: {len(stances)} stances in {time.monotonic() - t0:.0f} s", file=sys.stderr, flush=True)
     strict_json.write(out / "stance.json", rows)
     strict_json.write(out / "study.json", {"wall_s": time.monotonic() - t0, "workers": a.workers})
