@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <string>
 
 #include <lcm/lcm.h>
@@ -49,6 +50,7 @@ using varimp::CtrlMode;
 volatile sig_atomic_t running = 1;
 void on_signal(int) { running = 0; }
 constexpr int kDof = 7;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();  // not measured
 
 void usage(FILE *out)
 {
@@ -61,10 +63,12 @@ void usage(FILE *out)
                  "  --config FILE       controller configuration (TOML; default: mode = hold, defaults below)\n"
                  "  --check             with --config: validate it, print it resolved, exit\n"
                  "  --config-help       every key with its default, range and unit\n"
-                 "  --lockstep          the plant waits for every command (no deadline counting)\n"
+                 "  --lockstep          the plant waits for every command (no deadline counting; the clock is the\n"
+                 "                      plant's steps, 1 ms each: telemetry utime_us too; 1 step in 10 is timed)\n"
                  "  --steps N           stop after answering N distinct joint states\n"
                  "  --duration-s S      stop after S seconds of wall time\n"
-                 "  --idle-exit-s S     stop when no joint state came for S seconds after the first\n"
+                 "  --idle-exit-s S     stop when no joint state came for S seconds after the first (lock-step: no\n"
+                 "                      frame at all)\n"
                  "  --no-lcm            no telemetry (default: varimp_telemetry_t on VARIMP_TELEMETRY every step, to\n"
                  "                      LCM_DEFAULT_URL, LCM's default udpm://239.255.76.67:7667?ttl=0 when unset)\n"
                  "  --rt PRIO           real-time: lock memory (mlockall) and run SCHED_FIFO at PRIO (1..99; needs root\n"
@@ -171,10 +175,13 @@ struct PeriodStats {
         late += T > 1.5e-3;
         n++;
     }
-    double mean() const { return n ? sum / static_cast<double>(n) : 0.0; }
+    // NaN (null in the summary) before two states: lock-step counts no periods (its clock is the plant's)
+    double mean() const { return n ? sum / static_cast<double>(n) : kNaN; }
+    double max_s() const { return n ? max : kNaN; }
     double std_dev() const
     {
-        const double var = n ? sq / static_cast<double>(n) - mean() * mean() : 0.0;
+        if (!n) return kNaN;
+        const double var = sq / static_cast<double>(n) - mean() * mean();
         return std::sqrt(var > 0 ? var : 0.0);
     }
 };
@@ -220,10 +227,19 @@ struct Loop {
         vi_frame_rx_init(&rx, 16, 8);
     }
 
-    // The dead-man's clock for the human's force: the wall clock in real time; in lock-step the plant's time,
-    // the latest state's step (a wrench that came after state k is from step k), since the plant stands still
-    // while a held-up controller catches up, and a run must not depend on how long that took [s]
-    double wrench_clock_s(double wall_s, double step) const { return o.bus.lockstep ? std::fmax(step, 0.0) * 1e-3 : wall_s; }
+    // The loop's clock (the supervisor's, the dead-man's for the human's force, telemetry's utime_us): the wall
+    // clock in real time; in lock-step the plant's time, the latest state's step (a wrench that came after
+    // state k is from step k), since the plant stands still while a held-up controller catches up, and a run
+    // must not depend on how long that took [s]
+    double clock_s(double wall_s, double step) const { return o.bus.lockstep ? std::fmax(step, 0.0) * 1e-3 : wall_s; }
+
+    // How long one wait for a frame lasts: real time 5 ms (the heartbeat and staleness are due between
+    // frames); lock-step --idle-exit-s (2 s without it), so that a wait that ends empty is the idle exit [us]
+    int64_t wait_us() const
+    {
+        if (!o.bus.lockstep) return 5;
+        return static_cast<int64_t>(1e6 * (o.idle_exit_s > 0 ? o.idle_exit_s : 2.0));
+    }
 
     uint64_t rejected() const { return rx.stats.unknown_id + rx.stats.bad_length + rx.stats.bad_crc + rx.stats.bad_counter; }
 
@@ -233,7 +249,7 @@ struct Loop {
         t0 = lap_t = vi_monotonic_s();
         while (running && (o.max_steps < 0 || answered < o.max_steps) && (o.bus.duration_s < 0 || vi_monotonic_s() - t0 < o.bus.duration_s)) {
             vi_can_frame frame;
-            const int got = vi_can_recv(&link, &frame, o.bus.lockstep ? 2000 : 5);
+            const int got = vi_can_recv(&link, &frame, wait_us());
             lap(got > 0 ? kWait : kIdle);
             if (got < 0) { std::fprintf(stderr, "varimp_ctrl: receiving: %s (%s)\n", vi_strerror(got), std::strerror(errno)); return 1; }
             const int rc = got == 0 ? idle() : on_frame(frame);
@@ -246,6 +262,9 @@ struct Loop {
     // No frame: staleness, the heartbeat, the idle exit. -1 to go on, else the exit code.
     int idle()
     {
+        // lock-step: no stale state or heartbeat while the plant's time stands still; a whole wait without a frame
+        // after a state is the idle exit (read from no clock: one costs a system call in User-Mode Linux)
+        if (o.bus.lockstep) return o.idle_exit_s > 0 && sup.last_state_s >= 0.0 ? 0 : -1;
         const double t = vi_monotonic_s();
         vi_supervisor_tick(&sup, &sp, t);
         if (!o.bus.lockstep && ctl.ready && t - last_status_s >= 10e-3 && send_status() != VI_OK) {
@@ -257,9 +276,10 @@ struct Loop {
 
     int on_frame(const vi_can_frame &frame)
     {
-        // the arrival time of a state; of other frames only in real time (lock-step clocks the wrench by the plant's
-        // steps, and a clock read is a system call in User-Mode Linux)
-        const double t_in = !o.bus.lockstep || frame.id == VI_JOINT_STATE_ID ? vi_monotonic_s() : 0.0;
+        // the wall clock when a frame came: in real time every frame's; in lock-step (whose clock is the plant's
+        // steps) only the state of each 10th step, which times its step (a clock read costs ~35 us in UML)
+        const bool timed = !o.bus.lockstep || (frame.id == VI_JOINT_STATE_ID && answered % 10 == 0);
+        const double t_in = timed ? vi_monotonic_s() : kNaN;
         const vi_dbc_message *m;
         double v[VI_DBC_MAX_SIGNALS];
         const int verdict = vi_frame_accept(&rx, &frame, &m, v);
@@ -271,12 +291,12 @@ struct Loop {
             vi_ft_wrench_msg ft;
             vi_ft_wrench_read(v, &ft);
             O_f_h_N[0] = ft.Fx; O_f_h_N[1] = ft.Fy; O_f_h_N[2] = ft.Fz;
-            vi_supervisor_on_wrench(&sup, &sp, wrench_clock_s(t_in, last_step));
+            vi_supervisor_on_wrench(&sup, &sp, clock_s(t_in, last_step));
             return -1;
         }
         if (frame.id != VI_JOINT_STATE_ID) return -1;
         vi_joint_state_msg js{};
-        vi_sup_state_event e{t_in, verdict == VI_OK, -1, VI_LIMIT_NONE, 0};
+        vi_sup_state_event e{clock_s(t_in, last_step), verdict == VI_OK, -1, VI_LIMIT_NONE, 0};
         if (verdict == VI_OK) {
             vi_joint_state_read(v, &js);
             int joint = -1, is_velocity = 0;
@@ -285,7 +305,8 @@ struct Loop {
                 e.limit = vi_supervisor_limit(js.Q, js.Qd, joint, is_velocity);
             }
             e.plant_braked = (static_cast<unsigned>(js.PlantMode) & VI_JOINT_STATE_PLANT_MODE_BRAKED) != 0;
-            if (sup.last_state_s > 0) periods.add(t_in - sup.last_state_s);
+            e.t_s = clock_s(t_in, js.Step);
+            if (!o.bus.lockstep && sup.last_state_s > 0) periods.add(t_in - sup.last_state_s);
         }
         const vi_sup_action action = vi_supervisor_on_state(&sup, &sp, &e);
         return action == VI_SUP_SKIP ? -1 : answer(js, t_in, action);
@@ -309,7 +330,7 @@ struct Loop {
             std::memcpy(last_dq, js.Qd, sizeof last_dq);
             if (!ctl.ready && !ctl.init(js.Q, error)) { std::fprintf(stderr, "varimp_ctrl: %s\n", error.c_str()); return 1; }
         }
-        if (!vi_supervisor_wrench_fresh(&sup, &sp, wrench_clock_s(t_in, js.Step))) O_f_h_N[0] = O_f_h_N[1] = O_f_h_N[2] = 0.0;  // dead-man
+        if (!vi_supervisor_wrench_fresh(&sup, &sp, clock_s(t_in, js.Step))) O_f_h_N[0] = O_f_h_N[1] = O_f_h_N[2] = 0.0;  // dead-man
         lap(kAccept);
         std::memset(&tm, 0, sizeof tm);
         vi_torque_command_msg tc{};
@@ -330,13 +351,13 @@ struct Loop {
         const bool status_due = action == VI_SUP_SAFE || (o.bus.lockstep ? answered % 10 == 0 : vi_monotonic_s() - last_status_s >= 10e-3);
         if (rc == VI_OK && status_due) rc = pack_status(out[1]);
         if (rc == VI_OK) rc = vi_can_send_many(&link, out, status_due ? 2 : 1);
-        const double step_us = 1e6 * (vi_monotonic_s() - t_in);  // state in to command out
+        const double step_us = std::isnan(t_in) ? kNaN : 1e6 * (vi_monotonic_s() - t_in);  // state in to command out (NaN: not timed)
         worst_us = step_us > worst_us ? step_us : worst_us;
         window_us = step_us > window_us ? step_us : window_us;
         vi_supervisor_step_done(&sup, &sp, step_us);
         if (rc != VI_OK) { std::fprintf(stderr, "varimp_ctrl: sending: %s\n", vi_strerror(rc)); return 1; }
         lap(kSend);
-        if (lcm && publish(t_in, step_us, js.Step) != 0) { std::fprintf(stderr, "varimp_ctrl: publishing telemetry on LCM failed\n"); return 1; }
+        if (lcm && publish(clock_s(t_in, js.Step), step_us, js.Step) != 0) { std::fprintf(stderr, "varimp_ctrl: publishing telemetry on LCM failed\n"); return 1; }
         lap(kTelemetry);
         if (js.Step != last_step && ++answered == 1)  // the start (waiting for the plant, init) is no step's cost
             for (double &p : phase_s) p = 0.0;
@@ -370,9 +391,9 @@ struct Loop {
         return vi_ctrl_status_pack(&cs, cs_counter++, &sf);
     }
 
-    int publish(double t_in, double step_us, double plant_step)
+    int publish(double t_s, double step_us, double plant_step)
     {
-        tm.utime_us = static_cast<int64_t>(1e6 * t_in);
+        tm.utime_us = std::llround(1e6 * t_s);
         tm.seq = seq++;
         tm.plant_step = static_cast<int64_t>(plant_step);
         tm.step_time_us = static_cast<float>(step_us);
@@ -393,7 +414,7 @@ struct Loop {
                     varimp::ctrl_mode_name(ctl.cfg.mode), answered, static_cast<unsigned long long>(rejected()),
                     static_cast<unsigned long long>(sup.overruns), vi_json_number(w, worst_us, 1),
                     vi_json_number(pm, 1e6 * periods.mean(), 2), vi_json_number(ps, 1e6 * periods.std_dev(), 2),
-                    vi_json_number(px, 1e6 * periods.max, 1), periods.late, vi_json_number(wall, vi_monotonic_s() - t0, 3),
+                    vi_json_number(px, 1e6 * periods.max_s(), 1), periods.late, vi_json_number(wall, vi_monotonic_s() - t0, 3),
                     static_cast<int>(ctl.door.task_s.phase), vi_json_number(tank, ctl.door.door_s.tank.T_J, 4), sup.faults,
                     static_cast<unsigned long long>(sup.implausible), sup.bad_joint, static_cast<int>(sup.bad_limit));
         static const char *const names[kPhases] = {"wait", "accept", "law", "send", "telemetry", "idle"};

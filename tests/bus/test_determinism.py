@@ -1,6 +1,7 @@
 """Lock-step runs are deterministic: the same seed gives the same logs whatever the worker count and however
 long the controller is held up and whichever bus carries the frames, byte for byte in every ground-truth message and in every telemetry field
-but the two that read the wall clock (utime_us: when the state came; step_time_us: how long the step took)."""
+but the one that reads the wall clock (step_time_us: how long the step took). In lock-step the controller's
+clock is the plant's: telemetry utime_us is the state's step x 1 ms, and 1 step in 10 is timed."""
 import os
 import subprocess
 import sys
@@ -14,7 +15,7 @@ from varimp_tools.logged_run import SHM_DIR, run_logged
 
 from conftest import BIN, ROOT
 
-WALL_CLOCK = {"telemetry": {"utime_us", "step_time_us"}, "ground_truth": set()}
+WALL_CLOCK = {"telemetry": {"step_time_us"}, "ground_truth": set()}
 
 
 def records(path, key):
@@ -24,7 +25,17 @@ def records(path, key):
     return np.frombuffer(b"".join(raw[off:off + n] for off, n in mine), dtype=run_log.wire_dtype(run_log.types()[key]))
 
 
+def assert_lockstep_clock(tm, what):
+    """Lock-step telemetry: utime_us is the plant's time, and only the steps answered 0, 10, 20, ... are timed."""
+    assert np.array_equal(tm["utime_us"], 1000 * tm["plant_step"]), what
+    timed = np.flatnonzero(np.isfinite(tm["step_time_us"]))
+    assert np.array_equal(timed, np.arange(0, len(tm), 10)), (what, timed[:5])
+    assert np.all(tm["step_time_us"][timed] > 0), what
+
+
 def assert_same_logs(a, b, what):
+    assert_lockstep_clock(records(a["telemetry"], "telemetry"), what)
+    assert_lockstep_clock(records(b["telemetry"], "telemetry"), what)
     for key in ("ground_truth", "telemetry"):
         ra, rb = records(a[key], key), records(b[key], key)
         assert len(ra) == len(rb) > 1000, (what, key, len(ra), len(rb))
