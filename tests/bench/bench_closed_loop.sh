@@ -21,9 +21,10 @@
 # with one recvmmsg. Over vcan0 in UML every system call (a clock read too) costs ~35 us: lock-step waits read
 # no clock (vi_can_recv_within keeps the budget), 8 system calls a round trip instead of ~19 (door Case 3
 # 850-1,220 -> 1,710-1,920 steps/s), and they sleep in the read itself (wait_in_read: one blocking recvmmsg,
-# not select and then the read), 6 (2026-12-21, 9 interleaved A/B pairs: median 1,388 -> 1,775 steps/s):
-# the plant's send and read, the controller's read, send and the two clock reads that time its step; what is
-# left is those and two of UML's context switches.
+# not select and then the read), 6 (2026-12-21, 9 interleaved A/B pairs: median 1,388 -> 1,775 steps/s);
+# and the lock-step controller's clock is the plant's, timing 1 step in 10, 4 (2026-12-22, 5 alternating
+# pairs: 4,455 -> 5,337 steps/s): the plant's send and read, the controller's read and send; what is left is
+# those and two of UML's context switches.
 set -euo pipefail
 top=$(cd "$(dirname "$0")/../.." && pwd)
 out=$1
