@@ -267,7 +267,7 @@ struct Loop {
         if (o.bus.lockstep) return o.idle_exit_s > 0 && sup.last_state_s >= 0.0 ? 0 : -1;
         const double t = vi_monotonic_s();
         vi_supervisor_tick(&sup, &sp, t);
-        if (!o.bus.lockstep && ctl.ready && t - last_status_s >= 10e-3 && send_status() != VI_OK) {
+        if (ctl.ready && t - last_status_s >= 10e-3 && send_status() != VI_OK) {
             std::fprintf(stderr, "varimp_ctrl: sending the heartbeat failed\n");
             return 1;
         }
