@@ -34,11 +34,12 @@ def assert_lockstep_clock(tm, what):
 
 
 def assert_same_logs(a, b, what):
-    assert_lockstep_clock(records(a["telemetry"], "telemetry"), what)
-    assert_lockstep_clock(records(b["telemetry"], "telemetry"), what)
     for key in ("ground_truth", "telemetry"):
         ra, rb = records(a[key], key), records(b[key], key)
         assert len(ra) == len(rb) > 1000, (what, key, len(ra), len(rb))
+        if key == "telemetry":
+            assert_lockstep_clock(ra, what)
+            assert_lockstep_clock(rb, what)
         for name in ra.dtype.names:
             if name in WALL_CLOCK[key]:
                 continue
