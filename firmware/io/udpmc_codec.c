@@ -138,15 +138,22 @@ static bool read_value(reader *r, value *v)
 }
 
 enum key { K_TIMESTAMP, K_ID, K_EXT, K_RTR, K_ERR, K_CHANNEL, K_DLC, K_DATA, K_FD, K_BRS, K_ESI, K_COUNT };
-static const char *const key_names[K_COUNT] = {
-    "timestamp", "arbitration_id", "is_extended_id", "is_remote_frame", "is_error_frame", "channel",
-    "dlc", "data", "is_fd", "bitrate_switch", "error_state_indicator"};
+/* python-can's field names with their lengths, so that a key is matched without a strlen per name. */
+#define KEY(name) {name, sizeof name - 1}
+static const struct {
+    const char *name;
+    size_t len;
+} key_names[K_COUNT] = {
+    KEY("timestamp"), KEY("arbitration_id"), KEY("is_extended_id"), KEY("is_remote_frame"), KEY("is_error_frame"),
+    KEY("channel"),   KEY("dlc"),            KEY("data"),           KEY("is_fd"),           KEY("bitrate_switch"),
+    KEY("error_state_indicator")};
+#undef KEY
 
 static int key_of(const value *k)
 {
     if (k->kind != V_STR) return -1;
     for (int i = 0; i < K_COUNT; ++i)
-        if (strlen(key_names[i]) == k->len && memcmp(key_names[i], k->bytes, k->len) == 0) return i;
+        if (key_names[i].len == k->len && memcmp(key_names[i].name, k->bytes, k->len) == 0) return i;
     return -1;
 }
 

@@ -2,15 +2,19 @@
 
 #include "common/vi_error.h"
 
+/* Byte at a time without a table: x is the byte's 8 bits of the CRC register after the XOR, and
+ * x ^= x >> 4 folds in the feedback that polynomial 0x1021's bit 12 sends back into the same byte; the
+ * three shifts are the polynomial's terms x^12, x^5 and 1. Equal to the bitwise definition (tested)
+ * at ~1/8 of its work, which every frame pays twice (seal and check). */
 uint16_t vi_crc16_ccitt(uint16_t crc, const uint8_t *data, size_t n)
 {
-    uint32_t r = crc;
+    uint16_t r = crc;
     for (size_t i = 0; i < n; ++i) {
-        r ^= (uint32_t)data[i] << 8;
-        for (int b = 0; b < 8; ++b) r = (r & 0x8000u) ? ((r << 1) ^ 0x1021u) : (r << 1);
-        r &= 0xFFFFu;
+        uint16_t x = (uint16_t)(((r >> 8) ^ data[i]) & 0xFFu);
+        x ^= (uint16_t)(x >> 4);
+        r = (uint16_t)((r << 8) ^ (x << 12) ^ (x << 5) ^ x);
     }
-    return (uint16_t)r;
+    return r;
 }
 
 uint16_t vi_frame_crc(const vi_can_frame *f)

@@ -22,6 +22,39 @@ static void test_crc16_check_value(void **state)
     assert_int_equal(vi_crc16_ccitt(vi_crc16_ccitt(0xFFFF, msg, 4), msg + 4, 5), 0x29B1);
 }
 
+/* The definition: shift the message through the register a bit at a time, XOR 0x1021 on a carry. */
+static uint16_t crc16_bitwise(uint16_t crc, const uint8_t *data, size_t n)
+{
+    uint32_t r = crc;
+    for (size_t i = 0; i < n; ++i) {
+        r ^= (uint32_t)data[i] << 8;
+        for (int b = 0; b < 8; ++b) r = (r & 0x8000u) ? ((r << 1) ^ 0x1021u) : (r << 1);
+        r &= 0xFFFFu;
+    }
+    return (uint16_t)r;
+}
+
+static void test_crc16_equals_the_bitwise_definition(void **state)
+{
+    (void)state;
+    /* Every (register, byte) pair: the CRC is this one-byte step repeated, so equal steps give equal
+     * CRCs for every message. */
+    long differ = 0;
+    for (uint32_t crc = 0; crc <= 0xFFFFu; ++crc)
+        for (uint32_t b = 0; b <= 0xFFu; ++b) {
+            const uint8_t byte = (uint8_t)b;
+            differ += vi_crc16_ccitt((uint16_t)crc, &byte, 1) != crc16_bitwise((uint16_t)crc, &byte, 1);
+        }
+    assert_int_equal(differ, 0);
+    /* and whole frames of every CAN FD length, from a fixed pseudo-random stream */
+    uint8_t msg[64];
+    uint32_t lcg = 12345u;
+    for (size_t n = 0; n <= sizeof msg; ++n) {
+        for (size_t i = 0; i < n; ++i) msg[i] = (uint8_t)((lcg = lcg * 1103515245u + 12345u) >> 16);
+        assert_int_equal(vi_crc16_ccitt(0xFFFF, msg, n), crc16_bitwise(0xFFFF, msg, n));
+    }
+}
+
 static void test_frame_crc_by_hand(void **state)
 {
     (void)state;
@@ -132,7 +165,8 @@ static void test_pack_then_accept(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_crc16_check_value),   cmocka_unit_test(test_frame_crc_by_hand),
+        cmocka_unit_test(test_crc16_check_value),       cmocka_unit_test(test_crc16_equals_the_bitwise_definition),
+        cmocka_unit_test(test_frame_crc_by_hand),
         cmocka_unit_test(test_seal_detects_corruption), cmocka_unit_test(test_counter_guard),
         cmocka_unit_test(test_pack_then_accept),
     };
