@@ -1,6 +1,7 @@
 """The log reader (varimp_tools.run_log) against lcm-gen's own decode: logs written here with LCM's
 EventLog from messages of random values, read back field by field (values, dtypes, shapes), the
-telemetry aligned to its ground-truth row; a foreign channel skipped, a cut-off last event ignored as LCM's
+telemetry aligned to its ground-truth row, each field converted (and each selection of rows made) only when
+read; a foreign channel skipped, a cut-off last event ignored as LCM's
 reader does, a wrong sync word, a wrong fingerprint and a wrong size refused with file and place named."""
 import struct
 
@@ -68,6 +69,23 @@ def test_arrays_equal_lcm_decode_and_steps_align(run):
     same_as_lcm_decode(gt, gts, ground_truth_t)
     want = [m.plant_step if m.plant_step < 50 else -1 for m in tms]
     assert at.tolist() == want
+
+
+def test_fields_are_converted_when_read_and_rows_selected_when_read(run):
+    logs, tms, gts = run
+    tm, gt, at = run_log.read_run(logs)
+    assert list(tm) == list(telemetry_t.__slots__) and len(gt) == len(ground_truth_t.__slots__)
+    assert set(tm._made) == {"plant_step"} and set(gt._made) == {"step"}  # what read_run aligns by, nothing else
+    assert "q_rad" in tm and "nope" not in tm
+    with pytest.raises(KeyError):
+        tm["nope"]
+    assert tm["q_rad"] is tm["q_rad"]  # converted once
+    ok = at >= 0
+    t, g = run_log.select_rows(tm, ok), run_log.select_rows(gt, at[ok])
+    assert not t._made and not g._made
+    answered = [m for m in tms if m.plant_step < 50]
+    same_as_lcm_decode(t, answered, telemetry_t)
+    same_as_lcm_decode(g, [gts[m.plant_step] for m in answered], ground_truth_t)
 
 
 def test_read_logs_takes_files_in_any_order(run):

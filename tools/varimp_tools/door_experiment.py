@@ -28,7 +28,7 @@ import tomli_w
 from varimp_tools import add_version, claims, demonstrations, locations, protocol, run_validity, strict_json, view
 from varimp_tools.logged_run import RunFailed, run_logged
 from varimp_tools.progress import Progress
-from varimp_tools.run_log import LogError, read_run
+from varimp_tools.run_log import LogError, read_run, select_rows
 
 TANK_DEPLETED = protocol.values(run_validity.DB, "CtrlStatus", "Status")["TANK_DEPLETED"]
 
@@ -228,8 +228,7 @@ def analyse(plan, name):
         fail(str(e))
     hinge = np.array(plan["nominal_hinge_m"]) + np.array(plan["hinge_offset_m"])   # the real hinge
     ok = at >= 0
-    g = {k: v[at[ok]] for k, v in gt.items()}
-    t = {k: v[ok] for k, v in tm.items()}
+    g, t = select_rows(gt, at[ok]), select_rows(tm, ok)  # the answered steps of ground truth and telemetry
     p = t["O_p_EE_m"]
     u_r = p[:, :2] - hinge
     u_r /= np.linalg.norm(u_r, axis=1, keepdims=True)

@@ -32,7 +32,7 @@ import tomli_w
 from varimp_tools import add_version, claims, guided_metrics, locations, run_validity, strict_json, view
 from varimp_tools.progress import Progress
 from varimp_tools.logged_run import BUSES, RunFailed, map_on_buses, run_logged
-from varimp_tools.run_log import LogError, read_run
+from varimp_tools.run_log import LogError, read_run, select_rows
 
 EXPERIMENTS = {
     # name: (scene, laws, repetitive, levels)
@@ -190,8 +190,7 @@ def load(job):
     """The run's per-step arrays on the ground-truth steps the controller answered (varimp_tools.run_log)."""
     tm, gt, at = read_run(job["log"])  # LogError: the caller makes the run invalid
     ok = at >= 0
-    g = {k: v[at[ok]] for k, v in gt.items()}
-    t = {k: v[ok] for k, v in tm.items()}
+    g, t = select_rows(gt, at[ok]), select_rows(tm, ok)  # the answered steps of ground truth and telemetry
     return tm, gt, at, {"t": g["sim_time_s"], "passes": g["human_pass"], "moving": g["human_target_moving"] != 0,
                         "x": g["O_p_TCP_m"] - g["O_p_task_origin_m"], "x_h": g["O_p_human_target_m"] - g["O_p_task_origin_m"],
                         "f_h": g["O_W_human"][:, :3], "v": g["O_v_TCP"][:, :3],

@@ -10,6 +10,7 @@ milliseconds instead of seconds of per-message decode. The fingerprint of every 
 the type's; tests/py/test_run_log.py holds the result to lcm-gen's own decode field by field."""
 import pathlib
 import struct
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -22,6 +23,38 @@ _WIRE = {"double": ">f8", "float": ">f4", "int64_t": ">i8", "int32_t": ">i4", "i
 
 class LogError(RuntimeError):
     pass
+
+
+class Fields(Mapping):
+    """Field name -> array, each made when it is first read (make(name)) and kept: a report reads a dozen of the
+    ~40 fields of a message, and converting all of them from the log's big-endian records was half its time."""
+
+    def __init__(self, names, make):
+        self._names, self._make, self._made = tuple(names), make, {}
+
+    def __getitem__(self, name):
+        if name not in self._made:
+            if name not in self._names:
+                raise KeyError(name)
+            self._made[name] = self._make(name)
+        return self._made[name]
+
+    def __iter__(self):
+        return iter(self._names)
+
+    def __len__(self):
+        return len(self._names)
+
+    def __contains__(self, name):
+        return name in self._names
+
+    def __repr__(self):
+        return f"Fields({', '.join(self._names)})"
+
+
+def select_rows(fields, index):
+    """fields with every array cut to rows index (an index array or a boolean mask), each when first read."""
+    return Fields(fields, lambda name: fields[name][index])
 
 
 def wire_dtype(lcm_type):
@@ -97,7 +130,8 @@ def events(path):
 
 def messages(path, channel, lcm_type, indexed=None):
     """Field name -> array over every message on channel in the log (vectors as rows), or None if none;
-    integer fields as int64 and booleans as bool, as lcm-gen's decode followed by numpy.array gives them.
+    integer fields as int64 and booleans as bool, as lcm-gen's decode followed by numpy.array gives them
+    (a Fields: each converted when first read).
     indexed: index(path), when the caller reads several channels of one file."""
     names, ch, off, n, _, raw = indexed if indexed is not None else index(path)
     dtype = wire_dtype(lcm_type)
@@ -119,11 +153,12 @@ def messages(path, channel, lcm_type, indexed=None):
     if len(bad):
         raise LogError(f"{path}: {channel} message {bad[0]}: fingerprint 0x{int(rec['_fingerprint'][bad[0]]):016X} is not "
                        f"this build's {lcm_type.__name__} (0x{fingerprint:016X}): a log written before the type changed?")
-    out = {}
-    for name, typename in zip(lcm_type.__slots__, lcm_type.__typenames__):
+    boolean = {name for name, typename in zip(lcm_type.__slots__, lcm_type.__typenames__) if typename == "boolean"}
+
+    def convert(name):
         v = rec[name]
-        out[name] = v != 0 if typename == "boolean" else v.astype(np.float64 if v.dtype.kind == "f" else np.int64)
-    return out
+        return v != 0 if name in boolean else v.astype(np.float64 if v.dtype.kind == "f" else np.int64)
+    return Fields(lcm_type.__slots__, convert)
 
 
 def types():
