@@ -123,6 +123,9 @@ def test_corrupt_logs_are_named(run, tmp_path):
     write(bad, [("OTHER", b"1")])
     with pytest.raises(run_log.LogError, match="no VARIMP_GROUND_TRUTH messages"):
         run_log.read_run({**logs, "ground_truth": bad})
+    bad.write_bytes(b"")  # a logger that wrote nothing: nothing to map
+    with pytest.raises(run_log.LogError, match="bad.lcmlog: no VARIMP_GROUND_TRUTH messages"):
+        run_log.read_run({**logs, "ground_truth": bad})
     with pytest.raises(run_log.LogError, match="missing"):
         run_log.read_run({**logs, "ground_truth": tmp_path / "none.lcmlog"})
 
@@ -167,6 +170,6 @@ def test_the_fast_index_is_the_event_walk(tmp_path, layout):
         path.write_bytes(path.read_bytes()[:-100])
     raw = path.read_bytes()
     names, ch, off, n, t_us, raw_read = run_log.index(path)
-    assert raw_read == raw
+    assert raw_read[:] == raw  # the file mapped
     assert [(names[c], o, k, t) for c, o, k, t in zip(ch, off, n, t_us)] == reference_index(raw)
     assert len(ch) == len(events) - (layout == "cut off inside")

@@ -8,6 +8,7 @@ built from the lcm-gen type's own field list (__slots__, __typenames__, __dimens
 fixed-size fields big-endian in that order after an 8-byte fingerprint), so a run of 8000 steps is read in
 milliseconds instead of seconds of per-message decode. The fingerprint of every message is checked against
 the type's; tests/py/test_run_log.py holds the result to lcm-gen's own decode field by field."""
+import mmap
 import pathlib
 import struct
 from collections.abc import Mapping
@@ -67,13 +68,24 @@ def wire_dtype(lcm_type):
     return np.dtype(fields)
 
 
+def _mapped(path):
+    """The file's bytes, mapped from the page cache rather than copied out of it (read_bytes spent half a
+    report's time copying; the arrays are views of these bytes). A log is read after its logger closed it:
+    rewriting a log while it is read is no more supported here than with a copy."""
+    with open(path, "rb") as f:
+        try:
+            return mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ)
+        except ValueError:  # an empty file cannot be mapped
+            return b""
+
+
 def index(path):
-    """The whole events of the log file as arrays, and its bytes: (channels, channel [index into channels],
+    """The whole events of the log file as arrays, and its bytes (mapped): (channels, channel [index into channels],
     data offset, data length, timestamp [us]) per event. An event cut off at the end of the file (a logger
     stopped mid-write) ends the log, as LCM's own reader does; a wrong sync word anywhere else is an error
     naming the byte offset. A log that one program wrote holds one channel in events of one size: those are
     read at once (the loop would cost a Python step per event); any other part event by event."""
-    raw = pathlib.Path(path).read_bytes()
+    raw = _mapped(path)
     names, parts, at = [], [], 0
     fast = _uniform_prefix(raw)
     if fast is not None:
