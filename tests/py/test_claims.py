@@ -57,7 +57,18 @@ def test_paper2_claims_hold_fail_and_no_difference():
     assert "|d + u| averages 3.00 N under control off and 1.50 N with learning" in same[0]["why"]
     assert "yields to by 10.0 / 5.0 mm" in same[0]["why"]
     # 0.0795 vs 0.08 over 3 identical trials: 0.0005 below, against the 2 % of 0.08 = 0.0016
-    assert "learning 0.0005 m s below control off, the smallest measurable difference 0.0016 m s" in same[0]["why"]
+    assert ("learning 0.0005 m s below control off, the smallest measurable difference 0.0016 m s (the larger of 2 % of "
+            "the larger mean, 0.0016 m s, and twice the standard error of the difference over 3 and 3 samples, 0 m s)") in same[0]["why"]
+
+
+def test_the_margin_names_the_bound_that_applies():
+    # spread trials, 1.0 vs 1.1 with s.d. sqrt(0.02 / 3) over 4 trials each: twice the standard error of the
+    # difference, 2 sqrt(2 x 0.02 / 3 / 4) = 0.1155, is the larger bound (2 % of 1.1 = 0.022), and 0.1 is inside it
+    a, b = [0.9, 1.0, 1.0, 1.1], [1.0, 1.1, 1.1, 1.2]
+    assert claims.margin(a, b, " J", ("a", "b")) == (
+        "a 0.1 J below b, the smallest measurable difference 0.1155 J (the larger of 2 % of the larger mean, 0.022 J, "
+        "and twice the standard error of the difference over 4 and 4 samples, 0.1155 J)")
+    assert claims.compare(a, b) == claims.NO_DIFF
 
 
 def test_subjects_are_the_samples_not_their_repeated_trials():

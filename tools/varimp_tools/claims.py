@@ -25,27 +25,34 @@ def _mean_se(v):
     return float(np.mean(v)), se
 
 
+def _bounds(a, b, rel_tol):
+    """Means of a and b and the two differences a difference must exceed: rel_tol of the larger mean, and twice
+    the standard error of the difference of the means."""
+    (ma, sa), (mb, sb) = _mean_se(a), _mean_se(b)
+    return ma, mb, rel_tol * max(abs(ma), abs(mb)), 2.0 * math.hypot(sa, sb)
+
+
 def compare(a, b, rel_tol=REL_TOL):
     """Is a lower than b? a, b: a value or the values over trials. HOLDS (a measurably lower), FAILS
     (measurably higher), NO_DIFF, or NOT_MEASURED when either has no value (its runs were invalid)."""
     if np.size(a) == 0 or np.size(b) == 0:
         return NOT_MEASURED
-    (ma, sa), (mb, sb) = _mean_se(a), _mean_se(b)
+    ma, mb, rel, se2 = _bounds(a, b, rel_tol)
     if not (math.isfinite(ma) and math.isfinite(mb)):
         return NO_DIFF
     diff = mb - ma
-    bound = max(rel_tol * max(abs(ma), abs(mb)), 2.0 * math.hypot(sa, sb))
-    if abs(diff) <= bound:
+    if abs(diff) <= max(rel, se2):
         return NO_DIFF
     return HOLDS if diff > 0 else FAILS
 
 
 def margin(a, b, unit="", names=("a", "b"), rel_tol=REL_TOL):
-    """How far a lies above or below b, against the smallest difference that is measurable, as text."""
-    (ma, sa), (mb, sb) = _mean_se(a), _mean_se(b)
-    bound = max(rel_tol * max(abs(ma), abs(mb)), 2.0 * math.hypot(sa, sb))
+    """How far a lies above or below b, against the smallest difference that is measurable and the two bounds it
+    is the larger of, as text."""
+    ma, mb, rel, se2 = _bounds(a, b, rel_tol)
     return (f"{names[0]} {abs(ma - mb):.4g}{unit} {'below' if ma < mb else 'above'} {names[1]}, the smallest measurable "
-            f"difference {bound:.4g}{unit} (2 % or twice its standard error over {np.size(a)} and {np.size(b)} samples)")
+            f"difference {max(rel, se2):.4g}{unit} (the larger of 2 % of the larger mean, {rel:.4g}{unit}, and twice the "
+            f"standard error of the difference over {np.size(a)} and {np.size(b)} samples, {se2:.4g}{unit})")
 
 
 def lowest(a, others, rel_tol=REL_TOL):
