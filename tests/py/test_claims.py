@@ -159,3 +159,16 @@ def test_a_level_without_valid_runs_is_not_measured():
         if r["law"] == "off":
             r["valid"] = False
     assert paper2_claims(rows, LAWS, [3, 4, 5], False)[0]["verdict"] == claims.NOT_MEASURED
+
+
+def test_the_disturbance_claim_compares_and_prints_the_subjects_means():
+    # 2 subjects; subject 2 with one trial: the per-run mean (58.33 %) differs from the subjects' mean (58.5 %)
+    base = rows_of({"off": 0.08, "velocity": 0.1, "adaptive": 0.03}, {"off": 0.2, "velocity": 0.3, "adaptive": 0.1})
+    first = {(1, 0): 0.58, (1, 1): 0.58, (1, 2): 0.58, (2, 0): 0.59}
+    rows = [r for r in base if r["law"] != "adaptive"]
+    for (s, t), f in first.items():
+        rows.append({**row("adaptive", 0.03, 0.1, t), "subject": s, "d_hat_rel_err_first": f, "d_hat_rel_err": f - 0.02,
+                     "d_fit_rel_err": 0.5})
+    (c,) = [c for c in paper2_claims(rows, LAWS, [], False) if c["claim"].startswith("the learned disturbance")]
+    assert c["verdict"] == claims.HOLDS  # 56.5 % vs 58.5 %: 2 points, above 2 % of 58.5 % (1.17) and 2 s.e. (1.41)
+    assert c["numbers"] == "|d^ - d| / |d| 58.5 % in the first half of the task window, 56.5 % in the second"

@@ -382,15 +382,16 @@ def paper2_claims(rows, laws, levels, repetitive):
                + claims.margin(last, first, " m s", ("the last", "the first")))
         out.append(claims.claim("with impedance learning the last iteration's error is below the first's",
                                 claims.compare(last, first), nums, why))
-    rel = samples(rows, learn, "d_hat_rel_err")
+    rel, rel_first = samples(rows, learn, "d_hat_rel_err"), samples(rows, learn, "d_hat_rel_err_first")
     if rel:
         fit = mean(rows, learn, "d_fit_rel_err")
-        nums = (f"|d^ - d| / |d| {100 * mean(rows, learn, 'd_hat_rel_err_first'):.0f} % in the first half of the task "
-                f"window, {100 * np.mean(rel):.0f} % in the second")
+        # the means the verdict compares, to a tenth: a measurable 2 % of 58 % is 1.2 points
+        nums = (f"|d^ - d| / |d| {100 * np.mean(rel_first):.1f} % in the first half of the task window, "
+                f"{100 * np.mean(rel):.1f} % in the second")
         why = (f"the best constant eq. 6 model d = K x + K_v x' + k_p fitted to the applied disturbance over the second half "
                f"leaves {100 * fit:.0f} % of it unexplained, and d^ lags d by {mean(rows, learn, 'd_hat_lag_s'):.2f} s")
         out.append(claims.claim("the learned disturbance approaches the applied one (error lower in the second half)",
-                                claims.compare(rel, samples(rows, learn, "d_hat_rel_err_first")), nums, why))
+                                claims.compare(rel, rel_first), nums, why))
     return out
 
 
