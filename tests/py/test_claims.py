@@ -172,3 +172,13 @@ def test_the_disturbance_claim_compares_and_prints_the_subjects_means():
     (c,) = [c for c in paper2_claims(rows, LAWS, [], False) if c["claim"].startswith("the learned disturbance")]
     assert c["verdict"] == claims.HOLDS  # 56.5 % vs 58.5 %: 2 points, above 2 % of 58.5 % (1.17) and 2 s.e. (1.41)
     assert c["numbers"] == "|d^ - d| / |d| 58.5 % in the first half of the task window, 56.5 % in the second"
+
+
+def test_the_claims_print_the_means_they_compare():
+    # subject 1: three trials of E 0.02, subject 2: one of 0.05: the verdict's mean is 0.035, the runs' 0.0275
+    rows = [r for r in rows_of({"off": 0.08, "velocity": 0.1, "adaptive": 0.03}, {"off": 0.2, "velocity": 0.3, "adaptive": 0.1})
+            if r["law"] != "adaptive"]
+    rows += [row("adaptive", 0.02, 0.1, t) for t in range(3)] + [{**row("adaptive", 0.05, 0.1, 0), "subject": 2}]
+    rows += [{**r, "subject": 2} for r in rows if r["law"] != "adaptive" and r["trial"] == 0]
+    c = paper2_claims(rows, LAWS, [], False)[0]
+    assert c["numbers"] == "control off 0.0800, velocity-based 0.1000, impedance learning (adaptive) 0.0350 m s"

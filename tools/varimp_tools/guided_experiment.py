@@ -332,7 +332,11 @@ def error_why(rows, laws, L):
 
 
 def fmt(rows, laws, key, L=None, f="{:.4f}"):
-    return ", ".join(f"{LAW_NAMES[l]} " + f.format(mean(rows, l, key, L)) for l in laws)
+    """Each law's key as its verdict compares it: the mean of its samples (one per subject)."""
+    def of(law):
+        v = samples(rows, law, key, L)
+        return float(np.mean(v)) if v else float("nan")
+    return ", ".join(f"{LAW_NAMES[l]} " + claims.num(of(l), f[2:-1]) for l in laws)
 
 
 def paper2_claims(rows, laws, levels, repetitive):
