@@ -182,3 +182,9 @@ def test_the_claims_print_the_means_they_compare():
     rows += [{**r, "subject": 2} for r in rows if r["law"] != "adaptive" and r["trial"] == 0]
     c = paper2_claims(rows, LAWS, [], False)[0]
     assert c["numbers"] == "control off 0.0800, velocity-based 0.1000, impedance learning (adaptive) 0.0350 m s"
+    # and a reason's numbers are the compared ones too: learning's E 0.10 (3 trials) and 0.16 (1 trial): 0.13, not 0.115
+    rows = [r for r in rows if r["law"] != "adaptive"]
+    rows += [row("adaptive", 0.10, 0.1, t) for t in range(3)] + [{**row("adaptive", 0.16, 0.1, 0), "subject": 2}]
+    c = paper2_claims(rows, LAWS, [], False)[0]
+    assert c["verdict"] == claims.NO_DIFF  # 0.05 above, inside twice the standard error (0.06)
+    assert "control off: E 0.0800 vs learning 0.1300 m s (learning 0.05 m s above" in c["why"]

@@ -293,10 +293,17 @@ def mean(rows, law, key, level=None, subject=None):
     return float(np.mean(v)) if v else float("nan")
 
 
+def sample_mean(rows, law, key, level=None):
+    """The mean of key's samples (one per subject) as a verdict weighs them: the numbers of a claim and of its reason,
+    so that they are the ones compared (linear, so a work budget's parts still add up to its J)."""
+    v = samples(rows, law, key, level)
+    return float(np.mean(v)) if v else float("nan")
+
+
 def effort_why(rows, laws, L):
-    """Why learning's J is not the lowest, read off the work budget (mean over the valid trials)."""
+    """Why learning's J is not the lowest, read off the work budget (sample_mean)."""
     learn, out = laws[-1], []
-    w = {law: {k: mean(rows, law, k, L) for k in ("J", "W_h_drive_J", "W_h_brake_J", "W_env_J", "W_law_J", "W_dhat_J",
+    w = {law: {k: sample_mean(rows, law, k, L) for k in ("J", "W_h_drive_J", "W_h_brake_J", "W_env_J", "W_law_J", "W_dhat_J",
                                                    "d_hat_lag_s")} for law in laws}
     for other in laws[:-1]:
         if claims.compare(samples(rows, learn, "J", L), samples(rows, other, "J", L)) == claims.HOLDS:
@@ -315,28 +322,25 @@ def effort_why(rows, laws, L):
 
 def error_why(rows, laws, L):
     """Why learning's E is not the lowest: the net force of environment and law that the human's arm must
-    hold against (|d + u| in the plane), and the deflection it gives a K_h arm."""
+    hold against (|d + u| in the plane), and the deflection it gives a K_h arm (sample_mean)."""
     learn, out = laws[-1], []
     for other in laws[:-1]:
         if claims.compare(samples(rows, learn, "E", L), samples(rows, other, "E", L)) == claims.HOLDS:
             continue
-        f = {law: mean(rows, law, "F_net_mean_N", L) for law in (learn, other)}
-        K = mean(rows, learn, "K_h_N_m", L)
-        out.append(f"{LAW_NAMES[other]}: E {mean(rows, other, 'E', L):.4f} vs learning {mean(rows, learn, 'E', L):.4f} m s "
+        f = {law: sample_mean(rows, law, "F_net_mean_N", L) for law in (learn, other)}
+        K = sample_mean(rows, learn, "K_h_N_m", L)
+        out.append(f"{LAW_NAMES[other]}: E {sample_mean(rows, other, 'E', L):.4f} vs learning {sample_mean(rows, learn, 'E', L):.4f} m s "
                    f"({claims.margin(samples(rows, learn, 'E', L), samples(rows, other, 'E', L), ' m s', ('learning', LAW_NAMES[other]))}); "
                    f"the net force of environment and law on the arm |d + u| averages {f[other]:.2f} N under {LAW_NAMES[other]} "
-                   f"and {f[learn]:.2f} N with learning (applied |d| {mean(rows, learn, 'd_mean_N', L):.2f} N), which a "
+                   f"and {f[learn]:.2f} N with learning (applied |d| {sample_mean(rows, learn, 'd_mean_N', L):.2f} N), which a "
                    f"{K:.0f} N/m arm yields to by {1e3 * f[other] / K:.1f} / {1e3 * f[learn] / K:.1f} mm; RMS error "
-                   f"{mean(rows, other, 'rms_err_mm', L):.1f} / {mean(rows, learn, 'rms_err_mm', L):.1f} mm")
+                   f"{sample_mean(rows, other, 'rms_err_mm', L):.1f} / {sample_mean(rows, learn, 'rms_err_mm', L):.1f} mm")
     return "; ".join(out)
 
 
 def fmt(rows, laws, key, L=None, f="{:.4f}"):
-    """Each law's key as its verdict compares it: the mean of its samples (one per subject)."""
-    def of(law):
-        v = samples(rows, law, key, L)
-        return float(np.mean(v)) if v else float("nan")
-    return ", ".join(f"{LAW_NAMES[l]} " + claims.num(of(l), f[2:-1]) for l in laws)
+    """Each law's key as its verdict compares it (sample_mean)."""
+    return ", ".join(f"{LAW_NAMES[l]} " + claims.num(sample_mean(rows, l, key, L), f[2:-1]) for l in laws)
 
 
 def paper2_claims(rows, laws, levels, repetitive):
