@@ -188,3 +188,17 @@ def test_the_claims_print_the_means_they_compare():
     c = paper2_claims(rows, LAWS, [], False)[0]
     assert c["verdict"] == claims.NO_DIFF  # 0.05 above, inside twice the standard error (0.06)
     assert "control off: E 0.0800 vs learning 0.1300 m s (learning 0.05 m s above" in c["why"]
+
+
+def test_the_iteration_claim_prints_each_iteration_as_the_verdict_weighs_it():
+    # subject 1: three trials with E per pass 0.012, 0.010; subject 2: one trial with 0.016, 0.012. The subjects'
+    # means: 0.014, 0.011 (the runs' means would be 0.013, 0.0105)
+    rows = [r for r in rows_of({"off": 0.08, "velocity": 0.1, "ilc": 0.03}, {"off": 0.2, "velocity": 0.3, "ilc": 0.1})
+            if r["law"] != "ilc"]
+    def ilc(subject, trial, passes):
+        return {**row("ilc", 0.03, 0.1, trial), "subject": subject, "E_pass": passes, "E_first": passes[0],
+                "E_last": passes[-1], "still_run_s": [1.0], "iteration_still_s": 0.5, "iterations_counted": 2}
+    rows += [ilc(1, t, [0.012, 0.010]) for t in range(3)] + [ilc(2, 0, [0.016, 0.012])]
+    (c,) = [c for c in paper2_claims(rows, ["off", "velocity", "ilc"], [], True) if c["claim"].startswith("with impedance")]
+    assert c["numbers"] == "E per iteration 0.0140, 0.0110 m s; iterations counted 2.0 of 2"
+    assert "learning's last-iteration E 0.0110 m s vs first 0.0140 m s" in c["why"]

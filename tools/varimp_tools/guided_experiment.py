@@ -378,9 +378,11 @@ def paper2_claims(rows, laws, levels, repetitive):
                             fmt(rows, laws, "J") + " J", effort_why(rows, laws, None)))
     if repetitive:
         first, last = samples(rows, learn, "E_first"), samples(rows, learn, "E_last")
-        per_pass = [r["E_pass"] for r in rows if r["valid"] and r["law"] == learn]
-        n = min(len(p) for p in per_pass) if per_pass else 0
-        nums = (f"E per iteration {', '.join(f'{np.mean([p[k] for p in per_pass]):.4f}' for k in range(n))} m s; iterations "
+        runs = [r for r in rows if r["valid"] and r["law"] == learn and r["level"] is None]
+        n = min(len(r["E_pass"]) for r in runs) if runs else 0
+        # each iteration's E weighed as E_first and E_last are in the verdict (sample_mean)
+        per_iteration = [sample_mean([{**r, "E_k": r["E_pass"][k]} for r in runs], learn, "E_k") for k in range(n)]
+        nums = (f"E per iteration {', '.join(f'{e:.4f}' for e in per_iteration)} m s; iterations "
                 f"counted {mean(rows, learn, 'iterations_counted'):.1f} of {n}")
         still = [min(r["still_run_s"]) for r in rows if r["valid"] and r["law"] == learn and r["still_run_s"]]
         thr = next((r["iteration_still_s"] for r in rows if r["valid"] and r["law"] == learn), float("nan"))
