@@ -338,9 +338,9 @@ def error_why(rows, laws, L):
     return "; ".join(out)
 
 
-def fmt(rows, laws, key, L=None, f="{:.4f}"):
+def fmt(rows, laws, key, L=None, spec=".4f"):
     """Each law's key as its verdict compares it (sample_mean)."""
-    return ", ".join(f"{LAW_NAMES[l]} " + claims.num(sample_mean(rows, l, key, L), f[2:-1]) for l in laws)
+    return ", ".join(f"{LAW_NAMES[l]} " + claims.num(sample_mean(rows, l, key, L), spec) for l in laws)
 
 
 def paper2_claims(rows, laws, levels, repetitive):
@@ -384,8 +384,8 @@ def paper2_claims(rows, laws, levels, repetitive):
         per_iteration = [sample_mean([{**r, "E_k": r["E_pass"][k]} for r in runs], learn, "E_k") for k in range(n)]
         nums = (f"E per iteration {', '.join(f'{e:.4f}' for e in per_iteration)} m s; iterations "
                 f"counted {mean(rows, learn, 'iterations_counted'):.1f} of {n}")
-        still = [min(r["still_run_s"]) for r in rows if r["valid"] and r["law"] == learn and r["still_run_s"]]
-        thr = next((r["iteration_still_s"] for r in rows if r["valid"] and r["law"] == learn), float("nan"))
+        still = [min(r["still_run_s"]) for r in runs if r["still_run_s"]]
+        thr = next((r["iteration_still_s"] for r in runs), float("nan"))
         why = (f"the shortest still spell between passes is {min(still):.2f} s against the {thr} s iteration rule, so "
                f"iterations ran together" if still and min(still) < thr else
                f"learning's last-iteration E {np.mean(last):.4f} m s vs first {np.mean(first):.4f} m s: "
