@@ -171,7 +171,7 @@ target_compile_options(varimp_canprobe PRIVATE ${VARIMP_STRICT})
 # bus (the step loop on CAN and the plant's guard)
 add_library(varimp_sim STATIC sim_plant/physics/arm_model.cpp sim_plant/physics/ode_arm.cpp sim_plant/physics/joint_friction.cpp
   sim_plant/scene/scene.cpp sim_plant/scene/scene_world.cpp sim_plant/scene/door.cpp sim_plant/scene/virtual_field.cpp
-  sim_plant/scene/surface_contact.cpp sim_plant/scene/human_operator.cpp
+  sim_plant/scene/surface_contact.cpp sim_plant/scene/human_operator.cpp sim_plant/scene/human_practice.cpp
   sim_plant/bus/plant_loop.cpp)
 add_library(varimp_toml STATIC ${VARIMP_TOML_HOSTED})
 target_include_directories(varimp_toml PUBLIC firmware)

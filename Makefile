@@ -86,7 +86,7 @@ M7 := build/m7
 cross-m7: build
 	@mkdir -p $(M7)/gen
 	@xz -dc tests/m7/door_case1.steps.xz > $(M7)/door.steps && xz -dc tests/m7/guided_s1_t1.steps.xz > $(M7)/guided.steps
-	@build/tests/golden_gen tests/m7/door_case1.toml firmware/app/configs $(M7)/door.steps $(M7)/guided.steps $(M7)/gen
+	@build/tests/golden_gen tests/m7/door_case1.toml firmware/app/configs/paper2 $(M7)/door.steps $(M7)/guided.steps $(M7)/gen
 	@cmake -S firmware/targets/m7 -B $(M7)/cmake -DCMAKE_TOOLCHAIN_FILE=$(CURDIR)/firmware/targets/m7/cortex-m7.cmake \
 	  -DVARIMP_GEN=$(CURDIR)/build/gen -DVARIMP_GOLDEN=$(CURDIR)/$(M7)/gen > $(M7)/configure.log || { cat $(M7)/configure.log; exit 1; }
 	@cmake --build $(M7)/cmake -j$(JOBS) > $(M7)/build.log || { tail -30 $(M7)/build.log; exit 1; }

@@ -4,6 +4,7 @@
 
 #include "common/vi_error.h"
 #include "common/vi_faults.h"
+#include "robot/panda_dynamics.h"
 #include "robot/panda_kinematics.h"
 
 /* 6x6 row-major from translational and rotational 3x3 blocks */
@@ -52,7 +53,13 @@ int vi_door_step(vi_door_state *s, const vi_door_params *p, const vi_door_input 
     memcpy(imp.dq_rad_s, in->dq_rad_s, sizeof imp.dq_rad_s);
     memcpy(imp.O_p_d_m, in->O_p_d_m, sizeof imp.O_p_d_m);
     memcpy(imp.O_R_d, in->O_R_d, sizeof imp.O_R_d);
-    memcpy(imp.O_v_d, in->O_v_d, sizeof imp.O_v_d);
+    memset(imp.O_v_d, 0, sizeof imp.O_v_d);
+    memset(imp.O_F_ff, 0, sizeof imp.O_F_ff);
+    if (p->law == VI_DOOR_LAW_EQ24) {
+        memcpy(imp.O_v_d, in->O_v_d, sizeof imp.O_v_d);
+        const int rc_ff = vi_panda_task_feedforward(in->q_rad, in->dq_rad_s, VI_PANDA_TCP, in->O_v_d, in->O_a_d, imp.O_F_ff);
+        if (rc == VI_OK) rc = rc_ff;
+    }
     memcpy(imp.K, out->K, sizeof imp.K);
     memcpy(imp.D, out->D, sizeof imp.D);
     int rc_imp = vi_impedance_step(&p->impedance, &imp, &out->impedance);
@@ -75,6 +82,7 @@ int vi_door_step(vi_door_state *s, const vi_door_params *p, const vi_door_input 
         }
         for (int j = 0; j < 7; ++j)
             for (int i = 0; i < 6; ++i) out->impedance.tau_Nm[j] -= out->impedance.O_J[7 * i + j] * F_var[i];
+        for (int i = 0; i < 6; ++i) out->impedance.O_F[i] -= F_var[i];  /* the wrench commanded */
         for (int i = 0; i < 36; ++i) out->K[i] = p->K_c[i];
     }
     /* a depleted tank is a status, not latched into a stop: the robot keeps K_c */

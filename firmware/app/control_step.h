@@ -1,7 +1,7 @@
 /* The controller's step in door mode (paper 1): GMR of the measured TCP position (or, gmr_desired, the
  * planner's desired one) -> CDS -> impedance (Case 1: LQR, Case 2: scaled
  * CDS with damping ratio zeta, Case 3: constant CDS through the LQR) -> energy tank -> Cartesian
- * impedance -> output chain. A pure function of (state, params, input); the GMR model and the LQR table
+ * impedance (eq. 25, or eq. 24 with its feedforward) -> output chain. A pure function of (state, params, input); the GMR model and the LQR table
  * are loaded/solved at init and only read here. No allocation. */
 #ifndef VI_CONTROL_STEP_H
 #define VI_CONTROL_STEP_H
@@ -19,9 +19,13 @@ extern "C" {
 #endif
 
 typedef enum { VI_CASE_GMR_LQR = 1, VI_CASE_GMR_SCALED = 2, VI_CASE_CONST_LQR = 3 } vi_impedance_case;
+/* The impedance law: eq. 25 (v_d = 0: F = -D J dq + K e, what paper 1 ran) or the full eq. 24 (the planner's
+ * v_d in the damping term and the feedforward Lambda a_d + mu v_d). */
+typedef enum { VI_DOOR_LAW_EQ25 = 0, VI_DOOR_LAW_EQ24 = 1 } vi_door_law;
 
 typedef struct vi_door_params {
     vi_impedance_case impedance_case;
+    vi_door_law law;
     int gmr_desired;             /* 0: GMR of the measured TCP position (paper 1); 1: of the desired one */
     double r;                    /* LQR control weight (paper 1: 1e-6) */
     double scale;                /* Case 2: K = scale * CDS (paper 1: 1040.37) */
@@ -46,7 +50,7 @@ typedef struct vi_door_state {
 
 typedef struct vi_door_input {
     double q_rad[7], dq_rad_s[7];
-    double O_p_d_m[3], O_R_d[9], O_v_d[6];
+    double O_p_d_m[3], O_R_d[9], O_v_d[6], O_a_d[6];  /* desired pose, twist and its rate (eq. 24) */
     int gmr_frozen;              /* 1: keep the last CDS (the end effector stands still) */
     uint32_t faults_in;          /* faults detected elsewhere (stale frames, ...) */
 } vi_door_input;

@@ -15,12 +15,15 @@ void add_door_keys(CtrlConfig &c, std::vector<Key> &k)
     vi_door_params &d = c.door;
     k.push_back(integer("door", "case", &d.impedance_case, 1, 1, 3,
                         "paper 1's case: 1 GMR + LQR, 2 GMR + scaled CDS, 3 constant CDS + LQR"));
+    k.push_back(choice("door", "law", &d.law, VI_DOOR_LAW_EQ25, "eq25|eq24", {"eq25", "eq24"},
+                       "the impedance law: eq25 (paper 1's, v_d = 0: F = -D J dq + K e) or eq24 (the planner's v_d "
+                       "in the damping and the feedforward Lambda a_d + mu v_d)"));
     k.push_back(text("door", "model", &c.model, "out/teach/model.gmr", "GMR model file (tools: make teach)"));
     k.push_back(real("door", "hinge_m", t.hinge_m, 2, {0.4635, 0.30}, -2.0, 2.0, "m", "nominal hinge axis (x, y) in O"));
     k.push_back(real("door", "handle_z_m", &t.handle_z_m, 1, {0.4028}, -1.0, 2.0, "m", "nominal handle height in O"));
     k.push_back(real("door", "radius_m", &t.radius_m, 1, {0.30}, 0.05, 2.0, "m", "nominal hinge to handle"));
     k.push_back(real("door", "target_rad", &t.target_rad, 1, {1.0472}, 0.05, 2.4, "rad", "opening angle"));
-    k.push_back(real("door", "open_s", &t.open_s, 1, {6.0}, 0.5, 120.0, "s", "planned opening time"));
+    k.push_back(real("door", "open_s", &t.open_s, 1, {10.0}, 0.5, 120.0, "s", "planned opening time (paper 1: 10 s, from 17 to 27 s)"));
     k.push_back(real("door", "max_error_m", &t.max_error_m, 1, {0.05}, 0.005, 0.5, "m", "the planner waits above this tracking error"));
     k.push_back(real("door", "still_speed_m_s", &t.still_speed_m_s, 1, {0.005}, 0.0, 0.5, "m/s", "GMR frozen below this TCP speed"));
     k.push_back(real("door", "reach_m", &t.reach_m, 1, {0.01}, 1e-3, 0.2, "m", "at the handle / at the end: within this"));
@@ -78,6 +81,8 @@ void add_guided_keys(CtrlConfig &c, std::vector<Key> &k)
     k.push_back(real("guided", "D_transparent_Ns_m", &g.D_transparent_Ns_m, 1, {5.0}, 0.0, 200.0, "Ns/m", "transparent base: damping"));
     k.push_back(real("guided", "iteration_speed_m_s", &g.iteration_speed_m_s, 1, {0.01}, 1e-4, 0.5, "m/s", "below it the hand stands still"));
     k.push_back(real("guided", "iteration_still_s", &g.iteration_still_s, 1, {0.5}, 0.01, 10.0, "s", "still this long: the iteration ended"));
+    k.push_back(real("guided", "iteration_min_s", &g.iteration_min_s, 1, {0.2}, 0.0, 10.0, "s",
+                     "a movement shorter than this before the still spell was no iteration (not counted, not learned)"));
     k.push_back(real_each("guided", "velocity_a_Ns_m", g.velocity.a, 3, 500.0, 0.0, 1e4, "Ns/m", "eq. 24: a"));
     k.push_back(real_each("guided", "velocity_b_s_m", g.velocity.b, 3, 3.0, 0.0, 1e3, "s/m", "eq. 24: b"));
     k.push_back(real_each("guided", "velocity_c_Ns_m", g.velocity.c, 3, 50.0, 0.0, 1e4, "Ns/m", "eq. 24: c"));

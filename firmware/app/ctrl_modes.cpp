@@ -51,6 +51,7 @@ void pose_copy(const vi_impedance_output &imp, const double O_p_d_m[3], const do
     }
     std::memcpy(tm.O_p_EE_d_m, O_p_d_m, sizeof tm.O_p_EE_d_m);
     quat(O_R_d, tm.O_quat_EE_d);
+    std::memcpy(tm.O_F_task_N, imp.O_F, sizeof tm.O_F_task_N);
 }
 
 }  // namespace
@@ -99,8 +100,9 @@ bool Controller::init_guided(const double q[kDof], const vi_impedance_params &ip
     diag6(cfg.K_trans_N_m, cfg.K_rot_Nm_rad, guided_p.K);
     diag6(cfg.D_trans_Ns_m, cfg.D_rot_Nms_rad, guided_p.D);
     for (int i = 0; i < 3; ++i) guided_p.law_axis[i] = i < 2 || cfg.law_axes == LawAxes::Xyz;
-    // eq. 21's hold after T_i: the still spell that reveals the end of an iteration, in steps
-    guided_p.ilc.hold_steps = static_cast<size_t>(std::ceil(guided_p.iteration_still_s / 1e-3)) + 1;
+    // eq. 21's hold after T_i: the still spell that reveals the end of an iteration, in steps (and a movement shorter
+    // than iteration_min_s before it, which the ILC takes back whole)
+    guided_p.ilc.hold_steps = static_cast<size_t>(std::ceil((guided_p.iteration_still_s + guided_p.iteration_min_s) / 1e-3)) + 1;
     guided_p.impedance = ip;
     vi_output_chain_panda(&guided_p.chain, 1e-3);
     if (vi_guided_init(&guided_s, &guided_p, q) != VI_OK) { error = "guided: bad parameters"; return false; }

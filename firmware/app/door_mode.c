@@ -58,6 +58,7 @@ int vi_door_mode_step(vi_door_mode *m, const double q_rad[7], const double dq_ra
     memcpy(in.O_p_d_m, m->task.O_p_d_m, sizeof in.O_p_d_m);
     memcpy(in.O_R_d, m->task.O_R_d, sizeof in.O_R_d);
     memcpy(in.O_v_d, m->task.O_v_d, sizeof in.O_v_d);
+    memcpy(in.O_a_d, m->task.O_a_d, sizeof in.O_a_d);
     in.gmr_frozen = m->task.gmr_frozen;
     in.faults_in = faults_in;
     return vi_door_step(&m->door_s, &m->door_p, &in, &m->out);

@@ -117,6 +117,27 @@ static void enter(vi_door_task_state *s, vi_door_phase phase)
     s->phase_s = 0.0;
 }
 
+/* The desired pose, twist and its rate: the approach's target, or the plan at theta_d moving at theta' and theta''.
+ * v_d = d p_d / d theta * theta', w_d = -theta' z; a_d = d2 p_d / d theta2 * theta'^2 + d p_d / d theta * theta'' with
+ * d2 p_d / d theta2 = -(p_d - hinge) on the circle, alpha_d = -theta'' z. */
+static void desired(const vi_door_task_state *s, const vi_door_task_params *p, double dtheta, double ddtheta,
+                    vi_door_task_output *out)
+{
+    if (s->phase == VI_DOOR_APPROACH) {
+        memcpy(out->O_p_d_m, s->O_p_target_m, sizeof out->O_p_d_m);
+        memcpy(out->O_R_d, s->O_R0, sizeof out->O_R_d);
+        return;
+    }
+    double dp[2];
+    planned(s, p, s->theta_d_rad, out->O_p_d_m, dp);
+    turn(s->O_R0, s->theta_d_rad, out->O_R_d);
+    out->O_v_d[0] = dp[0] * dtheta;
+    out->O_v_d[1] = dp[1] * dtheta;
+    out->O_v_d[5] = -dtheta;
+    for (int i = 0; i < 2; ++i) out->O_a_d[i] = -(out->O_p_d_m[i] - s->O_hinge_m[i]) * dtheta * dtheta + dp[i] * ddtheta;
+    out->O_a_d[5] = -ddtheta;
+}
+
 void vi_door_task_step(vi_door_task_state *s, const vi_door_task_params *p, const double O_p_m[3], const double O_v_m_s[3],
                        vi_door_task_output *out)
 {
@@ -127,7 +148,7 @@ void vi_door_task_step(vi_door_task_state *s, const vi_door_task_params *p, cons
     const double speed = norm3(O_v_m_s);
     out->gmr_frozen = speed < p->still_speed_m_s;
     s->phase_s += dt;
-    double dtheta = 0.0;  /* planned angular rate this step */
+    double dtheta = 0.0, ddtheta = 0.0;  /* planned angular rate and acceleration this step */
     switch (s->phase) {
     case VI_DOOR_APPROACH: {  /* the target slides to the handle; done when the hand is there and still */
         double d[3], dist;
@@ -162,6 +183,7 @@ void vi_door_task_step(vi_door_task_state *s, const vi_door_task_params *p, cons
             const double u = s->tau_s / p->open_s;
             const double theta = p->target_rad * u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
             dtheta = (theta - s->theta_d_rad) / dt;
+            ddtheta = p->target_rad * u * (60.0 - 180.0 * u + 120.0 * u * u) / (p->open_s * p->open_s);
             s->theta_d_rad = theta;
         }
         /* with the hinge known, the door's own angle is measured: a door that lags its plan (a closing spring
@@ -183,17 +205,6 @@ void vi_door_task_step(vi_door_task_state *s, const vi_door_task_params *p, cons
         break;
     case VI_DOOR_DONE: break;
     }
-    if (s->phase == VI_DOOR_APPROACH) {
-        memcpy(out->O_p_d_m, s->O_p_target_m, sizeof out->O_p_d_m);
-        memcpy(out->O_R_d, s->O_R0, sizeof out->O_R_d);
-    } else {
-        double dp[2];
-        planned(s, p, s->theta_d_rad, out->O_p_d_m, dp);
-        turn(s->O_R0, s->theta_d_rad, out->O_R_d);
-        /* v_d = d p_d / d theta * theta', w_d = -theta' z */
-        out->O_v_d[0] = dp[0] * dtheta;
-        out->O_v_d[1] = dp[1] * dtheta;
-        out->O_v_d[5] = -dtheta;
-    }
+    desired(s, p, dtheta, ddtheta, out);
     out->theta_d_rad = s->theta_d_rad;
 }

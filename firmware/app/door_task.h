@@ -5,7 +5,8 @@
  * closed handle at hinge + (0, -R), opening towards -x (sim_plant/scene/door.hpp uses the same convention).
  * Opening follows the planned angle theta_d(tau) = theta_target * s(tau / T_open), s the quintic
  * 10 s^3 - 15 s^4 + 6 s^5, on the circle p_d = hinge + R (-sin theta_d, -cos theta_d, 0) at the handle
- * height, the hand turning with the door: R_d = Rz(-theta_d) R_0. The planner's clock tau stops while
+ * height, the hand turning with the door: R_d = Rz(-theta_d) R_0. The desired twist and its rate follow from
+ * theta_d' and theta_d'' (the quintic's, zero while the planner waits). The planner's clock tau stops while
  * |p - p_d| > max_error (paper 1: 5 cm), so a door held back is not pulled harder and harder. The GMR is
  * frozen while the end effector stands still (|v| < still_speed), as in paper 1, Fig. 5c.
  *
@@ -61,7 +62,7 @@ typedef struct vi_door_task_state {
 } vi_door_task_state;
 
 typedef struct vi_door_task_output {
-    double O_p_d_m[3], O_R_d[9], O_v_d[6];
+    double O_p_d_m[3], O_R_d[9], O_v_d[6], O_a_d[6];  /* desired pose, twist, and the twist's rate [m/s^2, rad/s^2] */
     double theta_d_rad;
     int gmr_frozen;
     int planner_paused;        /* the 5 cm rule held the planner this step */

@@ -29,7 +29,8 @@ int vi_guided_init_in(vi_guided_state *s, const vi_guided_params *p, const doubl
 {
     if (!vi_all_finite(q_rad, 7) || !(p->wrench_bound_N > 0.0) || !vi_all_finite(p->K, 36) || !vi_all_finite(p->D, 36) ||
         !(p->D_transparent_Ns_m >= 0.0) || !(p->iteration_speed_m_s > 0.0) || !(p->iteration_still_s > 0.0) ||
-        (p->law == VI_LAW_ILC && !((double)p->ilc.hold_steps * p->admittance.dt_s >= p->iteration_still_s)))
+        !(p->iteration_min_s >= 0.0) ||
+        (p->law == VI_LAW_ILC && !((double)p->ilc.hold_steps * p->admittance.dt_s >= p->iteration_still_s + p->iteration_min_s)))
         return VI_E_ARG;
     memset(s, 0, sizeof *s);
     vi_panda_fk(q_rad, VI_PANDA_TCP, s->O_p_r_m, s->O_R_r);
@@ -44,22 +45,30 @@ int vi_guided_init_in(vi_guided_state *s, const vi_guided_params *p, const doubl
 }
 
 /* paper 2's end-of-iteration rule: still for iteration_still_s ends one (T_i was the spell's start: the
- * ILC takes back what it learned since), moving again begins the next */
+ * ILC takes back what it learned since), moving again begins the next; a movement shorter than iteration_min_s
+ * was none (its count undone, all it learned taken back) */
 static int detect_iteration(vi_guided_state *s, const vi_guided_params *p, double speed)
 {
     const double dt = p->admittance.dt_s;
     int rc = VI_OK;
+    s->iteration_steps++;
     if (speed < p->iteration_speed_m_s) {
         s->still_steps++;
         if (s->moving && (double)s->still_steps * dt >= p->iteration_still_s - 0.5 * dt) {
             s->moving = 0;
-            if (s->ilc.profile) rc = vi_ilc_end_iteration(&s->ilc, &p->ilc, s->still_steps - 1);
+            const int none = (double)(s->iteration_steps - s->still_steps + 1) * dt < p->iteration_min_s - 0.5 * dt;
+            if (s->ilc.profile) rc = vi_ilc_end_iteration(&s->ilc, &p->ilc, none ? s->iteration_steps : s->still_steps - 1);
+            if (none) {
+                s->iteration--;
+                if (s->ilc.profile) s->ilc.iteration--;
+            }
         }
     } else {
         s->still_steps = 0;
         if (!s->moving) {
             s->moving = 1;
             s->iteration++;
+            s->iteration_steps = 0;
             if (s->ilc.profile) vi_ilc_begin_iteration(&s->ilc);
         }
     }
@@ -123,6 +132,7 @@ int vi_guided_step(vi_guided_state *s, const vi_guided_params *p, const vi_guide
     memcpy(imp.O_p_d_m, s->O_p_r_m, sizeof imp.O_p_d_m);
     memcpy(imp.O_R_d, s->O_R_r, sizeof imp.O_R_d);
     memset(imp.O_v_d, 0, sizeof imp.O_v_d);
+    memset(imp.O_F_ff, 0, sizeof imp.O_F_ff);
     memcpy(imp.K, p->K, sizeof imp.K);
     memcpy(imp.D, p->D, sizeof imp.D);
     if (transparent) {  /* no translational spring, only damping against the TCP velocity */

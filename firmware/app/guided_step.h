@@ -10,7 +10,9 @@
  * all in task coordinates x = p - p_start, along the axes law_axis selects (another axis gives the law zero
  * x, x', e': nothing learned, no force; paper 2's tasks are planar, n = 2). The orientation is held by the rotational block either way.
  * Iterations (paper 2, Section V-B): one ends when the TCP speed stays below iteration_speed for
- * iteration_still_s; the next begins when it moves again (the ILC's t = 0).
+ * iteration_still_s; the next begins when it moves again (the ILC's t = 0). A movement shorter than
+ * iteration_min_s before such a still spell is no iteration (the arm twitching under the field before the human
+ * starts): it is not counted and the ILC takes back what it learned in it.
  * A pure function of (state, params, input); the ILC profile is allocated at init, nothing after. */
 #ifndef VI_GUIDED_STEP_H
 #define VI_GUIDED_STEP_H
@@ -44,7 +46,7 @@ typedef struct vi_guided_params {
     vi_velocity_law_params velocity;
     vi_adaptive_params adaptive;
     vi_ilc_params ilc;
-    double iteration_speed_m_s, iteration_still_s;
+    double iteration_speed_m_s, iteration_still_s, iteration_min_s;
     double wrench_bound_N;            /* |f_h| above it: the force is not followed, a fault bit is set */
     vi_impedance_params impedance;
     vi_output_chain_params chain;
@@ -60,6 +62,7 @@ typedef struct vi_guided_state {
     vi_ilc_state ilc;                 /* iterative law (profile allocated at init) */
     int moving;                       /* iteration detection */
     size_t still_steps;               /* consecutive steps below iteration_speed_m_s */
+    size_t iteration_steps;           /* steps since the current iteration began */
     unsigned iteration;               /* iterations begun */
     vi_output_chain_state chain;
 } vi_guided_state;

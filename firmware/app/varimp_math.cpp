@@ -24,6 +24,9 @@ void usage(FILE *out)
                  "       varimp_math mass              in: q1..q7 [rad]; out: 7x7 joint-space mass matrix [kg m^2]\n"
                  "       varimp_math lambda [--tcp]    in: q1..q7 [rad]; out: 6x6 Cartesian inertia (J M^-1 J^T)^-1,\n"
                  "                                     linear rows first; a singular q is an error\n"
+                 "       varimp_math feedforward [--tcp]  in: q1..q7 [rad], dq1..dq7 [rad/s], v_d (6) [m/s, rad/s],\n"
+                 "                                     a_d (6) [m/s^2, rad/s^2]; out: paper 1's eq. 24 feedforward\n"
+                 "                                     Lambda a_d + mu v_d (6) [N, Nm]; a singular q is an error\n"
                  "       varimp_math lqr --r R --dt DT in: q11 q12 q13 q22 q23 q33 of an SPD Q; out: K then D,\n"
                  "                                     each 3x3 row-major, from the LQR gain table for r, dt [s]\n"
                  "       varimp_math gmr --model FILE  in: the model's input vector; out: CDS 3x3 row-major\n"
@@ -66,7 +69,7 @@ void print_row(const double *v, int n)
     std::printf("\n");
 }
 
-enum class Command { Fk, Jacobian, Mass, Lambda, Lqr, Gmr, GmrRaw };
+enum class Command { Fk, Jacobian, Mass, Lambda, Feedforward, Lqr, Gmr, GmrRaw };
 
 struct Options {
     Command command = Command::Fk;
@@ -82,6 +85,7 @@ int parse_options(int argc, char **argv, Options &o)
     else if (!std::strcmp(argv[1], "jacobian")) o.command = Command::Jacobian;
     else if (!std::strcmp(argv[1], "mass")) o.command = Command::Mass;
     else if (!std::strcmp(argv[1], "lambda")) o.command = Command::Lambda;
+    else if (!std::strcmp(argv[1], "feedforward")) o.command = Command::Feedforward;
     else if (!std::strcmp(argv[1], "lqr")) o.command = Command::Lqr;
     else if (!std::strcmp(argv[1], "gmr")) o.command = Command::Gmr;
     else if (!std::strcmp(argv[1], "gmr-raw")) o.command = Command::GmrRaw;
@@ -90,7 +94,8 @@ int parse_options(int argc, char **argv, Options &o)
         return 2;
     }
     for (int i = 2; i < argc; ++i) {
-        const bool kinematic = o.command == Command::Fk || o.command == Command::Jacobian || o.command == Command::Lambda;
+        const bool kinematic = o.command == Command::Fk || o.command == Command::Jacobian || o.command == Command::Lambda ||
+                               o.command == Command::Feedforward;
         const bool gmr = o.command == Command::Gmr || o.command == Command::GmrRaw;
         if (kinematic && !std::strcmp(argv[i], "--tcp")) {
             o.frame = VI_PANDA_TCP;
@@ -142,6 +147,15 @@ bool eval_row(const Options &o, const vi_lqr_table &table, const vi_gmr_model &m
             return false;
         }
         print_row(L, 36);
+        return true;
+    }
+    case Command::Feedforward: {
+        double F[6];
+        if (vi_panda_task_feedforward(in, in + 7, o.frame, in + 14, in + 20, F) != VI_OK) {
+            std::fprintf(stderr, "varimp_math feedforward: stdin line %ld: singular configuration\n", line_no);
+            return false;
+        }
+        print_row(F, 6);
         return true;
     }
     case Command::Lqr: {
@@ -209,7 +223,7 @@ int main(int argc, char **argv)
             return 1;
         }
     }
-    const int n_in = o.command == Command::Lqr ? 6 : o.model ? model.input_dim : VI_PANDA_DOF;
+    const int n_in = o.command == Command::Lqr ? 6 : o.command == Command::Feedforward ? 26 : o.model ? model.input_dim : VI_PANDA_DOF;
     char line[4096], why[128];
     long line_no = 0;
     while (std::fgets(line, sizeof line, stdin)) {
@@ -218,7 +232,7 @@ int main(int argc, char **argv)
             std::fprintf(stderr, "varimp_math: stdin line %ld: longer than %zu characters\n", line_no, sizeof line - 1);
             return 1;
         }
-        double in[VI_PANDA_DOF];
+        double in[26];
         if (!parse_numbers(line, in, n_in, why, sizeof why)) {
             std::fprintf(stderr, "varimp_math %s: stdin line %ld: %s\n", argv[1], line_no, why);
             return 1;

@@ -27,7 +27,7 @@ extern "C" int vi_impedance_step(const vi_impedance_params *p, const vi_impedanc
 {
     *out = vi_impedance_output{};
     if (!finite(in->q_rad) || !finite(in->dq_rad_s) || !finite(in->O_p_d_m) || !finite(in->O_R_d) ||
-        !finite(in->O_v_d) || !finite(in->K) || !finite(in->D) || !finite(p->q_ns_rad) ||
+        !finite(in->O_v_d) || !finite(in->O_F_ff) || !finite(in->K) || !finite(in->D) || !finite(p->q_ns_rad) ||
         !std::isfinite(p->k_ns_Nm_rad) || !std::isfinite(p->d_ns_Nms_rad) || !std::isfinite(p->pinv_damping))
         return VI_E_NONFINITE;
 
@@ -39,7 +39,7 @@ extern "C" int vi_impedance_step(const vi_impedance_params *p, const vi_impedanc
     for (int i = 0; i < 3; ++i) e(i) = in->O_p_d_m[i] - out->O_p_m[i];
     vi_orientation_error(in->O_R_d, out->O_R, out->e + 3);
     v_err = Eigen::Map<const Vec6>(in->O_v_d) - J * dq;
-    F = Eigen::Map<const Mat6>(in->K) * e + Eigen::Map<const Mat6>(in->D) * v_err;
+    F = Eigen::Map<const Vec6>(in->O_F_ff) + Eigen::Map<const Mat6>(in->D) * v_err + Eigen::Map<const Mat6>(in->K) * e;
 
     // nullspace projection (I - J^T J#^T) tau0 with the damped pseudo-inverse J# = J^T (J J^T + l^2 I)^-1,
     // applied to the vector: tau0 - J^T (J J^T + l^2 I)^-1 J tau0 (no 7x7 projector is formed)

@@ -26,7 +26,32 @@
  *    exactly one term at any speed, none is skipped or doubled, and nothing is learned standing still.
  *
  * Positions x are relative to the task origin the caller chooses (the field's rest position); u is the
- * force on the TCP [N] on top of gravity compensation; the learned disturbance is d^ = K^ x + K^_v x' + k^_p. */
+ * force on the TCP [N] on top of gravity compensation; the learned disturbance is d^ = K^ x + K^_v x' + k^_p.
+ *
+ * Eq. 24 is implemented as printed, min{a e^(-b |v|), c}: the damping is c up to |v| = ln(a / c) / b (0.77,
+ * 1.15, 0.23 and 0.60 m/s for V-A, V-B, VI-A and VI-B's values, above every task speed here) and falls towards 0
+ * beyond. Paper 2's discussion speaks of a damping "within [C', A']", which only max{a e^(-b |v|), c} gives (a at
+ * rest, c at speed); we keep the equation, the law's definition, and say so: at the tasks' 0.03-0.07 m/s the max
+ * reading would be a 400-430 Ns/m damper (V-A), 80 times the transparent base.
+ *
+ * Parameters per experiment (firmware/app/configs/paper2/<set>_<law>.toml; tests/py/test_ctrl_config.py holds them to
+ * this table, tests/bus/test_paper_parameters.py measures the two reasons):
+ *   experiment (set)          law        paper                                   used                      why
+ *   V-A field_nonrep, V-C     velocity   a 500, b 3, c 50                        as stated
+ *                             adaptive   K_e 0.1, A_f 0.5, A_d 1, A_c 0.05       VI-A's: K_e 150,          Section V's are the H-MAN's: on the
+ *                                        (the H-MAN's)                           A_f = A_d = A_c = 1000    Panda they learn nothing of the field
+ *                                                                                                          (|d^ - d| / |d| ~100 %)
+ *   V-B field_rep, V-C        velocity   a 500, b 2, c 100                       as stated
+ *                             ilc        K_e 0.1, A 1, A_v = A_p 0.05, eta 1,    VI-B's K_e, A, A_v, eta,  the H-MAN's, as above; A_p as VI-B;
+ *                                        mu 0.01, T_bar 24 s (the H-MAN's)       mu; A_p 3.5; T_bar 24 s   T_bar is set by the task's duration
+ *   VI-A carving              velocity   a 200, b 10, c 20                       as stated
+ *                             adaptive   K_e 150, A_f = A_d = A_c = 1000         as stated
+ *   VI-B grinding             velocity   a 200, b 5, c 10                        as stated
+ *                             ilc        K_e 200, A = A_v 100, A_p 350,          A_p 3.5, the rest as      350 diverges within the first pass:
+ *                                        eta 0.001, mu 0.005, T_bar 8 s          stated                    the k^_p term is a damper of A_p lambda
+ *                                                                                                          <= A_p / eta = 350,000 Ns/m on e' in the
+ *                                                                                                          iteration, above the ~2 m / dt =
+ *                                                                                                          8,000-22,000 Ns/m a 1 kHz step takes */
 #ifndef VI_GUIDED_LAWS_H
 #define VI_GUIDED_LAWS_H
 

@@ -107,3 +107,79 @@ extern "C" int vi_panda_cartesian_inertia(const double q_rad[VI_PANDA_DOF], vi_p
     vi_chol_inverse(L_A, 6, Lambda_out);
     return VI_OK;
 }
+
+namespace {
+
+using Mat7R = Eigen::Matrix<double, VI_PANDA_DOF, VI_PANDA_DOF, Eigen::RowMajor>;
+using Vec7 = Eigen::Matrix<double, VI_PANDA_DOF, 1>;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6R = Eigen::Matrix<double, 6, 6, Eigen::RowMajor>;
+using Jac6R = Eigen::Matrix<double, 6, VI_PANDA_DOF, Eigen::RowMajor>;
+
+constexpr double kDiffStep = 1e-6;  // [rad] along a unit direction: central-difference error ~1e-12, rounding ~1e-10
+
+Mat7R mass_at(const Vec7 &q)
+{
+    Mat7R M;
+    vi_panda_mass_matrix(q.data(), M.data());
+    return M;
+}
+
+// d/ds M(q + s u) at s = 0 (central difference, the step scaled to u's length)
+Mat7R mass_derivative(const Vec7 &q, const Vec7 &u)
+{
+    const double n = u.norm();
+    if (!(n > 0.0)) return Mat7R::Zero();
+    const double h = kDiffStep / n;
+    return (mass_at(q + h * u) - mass_at(q - h * u)) / (2.0 * h);
+}
+
+// C(q, dq) w in the Christoffel form
+Vec7 coriolis_times(const Vec7 &q, const Vec7 &dq, const Vec7 &w)
+{
+    Vec7 grad;
+    for (int i = 0; i < VI_PANDA_DOF; ++i) {
+        Vec7 e = Vec7::Zero();
+        e[i] = kDiffStep;
+        grad[i] = (dq.dot(mass_at(q + e) * w) - dq.dot(mass_at(q - e) * w)) / (2.0 * kDiffStep);
+    }
+    return 0.5 * (mass_derivative(q, dq) * w + mass_derivative(q, w) * dq - grad);
+}
+
+// x <- M^-1 x for the Cholesky factor L of M
+Vec7 solve_mass(const double L[VI_PANDA_DOF * VI_PANDA_DOF], Vec7 x)
+{
+    vi_chol_solve(L, VI_PANDA_DOF, x.data());
+    return x;
+}
+
+}  // namespace
+
+extern "C" int vi_panda_task_feedforward(const double q_rad[VI_PANDA_DOF], const double dq_rad_s[VI_PANDA_DOF], vi_panda_frame frame,
+                                         const double v_d[6], const double a_d[6], double F_ff[6])
+{
+    Eigen::Map<Vec6> F(F_ff);
+    F.setZero();
+    Mat6R Lambda;
+    if (vi_panda_cartesian_inertia(q_rad, frame, Lambda.data()) != VI_OK) return VI_E_ARG;
+    const Eigen::Map<const Vec7> q(q_rad), dq(dq_rad_s);
+    const Eigen::Map<const Vec6> vd(v_d), ad(a_d);
+    const Mat7R M = mass_at(q);
+    double L[VI_PANDA_DOF * VI_PANDA_DOF];
+    if (!vi_chol(M.data(), VI_PANDA_DOF, L)) return VI_E_ARG;
+    Jac6R J;
+    vi_panda_jacobian(q_rad, frame, J.data());
+    const Vec7 w = solve_mass(L, J.transpose() * (Lambda * vd));  // Jbar v_d
+    Vec6 Jdot_w = Vec6::Zero();
+    const double n = dq.norm();
+    if (n > 0.0) {  // Jdot = d/ds J(q + s dq)
+        const double h = kDiffStep / n;
+        const Vec7 qp = q + h * dq, qm = q - h * dq;
+        Jac6R Jp, Jm;
+        vi_panda_jacobian(qp.data(), frame, Jp.data());
+        vi_panda_jacobian(qm.data(), frame, Jm.data());
+        Jdot_w = (Jp - Jm) * w / (2.0 * h);
+    }
+    F = Lambda * (ad + J * solve_mass(L, coriolis_times(q, dq, w)) - Jdot_w);
+    return VI_OK;
+}

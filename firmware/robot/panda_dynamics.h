@@ -20,6 +20,16 @@ void vi_panda_mass_matrix(const double q_rad[VI_PANDA_DOF], double M[VI_PANDA_DO
  * VI_OK, or VI_E_ARG at a singular configuration (J M^-1 J^T not invertible; Lambda is then left zero). */
 int vi_panda_cartesian_inertia(const double q_rad[VI_PANDA_DOF], vi_panda_frame frame, double Lambda[36]);
 
+/* Paper 1's feedforward of the full task-geometry-consistent impedance (eq. 24): F_ff = Lambda(q) a_d +
+ * mu(q, dq) v_d [N, Nm] for the desired twist v_d and its rate a_d at the frame (O, linear first). For the
+ * redundant Panda, eq. 21's J^-1 is the dynamically consistent inverse Jbar = M^-1 J^T Lambda, so
+ *   mu(q, dq) v_d = Lambda (J M^-1 C(q, dq) - Jdot) Jbar v_d,
+ * with C the Christoffel form of the Coriolis matrix, (C w)_i = 1/2 [(d_dq M) w + (d_w M) dq - grad_q(dq^T M w)]_i,
+ * and Jdot = d_dq J, every derivative of M and J a central difference (step 1e-6 rad along the direction): 20 mass
+ * matrices and 2 Jacobians a call. VI_OK, or VI_E_ARG at a singular configuration (F_ff zero). */
+int vi_panda_task_feedforward(const double q_rad[VI_PANDA_DOF], const double dq_rad_s[VI_PANDA_DOF], vi_panda_frame frame,
+                              const double v_d[6], const double a_d[6], double F_ff[6]);
+
 #ifdef __cplusplus
 }
 #endif

@@ -127,6 +127,13 @@ struct Plant {
         Eigen::Isometry3d T[kMaxJoints], tcp;
         arm_fk(arm, scene.q0_rad, T, tcp);
         if (!world.init(scene, sim, tcp.translation(), error)) return false;
+        if (cfg.practice_out) {
+            if (scene.human.source != HumanSource::Model) {
+                error = "--practice-out needs the operator model (scene human.source = \"model\")";
+                return false;
+            }
+            world.start_practice();
+        }
         vi_frame_rx_init(&rx, 16, 8);
         gp.dof = arm.dof;
         std::memcpy(gp.tau_max_Nm, arm.tau_max_Nm, sizeof gp.tau_max_Nm);
@@ -436,6 +443,17 @@ struct Plant {
             r.human_msgs = lcm_human.accepted;
             r.human_rejected = lcm_human.rejected;
         }
+        r.human_model = cfg.scene.human.source == HumanSource::Model;
+        for (int j = 0; j < 3; ++j) {
+            r.human_K_N_m[j] = world.human().stiffness_N_m()[j];
+            r.human_K_v_Ns_m[j] = world.human().viscosity_Ns_m()[j];
+        }
+    }
+
+    // the operator's learned feedforward after a practice trial (--practice-out)
+    bool write_practice()
+    {
+        return !cfg.practice_out || write_profile(cfg.practice_out, world.practice_learned(), error);
     }
 };
 
@@ -445,7 +463,7 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
                PlantReport &r, std::string &error)
 {
     Plant plant(arm, cfg, link, running, r, error);
-    return plant.init() && plant.run();
+    return plant.init() && plant.run() && plant.write_practice();
 }
 
 }  // namespace varimp

@@ -41,6 +41,8 @@ struct PlantConfig {
     bool profile = false;              // time each phase of a step (PlantReport::phase_s)
     const char *lcm_url = nullptr;     // ground truth on VARIMP_GROUND_TRUTH every step (and, with human.source =
                                        // "lcm", human_force_t in on VARIMP_HUMAN_FORCE); NULL: off
+    const char *practice_out = nullptr;  // human.source = "model": the feedforward this trial taught the operator
+                                         // (scene/human_practice.hpp), written here at the end; NULL: none
 };
 
 struct PlantReport {
@@ -62,6 +64,8 @@ struct PlantReport {
     // lock-step round trip goes
     enum Phase { kSense, kSend, kWait, kGroundTruth, kPhysics, kPhases };
     double phase_s[kPhases] = {0};
+    bool human_model = false;          // the operator model pushed: its arm's impedance per axis of task coordinates
+    double human_K_N_m[3] = {0}, human_K_v_Ns_m[3] = {0};
 };
 inline const char *const kPlantPhaseNames[PlantReport::kPhases] = {"sense", "send", "wait", "ground_truth", "physics"};
 

@@ -42,6 +42,7 @@ void usage(FILE *out)
 {
     std::fprintf(out,
                  "usage: varimp_plant --can URI [--scene FILE] [--lockstep] [--duration-s S] [--watchdog-ms MS] [--lcm URL] [--urdf FILE]\n"
+                 "                    [--practice-out FILE]\n"
                  "                    [--spin-us US] [--profile] [--rt PRIO]\n"
                  "       varimp_plant --scene FILE --check    varimp_plant --scene-help    varimp_plant --version\n"
                  "       varimp_plant --urdf FILE            (check a URDF and exit)\n"
@@ -55,6 +56,8 @@ void usage(FILE *out)
                  "  --check           with --scene: validate it, print the resolved scene as TOML and exit\n"
                  "  --scene-help      print every scene key with its default, range and unit, and exit\n"
                  "  --rt PRIO         real-time: mlockall and SCHED_FIFO at PRIO (1..99; needs root or CAP_SYS_NICE)\n"
+                 "  --practice-out F  (operator model) after the run, write the feedforward this trial taught the\n"
+                 "                    operator to F (CSV; the scene key human.feedforward_file of its next trial)\n"
                  "  --profile         time each phase of a step (sense, send, wait, ground truth, physics) and print\n"
                  "                    the means in the summary (phase_us_per_step; costs a clock read per phase)\n"
                  "  --spin-us US      poll the bus for US microseconds before sleeping in a wait (default: 200 in\n"
@@ -96,6 +99,7 @@ int parse_options(int argc, char **argv, Options &o, varimp::PlantConfig &cfg)
     static const option options[] = {VI_BUS_LONG_OPTIONS, {"watchdog-ms", required_argument, nullptr, 'w'},
                                      {"urdf", required_argument, nullptr, 'u'}, {"lcm", required_argument, nullptr, 'm'},
                                      {"scene", required_argument, nullptr, 's'}, {"scene-help", no_argument, nullptr, 'H'}, {"profile", no_argument, nullptr, 'p'},
+                                     {"practice-out", required_argument, nullptr, 'F'},
                                      {nullptr, 0, nullptr, 0}};
     int c;
     while ((c = vi_next_option(argc, argv, options, "varimp_plant", &o.bus)) != -1) {
@@ -103,6 +107,7 @@ int parse_options(int argc, char **argv, Options &o, varimp::PlantConfig &cfg)
         case 'u': o.urdf_path = optarg; break;
         case 'm': cfg.lcm_url = optarg; break;
         case 'p': cfg.profile = true; break;
+        case 'F': cfg.practice_out = optarg; break;
         case 's': o.scene_path = optarg; break;
         case 'k': o.check_only = true; break;
         case 'H': std::fputs(varimp::scene_help().c_str(), stdout); return 0;
@@ -145,7 +150,11 @@ void summary(const varimp::PlantReport &r, bool profiled)
         std::printf("%s\"%s\": %s", ph ? ", " : ", \"phase_us_per_step\": {", varimp::kPlantPhaseNames[ph],
                     vi_json_number(us, r.steps > 1 ? 1e6 * r.phase_s[ph] / static_cast<double>(r.steps - 1) : 0.0, 2));
     }
-    std::printf("%s}\n", profiled ? "}" : "");
+    if (profiled) std::printf("}");
+    if (r.human_model)
+        std::printf(", \"human_K_N_m\": [%.6g, %.6g, %.6g], \"human_K_v_Ns_m\": [%.6g, %.6g, %.6g]", r.human_K_N_m[0],
+                    r.human_K_N_m[1], r.human_K_N_m[2], r.human_K_v_Ns_m[0], r.human_K_v_Ns_m[1], r.human_K_v_Ns_m[2]);
+    std::printf("}\n");
 }
 
 }  // namespace

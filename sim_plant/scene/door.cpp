@@ -4,11 +4,12 @@
 
 namespace varimp {
 
-bool Door::init(dWorldID world, dBodyID hand, const Eigen::Vector3d &handle_m, const DoorParams &p, std::string &error)
+bool Door::init(dWorldID world, double dt_s, dBodyID hand, const Eigen::Vector3d &handle_m, const DoorParams &p, std::string &error)
 {
     if (!(p.radius_m > 0.05 && p.radius_m < 2.0) || !(p.mass_kg > 0.0) || !(p.friction_Nm >= 0.0) ||
-        !(p.spring_Nm_rad >= 0.0) || !std::isfinite(p.intervention_Nm)) {
-        error = "door: radius must be in (0.05, 2) m, mass > 0, friction and spring >= 0";
+        !(p.spring_Nm_rad >= 0.0) || !std::isfinite(p.intervention_Nm) || !(p.grasp_stiffness_N_m > 0.0) ||
+        !(p.grasp_damping_Ns_m >= 0.0) || !(dt_s > 0.0)) {
+        error = "door: radius must be in (0.05, 2) m, mass > 0, friction and spring >= 0, grasp stiffness > 0, damping >= 0";
         return false;
     }
     p_ = p;
@@ -36,6 +37,11 @@ bool Door::init(dWorldID world, dBodyID hand, const Eigen::Vector3d &handle_m, c
     dJointAttach(grasp_, hand, panel_);
     dJointSetBallAnchor(grasp_, handle_m.x(), handle_m.y(), handle_m.z());
     dJointSetFeedback(grasp_, &feedback_);
+    if (p.grasp == GraspKind::Compliant) {
+        const double hk = dt_s * p.grasp_stiffness_N_m, c = p.grasp_damping_Ns_m;
+        dJointSetBallParam(grasp_, dParamERP, hk / (hk + c));
+        dJointSetBallParam(grasp_, dParamCFM, 1.0 / (hk + c));
+    }
     return true;
 }
 

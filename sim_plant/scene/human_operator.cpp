@@ -5,6 +5,7 @@
 #include <random>
 
 #include "surface_contact.hpp"
+#include "virtual_field.hpp"
 
 namespace varimp {
 
@@ -12,7 +13,7 @@ namespace {
 constexpr double kTwoPi = 6.283185307179586;
 }
 
-void HumanOperator::init(const HumanParams &p, const ContactParams *contact, bool curved_surface)
+void HumanOperator::init(const HumanParams &p, const ContactParams *contact, bool curved_surface, const FieldParams *field)
 {
     p_ = p;
     contact_ = contact;
@@ -21,6 +22,27 @@ void HumanOperator::init(const HumanParams &p, const ContactParams *contact, boo
     std::normal_distribution<double> eps(0.0, 1.0);
     pass_s_.assign(static_cast<size_t>(p.iterations), p.period_s);
     for (double &T : pass_s_) T = p.period_s * (1.0 + p.timing_variation * std::clamp(eps(rng), -2.0, 2.0));
+    K_.setConstant(p.K_h_N_m);
+    K_v_.setConstant(p.K_hv_Ns_m);
+    if (!p.practised || !field) return;
+    // co-contraction: the field's largest divergence along the path, dd_j/dx_j and dd_j/dx'_j (central
+    // differences at the target's place and speed at the nominal pace; the periodic field's slope varies
+    // along the path, the linear one's is k_j and b_j everywhere)
+    const double h = 1e-6;
+    Eigen::Vector3d div = Eigen::Vector3d::Zero(), div_v = Eigen::Vector3d::Zero();
+    for (int i = 0; i <= 4000; ++i) {
+        Eigen::Vector3d x, dx, ddx;
+        path(i / 4000.0, x, dx, ddx);
+        const Eigen::Vector3d v = dx / p.period_s;
+        for (int j = 0; j < 2; ++j) {
+            Eigen::Vector3d e = Eigen::Vector3d::Zero();
+            e[j] = h;
+            div[j] = std::max(div[j], (field_force(*field, x + e, v)[j] - field_force(*field, x - e, v)[j]) / (2 * h));
+            div_v[j] = std::max(div_v[j], (field_force(*field, x, v + e)[j] - field_force(*field, x, v - e)[j]) / (2 * h));
+        }
+    }
+    K_ += p.cocontraction * div;
+    K_v_ += p.cocontraction * div_v;
 }
 
 void HumanOperator::path(double s, Eigen::Vector3d &p, Eigen::Vector3d &dp, Eigen::Vector3d &ddp) const
@@ -76,6 +98,7 @@ HumanTarget HumanOperator::target(double t) const
     }
     path(s, h.p_m, dp, ddp);
     h.moving = moving;
+    h.progress = h.pass < 0 ? 0.0 : std::min<double>(h.pass + s, static_cast<double>(pass_s_.size()));
     h.v_m_s = moving ? Eigen::Vector3d(dp / T) : Eigen::Vector3d::Zero();
     h.a_m_s2 = moving ? Eigen::Vector3d(ddp / (T * T)) : Eigen::Vector3d::Zero();
     if (contact_) {  // on the surface, pressed into it; z' by the chain rule, z'' left to the arm's stiffness
@@ -86,9 +109,16 @@ HumanTarget HumanOperator::target(double t) const
     return h;
 }
 
+Eigen::Vector3d HumanOperator::feedback_N(const HumanTarget &x_h, const Eigen::Vector3d &x, const Eigen::Vector3d &v) const
+{
+    return -K_.cwiseProduct(x - x_h.p_m) - K_v_.cwiseProduct(v - x_h.v_m_s);
+}
+
 Eigen::Vector3d HumanOperator::force_N(const HumanTarget &x_h, const Eigen::Vector3d &x, const Eigen::Vector3d &v) const
 {
-    return p_.M_h_kg * x_h.a_m_s2 + p_.B_h_Ns_m * x_h.v_m_s - p_.K_h_N_m * (x - x_h.p_m) - p_.K_hv_Ns_m * (v - x_h.v_m_s);
+    Eigen::Vector3d f = p_.M_h_kg * x_h.a_m_s2 + p_.B_h_Ns_m * x_h.v_m_s + feedback_N(x_h, x, v);
+    if (p_.practised) f.head<2>() += p_.feedforward.at(x_h.progress);
+    return f;
 }
 
 }  // namespace varimp

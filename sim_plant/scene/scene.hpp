@@ -11,6 +11,7 @@
 
 #include "arm_model.hpp"
 #include "door.hpp"
+#include "human_practice.hpp"
 
 namespace varimp {
 
@@ -65,9 +66,20 @@ struct ContactParams {
 // period_s (1 + timing_variation eps_i), eps_i ~ N(0, 1) clipped to +-2 (seeded), with pause_s standing
 // still between passes (paper 2's end-of-iteration rule). Or the wrench comes from outside: CAN FtWrench
 // frames (source = "can") or LCM human_force_t (source = "lcm"), each held for its validity time.
+// practised (default): a subject after practice (human_practice.hpp): K_h and K_hv raised by the field's
+// divergence along the path, and the feedforward F_ff(progress) of feedforward_file added to f_h (learned by
+// varimp_plant --practice-out over practice trials); practised = false: eq. 2 with the arm's own K_h, K_hv.
 struct HumanParams {
     HumanSource source = HumanSource::None;
-    double K_h_N_m = 300.0, K_hv_Ns_m = 30.0;   // arm stiffness and viscosity (per axis)
+    double K_h_N_m = 300.0, K_hv_Ns_m = 30.0;   // arm stiffness and viscosity (per axis), unpractised
+    bool practised = true;
+    double cocontraction = 1.0;                 // practised: the field's divergence added to K_h, K_hv, times this
+    std::string feedforward_file;               // practised: the learned F_ff profile ("": none yet)
+    double practice_retention = 0.8;            // --practice-out: fraction of the feedforward kept per trial
+    double practice_rate = 0.6;                 // --practice-out: fraction of the feedback force learned per trial
+    double practice_spread = 0.05;              // --practice-out: width of its generalisation over the progress [passes]
+    int practice_nodes = 100;                   // --practice-out: profile nodes per pass when none is given
+    FeedforwardProfile feedforward;             // feedforward_file, read by load_scene
     double M_h_kg = 2.0, B_h_Ns_m = 5.0;        // the human's feedforward model of the robot
     TargetShape target = TargetShape::Circle;
     double size_m = 0.05;                       // circle radius, "8" half-width, arc radius

@@ -11,7 +11,7 @@ bool SceneWorld::init(const Scene &scene, OdeArm &sim, const Eigen::Vector3d &st
     sim_ = &sim;
     const bool contact = scene.kind == SceneKind::Carving || scene.kind == SceneKind::Grinding;
     const bool curved = scene.kind == SceneKind::Grinding;
-    human_.init(scene.human, contact ? &scene_.contact : nullptr, curved);
+    human_.init(scene.human, contact ? &scene_.contact : nullptr, curved, scene.kind == SceneKind::Field ? &scene_.field : nullptr);
     if (scene.origin_given) {
         origin_ = Eigen::Vector3d(scene.origin_m[0], scene.origin_m[1], scene.origin_m[2]);
     } else if (scene.human.source == HumanSource::Model) {
@@ -22,10 +22,21 @@ bool SceneWorld::init(const Scene &scene, OdeArm &sim, const Eigen::Vector3d &st
         origin_ = start_tcp_m;
     }
     if (scene.kind == SceneKind::Door) {
-        if (!door_.init(sim.world(), sim.body(sim.arm().dof - 1), start_tcp_m, scene.door, error)) return false;
+        if (!door_.init(sim.world(), sim.dt_s(), sim.body(sim.arm().dof - 1), start_tcp_m, scene.door, error)) return false;
         has_door_ = true;
     }
     return true;
+}
+
+void SceneWorld::start_practice()
+{
+    const HumanParams &h = scene_.human;
+    practice_ = std::make_unique<PracticeTrial>(h.feedforward.empty() ? zero_profile(h.iterations, h.practice_nodes) : h.feedforward);
+}
+
+FeedforwardProfile SceneWorld::practice_learned() const
+{
+    return practice_ ? practice_->learned(scene_.human.practice_retention, scene_.human.practice_rate, scene_.human.practice_spread) : FeedforwardProfile{};
 }
 
 void SceneWorld::set_external_human(const Eigen::Matrix<double, 6, 1> &w, double valid_until_wall_s)
@@ -46,6 +57,7 @@ SceneWrenches SceneWorld::evaluate(double t, const Eigen::Vector3d &p, const Eig
     case HumanSource::Model: {
         const HumanTarget h = human_.target(t);
         w.human.head<3>() = human_.force_N(h, x, v);
+        if (practice_) practice_->observe(h.progress, human_.feedback_N(h, x, v).head<2>());
         w.target_m = h.p_m + origin_;
         w.target_v_m_s = h.v_m_s;
         w.pass = h.pass;

@@ -2,6 +2,7 @@
 // the TCP (the human, the virtual field, the surface contact), all evaluated at the TCP state of the step.
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include <Eigen/Dense>
@@ -33,6 +34,11 @@ public:
     // Puts the wrenches on the hand at the TCP and the door's torques into the world, for the next step.
     void apply(const SceneWrenches &w, const Eigen::Vector3d &p_m, double t_s);
     const Door *door() const { return has_door_ ? &door_ : nullptr; }
+    const HumanOperator &human() const { return human_; }
+    // Practice (varimp_plant --practice-out): from now on every evaluate() feeds the human arm's feedback force
+    // to feedback-error learning; practice_learned() is the feedforward profile the next trial starts from.
+    void start_practice();
+    FeedforwardProfile practice_learned() const;
     const Eigen::Vector3d &origin_m() const { return origin_; }
 
 private:
@@ -41,6 +47,7 @@ private:
     Door door_;
     bool has_door_ = false;
     HumanOperator human_;
+    std::unique_ptr<PracticeTrial> practice_;
     Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
     Eigen::Matrix<double, 6, 1> external_ = Eigen::Matrix<double, 6, 1>::Zero();
     double external_until_s_ = -1.0;

@@ -69,7 +69,7 @@ def test_a_controller_held_up_changes_no_byte(tmp_path):
     guided run: in lock-step the plant waits, and the controller's dead-man on the human's force counts the
     plant's time, not the wall clock, so nothing in the run changes."""
     scene = ROOT / "sim_plant" / "scenes" / "field_linear.toml"
-    config = ROOT / "firmware" / "app" / "configs" / "paper2_adaptive.toml"
+    config = ROOT / "firmware" / "app" / "configs" / "paper2" / "field_nonrep_adaptive.toml"
     # the wrapper passes on the SIGTERM that ends the controller after the plant's last step (run_logged)
     held = ["sh", "-c", '"$0" "$@" & c=$!; trap "kill -TERM $c" TERM; sleep 0.4; kill -STOP $c; sleep 0.3; kill -CONT $c; '
             'wait $c; rc=$?; if [ $rc -gt 128 ]; then wait $c; rc=$?; fi; exit $rc',
@@ -87,7 +87,7 @@ def test_the_bus_changes_no_byte(tmp_path):
     """The same run over udp_multicast and over shared memory (the experiments' default bus): the frames are
     the same CAN frames, so the logs are too; and the shm segment is gone after the run."""
     scene = ROOT / "sim_plant" / "scenes" / "field_linear.toml"
-    config = ROOT / "firmware" / "app" / "configs" / "paper2_ilc.toml"
+    config = ROOT / "firmware" / "app" / "configs" / "paper2" / "field_rep_ilc.toml"
     logs = {}
     for name, uri in (("udpmc", "udpmc:239.74.163.2:43152"), ("shm", f"shm:determinism-{os.getpid()}")):
         logs[name] = {k: tmp_path / f"{name}.{k}.lcmlog" for k in ("telemetry", "ground_truth")}
@@ -102,7 +102,7 @@ def run_ordered(tmp_path, name, ctrl_first):
     controller started 0.3 s before the plant (it hears the plant's first frames) or after it (it hears only
     the repeated first state)."""
     scene = ROOT / "sim_plant" / "scenes" / "carving.toml"
-    config = ROOT / "firmware" / "app" / "configs" / "paper2_adaptive.toml"
+    config = ROOT / "firmware" / "app" / "configs" / "paper2" / "field_nonrep_adaptive.toml"
     logs = {k: tmp_path / f"{name}.{k}.lcmlog" for k in ("telemetry", "ground_truth")}
     uri = f"shm:order-{os.getpid()}-{name}"
     plant_cmd = [str(BIN / "varimp_plant"), "--can", uri, "--lockstep", "--lcm", f"file://{logs['ground_truth']}?mode=w",

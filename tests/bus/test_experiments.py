@@ -108,13 +108,13 @@ def test_guided_run_with_a_safety_reaction_is_invalid_and_fails_the_runner(tmp_p
     cfgs = tmp_path / "configs"
     cfgs.mkdir()
     for law in ("off", "velocity", "adaptive"):
-        text = (ROOT / "firmware" / "app" / "configs" / f"paper2_{law}.toml").read_text()
+        text = (ROOT / "firmware" / "app" / "configs" / "paper2" / f"field_nonrep_{law}.toml").read_text()
         if law == "adaptive":
             text = text.replace("[guided]\n", "[guided]\nwrench_bound_N = 2.0\n", 1)
-        (cfgs / f"paper2_{law}.toml").write_text(text)
+        (cfgs / f"field_nonrep_{law}.toml").write_text(text)
     out = tmp_path / "out"
     err = tool("varimp_tools.guided_experiment", "run", "--experiment", "field_nonrep", "--out", str(out),
-               "--subjects", "1", "--trials", "1", "--configs", str(cfgs), rc=1)
+               "--subjects", "1", "--trials", "1", "--configs", str(cfgs), "--practice-trials", "0", rc=1)
     assert "invalid run s1_t1_adaptive: controller refused the human wrench (WRENCH_BOUND)" in err and "1 of 3 runs invalid" in err
     assert "s1_t1_off" not in err and "s1_t1_velocity" not in err
     err = tool("varimp_tools.guided_experiment", "report", "--out", str(out), rc=1)
@@ -125,6 +125,13 @@ def test_guided_run_with_a_safety_reaction_is_invalid_and_fails_the_runner(tmp_p
     report = (out / "report.md").read_text()
     assert "2 of 3 valid" in report and "## Invalid runs (excluded from every number below)" in report
     assert "- s1_t1_adaptive: controller refused the human wrench" in report
+    # a practice trial that fails leaves no practised subject: the recorded trial says which practice trial and why
+    err = tool("varimp_tools.guided_experiment", "run", "--experiment", "field_nonrep", "--out", str(tmp_path / "practised"),
+               "--subjects", "1", "--trials", "1", "--configs", str(cfgs), "--practice-trials", "2", rc=1)
+    assert ("invalid run s1_t1_adaptive: practice trial s1_p1_adaptive is invalid: controller refused the human wrench "
+            "(WRENCH_BOUND)") in err and "1 of 3 runs invalid" in err
+    plan = json.loads((tmp_path / "practised" / "plan.json").read_text())
+    assert [p["name"] for p in plan["practice"] if not p["valid"]] == ["s1_p1_adaptive", "s1_p2_adaptive"]
 
 
 @pytest.mark.netns_only

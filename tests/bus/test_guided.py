@@ -72,12 +72,12 @@ def test_csv_profile_pushes_along_its_force(tmp_path):
     assert dx > 0.02
 
 
-def learning_run(law, scene):
-    """Paper 2's guided mode (firmware/app/configs/paper2_LAW.toml) in a scene whose operator model pushes;
+def learning_run(config, scene):
+    """Paper 2's guided mode (firmware/app/configs/paper2/CONFIG.toml) in a scene whose operator model pushes;
     returns (telemetry, ground truth) paired by plant step."""
     tm = []
     gt = run_plant_collect(["--scene", str(ROOT / "sim_plant" / "scenes" / scene)],
-                           ["--config", str(ROOT / "firmware" / "app" / "configs" / f"paper2_{law}.toml")], telemetry=tm)
+                           ["--config", str(ROOT / "firmware" / "app" / "configs" / "paper2" / f"{config}.toml")], telemetry=tm)
     by_step = {g.step: g for g in gt}
     return [(m, by_step[m.plant_step]) for m in tm if m.plant_step in by_step]
 
@@ -93,7 +93,7 @@ def test_adaptive_law_learns_the_field_on_the_arm():
     """Paper 2, Section V-A on the simulated Panda: the 10 cm circle in d = 20 x + 4 x'; the adaptive law
     (eqs. 11-12) tracks the operator's target better than control off and its learned disturbance (in
     telemetry) approaches the field the plant applies (ground truth)."""
-    off, ad = learning_run("off", "field_linear.toml"), learning_run("adaptive", "field_linear.toml")
+    off, ad = learning_run("field_nonrep_off", "field_linear.toml"), learning_run("field_nonrep_adaptive", "field_linear.toml")
     second = [(m, g) for m, g in ad if g.sim_time_s > 5.0]
     d_hat = np.array([m.O_d_hat_N[:2] for m, _ in second])
     d = np.array([g.O_W_disturbance[:2] for _, g in second])
@@ -110,7 +110,7 @@ def test_ilc_detects_four_iterations_and_tracks_better_than_off():
     """Paper 2, Section V-B on the simulated Panda: four passes of the 5 cm circle in the periodic field,
     with pauses between them; the controller counts four iterations and the iterative law tracks better
     than control off."""
-    off, il = learning_run("off", "field_periodic.toml"), learning_run("ilc", "field_periodic.toml")
+    off, il = learning_run("field_rep_off", "field_periodic.toml"), learning_run("field_rep_ilc", "field_periodic.toml")
     print(f"arm, periodic field, 4 passes: tracking RMS off {1e3 * tracking_rms(off):.2f} mm, ILC {1e3 * tracking_rms(il):.2f} mm; "
           f"ILC last pass {1e3 * tracking_rms(il, {3}):.2f} mm vs first {1e3 * tracking_rms(il, {0}):.2f} mm; "
           f"iterations counted {il[-1][0].iteration}")

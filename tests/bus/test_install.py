@@ -20,7 +20,7 @@ def test_installed_tree_runs_a_lockstep_second_from_anywhere(tmp_path):
     prefix.parent.mkdir()
     shutil.move(str(staged), str(prefix))
     for f in ("bin/varimp_ctrl", "bin/varimp_plant", "share/varimp/varimp.dbc", "share/varimp/models/panda.urdf",
-              "share/varimp/scenes/door.toml", "share/varimp/configs/paper2_ilc.toml", "share/varimp/systemd/varimp-ctrl.service",
+              "share/varimp/scenes/door.toml", "share/varimp/configs/paper2/grinding_ilc.toml", "share/varimp/systemd/varimp-ctrl.service",
               "share/varimp/lcm_types/varimp_telemetry_t.lcm"):
         assert (prefix / f).exists(), f
     elsewhere = tmp_path / "cwd"

@@ -94,10 +94,10 @@ def test_plant_ground_truth_every_step():
 
 @pytest.mark.netns_only
 def test_door_handle_follows_the_hinge_arc():
-    """The door scene: the TCP grasps the handle; pushed by the controller, the handle stays on the hinge
-    arc within 1 mm, and the door angle in ground truth matches the handle pose."""
+    """The door scene with the rigid grasp (a ball joint): the TCP grasps the handle; pushed by the controller, the
+    handle stays on the hinge arc within 1 mm, and the door angle in ground truth matches the handle pose."""
     radius = 0.3
-    scene = write_scene(f"[scene]\nkind = \"door\"\n[door]\nradius_m = {radius}\n")
+    scene = write_scene(f"[scene]\nkind = \"door\"\n[door]\nradius_m = {radius}\ngrasp = \"rigid\"\n")
     got = run_plant_collect(["--duration-s", "4", "--scene", scene], ["--offset", "2:-4", "--offset", "4:4"])
     assert_every_step([m.step for m in got], 4000)
     hinge = (got[0].O_p_TCP_m[0], got[0].O_p_TCP_m[1] + radius)   # closed: the panel runs along -y
@@ -110,6 +110,30 @@ def test_door_handle_follows_the_hinge_arc():
           f"angle against the handle pose {angle_err:.1e} rad")
     assert got[-1].door_angle_rad > 0.2          # it opened
     assert radius_err < 1e-3 and angle_err < 1e-3
+
+
+def test_the_compliant_grasp_is_its_spring_damper():
+    """The door scene's default grasp (paper 1's soft hand): the handle's force on the hand is the grasp's
+    spring-damper, F = -k d - c d', d = TCP - handle, the handle at the door's angle on its arc about the hinge
+    (ground truth), within 2 % of the largest force (ODE integrates the spring implicitly: its force is the
+    step's end state's); the hand then sits off the arc by the spring's deflection, F / k."""
+    radius, k, c = 0.3, 800.0, 25.0
+    scene = write_scene(f"[scene]\nkind = \"door\"\n[door]\nradius_m = {radius}\ngrasp_stiffness_N_m = {k}\n"
+                        f"grasp_damping_Ns_m = {c}\n")
+    got = run_plant_collect(["--duration-s", "4", "--scene", scene], ["--offset", "2:-4", "--offset", "4:4"])
+    assert_every_step([m.step for m in got], 4000)
+    p0 = np.array(got[0].O_p_TCP_m)
+    hinge = p0[:2] + np.array([0.0, radius])
+    th = np.array([m.door_angle_rad for m in got])
+    handle = np.c_[hinge[0] - radius * np.sin(th), hinge[1] - radius * np.cos(th), np.full(len(th), p0[2])]
+    d = np.array([m.O_p_TCP_m for m in got]) - handle
+    F = np.array([m.O_W_contact[:3] for m in got])
+    model = -k * d - c * np.gradient(d, 1e-3, axis=0)
+    err = np.abs(F - model)[10:].max()
+    print(f"compliant grasp: largest |F| {np.abs(F).max():.2f} N, largest |d| {1e3 * np.abs(d).max():.2f} mm, "
+          f"largest |F - (-k d - c d')| {err:.3f} N; door opened to {th[-1]:.3f} rad")
+    assert th[-1] > 0.2 and np.abs(F).max() > 1.0
+    assert err < 0.02 * np.abs(F).max()
 
 
 def ft_frame(fx, fy, fz, counter, source=1):

@@ -36,6 +36,8 @@ static void test_task_torque_by_hand(void **state)
     in.O_p_d_m[0] += 0.01;
     in.O_p_d_m[1] -= 0.02;
     for (int i = 0; i < 7; ++i) in.dq_rad_s[i] = 0.05 * (i - 3);
+    const double F_ff[6] = {1.5, -0.5, 0.25, 0.1, 0, -0.2};  /* eq. 24's feedforward passes straight into F */
+    memcpy(in.O_F_ff, F_ff, sizeof F_ff);
     vi_impedance_output out;
     assert_int_equal(vi_impedance_step(&p, &in, &out), VI_OK);
     double J[42];
@@ -45,13 +47,13 @@ static void test_task_torque_by_hand(void **state)
         for (int j = 0; j < 7; ++j) v[r] -= J[7 * r + j] * in.dq_rad_s[j];
     const double e[6] = {0.01, -0.02, 0, 0, 0, 0};
     for (int r = 0; r < 6; ++r) {
-        F[r] = 0.0;
+        F[r] = F_ff[r];
         for (int c = 0; c < 6; ++c) F[r] += in.K[6 * r + c] * e[c] + in.D[6 * r + c] * v[c];
         assert_true(fabs(out.e[r] - e[r]) < 1e-12);
         assert_true(fabs(out.O_F[r] - F[r]) < 1e-9);
     }
-    /* F_x = 800 * 0.01 + 200 * (-0.02) + D v */
-    assert_true(fabs(F[0] - (8.0 - 4.0 + 40.0 * v[0])) < 1e-9);
+    /* F_x = 1.5 + 800 * 0.01 + 200 * (-0.02) + D v */
+    assert_true(fabs(F[0] - (1.5 + 8.0 - 4.0 + 40.0 * v[0])) < 1e-9);
     for (int j = 0; j < 7; ++j) {
         double tau = 0.0;
         for (int r = 0; r < 6; ++r) tau += J[7 * r + j] * F[r];

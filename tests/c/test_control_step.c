@@ -17,6 +17,7 @@
 #include "guided_params.h"
 #include "common/vi_faults.h"
 #include "common/vi_error.h"
+#include "robot/panda_dynamics.h"
 #include "robot/panda_kinematics.h"
 
 /* ---- allocation counter: this executable's malloc family wraps glibc's ---- */
@@ -106,9 +107,10 @@ static int setup(void **state)
 static void test_no_allocation_in_100k_steps_of_every_case(void **state)
 {
     (void)state;
-    for (int c = 1; c <= 3; ++c) {
+    for (int c = 1; c <= 4; ++c) {  /* the three cases with eq. 25, and Case 1 with eq. 24's feedforward */
         vi_door_params p;
-        make_params(&p, (vi_impedance_case)c);
+        make_params(&p, (vi_impedance_case)(c == 4 ? 1 : c));
+        p.law = c == 4 ? VI_DOOR_LAW_EQ24 : VI_DOOR_LAW_EQ25;
         vi_door_state s;
         init_state(&s, &p, 1.0);
         vi_door_input in;
@@ -132,6 +134,8 @@ static void test_no_allocation_in_100k_steps_of_every_case(void **state)
             vi_panda_fk(q0, VI_PANDA_TCP, in.O_p_d_m, R);
             memcpy(in.O_R_d, R, sizeof R);
             in.O_p_d_m[0] += 0.05 * sin(0.3 * t);
+            in.O_v_d[0] = 0.015 * cos(0.3 * t);
+            in.O_a_d[0] = -0.0045 * sin(0.3 * t);
             in.gmr_frozen = (int)((k / 5000) % 2);
             vi_door_task_output task;
             vi_door_task_step(&ts, &tp, in.O_p_d_m, in.dq_rad_s, &task);
@@ -293,6 +297,65 @@ static void test_empty_tank_takes_the_varying_torque_out(void **state)
 }
 
 /* paper 1's GMR input is the measured TCP position; gmr_desired takes the planner's desired one instead */
+/* Paper 1's law, by hand at a moving state: eq. 25 (the default) is F = -D J dq + K e whatever the planner's v_d;
+ * eq. 24 is F = Lambda a_d + mu v_d + D (v_d - J dq) + K e, its feedforward vi_panda_task_feedforward's (checked
+ * against pinocchio in tests/py/test_dynamics.py); tau = J^T F + the nullspace term, which the task torque
+ * differences below cancel. Case 3 (constant CDS), the tank full: K and D are the same in both. */
+static void test_eq25_and_eq24_by_hand(void **state)
+{
+    (void)state;
+    vi_door_input in;
+    memset(&in, 0, sizeof in);
+    for (int i = 0; i < 7; ++i) {
+        in.q_rad[i] = q0[i] + 0.05 * sin(i + 1.0);
+        in.dq_rad_s[i] = 0.2 * cos(2.0 * i);
+    }
+    double R[9];
+    vi_panda_fk(q0, VI_PANDA_TCP, in.O_p_d_m, R);
+    memcpy(in.O_R_d, R, sizeof R);
+    const double v_d[6] = {-0.05, 0.03, 0, 0, 0, -0.2}, a_d[6] = {0.02, -0.04, 0, 0, 0, 0.1};
+    memcpy(in.O_v_d, v_d, sizeof v_d);
+    memcpy(in.O_a_d, a_d, sizeof a_d);
+    vi_door_output out[3];
+    for (int law = 0; law < 3; ++law) {  /* eq. 25, eq. 24, and eq. 25 with v_d = a_d = 0 */
+        vi_door_params p;
+        make_params(&p, VI_CASE_CONST_LQR);
+        p.law = law == 1 ? VI_DOOR_LAW_EQ24 : VI_DOOR_LAW_EQ25;
+        p.chain.rate_max_Nm_s = 1e9;  /* the first step: no rate limit between the two */
+        vi_door_state s;
+        init_state(&s, &p, 1.0);
+        vi_door_input x = in;
+        if (law == 2) memset(x.O_v_d, 0, sizeof x.O_v_d), memset(x.O_a_d, 0, sizeof x.O_a_d);
+        assert_int_equal(vi_door_step(&s, &p, &x, &out[law]), VI_OK);
+    }
+    for (int j = 0; j < 7; ++j) assert_true(fabs(out[0].tau_Nm[j] - out[2].tau_Nm[j]) == 0.0);  /* eq. 25 ignores v_d */
+    double J[42], p_m[3], Rm[9], Jdq[6] = {0}, F_ff[6];
+    vi_panda_fk_jacobian(in.q_rad, VI_PANDA_TCP, p_m, Rm, J);
+    for (int r = 0; r < 6; ++r)
+        for (int j = 0; j < 7; ++j) Jdq[r] += J[7 * r + j] * in.dq_rad_s[j];
+    assert_int_equal(vi_panda_task_feedforward(in.q_rad, in.dq_rad_s, VI_PANDA_TCP, v_d, a_d, F_ff), VI_OK);
+    double F25[6], F24[6];
+    for (int r = 0; r < 6; ++r) {
+        double Ke = 0.0, DJdq = 0.0, Dvd = 0.0;
+        for (int c = 0; c < 6; ++c) {
+            Ke += out[0].K[6 * r + c] * out[0].impedance.e[c];
+            DJdq += out[0].D[6 * r + c] * Jdq[c];
+            Dvd += out[0].D[6 * r + c] * v_d[c];
+        }
+        F25[r] = -DJdq + Ke;
+        F24[r] = F_ff[r] + Dvd - DJdq + Ke;
+        assert_true(fabs(out[0].impedance.O_F[r] - F25[r]) < 1e-9);
+        assert_true(fabs(out[1].impedance.O_F[r] - F24[r]) < 1e-9);
+    }
+    for (int j = 0; j < 7; ++j) {  /* the torques differ by J^T (F24 - F25) */
+        double d = 0.0;
+        for (int r = 0; r < 6; ++r) d += J[7 * r + j] * (F24[r] - F25[r]);
+        assert_true(fabs(out[1].impedance.tau_Nm[j] - out[0].impedance.tau_Nm[j] - d) < 1e-9);
+    }
+    /* the feedforward is not small: Lambda a_d alone is some newtons here */
+    assert_true(fabs(F_ff[0]) + fabs(F_ff[1]) > 0.1);
+}
+
 static void test_gmr_input_measured_or_desired(void **state)
 {
     (void)state;
@@ -329,6 +392,7 @@ int main(void)
         cmocka_unit_test(test_no_allocation_in_100k_guided_and_hold_steps),
         cmocka_unit_test(test_case1_gains_are_the_lqr_of_the_gmr_cds),
         cmocka_unit_test(test_gmr_input_measured_or_desired),
+        cmocka_unit_test(test_eq25_and_eq24_by_hand),
         cmocka_unit_test(test_empty_tank_takes_the_varying_torque_out),
     };
     return cmocka_run_group_tests(tests, setup, NULL);

@@ -84,6 +84,40 @@ static void test_phases_and_the_plan(void **state)
     assert_int_equal(paused, 0);
 }
 
+/* The desired twist's rate (eq. 24's a_d) is the derivative of the desired twist along the opening: central
+ * differences of v_d and w_d over the planner's own steps, with the hand on the plan. v_d is the step's backward
+ * difference of theta_d (the rate half a step back) and a_d the quintic's exact second derivative, so they differ
+ * by dt / 2 times the third derivative (7.5 rad/s^3 at most for this 2 s plan of 1 rad) times (R + 1): 0.005. */
+static void test_desired_acceleration_is_the_twists_rate(void **state)
+{
+    (void)state;
+    vi_door_task_state s;
+    vi_door_task_output out, prev, next;
+    double h[3];
+    start(&s, &out, h);
+    int paused = 0, frozen = 0;
+    run(&s, 400, NULL, &out, &paused, &frozen);  /* through the approach and the grasp into the opening */
+    assert_int_equal(s.phase, VI_DOOR_OPEN);
+    double worst = 0.0, biggest = 0.0;
+    prev = out;
+    run(&s, 1, NULL, &out, &paused, &frozen);
+    for (int k = 0; k < 1900; ++k) {
+        const vi_door_task_output mid = out;
+        next = out;
+        run(&s, 1, NULL, &next, &paused, &frozen);
+        for (int i = 0; i < 6; ++i) {
+            const double fd = (next.O_v_d[i] - prev.O_v_d[i]) / (2 * P.dt_s);
+            worst = fmax(worst, fabs(mid.O_a_d[i] - fd));
+            biggest = fmax(biggest, fabs(mid.O_a_d[i]));
+        }
+        prev = mid;
+        out = next;
+    }
+    printf("a_d: largest %.4g, worst difference from the twist's rate %.3g\n", biggest, worst);
+    assert_true(biggest > 0.1 && worst < 0.005);
+    assert_int_equal(paused, 0);
+}
+
 static void test_planner_waits_beyond_5cm_and_the_gmr_freezes(void **state)
 {
     (void)state;
@@ -195,6 +229,7 @@ int main(void)
         cmocka_unit_test(test_circle_fit),
         cmocka_unit_test(test_hinge_estimate_opens_an_offset_door_to_its_target),
         cmocka_unit_test(test_phases_and_the_plan),
+        cmocka_unit_test(test_desired_acceleration_is_the_twists_rate),
         cmocka_unit_test(test_planner_waits_beyond_5cm_and_the_gmr_freezes),
         cmocka_unit_test(test_bad_parameters),
     };

@@ -60,6 +60,34 @@ static void test_velocity_law_by_hand_and_iterations(void **state)
     vi_guided_free(&s);
 }
 
+/* A twitch shorter than iteration_min_s (the field pushing the arm before the human starts), then still: no
+ * iteration, and the ILC's gains are back where they were; then a real movement is the first. */
+static void test_a_twitch_is_no_iteration(void **state)
+{
+    (void)state;
+    vi_guided_params p = guided_test_params(VI_LAW_ILC, VI_BASE_TRANSPARENT, q0);
+    p.iteration_min_s = 0.2;
+    p.ilc = (vi_ilc_params){{4, 4, 4}, {0.2, 0.2, 0.2}, {0.2, 0.2, 0.2}, {5, 5, 5}, 0.02, 0.02, 24.0, 1e-3, 0.0, 0.0, 701};
+    vi_guided_state s;
+    vi_guided_step_input in;
+    start(&s, &p, &in);
+    vi_guided_step_output out;
+    vi_guided_gains before = s.ilc.profile[5];
+    for (int k = 0; k < 1600; ++k) {
+        in.dq_rad_s[0] = k < 50 ? 0.1 : (k >= 1000 ? 0.1 : 0.0);   /* 50 ms twitch, still 0.95 s, then moving */
+        in.O_f_h_N[0] = k < 50 ? 2.0 : 0.0;
+        assert_int_equal(vi_guided_step(&s, &p, &in, &out), VI_OK);
+        if (k == 49) assert_int_equal(out.iteration, 1);          /* counted while it moves ... */
+        if (k == 999) {
+            assert_int_equal(out.iteration, 0);                   /* ... and undone when it proves a twitch */
+            for (int i = 0; i < 9; ++i) assert_true(fabs(s.ilc.profile[5].K[i] - before.K[i]) < 1e-12);
+            for (int i = 0; i < 3; ++i) assert_true(fabs(s.ilc.profile[5].k_p[i] - before.k_p[i]) < 1e-12);
+        }
+    }
+    assert_int_equal(out.iteration, 1);
+    vi_guided_free(&s);
+}
+
 static void test_bound_and_transparent_base(void **state)
 {
     (void)state;
@@ -128,6 +156,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_velocity_law_by_hand_and_iterations),
+        cmocka_unit_test(test_a_twitch_is_no_iteration),
         cmocka_unit_test(test_bound_and_transparent_base),
         cmocka_unit_test(test_arm_inertia_in_eq5_and_law_axes),
     };

@@ -259,6 +259,7 @@ int main(int argc, char **argv)
 
     // paper 2's laws through the guided mode as varimp_ctrl sets it up, over the recorded guided run
     const char *laws[3] = {"velocity", "adaptive", "ilc"};
+    const char *config_of[3] = {"field_nonrep_velocity", "field_nonrep_adaptive", "field_rep_ilc"};  // configs/paper2/
     vi_guided_params gp[3];
     std::vector<double> guided_out;
     static vi_guided_gains profile[GOLDEN_ILC_SAMPLES];
@@ -268,7 +269,7 @@ int main(int argc, char **argv)
     for (int l = 0; l < 3; ++l) {
         static varimp::Controller ctl;
         ctl = varimp::Controller{};
-        ctl.cfg = load(guided_dir + "/paper2_" + laws[l] + ".toml");
+        ctl.cfg = load(guided_dir + "/" + config_of[l] + ".toml");
         std::string error;
         if (!ctl.prepare(error) || !ctl.init(q0, error)) die(std::string(laws[l]) + ": " + error);
         gp[l] = ctl.guided_p;

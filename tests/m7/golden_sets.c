@@ -40,6 +40,7 @@ void golden_lqr(const vi_lqr_table *t, const double Q[9], double out[GOLDEN_LQR_
 void golden_impedance(const vi_impedance_params *p, const double in[GOLDEN_IMP_IN], double out[GOLDEN_IMP_OUT])
 {
     vi_impedance_input x;
+    memset(x.O_F_ff, 0, sizeof x.O_F_ff);
     const double *v = in;
     memcpy(x.q_rad, v, sizeof x.q_rad), v += 7;
     memcpy(x.dq_rad_s, v, sizeof x.dq_rad_s), v += 7;

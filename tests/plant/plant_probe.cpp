@@ -19,7 +19,10 @@
 //   field x y z vx vy vz               -> d [N]
 //   contact x y z vx vy vz t           -> F [N], penetration depth [m]
 //   surface x y                        -> z_s [m], normal (3)
-//   human t x y z vx vy vz             -> target p (3), v (3), a (3), pass, f_h [N] (3)
+//   human t x y z vx vy vz             -> target p (3), v (3), a (3), pass, f_h [N] (3), progress g
+//   impedance                          -> the operator arm's K [N/m] (3) and K_v [Ns/m] (3), co-contraction included
+//   practise t x y z vx vy vz          -> the arm's feedback force (3), fed to this scene's practice trial
+//   learned                            -> the practice trial's learned profile: progress F_x F_y per node, one line
 //   friction dq1..dq7                  -> joint friction torques [Nm]
 //   passes                             -> the human's pass durations [s]
 #include <cmath>
@@ -27,6 +30,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -59,6 +63,7 @@ int main(int argc, char **argv)
     char buf[4096];
     Scene scene;
     HumanOperator human;
+    std::unique_ptr<PracticeTrial> practice;
     auto print = [](const double *x, int k, bool first) {
         for (int i = 0; i < k; ++i) std::printf(first && i == 0 ? "%.17g" : " %.17g", x[i]);
     };
@@ -72,7 +77,11 @@ int main(int argc, char **argv)
             scene = Scene{};
             if (!load_scene(path, scene, err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
             const bool contact = scene.kind == SceneKind::Carving || scene.kind == SceneKind::Grinding;
-            human.init(scene.human, contact ? &scene.contact : nullptr, scene.kind == SceneKind::Grinding);
+            human.init(scene.human, contact ? &scene.contact : nullptr, scene.kind == SceneKind::Grinding,
+                       scene.kind == SceneKind::Field ? &scene.field : nullptr);
+            practice = std::make_unique<PracticeTrial>(scene.human.feedforward.empty()
+                                                           ? zero_profile(scene.human.iterations, scene.human.practice_nodes)
+                                                           : scene.human.feedforward);
             std::printf("ok\n");
             std::fflush(stdout);
             continue;
@@ -202,6 +211,21 @@ int main(int argc, char **argv)
             print(h.a_m_s2.data(), 3, false);
             print(&pass, 1, false);
             print(f.data(), 3, false);
+            print(&h.progress, 1, false);
+        } else if (cmd == "impedance" && v.empty()) {
+            print(human.stiffness_N_m().data(), 3, true);
+            print(human.viscosity_Ns_m().data(), 3, false);
+        } else if (cmd == "practise" && v.size() == 7 && practice) {
+            const HumanTarget h = human.target(v[0]);
+            const Eigen::Vector3d f = human.feedback_N(h, Eigen::Vector3d(v.data() + 1), Eigen::Vector3d(v.data() + 4));
+            practice->observe(h.progress, f.head<2>());
+            print(f.data(), 3, true);
+        } else if (cmd == "learned" && v.empty() && practice) {
+            const FeedforwardProfile l = practice->learned(scene.human.practice_retention, scene.human.practice_rate, scene.human.practice_spread);
+            for (size_t j = 0; j < l.progress.size(); ++j) {
+                print(&l.progress[j], 1, j == 0);
+                print(l.F_N[j].data(), 2, false);
+            }
         } else if (cmd == "passes" && v.empty()) {
             print(human.pass_durations_s().data(), (int)human.pass_durations_s().size(), true);
         } else if (cmd == "friction" && (int)v.size() == n) {

@@ -28,7 +28,7 @@ from varimp_tools import demonstrations, gmr_model
 
 BIN = ROOT / "build" / "bin"
 URDF = (ROOT / "sim_plant" / "models" / "panda.urdf").read_text()
-CONFIG = (ROOT / "firmware" / "app" / "configs" / "paper2_adaptive.toml").read_text()
+CONFIG = (ROOT / "firmware" / "app" / "configs" / "paper2" / "field_nonrep_adaptive.toml").read_text()
 SCENE = (ROOT / "sim_plant" / "scenes" / "carving.toml").read_text()
 
 
@@ -94,9 +94,9 @@ def far_hand(t):
 #            {kind: (mutation of the good text, what stderr must say)})
 LOADERS = {
     "config": (CONFIG, "ctrl.toml", lambda p, d: [str(BIN / "varimp_ctrl"), "--config", str(p), "--check"], {
-        "truncated": (lambda t: cut_after(t, '\nlaw = "adap'), ":8:12: Error while parsing string"),
-        "corrupted": (lambda t: garbage(t, "5.0"), ":12:10: Encountered invalid utf-8"),
-        "mistyped": (lambda t: replace(t, "B_Ns_m = 5.0", 'B_Ns_m = "5"'), ":12: guided.B_Ns_m: must be a number"),
+        "truncated": (lambda t: cut_after(t, '\nlaw = "adap'), ":16:12: Error while parsing string"),
+        "corrupted": (lambda t: garbage(t, "5.0"), ":14:10: Encountered invalid utf-8"),
+        "mistyped": (lambda t: replace(t, "B_Ns_m = 5.0", 'B_Ns_m = "5"'), ":14: guided.B_Ns_m: must be a number"),
         "out_of_range": (lambda t: replace(t, "B_Ns_m = 5.0", "B_Ns_m = -5.0"), "guided.B_Ns_m: -5 is outside [0, 1000] Ns/m"),
     }),
     "model": (model_text, "door.gmr", lambda p, d: [str(BIN / "varimp_math"), "gmr", "--model", str(p)], {

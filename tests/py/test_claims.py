@@ -103,12 +103,15 @@ def test_level_claims_need_every_level():
 
 def door_metrics(**case3):
     base = {"valid": True, "e_free_rms_mm": 1.0, "F_free_rms_N": 0.2, "F_free_mean_N": 0.17, "k_f_mean_N_m": 900.0,
+            "U_free_rms_N": 0.2, "U_free_mean_N": 0.18, "d_f_mean_Ns_m": 40.0, "v_f_rms_m_s": 0.03, "lag_free_rms_mm": 1.3,
+            "coupled_free_rms_mm": 0.4, "predicted_free_rms_mm": 1.4, "U_constrained_first_half_rms_N": 15.0,
+            "U_constrained_peak_N": 24.0, "U_constrained_peak_pct": 50.0, "k_c_at_U_peak_N_m": 900.0,
             "F_constrained_peak_N": 24.0, "k_c_peak_N_m": 1000.0, "e_constrained_first_half_rms_mm": 20.0,
-            "F_constrained_first_half_rms_N": 15.0, "k_c_first_half_N_m": 800.0, "plan_off_arc_first_half_rms_mm": 6.0, "F_constrained_peak_pct": 50.0, "k_c_at_F_peak_N_m": 900.0, "e_constrained_peak_mm": 27.0, "F_constrained_end_N": 24.0,
+            "F_constrained_first_half_rms_N": 15.0, "k_c_first_half_N_m": 800.0, "plan_off_arc_first_half_rms_mm": 6.0, "F_constrained_peak_pct": 50.0, "k_c_at_F_peak_N_m": 900.0, "e_constrained_peak_mm": 27.0, "U_constrained_end_N": 24.0,
             "k_c_end_N_m": 890.0, "e_constrained_end_mm": 27.0, "tank_cut_steps": 0, "tank_min_J": 0.9, "paused_s": 0.0,
             "done": True, "final_angle_rad": 1.05, "opened_angle_rad": 1.05, "e_free_peak_mm": 2.0, "still_in_window_s": 0.0,
             "K_change_in_window_N_m": float("nan"), "K_max_N_m": 1000.0}
-    m = {"case1": dict(base), "case2": {**base, "e_free_rms_mm": 1.5, "F_constrained_peak_N": 26.0,
+    m = {"case1": dict(base), "case2": {**base, "e_free_rms_mm": 1.5, "U_constrained_first_half_rms_N": 17.0,
                                          "e_constrained_first_half_rms_mm": 15.0},
          "case3": {**base, "e_free_rms_mm": 2.0, "e_constrained_first_half_rms_mm": 16.0, **case3},
          "intervention": {**base, "paused_s": 1.9, "still_in_window_s": 1.1, "K_change_in_window_N_m": 0.0}}
@@ -119,10 +122,10 @@ def door_metrics(**case3):
 
 def test_door_claims_outcomes_and_invalid_runs():
     from varimp_tools.door_experiment import door_claims
-    m, plan = door_metrics(F_constrained_end_N=30.0)
+    m, plan = door_metrics(U_constrained_end_N=30.0)
     got = [c["verdict"] for c in door_claims(m, plan)]
     assert got == [claims.HOLDS, claims.NO_DIFF, claims.HOLDS, claims.HOLDS, claims.HOLDS, claims.HOLDS, claims.HOLDS, claims.HOLDS]
-    m, plan = door_metrics(F_constrained_end_N=20.0, tank_cut_steps=7, e_constrained_first_half_rms_mm=25.0)
+    m, plan = door_metrics(U_constrained_end_N=20.0, tank_cut_steps=7, e_constrained_first_half_rms_mm=25.0)
     c = door_claims(m, plan)
     assert c[2]["verdict"] == claims.FAILS and "RMS over the first half 20.00 / 15.00 / 25.00 mm" in c[2]["numbers"]
     assert c[4]["verdict"] == claims.FAILS and "890 N/m in Case 1 against 890 N/m in Case 3" in c[4]["why"]

@@ -117,3 +117,37 @@ def test_a_host_without_dev_shm_is_named_as_the_cause():
     assert out.returncode == 1, out.stderr
     assert "cannot open --can shm:nodevshm: this host has no /dev/shm" in out.stderr, out.stderr
     assert "use a udpmc: or socketcan: bus" in out.stderr
+
+
+# Paper 2's parameters as its text states them, per experiment (Sections V-A, V-B, VI-A, VI-B), and what the
+# experiment configs (firmware/app/configs/paper2/) use where they differ (the table in firmware/laws/guided_laws.h)
+PAPER2_VELOCITY = {"field_nonrep": (500, 3, 50), "field_rep": (500, 2, 100), "carving": (200, 10, 20), "grinding": (200, 5, 10)}
+PAPER2_LEARNING = {
+    # set: (law, {key: value used}); VI-A's and VI-B's values for the Panda, exactly, except A_p (350 diverges)
+    "field_nonrep": ("adaptive", {"adaptive_K_e_Ns_m": 150, "adaptive_A_f": 1000, "adaptive_A_d": 1000, "adaptive_A_c": 1000}),
+    "carving": ("adaptive", {"adaptive_K_e_Ns_m": 150, "adaptive_A_f": 1000, "adaptive_A_d": 1000, "adaptive_A_c": 1000}),
+    "field_rep": ("ilc", {"ilc_K_e_Ns_m": 200, "ilc_A": 100, "ilc_A_v": 100, "ilc_A_p": 3.5, "ilc_eta_m_s": 0.001,
+                          "ilc_mu_m_s": 0.005, "ilc_T_bar_s": 24}),
+    "grinding": ("ilc", {"ilc_K_e_Ns_m": 200, "ilc_A": 100, "ilc_A_v": 100, "ilc_A_p": 3.5, "ilc_eta_m_s": 0.001,
+                         "ilc_mu_m_s": 0.005, "ilc_T_bar_s": 8}),
+}
+
+
+@pytest.mark.parametrize("name", sorted(PAPER2_VELOCITY))
+def test_each_experiment_runs_the_papers_parameters(name):
+    """--check of each experiment's velocity config prints the paper's a, b, c for that experiment (eq. 24, per axis);
+    the learning config the values of the table; every config of the set is the transparent base along x and y."""
+    import tomllib
+    configs = ROOT / "firmware" / "app" / "configs" / "paper2"
+    a, b, c = PAPER2_VELOCITY[name]
+    p = check(configs / f"{name}_velocity.toml")
+    assert p.returncode == 0, p.stderr
+    g = tomllib.loads(p.stdout)["guided"]
+    assert g["law"] == "velocity"
+    assert (g["velocity_a_Ns_m"], g["velocity_b_s_m"], g["velocity_c_Ns_m"]) == (a, b, c)
+    law, values = PAPER2_LEARNING[name]
+    g = tomllib.loads(check(configs / f"{name}_{law}.toml").stdout)["guided"]
+    assert g["law"] == law and {k: g[k] for k in values} == values
+    for law in ("off", "velocity", law):
+        g = tomllib.loads(check(configs / f"{name}_{law}.toml").stdout)["guided"]
+        assert (g["base"], g["inertia"], g["law_axes"], g["B_Ns_m"], g["D_transparent_Ns_m"]) == ("transparent", "arm", "xy", 5, 5)

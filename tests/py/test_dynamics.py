@@ -4,6 +4,7 @@ configuration is refused by line."""
 import subprocess
 
 import numpy as np
+import pytest
 import pinocchio as pin
 
 from conftest import ROOT
@@ -68,3 +69,51 @@ def test_singular_configuration_is_refused_by_line():
     assert r.returncode == 1
     assert "line 2" in r.stderr and "singular" in r.stderr
     assert len(r.stdout.splitlines()) == 1
+
+
+def christoffel_coriolis(q, dq, h=1e-6):
+    """C(q, dq) in the Christoffel form from pinocchio's M(q) (crba) by central differences, in numpy:
+    C_ik = sum_j 1/2 (dM_ik/dq_j + dM_ij/dq_k - dM_jk/dq_i) dq_j."""
+    def mass(x):
+        M = pin.crba(MODEL, DATA, x)
+        return np.triu(M) + np.triu(M, 1).T
+    dM = np.array([(mass(q + h * e) - mass(q - h * e)) / (2 * h) for e in np.eye(7)])  # dM[a][b, c] = dM_bc/dq_a
+    # G[i, j, k] = 1/2 (dM_ik/dq_j + dM_ij/dq_k - dM_jk/dq_i)
+    G = 0.5 * (dM.transpose(1, 0, 2) + dM.transpose(1, 2, 0) - dM)
+    return np.einsum("ijk,j->ik", G, dq)
+
+
+def test_eq24_feedforward_matches_pinocchio():
+    """varimp_math feedforward (vi_panda_task_feedforward: Lambda a_d + mu v_d, mu v_d = Lambda (J M^-1 C - Jdot) Jbar
+    v_d) against pinocchio's M, TCP Jacobian and its time variation, with the Christoffel C from pinocchio's M by
+    differences; C(q, dq) dq also against pinocchio's RNEA (its velocity product)."""
+    rng = np.random.default_rng(21)
+    q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785])
+    rows = [np.concatenate([q0 + rng.uniform(-0.4, 0.4, 7), rng.uniform(-0.8, 0.8, 7), rng.uniform(-0.3, 0.3, 6),
+                            rng.uniform(-2, 2, 6)]) for _ in range(40)]
+    rows.append(np.concatenate([q0, np.zeros(7), np.zeros(6), [0, 0, 0, 0, 0, 1.0]]))  # at rest: Lambda a_d alone
+    p = subprocess.run([str(MATH), "feedforward", "--tcp"], input="".join(" ".join(map(repr, map(float, r))) + "\n" for r in rows),
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, p.stderr
+    fid = MODEL.getFrameId("panda_tcp")
+    worst = 0.0
+    for r, line in zip(rows, p.stdout.splitlines()):
+        q, dq, v_d, a_d = r[:7], r[7:14], r[14:20], r[20:26]
+        got = np.array([float(v) for v in line.split()])
+        M = pin.crba(MODEL, DATA, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        pin.computeJointJacobians(MODEL, DATA, q)
+        pin.updateFramePlacements(MODEL, DATA)
+        J = pin.getFrameJacobian(MODEL, DATA, fid, pin.LOCAL_WORLD_ALIGNED)
+        pin.computeJointJacobiansTimeVariation(MODEL, DATA, q, dq)
+        pin.updateFramePlacements(MODEL, DATA)
+        Jdot = pin.getFrameJacobianTimeVariation(MODEL, DATA, fid, pin.LOCAL_WORLD_ALIGNED)
+        C = christoffel_coriolis(q, dq)
+        nle = pin.rnea(MODEL, DATA, q, dq, np.zeros(7)) - pin.rnea(MODEL, DATA, q, np.zeros(7), np.zeros(7))
+        assert C @ dq == pytest.approx(nle, rel=1e-6, abs=1e-8)  # the numpy Christoffel C against RNEA
+        L = np.linalg.inv(J @ np.linalg.solve(M, J.T))
+        Jbar = np.linalg.solve(M, J.T) @ L
+        ref = L @ a_d + L @ (J @ np.linalg.solve(M, C) - Jdot) @ Jbar @ v_d
+        worst = max(worst, np.abs(got - ref).max() / max(np.abs(ref).max(), 1e-3))
+    print("eq. 24 feedforward worst relative", worst)
+    assert worst < 1e-6, worst

@@ -75,3 +75,39 @@ def test_improvement_is_a_ratio_of_means_with_the_paired_ratios_beside():
     assert (p, paired, spread) == pytest.approx((12.5, 25.0, 25.0))
     assert gm.improvement_percent([2.0], [3.0])[0] == pytest.approx(-50.0)
     assert np.isnan(gm.improvement_percent([1.0, 2.0], [1.0])[1])
+
+
+def test_eq13_error_and_the_path_error_on_a_synthetic_run():
+    """E_r of eq. 13 integrates ||x - x_r|| over the window; E_path the distance to the nearest point of the shape the
+    target traces, here a circle of 0.1 m: a hand 1 cm outside the circle that lags the target by a quarter turn has
+    E_path = 0.01 m x T (no path error from the lag) while E against the target is the chord's; by hand."""
+    T, R = 2.0, 0.1
+    t = np.arange(0, T, DT)
+    w = 2 * np.pi / T
+    x_h = np.c_[R * np.cos(w * t), R * np.sin(w * t), np.zeros_like(t)]
+    lag = w * t - np.pi / 2                       # a quarter turn behind, 1 cm outside
+    x = np.c_[(R + 0.01) * np.cos(lag), (R + 0.01) * np.sin(lag), np.full_like(t, 0.003)]   # z is no path error
+    x_r = x + np.array([0.002, -0.001, 0.05])
+    log = {**log_of(np.zeros(len(t), int), np.ones(len(t)), x, x_h, np.zeros((len(t), 3)), np.zeros((len(t), 3))), "x_r": x_r}
+    m, _ = gm.run_metrics(log, repetitive=False)
+    assert m["E_path"] == pytest.approx(0.01 * T, rel=2e-3)    # the circle is sampled every 1 ms: 0.3 mm chords
+    # a quarter turn between them: |x - x_h| = sqrt(R^2 + (R + 0.01)^2) at every step
+    assert m["E"] == pytest.approx(np.sqrt(R ** 2 + (R + 0.01) ** 2) * T, rel=1e-3)
+    assert m["E_r"] == pytest.approx(np.hypot(0.002, 0.001) * T, rel=1e-3)   # in the plane: x_r's z offset left out
+    assert "E_r" not in gm.run_metrics(log_of(np.zeros(len(t), int), np.ones(len(t)), x, x_h, np.zeros((len(t), 3)),
+                                              np.zeros((len(t), 3))), False)[0]
+
+
+def test_path_error_per_pass_in_a_repetitive_run():
+    """Back and forth on a segment: the path error of each pass is its hand's distance off the segment, whatever its
+    timing along it; the shape is every pass's target together."""
+    n = 1000
+    s = np.linspace(0, 1, n)
+    passes = np.repeat([0, 1], n)
+    target = np.r_[s, s[::-1]]
+    x_h = np.c_[target, np.zeros(2 * n), np.zeros(2 * n)]
+    off = np.r_[np.full(n, 0.004), np.full(n, 0.001)]
+    x = np.c_[np.r_[s ** 2, s[::-1] ** 0.5], off, np.zeros(2 * n)]   # along the segment at another pace
+    m, _ = gm.run_metrics(log_of(passes, np.ones(2 * n), x, x_h, np.zeros((2 * n, 3)), np.zeros((2 * n, 3))), repetitive=True)
+    assert m["E_path_pass"] == pytest.approx([0.004 * n * DT, 0.001 * n * DT], rel=1e-9)
+    assert m["E_path_first"] == m["E_path_pass"][0] and m["E_path_last"] == m["E_path_pass"][1] == m["E_path"]

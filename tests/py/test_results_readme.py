@@ -9,6 +9,8 @@ from varimp_tools import claims, results_readme as rr
 
 CASE = {"e_free_rms_mm": 0.85, "e_free_peak_mm": 1.5, "e_constrained_rms_mm": 17.7, "e_constrained_peak_mm": 27.8,
         "F_free_rms_N": 0.17, "F_free_peak_N": 0.23, "F_constrained_rms_N": 15.9, "F_constrained_peak_N": 24.7,
+        "U_free_rms_N": 0.18, "U_free_peak_N": 0.25, "U_constrained_rms_N": 15.8, "U_constrained_peak_N": 24.6,
+        "k_xy_ratio_mean": 1.3, "k_xy_ratio_min": 1.1, "k_xy_ratio_max": 1.6,
         "opened_angle_rad": 1.061, "valid": True, "invalid_reason": None}
 
 

@@ -215,3 +215,133 @@ def test_joint_friction_models(tmp_path):
     assert ident[-1] == pytest.approx(np.zeros(7), abs=1e-15)              # none at rest
     off = probe("[friction]\nmodel = \"off\"\n", [f"friction {fmt(dqs[0])}\n"], tmp_path)
     assert off[0] == pytest.approx(np.zeros(7), abs=0)
+
+
+# ---- the practised operator (sim_plant/scene/human_practice.hpp) ----
+
+FIELD_HUMAN = ("[scene]\nkind = \"field\"\n[field]\nkind = \"{kind}\"\nlevel = {level}\nk_N_m = [{k}, {k}]\n"
+               "[human]\nsource = \"model\"\n"
+               "target = \"circle\"\nsize_m = {R}\nperiod_s = 9.0\nK_h_N_m = 300\nK_hv_Ns_m = 30\n{extra}")
+
+
+def divergence_along_path(kind, level, R, T):
+    """The field's largest dd_j/dx_j and dd_j/dx'_j along the circle (numpy, from paper 2's field)."""
+    s = np.linspace(0, 1, 4001)
+    h, div, div_v = 1e-6, np.zeros(2), np.zeros(2)
+    for si in s:
+        x = path("circle", R, 0, si)
+        v = np.array([-R * 2 * np.pi * np.sin(2 * np.pi * si), R * 2 * np.pi * np.cos(2 * np.pi * si), 0]) / T
+        for j in range(2):
+            e = np.eye(3)[j] * h
+            div[j] = max(div[j], (paper2_field(kind, level, x + e, v)[j] - paper2_field(kind, level, x - e, v)[j]) / (2 * h))
+            div_v[j] = max(div_v[j], (paper2_field(kind, level, x, v + e)[j] - paper2_field(kind, level, x, v - e)[j]) / (2 * h))
+    return div, div_v
+
+
+@pytest.mark.parametrize("kind,level,R", [("linear", 5, 0.10), ("periodic", 5, 0.05), ("linear", 0, 0.10), ("periodic", 0, 0.05)])
+def test_practised_operator_co_contracts_by_the_fields_divergence(kind, level, R, tmp_path):
+    """K_h and K_hv per axis: the arm's own plus the field's largest divergence along the path (cocontraction 1);
+    unpractised, or with cocontraction 0, the arm's own; z never changes (d_z = 0)."""
+    div, div_v = divergence_along_path(kind, level, R, 9.0)
+    (got,) = probe(FIELD_HUMAN.format(kind=kind, level=level, R=R, k=28 if kind == "periodic" else 20, extra=""), ["impedance\n"], tmp_path)
+    assert got[:2] == pytest.approx(300 + div, rel=1e-6) and got[3:5] == pytest.approx(30 + div_v, rel=1e-6)
+    assert got[2] == 300 and got[5] == 30
+    if kind == "linear" and level == 5:  # hand values: k = 8 (1 + 5 L) = 208 N/m, b = 0.4 (1 + 2 L) = 4.4 Ns/m
+        assert got == pytest.approx([508, 508, 300, 34.4, 34.4, 30], rel=1e-6)
+    for extra in ("practised = false\n", "cocontraction = 0.0\n"):
+        (got,) = probe(FIELD_HUMAN.format(kind=kind, level=level, R=R, k=28 if kind == "periodic" else 20, extra=extra), ["impedance\n"], tmp_path)
+        assert got == pytest.approx([300, 300, 300, 30, 30, 30], abs=0)
+
+
+def profile_csv(path, g, F):
+    path.write_text("progress,F_x_N,F_y_N\n" + "".join(f"{float(a)!r},{float(b)!r},{float(c)!r}\n" for a, (b, c) in zip(g, F)))
+
+
+def test_practised_operator_adds_its_feedforward_over_the_progress(tmp_path):
+    """f_h = eq. 2 + F_ff(g) in x and y, F_ff linear between the profile's nodes, g = pass + phase (0 before the
+    first pass, pass + 1 in the pause after it, the passes' count after the last); unpractised: eq. 2 alone."""
+    g = np.array([0.0, 0.3, 1.0, 1.6, 2.0])
+    F = np.array([[1.0, -2.0], [4.0, 0.5], [-3.0, 2.0], [0.0, 0.0], [2.5, -1.0]])
+    profile_csv(tmp_path / "ff.csv", g, F)
+    scene = ("[human]\nsource = \"model\"\ntarget = \"circle\"\nsize_m = 0.05\nperiod_s = 4.0\niterations = 2\n"
+             "pause_s = 1.0\nstart_s = 0.5\nK_h_N_m = 200\nK_hv_Ns_m = 20\nM_h_kg = 2\nB_h_Ns_m = 5\n")
+    ts = np.arange(0.0, 12.0, 0.05)
+    rng = np.random.default_rng(3)
+    xs, vs = rng.uniform(-0.06, 0.06, (len(ts), 3)), rng.uniform(-0.1, 0.1, (len(ts), 3))
+    lines = [f"human {fmt(t, x, v)}\n" for t, x, v in zip(ts, xs, vs)]
+    with_ff = probe(scene + "feedforward_file = \"ff.csv\"\n", lines, tmp_path)
+    without = probe(scene + "feedforward_file = \"ff.csv\"\npractised = false\n", lines, tmp_path)
+    passes = [4.0, 4.0]
+    for t, a, b in zip(ts, with_ff, without):
+        k, s, moving = schedule(t, 0.5, passes, 1.0)
+        progress = 0.0 if k < 0 else min(k + s, 2.0)
+        assert a[13] == pytest.approx(progress, abs=1e-12) and b[13] == a[13]
+        ff = np.array([np.interp(progress, g, F[:, 0]), np.interp(progress, g, F[:, 1]), 0.0])
+        assert a[10:13] - b[10:13] == pytest.approx(ff, abs=1e-12)
+
+
+def test_practice_learns_retention_times_old_plus_rate_times_the_generalised_feedback(tmp_path):
+    """A practice trial: each node becomes retention F_ff + rate (Gaussian kernel mean of the arm's feedback force
+    over the progress, width spread), against a numpy computation of the same from the probe's feedback forces."""
+    nodes, spread, retention, rate = 20, 0.07, 0.8, 0.6
+    g0 = np.linspace(0.0, 1.0, nodes + 1)
+    F0 = np.c_[np.sin(3 * g0), np.cos(2 * g0)]
+    profile_csv(tmp_path / "ff.csv", g0, F0)
+    scene = ("[human]\nsource = \"model\"\ntarget = \"circle\"\nsize_m = 0.05\nperiod_s = 3.0\nstart_s = 0.5\n"
+             f"K_h_N_m = 250\nK_hv_Ns_m = 25\nfeedforward_file = \"ff.csv\"\npractice_spread = {spread}\n"
+             f"practice_retention = {retention}\npractice_rate = {rate}\n")
+    ts = np.arange(0.0, 5.0, 0.001)
+    rng = np.random.default_rng(8)
+    xs, vs = rng.uniform(-0.06, 0.06, (len(ts), 3)), rng.uniform(-0.1, 0.1, (len(ts), 3))
+    out = probe(scene, [f"practise {fmt(t, x, v)}\n" for t, x, v in zip(ts, xs, vs)] + ["learned\n"], tmp_path)
+    fb, learned = np.array(out[:-1]), out[-1].reshape(-1, 3)
+    targets = probe(scene, [f"human {fmt(t, x, v)}\n" for t, x, v in zip(ts[::50], xs[::50], vs[::50])], tmp_path)
+    for got, x, v, t in zip(fb[::50], xs[::50], vs[::50], ts[::50]):   # the feedback force is eq. 2's spring-damper
+        h = targets.pop(0)
+        assert got == pytest.approx(-250 * (x - h[:3]) - 25 * (v - h[3:6]), rel=1e-9, abs=1e-12)
+    prog = np.array([0.0 if k < 0 else min(k + s, 1.0) for k, s, _ in (schedule(t, 0.5, [3.0], 1.0) for t in ts)])
+    # hat weights at the bracketing nodes, then the Gaussian kernel across nodes
+    j = np.clip(np.searchsorted(g0, prog, side="right") - 1, 0, nodes - 1)
+    w = np.clip((prog - g0[j]) / (g0[j + 1] - g0[j]), 0, 1)
+    S, W = np.zeros((nodes + 1, 2)), np.zeros(nodes + 1)
+    np.add.at(S, j, (1 - w)[:, None] * fb[:, :2])
+    np.add.at(W, j, 1 - w)
+    np.add.at(S, j + 1, w[:, None] * fb[:, :2])
+    np.add.at(W, j + 1, w)
+    Kg = np.exp(-0.5 * ((g0[:, None] - g0[None, :]) / spread) ** 2)
+    expect = retention * F0 + rate * (Kg @ S) / (Kg @ W)[:, None]
+    assert learned[:, 0] == pytest.approx(g0, abs=1e-15)
+    assert learned[:, 1:] == pytest.approx(expect, rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.parametrize("text,why", [
+    ("progress,Fx,Fy\n0,0,0\n1,0,0\n", ":1: the header must be \"progress,F_x_N,F_y_N\""),
+    ("progress,F_x_N,F_y_N\n0,0,0\n0.5,nan,0\n1,0,0\n", ":3: field 2 is not a finite number: \"nan\""),
+    ("progress,F_x_N,F_y_N\n0,0,0\n0.5,1\n1,0,0\n", ":3: 3 fields expected"),
+    ("progress,F_x_N,F_y_N\n0,0,0\n0.5,1,1,1\n1,0,0\n", ":3: more than 3 fields"),
+    ("progress,F_x_N,F_y_N\n0,0,0\n0.5,0,0\n0.5,0,0\n1,0,0\n", ":4: progress must increase from row to row"),
+    ("progress,F_x_N,F_y_N\n0,0,0\n0.5,150,0\n1,0,0\n", ":3: |F| above human.max_force_N"),
+    ("progress,F_x_N,F_y_N\n0,0,0\n0.5,0,0\n", "the profile must run from progress 0 to 1"),
+    ("progress,F_x_N,F_y_N\n0.1,0,0\n1,0,0\n", "the profile must run from progress 0 to 1"),
+])
+def test_a_bad_feedforward_profile_is_refused_naming_the_file_and_line(text, why, tmp_path):
+    (tmp_path / "ff.csv").write_text(text)
+    scene = tmp_path / "scene.toml"
+    scene.write_text("[human]\nsource = \"model\"\nfeedforward_file = \"ff.csv\"\n")
+    p = check(scene)
+    assert p.returncode == 1 and not p.stdout
+    assert f"{scene}: human.feedforward_file: {tmp_path / 'ff.csv'}" in p.stderr and why in p.stderr, p.stderr
+
+
+@pytest.mark.parametrize("name", ["field_linear.toml", "carving.toml", "field_periodic.toml", "grinding.toml"])
+def test_two_trials_of_one_subject_differ(name, tmp_path):
+    """Every paper-2 scene varies a pass's duration from trial to trial (human.timing_variation, seeded by the trial):
+    two trials of one subject are two different runs, the non-repetitive tasks' single pass too."""
+    text = "\n".join(line for line in (ROOT / "sim_plant" / "scenes" / name).read_text().splitlines()
+                     if not line.startswith("seed ="))
+    durations = []
+    for seed in (1, 2):
+        (passes,) = probe(text.replace("[human]\n", f"[human]\nseed = {seed}\n", 1), ["passes\n"], tmp_path)
+        durations.append(passes)
+    assert len(durations[0]) >= 1 and not np.array_equal(durations[0], durations[1])
+    assert np.all(np.abs(durations[0] / np.mean(durations[0]) - 1) < 0.3)

@@ -41,7 +41,7 @@ def test_write_is_atomic_and_indented(tmp_path):
 
 
 def test_door_claims_read_back_from_a_written_metrics_file(tmp_path):
-    m, plan = door_metrics(F_constrained_end_N=30.0)
+    m, plan = door_metrics(U_constrained_end_N=30.0)
     m["intervention"]["still_in_window_s"] = 0.0
     m["intervention"]["K_change_in_window_N_m"] = float("nan")  # no still window: no value, written as null
     strict_json.write(tmp_path / "metrics.json", m)

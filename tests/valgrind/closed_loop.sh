@@ -19,7 +19,7 @@ LCM_DEFAULT_URL="file://$PWD/out/valgrind/telemetry.lcmlog?mode=w" "${VG[@]}" --
 plant=$!
 sleep 3  # valgrind's start-up before the plant's first state
 LCM_DEFAULT_URL="file://$PWD/out/valgrind/telemetry.lcmlog?mode=w" "${VG[@]}" --log-file=out/valgrind/ctrl.log \
-  build/bin/varimp_ctrl --can "$url" --lockstep --config firmware/app/configs/paper2_adaptive.toml --idle-exit-s 20 \
+  build/bin/varimp_ctrl --can "$url" --lockstep --config firmware/app/configs/paper2/field_nonrep_adaptive.toml --idle-exit-s 20 \
   > out/valgrind/ctrl.json &
 ctrl=$!
 rc_p=0; rc_c=0

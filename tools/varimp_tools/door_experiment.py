@@ -33,11 +33,21 @@ from varimp_tools.run_log import LogError, read_run, select_rows
 TANK_DEPLETED = protocol.values(run_validity.DB, "CtrlStatus", "Status")["TANK_DEPLETED"]
 
 RUNS = {"case1": 1, "case2": 2, "case3": 3, "intervention": 1}
-# The intervention is a force at the handle [N] resisting the opening, from, to [s]: someone holding the door. A
+# Paper 1: "The door opening task lasted 10 s, starting and ending at 17 s and 27 s respectively." Here the opening
+# begins OPEN_START_S after the start (the approach's settle and the grasp: door.settle_s + door.grasp_s and a step).
+OPEN_S, OPEN_START_S = 10.0, 0.75
+# The intervention is a force at the handle [N] resisting the opening over a window: someone holding the door. A
 # force, not a hinge torque, so that it means the same to the arm on any door (the torque is F times the real
 # door's radius); 50 N is more than the arm's compliance along the arc yields before its planner waits (stiffness
-# ~800 N/m times the 5 cm rule: ~40 N), so the robot is held and waits, as in paper 1's Fig. 5c.
-DEFAULT_INTERVENTION = (50.0, 4.0, 6.0)
+# ~800 N/m times the 5 cm rule: ~40 N), so the robot is held and waits, as in paper 1's Fig. 5c. Paper 1 gives the
+# intervention's times ("at around 11 s and 27 s") but not that run's opening, so the window keeps its place in the
+# opening: from 55 % of the planned opening, for 2 s.
+INTERVENTION_N, INTERVENTION_AT, INTERVENTION_S = 50.0, 0.55, 2.0
+
+
+def default_intervention(open_s):
+    t0 = OPEN_START_S + INTERVENTION_AT * open_s
+    return (INTERVENTION_N, round(t0, 3), round(t0 + INTERVENTION_S, 3))
 
 
 def fail(msg):
@@ -127,8 +137,10 @@ def prepare(a):
     scale = math.sqrt(area1 / np.mean([np.linalg.det(c[:2, :2]) for c in cds]))
     base = {"controller.mode": "door", "door.hinge": a.hinge, "door.model": str(model.resolve()), "door.hinge_m": hinge[:2],
             "door.handle_z_m": float(tcp[2]), "door.radius_m": float(R), "door.target_rad": target, "door.open_s": a.open_s,
-            "door.r": a.r, "door.scale": scale, "door.case3_cds": cds[0]}
-    plan = {"hinge_planner": a.hinge, "nominal_hinge_m": hinge[:2].tolist(), "radius_m": R, "handle_z_m": float(tcp[2]), "target_rad": target,
+            "door.r": a.r, "door.scale": scale, "door.case3_cds": cds[0], "door.law": a.law}
+    plan = {"hinge_planner": a.hinge, "law": a.law, "open_s": a.open_s, "grasp": door["grasp"],
+            "grasp_stiffness_N_m": door["grasp_stiffness_N_m"], "grasp_damping_Ns_m": door["grasp_damping_Ns_m"],
+            "nominal_hinge_m": hinge[:2].tolist(), "radius_m": R, "handle_z_m": float(tcp[2]), "target_rad": target,
             "hinge_offset_m": door["hinge_offset_m"], "case2_scale": scale, "case3_cds": cds[0].tolist(),
             "intervention": list(a.intervention), "door_friction_Nm": door["friction_Nm"],
             "cds_xy_ratio_span": [float(min(xy_ratio(c) for c in cds)), float(max(xy_ratio(c) for c in cds))],
@@ -233,13 +245,19 @@ def analyse(plan, name):
     u_r = p[:, :2] - hinge
     u_r /= np.linalg.norm(u_r, axis=1, keepdims=True)
     u_t = np.c_[-u_r[:, 1], u_r[:, 0]]
-    e, F = t["e_pos_m"][:, :2], g["O_W_contact"][:, :2]
+    e, F, U = t["e_pos_m"][:, :2], g["O_W_contact"][:, :2], t["O_F_task_N"][:, :2]
     K = t["K_trans_N_m"].reshape(-1, 3, 3)
     dot = lambda a, b: np.sum(a * b, axis=1)
+    # F: the handle's force on the hand (the plant's contact); U: the control input, the task wrench the impedance
+    # commands (paper 1's "interaction forces (control input)", which the Panda's external force observer reports)
+    w_xy = np.linalg.eigvalsh(K[:, :2, :2])
+    D = t["D_trans_Ns_m"].reshape(-1, 3, 3)
     d = {"t": t["plant_step"] * 1e-3, "state": t["state"], "e_c": dot(e, u_r), "e_f": dot(e, u_t), "F_c": dot(F, u_r),
-         "F_f": dot(F, u_t), "tank": t["tank_energy_J"], "angle": g["door_angle_rad"], "x": p[:, 0], "y": p[:, 1],
+         "F_f": dot(F, u_t), "U_c": dot(U, u_r), "U_f": dot(U, u_t), "k_ratio": w_xy[:, 1] / np.maximum(w_xy[:, 0], 1e-12),
+         "tank": t["tank_energy_J"], "angle": g["door_angle_rad"], "x": p[:, 0], "y": p[:, 1],
          "kxx": K[:, 0, 0], "kxy": K[:, 0, 1], "kyy": K[:, 1, 1], "K": t["K_trans_N_m"], "k_c": np.einsum("ni,nij,nj->n", u_r, K[:, :2, :2], u_r),
-         "k_f": np.einsum("ni,nij,nj->n", u_t, K[:, :2, :2], u_t),
+         "k_f": np.einsum("ni,nij,nj->n", u_t, K[:, :2, :2], u_t), "d_f": np.einsum("ni,nij,nj->n", u_t, D[:, :2, :2], u_t),
+         "v_f": dot(g["O_v_TCP"][:, :2], u_t), "k_fc": np.einsum("ni,nij,nj->n", u_t, K[:, :2, :2], u_r),
          "tank_cut": (t["status_bits"] & TANK_DEPLETED) != 0, "frozen": t["gmr_frozen"] != 0,
          # how far the plan lies off the real door's arc (through the grasp point): the handle holds the hand on it
          "plan_off_arc": np.linalg.norm(t["O_p_EE_d_m"][:, :2] - hinge, axis=1) - np.linalg.norm(p[0, :2] - hinge)}
@@ -271,10 +289,26 @@ def metrics(d, plan):
             "e_free_rms_mm": 1e3 * rms(d["e_f"]), "e_free_peak_mm": 1e3 * peak(d["e_f"]),
             "F_constrained_rms_N": rms(d["F_c"]), "F_constrained_peak_N": peak(d["F_c"]),
             "F_free_rms_N": rms(d["F_f"]), "F_free_peak_N": peak(d["F_f"]),
+            "U_constrained_rms_N": rms(d["U_c"]), "U_constrained_peak_N": peak(d["U_c"]),
+            "U_free_rms_N": rms(d["U_f"]), "U_free_peak_N": peak(d["U_f"]),
+            "U_constrained_end_N": float(np.mean(np.abs(d["U_c"][last]))),
+            "U_free_mean_N": float(np.mean(np.abs(d["U_f"][opening]))),
+            "U_constrained_first_half_rms_N": float(np.sqrt(np.mean(d["U_c"][first] ** 2))),
+            "U_constrained_peak_pct": float(100 * np.argmax(np.abs(d["U_c"][opening])) / max(np.sum(opening) - 1, 1)),
+            "k_c_at_U_peak_N_m": float(d["k_c"][opening][np.argmax(np.abs(d["U_c"][opening]))]),
+            # the applied stiffness's x-y axis ratio along the opening (paper 1, Fig. 4a's ellipses)
+            "k_xy_ratio_min": float(np.min(d["k_ratio"][opening])), "k_xy_ratio_max": float(np.max(d["k_ratio"][opening])),
+            "k_xy_ratio_mean": float(np.mean(d["k_ratio"][opening])),
             "final_angle_rad": float(d["angle"][-1]), "target_rad": plan["target_rad"],
             "opened_angle_rad": float(d["angle"][np.flatnonzero(opening)[-1]]),
             "tank_min_J": float(np.min(d["tank"])), "tank_cut_steps": int(np.sum(d["tank_cut"])), "done": bool(d["state"][-1] == DONE),
             "F_free_mean_N": float(np.mean(np.abs(d["F_f"][opening]))), "k_f_mean_N_m": float(np.mean(d["k_f"][opening])),
+            # eq. 25's damping resists the motion along the arc: the stiffness holds D v, a lag of D v / k
+            "lag_free_rms_mm": 1e3 * rms(d["d_f"] * d["v_f"] / np.maximum(d["k_f"], 1e-9)),
+            # and the stiffness's coupling of the panel's error into the arc: 0 ~ U_f = -k_f e_f - k_fc e_c - d_f v_f
+            "coupled_free_rms_mm": 1e3 * rms(d["k_fc"] * d["e_c"] / np.maximum(d["k_f"], 1e-9)),
+            "predicted_free_rms_mm": 1e3 * rms(-(d["k_fc"] * d["e_c"] + d["d_f"] * d["v_f"]) / np.maximum(d["k_f"], 1e-9)),
+            "d_f_mean_Ns_m": float(np.mean(d["d_f"][opening])), "v_f_rms_m_s": rms(d["v_f"]),
             "k_c_peak_N_m": float(np.max(d["k_c"][opening])),
             "e_constrained_first_half_rms_mm": 1e3 * float(np.sqrt(np.mean(d["e_c"][first] ** 2))),
             "F_constrained_first_half_rms_N": float(np.sqrt(np.mean(d["F_c"][first] ** 2))),
@@ -283,6 +317,22 @@ def metrics(d, plan):
             # where along the opening the constrained force peaks, and the stiffness along the panel there
             "F_constrained_peak_pct": float(100 * np.argmax(np.abs(d["F_c"][opening])) / max(np.sum(opening) - 1, 1)),
             "k_c_at_F_peak_N_m": float(d["k_c"][opening][np.argmax(np.abs(d["F_c"][opening]))])}
+
+
+# the report's table (and the README's): label, RMS key, peak key (over the opening phase)
+TABLE_ROWS = [("tracking error, free: RMS / peak [mm]", "e_free_rms_mm", "e_free_peak_mm"),
+              ("tracking error, constrained: RMS / peak [mm]", "e_constrained_rms_mm", "e_constrained_peak_mm"),
+              ("control input, free: RMS / peak [N]", "U_free_rms_N", "U_free_peak_N"),
+              ("control input, constrained: RMS / peak [N]", "U_constrained_rms_N", "U_constrained_peak_N"),
+              ("handle's force on the hand, free: RMS / peak [N]", "F_free_rms_N", "F_free_peak_N"),
+              ("handle's force on the hand, constrained: RMS / peak [N]", "F_constrained_rms_N", "F_constrained_peak_N")]
+
+
+def stiffness_ratio_row(m):
+    """The applied stiffness's x-y axis ratio along the opening, per case: mean (min..max)."""
+    return ("| stiffness x-y axis ratio along the opening: mean (min..max) | " + " | ".join(
+        f"{m[c]['k_xy_ratio_mean']:.2f} ({m[c]['k_xy_ratio_min']:.2f}..{m[c]['k_xy_ratio_max']:.2f})" for c in ("case1", "case2", "case3"))
+        + " |")
 
 
 def figures(plan, data, out):
@@ -294,13 +344,13 @@ def figures(plan, data, out):
     for name in ("case1", "case2", "case3"):
         d = data[name]
         for (i, j), key, label in (((0, 0), "e_f", "tracking error, free [mm]"), ((1, 0), "e_c", "tracking error, constrained [mm]"),
-                                   ((0, 1), "F_f", "interaction force, free [N]"), ((1, 1), "F_c", "interaction force, constrained [N]")):
+                                   ((0, 1), "U_f", "control input, free [N]"), ((1, 1), "U_c", "control input, constrained [N]")):
             ax[i, j].plot(d["t"], d[key] * (1e3 if key.startswith("e") else 1.0), color=colors[name], label=name.replace("case", "Case "))
             ax[i, j].set_ylabel(label)
     for a in ax[1]:
         a.set_xlabel("time [s]")
     ax[0, 0].legend()
-    fig.suptitle("Paper 1, Fig. 5a-b: tracking error and interaction force (hinge off its nominal place)")
+    fig.suptitle("Paper 1, Fig. 5a-b: tracking error and interaction force (control input; hinge off its nominal place)")
     fig.tight_layout()
     fig.savefig(out / "fig5ab_error_force.png", dpi=110)
     plt.close(fig)
@@ -323,16 +373,17 @@ def figures(plan, data, out):
         for i in idx:
             K = np.array([[d["kxx"][i], d["kxy"][i]], [d["kxy"][i], d["kyy"][i]]])
             w, V = np.linalg.eigh(K)
-            s = 0.04 / math.sqrt(max(w.max(), 1e-9))
+            s = 0.04 / max(w.max(), 1e-9)  # half-axes proportional to the eigenvalues, as Fig. 3 (plots.py) and paper 1
             ang = np.linspace(0, 2 * np.pi, 60)
-            pts = V @ np.vstack([np.sqrt(w[0]) * s * np.cos(ang), np.sqrt(w[1]) * s * np.sin(ang)])
+            pts = V @ np.vstack([w[0] * s * np.cos(ang), w[1] * s * np.sin(ang)])
             a.plot(d["x"][i] + pts[0], d["y"][i] + pts[1], color="tab:green", lw=1)
         a.set_title(name.replace("case", "Case "))
         a.set_xlabel("x [m]")
         a.set_aspect("equal")
     ax[0].set_ylabel("y [m]")
     ax[0].legend(loc="lower left", fontsize=8)
-    fig.suptitle("Paper 1, Fig. 4a: executed paths and translational stiffness ellipses (x-y)")
+    fig.suptitle("Paper 1, Fig. 4a: executed paths and translational stiffness ellipses (x-y; half-axes proportional to "
+                 "the eigenvalues, the largest 4 cm)")
     fig.tight_layout()
     fig.savefig(out / "fig4a_paths_stiffness.png", dpi=110)
     plt.close(fig)
@@ -388,35 +439,42 @@ def door_claims(m, plan):
             out.append(claims.claim(text, outcome, numbers, why))
 
     three = lambda key, f="{:.2f}": " / ".join(f.format(x[key]) for x in (c1, c2, c3))
-    f_over_k = " / ".join(f"{1e3 * x['F_free_rms_N'] / x['k_f_mean_N_m']:.2f}" for x in (c1, c2, c3))
+    lag = ("the damping term resists the motion along the arc (eq. 25 has v_d = 0), so the stiffness holds D v there: the "
+           f"damping along the arc {three('d_f_mean_Ns_m', '{:.1f}')} Ns/m at {three('v_f_rms_m_s', '{:.3f}')} m/s RMS over "
+           f"the stiffness {three('k_f_mean_N_m', '{:.0f}')} N/m gives a lag of {three('lag_free_rms_mm')} mm RMS, and the "
+           f"stiffness's x-y coupling carries the panel's error into the arc by {three('coupled_free_rms_mm')} mm RMS: together "
+           f"(-(k_fc e_c + d_f v_f) / k_f, each step) {three('predicted_free_rms_mm')} mm RMS"
+           if plan.get("law", "eq25") == "eq25" else
+           f"the stiffness along the arc averages {three('k_f_mean_N_m', '{:.0f}')} N/m over the opening and the control input "
+           f"along it {three('U_free_rms_N')} N RMS")
     add("free direction: Case 1 tracks with less error than Cases 2 and 3",
-        claims.lowest(c1["e_free_rms_mm"], (c2["e_free_rms_mm"], c3["e_free_rms_mm"])), f"RMS {three('e_free_rms_mm')} mm",
-        f"the stiffness along the arc averages {three('k_f_mean_N_m', '{:.0f}')} N/m over the opening and the force along it "
-        f"{three('F_free_rms_N')} N RMS, so F / k gives {f_over_k} mm")
+        claims.lowest(c1["e_free_rms_mm"], (c2["e_free_rms_mm"], c3["e_free_rms_mm"])), f"RMS {three('e_free_rms_mm')} mm", lag)
     friction_N = plan["door_friction_Nm"] / plan["radius_m"]
-    add("free direction: Case 1 needs less control input (interaction force) than Cases 2 and 3",
-        claims.lowest(c1["F_free_rms_N"], (c2["F_free_rms_N"], c3["F_free_rms_N"])), f"RMS {three('F_free_rms_N')} N",
-        f"along the arc the handle's force turns the door: the scene's hinge friction over the radius is {friction_N:.2f} N and "
-        f"the mean force along the arc {three('F_free_mean_N')} N, within {100 * np.ptp([x['F_free_rms_N'] for x in (c1, c2, c3)]) / max(c1['F_free_rms_N'], 1e-12):.1f} % "
+    # paper 1 measures "interaction forces (control input)" with the Panda's external force observer: the task wrench
+    # the impedance commands (telemetry O_F_task_N); the handle's force on the hand is reported beside
+    add("free direction: Case 1 needs less control input than Cases 2 and 3",
+        claims.lowest(c1["U_free_rms_N"], (c2["U_free_rms_N"], c3["U_free_rms_N"])), f"RMS {three('U_free_rms_N')} N",
+        f"along the arc the control input turns the door against the hinge friction ({friction_N:.2f} N at the handle) and "
+        f"the door's inertia: its mean is {three('U_free_mean_N')} N, the handle's force on the hand {three('F_free_rms_N')} N "
+        f"RMS, within {100 * np.ptp([x['U_free_rms_N'] for x in (c1, c2, c3)]) / max(c1['U_free_rms_N'], 1e-12):.1f} % "
         f"of each other")
+    grasp = (f"the {plan.get('grasp', 'rigid')} grasp" + (f" ({plan['grasp_stiffness_N_m']:.0f} N/m)" if plan.get("grasp") == "compliant" else ""))
     add("constrained direction: up to the middle of the opening Cases 2 and 3 track with less error than Case 1",
         claims.all_of([claims.compare(c2["e_constrained_first_half_rms_mm"], c1["e_constrained_first_half_rms_mm"]),
                        claims.compare(c3["e_constrained_first_half_rms_mm"], c1["e_constrained_first_half_rms_mm"])]),
         f"RMS over the first half {three('e_constrained_first_half_rms_mm')} mm",
-        f"the planned path lies {three('plan_off_arc_first_half_rms_mm')} mm (RMS) off the real door's arc, on which the "
-        f"handle holds the hand, so the error along the panel is that offset whatever the stiffness "
-        f"({three('k_c_first_half_N_m', '{:.0f}')} N/m there); the stiffness sets the force along the panel, "
-        f"{three('F_constrained_first_half_rms_N')} N RMS")
-    add("constrained direction: Case 2's interaction force is the largest",
-        claims.highest(c2["F_constrained_peak_N"], (c1["F_constrained_peak_N"], c3["F_constrained_peak_N"])),
-        f"peak {three('F_constrained_peak_N')} N",
-        f"the constrained force peaks {three('F_constrained_peak_pct', '{:.0f}')} % of the "
-        f"way through the opening, where the stiffness along the panel is {three('k_c_at_F_peak_N_m', '{:.0f}')} N/m (its "
-        f"peak over the opening {three('k_c_peak_N_m', '{:.0f}')} N/m) and the constrained error peaks at "
-        f"{three('e_constrained_peak_mm', '{:.1f}')} mm")
-    add("constrained direction: Case 3 ends with a larger interaction force than Case 1",
-        claims.highest(c3["F_constrained_end_N"], (c1["F_constrained_end_N"],)),
-        f"mean over the last 20 % of the opening {c1['F_constrained_end_N']:.2f} (Case 1) vs {c3['F_constrained_end_N']:.2f} N (Case 3)",
+        f"the planned path lies {three('plan_off_arc_first_half_rms_mm')} mm (RMS) off the real door's arc; {grasp} and the "
+        f"stiffness along the panel ({three('k_c_first_half_N_m', '{:.0f}')} N/m there) share that offset, the control input "
+        f"along the panel {three('U_constrained_first_half_rms_N')} N RMS")
+    add("constrained direction: Case 2's control input is much larger than the other two's (the door moving to the middle)",
+        claims.highest(c2["U_constrained_first_half_rms_N"], (c1["U_constrained_first_half_rms_N"], c3["U_constrained_first_half_rms_N"])),
+        f"RMS over the first half {three('U_constrained_first_half_rms_N')} N (peak over the opening {three('U_constrained_peak_N')} N)",
+        f"the control input along the panel peaks {three('U_constrained_peak_pct', '{:.0f}')} % of the way through the opening, "
+        f"where the stiffness along the panel is {three('k_c_at_U_peak_N_m', '{:.0f}')} N/m (its peak over the opening "
+        f"{three('k_c_peak_N_m', '{:.0f}')} N/m) and the constrained error peaks at {three('e_constrained_peak_mm', '{:.1f}')} mm")
+    add("constrained direction: Case 3 ends with a larger control input than Case 1",
+        claims.highest(c3["U_constrained_end_N"], (c1["U_constrained_end_N"],)),
+        f"mean over the last 20 % of the opening {c1['U_constrained_end_N']:.2f} (Case 1) vs {c3['U_constrained_end_N']:.2f} N (Case 3)",
         f"there the stiffness along the panel is {c1['k_c_end_N_m']:.0f} N/m in Case 1 against {c3['k_c_end_N_m']:.0f} N/m in "
         f"Case 3 and the constrained error {c1['e_constrained_end_mm']:.1f} vs {c3['e_constrained_end_mm']:.1f} mm; the CDS's "
         f"x-y axis ratio along the path is {plan['cds_xy_ratio_span'][0]:.2f}..{plan['cds_xy_ratio_span'][1]:.2f}")
@@ -481,15 +539,18 @@ def cmd_report(a):
                 f"{plan['cds_xy_ratio_span'][0]:.2f}..{plan['cds_xy_ratio_span'][1]:.2f}, its major axis "
                 f"{min(plan['cds_major_to_panel_deg']):.0f}..{max(plan['cds_major_to_panel_deg']):.0f} deg from the panel. "
                 if plan.get("demonstrator") else "")
-             + "Constrained = along the panel (towards the real hinge), "
-             "free = along the arc; errors p - p_d and the handle's force on the hand, during the opening phase.", "",
+             + f"Law: {'eq. 25 (v_d = 0: F = -D J dq + K e, as paper 1 ran it)' if plan.get('law', 'eq25') == 'eq25' else 'eq. 24 (the planner v_d and the feedforward Lambda a_d + mu v_d)'}; "
+             f"opening planned over {plan.get('open_s', OPEN_S):g} s (paper 1: 10 s); grasp: {plan.get('grasp', 'rigid')}"
+             + (f" ({plan['grasp_stiffness_N_m']:.0f} N/m, {plan['grasp_damping_Ns_m']:.0f} Ns/m: the soft hand)" if plan.get("grasp") == "compliant" else "")
+             + ". Constrained = along the panel (towards the real hinge), free = along the arc, during the opening phase: "
+             "errors p - p_d; the control input, the task wrench the impedance commands (paper 1's \"interaction forces "
+             "(control input)\", measured there by the Panda's external force observer; the claims on force use it), and "
+             "beside it the handle's force on the hand.", "",
              "| | Case 1 (GMR + LQR) | Case 2 (GMR + scaled CDS) | Case 3 (constant CDS + LQR) |", "|---|---|---|---|"]
-    rows = [("tracking error, free: RMS / peak [mm]", "e_free_rms_mm", "e_free_peak_mm"),
-            ("tracking error, constrained: RMS / peak [mm]", "e_constrained_rms_mm", "e_constrained_peak_mm"),
-            ("interaction force, free: RMS / peak [N]", "F_free_rms_N", "F_free_peak_N"),
-            ("interaction force, constrained: RMS / peak [N]", "F_constrained_rms_N", "F_constrained_peak_N")]
+    rows = TABLE_ROWS
     for label, a_key, b_key in rows:
         lines.append(f"| {label} | " + " | ".join(f"{m[c][a_key]:.2f} / {m[c][b_key]:.2f}" for c in ("case1", "case2", "case3")) + " |")
+    lines.append(stiffness_ratio_row(m))
     lines.append("| door angle at the end of the opening [rad] | " + " | ".join(f"{m[c]['opened_angle_rad']:.3f}" for c in ("case1", "case2", "case3")) + " |")
     lines.append(f"| lowest tank energy [J] (T_l = {plan['tank_T_low_J']}) | " + " | ".join(f"{m[c]['tank_min_J']:.3f}" for c in ("case1", "case2", "case3")) + " |")
     lines.append("| steps the tank cut the varying stiffness | " + " | ".join(str(m[c]["tank_cut_steps"]) for c in ("case1", "case2", "case3")) + " |")
@@ -543,12 +604,16 @@ def main(argv=None):
                         "impedances absorb) or estimate (fitted to the hand's path: opens any door of the envelope to its "
                         "target) (default: %(default)s)")
     r.add_argument("--opening-deg", type=float, default=60.0, help="target opening [deg] (default: %(default)s)")
-    r.add_argument("--open-s", type=float, default=6.0, help="planned opening time [s] (default: %(default)s)")
+    r.add_argument("--open-s", type=float, default=OPEN_S, help="planned opening time [s] (paper 1: %(default)s)")
+    r.add_argument("--law", choices=("eq25", "eq24"), default="eq25",
+                   help="the impedance law: eq25 (paper 1's, v_d = 0) or eq24 (with the planner's v_d and the feedforward "
+                        "Lambda a_d + mu v_d) (default: %(default)s)")
     r.add_argument("--r", type=float, default=1e-6, help="LQR control weight (paper 1: %(default)s)")
-    r.add_argument("--duration-s", type=float, default=11.0, help="simulated time per run [s] (default: %(default)s)")
-    r.add_argument("--intervention", type=float, nargs=3, metavar=("N", "FROM_S", "TO_S"), default=DEFAULT_INTERVENTION,
+    r.add_argument("--duration-s", type=float, help="simulated time per run [s] (default: the opening + 6 s)")
+    r.add_argument("--intervention", type=float, nargs=3, metavar=("N", "FROM_S", "TO_S"),
                    help="the intervention run's force at the handle against the opening [N] and its window [s] "
-                        "(default: %(default)s)")
+                        f"(default: {INTERVENTION_N:g} N from {100 * INTERVENTION_AT:.0f} %% of the opening for "
+                        f"{INTERVENTION_S:g} s: {' '.join(map(str, default_intervention(OPEN_S)))} with --open-s {OPEN_S:g})")
     p = sub.add_parser("report", help="figures and report.md from the logs")
     p.add_argument("--out", default="out/door", help="folder of the runs (default: %(default)s)")
     for x in (r, p):
@@ -557,6 +622,10 @@ def main(argv=None):
     if a.cmd == "run":
         if not 5.0 <= a.opening_deg <= 130.0:
             r.error(f"--opening-deg must be in [5, 130], got {a.opening_deg}")
+        if not 0.5 <= a.open_s <= 120.0:
+            r.error(f"--open-s must be in [0.5, 120] s, got {a.open_s}")
+        a.intervention = tuple(a.intervention) if a.intervention else default_intervention(a.open_s)
+        a.duration_s = a.duration_s if a.duration_s else a.open_s + 6.0
         if demonstrations.person_arguments_error(a):
             r.error(demonstrations.person_arguments_error(a))
         a.runs = a.runs.split(",")

@@ -43,6 +43,21 @@ EXPERIMENTS = {
     "carving": ("carving.toml", ("off", "velocity", "adaptive"), False, None),
     "grinding": ("grinding.toml", ("off", "velocity", "ilc"), True, None),
 }
+# Each experiment's controller configs, configs/paper2/<set>_<law>.toml: the parameters paper 2 states for it
+# (Section V-C keeps V-A's and V-B's: "The parameters ... were maintained as in Sections V.A-B").
+CONFIG_SET = {"field_nonrep": "field_nonrep", "field_rep": "field_rep", "levels_nonrep": "field_nonrep",
+              "levels_rep": "field_rep", "carving": "carving", "grinding": "grinding"}
+
+
+# The error each experiment's E claims are judged on (guided_metrics: E against the target the H-MAN subjects tracked,
+# E_path against the reference shape the Panda subjects traced); E_r of eq. 13 is reported beside.
+ERROR_KEY = {"carving": "E_path", "grinding": "E_path"}
+ERROR_WORDS = {"E": "e = x - x_h, the moving target the subject tracks", "E_path": "e = the distance to the reference shape"}
+
+
+def config_path(config_dir, experiment, law):
+    """The controller config of an experiment's law (config_dir: a folder of <set>_<law>.toml)."""
+    return pathlib.Path(config_dir) / f"{CONFIG_SET[experiment]}_{law}.toml"
 LAW_NAMES = {"off": "control off", "velocity": "velocity-based", "adaptive": "impedance learning (adaptive)",
              "ilc": "impedance learning (iterative)"}
 
@@ -67,25 +82,48 @@ def resolved(program, flag, path):
     return tomllib.loads(p.stdout)
 
 
-def subject_scene(s, subject, trial_seed, level):
-    """The resolved base scene with the subject's arm and pace, the trial's seed and the field level."""
+def subject_scene(s, subject, trial_seed, level, feedforward=None):
+    """The resolved base scene with the subject's arm and pace, the trial's seed, the field level and the
+    feedforward the subject's practice taught (a profile file, or None: none yet)."""
     s = json.loads(json.dumps(s))  # deep copy
     h = s["human"]
     if h["source"] != "model":
         fail("the base scene's human.source must be \"model\" (the simulated subject)")
     h["K_h_N_m"], h["K_hv_Ns_m"], h["seed"] = subject["K_h_N_m"], subject["K_hv_Ns_m"], trial_seed
     h["period_s"] = h["period_s"] * subject["pace"]
+    h.pop("feedforward_file", None)
+    if feedforward and h["practised"]:
+        h["feedforward_file"] = str(pathlib.Path(feedforward).resolve())
     s["scene"]["duration_s"] = h["start_s"] + h["iterations"] * (h["period_s"] * 1.25 + h["pause_s"]) + 1.0
     if level is not None:
         s["field"]["level"] = level
     return s
 
 
+# Practice before the recorded trials (paper 2: subjects "practiced the task. Recording began when the subject
+# felt confident"; Section VI: "allowed to practice until becoming familiar"): each subject practises each
+# condition (and level) for PRACTICE_TRIALS trials, each teaching the operator's feedforward the next starts from
+# (feedback-error learning in the state-space form of trial-by-trial adaptation, sim_plant/scene/human_practice.hpp:
+# four trials reach its asymptote, 75 % of a force felt through the arm alone), with seeds of their own; the
+# recorded trials start from the
+# last one's. The practice runs are checked like any run; their logs are not kept (runs/practice/ keeps each
+# trial's scene and learned profile).
+PRACTICE_TRIALS = 4
+PRACTICE_SEED = 500  # practice trial k of subject i has seed 1000 i + 500 + k (recorded trials: 1000 i + 1 ..)
+
+
 def run_one(job, can_uri, rrd=False):
     """One logged run over can_uri; a program that fails makes the run invalid, it does not stop the experiment.
-    rrd: also a rerun recording beside the logs (varimp-view)."""
+    rrd: also a rerun recording beside the logs (varimp-view). A practice run (job["practice_out"]) writes the
+    feedforward it taught the operator there."""
+    bad = next((f for f in job.get("practised_after", []) if not f["valid"]), None)
+    if bad:  # a subject whose practice went wrong is not a practised subject: the first bad trial says why
+        job["run_error"] = (bad["run_error"] if bad.get("run_error", "").startswith("practice trial ") else
+                            f"practice trial {bad['name']} is invalid: {bad['invalid_reason']}")
+        return
     try:
-        job["plant"], job["ctrl"] = run_logged(can_uri, job["scene"], job["config"], job["log"])
+        args = ("--practice-out", job["practice_out"]) if "practice_out" in job else ()
+        job["plant"], job["ctrl"] = run_logged(can_uri, job["scene"], job["config"], job["log"], args)
     except RunFailed as e:
         job["run_error"] = str(e)
         return
@@ -94,31 +132,61 @@ def run_one(job, can_uri, rrd=False):
         view.record(list(job["log"].values()), job["rrd"])
 
 
-def plan(experiment, out, n_subjects, trials, seed, scene_path=None, configs_path=None):
-    """The experiment's runs (jobs, each with its scene file written under out/runs) and its plan."""
+def plan(experiment, out, n_subjects, trials, seed, scene_path=None, configs_path=None, practice_trials=PRACTICE_TRIALS):
+    """The experiment's runs (jobs, each with its scene file written under out/runs), its practice runs (rounds:
+    round k holds every subject's and condition's k-th practice trial) and its plan."""
     base, laws, repetitive, levels = EXPERIMENTS[experiment]
     base = pathlib.Path(scene_path) if scene_path else locations.data("scenes") / base
-    config_dir = pathlib.Path(configs_path) if configs_path else locations.data("configs")
+    config_dir = pathlib.Path(configs_path) if configs_path else locations.data("configs") / "paper2"
     out = pathlib.Path(out)
-    (out / "runs").mkdir(parents=True, exist_ok=True)
+    (out / "runs" / "practice").mkdir(parents=True, exist_ok=True)
     subs = subjects(n_subjects, seed)
     scene = resolved("varimp_plant", "--scene", base)
-    configs = {law: resolved("varimp_ctrl", "--config", config_dir / f"paper2_{law}.toml") for law in laws}
-    jobs = []
+    practice_trials = practice_trials if scene["human"]["practised"] else 0  # an unpractised operator learns nothing
+    configs = {law: resolved("varimp_ctrl", "--config", config_path(config_dir, experiment, law)) for law in laws}
+    jobs, rounds = [], [[] for _ in range(practice_trials)]
     for level in levels or (None,):
         for si, sub in enumerate(subs):
-            for trial in range(trials):
-                s = subject_scene(scene, sub, 1000 * si + trial + 1, level)
-                for law in laws:
-                    name = f"{'' if level is None else f'L{level}_'}s{si + 1}_t{trial + 1}_{law}"
+            for law in laws:
+                config = str(config_path(config_dir, experiment, law))
+                head = {"law": law, "subject": si + 1, "level": level, "K_h_N_m": sub["K_h_N_m"], "config": config}
+                prefix = f"{'' if level is None else f'L{level}_'}s{si + 1}"
+                feedforward, chain = None, []
+                for k in range(practice_trials):
+                    name = f"{prefix}_p{k + 1}_{law}"
+                    s = subject_scene(scene, sub, 1000 * si + PRACTICE_SEED + k + 1, level, feedforward)
+                    path = out / "runs" / "practice" / f"{name}.scene.toml"
+                    path.write_text(tomli_w.dumps(s))
+                    feedforward = out / "runs" / "practice" / f"{name}.feedforward.csv"
+                    job = {**head, "name": name, "trial": -(k + 1), "passes": s["human"]["iterations"], "scene": str(path),
+                           "practice_out": str(feedforward), "practised_after": list(chain),
+                           "log": {k: str(out / "runs" / "practice" / f"{name}.{k}.lcmlog") for k in ("telemetry", "ground_truth")}}
+                    rounds[k].append(job)
+                    chain = [job]
+                for trial in range(trials):
+                    s = subject_scene(scene, sub, 1000 * si + trial + 1, level, feedforward)
+                    name = f"{prefix}_t{trial + 1}_{law}"
                     path = out / "runs" / f"{name}.scene.toml"
                     path.write_text(tomli_w.dumps(s))
-                    jobs.append({"name": name, "law": law, "subject": si + 1, "trial": trial + 1, "level": level,
-                                 "K_h_N_m": sub["K_h_N_m"], "passes": s["human"]["iterations"],
-                                 "scene": str(path), "config": str(config_dir / f"paper2_{law}.toml"),
+                    jobs.append({**head, "name": name, "trial": trial + 1, "passes": s["human"]["iterations"], "scene": str(path),
+                                 "practised_after": list(chain),
                                  "log": {k: str(out / "runs" / f"{name}.{k}.lcmlog") for k in ("telemetry", "ground_truth")}})
-    return jobs, {"experiment": experiment, "repetitive": repetitive, "laws": list(laws), "levels": list(levels or []),
-                  "subjects": subs, "trials": trials, "base_scene": str(base), "scene": scene, "configs": configs}
+    if levels and scene["human"]["practised"]:
+        # what the unpractised operator of eq. 2 does at the top level: one trial per law, reported, no sample
+        s = json.loads(json.dumps(scene))
+        s["human"]["practised"] = False
+        s = subject_scene(s, subs[0], 1, max(levels))
+        for law in laws:
+            name = f"L{max(levels)}_s1_t1_{law}_unpractised"
+            path = out / "runs" / f"{name}.scene.toml"
+            path.write_text(tomli_w.dumps(s))
+            jobs.append({"law": law, "subject": 1, "level": max(levels), "K_h_N_m": subs[0]["K_h_N_m"], "unpractised": True,
+                         "config": str(config_path(config_dir, experiment, law)), "name": name, "trial": 1,
+                         "passes": s["human"]["iterations"], "scene": str(path), "practised_after": [],
+                         "log": {k: str(out / "runs" / f"{name}.{k}.lcmlog") for k in ("telemetry", "ground_truth")}})
+    return jobs, rounds, {"experiment": experiment, "repetitive": repetitive, "laws": list(laws), "levels": list(levels or []),
+                          "subjects": subs, "trials": trials, "practice_trials": practice_trials, "base_scene": str(base),
+                          "scene": scene, "configs": configs}
 
 
 def check(job):
@@ -130,33 +198,41 @@ def check(job):
         job.update({"valid": False, "invalid_reason": f"logs unreadable: {e}", "wrench_refused_steps": 0})
 
 
-def execute(jobs, workers, rrd, label, bus="shm"):
-    """Every job on one pool of `workers` runs at a time, each on its own bus (logged_run.map_on_buses), checked as
-    it ends (the longest first, so that no long run starts last and runs alone)."""
-    bar = Progress(len(jobs), "run", label)
+def execute(jobs, rounds, workers, rrd, label, bus="shm"):
+    """The practice rounds one after the other, then the recorded runs, each set on one pool of `workers` runs at a
+    time, each run on its own bus (logged_run.map_on_buses), checked as it ends (the longest first, so that no long
+    run starts last and runs alone). A practice run's logs go once it is checked."""
+    bar = Progress(len(jobs) + sum(map(len, rounds)), "run", label)
 
     def work(job, can_uri):
-        run_one(job, can_uri, rrd)
+        run_one(job, can_uri, rrd and "practice_out" not in job)
         check(job)
+        if "practice_out" in job:
+            for f in job["log"].values():
+                pathlib.Path(f).unlink(missing_ok=True)
         bar.step()
 
-    longest_first = sorted(jobs, key=lambda j: -tomllib.loads(pathlib.Path(j["scene"]).read_text())["scene"]["duration_s"])
     with bar:
-        map_on_buses(work, longest_first, workers, bus)
+        for runs in [*rounds, jobs]:
+            longest_first = sorted(runs, key=lambda j: -tomllib.loads(pathlib.Path(j["scene"]).read_text())["scene"]["duration_s"])
+            map_on_buses(work, longest_first, workers, bus)
 
 
-def finish(out, meta, jobs, wall_s):
-    strict_json.write(pathlib.Path(out) / "plan.json", {**meta, "jobs": jobs, "wall_s": wall_s})
+def finish(out, meta, jobs, rounds, wall_s):
+    practice = [{k: v for k, v in j.items() if k != "practised_after"} for r in rounds for j in r]
+    recorded = [{**j, "practised_after": [p["name"] for p in j["practised_after"]]} for j in jobs]
+    strict_json.write(pathlib.Path(out) / "plan.json", {**meta, "jobs": recorded, "practice": practice, "wall_s": wall_s})
 
 
 def cmd_run(a):
     if a.experiment not in EXPERIMENTS:
         fail(f"--experiment must be one of {', '.join(EXPERIMENTS)}")
     t0 = time.monotonic()
-    jobs, meta = plan(a.experiment, a.out, a.subjects, a.trials, a.seed, a.scene, a.configs)
-    execute(jobs, a.workers, a.rrd, a.experiment, a.bus)
-    print(f"guided_experiment: {len(jobs)} runs in {time.monotonic() - t0:.0f} s", flush=True)
-    finish(a.out, meta, jobs, time.monotonic() - t0)
+    jobs, rounds, meta = plan(a.experiment, a.out, a.subjects, a.trials, a.seed, a.scene, a.configs, a.practice_trials)
+    execute(jobs, rounds, a.workers, a.rrd, a.experiment, a.bus)
+    print(f"guided_experiment: {len(jobs)} runs after {sum(map(len, rounds))} practice runs in {time.monotonic() - t0:.0f} s",
+          flush=True)
+    finish(a.out, meta, jobs, rounds, time.monotonic() - t0)
     return invalid_exit(jobs, a.allow_invalid)
 
 
@@ -167,21 +243,24 @@ ALL_SUBJECTS = {"levels_nonrep": 1, "levels_rep": 1}
 def cmd_all(a):
     """Every experiment's runs on one pool (out/<experiment>/ each, as `run` writes it)."""
     t0 = time.monotonic()
-    planned = {e: plan(e, pathlib.Path(a.out) / e, ALL_SUBJECTS.get(e, 6), a.trials, a.seed, configs_path=a.configs)
-               for e in EXPERIMENTS}
-    jobs = [j for js, _ in planned.values() for j in js]
-    execute(jobs, a.workers, a.rrd, "all", a.bus)
+    planned = {e: plan(e, pathlib.Path(a.out) / e, ALL_SUBJECTS.get(e, 6), a.trials, a.seed, configs_path=a.configs,
+                       practice_trials=a.practice_trials) for e in EXPERIMENTS}
+    jobs = [j for js, _, _ in planned.values() for j in js]
+    rounds = [[j for _, rs, _ in planned.values() if len(rs) > k for j in rs[k]] for k in range(a.practice_trials)]
+    execute(jobs, rounds, a.workers, a.rrd, "all", a.bus)
     wall_s = time.monotonic() - t0
-    for e, (js, meta) in planned.items():
-        finish(pathlib.Path(a.out) / e, meta, js, wall_s)
-        bad = sum(not j["valid"] for j in js)
-        print(f"guided_experiment: {e}: {len(js)} runs, {bad} invalid", flush=True)
-    print(f"guided_experiment: {len(jobs)} runs of {len(planned)} experiments in {wall_s:.0f} s", flush=True)
+    for e, (js, rs, meta) in planned.items():
+        finish(pathlib.Path(a.out) / e, meta, js, rs, wall_s)
+        bad = sum(not j["valid"] for j in js if not j.get("unpractised"))
+        print(f"guided_experiment: {e}: {len(js)} runs, {bad} invalid, after {sum(map(len, rs))} practice runs", flush=True)
+    print(f"guided_experiment: {len(jobs)} runs of {len(planned)} experiments after {sum(map(len, rounds))} practice runs "
+          f"in {wall_s:.0f} s", flush=True)
     return invalid_exit(jobs, a.allow_invalid)
 
 
 def invalid_exit(rows, allow):
-    return run_validity.exit_code("guided_experiment", [(r["name"], r) for r in rows], allow)
+    """The runner's exit code over the recorded runs (the unpractised operator's are expected to fail: reported)."""
+    return run_validity.exit_code("guided_experiment", [(r["name"], r) for r in rows if not r.get("unpractised")], allow)
 
 
 # ---- analysis (from the logs) ----
@@ -193,6 +272,7 @@ def load(job):
     g, t = select_rows(gt, at[ok]), select_rows(tm, ok)  # the answered steps of ground truth and telemetry
     return tm, gt, at, {"t": g["sim_time_s"], "passes": g["human_pass"], "moving": g["human_target_moving"] != 0,
                         "x": g["O_p_TCP_m"] - g["O_p_task_origin_m"], "x_h": g["O_p_human_target_m"] - g["O_p_task_origin_m"],
+                        "x_r": t["O_p_EE_d_m"] - g["O_p_task_origin_m"],  # guided mode: eq. 5's reference in O
                         "f_h": g["O_W_human"][:, :3], "v": g["O_v_TCP"][:, :3],
                         "d": np.where(np.any(g["O_W_disturbance"][:, :3] != 0, axis=1, keepdims=True),
                                       g["O_W_disturbance"][:, :3], g["O_W_contact"][:, :3]),
@@ -222,6 +302,10 @@ def metrics(job, repetitive, cfg):
     res["F_net_mean_N"] = float(np.mean(np.linalg.norm((d + u)[w], axis=1)))   # what the human must counter
     res["d_mean_N"] = float(np.mean(np.linalg.norm(d[w], axis=1)))
     res["K_h_N_m"] = float(job["K_h_N_m"])
+    # the human's largest force in the plane over the run, beside the applied disturbance's (the 60 N bound)
+    res["f_h_peak_N"] = float(np.max(np.linalg.norm(f_h, axis=1)))
+    res["d_peak_N"] = float(np.max(np.linalg.norm(d, axis=1)))
+    res["human_K_N_m"] = job.get("plant", {}).get("human_K_N_m", [float("nan")] * 3)[:2]  # co-contraction included
     if repetitive:
         slow = np.linalg.norm(L["v"], axis=1) < cfg["guided"]["iteration_speed_m_s"]
         moved = [int(k) for k in np.unique(L["passes"][L["moving"] & (L["passes"] >= 0)])]
@@ -274,9 +358,9 @@ def lag_s(d, d_hat, dt, max_s=2.0):
 
 
 def values(rows, law, key, level=None, subject=None):
-    """key over the valid runs of a law (and level, subject)."""
+    """key over the valid recorded runs of a law (and level, subject); the unpractised operator's are no sample."""
     return [r[key] for r in rows if r["valid"] and r["law"] == law and r["level"] == level and key in r
-            and (subject is None or r["subject"] == subject)]
+            and (subject is None or r["subject"] == subject) and not r.get("unpractised")]
 
 
 def samples(rows, law, key, level=None):
@@ -320,17 +404,17 @@ def effort_why(rows, laws, L):
     return "; ".join(out)
 
 
-def error_why(rows, laws, L):
+def error_why(rows, laws, L, key="E"):
     """Why learning's E is not the lowest: the net force of environment and law that the human's arm must
     hold against (|d + u| in the plane), and the deflection it gives a K_h arm (sample_mean)."""
     learn, out = laws[-1], []
     for other in laws[:-1]:
-        if claims.compare(samples(rows, learn, "E", L), samples(rows, other, "E", L)) == claims.HOLDS:
+        if claims.compare(samples(rows, learn, key, L), samples(rows, other, key, L)) == claims.HOLDS:
             continue
         f = {law: sample_mean(rows, law, "F_net_mean_N", L) for law in (learn, other)}
         K = sample_mean(rows, learn, "K_h_N_m", L)
-        out.append(f"{LAW_NAMES[other]}: E {sample_mean(rows, other, 'E', L):.4f} vs learning {sample_mean(rows, learn, 'E', L):.4f} m s "
-                   f"({claims.margin(samples(rows, learn, 'E', L), samples(rows, other, 'E', L), ' m s', ('learning', LAW_NAMES[other]))}); "
+        out.append(f"{LAW_NAMES[other]}: E {sample_mean(rows, other, key, L):.4f} vs learning {sample_mean(rows, learn, key, L):.4f} m s "
+                   f"({claims.margin(samples(rows, learn, key, L), samples(rows, other, key, L), ' m s', ('learning', LAW_NAMES[other]))}); "
                    f"the net force of environment and law on the arm |d + u| averages {f[other]:.2f} N under {LAW_NAMES[other]} "
                    f"and {f[learn]:.2f} N with learning (applied |d| {sample_mean(rows, learn, 'd_mean_N', L):.2f} N), which a "
                    f"{K:.0f} N/m arm yields to by {1e3 * f[other] / K:.1f} / {1e3 * f[learn] / K:.1f} mm; RMS error "
@@ -343,11 +427,13 @@ def fmt(rows, laws, key, L=None, spec=".4f"):
     return ", ".join(f"{LAW_NAMES[l]} " + claims.num(sample_mean(rows, l, key, L), spec) for l in laws)
 
 
-def paper2_claims(rows, laws, levels, repetitive):
+def paper2_claims(rows, laws, levels, repetitive, error="E"):
     """Paper 2's claims on the valid runs' metrics (varimp_tools.claims), each with its numbers and, where it
-    does not hold, a reason from the data."""
+    does not hold, a reason from the data. error: the E the error claims are judged on (ERROR_KEY)."""
     learn, others = laws[-1], laws[:-1]
     out = []
+    rows = [r for r in rows if not r.get("unpractised")]  # the unpractised operator's runs are no sample
+    words = ERROR_WORDS[error]
 
     def lowest(key, L=None):
         return claims.lowest(samples(rows, learn, key, L), [samples(rows, o, key, L) for o in others])
@@ -372,16 +458,19 @@ def paper2_claims(rows, laws, levels, repetitive):
             out.append(claims.claim(f"impedance learning has {label}" + (" (of the levels measured)" if unmeasured and measured else ""),
                                     claims.all_of(measured) if measured else claims.NOT_MEASURED, nums, "; ".join(reasons)))
         return out
-    out.append(claims.claim("impedance learning has the lowest total error E (eq. 29)", lowest("E"), fmt(rows, laws, "E") + " m s",
-                            error_why(rows, laws, None)))
+    out.append(claims.claim(f"impedance learning has the lowest total error E (eq. 29; {words})", lowest(error),
+                            fmt(rows, laws, error) + " m s" + (f"; E of eq. 13 (x - x_r) {fmt(rows, laws, 'E_r')} m s" if
+                                                               any("E_r" in r for r in rows) else ""),
+                            error_why(rows, laws, None, error)))
     out.append(claims.claim(f"impedance learning needs the least effort J (eq. {27 if repetitive else 25})", lowest("J"),
                             fmt(rows, laws, "J") + " J", effort_why(rows, laws, None)))
     if repetitive:
-        first, last = samples(rows, learn, "E_first"), samples(rows, learn, "E_last")
+        per_pass = "E_pass" if error == "E" else "E_path_pass"
+        first, last = samples(rows, learn, f"{error}_first"), samples(rows, learn, f"{error}_last")
         runs = [r for r in rows if r["valid"] and r["law"] == learn and r["level"] is None]
-        n = min(len(r["E_pass"]) for r in runs) if runs else 0
+        n = min(len(r[per_pass]) for r in runs) if runs else 0
         # each iteration's E weighed as E_first and E_last are in the verdict (sample_mean)
-        per_iteration = [sample_mean([{**r, "E_k": r["E_pass"][k]} for r in runs], learn, "E_k") for k in range(n)]
+        per_iteration = [sample_mean([{**r, "E_k": r[per_pass][k]} for r in runs], learn, "E_k") for k in range(n)]
         nums = (f"E per iteration {', '.join(f'{e:.4f}' for e in per_iteration)} m s; iterations "
                 f"counted {mean(rows, learn, 'iterations_counted'):.1f} of {n}")
         still = [min(r["still_run_s"]) for r in runs if r["still_run_s"]]
@@ -390,7 +479,7 @@ def paper2_claims(rows, laws, levels, repetitive):
                f"iterations ran together" if still and min(still) < thr else
                f"learning's last-iteration E {np.mean(last):.4f} m s vs first {np.mean(first):.4f} m s: "
                + claims.margin(last, first, " m s", ("the last", "the first")))
-        out.append(claims.claim("with impedance learning the last iteration's error is below the first's",
+        out.append(claims.claim(f"with impedance learning the last iteration's error is below the first's ({words})",
                                 claims.compare(last, first), nums, why))
     rel, rel_first = samples(rows, learn, "d_hat_rel_err"), samples(rows, learn, "d_hat_rel_err_first")
     if rel:
@@ -419,6 +508,53 @@ def work_table(rows, laws, levels):
     return lines
 
 
+# the report's error rows: the E the claims judge first, then the others
+ERROR_ROWS = {"E": (("E", "total error E, e = x - x_h (the target) [m s]"), ("E_path", "E_path, e = distance to the path [m s]"),
+                    ("E_r", "E_r, eq. 13's e = x - x_r [m s]")),
+              "E_path": (("E_path", "total error E_path, e = distance to the reference shape [m s]"),
+                         ("E", "E, e = x - x_h (the moving target) [m s]"), ("E_r", "E_r, eq. 13's e = x - x_r [m s]"))}
+
+
+def practice_text(plan):
+    """What the simulated subjects practised before the recorded trials (sentence for the report)."""
+    h = plan["scene"]["human"]
+    if not h["practised"]:
+        return "The operator is unpractised (human.practised = false): eq. 2 with the arm's own K_h, K_hv."
+    bad = [p for p in plan.get("practice", []) if not p["valid"]]
+    return (f"Each subject practised each condition{' at each level' if plan['levels'] else ''} for "
+            f"{plan.get('practice_trials', 0)} trials before the recorded ones (sim_plant/scene/human_practice.hpp: an internal "
+            f"model of the task's forces learned trial by trial, retention {h['practice_retention']}, rate {h['practice_rate']}, "
+            f"and co-contraction against the field's divergence, x {h['cocontraction']}); "
+            f"{len(plan.get('practice', [])) - len(bad)} of {len(plan.get('practice', []))} practice runs valid"
+            + (f" (invalid: {', '.join(p['name'] for p in bad)})" if bad else "") + ".")
+
+
+def levels_force_table(rows, laws, levels):
+    """The human's peak force per level and law (mean over trials), beside the applied disturbance's and the arm's
+    co-contracted stiffness: the practised subject stays below the controller's 60 N bound."""
+    lines = ["", "The human's peak force in the plane over a trial [N] (mean over trials; the applied disturbance's peak "
+             "beside), and the practised arm's stiffness along x / y [N/m]:", "",
+             "| level | " + " | ".join(f"{LAW_NAMES[l]}: human / disturbance" for l in laws) + " | arm K_h |",
+             "|---|" + "---|" * (len(laws) + 1)]
+    for L in levels:
+        K = next((r["human_K_N_m"] for r in rows if r["level"] == L and r.get("human_K_N_m") and not r.get("unpractised")), [None] * 2)
+        lines.append(f"| {L} | " + " | ".join(f"{claims.num(mean(rows, l, 'f_h_peak_N', L), '.1f')} / "
+                                               f"{claims.num(mean(rows, l, 'd_peak_N', L), '.1f')}" for l in laws)
+                     + " | " + " / ".join(claims.num(k, ".0f") if k is not None else "-" for k in K) + " |")
+    return lines
+
+
+def unpractised_lines(rows):
+    """What the unpractised operator of eq. 2 (human.practised = false) does at the top level (its runs are no sample)."""
+    runs = [r for r in rows if r.get("unpractised")]
+    if not runs:
+        return []
+    return ["", f"The unpractised operator (human.practised = false: eq. 2 with the arm's own K_h ~ 300 N/m, no internal "
+            f"model) at L{runs[0]['level']}, one trial per law, not in any statistic:", ""] + [
+        f"- {LAW_NAMES[r['law']]}: " + (f"peak human force {r['f_h_peak_N']:.1f} N, " if "f_h_peak_N" in r else "")
+        + ("valid" if r["valid"] else f"invalid: {r['invalid_reason']}") for r in runs]
+
+
 def mean_std(rows, law, key, L=None):
     v = values(rows, law, key, L)
     return (float(np.mean(v)), float(np.std(v))) if v else (float("nan"), float("nan"))
@@ -427,6 +563,8 @@ def mean_std(rows, law, key, L=None):
 def job_metrics(job, repetitive, configs):
     """One run's row of metrics.json and its series for the figures (None for a run that left no logs)."""
     head = {k: job[k] for k in ("name", "law", "subject", "trial", "level")}
+    if job.get("unpractised"):
+        head["unpractised"] = True
     if "run_error" in job:
         return {**head, **validity(job, None, None, None)}, None
     cfg = configs[job["law"]]
@@ -449,20 +587,32 @@ def cmd_report(a):
         done = list(pool.map(job_metrics, plan["jobs"], [rep] * len(plan["jobs"]), [plan["configs"]] * len(plan["jobs"])))
     for job, (row, s) in zip(plan["jobs"], done):
         rows.append(row)
-        if s is not None and row["valid"]:
+        if s is not None and row["valid"] and not job.get("unpractised"):
             series.setdefault((job["level"], job["law"]), s)  # the first valid run of each, for the figures
     strict_json.write(out / "metrics.json", rows)
     invalid = [r for r in rows if not r["valid"]]
+    error = ERROR_KEY.get(plan["experiment"], "E")
+    recorded = [r for r in rows if not r.get("unpractised")]
+    invalid = [r for r in recorded if not r["valid"]]
+    distinct = len({(r.get("E"), r.get("J")) for r in recorded if r["valid"]})
     lines = [f"# Paper 2, {plan['experiment']}: simulated subjects on the simulated Panda", "",
              f"Base scene {pathlib.Path(plan['base_scene']).name}; {len(plan['subjects'])} subjects x {plan['trials']} trials; "
-             f"laws: {', '.join(LAW_NAMES[l] for l in laws)}. E = int ||x - x_h|| dt (eq. 29) and J = int |f_h' v| dt "
-             f"({'eq. 27' if rep else 'eq. 25'}) over the task window ({'the last iteration' if rep else 'the pass'}: from "
-             f"the target's first to its last moving step) in the task plane (x, y: paper 2's n = 2); E_3d / J_3d: the same "
-             f"window in 3-D. P_E, P_F (eqs. 30-31): ratio of the means over trials. Verdicts take one sample per subject "
-             f"(a subject's trials are repeated measures"
-             + (", identical here: the scene has no pass-to-pass timing variation" if not plan["scene"]["human"]["timing_variation"] else "")
-             + f"), or the trials of a single subject. Mean +- std over the valid runs: "
-             f"{len(rows) - len(invalid)} of {len(rows)} valid.", ""]
+             f"laws: {', '.join(LAW_NAMES[l] for l in laws)}; controller configs "
+             f"configs/paper2/{CONFIG_SET[plan['experiment']]}_<law>.toml (paper 2's parameters for this experiment: the "
+             f"table in firmware/laws/guided_laws.h). " + practice_text(plan) + " "
+             f"E = int ||e|| dt (eq. 29) and J = int |f_h' v| dt ({'eq. 27' if rep else 'eq. 25'}) over the task window "
+             f"({'the last iteration' if rep else 'the pass'}: from the target's first to its last moving step) in the task "
+             f"plane (x, y: paper 2's n = 2); E_3d / J_3d: the same window in 3-D. The E claims are judged on "
+             f"{'E_path, ' if error == 'E_path' else 'E, '}{ERROR_WORDS[error]}: "
+             + ("the subjects traced \"a reference shape previously traced by the robot\" and paper 2 speaks of a \"path "
+                "error\"; E against the moving target is beside. " if error == "E_path" else
+                "the H-MAN's subjects tracked \"the target displayed on the GUI\". ")
+             + "E_r is eq. 13's e = x - x_r, beside: only the learning laws track eq. 5's x_r, which under control off and "
+             "the velocity-based law drifts with the force the human holds against the environment, so there it measures "
+             "the admittance model, not the task (guided_metrics). P_E, P_F (eqs. 30-31): ratio of the means over trials. "
+             "Verdicts take one sample per subject (a subject's trials are repeated measures, which differ by the trial's "
+             "timing), or the trials of a single subject. Mean +- std over the valid runs: "
+             f"{len(recorded) - len(invalid)} of {len(recorded)} valid, {distinct} distinct.", ""]
     if invalid:
         lines += ["## Invalid runs (excluded from every number below)", ""] + \
                  [f"- {r['name']}: {r['invalid_reason']}" for r in invalid] + [""]
@@ -477,25 +627,33 @@ def cmd_report(a):
         pe, pf = {l: [] for l in laws[1:]}, {l: [] for l in laws[1:]}
         for L in levels:
             for law in laws[1:]:
-                pe[law].append(guided_metrics.improvement_percent(values(rows, "off", "E", L), values(rows, law, "E", L)))
+                pe[law].append(guided_metrics.improvement_percent(values(rows, "off", error, L), values(rows, law, error, L)))
                 pf[law].append(guided_metrics.improvement_percent(values(rows, "off", "J", L), values(rows, law, "J", L)))
             c = [claims.num(v, ".1f") for v in (pe[laws[1]][-1][0], pe[learn][-1][0], pf[laws[1]][-1][0], pf[learn][-1][0],
                                                 pe[learn][-1][1], pe[learn][-1][2], pf[learn][-1][1], pf[learn][-1][2])]
             lines.append(f"| {L} | {c[0]} | {c[1]} | {c[2]} | {c[3]} | {c[4]} +- {c[5]} / {c[6]} +- {c[7]} |")
-        fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+        fig, ax = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
         for law in laws[1:]:
-            ax[0].plot(levels, [p[0] for p in pe[law]], "o-", label=LAW_NAMES[law])
-            ax[1].plot(levels, [p[0] for p in pf[law]], "o-", label=LAW_NAMES[law])
-        ax[0].set_ylabel("P_E [%] (eq. 30)")
-        ax[1].set_ylabel("P_F [%] (eq. 31)")
-        for x in ax:
-            x.set_xlabel("level L")
+            ax[0, 0].plot(levels, [p[0] for p in pe[law]], "o-", label=LAW_NAMES[law])
+            ax[0, 1].plot(levels, [p[0] for p in pf[law]], "o-", label=LAW_NAMES[law])
+        for law in laws:  # the three conditions' own E and J, mean +- std over the trials
+            for j, key in enumerate((error, "J")):
+                m = [mean_std(rows, law, key, L) for L in levels]
+                ax[1, j].errorbar(levels, [v[0] for v in m], [v[1] for v in m], marker="o", capsize=3, label=LAW_NAMES[law])
+        ax[0, 0].set_ylabel("P_E [%] (eq. 30)")
+        ax[0, 1].set_ylabel("P_F [%] (eq. 31)")
+        ax[1, 0].set_ylabel("E [m s] (eq. 29)")
+        ax[1, 1].set_ylabel("J [J] (eq. 25)" if not rep else "J [J] (eq. 27)")
+        for x in ax.ravel():
             x.legend(fontsize=8)
-        fig.suptitle("Paper 2, Fig. 6: improvement over control off at each level")
+        for x in ax[1]:
+            x.set_xlabel("level L")
+        fig.suptitle("Paper 2, Fig. 6: improvement over control off at each level (top), each condition's E and J (bottom)")
         fig.tight_layout()
         fig.savefig(out / "fig6_levels.png", dpi=110)
         plt.close(fig)
         figs.append("fig6_levels.png")
+        lines += levels_force_table(rows, laws, levels) + unpractised_lines(rows)
         if rep:
             lines += ["", "Iterations counted by paper 2's rule with impedance learning (mean over trials): "
                       + ", ".join(f"L{L} {claims.num(mean(rows, learn, 'iterations_counted', L), '.1f')}" for L in levels)
@@ -504,26 +662,27 @@ def cmd_report(a):
                                   for L in levels)]
     else:
         lines += ["| | " + " | ".join(LAW_NAMES[l] for l in laws) + " |", "|---|" + "---|" * len(laws)]
-        for key, label in (("E", "total error E [m s]"), ("J", "effort J [J]"), ("E_3d", "E_3d, 3-D [m s]"), ("J_3d", "J_3d, 3-D [J]"),
-                           ("rms_err_mm", "RMS tracking error [mm]"), ("window_s", "task window [s]")):
+        for key, label in ERROR_ROWS[error] + (("J", "effort J [J]"), ("E_3d", "E_3d, 3-D [m s]"), ("J_3d", "J_3d, 3-D [J]"),
+                                                ("rms_err_mm", "RMS tracking error [mm]"), ("f_h_peak_N", "peak human force [N]"),
+                                                ("window_s", "task window [s]")):
             lines.append(f"| {label} | " + " | ".join("%s +- %s" % tuple(map(claims.num, mean_std(rows, l, key))) for l in laws) + " |")
         if rep:
-            lines.append("| E first / last iteration [m s] | " + " | ".join(
-                "%s / %s" % (claims.num(mean(rows, l, "E_first")), claims.num(mean(rows, l, "E_last"))) for l in laws) + " |")
+            lines.append(f"| {error} first / last iteration [m s] | " + " | ".join(
+                "%s / %s" % (claims.num(mean(rows, l, f"{error}_first")), claims.num(mean(rows, l, f"{error}_last"))) for l in laws) + " |")
         lines.append("| learned-disturbance error (second half) | " + " | ".join(
             ("%s %% +- %s %%" % tuple(claims.num(100 * x, ".0f") for x in mean_std(rows, l, "d_hat_rel_err"))) if l in ("adaptive", "ilc") else "-" for l in laws) + " |")
         for law in laws[1:]:
-            pe = guided_metrics.improvement_percent(values(rows, "off", "E"), values(rows, law, "E"))
+            pe = guided_metrics.improvement_percent(values(rows, "off", error), values(rows, law, error))
             pf = guided_metrics.improvement_percent(values(rows, "off", "J"), values(rows, law, "J"))
             lines.append(f"| P_E / P_F, {LAW_NAMES[law]} [%] | " + " | ".join(
                 ("%s / %s (paired %s +- %s / %s +- %s)" % tuple(claims.num(v, ".1f") for v in (pe[0], pf[0], pe[1], pe[2], pf[1], pf[2]))
                  if l == law else "-")
                 for l in laws) + " |")
-        lines += ["", "Per subject (mean over trials): E [m s] / J [J]", "", "| subject | " + " | ".join(laws) + " |", "|---|" + "---|" * len(laws)]
+        lines += ["", f"Per subject (mean over trials): {error} [m s] / J [J]", "", "| subject | " + " | ".join(laws) + " |", "|---|" + "---|" * len(laws)]
         for si in range(1, len(plan["subjects"]) + 1):
-            lines.append(f"| {si} | " + " | ".join("%s / %s" % (claims.num(mean(rows, l, "E", None, si)), claims.num(mean(rows, l, "J", None, si))) for l in laws) + " |")
+            lines.append(f"| {si} | " + " | ".join("%s / %s" % (claims.num(mean(rows, l, error, None, si)), claims.num(mean(rows, l, "J", None, si))) for l in laws) + " |")
     lines += ["", "## Paper 2's claims against our data", ""]
-    verdicts = paper2_claims(rows, laws, plan["levels"], rep)
+    verdicts = paper2_claims(rows, laws, plan["levels"], rep, ERROR_KEY.get(plan["experiment"], "E"))
     strict_json.write(out / "claims.json", verdicts)
     lines += [claims.render(c) for c in verdicts]
     lines += work_table(rows, laws, levels)
@@ -586,16 +745,21 @@ def main(argv=None):
     r.add_argument("--subjects", type=int, default=6, help="simulated subjects (default: %(default)s)")
     r.add_argument("--trials", type=int, default=5, help="trials per subject (default: %(default)s)")
     r.add_argument("--seed", type=int, default=1, help="seed of the subjects (default: %(default)s)")
+    r.add_argument("--practice-trials", type=int, default=PRACTICE_TRIALS,
+                   help="practice trials per subject and condition before the recorded ones (0: none; default: %(default)s)")
     r.add_argument("--workers", type=int, default=min(os.cpu_count() or 1, 8), help="runs in parallel (default: the cores, %(default)s)")
-    r.add_argument("--configs", help="folder of the controller configs paper2_<law>.toml (default: %(default)s)")
+    r.add_argument("--configs", help="folder of the controller configs <set>_<law>.toml (default: the install's configs/paper2; "
+                   "the set of levels_nonrep and levels_rep is field_nonrep and field_rep)")
     al = sub.add_parser("all", help="every experiment on one pool of runs (out/<experiment>/; make experiments)")
     al.add_argument("--out", required=True, help="the folder of the experiments' folders")
     al.add_argument("--rrd", action="store_true", help="a rerun recording per run too (1-3 s and 8-30 MB each; "
                     "varimp-view --log ... --save makes one from a run's logs later)")
     al.add_argument("--trials", type=int, default=5, help="trials per subject (default: %(default)s)")
     al.add_argument("--seed", type=int, default=1, help="seed of the subjects (default: %(default)s)")
+    al.add_argument("--practice-trials", type=int, default=PRACTICE_TRIALS,
+                    help="practice trials per subject and condition before the recorded ones (0: none; default: %(default)s)")
     al.add_argument("--workers", type=int, default=min(os.cpu_count() or 1, 8), help="runs in parallel (default: the cores, %(default)s)")
-    al.add_argument("--configs", help="folder of the controller configs paper2_<law>.toml (default: the install's)")
+    al.add_argument("--configs", help="folder of the controller configs <set>_<law>.toml (default: the install's configs/paper2)")
     from varimp_tools import sweep  # here: sweep imports this module
     w = sub.add_parser("sweep", help="a grid of runs on Dask distributed (varimp_tools.sweep)", description=sweep.__doc__,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -615,12 +779,12 @@ def main(argv=None):
                        help="exit 0 even when runs are invalid (they are still excluded and listed)")
     a = ap.parse_args(argv)
     if a.cmd == "run":
-        if not (1 <= a.subjects <= 50 and 1 <= a.trials <= 50 and 1 <= a.workers <= 8):
-            r.error("--subjects and --trials in [1, 50], --workers in [1, 8]")
+        if not (1 <= a.subjects <= 50 and 1 <= a.trials <= 50 and 1 <= a.workers <= 8 and 0 <= a.practice_trials <= 50):
+            r.error("--subjects and --trials in [1, 50], --practice-trials in [0, 50], --workers in [1, 8]")
         return cmd_run(a)
     if a.cmd == "all":
-        if not (1 <= a.trials <= 50 and 1 <= a.workers <= 8):
-            al.error("--trials in [1, 50], --workers in [1, 8]")
+        if not (1 <= a.trials <= 50 and 1 <= a.workers <= 8 and 0 <= a.practice_trials <= 50):
+            al.error("--trials in [1, 50], --practice-trials in [0, 50], --workers in [1, 8]")
         return cmd_all(a)
     if a.cmd == "sweep":
         if not (a.scheduler in ("local", "serial") or a.scheduler.startswith("tcp://")) or not 1 <= a.workers <= 64:

@@ -11,6 +11,14 @@ Plane: paper 2's n = 2. Its tasks are planar paths, so e, f_h and v are taken in
 (x and y of the task coordinates, which are the base frame's axes shifted to the task origin); carving and
 grinding press ~2 mm below the surface at every step, which is no path error. The 3-D values over the same
 window are reported beside, labelled.
+Which e: eq. 29 integrates ||e||, and eq. 13 defines e = x - x_r, the robot's error against the reference x_r that
+eq. 5 makes of the human's force. Only the learning laws track x_r; under control off and the velocity-based law
+nothing does, and x_r drifts with the force the human holds against the field, so an E of eq. 13 there measures
+the admittance model, not the task. The H-MAN's subjects tracked "the target displayed on the GUI", so the field
+experiments' E is against that moving target, e_h = x - x_h (E); the carving and grinding subjects traced "a
+reference shape previously traced by the robot", and paper 2 speaks of a "path error" there, so theirs is the
+distance to that shape, the nearest point of the path the target traces (E_path; time lag along the path is no
+path error). E of eq. 13 (E_r) is reported beside, in every experiment.
 P_E, P_F (eqs. 30-31): a ratio of means, (mean E_N - mean E) / mean E_N. The paper compares the conditions'
 values over trials that were run in a pseudo-random order, not pairwise; a ratio of means also stays
 defined when one trial's E_N is small. The mean and spread of the per-trial paired ratios (our trials are
@@ -44,6 +52,22 @@ def total_error(x_m, x_h_m, window, dt_s, axes=PLANE):
     return float(np.sum(np.linalg.norm(e, axis=1)) * dt_s)
 
 
+def path_error(x_m, shape_m, window, dt_s, axes=PLANE):
+    """E_path = int ||x - the nearest point of the shape|| dt over the window [m s]: the error against a reference shape
+    given as a polyline (its points [m] in order along it, e.g. the target's positions over its passes), in the plane:
+    the nearest vertex, then the nearer of its two segments."""
+    from scipy.spatial import cKDTree
+    shape, x = np.asarray(shape_m)[:, axes], np.asarray(x_m)[window][:, axes]
+    _, j = cKDTree(shape).query(x)
+    best = np.linalg.norm(x - shape[j], axis=1)
+    for a, b in ((np.maximum(j - 1, 0), j), (j, np.minimum(j + 1, len(shape) - 1))):
+        seg = shape[b] - shape[a]
+        L2 = np.sum(seg * seg, axis=1)
+        u = np.clip(np.sum((x - shape[a]) * seg, axis=1) / np.where(L2 > 0, L2, 1.0), 0.0, 1.0)
+        best = np.minimum(best, np.linalg.norm(x - shape[a] - u[:, None] * seg, axis=1))
+    return float(np.sum(best) * dt_s)
+
+
 def effort(f_h_N, v_m_s, window, dt_s, axes=PLANE):
     """J = int |f_h' v| dt over the window [J] (eq. 25; eq. 27 when the window is the last iteration)."""
     f, v = np.asarray(f_h_N)[window][:, axes], np.asarray(v_m_s)[window][:, axes]
@@ -65,7 +89,9 @@ def improvement_percent(reference, other):
 
 
 def run_metrics(log, repetitive, dt_s=1e-3):
-    """E, J and the diagnostics of one run. log: per-step arrays passes, moving, x, x_h, f_h, v (n x 3)."""
+    """E, J and the diagnostics of one run. log: per-step arrays passes, moving, x, x_h, f_h, v (n x 3), and x_r
+    (eq. 5's reference, for E_r of eq. 13) when there is one. E_path's reference shape: the target's positions over
+    every pass's movement (each pass traces the same shape)."""
     passes, moving = np.asarray(log["passes"]), np.asarray(log["moving"], bool)
     w = task_window(passes, moving, repetitive)
     if not np.any(w):
@@ -77,11 +103,17 @@ def run_metrics(log, repetitive, dt_s=1e-3):
            "window_s": float(np.sum(w) * dt_s), "rms_err_mm": float(1e3 * np.sqrt(np.mean(e[w] ** 2))),
            "f_h_mean_N": float(np.mean(np.linalg.norm(f_h[w][:, PLANE], axis=1))),
            "speed_mean_m_s": float(np.mean(np.linalg.norm(v[w][:, PLANE], axis=1)))}
+    shape = x_h[moving & (passes >= 0)]
+    res["E_path"] = path_error(x, shape, w, dt_s)
+    if "x_r" in log:
+        res["E_r"] = total_error(x, np.asarray(log["x_r"]), w, dt_s)
     if repetitive:
         moved = [int(k) for k in np.unique(passes[moving & (passes >= 0)])]
         wins = [pass_window(passes, moving, k) for k in moved]
         res["E_pass"] = [total_error(x, x_h, pw, dt_s) for pw in wins]
+        res["E_path_pass"] = [path_error(x, shape, pw, dt_s) for pw in wins]
         res["J_pass"] = [effort(f_h, v, pw, dt_s) for pw in wins]
         res["pass_s"] = [float(np.sum(pw) * dt_s) for pw in wins]
         res["E_first"], res["E_last"] = res["E_pass"][0], res["E_pass"][-1]
+        res["E_path_first"], res["E_path_last"] = res["E_path_pass"][0], res["E_path_pass"][-1]
     return res, w

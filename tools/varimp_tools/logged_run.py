@@ -99,6 +99,8 @@ def _run_logged(can_uri, scene, config, logs, plant_args, timeout_s, ctrl_cmd):
             if plant.poll() is None and ctrl.poll() is None:
                 raise RunFailed(f"varimp_plant ({scene}): no end within {timeout_s} s")
             ctrl_failed_first = plant.poll() is None
+            if plant.returncode not in (None, 0) and ctrl.poll() is None:
+                ctrl.terminate()  # the plant failed: nothing will answer the controller (its own reason is the plant's)
             if plant.returncode == 0 and ctrl.poll() is None:
                 # in lock-step the plant ends only after the command for its last state came: the controller has
                 # answered every step and is told to stop (it ends the step it is in, writes its summary, exits 0)

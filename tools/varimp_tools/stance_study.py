@@ -26,8 +26,8 @@ from varimp_tools.progress import Progress
 
 GRID = {"height_m": (1.60, 1.75, 1.90), "front_m": (0.30, 0.45), "lateral_m": (0.0, 0.15, 0.30), "swivel_deg": (15.0, 45.0)}
 CASE_CLAIMS = 5  # the first five door claims compare the cases (free error and force, constrained error, peak, end)
-SHORT = ["free error C1 lowest", "free force C1 lowest", "constrained error C2, C3 < C1 (1st half)",
-         "constrained peak C2 largest", "end force C3 > C1"]
+SHORT = ["free error C1 lowest", "free control input C1 lowest", "constrained error C2, C3 < C1 (1st half)",
+         "constrained input C2 largest (1st half)", "end input C3 > C1"]
 
 
 def fail(msg):
@@ -64,8 +64,8 @@ def run_stance(stance, out, can_uri, scene):
             "xy_ratio_max": float(ratio.max()), "angle_start_deg": float(angle[0]), "angle_mid_deg": float(angle[len(angle) // 2]),
             "angle_end_deg": float(angle[-1]), "verdicts": verdicts,
             "e_free_rms_mm": [m[c]["e_free_rms_mm"] for c in ("case1", "case2", "case3")],
-            "F_constrained_peak_N": [m[c]["F_constrained_peak_N"] for c in ("case1", "case2", "case3")],
-            "F_constrained_end_N": [m[c]["F_constrained_end_N"] for c in ("case1", "case2", "case3")],
+            "U_constrained_first_half_rms_N": [m[c]["U_constrained_first_half_rms_N"] for c in ("case1", "case2", "case3")],
+            "U_constrained_end_N": [m[c]["U_constrained_end_N"] for c in ("case1", "case2", "case3")],
             "valid": all(m[c]["valid"] for c in ("case1", "case2", "case3"))}
 
 

@@ -98,7 +98,10 @@ def plan(grid, out):
                     (runs / f"{name}.scene.toml").write_text(tomli_w.dumps(s))
                     key = (law, json.dumps(params, sort_keys=True))
                     if key not in configs:  # one controller config per law and parameter point
-                        c = tomllib.loads((locations.data("configs") / f"paper2_{law}.toml").read_text())
+                        base = ge.config_path(locations.data("configs") / "paper2", grid["experiment"], law)
+                        if not base.exists():
+                            raise GridError(f"laws: {law} has no config for experiment {grid['experiment']} ({base})")
+                        c = tomllib.loads(base.read_text())
                         for k, v in params.items():
                             dotted_set(c, k, v)
                         path = runs / f"config_{len(configs):03d}_{law}.toml"
