@@ -8,6 +8,7 @@ import pytest
 from varimp_tools import claims, results_readme as rr
 
 CASE = {"e_free_rms_mm": 0.85, "e_free_peak_mm": 1.5, "e_constrained_rms_mm": 17.7, "e_constrained_peak_mm": 27.8,
+        "e_constrained_first_half_rms_mm": 6.0,
         "F_free_rms_N": 0.17, "F_free_peak_N": 0.23, "F_constrained_rms_N": 15.9, "F_constrained_peak_N": 24.7,
         "U_free_rms_N": 0.18, "U_free_peak_N": 0.25, "U_constrained_rms_N": 15.8, "U_constrained_peak_N": 24.6,
         "k_xy_ratio_mean": 1.3, "k_xy_ratio_min": 1.1, "k_xy_ratio_max": 1.6,
@@ -53,7 +54,10 @@ def test_section_from_the_reports_spliced_between_the_markers(tmp_path):
     assert "stale numbers" not in text
     assert "| tracking error, free: RMS / peak [mm] | 0.85 / 1.50 | 0.85 / 1.50 | 0.85 / 1.50 |" in text
     # E of control off over its two valid trials (0.10, 0.11), the invalid 99 left out
-    assert "| E [m s] (eq. 29) | 0.1050 +- 0.0050 |" in text and "2 of 3 runs valid" not in text and "6 of 7 runs valid" in text
+    assert "| E [m s] (eq. 29; e = x - x_h, the moving target the subject tracks) | 0.1050 +- 0.0050 |" in text
+    assert "2 of 3 runs valid" not in text and "6 of 7 runs valid" in text
+    # an experiment's rows without a value read "-", never "nan" (these fake runs have no E_r)
+    assert "| E_r [m s] (eq. 13's e = x - x_r) | - +- - |" in text and "nan" not in text
     assert "- does NOT hold: a claim (1 vs 2). Why: because 3" in text
     assert "- free error C1 lowest: holds in 7 of 9 stances" in text and "1 of 2 stances within reach" in text
     assert (tmp_path / "figs" / "door_fig4a_paths_stiffness.png").read_bytes() == b"\x89PNG fake"

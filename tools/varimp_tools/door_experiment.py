@@ -328,6 +328,18 @@ TABLE_ROWS = [("tracking error, free: RMS / peak [mm]", "e_free_rms_mm", "e_free
               ("handle's force on the hand, constrained: RMS / peak [N]", "F_constrained_rms_N", "F_constrained_peak_N")]
 
 
+def constrained_spread(m):
+    """How far the cases' constrained errors lie apart, against the smallest measurable difference (claims.REL_TOL):
+    with a rigid grasp they are the planner's offset whatever the stiffness; with the compliant one they are not."""
+    out = []
+    for key, what in (("e_constrained_rms_mm", "over the opening"), ("e_constrained_first_half_rms_mm", "over its first half")):
+        v = [m[c][key] for c in ("case1", "case2", "case3")]
+        spread = (max(v) - min(v)) / max(v)
+        out.append(f"{what} {' / '.join(f'{x:.2f}' for x in v)} mm, {100 * spread:.1f} % apart ("
+                   + ("more" if spread > claims.REL_TOL else "less") + f" than the {100 * claims.REL_TOL:.0f} % a difference must exceed)")
+    return "Constrained error (RMS) of Cases 1 / 2 / 3: " + "; ".join(out) + "."
+
+
 def stiffness_ratio_row(m):
     """The applied stiffness's x-y axis ratio along the opening, per case: mean (min..max)."""
     return ("| stiffness x-y axis ratio along the opening: mean (min..max) | " + " | ".join(
@@ -554,6 +566,7 @@ def cmd_report(a):
     lines.append("| door angle at the end of the opening [rad] | " + " | ".join(f"{m[c]['opened_angle_rad']:.3f}" for c in ("case1", "case2", "case3")) + " |")
     lines.append(f"| lowest tank energy [J] (T_l = {plan['tank_T_low_J']}) | " + " | ".join(f"{m[c]['tank_min_J']:.3f}" for c in ("case1", "case2", "case3")) + " |")
     lines.append("| steps the tank cut the varying stiffness | " + " | ".join(str(m[c]["tank_cut_steps"]) for c in ("case1", "case2", "case3")) + " |")
+    lines += ["", constrained_spread(m)]
     bad = [n for n in plan["runs"] if not m[n]["valid"]]
     if bad:
         lines += ["", "## Invalid runs (their claims are not measured)", ""] + [f"- {n}: {m[n]['invalid_reason']}" for n in bad]

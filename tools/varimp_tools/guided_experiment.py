@@ -633,13 +633,15 @@ def cmd_report(a):
                                                 pe[learn][-1][1], pe[learn][-1][2], pf[learn][-1][1], pf[learn][-1][2])]
             lines.append(f"| {L} | {c[0]} | {c[1]} | {c[2]} | {c[3]} | {c[4]} +- {c[5]} / {c[6]} +- {c[7]} |")
         fig, ax = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+        color = dict(zip(laws, ("tab:red", "tab:blue", "tab:green")))  # paper 2's Fig. 4-5 colours
         for law in laws[1:]:
-            ax[0, 0].plot(levels, [p[0] for p in pe[law]], "o-", label=LAW_NAMES[law])
-            ax[0, 1].plot(levels, [p[0] for p in pf[law]], "o-", label=LAW_NAMES[law])
+            ax[0, 0].plot(levels, [p[0] for p in pe[law]], "o-", color=color[law], label=LAW_NAMES[law])
+            ax[0, 1].plot(levels, [p[0] for p in pf[law]], "o-", color=color[law], label=LAW_NAMES[law])
         for law in laws:  # the three conditions' own E and J, mean +- std over the trials
             for j, key in enumerate((error, "J")):
                 m = [mean_std(rows, law, key, L) for L in levels]
-                ax[1, j].errorbar(levels, [v[0] for v in m], [v[1] for v in m], marker="o", capsize=3, label=LAW_NAMES[law])
+                ax[1, j].errorbar(levels, [v[0] for v in m], [v[1] for v in m], marker="o", capsize=3, color=color[law],
+                                  label=LAW_NAMES[law])
         ax[0, 0].set_ylabel("P_E [%] (eq. 30)")
         ax[0, 1].set_ylabel("P_F [%] (eq. 31)")
         ax[1, 0].set_ylabel("E [m s] (eq. 29)")
