@@ -59,3 +59,51 @@ def test_a_failing_run_is_retried_then_reported(tmp_path):
     assert "no_such_config.toml" in rows[1]["invalid_reason"]
     attempts = (tmp_path / "runs" / f"{jobs[1]['name']}.attempts").read_text().splitlines()
     assert len(attempts) == 2  # the first try and Dask's one retry
+
+
+def documented_grids():
+    """Every grid the README and the sweep's docstring show, as (where, TOML text)."""
+    text = (ROOT / "README.md").read_text()
+    blocks = []
+    for block in text.split("```")[1::2]:
+        body = block.split("\n", 1)[1] if "\n" in block else ""
+        if body.startswith('experiment = "'):
+            blocks.append(("README.md", body))
+    doc = sweep.__doc__
+    start = doc.index("GRID.toml (")
+    lines = doc[start:].split("\n")[1:]
+    grid = []
+    for line in lines[1:]:
+        if not line.strip():
+            break
+        grid.append(line[4:].split("  #")[0].rstrip())
+    blocks.append(("varimp_tools/sweep.py", "\n".join(grid) + "\n"))
+    return blocks
+
+
+def shortened(toml_text):
+    """The same grid with one subject, one trial, the first seed and the first level: a run or two per point."""
+    import tomllib
+    import tomli_w
+    g = tomllib.loads(toml_text)
+    g["subjects"], g["trials"] = 1, 1
+    for k in ("seeds", "levels"):
+        if isinstance(g.get(k), list):
+            g[k] = g[k][:1]
+    return tomli_w.dumps(g)
+
+
+@pytest.mark.netns_only
+def test_every_documented_grid_runs(tmp_path):
+    """A grid shown to users must run as shown (shortened): the README's example and the docstring's."""
+    grids = documented_grids()
+    assert {w for w, _ in grids} == {"README.md", "varimp_tools/sweep.py"}
+    for i, (where, text) in enumerate(grids):
+        grid = tmp_path / f"grid{i}.toml"
+        grid.write_text(shortened(text))
+        out = tmp_path / f"out{i}"
+        p = subprocess.run([sys.executable, "-m", "varimp_tools.guided_experiment", "sweep", "--grid", str(grid), "--out", str(out),
+                            "--scheduler", "serial"], capture_output=True, text=True, timeout=900, cwd=ROOT)
+        assert p.returncode == 0, f"{where}: {p.stdout[-2000:]}{p.stderr[-2000:]}"
+        rows = json.loads((out / "sweep.json").read_text())["rows"]
+        assert rows and all(r["valid"] for r in rows), (where, [r.get("invalid_reason") for r in rows])

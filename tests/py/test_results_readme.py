@@ -5,7 +5,8 @@ import json
 
 import pytest
 
-from varimp_tools import claims, results_readme as rr
+from varimp_tools import results_readme as rr
+from varimp_tools.experiments import registry, stats
 
 CASE = {"e_free_rms_mm": 0.85, "e_free_peak_mm": 1.5, "e_constrained_rms_mm": 17.7, "e_constrained_peak_mm": 27.8,
         "e_constrained_first_half_rms_mm": 6.0,
@@ -16,7 +17,8 @@ CASE = {"e_free_rms_mm": 0.85, "e_free_peak_mm": 1.5, "e_constrained_rms_mm": 17
 
 
 def make_out(root):
-    claim = [claims.claim("a claim", claims.FAILS, "1 vs 2", "because 3")]
+    c = registry.Claim("p9.x.a_claim", "paper 9, Sec. I", "the words of the paper", "a claim", "any measurable difference")
+    claim = [registry.verdict(c, [stats.single(1.0, 2.0, "a", "b")], stats.FAILS, "because 3").record()]
     door = root / "door"
     door.mkdir(parents=True)
     (door / "metrics.json").write_text(json.dumps({c: CASE for c in ("case1", "case2", "case3", "intervention")}))
@@ -58,7 +60,8 @@ def test_section_from_the_reports_spliced_between_the_markers(tmp_path):
     assert "2 of 3 runs valid" not in text and "6 of 7 runs valid" in text
     # an experiment's rows without a value read "-", never "nan" (these fake runs have no E_r)
     assert "| E_r [m s] (eq. 13's e = x - x_r) | - +- - |" in text and "nan" not in text
-    assert "- does NOT hold: a claim (1 vs 2). Why: because 3" in text
+    assert ("- **does NOT hold** `p9.x.a_claim` (paper 9, Sec. I): a claim. Paper: \"the words of the paper\" (effect implied: "
+            "any measurable difference). a 1 vs b 2: difference -1 (-50.0 %)") in text and text.count(". Why: because 3") == 7
     assert "- free error C1 lowest: holds in 7 of 9 stances" in text and "1 of 2 stances within reach" in text
     assert (tmp_path / "figs" / "door_fig4a_paths_stiffness.png").read_bytes() == b"\x89PNG fake"
     again = readme.read_text()

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from test_claims import door_metrics
-from varimp_tools import claims, strict_json
+from varimp_tools import strict_json
+from varimp_tools.experiments import stats
 from varimp_tools.door_experiment import door_claims
 
 
@@ -48,4 +49,6 @@ def test_door_claims_read_back_from_a_written_metrics_file(tmp_path):
     back = strict_loads((tmp_path / "metrics.json").read_text())
     assert back["intervention"]["K_change_in_window_N_m"] is None
     assert [c["verdict"] for c in door_claims(back, plan)] == [c["verdict"] for c in door_claims(m, plan)]
-    assert door_claims(back, plan)[6]["verdict"] == claims.NO_DIFF
+    held = {c["id"]: c for c in door_claims(back, plan)}["p1.fig5c.gmr_stops_while_held"]
+    assert held["verdict"] == stats.NOT_MEASURED   # the hand never stood still: nothing to measure
+    strict_loads(strict_json.dumps(door_claims(back, plan)))  # the claims' records are strict JSON too

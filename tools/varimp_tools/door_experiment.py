@@ -25,7 +25,8 @@ import tomllib
 import numpy as np
 import tomli_w
 
-from varimp_tools import add_version, claims, demonstrations, locations, protocol, run_validity, strict_json, view
+from varimp_tools import add_version, demonstrations, locations, protocol, run_validity, strict_json, view
+from varimp_tools.experiments import paper1_claims, registry, stats
 from varimp_tools.logged_run import RunFailed, run_logged
 from varimp_tools.progress import Progress
 from varimp_tools.run_log import LogError, read_run, select_rows
@@ -270,6 +271,7 @@ def metrics(d, plan):
     opening = d["state"] == 2
     idx = np.flatnonzero(opening)
     first = idx[: len(idx) // 2]   # up to the middle of the opening
+    second = idx[len(idx) // 2:]
     last = idx[int(0.8 * len(idx)):]
     def rms(v): return float(np.sqrt(np.mean(v[opening] ** 2)))
     def peak(v): return float(np.max(np.abs(v[opening])))
@@ -299,6 +301,8 @@ def metrics(d, plan):
             # the applied stiffness's x-y axis ratio along the opening (paper 1, Fig. 4a's ellipses)
             "k_xy_ratio_min": float(np.min(d["k_ratio"][opening])), "k_xy_ratio_max": float(np.max(d["k_ratio"][opening])),
             "k_xy_ratio_mean": float(np.mean(d["k_ratio"][opening])),
+            # the start of the opening (its first 0.2 s) and the two halves' courses, every 0.1 s (paper 1, Fig. 5)
+            **initial_and_halves(d, idx, first, second),
             "final_angle_rad": float(d["angle"][-1]), "target_rad": plan["target_rad"],
             "opened_angle_rad": float(d["angle"][np.flatnonzero(opening)[-1]]),
             "tank_min_J": float(np.min(d["tank"])), "tank_cut_steps": int(np.sum(d["tank_cut"])), "done": bool(d["state"][-1] == DONE),
@@ -319,6 +323,33 @@ def metrics(d, plan):
             "k_c_at_F_peak_N_m": float(d["k_c"][opening][np.argmax(np.abs(d["F_c"][opening]))])}
 
 
+def initial_and_halves(d, idx, first, second):
+    """Paper 1's Fig. 5 read as numbers: the errors and control inputs at the start of the opening (mean |.| over its
+    first 0.2 s), and |e| along the panel and the stiffness there every 0.1 s over each half (for their trends)."""
+    start = idx[:200]
+    out = {f"{k}_initial": float(np.mean(np.abs(d[k][start]))) for k in ("e_c", "e_f", "U_c", "U_f")}
+    for name, part in (("first", first), ("second", second)):
+        pick = part[::100]
+        out[f"{name}_half_t_s"] = d["t"][pick].tolist()
+        out[f"{name}_half_e_c_mm"] = (1e3 * np.abs(d["e_c"][pick])).tolist()
+        out[f"{name}_half_k_c_N_m"] = d["k_c"][pick].tolist()
+    return out
+
+
+def stiffness_against_geometry(case1, iv):
+    """Paper 1, Fig. 5c: the intervention run's translational x-y stiffness against the door's angle, and against
+    time, beside Case 1's: the RMS over the intervention's opening of |K - K_case1| / |K_case1| (Frobenius norms)."""
+    def K(d, rows):
+        return np.c_[d["kxx"][rows], d["kxy"][rows], d["kyy"][rows]]
+    o1, oi = np.flatnonzero(case1["state"] == 2), np.flatnonzero(iv["state"] == 2)
+    ang = case1["angle"][o1]
+    order = np.argsort(ang)
+    at_angle = np.column_stack([np.interp(iv["angle"][oi], ang[order], K(case1, o1)[order, j]) for j in range(3)])
+    at_time = np.column_stack([np.interp(iv["t"][oi], case1["t"][o1], K(case1, o1)[:, j]) for j in range(3)])
+    rel = lambda ref: float(np.sqrt(np.mean(np.sum((K(iv, oi) - ref) ** 2, axis=1) / np.sum(ref ** 2, axis=1))))
+    return {"K_vs_angle_rel": rel(at_angle), "K_vs_time_rel": rel(at_time)}
+
+
 # the report's table (and the README's): label, RMS key, peak key (over the opening phase)
 TABLE_ROWS = [("tracking error, free: RMS / peak [mm]", "e_free_rms_mm", "e_free_peak_mm"),
               ("tracking error, constrained: RMS / peak [mm]", "e_constrained_rms_mm", "e_constrained_peak_mm"),
@@ -329,14 +360,14 @@ TABLE_ROWS = [("tracking error, free: RMS / peak [mm]", "e_free_rms_mm", "e_free
 
 
 def constrained_spread(m):
-    """How far the cases' constrained errors lie apart, against the smallest measurable difference (claims.REL_TOL):
+    """How far the cases' constrained errors lie apart, against the smallest measurable difference (stats.FLOOR):
     with a rigid grasp they are the planner's offset whatever the stiffness; with the compliant one they are not."""
     out = []
     for key, what in (("e_constrained_rms_mm", "over the opening"), ("e_constrained_first_half_rms_mm", "over its first half")):
         v = [m[c][key] for c in ("case1", "case2", "case3")]
         spread = (max(v) - min(v)) / max(v)
         out.append(f"{what} {' / '.join(f'{x:.2f}' for x in v)} mm, {100 * spread:.1f} % apart ("
-                   + ("more" if spread > claims.REL_TOL else "less") + f" than the {100 * claims.REL_TOL:.0f} % a difference must exceed)")
+                   + ("more" if spread > stats.FLOOR else "less") + f" than the {100 * stats.FLOOR:.0f} % a difference must exceed)")
     return "Constrained error (RMS) of Cases 1 / 2 / 3: " + "; ".join(out) + "."
 
 
@@ -437,19 +468,13 @@ def figures(plan, data, out):
 
 
 def door_claims(m, plan):
-    """Paper 1's claims (Section III) on the cases' metrics (varimp_tools.claims), each with its numbers and,
-    where it does not hold, a reason from the data. A claim on an invalid run is not measured."""
+    """Paper 1's verdicts (experiments/paper1_claims.py) with the door report's reasons, as claims.json records."""
+    return [v.record() for v in paper1_claims.judge(m, plan, door_reasons(m, plan))]
+
+
+def door_reasons(m, plan):
+    """Why a claim may not hold, from the runs' diagnostics: {claim id: text} (printed only where it does not)."""
     c1, c2, c3 = m["case1"], m["case2"], m["case3"]
-    out = []
-    invalid = [n for n in m if not m[n]["valid"]]
-
-    def add(text, outcome, numbers, why, runs=("case1", "case2", "case3")):
-        bad = [n for n in runs if n in invalid]
-        if bad:
-            out.append(claims.claim(text, claims.NOT_MEASURED, f"invalid: {', '.join(bad)}"))
-        else:
-            out.append(claims.claim(text, outcome, numbers, why))
-
     three = lambda key, f="{:.2f}": " / ".join(f.format(x[key]) for x in (c1, c2, c3))
     lag = ("the damping term resists the motion along the arc (eq. 25 has v_d = 0), so the stiffness holds D v there: the "
            f"damping along the arc {three('d_f_mean_Ns_m', '{:.1f}')} Ns/m at {three('v_f_rms_m_s', '{:.3f}')} m/s RMS over "
@@ -459,65 +484,41 @@ def door_claims(m, plan):
            if plan.get("law", "eq25") == "eq25" else
            f"the stiffness along the arc averages {three('k_f_mean_N_m', '{:.0f}')} N/m over the opening and the control input "
            f"along it {three('U_free_rms_N')} N RMS")
-    add("free direction: Case 1 tracks with less error than Cases 2 and 3",
-        claims.lowest(c1["e_free_rms_mm"], (c2["e_free_rms_mm"], c3["e_free_rms_mm"])), f"RMS {three('e_free_rms_mm')} mm", lag)
     friction_N = plan["door_friction_Nm"] / plan["radius_m"]
-    # paper 1 measures "interaction forces (control input)" with the Panda's external force observer: the task wrench
-    # the impedance commands (telemetry O_F_task_N); the handle's force on the hand is reported beside
-    add("free direction: Case 1 needs less control input than Cases 2 and 3",
-        claims.lowest(c1["U_free_rms_N"], (c2["U_free_rms_N"], c3["U_free_rms_N"])), f"RMS {three('U_free_rms_N')} N",
-        f"along the arc the control input turns the door against the hinge friction ({friction_N:.2f} N at the handle) and "
-        f"the door's inertia: its mean is {three('U_free_mean_N')} N, the handle's force on the hand {three('F_free_rms_N')} N "
-        f"RMS, within {100 * np.ptp([x['U_free_rms_N'] for x in (c1, c2, c3)]) / max(c1['U_free_rms_N'], 1e-12):.1f} % "
-        f"of each other")
     grasp = (f"the {plan.get('grasp', 'rigid')} grasp" + (f" ({plan['grasp_stiffness_N_m']:.0f} N/m)" if plan.get("grasp") == "compliant" else ""))
-    add("constrained direction: up to the middle of the opening Cases 2 and 3 track with less error than Case 1",
-        claims.all_of([claims.compare(c2["e_constrained_first_half_rms_mm"], c1["e_constrained_first_half_rms_mm"]),
-                       claims.compare(c3["e_constrained_first_half_rms_mm"], c1["e_constrained_first_half_rms_mm"])]),
-        f"RMS over the first half {three('e_constrained_first_half_rms_mm')} mm",
-        f"the planned path lies {three('plan_off_arc_first_half_rms_mm')} mm (RMS) off the real door's arc; {grasp} and the "
-        f"stiffness along the panel ({three('k_c_first_half_N_m', '{:.0f}')} N/m there) share that offset, the control input "
-        f"along the panel {three('U_constrained_first_half_rms_N')} N RMS")
-    add("constrained direction: Case 2's control input is much larger than the other two's (the door moving to the middle)",
-        claims.highest(c2["U_constrained_first_half_rms_N"], (c1["U_constrained_first_half_rms_N"], c3["U_constrained_first_half_rms_N"])),
-        f"RMS over the first half {three('U_constrained_first_half_rms_N')} N (peak over the opening {three('U_constrained_peak_N')} N)",
-        f"the control input along the panel peaks {three('U_constrained_peak_pct', '{:.0f}')} % of the way through the opening, "
-        f"where the stiffness along the panel is {three('k_c_at_U_peak_N_m', '{:.0f}')} N/m (its peak over the opening "
-        f"{three('k_c_peak_N_m', '{:.0f}')} N/m) and the constrained error peaks at {three('e_constrained_peak_mm', '{:.1f}')} mm")
-    add("constrained direction: Case 3 ends with a larger control input than Case 1",
-        claims.highest(c3["U_constrained_end_N"], (c1["U_constrained_end_N"],)),
-        f"mean over the last 20 % of the opening {c1['U_constrained_end_N']:.2f} (Case 1) vs {c3['U_constrained_end_N']:.2f} N (Case 3)",
-        f"there the stiffness along the panel is {c1['k_c_end_N_m']:.0f} N/m in Case 1 against {c3['k_c_end_N_m']:.0f} N/m in "
-        f"Case 3 and the constrained error {c1['e_constrained_end_mm']:.1f} vs {c3['e_constrained_end_mm']:.1f} mm; the CDS's "
-        f"x-y axis ratio along the path is {plan['cds_xy_ratio_span'][0]:.2f}..{plan['cds_xy_ratio_span'][1]:.2f}")
-    cut = [x["tank_cut_steps"] for x in (c1, c2, c3)]
-    add("the full stiffness was realised: the tank never cut the varying stiffness",
-        claims.HOLDS if not any(cut) else claims.FAILS,
-        f"steps cut {' / '.join(str(c) for c in cut)}; the tank came down from {plan['tank_T0_J']:.3f} J to "
-        f"{three('tank_min_J', '{:.3f}')} J (T_l {plan['tank_T_low_J']} J)",
-        f"the energy the varying stiffness took exceeded what the tank held above T_l in {sum(cut)} steps")
-    if "intervention" not in m:
-        return out
-    iv = m["intervention"]
-    torque, t0, t1 = plan["intervention"]
-    if iv["still_in_window_s"] > 0:
-        frozen = claims.HOLDS if iv["K_change_in_window_N_m"] <= 1e-9 * max(iv["K_max_N_m"], 1.0) else claims.FAILS
-    else:
-        frozen = claims.NO_DIFF
-    add("intervention: the stiffness stays frozen while the hand stands still", frozen,
-        f"GMR held for {iv['still_in_window_s']:.2f} s of the window" + (
-            f", largest step-to-step change of K there {iv['K_change_in_window_N_m']:.3g} N/m" if frozen != claims.NO_DIFF else ""),
-        "the hand never stood still in the window" if frozen == claims.NO_DIFF else
-        f"K changed by up to {iv['K_change_in_window_N_m']:.3g} N/m from one step to the next while the TCP moved slower "
-        f"than {plan['still_speed_m_s']} m/s",
-        runs=("intervention",))
-    completes = iv["paused_s"] > 0 and iv["done"] and abs(iv["opened_angle_rad"] - plan["target_rad"]) <= math.radians(5.0)
-    add("intervention: the robot waits while held and then completes the opening", claims.HOLDS if completes else claims.FAILS,
-        f"the planner waited {iv['paused_s']:.2f} s (error above {1e3 * plan['max_error_m']:.0f} mm); final angle "
-        f"{iv['opened_angle_rad']:.3f} rad of {plan['target_rad']:.3f} at the end of the opening",
-        f"the error never exceeded {1e3 * plan['max_error_m']:.0f} mm (peak {max(iv['e_free_peak_mm'], iv['e_constrained_peak_mm']):.1f} mm)"
-        if iv["paused_s"] <= 0 else f"the door ended {math.degrees(plan['target_rad'] - iv['opened_angle_rad']):.1f} deg short, done {iv['done']}",
-        runs=("intervention",))
+    peak = (f"the control input along the panel peaks {three('U_constrained_peak_pct', '{:.0f}')} % of the way through the opening, "
+            f"where the stiffness along the panel is {three('k_c_at_U_peak_N_m', '{:.0f}')} N/m (its peak over the opening "
+            f"{three('k_c_peak_N_m', '{:.0f}')} N/m)")
+    out = {"p1.fig5.free_error_lowest": lag,
+           "p1.fig5.free_input_lowest": f"along the arc the control input turns the door against the hinge friction "
+                                        f"({friction_N:.2f} N at the handle) and the door's inertia: its mean is "
+                                        f"{three('U_free_mean_N')} N, the handle's force on the hand {three('F_free_rms_N')} N RMS",
+           "p1.fig5.constrained_first_half_less": f"the planned path lies {three('plan_off_arc_first_half_rms_mm')} mm (RMS) off "
+                                                  f"the real door's arc; {grasp} and the stiffness along the panel "
+                                                  f"({three('k_c_first_half_N_m', '{:.0f}')} N/m over the first half) share that offset",
+           "p1.fig5.constrained_first_half_input_much_larger": peak,
+           "p1.fig5.constrained_end_case3_larger": f"over the last 20 % of the opening the stiffness along the panel is "
+                                                   f"{three('k_c_end_N_m', '{:.0f}')} N/m and the constrained error "
+                                                   f"{three('e_constrained_end_mm', '{:.1f}')} mm; the CDS's x-y axis ratio along "
+                                                   f"the path is {plan['cds_xy_ratio_span'][0]:.2f}..{plan['cds_xy_ratio_span'][1]:.2f}",
+           "p1.fig4b.full_stiffness_realised": f"the energy the varying stiffness took exceeded what the tank held above T_l in "
+                                               f"{sum(x['tank_cut_steps'] for x in (c1, c2, c3))} steps",
+           "p1.fig4a.case2_more_elongated": f"the applied stiffness's x-y axis ratio along the opening: {three('k_xy_ratio_mean')} "
+                                            f"(Case 2's is the CDS's own, scaled; Case 1's the LQR's of it)"}
+    out["p1.fig4a.case3_more_isotropic"] = out["p1.fig4a.case2_more_elongated"]
+    out["p1.fig5.constrained_initial"] = (f"the hand starts at the handle, so each case starts with no error along the panel "
+                                          f"({three('e_c_initial', '{:.2e}')} m over the opening's first 0.2 s) and no force "
+                                          f"there ({three('U_c_initial', '{:.3f}')} N): paper 1 had an initial position mismatch")
+    out["p1.fig5.constrained_first_half_decreasing"] = (f"the planned circle about the nominal hinge drifts off the real door's "
+                                                        f"arc as the door opens ({three('plan_off_arc_first_half_rms_mm')} mm RMS "
+                                                        f"over the first half), so the error along the panel grows from 0")
+    out["p1.fig5.constrained_second_half_case3_flat"] = out["p1.fig5.constrained_first_half_decreasing"].replace("first half", "opening")
+    if "intervention" in m:
+        iv = m["intervention"]
+        out["p1.fig5c.waits_then_completes"] = (f"the error never exceeded {1e3 * plan['max_error_m']:.0f} mm (peak "
+                                                f"{max(iv['e_free_peak_mm'], iv['e_constrained_peak_mm']):.1f} mm)" if iv["paused_s"] <= 0
+                                                else f"the door ended {math.degrees(plan['target_rad'] - iv['opened_angle_rad']):.1f} "
+                                                     f"deg short, done {iv['done']}")
     return out
 
 
@@ -536,6 +537,8 @@ def cmd_report(a):
         data[name], n_tm, n_gt = analyse(plan, name)
         m[name] = {**metrics(data[name], plan), "valid": run["valid"], "invalid_reason": run["invalid_reason"]}
         counts[name] = (n_tm, n_gt)
+    if "intervention" in data and "case1" in data:
+        m["intervention"].update(stiffness_against_geometry(data["case1"], data["intervention"]))
     figs = figures(plan, data, out)
     lines = ["# Door opening, paper 1 (Section III), reproduced in simulation", "",
              f"Door: radius {plan['radius_m']} m, nominal hinge {np.round(plan['nominal_hinge_m'], 4).tolist()} m, "
@@ -572,7 +575,7 @@ def cmd_report(a):
         lines += ["", "## Invalid runs (their claims are not measured)", ""] + [f"- {n}: {m[n]['invalid_reason']}" for n in bad]
     lines += ["", "## Paper 1's claims against our data", ""]
     verdicts = door_claims(m, plan)
-    lines += [claims.render(c) for c in verdicts]
+    lines += [registry.render(c) for c in verdicts]
     if "intervention" in m:
         iv = m["intervention"]
         torque, t0, t1 = plan["intervention"]
@@ -582,7 +585,7 @@ def cmd_report(a):
                   f"{max(iv['e_free_peak_mm'], iv['e_constrained_peak_mm']):.1f} mm; the planner waited (error above "
                   f"{1e3 * plan['max_error_m']:.0f} mm) for {iv['paused_s']:.2f} s; the GMR input was held for "
                   f"{iv['still_in_window_s']:.2f} s of the window (largest step-to-step change of K there "
-                  f"{claims.num(iv['K_change_in_window_N_m'], '.3g')} N/m); lowest tank {iv['tank_min_J']:.3f} J; "
+                  f"{stats.num(iv['K_change_in_window_N_m'], '.3g')} N/m); lowest tank {iv['tank_min_J']:.3f} J; "
                   + ("valid" if iv["valid"] else f"INVALID: {iv['invalid_reason']}") + "."]
     lines += ["", "Figures: " + ", ".join(figs) + ". Logs: "
               + ", ".join(f"{n}.telemetry.lcmlog ({counts[n][0]} messages), {n}.ground_truth.lcmlog ({counts[n][1]})" for n in plan["runs"]), ""]

@@ -29,7 +29,9 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 import tomli_w
 
-from varimp_tools import add_version, claims, guided_metrics, locations, run_validity, strict_json, view
+from varimp_tools import add_version, guided_metrics, locations, run_validity, strict_json, view
+from varimp_tools.experiments import paper2_judge, registry, stats
+from varimp_tools.experiments.paper2_claims import ERROR_KEY, ERROR_WORDS
 from varimp_tools.progress import Progress
 from varimp_tools.logged_run import BUSES, RunFailed, map_on_buses, run_logged
 from varimp_tools.run_log import LogError, read_run, select_rows
@@ -47,12 +49,6 @@ EXPERIMENTS = {
 # (Section V-C keeps V-A's and V-B's: "The parameters ... were maintained as in Sections V.A-B").
 CONFIG_SET = {"field_nonrep": "field_nonrep", "field_rep": "field_rep", "levels_nonrep": "field_nonrep",
               "levels_rep": "field_rep", "carving": "carving", "grinding": "grinding"}
-
-
-# The error each experiment's E claims are judged on (guided_metrics: E against the target the H-MAN subjects tracked,
-# E_path against the reference shape the Panda subjects traced); E_r of eq. 13 is reported beside.
-ERROR_KEY = {"carving": "E_path", "grinding": "E_path"}
-ERROR_WORDS = {"E": "e = x - x_h, the moving target the subject tracks", "E_path": "e = the distance to the reference shape"}
 
 
 def config_path(config_dir, experiment, law):
@@ -320,6 +316,9 @@ def metrics(job, repetitive, cfg):
         res["d_hat_rel_err_first"], res["d_hat_rel_err"] = rel(first), rel(second)
         res["d_fit_rel_err"] = eq6_fit_residual(L["x"][second][:, P], v[second], d[second])
         res["d_hat_lag_s"] = lag_s(d[second], d_hat[second], dt)
+        if repetitive:  # each iteration's learned-disturbance error (paper 2, V-B: d^ "converges to the actual values")
+            res["d_hat_rel_err_pass"] = [rel(np.flatnonzero(guided_metrics.pass_window(L["passes"], L["moving"], k)))
+                                         for k in moved]
     return res, (L["t"], np.linalg.norm((L["x"] - L["x_h"])[:, P], axis=1), d, d_hat, w)
 
 
@@ -363,135 +362,9 @@ def values(rows, law, key, level=None, subject=None):
             and (subject is None or r["subject"] == subject) and not r.get("unpractised")]
 
 
-def samples(rows, law, key, level=None):
-    """The independent samples of key for a verdict: one mean per subject (a subject's trials are repeated measures,
-    identical where the scene has no timing variation), or with a single subject its trials."""
-    subs = sorted({r["subject"] for r in rows if r["valid"] and r["law"] == law and r["level"] == level and key in r})
-    if len(subs) < 2:
-        return values(rows, law, key, level)
-    return [float(np.mean(values(rows, law, key, level, s))) for s in subs]
-
-
 def mean(rows, law, key, level=None, subject=None):
     v = values(rows, law, key, level, subject)
     return float(np.mean(v)) if v else float("nan")
-
-
-def sample_mean(rows, law, key, level=None):
-    """The mean of key's samples (one per subject) as a verdict weighs them: the numbers of a claim and of its reason,
-    so that they are the ones compared (linear, so a work budget's parts still add up to its J)."""
-    v = samples(rows, law, key, level)
-    return float(np.mean(v)) if v else float("nan")
-
-
-def effort_why(rows, laws, L):
-    """Why learning's J is not the lowest, read off the work budget (sample_mean)."""
-    learn, out = laws[-1], []
-    w = {law: {k: sample_mean(rows, law, k, L) for k in ("J", "W_h_drive_J", "W_h_brake_J", "W_env_J", "W_law_J", "W_dhat_J",
-                                                   "d_hat_lag_s")} for law in laws}
-    for other in laws[:-1]:
-        if claims.compare(samples(rows, learn, "J", L), samples(rows, other, "J", L)) == claims.HOLDS:
-            continue
-        a, b = w[learn], w[other]
-        out.append(f"{LAW_NAMES[other]}: J {b['J']:.3f} J vs learning {a['J']:.3f} J "
-                   f"({claims.margin(samples(rows, learn, 'J', L), samples(rows, other, 'J', L), ' J', ('learning', LAW_NAMES[other]))}). Work on the motion, {LAW_NAMES[other]} / "
-                   f"learning: environment {b['W_env_J']:+.3f} / {a['W_env_J']:+.3f} J, law {b['W_law_J']:+.3f} / {a['W_law_J']:+.3f} J "
-                   f"(of it learning's -d^ {a['W_dhat_J']:+.3f} J), human driving {b['W_h_drive_J']:.3f} / {a['W_h_drive_J']:.3f} J "
-                   f"and braking {b['W_h_brake_J']:.3f} / {a['W_h_brake_J']:.3f} J; J = |drive| + |brake|, so learning's "
-                   f"{a['J'] - b['J']:+.3f} J is {a['W_h_brake_J'] - b['W_h_brake_J']:+.3f} J of braking and "
-                   f"{a['W_h_drive_J'] - b['W_h_drive_J']:+.3f} J of driving"
-                   + (f"; d^ lags d by {a['d_hat_lag_s']:.2f} s" if np.isfinite(a["d_hat_lag_s"]) else ""))
-    return "; ".join(out)
-
-
-def error_why(rows, laws, L, key="E"):
-    """Why learning's E is not the lowest: the net force of environment and law that the human's arm must
-    hold against (|d + u| in the plane), and the deflection it gives a K_h arm (sample_mean)."""
-    learn, out = laws[-1], []
-    for other in laws[:-1]:
-        if claims.compare(samples(rows, learn, key, L), samples(rows, other, key, L)) == claims.HOLDS:
-            continue
-        f = {law: sample_mean(rows, law, "F_net_mean_N", L) for law in (learn, other)}
-        K = sample_mean(rows, learn, "K_h_N_m", L)
-        out.append(f"{LAW_NAMES[other]}: E {sample_mean(rows, other, key, L):.4f} vs learning {sample_mean(rows, learn, key, L):.4f} m s "
-                   f"({claims.margin(samples(rows, learn, key, L), samples(rows, other, key, L), ' m s', ('learning', LAW_NAMES[other]))}); "
-                   f"the net force of environment and law on the arm |d + u| averages {f[other]:.2f} N under {LAW_NAMES[other]} "
-                   f"and {f[learn]:.2f} N with learning (applied |d| {sample_mean(rows, learn, 'd_mean_N', L):.2f} N), which a "
-                   f"{K:.0f} N/m arm yields to by {1e3 * f[other] / K:.1f} / {1e3 * f[learn] / K:.1f} mm; RMS error "
-                   f"{sample_mean(rows, other, 'rms_err_mm', L):.1f} / {sample_mean(rows, learn, 'rms_err_mm', L):.1f} mm")
-    return "; ".join(out)
-
-
-def fmt(rows, laws, key, L=None, spec=".4f"):
-    """Each law's key as its verdict compares it (sample_mean)."""
-    return ", ".join(f"{LAW_NAMES[l]} " + claims.num(sample_mean(rows, l, key, L), spec) for l in laws)
-
-
-def paper2_claims(rows, laws, levels, repetitive, error="E"):
-    """Paper 2's claims on the valid runs' metrics (varimp_tools.claims), each with its numbers and, where it
-    does not hold, a reason from the data. error: the E the error claims are judged on (ERROR_KEY)."""
-    learn, others = laws[-1], laws[:-1]
-    out = []
-    rows = [r for r in rows if not r.get("unpractised")]  # the unpractised operator's runs are no sample
-    words = ERROR_WORDS[error]
-
-    def lowest(key, L=None):
-        return claims.lowest(samples(rows, learn, key, L), [samples(rows, o, key, L) for o in others])
-
-    if levels:
-        for key, label, sel, why in (("J", "lower effort J than velocity-based and control off at every level", levels, effort_why),
-                                     ("E", "lower total error E than velocity-based and control off at L >= 3",
-                                      [L for L in levels if L >= 3], error_why)):
-            per = {L: lowest(key, L) for L in sel}
-            p = {law: [guided_metrics.improvement_percent(values(rows, "off", key, L), values(rows, law, key, L))[0]
-                       for L in sel] for law in others[1:] + [learn]}
-            nums = f"P_{'F' if key == 'J' else 'E'} learning " + ", ".join(f"L{L} {claims.num(v, '.0f')}" for L, v in zip(sel, p[learn])) \
-                + " % vs velocity-based " + ", ".join(claims.num(v, ".0f") for v in p[others[-1]]) + " %; per level: " \
-                + ", ".join(f"L{L} {o}" for L, o in per.items())
-            unmeasured = [L for L, o in per.items() if o == claims.NOT_MEASURED]
-            if unmeasured:
-                nums += "; not measured at " + ", ".join(
-                    f"L{L} (valid runs: " + ", ".join(f"{LAW_NAMES[l]} {len(values(rows, l, key, L))}" for l in laws) + ")"
-                    for L in unmeasured)
-            measured = [o for o in per.values() if o != claims.NOT_MEASURED]
-            reasons = [f"at L{L}: {why(rows, laws, L)}" for L, o in per.items() if o in (claims.FAILS, claims.NO_DIFF)]
-            out.append(claims.claim(f"impedance learning has {label}" + (" (of the levels measured)" if unmeasured and measured else ""),
-                                    claims.all_of(measured) if measured else claims.NOT_MEASURED, nums, "; ".join(reasons)))
-        return out
-    out.append(claims.claim(f"impedance learning has the lowest total error E (eq. 29; {words})", lowest(error),
-                            fmt(rows, laws, error) + " m s" + (f"; E of eq. 13 (x - x_r) {fmt(rows, laws, 'E_r')} m s" if
-                                                               any("E_r" in r for r in rows) else ""),
-                            error_why(rows, laws, None, error)))
-    out.append(claims.claim(f"impedance learning needs the least effort J (eq. {27 if repetitive else 25})", lowest("J"),
-                            fmt(rows, laws, "J") + " J", effort_why(rows, laws, None)))
-    if repetitive:
-        per_pass = "E_pass" if error == "E" else "E_path_pass"
-        first, last = samples(rows, learn, f"{error}_first"), samples(rows, learn, f"{error}_last")
-        runs = [r for r in rows if r["valid"] and r["law"] == learn and r["level"] is None]
-        n = min(len(r[per_pass]) for r in runs) if runs else 0
-        # each iteration's E weighed as E_first and E_last are in the verdict (sample_mean)
-        per_iteration = [sample_mean([{**r, "E_k": r[per_pass][k]} for r in runs], learn, "E_k") for k in range(n)]
-        nums = (f"E per iteration {', '.join(f'{e:.4f}' for e in per_iteration)} m s; iterations "
-                f"counted {mean(rows, learn, 'iterations_counted'):.1f} of {n}")
-        still = [min(r["still_run_s"]) for r in runs if r["still_run_s"]]
-        thr = next((r["iteration_still_s"] for r in runs), float("nan"))
-        why = (f"the shortest still spell between passes is {min(still):.2f} s against the {thr} s iteration rule, so "
-               f"iterations ran together" if still and min(still) < thr else
-               f"learning's last-iteration E {np.mean(last):.4f} m s vs first {np.mean(first):.4f} m s: "
-               + claims.margin(last, first, " m s", ("the last", "the first")))
-        out.append(claims.claim(f"with impedance learning the last iteration's error is below the first's ({words})",
-                                claims.compare(last, first), nums, why))
-    rel, rel_first = samples(rows, learn, "d_hat_rel_err"), samples(rows, learn, "d_hat_rel_err_first")
-    if rel:
-        fit = mean(rows, learn, "d_fit_rel_err")
-        # the means the verdict compares, to a tenth: a measurable 2 % of 58 % is 1.2 points
-        nums = (f"|d^ - d| / |d| {100 * np.mean(rel_first):.1f} % in the first half of the task window, "
-                f"{100 * np.mean(rel):.1f} % in the second")
-        why = (f"the best constant eq. 6 model d = K x + K_v x' + k_p fitted to the applied disturbance over the second half "
-               f"leaves {100 * fit:.0f} % of it unexplained, and d^ lags d by {mean(rows, learn, 'd_hat_lag_s'):.2f} s")
-        out.append(claims.claim("the learned disturbance approaches the applied one (error lower in the second half)",
-                                claims.compare(rel, rel_first), nums, why))
-    return out
 
 
 def work_table(rows, laws, levels):
@@ -504,7 +377,7 @@ def work_table(rows, laws, levels):
     for L in levels:
         for law in laws:
             lines.append("| " + (f"{L} | " if lvl else "") + f"{LAW_NAMES[law]} | "
-                         + " | ".join(claims.num(mean(rows, law, k, L), "+.3f") for k in keys) + " |")
+                         + " | ".join(stats.num(mean(rows, law, k, L), "+.3f") for k in keys) + " |")
     return lines
 
 
@@ -538,9 +411,9 @@ def levels_force_table(rows, laws, levels):
              "|---|" + "---|" * (len(laws) + 1)]
     for L in levels:
         K = next((r["human_K_N_m"] for r in rows if r["level"] == L and r.get("human_K_N_m") and not r.get("unpractised")), [None] * 2)
-        lines.append(f"| {L} | " + " | ".join(f"{claims.num(mean(rows, l, 'f_h_peak_N', L), '.1f')} / "
-                                               f"{claims.num(mean(rows, l, 'd_peak_N', L), '.1f')}" for l in laws)
-                     + " | " + " / ".join(claims.num(k, ".0f") if k is not None else "-" for k in K) + " |")
+        lines.append(f"| {L} | " + " | ".join(f"{stats.num(mean(rows, l, 'f_h_peak_N', L), '.1f')} / "
+                                               f"{stats.num(mean(rows, l, 'd_peak_N', L), '.1f')}" for l in laws)
+                     + " | " + " / ".join(stats.num(k, ".0f") if k is not None else "-" for k in K) + " |")
     return lines
 
 
@@ -629,7 +502,7 @@ def cmd_report(a):
             for law in laws[1:]:
                 pe[law].append(guided_metrics.improvement_percent(values(rows, "off", error, L), values(rows, law, error, L)))
                 pf[law].append(guided_metrics.improvement_percent(values(rows, "off", "J", L), values(rows, law, "J", L)))
-            c = [claims.num(v, ".1f") for v in (pe[laws[1]][-1][0], pe[learn][-1][0], pf[laws[1]][-1][0], pf[learn][-1][0],
+            c = [stats.num(v, ".1f") for v in (pe[laws[1]][-1][0], pe[learn][-1][0], pf[laws[1]][-1][0], pf[learn][-1][0],
                                                 pe[learn][-1][1], pe[learn][-1][2], pf[learn][-1][1], pf[learn][-1][2])]
             lines.append(f"| {L} | {c[0]} | {c[1]} | {c[2]} | {c[3]} | {c[4]} +- {c[5]} / {c[6]} +- {c[7]} |")
         fig, ax = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
@@ -658,35 +531,35 @@ def cmd_report(a):
         lines += levels_force_table(rows, laws, levels) + unpractised_lines(rows)
         if rep:
             lines += ["", "Iterations counted by paper 2's rule with impedance learning (mean over trials): "
-                      + ", ".join(f"L{L} {claims.num(mean(rows, learn, 'iterations_counted', L), '.1f')}" for L in levels)
+                      + ", ".join(f"L{L} {stats.num(mean(rows, learn, 'iterations_counted', L), '.1f')}" for L in levels)
                       + f" of {plan['scene']['human']['iterations']} passes; shortest still spell between passes: "
-                      + ", ".join(f"L{L} {claims.num(np.min([min(r['still_run_s']) for r in rows if r['valid'] and r['law'] == learn and r['level'] == L and r['still_run_s']] or [np.nan]), '.2f')} s"
+                      + ", ".join(f"L{L} {stats.num(np.min([min(r['still_run_s']) for r in rows if r['valid'] and r['law'] == learn and r['level'] == L and r['still_run_s']] or [np.nan]), '.2f')} s"
                                   for L in levels)]
     else:
         lines += ["| | " + " | ".join(LAW_NAMES[l] for l in laws) + " |", "|---|" + "---|" * len(laws)]
         for key, label in ERROR_ROWS[error] + (("J", "effort J [J]"), ("E_3d", "E_3d, 3-D [m s]"), ("J_3d", "J_3d, 3-D [J]"),
                                                 ("rms_err_mm", "RMS tracking error [mm]"), ("f_h_peak_N", "peak human force [N]"),
                                                 ("window_s", "task window [s]")):
-            lines.append(f"| {label} | " + " | ".join("%s +- %s" % tuple(map(claims.num, mean_std(rows, l, key))) for l in laws) + " |")
+            lines.append(f"| {label} | " + " | ".join("%s +- %s" % tuple(map(stats.num, mean_std(rows, l, key))) for l in laws) + " |")
         if rep:
             lines.append(f"| {error} first / last iteration [m s] | " + " | ".join(
-                "%s / %s" % (claims.num(mean(rows, l, f"{error}_first")), claims.num(mean(rows, l, f"{error}_last"))) for l in laws) + " |")
+                "%s / %s" % (stats.num(mean(rows, l, f"{error}_first")), stats.num(mean(rows, l, f"{error}_last"))) for l in laws) + " |")
         lines.append("| learned-disturbance error (second half) | " + " | ".join(
-            ("%s %% +- %s %%" % tuple(claims.num(100 * x, ".0f") for x in mean_std(rows, l, "d_hat_rel_err"))) if l in ("adaptive", "ilc") else "-" for l in laws) + " |")
+            ("%s %% +- %s %%" % tuple(stats.num(100 * x, ".0f") for x in mean_std(rows, l, "d_hat_rel_err"))) if l in ("adaptive", "ilc") else "-" for l in laws) + " |")
         for law in laws[1:]:
             pe = guided_metrics.improvement_percent(values(rows, "off", error), values(rows, law, error))
             pf = guided_metrics.improvement_percent(values(rows, "off", "J"), values(rows, law, "J"))
             lines.append(f"| P_E / P_F, {LAW_NAMES[law]} [%] | " + " | ".join(
-                ("%s / %s (paired %s +- %s / %s +- %s)" % tuple(claims.num(v, ".1f") for v in (pe[0], pf[0], pe[1], pe[2], pf[1], pf[2]))
+                ("%s / %s (paired %s +- %s / %s +- %s)" % tuple(stats.num(v, ".1f") for v in (pe[0], pf[0], pe[1], pe[2], pf[1], pf[2]))
                  if l == law else "-")
                 for l in laws) + " |")
         lines += ["", f"Per subject (mean over trials): {error} [m s] / J [J]", "", "| subject | " + " | ".join(laws) + " |", "|---|" + "---|" * len(laws)]
         for si in range(1, len(plan["subjects"]) + 1):
-            lines.append(f"| {si} | " + " | ".join("%s / %s" % (claims.num(mean(rows, l, error, None, si)), claims.num(mean(rows, l, "J", None, si))) for l in laws) + " |")
+            lines.append(f"| {si} | " + " | ".join("%s / %s" % (stats.num(mean(rows, l, error, None, si)), stats.num(mean(rows, l, "J", None, si))) for l in laws) + " |")
     lines += ["", "## Paper 2's claims against our data", ""]
-    verdicts = paper2_claims(rows, laws, plan["levels"], rep, ERROR_KEY.get(plan["experiment"], "E"))
+    verdicts = [v.record() for v in paper2_judge.judge(plan["experiment"], rows, laws, plan["levels"])]
     strict_json.write(out / "claims.json", verdicts)
-    lines += [claims.render(c) for c in verdicts]
+    lines += [registry.render(c) for c in verdicts]
     lines += work_table(rows, laws, levels)
     if not plan["levels"] and (None, learn) in series:
         figs += figures(out, plan, rows, series, laws)

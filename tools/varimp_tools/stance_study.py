@@ -19,15 +19,20 @@ import time
 
 import numpy as np
 
-from varimp_tools import add_version, claims, demonstrations, locations, strict_json
+from varimp_tools import add_version, demonstrations, locations, strict_json
+from varimp_tools.experiments import stats
 from varimp_tools.door_experiment import door_claims
 from varimp_tools.logged_run import BUSES, map_on_buses
 from varimp_tools.progress import Progress
 
 GRID = {"height_m": (1.60, 1.75, 1.90), "front_m": (0.30, 0.45), "lateral_m": (0.0, 0.15, 0.30), "swivel_deg": (15.0, 45.0)}
-CASE_CLAIMS = 5  # the first five door claims compare the cases (free error and force, constrained error, peak, end)
-SHORT = ["free error C1 lowest", "free control input C1 lowest", "constrained error C2, C3 < C1 (1st half)",
-         "constrained input C2 largest (1st half)", "end input C3 > C1"]
+# the door claims that compare the cases, by id, with a short name for the tables
+CASE_CLAIMS = {"p1.fig4a.case2_more_elongated": "C2 ellipses more elongated", "p1.fig4a.case3_more_isotropic": "C3 more isotropic",
+               "p1.fig5.free_error_lowest": "free error C1 lowest", "p1.fig5.free_input_lowest": "free input C1 lowest",
+               "p1.fig5.constrained_first_half_less": "constrained error C2, C3 < C1 (1st half)",
+               "p1.fig5.constrained_first_half_input_much_larger": "constrained input C2 much larger (1st half)",
+               "p1.fig5.constrained_end_case3_larger": "end input C3 largest"}
+SHORT = list(CASE_CLAIMS.values())
 
 
 def fail(msg):
@@ -58,7 +63,8 @@ def run_stance(stance, out, can_uri, scene):
         return {**stance, "ran": False, "reason": (rep.stderr.strip().splitlines() or ["report failed"])[-1]}
     plan = json.loads((d / "plan.json").read_text())
     m = json.loads((d / "metrics.json").read_text())
-    verdicts = [c["verdict"] for c in door_claims(m, plan)[:CASE_CLAIMS]]
+    by_id = {c["id"]: c["verdict"] for c in door_claims(m, plan)}
+    verdicts = [by_id[cid] for cid in CASE_CLAIMS]
     ratio, angle = np.array(plan["cds_xy_ratio"]), np.array(plan["cds_major_to_panel_deg"])
     return {**stance, "ran": True, "xy_ratio_mean": float(ratio.mean()), "xy_ratio_min": float(ratio.min()),
             "xy_ratio_max": float(ratio.max()), "angle_start_deg": float(angle[0]), "angle_mid_deg": float(angle[len(angle) // 2]),
@@ -74,9 +80,9 @@ def figure(rows, out):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     ran = [r for r in rows if r["ran"]]
-    fig, ax = plt.subplots(1, CASE_CLAIMS, figsize=(16, 4), sharey=True)
-    marks = {claims.HOLDS: ("o", "tab:green"), claims.FAILS: ("x", "tab:red"), claims.NO_DIFF: ("s", "0.6"),
-             claims.NOT_MEASURED: ("^", "k")}
+    fig, ax = plt.subplots(1, len(CASE_CLAIMS), figsize=(3.2 * len(CASE_CLAIMS), 4), sharey=True)
+    marks = {stats.HOLDS: ("o", "tab:green"), stats.FAILS: ("x", "tab:red"), stats.NO_DIFF: ("s", "0.6"),
+             stats.NOT_MEASURED: ("^", "k")}
     for k, a in enumerate(ax):
         for verdict, (mk, col) in marks.items():
             sel = [r for r in ran if r["verdicts"][k] == verdict]
@@ -101,20 +107,20 @@ def report(rows, out, default, wall_s):
              f"({stance_name(default)}) was chosen before any claim was looked at, as a plausible person pulling this door: it "
              "is one row here, not the one that makes the claims hold.", "",
              "| stance | CDS x-y ratio mean (min..max) | major axis vs panel start / mid / end [deg] | "
-             + " | ".join(SHORT) + " |", "|---|---|---|" + "---|" * CASE_CLAIMS]
+             + " | ".join(SHORT) + " |", "|---|---|---|" + "---|" * len(CASE_CLAIMS)]
     for r in rows:
         mark = " (default)" if all(r[k] == default[k] for k in GRID) else ""
         if not r["ran"]:
-            lines.append(f"| {stance_name(r)}{mark} | not run: {r['reason']} | |" + " |" * CASE_CLAIMS)
+            lines.append(f"| {stance_name(r)}{mark} | not run: {r['reason']} | |" + " |" * len(CASE_CLAIMS))
             continue
         lines.append(f"| {stance_name(r)}{mark} | {r['xy_ratio_mean']:.2f} ({r['xy_ratio_min']:.2f}..{r['xy_ratio_max']:.2f}) | "
                      f"{r['angle_start_deg']:.0f} / {r['angle_mid_deg']:.0f} / {r['angle_end_deg']:.0f} | "
                      + " | ".join(r["verdicts"]) + " |")
     lines += ["", "## Which stances make which claims hold", ""]
     for k, name in enumerate(SHORT):
-        held = [r for r in ran if r["verdicts"][k] == claims.HOLDS]
-        failed = [r for r in ran if r["verdicts"][k] == claims.FAILS]
-        same = [r for r in ran if r["verdicts"][k] == claims.NO_DIFF]
+        held = [r for r in ran if r["verdicts"][k] == stats.HOLDS]
+        failed = [r for r in ran if r["verdicts"][k] == stats.FAILS]
+        same = [r for r in ran if r["verdicts"][k] == stats.NO_DIFF]
         line = (f"- {name}: holds in {len(held)} of {len(ran)} stances, fails in {len(failed)}, no measurable difference "
                 f"in {len(same)}")
         if held and failed:
@@ -125,7 +131,7 @@ def report(rows, out, default, wall_s):
             line += (f"; CDS x-y ratio {a.mean():.2f} +- {a.std():.2f} where it holds vs {b.mean():.2f} +- {b.std():.2f} where it "
                      f"fails, mid-opening major axis {ah.mean():.0f} vs {bh.mean():.0f} deg from the panel")
         for key, vals in GRID.items():
-            rate = [np.mean([r["verdicts"][k] == claims.HOLDS for r in ran if r[key] == v]) if any(r[key] == v for r in ran)
+            rate = [np.mean([r["verdicts"][k] == stats.HOLDS for r in ran if r[key] == v]) if any(r[key] == v for r in ran)
                     else float("nan") for v in vals]
             line += f"; by {key}: " + ", ".join(f"{v} {100 * x:.0f} %" for v, x in zip(vals, rate))
         lines.append(line)

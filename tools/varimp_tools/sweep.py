@@ -15,7 +15,7 @@ GRID.toml (every key optional but experiment; a list sweeps, a single value is s
     [scene]                                  # scene keys, dotted: a value or a list of values
     "human.iterations" = 1
     [params]                                 # controller config keys, dotted: a value or a list
-    "guided.adaptive_A_f" = [[0.5, 0.5, 0.5], [1.0, 1.0, 1.0]]
+    "guided.adaptive_A_f" = [500.0, 1000.0]            # a per-axis key takes one number for every axis
 
 The client plans every run (its scene and controller config written under OUT/runs/, which must be a
 directory the workers share) and submits them; a worker runs the plant and the controller in lock-step
