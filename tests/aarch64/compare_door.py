@@ -1,7 +1,7 @@
 """Door Case 1 in lock-step, once with the native varimp_ctrl and once with the arm64 cross build under
 qemu-aarch64, against the same x86-64 plant over udp_multicast (run it in a network namespace:
 tests/run_isolated.sh --netns, as make cross-aarch64 does). Prints the door metrics of both (paper 1's,
-varimp_tools.door_experiment) and their differences, and how far the torques and the path diverge; writes
+varimp_tools.experiments.door_analysis) and their differences, and how far the torques and the path diverge; writes
 them as JSON. Exit status 1 if either run fails or is invalid, or a metric differs by more than 1e-9 relative.
 
     python tests/aarch64/compare_door.py ARM64_VARIMP_CTRL OUT_DIR
@@ -16,7 +16,9 @@ import tomllib
 
 import numpy as np
 
-from varimp_tools import door_experiment, logged_run, run_log, strict_json
+from varimp_tools import logged_run, run_log, strict_json
+from varimp_tools.experiments import door_analysis
+from varimp_tools.experiments.door_plan import DoorRun
 
 HERE = pathlib.Path(__file__).resolve().parent
 SCENE = HERE.parent / "m7" / "door_case1.scene.toml"
@@ -47,13 +49,13 @@ def main():
         except logged_run.RunFailed as e:
             print(f"compare_door: {name}: {e}", file=sys.stderr)
             return 1
-        plan["runs"][name] = {"log": logs, "plant": p, "ctrl": c}
-        v = door_experiment.validity(plan, name)
-        d, _, _ = door_experiment.analyse(plan, name)
-        m = door_experiment.metrics(d, plan)
+        plan["runs"][name] = DoorRun(name=name, case=1, config=str(config), scene=str(SCENE), log=logs, plant=p, ctrl=c)
+        v = door_analysis.validity(plan, plan["runs"][name])
+        d, _, _ = door_analysis.analyse(plan, logs)
+        m = door_analysis.metrics(d, plan)
         result["runs"][name] = {"wall_s": round(time.monotonic() - t0, 1), "valid": v["valid"], "invalid_reason": v["invalid_reason"],
                                 "metrics": {k: m[k] for k in METRICS}}
-    tm = {n: run_log.read_run(plan["runs"][n]["log"]) for n in ("native", "aarch64")}
+    tm = {n: run_log.read_run(plan["runs"][n].log) for n in ("native", "aarch64")}
     n = min(len(tm["native"][0]["seq"]), len(tm["aarch64"][0]["seq"]))
     tau = np.abs(tm["native"][0]["tau_cmd_Nm"][:n] - tm["aarch64"][0]["tau_cmd_Nm"][:n])
     first = int(np.argmax(tau.max(axis=1) > 0)) if tau.max() > 0 else None

@@ -11,30 +11,33 @@ import numpy as np
 import pytest
 import tomli_w
 
-from varimp_tools import guided_experiment as ge
+from varimp_tools import locations
+from varimp_tools.experiments import guided_plan as gp
+from varimp_tools.experiments.guided_run import validity
 from varimp_tools.logged_run import bus_uri, run_logged
 from varimp_tools.run_log import read_run, select_rows
 
-CONFIGS = ge.locations.data("configs") / "paper2"
+CONFIGS = locations.data("configs") / "paper2"
 
 
 def one_run(tmp_path, experiment, law, name, extra, slot):
     """Subject 1, trial 1 of an experiment (no practice: the laws are the point) with the experiment's config for
     law and the keys extra added to its [guided] table. Returns (validity, telemetry, ground truth) on answered steps."""
-    base, _, _, _ = ge.EXPERIMENTS[experiment]
-    scene = ge.resolved("varimp_plant", "--scene", ge.locations.data("scenes") / base)
+    base, _, _, _ = gp.EXPERIMENTS[experiment]
+    scene = gp.resolved("varimp_plant", "--scene", locations.data("scenes") / base)
     path = tmp_path / f"{name}.scene.toml"
-    path.write_text(tomli_w.dumps(ge.subject_scene(scene, ge.subjects(1, 1)[0], 1, None)))
+    path.write_text(tomli_w.dumps(gp.subject_scene(scene, gp.subjects(1, 1)[0], 1, None)))
     config = tmp_path / f"{name}.ctrl.toml"
-    cfg = tomllib.loads(ge.config_path(CONFIGS, experiment, law).read_text())
+    cfg = tomllib.loads(gp.config_path(CONFIGS, experiment, law).read_text())
     cfg["guided"].update(extra)
     config.write_text(tomli_w.dumps(cfg))
     logs = {n: str(tmp_path / f"{name}.{n}.lcmlog") for n in ("telemetry", "ground_truth")}
-    job = {"name": name, "law": law, "passes": scene["human"]["iterations"], "log": logs}
-    job["plant"], job["ctrl"] = run_logged(bus_uri("shm", slot), path, config, logs)
+    job = gp.Job(name=name, law=law, subject=1, trial=1, level=None, K_h_N_m=0.0, passes=scene["human"]["iterations"],
+                 scene=str(path), config=str(config), log=logs)
+    job.plant, job.ctrl = run_logged(bus_uri("shm", slot), path, config, logs)
     tm, gt, at = read_run(logs)
     ok = at >= 0
-    return ge.validity(job, tm, gt, at), select_rows(tm, ok), select_rows(gt, at[ok])
+    return validity(job, tm, gt, at), select_rows(tm, ok), select_rows(gt, at[ok])
 
 
 def learned_error(tm, gt):

@@ -8,7 +8,8 @@ import pytest
 import tomli_w
 
 from scene_reference import paper2_field
-from varimp_tools import guided_experiment as ge
+from varimp_tools import locations
+from varimp_tools.experiments import guided_plan as gp
 from varimp_tools.logged_run import bus_uri, run_logged
 from varimp_tools.run_log import read_run, select_rows
 
@@ -16,20 +17,20 @@ from varimp_tools.run_log import read_run, select_rows
 def subject_run(tmp_path, experiment, practised):
     """Subject 1 of the experiments' seed at L5 under control off: the runner's practice chain (when practised),
     then one recorded trial. Returns that trial's answered ground-truth rows."""
-    base, _, _, _ = ge.EXPERIMENTS[experiment]
-    scene = ge.resolved("varimp_plant", "--scene", ge.locations.data("scenes") / base)
+    base, _, _, _ = gp.EXPERIMENTS[experiment]
+    scene = gp.resolved("varimp_plant", "--scene", locations.data("scenes") / base)
     scene["human"]["practised"] = practised
-    sub = ge.subjects(1, 1)[0]
-    config = ge.config_path(ge.locations.data("configs") / "paper2", experiment, "off")
+    sub = gp.subjects(1, 1)[0]
+    config = gp.config_path(locations.data("configs") / "paper2", experiment, "off")
     feedforward = None
-    for k in range(ge.PRACTICE_TRIALS if practised else 0):
+    for k in range(gp.PRACTICE_TRIALS if practised else 0):
         path = tmp_path / f"p{k + 1}.scene.toml"
-        path.write_text(tomli_w.dumps(ge.subject_scene(scene, sub, ge.PRACTICE_SEED + k + 1, 5, feedforward)))
+        path.write_text(tomli_w.dumps(gp.subject_scene(scene, sub, gp.PRACTICE_SEED + k + 1, 5, feedforward)))
         feedforward = tmp_path / f"p{k + 1}.feedforward.csv"
         logs = {n: str(tmp_path / f"p{k + 1}.{n}.lcmlog") for n in ("telemetry", "ground_truth")}
         run_logged(bus_uri("shm", 300 + k), path, config, logs, ("--practice-out", str(feedforward)))
     path = tmp_path / "t1.scene.toml"
-    path.write_text(tomli_w.dumps(ge.subject_scene(scene, sub, 1, 5, feedforward)))
+    path.write_text(tomli_w.dumps(gp.subject_scene(scene, sub, 1, 5, feedforward)))
     logs = {n: str(tmp_path / f"t1.{n}.lcmlog") for n in ("telemetry", "ground_truth")}
     run_logged(bus_uri("shm", 310), path, config, logs)
     tm, gt, at = read_run(logs)

@@ -50,14 +50,14 @@ def test_a_local_cluster_sweep_equals_the_serial_runner(tmp_path):
 def test_a_failing_run_is_retried_then_reported(tmp_path):
     grid = {"experiment": "field_nonrep", "laws": ["off"], "subjects": 1, "trials": 1, "seeds": [1, 2]}
     jobs = sweep.plan(grid, tmp_path)
-    jobs[1]["config"] = str(tmp_path / "no_such_config.toml")  # the controller cannot start: the run fails
+    jobs[1].job.config = str(tmp_path / "no_such_config.toml")  # the controller cannot start: the run fails
     with Progress(len(jobs), "run", "sweep") as bar:
         rows = sweep.run_dask(jobs, "local", 2, bar)
-    assert [r["name"] for r in rows] == [j["name"] for j in jobs]
+    assert [r["name"] for r in rows] == [j.job.name for j in jobs]
     assert rows[0]["valid"] and not rows[0].get("failed")
     assert rows[1]["failed"] and not rows[1]["valid"] and "run failed twice" in rows[1]["invalid_reason"]
     assert "no_such_config.toml" in rows[1]["invalid_reason"]
-    attempts = (tmp_path / "runs" / f"{jobs[1]['name']}.attempts").read_text().splitlines()
+    attempts = (tmp_path / "runs" / f"{jobs[1].job.name}.attempts").read_text().splitlines()
     assert len(attempts) == 2  # the first try and Dask's one retry
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from varimp_tools.experiments import paper1_claims, paper2_claims, paper2_judge, registry, stats
-from varimp_tools.guided_experiment import work_table
+from varimp_tools.experiments.guided_report import work_table
 
 OUTCOMES = {stats.HOLDS, stats.FAILS, stats.NO_DIFF, stats.NOT_MEASURED}
 
@@ -155,7 +155,7 @@ def door_metrics(**case3):
 
 
 def test_door_claims_outcomes_and_invalid_runs():
-    from varimp_tools.door_experiment import door_claims
+    from varimp_tools.experiments.door_report import door_claims
     m, plan = door_metrics()
     got = {c["id"]: c["verdict"] for c in door_claims(m, plan)}
     assert list(got) == paper1_claims.ORDER and set(got.values()) <= OUTCOMES

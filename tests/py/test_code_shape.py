@@ -1,7 +1,9 @@
 """The shape the glue must keep (issue "Glue as thin as the laws"): no function in firmware/app/ or sim_plant/
 longer than 80 lines by ctags' start and end lines, so a program's main reads like a table of contents and
 the loop bodies are named functions; and the bus glue comes from the DBC's generated typed frames, not from
-signal names looked up as strings."""
+signal names looked up as strings. In tools/ (issue "Every claim of both papers as a tested object"): no module over
+300 lines, no function over 80 (by the ast's line numbers) and no import cycle among varimp_tools' modules."""
+import ast
 import json
 import pathlib
 import re
@@ -12,6 +14,8 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 MAX_LINES = 80
+MAX_MODULE_LINES = 300
+TOOLS = ROOT / "tools" / "varimp_tools"
 
 
 def functions(paths):
@@ -69,3 +73,92 @@ def test_sources_cite_public_references_not_the_workspace():
     hits = [f for f in out if not f.startswith("tests/py/test_code_shape.py") and (ROOT / f).is_file()
             and "../shared/" in (ROOT / f).read_text(errors="replace")]
     assert not hits, hits
+
+
+def python_functions(path):
+    """(lines, "file:line name") of every function and method in a Python file, decorators included."""
+    tree = ast.parse(path.read_text(), str(path))
+    return [(n.end_lineno - min([n.lineno] + [d.lineno for d in n.decorator_list]) + 1, f"{path.name}:{n.lineno} {n.name}")
+            for n in ast.walk(tree) if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))]
+
+
+def imports(path, package, root):
+    """The package's modules a module imports, at its top or inside a function (relative imports resolved)."""
+    here = ".".join(path.relative_to(root).with_suffix("").parts)
+    parent = here.rsplit(".", 1)[0] if path.name != "__init__.py" else here
+    out = set()
+    for n in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(n, ast.Import):
+            out |= {a.name for a in n.names}
+        elif isinstance(n, ast.ImportFrom):
+            base = n.module or ""
+            if n.level:
+                base = ".".join(parent.split(".")[: len(parent.split(".")) - n.level + 1] + ([base] if base else []))
+            out |= {base} | {f"{base}.{a.name}" for a in n.names}
+    return {m for m in out if m == package or m.startswith(package + ".")}
+
+
+def module_graph(package_dir):
+    """{module: the package's modules it imports} over every .py file of a package."""
+    root = package_dir.parent
+    mods = {".".join(p.relative_to(root).with_suffix("").parts): p for p in package_dir.rglob("*.py")}
+    names = {m[: -len(".__init__")] if m.endswith(".__init__") else m: p for m, p in mods.items()}
+    return {m: {i for i in imports(p, package_dir.name, root) if i in names and i != m} for m, p in names.items()}
+
+
+def cycle(graph):
+    """One import cycle as a list of modules, or None (depth-first search)."""
+    state, stack = {}, []
+
+    def visit(m):
+        state[m] = "open"
+        stack.append(m)
+        for n in sorted(graph[m]):
+            if state.get(n) == "open":
+                return stack[stack.index(n):] + [n]
+            if n not in state:
+                found = visit(n)
+                if found:
+                    return found
+        stack.pop()
+        state[m] = "done"
+        return None
+
+    for m in sorted(graph):
+        if m not in state:
+            found = visit(m)
+            if found:
+                return found
+    return None
+
+
+def test_no_tools_module_is_longer_than_300_lines_nor_a_function_than_80():
+    files = sorted(TOOLS.rglob("*.py"))
+    assert len(files) > 30
+    big = [(len(p.read_text().splitlines()), str(p.relative_to(ROOT))) for p in files
+           if len(p.read_text().splitlines()) > MAX_MODULE_LINES]
+    assert not big, big
+    long = sorted(f for p in files for f in python_functions(p) if f[0] > MAX_LINES)
+    assert not long, long
+
+
+def test_the_tools_import_no_cycle():
+    graph = module_graph(TOOLS)
+    assert "varimp_tools.experiments.guided_plan" in graph["varimp_tools.sweep"]  # the graph sees the imports
+    assert cycle(graph) is None, cycle(graph)
+
+
+def test_the_python_measures_see_a_long_function_and_a_cycle(tmp_path):
+    src = tmp_path / "long.py"
+    src.write_text("def f():\n" + "    x = 0\n" * 80 + "    return x\n")
+    assert python_functions(src) == [(82, "long.py:1 f")]
+    pkg = tmp_path / "pkg"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "sub" / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("from pkg.sub import b\n")
+    (pkg / "sub" / "b.py").write_text("def g():\n    from .. import c\n")   # a nested, relative import
+    (pkg / "c.py").write_text("import pkg.a\n")
+    assert cycle(module_graph(pkg)) == ["pkg.a", "pkg.sub.b", "pkg.c", "pkg.a"]
+    (pkg / "c.py").write_text("import os\n")
+    assert cycle(module_graph(pkg)) is None

@@ -1,9 +1,9 @@
-"""The paper 2 report's own arithmetic (tools/varimp_tools/guided_experiment.py) on hand-made series: the work
+"""The paper 2 report's own arithmetic (tools/varimp_tools/experiments/guided_analysis.py) on hand-made series: the work
 budget (J = driving + braking), the best constant eq. 6 fit, the lag of d^ behind d, the still-spell length."""
 import numpy as np
 import pytest
 
-from varimp_tools.guided_experiment import eq6_fit_residual, lag_s, longest_run, work_budget
+from varimp_tools.experiments.guided_analysis import eq6_fit_residual, lag_s, longest_run, work_budget
 
 DT = 1e-3
 

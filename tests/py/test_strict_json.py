@@ -9,7 +9,7 @@ import pytest
 from test_claims import door_metrics
 from varimp_tools import strict_json
 from varimp_tools.experiments import stats
-from varimp_tools.door_experiment import door_claims
+from varimp_tools.experiments.door_report import door_claims
 
 
 def strict_loads(text):

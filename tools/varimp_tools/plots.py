@@ -10,10 +10,19 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Ellipse  # noqa: E402
 
-from varimp_tools import locations  # noqa: E402
+from varimp_tools import atomic, locations  # noqa: E402
 
 VARIMP_MATH = locations.program("varimp_math")
 ELLIPSE_SCALE_M = 0.03  # semi-axis drawn for a CDS eigenvalue of 1
+
+
+def save(fig, path, dpi=110):
+    """Every figure of the tools is written here: laid out, saved atomically (a failed save leaves no partial PNG,
+    varimp_tools.atomic) and closed."""
+    fig.tight_layout()
+    with atomic.temporary_beside(path, suffix=".png") as tmp:
+        fig.savefig(tmp, dpi=dpi, format="png")
+    plt.close(fig)
 
 
 def firmware_cds(model_path, X, varimp_math=VARIMP_MATH):
@@ -41,9 +50,7 @@ def demonstrations_figure(path, demos, cds_per_demo, every=40):
     ax.set(xlabel="x [m] (robot base frame)", ylabel="y [m]", title="Demonstrations: hand paths and CDS (X-Y)")
     ax.set_aspect("equal")
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path, 120)
 
 
 def reproduction_figure(path, X, C):
@@ -55,9 +62,7 @@ def reproduction_figure(path, X, C):
     ax.set_aspect("equal")
     ax.grid(alpha=0.3)
     ax.legend(loc="best")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path, 120)
 
 
 def sweep_figure(path, curve, chosen):
@@ -68,6 +73,4 @@ def sweep_figure(path, curve, chosen):
     ax.set(xlabel="K (components)", ylabel="converged average log-likelihood", title="GMM model selection")
     ax.legend()
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path, 120)

@@ -45,10 +45,10 @@ def all_steps(data):
 
 
 def draw(data, step, out_png):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from scipy.spatial.transform import Rotation
+
+    from varimp_tools import plots  # Agg first, and the one way figures are saved
+    plt = plots.plt
     fig = plt.figure(figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")
     chain = lambda e: (1, 0) if e.endswith("hand") else (0, int("".join(ch for ch in e.rsplit("/", 1)[1] if ch.isdigit()) or 0))
@@ -91,9 +91,7 @@ def draw(data, step, out_png):
     ax.set_box_aspect((1, 1, 1))
     ax.view_init(elev=22, azim=-130)
     ax.legend(loc="upper left", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out_png, dpi=110)
-    plt.close(fig)
+    plots.save(fig, out_png)
 
 
 def main(argv=None):

@@ -13,15 +13,18 @@ import itertools
 import json
 import math
 import pathlib
-import subprocess
 import sys
 import time
 
 import numpy as np
 
-from varimp_tools import add_version, demonstrations, locations, strict_json
+from varimp_tools import add_version, demonstrations, locations, plots, strict_json
 from varimp_tools.experiments import stats
-from varimp_tools.door_experiment import door_claims
+from varimp_tools.experiments.door_analysis import measure
+from varimp_tools.experiments.door_plan import CASES, DoorError, DoorOptions, prepare
+from varimp_tools.experiments.door_report import door_claims
+from varimp_tools.experiments.door_run import run_all
+from varimp_tools.run_log import LogError
 from varimp_tools.logged_run import BUSES, map_on_buses
 from varimp_tools.progress import Progress
 
@@ -44,43 +47,45 @@ def stance_name(s):
     return f"H{s['height_m']:.2f}_f{s['front_m']:.2f}_l{s['lateral_m']:.2f}_s{s['swivel_deg']:.0f}"
 
 
+def door_verdicts(stance, d, can_uri, scene):
+    """Cases 1-3 of the door experiment for one stance, in this process (door_plan, door_run, door_analysis: no
+    figures): (plan, metrics, {claim id: verdict record}). metrics.json and claims.json are written under d."""
+    o = DoorOptions(out=str(d), scene=str(scene), runs=CASES, height=stance["height_m"], front=stance["front_m"],
+                    lateral=stance["lateral_m"], swivel_deg=stance["swivel_deg"])
+    plan = prepare(o)
+    run_all(plan, can_uri, o, quiet=True)
+    bad = next((r for r in plan["runs"].values() if r.run_error), None)
+    if bad:
+        raise DoorError(f"{bad.name}: {bad.run_error} (no logs to report)")
+    _, m, _ = measure(plan)
+    claims = door_claims(m, plan)
+    strict_json.write(d / "metrics.json", m)
+    strict_json.write(d / "claims.json", claims)
+    return plan, m, {c["id"]: c for c in claims}
+
+
 def run_stance(stance, out, can_uri, scene):
-    """One stance: teach + Cases 1-3 + report. Returns its record (or why it could not be run)."""
-    d = out / stance_name(stance)
-    args = ["--height", repr(stance["height_m"]), "--front", repr(stance["front_m"]), "--lateral", repr(stance["lateral_m"]),
-            "--swivel-deg", repr(stance["swivel_deg"])]
-    run = subprocess.run([sys.executable, "-m", "varimp_tools.door_experiment", "run", "--no-rrd", "--out", str(d), "--scene", str(scene),
-                          "--can", can_uri, "--runs", "case1,case2,case3", "--allow-invalid", *args],
-                         capture_output=True, text=True)
-    if run.returncode != 0:
-        reason = (run.stderr.strip().splitlines() or ["failed"])[-1]
+    """One stance: teach + Cases 1-3 + their claims. Returns its record (or why it could not be run)."""
+    try:
+        plan, m, claims = door_verdicts(stance, out / stance_name(stance), can_uri, scene)
+    except (DoorError, LogError) as e:
+        reason = (str(e).strip().splitlines() or ["failed"])[-1]
         if "teach: " in reason:  # the person cannot reach the handle from there: say that, not the command line
             reason = "out of reach: " + reason.split("teach: ", 1)[1].split(": stand closer")[0]
         return {**stance, "ran": False, "reason": reason}
-    rep = subprocess.run([sys.executable, "-m", "varimp_tools.door_experiment", "report", "--out", str(d), "--allow-invalid"],
-                         capture_output=True, text=True)
-    if rep.returncode != 0:
-        return {**stance, "ran": False, "reason": (rep.stderr.strip().splitlines() or ["report failed"])[-1]}
-    plan = json.loads((d / "plan.json").read_text())
-    m = json.loads((d / "metrics.json").read_text())
-    by_id = {c["id"]: c["verdict"] for c in door_claims(m, plan)}
-    verdicts = [by_id[cid] for cid in CASE_CLAIMS]
     ratio, angle = np.array(plan["cds_xy_ratio"]), np.array(plan["cds_major_to_panel_deg"])
     return {**stance, "ran": True, "xy_ratio_mean": float(ratio.mean()), "xy_ratio_min": float(ratio.min()),
             "xy_ratio_max": float(ratio.max()), "angle_start_deg": float(angle[0]), "angle_mid_deg": float(angle[len(angle) // 2]),
-            "angle_end_deg": float(angle[-1]), "verdicts": verdicts,
-            "e_free_rms_mm": [m[c]["e_free_rms_mm"] for c in ("case1", "case2", "case3")],
-            "U_constrained_first_half_rms_N": [m[c]["U_constrained_first_half_rms_N"] for c in ("case1", "case2", "case3")],
-            "U_constrained_end_N": [m[c]["U_constrained_end_N"] for c in ("case1", "case2", "case3")],
-            "valid": all(m[c]["valid"] for c in ("case1", "case2", "case3"))}
+            "angle_end_deg": float(angle[-1]), "verdicts": [claims[cid]["verdict"] for cid in CASE_CLAIMS],
+            "e_free_rms_mm": [m[c]["e_free_rms_mm"] for c in CASES],
+            "U_constrained_first_half_rms_N": [m[c]["U_constrained_first_half_rms_N"] for c in CASES],
+            "U_constrained_end_N": [m[c]["U_constrained_end_N"] for c in CASES],
+            "valid": all(m[c]["valid"] for c in CASES)}
 
 
 def figure(rows, out):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     ran = [r for r in rows if r["ran"]]
-    fig, ax = plt.subplots(1, len(CASE_CLAIMS), figsize=(3.2 * len(CASE_CLAIMS), 4), sharey=True)
+    fig, ax = plots.plt.subplots(1, len(CASE_CLAIMS), figsize=(3.2 * len(CASE_CLAIMS), 4), sharey=True)
     marks = {stats.HOLDS: ("o", "tab:green"), stats.FAILS: ("x", "tab:red"), stats.NO_DIFF: ("s", "0.6"),
              stats.NOT_MEASURED: ("^", "k")}
     for k, a in enumerate(ax):
@@ -93,9 +98,7 @@ def figure(rows, out):
     ax[0].set_ylabel("major axis vs panel, mid-opening [deg]")
     ax[0].legend(fontsize=7)
     fig.suptitle("Paper 1's claims over the demonstrator's stance (each point one stance)")
-    fig.tight_layout()
-    fig.savefig(out / "fig_stance.png", dpi=110)
-    plt.close(fig)
+    plots.save(fig, out / "fig_stance.png")
 
 
 def report(rows, out, default, wall_s):

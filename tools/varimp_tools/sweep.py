@@ -20,7 +20,7 @@ GRID.toml (every key optional but experiment; a list sweeps, a single value is s
 The client plans every run (its scene and controller config written under OUT/runs/, which must be a
 directory the workers share) and submits them; a worker runs the plant and the controller in lock-step
 on a bus of their own (--bus shm, the default: shared memory, no network; --bus udpmc: a udp_multicast port
-of its own with TTL 0, nothing leaves the host), computes the run's metrics from its logs (varimp_tools.guided_experiment)
+of its own with TTL 0, nothing leaves the host), computes the run's metrics from its logs (varimp_tools.experiments.guided_analysis)
 and returns the metrics and the log paths only. A run that fails is retried once by Dask and then reported
 as failed, not lost. Results: OUT/sweep.json (one row per run), progress on stderr (tqdm), the Dask
 dashboard's address printed. With --bus udpmc the runs send multicast on the worker's loopback: run the
@@ -32,13 +32,16 @@ function in this process, one run after the other (the reference a sweep is chec
 import itertools
 import json
 import pathlib
+import sys
 import time
 import tomllib
+from dataclasses import dataclass
 
 import tomli_w
 
-from varimp_tools import guided_experiment as ge
 from varimp_tools import locations, strict_json
+from varimp_tools.experiments import guided_plan as gp
+from varimp_tools.experiments.guided_analysis import metrics
 from varimp_tools.logged_run import RunFailed, bus_uri, run_logged
 from varimp_tools.progress import Progress
 from varimp_tools.run_log import LogError
@@ -48,6 +51,16 @@ SLOT0 = 1000  # run i is on bus slot SLOT0 + i (logged_run.bus_uri): apart from 
 
 class GridError(ValueError):
     pass
+
+
+@dataclass
+class SweepRun:
+    """One grid point's run: the experiment's Job (its grid point in job.point) and what a worker needs besides."""
+    job: gp.Job
+    cfg: dict          # the controller config as varimp_ctrl resolved it
+    repetitive: bool
+    slot: int          # its bus slot
+    bus: str = "shm"
 
 
 def as_list(v):
@@ -67,121 +80,130 @@ def points(table):
     return [dict(zip(keys, combo)) for combo in itertools.product(*(as_list(table[k]) for k in keys))] or [{}]
 
 
-def plan(grid, out):
-    """Every run of the grid as a job (what guided_experiment.metrics reads, plus port and config)."""
-    if grid.get("experiment") not in ge.EXPERIMENTS:
-        raise GridError(f"experiment must be one of {', '.join(ge.EXPERIMENTS)}, got {grid.get('experiment')!r}")
-    base_scene, laws, repetitive, levels = ge.EXPERIMENTS[grid["experiment"]]
+def grid_axes(grid):
+    """The grid's experiment, laws, base scenes, subjects, trials and levels, checked."""
+    if grid.get("experiment") not in gp.EXPERIMENTS:
+        raise GridError(f"experiment must be one of {', '.join(gp.EXPERIMENTS)}, got {grid.get('experiment')!r}")
+    base_scene, laws, repetitive, levels = gp.EXPERIMENTS[grid["experiment"]]
     laws = as_list(grid.get("laws", list(laws)))
-    bad = [l for l in laws if l not in ge.LAW_NAMES]
+    bad = [l for l in laws if l not in gp.LAW_NAMES]
     if bad:
-        raise GridError(f"laws: unknown {bad} (known: {', '.join(ge.LAW_NAMES)})")
+        raise GridError(f"laws: unknown {bad} (known: {', '.join(gp.LAW_NAMES)})")
     scenes = [pathlib.Path(s) for s in as_list(grid.get("scenes", [str(locations.data("scenes") / base_scene)]))]
     n_subjects, n_trials = int(grid.get("subjects", 1)), int(grid.get("trials", 1))
     if not (1 <= n_subjects <= 50 and 1 <= n_trials <= 50):
         raise GridError("subjects and trials must be in [1, 50]")
-    levels = as_list(grid.get("levels", list(levels) if levels else [None]))
-    runs = out / "runs"
+    return laws, scenes, n_subjects, n_trials, as_list(grid.get("levels", list(levels) if levels else [None])), repetitive
+
+
+def law_config(configs, runs, experiment, law, params):
+    """The controller config of a law at a parameter point (written once per law and point): (path, resolved)."""
+    key = (law, json.dumps(params, sort_keys=True))
+    if key not in configs:
+        base = gp.config_path(locations.data("configs") / "paper2", experiment, law)
+        if not base.exists():
+            raise GridError(f"laws: {law} has no config for experiment {experiment} ({base})")
+        c = tomllib.loads(base.read_text())
+        for k, v in params.items():
+            dotted_set(c, k, v)
+        path = runs / f"config_{len(configs):03d}_{law}.toml"
+        path.write_text(tomli_w.dumps(c))
+        configs[key] = (str(path), gp.resolved("varimp_ctrl", "--config", path))
+    return configs[key]
+
+
+def plan(grid, out):
+    """Every run of the grid as a SweepRun: the experiment's planner (guided_plan) at each point of the grid."""
+    laws, scenes, n_subjects, n_trials, levels, repetitive = grid_axes(grid)
+    runs = pathlib.Path(out) / "runs"
     runs.mkdir(parents=True, exist_ok=True)
-    jobs, configs = [], {}
+    planned, configs = [], {}
     for scene_path, seed, level, scene_keys, params in itertools.product(
             scenes, as_list(grid.get("seeds", [1])), levels, points(grid.get("scene", {})), points(grid.get("params", {}))):
-        resolved_scene = ge.resolved("varimp_plant", "--scene", scene_path)
-        for si, sub in enumerate(ge.subjects(n_subjects, int(seed))):
+        resolved_scene = gp.resolved("varimp_plant", "--scene", scene_path)
+        for si, sub in enumerate(gp.subjects(n_subjects, int(seed))):
             for trial in range(n_trials):
-                s = ge.subject_scene(resolved_scene, sub, 1000 * si + trial + 1, level)
+                s = gp.subject_scene(resolved_scene, sub, 1000 * si + trial + 1, level)
                 for k, v in scene_keys.items():
                     dotted_set(s, k, v)
                 for law in laws:
-                    i = len(jobs)
-                    name = f"r{i:04d}_{law}"
-                    (runs / f"{name}.scene.toml").write_text(tomli_w.dumps(s))
-                    key = (law, json.dumps(params, sort_keys=True))
-                    if key not in configs:  # one controller config per law and parameter point
-                        base = ge.config_path(locations.data("configs") / "paper2", grid["experiment"], law)
-                        if not base.exists():
-                            raise GridError(f"laws: {law} has no config for experiment {grid['experiment']} ({base})")
-                        c = tomllib.loads(base.read_text())
-                        for k, v in params.items():
-                            dotted_set(c, k, v)
-                        path = runs / f"config_{len(configs):03d}_{law}.toml"
-                        path.write_text(tomli_w.dumps(c))
-                        configs[key] = (str(path), ge.resolved("varimp_ctrl", "--config", path))
-                    config, cfg = configs[key]
-                    jobs.append({"name": name, "law": law, "subject": si + 1, "trial": trial + 1, "level": level, "seed": seed,
-                                 "scene_base": str(scene_path), "scene_keys": scene_keys, "params": params,
-                                 "K_h_N_m": sub["K_h_N_m"], "passes": s["human"]["iterations"], "scene": str(runs / f"{name}.scene.toml"),
-                                 "config": config, "cfg": cfg, "repetitive": repetitive, "slot": SLOT0 + i,
-                                 "log": {k: str(runs / f"{name}.{k}.lcmlog") for k in ("telemetry", "ground_truth")}})
-    return jobs
+                    config, cfg = law_config(configs, runs, grid["experiment"], law, params)
+                    point = {"seed": seed, "scene_base": str(scene_path), "scene_keys": scene_keys, "params": params}
+                    job = gp.job_at(runs, f"r{len(planned):04d}_{law}", s, law=law, subject=si + 1, trial=trial + 1,
+                                    level=level, K_h_N_m=sub["K_h_N_m"], config=config, point=point)
+                    planned.append(SweepRun(job, cfg, repetitive, SLOT0 + len(planned)))
+    return planned
 
 
-def execute(job):
+def execute(run):
     """One run on a worker: the closed loop, then the metrics from its logs. Raises on failure (Dask then
     retries it). Each attempt is counted in runs/NAME.attempts."""
-    with open(pathlib.Path(job["log"]["telemetry"]).with_name(f"{job['name']}.attempts"), "a") as f:
+    job = run.job
+    with open(pathlib.Path(job.log["telemetry"]).with_name(f"{job.name}.attempts"), "a") as f:
         f.write(f"{time.time():.3f}\n")
-    can_uri = bus_uri(job.get("bus", "shm"), job["slot"], ttl=0)  # TTL 0: this host only
-    plant, ctrl = run_logged(can_uri, job["scene"], job["config"], job["log"])
-    row, _ = ge.metrics({**job, "plant": plant, "ctrl": ctrl}, job["repetitive"], job["cfg"])
-    return {**summary(job), **row}
+    job.plant, job.ctrl = run_logged(bus_uri(run.bus, run.slot, ttl=0), job.scene, job.config, job.log)  # TTL 0: this host
+    row, _ = metrics(job, run.repetitive, run.cfg)
+    return {**summary(run), **row}
 
 
-def summary(job):
-    return {k: job[k] for k in ("name", "law", "subject", "trial", "level", "seed", "scene_base", "scene_keys", "params",
-                                "log")}
+def summary(run):
+    j = run.job
+    return {"name": j.name, "law": j.law, "subject": j.subject, "trial": j.trial, "level": j.level, **j.point, "log": j.log}
 
 
-def failed(job, error):
-    return {**summary(job), "valid": False, "failed": True, "invalid_reason": f"run failed twice: {error}"}
+def failed(run, error):
+    return {**summary(run), "valid": False, "failed": True, "invalid_reason": f"run failed twice: {error}"}
 
 
-def run_serial(jobs, bar):
+def run_serial(runs, bar):
     rows = []
-    for job in jobs:
+    for run in runs:
         for attempt in (1, 2):
             try:
-                rows.append(execute(job))
+                rows.append(execute(run))
                 break
             except (RunFailed, LogError, OSError) as e:
                 if attempt == 2:
-                    rows.append(failed(job, e))
+                    rows.append(failed(run, e))
         bar.step()
     return rows
 
 
-def run_dask(jobs, scheduler, workers, bar):
+def run_dask(runs, scheduler, workers, bar):
     from dask.distributed import Client, LocalCluster, as_completed
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0") \
         if scheduler == "local" else None
     with Client(cluster if cluster else scheduler) as client:
-        print(f"sweep: {len(jobs)} runs on {scheduler} ({len(client.scheduler_info()['workers'])} workers), "
+        print(f"sweep: {len(runs)} runs on {scheduler} ({len(client.scheduler_info()['workers'])} workers), "
               f"dashboard {client.dashboard_link}", flush=True)
-        futures = {client.submit(execute, job, retries=1, pure=False, key=f"varimp-{job['name']}"): job for job in jobs}
+        futures = {client.submit(execute, run, retries=1, pure=False, key=f"varimp-{run.job.name}"): run for run in runs}
         rows = {}
         for fut in as_completed(futures):
-            job = futures[fut]
+            run = futures[fut]
             try:
-                rows[job["name"]] = fut.result()
+                rows[run.job.name] = fut.result()
             except Exception as e:  # after its retry: reported with the reason, never dropped
-                rows[job["name"]] = failed(job, f"{type(e).__name__}: {e}")
+                rows[run.job.name] = failed(run, f"{type(e).__name__}: {e}")
             bar.step()
     if cluster:
         cluster.close()
-    return [rows[j["name"]] for j in jobs]
+    return [rows[r.job.name] for r in runs]
 
 
 def cmd_sweep(a):
     out = pathlib.Path(a.out)
     try:
         grid = tomllib.loads(pathlib.Path(a.grid).read_text())
-        jobs = [{**j, "bus": a.bus} for j in plan(grid, out)]
-    except (OSError, tomllib.TOMLDecodeError, GridError) as e:
-        ge.fail(f"{a.grid}: {e}")
+        runs = plan(grid, out)
+    except (OSError, tomllib.TOMLDecodeError, GridError, gp.PlanError) as e:
+        print(f"guided_experiment: {a.grid}: {e}", file=sys.stderr)
+        return 1
+    for r in runs:
+        r.bus = a.bus
     t0 = time.monotonic()
-    bar = Progress(len(jobs), "run", "sweep")
+    bar = Progress(len(runs), "run", "sweep")
     with bar:
-        rows = run_serial(jobs, bar) if a.scheduler == "serial" else run_dask(jobs, a.scheduler, a.workers, bar)
+        rows = run_serial(runs, bar) if a.scheduler == "serial" else run_dask(runs, a.scheduler, a.workers, bar)
     wall = time.monotonic() - t0
     strict_json.write(out / "sweep.json", {"grid": grid, "scheduler": a.scheduler, "workers": a.workers,
                                             "wall_s": wall, "rows": rows})

@@ -19,11 +19,6 @@ import numpy as np
 from . import add_version, arm_stiffness, atomic, demonstrations, gmr_model, plots, strict_json, training
 
 
-def atomic_figure(path, draw, *args):
-    with atomic.temporary_beside(path, suffix=".png") as tmp:
-        draw(tmp, *args)
-
-
 def planned_circle(task, n=200):
     """The robot's planned path: the handle's arc, as the controller will follow it."""
     t = np.linspace(0.0, 1.0, n)
@@ -70,12 +65,12 @@ def run(args):
     if curve[0][1] is not None:
         atomic.write_text(out / "k_sweep.csv", "K,avg_log_likelihood,iterations,seconds\n" +
                     "".join(f"{c[0]},{c[1]!r},{c[2]},{c[3]:.4f}\n" for c in curve))
-        atomic_figure(out / "k_sweep.png", plots.sweep_figure, curve, k)
+        plots.sweep_figure(out / "k_sweep.png", curve, k)
     cds_per_demo = [arm_stiffness.cds(d.shoulder, d.elbow, d.hand, args.alpha1, args.alpha2)[0] for d in demos]
-    atomic_figure(out / "fig3_demonstrations.png", plots.demonstrations_figure, demos, cds_per_demo)
+    plots.demonstrations_figure(out / "fig3_demonstrations.png", demos, cds_per_demo)
     path = planned_circle(task)
     C = plots.firmware_cds(model_path, path, args.varimp_math)
-    atomic_figure(out / "fig3_reproduction.png", plots.reproduction_figure, path, C)
+    plots.reproduction_figure(out / "fig3_reproduction.png", path, C)
     summary = dict(demonstrations=len(demos), samples=int(len(X)), components=int(k), model=str(model_path),
                    sweep=[dict(K=c[0], avg_log_likelihood=c[1], iterations=c[2], seconds=c[3]) for c in curve],
                    seconds=time.perf_counter() - t0)
