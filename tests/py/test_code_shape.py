@@ -162,3 +162,15 @@ def test_the_python_measures_see_a_long_function_and_a_cycle(tmp_path):
     assert cycle(module_graph(pkg)) == ["pkg.a", "pkg.sub.b", "pkg.c", "pkg.a"]
     (pkg / "c.py").write_text("import os\n")
     assert cycle(module_graph(pkg)) is None
+
+
+def test_both_papers_experiments_have_the_same_stages():
+    """experiments/<x>_<stage>.py for x = guided, door, each with the stage's entry points (experiments.STAGES)."""
+    import importlib
+
+    from varimp_tools import experiments
+    for paper in ("guided", "door"):
+        for stage, names in experiments.STAGES.items():
+            module = importlib.import_module(f"varimp_tools.experiments.{paper}_{stage}")
+            names = (names,) if isinstance(names, str) else names
+            assert any(callable(getattr(module, n, None)) for n in names), (paper, stage, names)
