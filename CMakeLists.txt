@@ -114,12 +114,22 @@ add_custom_command(
   DEPENDS ${DBC} ${CMAKE_SOURCE_DIR}/tools/varimp_tools/dbc_ctable.py ${CMAKE_SOURCE_DIR}/tools/varimp_tools/dbc_frames.py
   COMMENT "cantools: C codec, signal table and typed frames from varimp.dbc")
 
+# ---- declared once: the programs' run summaries (struct + JSON writer) from tools/varimp_tools/declared ----
+set(DECLARED "${CMAKE_SOURCE_DIR}/tools/varimp_tools/declared")
+add_custom_command(
+  OUTPUT ${GEN}/common/run_summary.h ${GEN}/common/run_summary.c
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN}/common
+  COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/tools
+          "${VARIMP_PYTHON}" -m varimp_tools.run_summary ${GEN}/common/run_summary.h ${GEN}/common/run_summary.c
+  DEPENDS ${DECLARED}/run_summary.toml ${CMAKE_SOURCE_DIR}/tools/varimp_tools/run_summary.py
+  COMMENT "run summaries from declared/run_summary.toml")
+
 set(VARIMP_FIRMWARE ${CMAKE_CURRENT_SOURCE_DIR}/firmware)
 set(VARIMP_GEN ${GEN})
 include(firmware/sources.cmake)  # the module lists, shared with the cross builds (firmware/targets/)
 
 add_library(varimp_common STATIC ${VARIMP_COMMON_CORE} ${VARIMP_COMMON_HOSTED})
-target_include_directories(varimp_common PUBLIC firmware)
+target_include_directories(varimp_common PUBLIC firmware ${GEN})
 target_compile_options(varimp_common PRIVATE ${VARIMP_STRICT})
 
 add_library(varimp_protocol STATIC ${VARIMP_PROTOCOL_CORE})
@@ -147,7 +157,7 @@ target_link_libraries(varimp_control PUBLIC varimp_laws)
 target_compile_options(varimp_control PRIVATE ${VARIMP_STRICT})
 
 # the simulated plant's own safety (pure C, unit-tested alone)
-add_library(varimp_plant_guard STATIC sim_plant/bus/plant_guard.c)
+add_library(varimp_plant_guard STATIC sim_plant/bus/plant_guard.c sim_plant/bus/plant_node.c)
 target_include_directories(varimp_plant_guard PUBLIC sim_plant/bus)
 target_link_libraries(varimp_plant_guard PUBLIC varimp_protocol m)
 target_compile_options(varimp_plant_guard PRIVATE ${VARIMP_STRICT})
@@ -156,6 +166,11 @@ target_compile_options(varimp_plant_guard PRIVATE ${VARIMP_STRICT})
 add_library(varimp_supervisor STATIC ${VARIMP_SUPERVISOR_CORE})
 target_link_libraries(varimp_supervisor PUBLIC varimp_robot varimp_protocol)
 target_compile_options(varimp_supervisor PRIVATE ${VARIMP_STRICT})
+
+# the controller's half of the bus protocol (pure; unit-tested alone)
+add_library(varimp_ctrl_node STATIC ${VARIMP_CTRL_NODE})
+target_link_libraries(varimp_ctrl_node PUBLIC varimp_supervisor varimp_protocol varimp_lcmtypes m)
+target_compile_options(varimp_ctrl_node PRIVATE ${VARIMP_STRICT})
 
 # ---- programs ----
 add_executable(varimp_math firmware/app/varimp_math.cpp)
@@ -172,7 +187,7 @@ target_compile_options(varimp_canprobe PRIVATE ${VARIMP_STRICT})
 add_library(varimp_sim STATIC sim_plant/physics/arm_model.cpp sim_plant/physics/ode_arm.cpp sim_plant/physics/joint_friction.cpp
   sim_plant/scene/scene.cpp sim_plant/scene/scene_world.cpp sim_plant/scene/door.cpp sim_plant/scene/virtual_field.cpp
   sim_plant/scene/surface_contact.cpp sim_plant/scene/human_operator.cpp sim_plant/scene/human_practice.cpp
-  sim_plant/bus/plant_loop.cpp)
+  sim_plant/bus/plant_io.cpp sim_plant/bus/plant_body.cpp sim_plant/bus/plant_loop.cpp)
 add_library(varimp_toml STATIC ${VARIMP_TOML_HOSTED})
 target_include_directories(varimp_toml PUBLIC firmware)
 target_link_libraries(varimp_toml PUBLIC tomlplusplus::tomlplusplus)
@@ -243,7 +258,9 @@ target_include_directories(test_control_step PRIVATE tests/c)
 varimp_c_test(test_door_task varimp_control)
 varimp_c_test(test_guided_step varimp_control)
 varimp_c_test(test_supervisor varimp_supervisor)
+varimp_c_test(test_ctrl_node varimp_ctrl_node)
 varimp_c_test(test_plant_guard varimp_plant_guard)
+varimp_c_test(test_plant_node varimp_plant_guard)
 target_include_directories(test_guided_step PRIVATE tests/c)
 target_sources(test_guided_laws PRIVATE tests/c/guided_sim.c)
 target_include_directories(test_guided_laws PRIVATE tests/c)

@@ -9,8 +9,8 @@ if(NOT VARIMP_FIRMWARE OR NOT DEFINED VARIMP_GEN)
 endif()
 set(_vf ${VARIMP_FIRMWARE})
 
-set(VARIMP_COMMON_CORE ${_vf}/common/vi_error.c)
-set(VARIMP_COMMON_HOSTED ${_vf}/common/vi_args.c ${_vf}/common/vi_realtime.c)
+set(VARIMP_COMMON_CORE ${_vf}/common/vi_error.c ${_vf}/common/vi_loop_stats.c)
+set(VARIMP_COMMON_HOSTED ${_vf}/common/vi_args.c ${_vf}/common/vi_realtime.c ${VARIMP_GEN}/common/run_summary.c)
 set(VARIMP_TOML_HOSTED ${_vf}/common/toml_keys.cpp)
 set(VARIMP_ROBOT_CORE ${_vf}/robot/panda_kinematics.cpp ${_vf}/robot/panda_dynamics.cpp ${_vf}/robot/panda_limits.c)
 set(VARIMP_LAWS_CORE ${_vf}/laws/lqr_gains.cpp ${_vf}/laws/gmr.cpp ${_vf}/laws/energy_tank.c ${_vf}/laws/cartesian_impedance.cpp
@@ -22,9 +22,11 @@ set(VARIMP_SUPERVISOR_CORE ${_vf}/app/supervisor.c)
 set(VARIMP_CONTROL_CORE ${_vf}/app/control_step.c ${_vf}/app/door_task.c ${_vf}/app/door_mode.c ${_vf}/app/guided_step.c)
 set(VARIMP_CONTROL_HOSTED ${_vf}/app/guided_heap.c)
 set(VARIMP_IO_HOSTED ${_vf}/io/can_link.c ${_vf}/io/can_socketcan.c ${_vf}/io/can_udpmc.c ${_vf}/io/can_shm.c ${_vf}/io/udpmc_codec.c)
+# the controller's node, the protocol's rules (pure, but it fills LCM's telemetry type: hosted targets only)
+set(VARIMP_CTRL_NODE ${_vf}/app/ctrl_node.c)
 set(VARIMP_CTRL_CONFIG ${_vf}/app/ctrl_config.cpp)  # the config file's reader (also fuzzed)
 set(VARIMP_CTRL_MODES ${_vf}/app/ctrl_modes.cpp)    # config -> the modes' parameters (also golden_gen's)
-set(VARIMP_CTRL_PROGRAM ${_vf}/app/varimp_ctrl.cpp ${VARIMP_CTRL_MODES} ${VARIMP_CTRL_CONFIG})
+set(VARIMP_CTRL_PROGRAM ${_vf}/app/varimp_ctrl.cpp ${_vf}/app/ctrl_cli.cpp ${VARIMP_CTRL_MODES} ${VARIMP_CTRL_CONFIG} ${VARIMP_CTRL_NODE})
 
 # varimp_ctrl whole: every module, core and hosted
 set(VARIMP_CTRL_ALL ${VARIMP_CTRL_PROGRAM} ${VARIMP_TOML_HOSTED} ${VARIMP_CONTROL_CORE} ${VARIMP_CONTROL_HOSTED}

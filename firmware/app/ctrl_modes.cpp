@@ -175,4 +175,17 @@ void Controller::step_damping(const double q[kDof], const double dq[kDof], uint3
     tm.fault_bits = static_cast<int32_t>(damping_chain.faults);
 }
 
+vi_ctrl_mode Controller::as_mode()
+{
+    const auto init_mode = [](void *self, const double *q) {
+        Controller &c = *static_cast<Controller *>(self);
+        return c.init(q, c.init_error) ? 0 : 1;
+    };
+    const auto step_mode = [](void *self, const double *q, const double *dq, const double *O_f_h_N, uint32_t faults,
+                              double *tau_Nm, varimp_telemetry_t *tm) {
+        static_cast<Controller *>(self)->step(q, dq, O_f_h_N, faults, tau_Nm, *tm);
+    };
+    return vi_ctrl_mode{this, init_mode, step_mode};
+}
+
 }  // namespace varimp

@@ -11,6 +11,7 @@
 
 extern "C" {
 #include "app/control_step.h"
+#include "app/ctrl_node.h"
 #include "app/door_mode.h"
 #include "app/guided_step.h"
 #include "laws/gmr_model.h"
@@ -29,6 +30,10 @@ struct Controller {
     vi_output_chain_params damping_chain_p{};  // the diagnostic mode passes the same output chain
     vi_output_chain_state damping_chain{};
     bool ready = false;
+    std::string init_error;  // why init failed, when as_mode()'s init did
+
+    // This controller behind the node's mode interface (app/ctrl_node.h).
+    vi_ctrl_mode as_mode();
 
     // Model file and gain table, before the bus opens (a bad model stops the start, not the first step).
     bool prepare(std::string &error);

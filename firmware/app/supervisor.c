@@ -74,22 +74,9 @@ void vi_supervisor_step_done(vi_supervisor_state *s, const vi_supervisor_params 
     if (++s->miss_run >= p->max_deadline_misses) s->faults |= VI_FAULT_DEADLINE;
 }
 
-void vi_supervisor_on_wrench(vi_supervisor_state *s, const vi_supervisor_params *p, double t_s)
-{
-    (void)p;
-    s->wrench_s = t_s;
-}
+void vi_supervisor_on_wrench(vi_supervisor_state *s, double t_s) { s->wrench_s = t_s; }
 
 int vi_supervisor_wrench_fresh(const vi_supervisor_state *s, const vi_supervisor_params *p, double t_s)
 {
     return s->wrench_s >= 0.0 && 1e3 * (t_s - s->wrench_s) <= p->wrench_timeout_ms;
-}
-
-vi_limit vi_supervisor_limit(const double q_rad[7], const double dq_rad_s[7], int joint, int is_velocity)
-{
-    if (joint < 0 || joint >= 7) return VI_LIMIT_NONE;
-    const double x = is_velocity ? dq_rad_s[joint] : q_rad[joint];
-    if (!isfinite(x)) return VI_LIMIT_NONFINITE;
-    if (is_velocity) return VI_LIMIT_SPEED;
-    return x < VI_PANDA_Q_MIN_RAD[joint] ? VI_LIMIT_POSITION_LOW : VI_LIMIT_POSITION_HIGH;
 }

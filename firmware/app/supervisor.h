@@ -20,6 +20,8 @@
 
 #include <stdint.h>
 
+#include "robot/panda_limits.h"  /* vi_limit: which check a state failed */
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -32,15 +34,6 @@ typedef struct vi_supervisor_params {
     double wrench_timeout_ms;      /* an FtWrench holds for this long [ms] */
     int lockstep;                  /* 1: the plant waits for every answer (no stale, no deadline) */
 } vi_supervisor_params;
-
-/* Which check a joint state failed (CtrlStatus.BadLimit in the DBC). */
-typedef enum {
-    VI_LIMIT_NONE = 0,
-    VI_LIMIT_POSITION_LOW = 1,
-    VI_LIMIT_POSITION_HIGH = 2,
-    VI_LIMIT_SPEED = 3,
-    VI_LIMIT_NONFINITE = 4
-} vi_limit;
 
 typedef enum {
     VI_SUP_SKIP = 0,    /* a missed cycle: no answer */
@@ -81,12 +74,9 @@ void vi_supervisor_tick(vi_supervisor_state *s, const vi_supervisor_params *p, d
 /* A step took step_us from state in to command out. */
 void vi_supervisor_step_done(vi_supervisor_state *s, const vi_supervisor_params *p, double step_us);
 /* An FtWrench was accepted at t_s. */
-void vi_supervisor_on_wrench(vi_supervisor_state *s, const vi_supervisor_params *p, double t_s);
+void vi_supervisor_on_wrench(vi_supervisor_state *s, double t_s);
 /* 1 when the latest FtWrench still holds at t_s (the dead-man), else 0. */
 int vi_supervisor_wrench_fresh(const vi_supervisor_state *s, const vi_supervisor_params *p, double t_s);
-
-/* The limit a state failed, from vi_panda_state_check's joint and velocity flag and the state itself. */
-vi_limit vi_supervisor_limit(const double q_rad[7], const double dq_rad_s[7], int joint, int is_velocity);
 
 #ifdef __cplusplus
 }

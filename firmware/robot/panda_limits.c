@@ -8,23 +8,25 @@ const double VI_PANDA_Q_MIN_RAD[VI_PANDA_DOF] = {-2.8973, -1.7628, -2.8973, -3.0
 const double VI_PANDA_Q_MAX_RAD[VI_PANDA_DOF] = {2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973};
 const double VI_PANDA_DQ_MAX_RAD_S[VI_PANDA_DOF] = {2.1750, 2.1750, 2.1750, 2.1750, 2.6100, 2.6100, 2.6100};
 
-static int refuse(int rc, int joint, int velocity, int *joint_out, int *is_velocity_out)
+static int refuse(int rc, int joint, vi_limit limit, int *joint_out, int *limit_out)
 {
     if (joint_out) *joint_out = joint;
-    if (is_velocity_out) *is_velocity_out = velocity;
+    if (limit_out) *limit_out = (int)limit;
     return rc;
 }
 
 int vi_panda_state_check(const double q_rad[VI_PANDA_DOF], const double dq_rad_s[VI_PANDA_DOF], int *joint_out,
-                         int *is_velocity_out)
+                         int *limit_out)
 {
     for (int i = 0; i < VI_PANDA_DOF; ++i) {
-        if (!isfinite(q_rad[i])) return refuse(VI_E_NONFINITE, i, 0, joint_out, is_velocity_out);
-        if (!isfinite(dq_rad_s[i])) return refuse(VI_E_NONFINITE, i, 1, joint_out, is_velocity_out);
-        if (q_rad[i] < VI_PANDA_Q_MIN_RAD[i] - VI_PANDA_Q_MARGIN_RAD || q_rad[i] > VI_PANDA_Q_MAX_RAD[i] + VI_PANDA_Q_MARGIN_RAD)
-            return refuse(VI_E_RANGE, i, 0, joint_out, is_velocity_out);
+        if (!isfinite(q_rad[i])) return refuse(VI_E_NONFINITE, i, VI_LIMIT_NONFINITE, joint_out, limit_out);
+        if (!isfinite(dq_rad_s[i])) return refuse(VI_E_NONFINITE, i, VI_LIMIT_NONFINITE, joint_out, limit_out);
+        if (q_rad[i] < VI_PANDA_Q_MIN_RAD[i] - VI_PANDA_Q_MARGIN_RAD)
+            return refuse(VI_E_RANGE, i, VI_LIMIT_POSITION_LOW, joint_out, limit_out);
+        if (q_rad[i] > VI_PANDA_Q_MAX_RAD[i] + VI_PANDA_Q_MARGIN_RAD)
+            return refuse(VI_E_RANGE, i, VI_LIMIT_POSITION_HIGH, joint_out, limit_out);
         if (fabs(dq_rad_s[i]) > VI_PANDA_DQ_MARGIN_FACTOR * VI_PANDA_DQ_MAX_RAD_S[i])
-            return refuse(VI_E_RANGE, i, 1, joint_out, is_velocity_out);
+            return refuse(VI_E_RANGE, i, VI_LIMIT_SPEED, joint_out, limit_out);
     }
     return VI_OK;
 }

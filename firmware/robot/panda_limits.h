@@ -22,11 +22,21 @@ extern const double VI_PANDA_DQ_MAX_RAD_S[VI_PANDA_DOF];
 enum { VI_PANDA_DQ_MARGIN_FACTOR = 2 };
 #define VI_PANDA_Q_MARGIN_RAD 0.2
 
+/* Which check a joint state failed (CtrlStatus.BadLimit in the DBC). */
+typedef enum {
+    VI_LIMIT_NONE = 0,
+    VI_LIMIT_POSITION_LOW = 1,
+    VI_LIMIT_POSITION_HIGH = 2,
+    VI_LIMIT_SPEED = 3,
+    VI_LIMIT_NONFINITE = 4
+} vi_limit;
+
 /* VI_OK when every q is finite and within [q_min - margin, q_max + margin] and every |dq| finite and at most
  * VI_PANDA_DQ_MARGIN_FACTOR * dq_max; otherwise VI_E_NONFINITE or VI_E_RANGE with *joint_out (may be NULL) the
- * first offending joint, 0-based, and *is_velocity_out (may be NULL) 1 if its velocity is the offender. */
+ * first offending joint, 0-based, and *limit_out (may be NULL) the check it failed (a vi_limit). Both are left
+ * as they were when the state passes. */
 int vi_panda_state_check(const double q_rad[VI_PANDA_DOF], const double dq_rad_s[VI_PANDA_DOF], int *joint_out,
-                         int *is_velocity_out);
+                         int *limit_out);
 
 #ifdef __cplusplus
 }

@@ -16,6 +16,7 @@
 #include "arm_model.hpp"
 #include "plant_loop.hpp"
 
+#include "common/run_summary.h"
 #include "common/vi_args.h"
 #include "common/vi_error.h"
 #include "common/vi_realtime.h"
@@ -138,23 +139,15 @@ int configure(const Options &o, varimp::PlantConfig &cfg)
 
 void summary(const varimp::PlantReport &r, bool profiled)
 {
-    char wall[32], startup[32], running_s[32];
-    std::printf("{\"steps\": %ld, \"commands\": %ld, \"last_command_step\": %ld, \"brake_step\": %ld, \"resets\": %ld, "
-                "\"faults\": %u, \"wall_s\": %s, \"human_msgs\": %ld, \"rx_rejected\": %llu, \"refused_commands\": %ld, \"human_rejected\": %ld, "
-                "\"startup_s\": %s, \"running_wall_s\": %s",
-                r.steps, r.commands, r.last_command_step, r.brake_step, r.resets, r.faults, vi_json_number(wall, r.wall_s, 3), r.human_msgs,
-                static_cast<unsigned long long>(r.rx.unknown_id + r.rx.bad_length + r.rx.bad_crc + r.rx.bad_counter),
-                r.refused_commands, r.human_rejected, vi_json_number(startup, r.startup_s, 3), vi_json_number(running_s, r.running_wall_s, 4));
-    for (int ph = 0; profiled && ph < varimp::PlantReport::kPhases; ++ph) {
-        char us[32];
-        std::printf("%s\"%s\": %s", ph ? ", " : ", \"phase_us_per_step\": {", varimp::kPlantPhaseNames[ph],
-                    vi_json_number(us, r.steps > 1 ? 1e6 * r.phase_s[ph] / static_cast<double>(r.steps - 1) : 0.0, 2));
-    }
-    if (profiled) std::printf("}");
-    if (r.human_model)
-        std::printf(", \"human_K_N_m\": [%.6g, %.6g, %.6g], \"human_K_v_Ns_m\": [%.6g, %.6g, %.6g]", r.human_K_N_m[0],
-                    r.human_K_N_m[1], r.human_K_N_m[2], r.human_K_v_Ns_m[0], r.human_K_v_Ns_m[1], r.human_K_v_Ns_m[2]);
-    std::printf("}\n");
+    vi_plant_summary s{r.steps, r.commands, r.last_command_step, r.brake_step, r.resets, r.faults, r.wall_s, r.human_msgs,
+                       static_cast<long long>(r.rx.unknown_id + r.rx.bad_length + r.rx.bad_crc + r.rx.bad_counter),
+                       r.refused_commands, r.human_rejected, r.startup_s, r.running_wall_s, profiled, {}, r.human_model, {},
+                       r.human_model, {}};
+    for (int ph = 0; ph < VI_PLANT_PHASE_COUNT; ++ph)
+        s.phase_us_per_step[ph] = r.steps > 1 ? 1e6 * r.phase_s[ph] / static_cast<double>(r.steps - 1) : 0.0;
+    std::memcpy(s.human_K_N_m, r.human_K_N_m, sizeof s.human_K_N_m);
+    std::memcpy(s.human_K_v_Ns_m, r.human_K_v_Ns_m, sizeof s.human_K_v_Ns_m);
+    vi_plant_summary_write(stdout, &s);
 }
 
 }  // namespace

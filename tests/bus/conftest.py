@@ -12,6 +12,8 @@ import subprocess
 import can
 import pytest
 
+from varimp_tools import run_summary
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]  # varimp_tools and the LCM types come from the venv (make)
 # make asan points these at the sanitized build
 BIN = pathlib.Path(os.environ.get("VARIMP_BIN_DIR", ROOT / "build" / "bin"))
@@ -138,7 +140,7 @@ def run_plant_collect(plant_args, ctrl_args, capacity=10000, backend="udpmc", lo
         out, err = plant.communicate(timeout=60)
         assert plant.returncode == 0, err
         if summary is not None:
-            summary.update(json.loads(out.splitlines()[-1]))
+            summary.update(run_summary.from_stdout("plant", out))
         if lockstep and ctrl.poll() is None:
             ctrl.terminate()  # it has answered the last state: it ends the step it is in and exits 0
         assert ctrl.wait(timeout=60) == 0

@@ -22,14 +22,13 @@ static void at_start(double q[7], double dq[7])
     memset(dq, 0, 7 * sizeof *dq);
 }
 
-static void expect(const double q[7], const double dq[7], int rc, int joint, int velocity)
+/* the check's verdict, the joint it names and the limit it names (both untouched when the state passes) */
+static void expect(const double q[7], const double dq[7], int rc, int joint, vi_limit limit)
 {
-    int j = -1, vel = -1;
-    assert_int_equal(vi_panda_state_check(q, dq, &j, &vel), rc);
-    if (rc != VI_OK) {
-        assert_int_equal(j, joint);
-        assert_int_equal(vel, velocity);
-    }
+    int j = -1, lim = -1;
+    assert_int_equal(vi_panda_state_check(q, dq, &j, &lim), rc);
+    assert_int_equal(j, rc == VI_OK ? -1 : joint);
+    assert_int_equal(lim, rc == VI_OK ? -1 : (int)limit);
 }
 
 static void test_start_pose_and_edges_pass(void **state)
@@ -37,15 +36,15 @@ static void test_start_pose_and_edges_pass(void **state)
     (void)state;
     double q[7], dq[7];
     at_start(q, dq);
-    expect(q, dq, VI_OK, 0, 0);
+    expect(q, dq, VI_OK, 0, VI_LIMIT_NONE);
     for (int i = 0; i < 7; ++i) {
         double qi[7], dqi[7];
         at_start(qi, dqi);
         qi[i] = VI_PANDA_Q_MAX_RAD[i] + 0.19;  /* inside the 0.2 rad margin */
         dqi[i] = -2.0 * VI_PANDA_DQ_MAX_RAD_S[i];  /* exactly twice the rated speed */
-        expect(qi, dqi, VI_OK, 0, 0);
+        expect(qi, dqi, VI_OK, 0, VI_LIMIT_NONE);
         qi[i] = VI_PANDA_Q_MIN_RAD[i] - 0.19;
-        expect(qi, dqi, VI_OK, 0, 0);
+        expect(qi, dqi, VI_OK, 0, VI_LIMIT_NONE);
     }
 }
 
@@ -56,21 +55,21 @@ static void test_beyond_each_limit_names_the_joint(void **state)
         double q[7], dq[7];
         at_start(q, dq);
         q[i] = VI_PANDA_Q_MAX_RAD[i] + 0.21;
-        expect(q, dq, VI_E_RANGE, i, 0);
+        expect(q, dq, VI_E_RANGE, i, VI_LIMIT_POSITION_HIGH);
         q[i] = VI_PANDA_Q_MIN_RAD[i] - 0.21;
-        expect(q, dq, VI_E_RANGE, i, 0);
+        expect(q, dq, VI_E_RANGE, i, VI_LIMIT_POSITION_LOW);
         q[i] = Q0[i];
         dq[i] = 2.0 * VI_PANDA_DQ_MAX_RAD_S[i] * 1.01;
-        expect(q, dq, VI_E_RANGE, i, 1);
+        expect(q, dq, VI_E_RANGE, i, VI_LIMIT_SPEED);
         dq[i] = -83.88608;  /* a velocity clipped to the DBC's lower end */
-        expect(q, dq, VI_E_RANGE, i, 1);
+        expect(q, dq, VI_E_RANGE, i, VI_LIMIT_SPEED);
     }
     /* the first offender is named: joint 3's position before joint 5's velocity */
     double q[7], dq[7];
     at_start(q, dq);
     q[2] = 8.388607;
     dq[4] = 9.0;
-    expect(q, dq, VI_E_RANGE, 2, 0);
+    expect(q, dq, VI_E_RANGE, 2, VI_LIMIT_POSITION_HIGH);
 }
 
 static void test_nan_and_inf_are_refused(void **state)
@@ -80,10 +79,10 @@ static void test_nan_and_inf_are_refused(void **state)
         double q[7], dq[7];
         at_start(q, dq);
         q[i] = NAN;
-        expect(q, dq, VI_E_NONFINITE, i, 0);
+        expect(q, dq, VI_E_NONFINITE, i, VI_LIMIT_NONFINITE);
         q[i] = Q0[i];
         dq[i] = -INFINITY;
-        expect(q, dq, VI_E_NONFINITE, i, 1);
+        expect(q, dq, VI_E_NONFINITE, i, VI_LIMIT_NONFINITE);
     }
 }
 
@@ -96,7 +95,7 @@ static void test_clipped_positions_are_out_of_every_range(void **state)
             double q[7], dq[7];
             at_start(q, dq);
             q[i] = s * 8.388608;
-            expect(q, dq, VI_E_RANGE, i, 0);
+            expect(q, dq, VI_E_RANGE, i, s < 0 ? VI_LIMIT_POSITION_LOW : VI_LIMIT_POSITION_HIGH);
         }
 }
 

@@ -149,28 +149,13 @@ static void test_an_implausible_state_latches_at_once_with_its_joint_and_limit(v
     assert_int_equal(s.invalid_run, 0);  /* a well-formed frame: not a refused one */
 }
 
-static void test_the_limit_a_state_failed(void **state)
-{
-    (void)state;
-    double q[7] = {0, 0, 0, -2, 0, 1.5, 0}, dq[7] = {0};
-    q[3] = -8.388608;
-    assert_int_equal(vi_supervisor_limit(q, dq, 3, 0), VI_LIMIT_POSITION_LOW);
-    q[3] = VI_PANDA_Q_MAX_RAD[3] + 0.5;
-    assert_int_equal(vi_supervisor_limit(q, dq, 3, 0), VI_LIMIT_POSITION_HIGH);
-    dq[1] = 10.0;
-    assert_int_equal(vi_supervisor_limit(q, dq, 1, 1), VI_LIMIT_SPEED);
-    dq[1] = 0.0 / 0.0;
-    assert_int_equal(vi_supervisor_limit(q, dq, 1, 1), VI_LIMIT_NONFINITE);
-    assert_int_equal(vi_supervisor_limit(q, dq, -1, 0), VI_LIMIT_NONE);
-}
-
 static void test_wrench_dead_man_at_wrench_timeout(void **state)
 {
     (void)state;
     vi_supervisor_state s;
     vi_supervisor_init(&s);
     assert_false(vi_supervisor_wrench_fresh(&s, &P, 0.0));
-    vi_supervisor_on_wrench(&s, &P, 1.0);
+    vi_supervisor_on_wrench(&s, 1.0);
     assert_true(vi_supervisor_wrench_fresh(&s, &P, 1.0));
     assert_true(vi_supervisor_wrench_fresh(&s, &P, 1.0625));  /* 62.5 ms later: still holds */
     assert_false(vi_supervisor_wrench_fresh(&s, &P, 1.0625 + 0.0009765625));
@@ -186,8 +171,7 @@ int main(void)
         cmocka_unit_test(test_deadline_after_exactly_max_deadline_misses),
         cmocka_unit_test(test_plant_braked_on_the_first_braked_state),
         cmocka_unit_test(test_an_implausible_state_latches_at_once_with_its_joint_and_limit),
-        cmocka_unit_test(test_the_limit_a_state_failed),
-        cmocka_unit_test(test_wrench_dead_man_at_wrench_timeout),
+                cmocka_unit_test(test_wrench_dead_man_at_wrench_timeout),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -46,10 +46,11 @@ def test_the_measure_sees_a_long_function(tmp_path):
 
 
 def test_controller_and_plant_use_the_typed_frames_not_signal_names():
-    for rel in ("firmware/app/varimp_ctrl.cpp", "sim_plant/bus/plant_loop.cpp"):
-        text = (ROOT / rel).read_text()
-        assert "varimp_frames.h" in text, rel
-        assert not re.search(r"vi_dbc_(find_name|signal_index)", text), rel
+    for rel in ("firmware/app/ctrl_node.h", "sim_plant/bus/plant_node.h", "sim_plant/bus/plant_io.hpp"):
+        assert "varimp_frames.h" in (ROOT / rel).read_text(), rel
+    for rel in ("firmware/app/varimp_ctrl.cpp", "firmware/app/ctrl_node.c", "sim_plant/bus/plant_loop.cpp",
+                "sim_plant/bus/plant_node.c", "sim_plant/bus/plant_io.cpp"):
+        assert not re.search(r"vi_dbc_(find_name|signal_index)", (ROOT / rel).read_text()), rel
 
 
 def test_controller_parameters_are_declared_once():

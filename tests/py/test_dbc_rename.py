@@ -1,6 +1,6 @@
 """Renaming a DBC signal is a compile error of the programs that use it, not a start-up failure: the typed
 frame layer (tools/varimp_tools/dbc_frames.py) is regenerated from a DBC with TorqueCommand.StateStep renamed,
-and the controller's and the plant's bus glue no longer compile against it; against the real DBC they do (the
+and the controller's and the plant's nodes and bus glue no longer compile against it; against the real DBC they do (the
 check can fail both ways). The compiler flags are the build's own (build/compile_commands.json)."""
 import json
 import os
@@ -13,7 +13,7 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 DBC = ROOT / "firmware" / "protocol" / "varimp.dbc"
-GLUE = ("firmware/app/varimp_ctrl.cpp", "sim_plant/bus/plant_loop.cpp", "firmware/app/supervisor.c")
+GLUE = ("firmware/app/ctrl_node.c", "sim_plant/bus/plant_node.c", "sim_plant/bus/plant_loop.cpp", "firmware/app/supervisor.c")
 
 
 def generate(dbc, out_dir):
@@ -49,4 +49,4 @@ def test_a_renamed_signal_breaks_the_build(tmp_path, source):
     assert ok.returncode == 0, ok.stderr[-2000:]
     broken = syntax_check(source, renamed)
     assert broken.returncode != 0
-    assert any(name in broken.stderr for name in ("StateStep", "PlantMode", "STATE_IMPLAUSIBLE")), broken.stderr[-2000:]
+    assert any(name in broken.stderr for name in ("StateStep", "PlantMode", "PLANT_MODE", "STATE_IMPLAUSIBLE")), broken.stderr[-2000:]

@@ -1,7 +1,6 @@
 """One lock-step closed-loop run of varimp_plant and varimp_ctrl over a CAN link, the plant writing its
 ground truth and the controller its telemetry straight into LCM log files (LCM's file:// provider), so
 every step is kept whatever the CPU load. Shared by the experiment runners."""
-import json
 import os
 import pathlib
 import queue
@@ -10,7 +9,7 @@ import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
 
-from varimp_tools import locations
+from varimp_tools import locations, run_summary
 
 
 class RunFailed(RuntimeError):
@@ -126,4 +125,4 @@ def _run_logged(can_uri, scene, config, logs, plant_args, timeout_s, ctrl_cmd):
     for program, what, rc, err in failures:
         if rc != 0:
             raise RunFailed(f"{program} ({what}): {err.strip() or f'exit status {rc}'}")
-    return json.loads(text["p_out"].splitlines()[-1]), json.loads(text["c_out"].splitlines()[-1])
+    return run_summary.from_stdout("plant", text["p_out"]), run_summary.from_stdout("ctrl", text["c_out"])

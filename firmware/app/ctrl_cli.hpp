@@ -1,0 +1,31 @@
+// varimp_ctrl's command line: the options, the configuration with the diagnostic mode on top, LCM.
+#pragma once
+
+#include <lcm/lcm.h>
+
+#include "app/ctrl_modes.hpp"
+
+extern "C" {
+#include "common/vi_args.h"
+}
+
+namespace varimp {
+
+constexpr int kCtrlDof = 7;
+
+struct CtrlOptions {
+    vi_bus_options bus{nullptr, 0, -1.0, 0, -1};  // --can, --lockstep, --duration-s (wall time), --rt, --spin-us
+    const char *config_path = nullptr;
+    bool check_only = false, use_lcm = true, damping_flags = false, profile = false;
+    double idle_exit_s = -1.0, damping = 5.0, offset[kCtrlDof] = {0};
+    long max_steps = -1;
+};
+
+// -1: go on; else the exit code (help printed, or a bad option reported)
+int parse_ctrl_options(int argc, char **argv, CtrlOptions &o);
+// The configuration with the command line's diagnostic mode on top: -1 to go on, else the exit code.
+int configure_ctrl(const CtrlOptions &o, Controller &ctl);
+// LCM for telemetry (nullptr with --no-lcm); false after reporting why it cannot open
+bool open_ctrl_lcm(const CtrlOptions &o, lcm_t *&lcm);
+
+}  // namespace varimp

@@ -1,0 +1,73 @@
+"""The programs' run summaries as declared once (tools/varimp_tools/declared/run_summary.toml): a lock-step run
+of both programs on a shared-memory bus prints exactly the declared keys with their types, and the reader
+refuses a summary that lacks a key, has an undeclared one or a wrong type, naming the program and the key."""
+import json
+import pathlib
+import subprocess
+import uuid
+
+import pytest
+
+from varimp_tools import locations, run_summary
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def run_pair(tmp_path, *extra):
+    bus = f"shm:summary{uuid.uuid4().hex[:8]}"
+    scene = tmp_path / "scene.toml"
+    scene.write_text('[scene]\nkind = "free"\nduration_s = 0.05\n')
+    cmd = {"plant": [str(locations.program("varimp_plant")), "--can", bus, "--lockstep", "--scene", str(scene), *extra],
+           "ctrl": [str(locations.program("varimp_ctrl")), "--can", bus, "--lockstep", "--no-lcm", "--idle-exit-s", "0.5",
+                    "--damping", "5", *extra]}
+    procs = {k: subprocess.Popen(c, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for k, c in cmd.items()}
+    try:
+        out = {k: p.communicate(timeout=60) for k, p in procs.items()}
+    finally:
+        for p in procs.values():
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+        pathlib.Path(f"/dev/shm/varimp-can-{bus[4:]}").unlink(missing_ok=True)
+    assert all(p.returncode == 0 for p in procs.values()), {k: o[1] for k, o in out.items()}
+    return out["plant"][0], out["ctrl"][0]
+
+
+@pytest.mark.parametrize("extra", [(), ("--profile",)])
+def test_both_programs_print_exactly_the_declared_summary(tmp_path, extra):
+    p_out, c_out = run_pair(tmp_path, *extra)
+    plant, ctrl = run_summary.from_stdout("plant", p_out), run_summary.from_stdout("ctrl", c_out)
+    assert plant["steps"] == 50 and plant["commands"] == 50 and ctrl["answered"] == 50 and ctrl["mode"] == "damping"
+    optional = {"phase_us_per_step"} if not extra else set()
+    assert set(ctrl) == {f["name"] for f in run_summary.fields("ctrl")} - optional
+    assert set(plant) == {f["name"] for f in run_summary.fields("plant")} - optional - {"human_K_N_m", "human_K_v_Ns_m"}
+    if extra:
+        assert list(ctrl["phase_us_per_step"]) == ["wait", "accept", "law", "send", "telemetry", "idle"]
+        assert list(plant["phase_us_per_step"]) == ["sense", "send", "wait", "ground_truth", "physics"]
+    # lock-step: no state period measured, so null (strict JSON), read as None
+    assert ctrl["state_period_mean_us"] is None and "NaN" not in c_out
+
+
+def test_the_reader_names_what_is_wrong():
+    ok = {f["name"]: (0 if f["type"] == "int" else 0.0 if f["type"] == "number" else "x")
+          for f in run_summary.fields("ctrl") if not f.get("optional")}
+    assert run_summary.parse("ctrl", json.dumps(ok))["answered"] == 0
+    missing = dict(ok)
+    del missing["overruns"]
+    with pytest.raises(ValueError, match="varimp_ctrl summary: 'overruns' is missing"):
+        run_summary.parse("ctrl", json.dumps(missing))
+    with pytest.raises(ValueError, match=r"undeclared keys \['spare'\]"):
+        run_summary.parse("ctrl", json.dumps({**ok, "spare": 1}))
+    with pytest.raises(ValueError, match="'answered' is 1.5, not an integer"):
+        run_summary.parse("ctrl", json.dumps({**ok, "answered": 1.5}))
+    with pytest.raises(ValueError, match="varimp_plant summary is not JSON"):
+        run_summary.parse("plant", '{"steps": NaN')
+    with pytest.raises(ValueError, match="varimp_plant printed no summary"):
+        run_summary.from_stdout("plant", "\n")
+
+
+def test_the_generated_c_is_the_build_s():
+    """The build's generated files are what the declaration generates now (no stale or edited copy)."""
+    header, source = run_summary.generate_c()
+    assert (ROOT / "build/gen/common/run_summary.h").read_text() == header
+    assert (ROOT / "build/gen/common/run_summary.c").read_text() == source
