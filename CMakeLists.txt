@@ -103,7 +103,7 @@ endif()
 set(DBC "${CMAKE_SOURCE_DIR}/firmware/protocol/varimp.dbc")
 add_custom_command(
   OUTPUT ${GEN}/protocol/varimp_dbc.c ${GEN}/protocol/varimp_dbc.h ${GEN}/protocol/varimp_dbc_table.c
-         ${GEN}/protocol/varimp_frames.h ${GEN}/protocol/varimp_frames.c
+         ${GEN}/protocol/varimp_frames.h ${GEN}/protocol/varimp_frames.c ${GEN}/protocol/varimp_codes.h
   COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN}/protocol
   COMMAND "${VARIMP_PYTHON}" -m cantools generate_c_source --use-round --database-name varimp_dbc
           -o ${GEN}/protocol ${DBC} > /dev/null
@@ -111,8 +111,11 @@ add_custom_command(
           "${VARIMP_PYTHON}" -m varimp_tools.dbc_ctable ${DBC} ${GEN}/protocol/varimp_dbc_table.c
   COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/tools
           "${VARIMP_PYTHON}" -m varimp_tools.dbc_frames ${DBC} ${GEN}/protocol/varimp_frames.h ${GEN}/protocol/varimp_frames.c
+  COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/tools
+          "${VARIMP_PYTHON}" -m varimp_tools.dbc_codes ${DBC} ${GEN}/protocol/varimp_codes.h
   DEPENDS ${DBC} ${CMAKE_SOURCE_DIR}/tools/varimp_tools/dbc_ctable.py ${CMAKE_SOURCE_DIR}/tools/varimp_tools/dbc_frames.py
-  COMMENT "cantools: C codec, signal table and typed frames from varimp.dbc")
+          ${CMAKE_SOURCE_DIR}/tools/varimp_tools/dbc_codes.py
+  COMMENT "cantools: C codec, signal table, typed frames and codes from varimp.dbc")
 
 # ---- declared once: the programs' run summaries (struct + JSON writer) from tools/varimp_tools/declared ----
 set(DECLARED "${CMAKE_SOURCE_DIR}/tools/varimp_tools/declared")
@@ -123,12 +126,22 @@ add_custom_command(
           "${VARIMP_PYTHON}" -m varimp_tools.run_summary ${GEN}/common/run_summary.h ${GEN}/common/run_summary.c
   DEPENDS ${DECLARED}/run_summary.toml ${CMAKE_SOURCE_DIR}/tools/varimp_tools/run_summary.py
   COMMENT "run summaries from declared/run_summary.toml")
+add_custom_command(
+  OUTPUT ${GEN}/robot/panda_declared.h
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN}/robot
+  COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/tools
+          "${VARIMP_PYTHON}" -m varimp_tools.panda ${GEN}/robot/panda_declared.h
+  DEPENDS ${DECLARED}/panda.toml ${CMAKE_SOURCE_DIR}/tools/varimp_tools/panda.py
+  COMMENT "the Panda's dof, control period and limits from declared/panda.toml")
 
 set(VARIMP_FIRMWARE ${CMAKE_CURRENT_SOURCE_DIR}/firmware)
 set(VARIMP_GEN ${GEN})
 include(firmware/sources.cmake)  # the module lists, shared with the cross builds (firmware/targets/)
 
-add_library(varimp_common STATIC ${VARIMP_COMMON_CORE} ${VARIMP_COMMON_HOSTED})
+# the generated headers every firmware module may include (the codes, the Panda's limits) ride with varimp_common,
+# so they exist before anything that links it compiles
+add_library(varimp_common STATIC ${VARIMP_COMMON_CORE} ${VARIMP_COMMON_HOSTED} ${GEN}/protocol/varimp_codes.h
+            ${GEN}/robot/panda_declared.h)
 target_include_directories(varimp_common PUBLIC firmware ${GEN})
 target_compile_options(varimp_common PRIVATE ${VARIMP_STRICT})
 
@@ -146,7 +159,7 @@ target_compile_options(varimp_io PRIVATE ${VARIMP_STRICT})
 set(VARIMP_FIRMWARE_CXX -fno-exceptions -fno-rtti)
 add_library(varimp_robot STATIC ${VARIMP_ROBOT_CORE})
 target_include_directories(varimp_robot PUBLIC firmware)
-target_link_libraries(varimp_robot PUBLIC Eigen3::Eigen)
+target_link_libraries(varimp_robot PUBLIC varimp_common Eigen3::Eigen)
 target_compile_options(varimp_robot PRIVATE ${VARIMP_STRICT} $<$<COMPILE_LANGUAGE:CXX>:${VARIMP_FIRMWARE_CXX}>)
 add_library(varimp_laws STATIC ${VARIMP_LAWS_CORE} ${VARIMP_LAWS_HOSTED})
 target_include_directories(varimp_laws PUBLIC firmware)

@@ -78,7 +78,8 @@ bench: build
 	@tests/bench/bench_closed_loop.sh out/bench/closed_loop.json
 	@build/bench/bench_laws > out/bench/laws-c.json
 	@$(VENV_PY) tests/bench/bench_reference.py out/bench/laws-c.json out/bench/laws.json; rc=$$?; rm -f out/bench/laws-c.json; \
-	 echo "bench: results in out/bench/busload.json, codec.json, teach.json, plant.json, plant_anchors.json, closed_loop.json, laws.json"; exit $$rc
+	 echo "bench: results in out/bench/busload.json, codec.json, teach.json, plant.json, plant_anchors.json, closed_loop.json, laws.json"; \
+	 $(VENV_PY) -m varimp_tools.strict_json check out/bench || rc=1; exit $$rc
 
 # the control core cross-built for a Cortex-M7 and run on QEMU: the host writes golden vectors (the recorded
 # closed-loop inputs through the core, tests/m7/golden_gen.cpp), the target replays and compares them
@@ -134,6 +135,7 @@ demo: build
 	@echo "== paper 2, non-repetitive virtual field: off / velocity-based / adaptive, 6 subjects x 1 trial (out/demo_field_nonrep/; make experiments: out/field_nonrep/)"
 	@tests/run_isolated.sh --netns -- $(VENV_PY) -m varimp_tools.guided_experiment run --experiment field_nonrep --out out/demo_field_nonrep --trials 1
 	@$(VENV_PY) -m varimp_tools.guided_experiment report --out out/demo_field_nonrep
+	@$(VENV_PY) -m varimp_tools.strict_json check out/door out/demo_field_nonrep
 
 # paper 2's experiments (6 subjects x 5 trials; the level sweeps with 1 subject), all their runs on one pool
 # (guided_experiment all), each run's plant and controller on a shared-memory CAN bus of their own (no network:

@@ -10,6 +10,7 @@
 #include "app/ctrl_config.hpp"
 
 extern "C" {
+#include "common/run_summary.h"
 #include "io/can_link.h"
 }
 
@@ -54,7 +55,7 @@ bool parse_offset(char *arg, CtrlOptions &o)
     double nm;
     if (!colon) { std::fprintf(stderr, "varimp_ctrl: --offset must be JOINT:NM, e.g. 1:2.5, got '%s'\n", arg); return false; }
     *colon = '\0';
-    if (vi_parse_long("varimp_ctrl", "--offset joint", arg, 1, kCtrlDof, &joint) ||
+    if (vi_parse_long("varimp_ctrl", "--offset joint", arg, 1, VI_PANDA_DOF, &joint) ||
         vi_parse_double("varimp_ctrl", "--offset torque", colon + 1, -87.0, 87.0, &nm))
         return false;
     o.offset[joint - 1] = nm;
@@ -128,6 +129,33 @@ bool open_ctrl_lcm(const CtrlOptions &o, lcm_t *&lcm)
     std::fprintf(stderr, "varimp_ctrl: cannot open LCM at %s (udpm needs a multicast route; --no-lcm runs without telemetry)\n",
                  url ? url : "LCM's default URL");
     return false;
+}
+
+vi_ctrl_node_params ctrl_node_params(const CtrlOptions &o, const Controller &ctl)
+{
+    vi_ctrl_node_params p{};
+    p.sup = ctl.cfg.supervisor;
+    p.sup.lockstep = o.bus.lockstep;
+    p.status_mode = static_cast<int>(ctl.cfg.mode);
+    p.door = ctl.cfg.mode == CtrlMode::Door;
+    p.idle_exit_s = o.idle_exit_s;
+    return p;
+}
+
+void print_ctrl_summary(const Controller &ctl, const vi_ctrl_node &node, const vi_loop_profile &prof, double idle_s,
+                        double wall_s, bool profiled)
+{
+    const vi_supervisor_state &sup = node.sup;
+    const vi_loop_periods &T = node.periods;
+    vi_ctrl_summary s{ctrl_mode_name(ctl.cfg.mode), node.answered, static_cast<long long>(vi_ctrl_node_rejected(&node)),
+                      static_cast<long long>(sup.overruns), node.worst_us, 1e6 * vi_loop_periods_mean_s(&T),
+                      1e6 * vi_loop_periods_std_s(&T), 1e6 * vi_loop_periods_max_s(&T), T.late, wall_s,
+                      static_cast<int>(ctl.door.task_s.phase), ctl.door.door_s.tank.T_J, sup.faults,
+                      static_cast<long long>(sup.implausible), sup.bad_joint, static_cast<int>(sup.bad_limit), profiled, {}};
+    const double per_step = node.answered > 1 ? 1e6 / static_cast<double>(node.answered - 1) : 0.0;
+    for (int ph = 0; ph < VI_CTRL_PHASE_COUNT; ++ph)
+        s.phase_us_per_step[ph] = per_step * (ph == VI_CTRL_PHASE_IDLE ? idle_s : prof.phase_s[ph]);
+    vi_ctrl_summary_write(stdout, &s);
 }
 
 }  // namespace varimp

@@ -6,18 +6,19 @@
 #include "app/ctrl_modes.hpp"
 
 extern "C" {
+#include "app/ctrl_node.h"
 #include "common/vi_args.h"
+#include "common/vi_loop_stats.h"
+#include "robot/panda_declared.h"
 }
 
 namespace varimp {
-
-constexpr int kCtrlDof = 7;
 
 struct CtrlOptions {
     vi_bus_options bus{nullptr, 0, -1.0, 0, -1};  // --can, --lockstep, --duration-s (wall time), --rt, --spin-us
     const char *config_path = nullptr;
     bool check_only = false, use_lcm = true, damping_flags = false, profile = false;
-    double idle_exit_s = -1.0, damping = 5.0, offset[kCtrlDof] = {0};
+    double idle_exit_s = -1.0, damping = 5.0, offset[VI_PANDA_DOF] = {0};
     long max_steps = -1;
 };
 
@@ -27,5 +28,10 @@ int parse_ctrl_options(int argc, char **argv, CtrlOptions &o);
 int configure_ctrl(const CtrlOptions &o, Controller &ctl);
 // LCM for telemetry (nullptr with --no-lcm); false after reporting why it cannot open
 bool open_ctrl_lcm(const CtrlOptions &o, lcm_t *&lcm);
+// The node's parameters: the configuration's supervisor and mode, the command line's clock and idle exit.
+vi_ctrl_node_params ctrl_node_params(const CtrlOptions &o, const Controller &ctl);
+// The run summary (declared/run_summary.toml) on stdout; prof's phases and idle_s over the steps after the first.
+void print_ctrl_summary(const Controller &ctl, const vi_ctrl_node &node, const vi_loop_profile &prof, double idle_s,
+                        double wall_s, bool profiled);
 
 }  // namespace varimp

@@ -18,7 +18,8 @@ extern "C" {
 
 namespace varimp {
 
-enum class CtrlMode { Door, Hold, Guided, Damping };
+// CtrlStatus.Mode's values (the DBC's table, protocol/varimp_codes.h)
+enum class CtrlMode { Door = VI_MODE_DOOR, Hold = VI_MODE_HOLD, Guided = VI_MODE_GUIDED, Damping = VI_MODE_DAMPING };
 enum class LawAxes { Xyz, Xy };
 
 struct CtrlConfig {

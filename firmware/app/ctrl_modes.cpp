@@ -13,7 +13,7 @@ extern "C" {
 namespace varimp {
 namespace {
 
-constexpr int kDof = Controller::kDof;
+constexpr int kDof = VI_PANDA_DOF;
 
 void quat(const double R[9], double q[4])
 {
@@ -67,7 +67,7 @@ bool Controller::prepare(std::string &error)
         }
         if (gmr.input_dim != 3) { error = "door.model: " + cfg.model + " must take the 3-D TCP position as input"; return false; }
     }
-    if (vi_lqr_table_init(&lqr, 1e-3, 1.0, 1e12, 1201) != VI_OK) { error = "the LQR gain table failed its checks"; return false; }
+    if (vi_lqr_table_init(&lqr, VI_CONTROL_PERIOD_S, 1.0, 1e12, 1201) != VI_OK) { error = "the LQR gain table failed its checks"; return false; }
     return true;
 }
 
@@ -82,12 +82,12 @@ bool Controller::init(const double q[kDof], std::string &error)
         std::memcpy(c.K_c_N_m, cfg.K_c_N_m, sizeof c.K_c_N_m);
         c.tank_T0_J = cfg.tank_T0_J;
         c.impedance = ip;
-        c.dt_s = 1e-3;
+        c.dt_s = VI_CONTROL_PERIOD_S;
         const char *why = "";
         if (vi_door_mode_init(&door, &c, &gmr, &lqr, q, &why) != VI_OK) { error = why; return false; }
     }
     if ((cfg.mode == CtrlMode::Hold || cfg.mode == CtrlMode::Guided) && !init_guided(q, ip, error)) return false;
-    vi_output_chain_panda(&damping_chain_p, 1e-3);
+    vi_output_chain_panda(&damping_chain_p, VI_CONTROL_PERIOD_S);
     vi_output_chain_init(&damping_chain);
     ready = true;
     return true;
@@ -96,15 +96,15 @@ bool Controller::init(const double q[kDof], std::string &error)
 bool Controller::init_guided(const double q[kDof], const vi_impedance_params &ip, std::string &error)
 {
     guided_p = cfg.guided;
-    guided_p.admittance.dt_s = guided_p.adaptive.dt_s = guided_p.ilc.dt_s = 1e-3;
+    guided_p.admittance.dt_s = guided_p.adaptive.dt_s = guided_p.ilc.dt_s = VI_CONTROL_PERIOD_S;
     diag6(cfg.K_trans_N_m, cfg.K_rot_Nm_rad, guided_p.K);
     diag6(cfg.D_trans_Ns_m, cfg.D_rot_Nms_rad, guided_p.D);
     for (int i = 0; i < 3; ++i) guided_p.law_axis[i] = i < 2 || cfg.law_axes == LawAxes::Xyz;
     // eq. 21's hold after T_i: the still spell that reveals the end of an iteration, in steps (and a movement shorter
     // than iteration_min_s before it, which the ILC takes back whole)
-    guided_p.ilc.hold_steps = static_cast<size_t>(std::ceil((guided_p.iteration_still_s + guided_p.iteration_min_s) / 1e-3)) + 1;
+    guided_p.ilc.hold_steps = static_cast<size_t>(std::ceil((guided_p.iteration_still_s + guided_p.iteration_min_s) / VI_CONTROL_PERIOD_S)) + 1;
     guided_p.impedance = ip;
-    vi_output_chain_panda(&guided_p.chain, 1e-3);
+    vi_output_chain_panda(&guided_p.chain, VI_CONTROL_PERIOD_S);
     if (vi_guided_init(&guided_s, &guided_p, q) != VI_OK) { error = "guided: bad parameters"; return false; }
     return true;
 }

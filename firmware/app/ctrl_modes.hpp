@@ -20,7 +20,7 @@ extern "C" {
 namespace varimp {
 
 struct Controller {
-    static constexpr int kDof = 7;
+    static constexpr int kDof = VI_PANDA_DOF;
     CtrlConfig cfg;
     vi_gmr_model gmr{};
     vi_lqr_table lqr{};

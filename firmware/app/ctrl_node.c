@@ -15,6 +15,30 @@ void vi_ctrl_node_init(vi_ctrl_node *n, const vi_ctrl_node_params *p, vi_ctrl_mo
     n->last_step = -1.0;
     n->last_status_s = -1.0;
     vi_loop_periods_init(&n->periods, 1.5 * VI_CTRL_STEP_S);
+    vi_frame_rx_init(&n->rx, 16, 8);
+}
+
+vi_ctrl_answer vi_ctrl_node_on_frame(vi_ctrl_node *n, const vi_can_frame *frame, double t_in_s)
+{
+    const vi_dbc_message *m;
+    double v[VI_DBC_MAX_SIGNALS];
+    const int verdict = vi_frame_accept(&n->rx, frame, &m, v);
+    if (verdict == VI_OK && m == &vi_dbc_messages[VI_MSG_FT_WRENCH]) {
+        vi_ft_wrench_msg ft;
+        vi_ft_wrench_read(v, &ft);
+        vi_ctrl_node_on_wrench(n, &ft, t_in_s);
+        return VI_CTRL_NONE;
+    }
+    if (frame->id != VI_JOINT_STATE_ID) return VI_CTRL_NONE;
+    vi_joint_state_msg js;
+    memset(&js, 0, sizeof js);
+    if (verdict == VI_OK) vi_joint_state_read(v, &js);
+    return vi_ctrl_node_on_state(n, verdict == VI_OK, &js, t_in_s);
+}
+
+uint64_t vi_ctrl_node_rejected(const vi_ctrl_node *n)
+{
+    return n->rx.stats.unknown_id + n->rx.stats.bad_length + n->rx.stats.bad_crc + n->rx.stats.bad_counter;
 }
 
 /* the loop's clock at a frame: the plant's step in lock-step, the frame's wall clock in real time [s] */
@@ -107,7 +131,7 @@ void vi_ctrl_node_status(vi_ctrl_node *n, double now_s, vi_ctrl_status_msg *cs)
     n->last_status_s = now_s;
 }
 
-int vi_ctrl_node_sent(vi_ctrl_node *n, double step_us, uint64_t rx_rejects)
+int vi_ctrl_node_sent(vi_ctrl_node *n, double step_us)
 {
     n->worst_us = step_us > n->worst_us ? step_us : n->worst_us;  /* NaN (not timed) changes neither */
     n->window_us = step_us > n->window_us ? step_us : n->window_us;
@@ -116,7 +140,7 @@ int vi_ctrl_node_sent(vi_ctrl_node *n, double step_us, uint64_t rx_rejects)
     n->tm.seq = n->seq++;
     n->tm.step_time_us = (float)step_us;
     n->tm.overruns = (int32_t)n->sup.overruns;
-    n->tm.can_rx_rejects = (int32_t)rx_rejects;
+    n->tm.can_rx_rejects = (int32_t)vi_ctrl_node_rejected(n);
     const int first = (double)n->tm.plant_step != n->last_step && ++n->answered == 1;
     n->last_step = (double)n->tm.plant_step;
     return first;

@@ -26,6 +26,8 @@
 
 #include "app/supervisor.h"
 #include "common/vi_loop_stats.h"
+#include "robot/panda_declared.h"
+#include "protocol/frame_codec.h"
 #include "protocol/varimp_frames.h"
 #include "varimp_telemetry_t.h"
 
@@ -33,8 +35,8 @@
 extern "C" {
 #endif
 
-enum { VI_CTRL_DOF = 7, VI_CTRL_STATUS_EVERY = 10 };
-#define VI_CTRL_STEP_S 1e-3           /* one plant step: the lock-step clock's tick [s] */
+enum { VI_CTRL_DOF = VI_PANDA_DOF, VI_CTRL_STATUS_EVERY = 10 };
+#define VI_CTRL_STEP_S VI_CONTROL_PERIOD_S  /* one plant step: the lock-step clock's tick [s] */
 #define VI_CTRL_STATUS_PERIOD_S 10e-3 /* the real-time heartbeat's period [s] */
 
 /* The mode behind the node (ctrl_modes: door, hold, guided, damping). */
@@ -83,12 +85,19 @@ typedef struct vi_ctrl_node {
     vi_torque_command_msg tc;           /* the latest command */
     varimp_telemetry_t tm;              /* the latest step's telemetry */
     vi_loop_periods periods;            /* real time: the joint states' period as the controller sees it */
+    vi_frame_rx rx;                     /* the frame guard: length, CRC, counter per message */
 } vi_ctrl_node;
 
 void vi_ctrl_node_init(vi_ctrl_node *n, const vi_ctrl_node_params *p, vi_ctrl_mode mode);
 /* 1 when the program should read the wall clock as a frame with this CAN id comes: every frame in real time; in
  * lock-step only the state of every 10th answered step, which times its step (a clock read is a system call). */
 int vi_ctrl_node_times(const vi_ctrl_node *n, uint32_t can_id);
+/* A frame from the bus that came at t_in_s (wall clock, NaN when not read), checked by the frame guard (length,
+ * CRC, counter) and decoded: an FtWrench is the human's force (vi_ctrl_node_on_wrench), a JointState, refused or
+ * not, is answered (vi_ctrl_node_on_state); anything else is VI_CTRL_NONE. */
+vi_ctrl_answer vi_ctrl_node_on_frame(vi_ctrl_node *n, const vi_can_frame *frame, double t_in_s);
+/* Frames the guard refused so far (unknown id, length, CRC, counter). */
+uint64_t vi_ctrl_node_rejected(const vi_ctrl_node *n);
 /* An accepted FtWrench that came at t_in_s (wall clock, NaN when not read). */
 void vi_ctrl_node_on_wrench(vi_ctrl_node *n, const vi_ft_wrench_msg *ft, double t_in_s);
 /* A frame with the JointState id: frame_ok when it passed the frame guard (js then holds it; else js may be
@@ -98,10 +107,10 @@ vi_ctrl_answer vi_ctrl_node_on_state(vi_ctrl_node *n, int frame_ok, const vi_joi
 int vi_ctrl_node_status_due(const vi_ctrl_node *n, double now_s);
 /* CtrlStatus from the latest step; its StepTime is the worst step since the last one. */
 void vi_ctrl_node_status(vi_ctrl_node *n, double now_s, vi_ctrl_status_msg *cs);
-/* The pending command went out step_us after its state came (NaN: not timed); rx_rejects: frames the guard
- * refused so far. Completes the telemetry (node.tm, to publish now). Returns 1 for the first distinct state
- * answered (the start is no step's cost: a profiler starts there), else 0. */
-int vi_ctrl_node_sent(vi_ctrl_node *n, double step_us, uint64_t rx_rejects);
+/* The pending command went out step_us after its state came (NaN: not timed). Completes the telemetry (node.tm,
+ * to publish now). Returns 1 for the first distinct state answered (the start is no step's cost: a profiler
+ * starts there), else 0. */
+int vi_ctrl_node_sent(vi_ctrl_node *n, double step_us);
 /* A wait ended with no frame; now_s the wall clock (unread in lock-step: NaN). VI_CTRL_IDLE_* bits. */
 int vi_ctrl_node_idle(vi_ctrl_node *n, double now_s);
 

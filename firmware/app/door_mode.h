@@ -21,7 +21,7 @@ typedef struct vi_door_mode_config {
     double K_c_N_m[9];                /* K_c's translational 3x3 (its rotational part: the LQR's at q_rot / r) */
     double tank_T0_J;                 /* the tank's energy at start */
     vi_impedance_params impedance;    /* nullspace gains; the posture is set to the start posture */
-    double dt_s;                      /* control step (1e-3) */
+    double dt_s;                      /* control step (VI_CONTROL_PERIOD_S) */
 } vi_door_mode_config;
 
 typedef struct vi_door_mode {

@@ -23,11 +23,13 @@
 #ifndef VI_DOOR_TASK_H
 #define VI_DOOR_TASK_H
 
+#include "protocol/varimp_codes.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-typedef enum { VI_DOOR_APPROACH = 0, VI_DOOR_GRASP, VI_DOOR_OPEN, VI_DOOR_RELEASE, VI_DOOR_DONE } vi_door_phase;
+/* vi_door_phase (VI_DOOR_APPROACH .. VI_DOOR_DONE): the DBC's CtrlStatus.State table - 1 (protocol/varimp_codes.h) */
 
 typedef struct vi_door_task_params {
     double hinge_m[2], handle_z_m, radius_m;   /* nominal door */

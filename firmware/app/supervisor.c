@@ -8,19 +8,6 @@
 #include "robot/panda_limits.h"
 
 /* the DBC's value tables name the same bits and codes (cantools decode prints them) */
-_Static_assert((int)VI_CTRL_STATUS_FAULTS_NONFINITE_COMMAND == (int)VI_FAULT_NONFINITE_COMMAND, "DBC Faults");
-_Static_assert((int)VI_CTRL_STATUS_FAULTS_LAW_INPUT == (int)VI_FAULT_LAW_INPUT, "DBC Faults");
-_Static_assert((int)VI_CTRL_STATUS_FAULTS_STATE_STALE == (int)VI_FAULT_STATE_STALE, "DBC Faults");
-_Static_assert((int)VI_CTRL_STATUS_FAULTS_STATE_INVALID == (int)VI_FAULT_STATE_INVALID, "DBC Faults");
-_Static_assert((int)VI_CTRL_STATUS_FAULTS_DEADLINE == (int)VI_FAULT_DEADLINE, "DBC Faults");
-_Static_assert((int)VI_CTRL_STATUS_FAULTS_PLANT_BRAKED == (int)VI_FAULT_PLANT_BRAKED, "DBC Faults");
-_Static_assert((int)VI_CTRL_STATUS_FAULTS_STATE_IMPLAUSIBLE == (int)VI_FAULT_STATE_IMPLAUSIBLE, "DBC Faults");
-_Static_assert((int)VI_CTRL_STATUS_STATUS_WRENCH_BOUND == (int)VI_STATUS_WRENCH_BOUND, "DBC Status");
-_Static_assert((int)VI_CTRL_STATUS_STATUS_TANK_DEPLETED == (int)VI_STATUS_TANK_DEPLETED, "DBC Status");
-_Static_assert((int)VI_CTRL_STATUS_BAD_LIMIT_POSITION_LOW == (int)VI_LIMIT_POSITION_LOW, "DBC BadLimit");
-_Static_assert((int)VI_CTRL_STATUS_BAD_LIMIT_POSITION_HIGH == (int)VI_LIMIT_POSITION_HIGH, "DBC BadLimit");
-_Static_assert((int)VI_CTRL_STATUS_BAD_LIMIT_SPEED == (int)VI_LIMIT_SPEED, "DBC BadLimit");
-_Static_assert((int)VI_CTRL_STATUS_BAD_LIMIT_NONFINITE == (int)VI_LIMIT_NONFINITE, "DBC BadLimit");
 
 int vi_supervisor_check(const vi_supervisor_params *p)
 {

@@ -18,12 +18,11 @@
 
 extern "C" {
 #include "app/ctrl_node.h"
-#include "common/run_summary.h"
+#include "common/run_summary.h"  /* the profiled phases */
 #include "common/vi_error.h"
 #include "common/vi_loop_stats.h"
 #include "common/vi_realtime.h"
 #include "io/can_link.h"
-#include "protocol/frame_codec.h"
 }
 
 namespace {
@@ -41,7 +40,6 @@ struct Loop {
     vi_can_link &link;
     lcm_t *lcm;
     vi_ctrl_node node{};
-    vi_frame_rx rx{};
     uint8_t tc_counter = 0, cs_counter = 0;
     double t0 = 0.0;
     uint8_t tm_buf[8192] = {0};
@@ -56,14 +54,8 @@ struct Loop {
 
     Loop(const varimp::CtrlOptions &opt, Controller &c, vi_can_link &l, lcm_t *lc) : o(opt), ctl(c), link(l), lcm(lc)
     {
-        vi_ctrl_node_params p{};
-        p.sup = ctl.cfg.supervisor;
-        p.sup.lockstep = o.bus.lockstep;
-        p.status_mode = static_cast<int>(ctl.cfg.mode);
-        p.door = ctl.cfg.mode == varimp::CtrlMode::Door;
-        p.idle_exit_s = o.idle_exit_s;
+        const vi_ctrl_node_params p = varimp::ctrl_node_params(o, ctl);
         vi_ctrl_node_init(&node, &p, ctl.as_mode());
-        vi_frame_rx_init(&rx, 16, 8);
     }
 
     // one wait for a frame [us]: real time 5 us (the heartbeat and staleness are due between frames); lock-step
@@ -71,7 +63,6 @@ struct Loop {
     int64_t wait_us() const { return o.bus.lockstep ? static_cast<int64_t>(1e6 * (o.idle_exit_s > 0 ? o.idle_exit_s : 2.0)) : 5; }
     // the wall clock where the node's rules need it (lock-step: its clock is the plant's steps)
     double now_s() const { return o.bus.lockstep ? kNaN : vi_monotonic_s(); }
-    uint64_t rejected() const { return rx.stats.unknown_id + rx.stats.bad_length + rx.stats.bad_crc + rx.stats.bad_counter; }
     int fail(const char *what, int rc) { std::fprintf(stderr, "varimp_ctrl: %s: %s\n", what, vi_strerror(rc)); return 1; }
 
     // 0 on a clean end, 1 after reporting a link or LCM failure
@@ -105,19 +96,7 @@ struct Loop {
     int on_frame(const vi_can_frame &frame)
     {
         const double t_in = vi_ctrl_node_times(&node, frame.id) ? vi_monotonic_s() : kNaN;
-        const vi_dbc_message *m;
-        double v[VI_DBC_MAX_SIGNALS];
-        const int verdict = vi_frame_accept(&rx, &frame, &m, v);
-        if (verdict == VI_OK && m == &vi_dbc_messages[VI_MSG_FT_WRENCH]) {
-            vi_ft_wrench_msg ft;
-            vi_ft_wrench_read(v, &ft);
-            vi_ctrl_node_on_wrench(&node, &ft, t_in);
-            return -1;
-        }
-        if (frame.id != VI_JOINT_STATE_ID) return -1;
-        vi_joint_state_msg js{};
-        if (verdict == VI_OK) vi_joint_state_read(v, &js);
-        switch (vi_ctrl_node_on_state(&node, verdict == VI_OK, &js, t_in)) {
+        switch (vi_ctrl_node_on_frame(&node, &frame, t_in)) {
         case VI_CTRL_NONE: return -1;
         case VI_CTRL_REPEAT: return send_command(false);
         case VI_CTRL_COMMAND: return answer(t_in);
@@ -150,7 +129,7 @@ struct Loop {
         lap(VI_CTRL_PHASE_LAW);
         const int rc = send_command(true);
         const double step_us = std::isnan(t_in) ? kNaN : 1e6 * (vi_monotonic_s() - t_in);  // state in to command out
-        const bool first = vi_ctrl_node_sent(&node, step_us, rejected());
+        const bool first = vi_ctrl_node_sent(&node, step_us);
         if (rc != -1) return rc;
         lap(VI_CTRL_PHASE_SEND);
         if (lcm && publish() != 0) { std::fprintf(stderr, "varimp_ctrl: publishing telemetry on LCM failed\n"); return 1; }
@@ -168,16 +147,7 @@ struct Loop {
 
     void summary() const
     {
-        const vi_supervisor_state &sup = node.sup;
-        vi_ctrl_summary s{varimp::ctrl_mode_name(ctl.cfg.mode), node.answered, static_cast<long long>(rejected()),
-                          static_cast<long long>(sup.overruns), node.worst_us, 1e6 * vi_loop_periods_mean_s(&node.periods),
-                          1e6 * vi_loop_periods_std_s(&node.periods), 1e6 * vi_loop_periods_max_s(&node.periods), node.periods.late,
-                          vi_monotonic_s() - t0, static_cast<int>(ctl.door.task_s.phase), ctl.door.door_s.tank.T_J, sup.faults,
-                          static_cast<long long>(sup.implausible), sup.bad_joint, static_cast<int>(sup.bad_limit), o.profile, {}};
-        const double per_step = node.answered > 1 ? 1e6 / static_cast<double>(node.answered - 1) : 0.0;
-        for (int ph = 0; ph < VI_CTRL_PHASE_COUNT; ++ph)
-            s.phase_us_per_step[ph] = per_step * (ph == VI_CTRL_PHASE_IDLE ? idle_s_at_last_answer : prof.phase_s[ph]);
-        vi_ctrl_summary_write(stdout, &s);
+        varimp::print_ctrl_summary(ctl, node, prof, idle_s_at_last_answer, vi_monotonic_s() - t0, o.profile);
     }
 };
 

@@ -74,7 +74,7 @@ enum class Command { Fk, Jacobian, Mass, Lambda, Feedforward, Lqr, Gmr, GmrRaw }
 struct Options {
     Command command = Command::Fk;
     vi_panda_frame frame = VI_PANDA_FLANGE;
-    double r = 1e-6, dt_s = 1e-3;
+    double r = 1e-6, dt_s = VI_CONTROL_PERIOD_S;
     const char *model = nullptr;
 };
 

@@ -15,6 +15,16 @@ double vi_monotonic_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+void vi_sleep_until_s(double t_s)
+{
+    if (!(t_s > vi_monotonic_s())) return;  /* also -inf and NaN */
+    struct timespec ts;
+    ts.tv_sec = (time_t)t_s;
+    ts.tv_nsec = (long)((t_s - (double)ts.tv_sec) * 1e9);
+    if (ts.tv_nsec >= 1000000000L) { ts.tv_sec++; ts.tv_nsec -= 1000000000L; }
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL) == EINTR) {}
+}
+
 int vi_realtime_enter(const char *prog, long prio)
 {
     struct sched_param sp;

@@ -6,12 +6,13 @@
 #include "common/vi_error.h"
 #include "common/vi_faults.h"
 #include "common/vi_finite.h"
+#include "robot/panda_declared.h"
 
 void vi_output_chain_panda(vi_output_chain_params *p, double dt_s)
 {
-    static const double limits[7] = {87, 87, 87, 87, 12, 12, 12};
+    static const double limits[VI_PANDA_DOF] = VI_PANDA_TAU_MAX_NM_INIT;
     memcpy(p->tau_max_Nm, limits, sizeof limits);
-    p->rate_max_Nm_s = 1000.0;
+    p->rate_max_Nm_s = VI_PANDA_TAU_RATE_MAX_NM_S;
     p->dt_s = dt_s;
 }
 

@@ -12,8 +12,8 @@ extern "C" {
 #endif
 
 typedef struct vi_output_chain_params {
-    double tau_max_Nm[7];     /* |tau| limits (Panda: 87 x4, 12 x3) */
-    double rate_max_Nm_s;     /* |d tau / dt| limit (Panda: 1000) */
+    double tau_max_Nm[7];     /* |tau| limits (the Panda's: declared/panda.toml) */
+    double rate_max_Nm_s;     /* |d tau / dt| limit (the Panda's: declared/panda.toml) */
     double dt_s;              /* step [s] */
 } vi_output_chain_params;
 

@@ -10,7 +10,7 @@
 extern "C" {
 #endif
 
-enum { VI_PANDA_DOF = 7 };
+#include "robot/panda_declared.h"  /* VI_PANDA_DOF */
 
 typedef enum { VI_PANDA_FLANGE = 0, VI_PANDA_TCP = 1 } vi_panda_frame;
 

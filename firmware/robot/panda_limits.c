@@ -4,9 +4,9 @@
 
 #include "common/vi_error.h"
 
-const double VI_PANDA_Q_MIN_RAD[VI_PANDA_DOF] = {-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973};
-const double VI_PANDA_Q_MAX_RAD[VI_PANDA_DOF] = {2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973};
-const double VI_PANDA_DQ_MAX_RAD_S[VI_PANDA_DOF] = {2.1750, 2.1750, 2.1750, 2.1750, 2.6100, 2.6100, 2.6100};
+const double VI_PANDA_Q_MIN_RAD[VI_PANDA_DOF] = VI_PANDA_Q_MIN_RAD_INIT;
+const double VI_PANDA_Q_MAX_RAD[VI_PANDA_DOF] = VI_PANDA_Q_MAX_RAD_INIT;
+const double VI_PANDA_DQ_MAX_RAD_S[VI_PANDA_DOF] = VI_PANDA_DQ_MAX_RAD_S_INIT;
 
 static int refuse(int rc, int joint, vi_limit limit, int *joint_out, int *limit_out)
 {

@@ -7,7 +7,8 @@
 #ifndef VI_PANDA_LIMITS_H
 #define VI_PANDA_LIMITS_H
 
-#include "robot/panda_kinematics.h"
+#include "protocol/varimp_codes.h"
+#include "robot/panda_declared.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -17,19 +18,9 @@ extern const double VI_PANDA_Q_MIN_RAD[VI_PANDA_DOF];
 extern const double VI_PANDA_Q_MAX_RAD[VI_PANDA_DOF];
 extern const double VI_PANDA_DQ_MAX_RAD_S[VI_PANDA_DOF];
 
-/* Margins of the check beyond the limits: a simulated arm (no mechanical stop) or a braking one may
- * overshoot a little; a real one cannot pass its stops or run at twice its rated speed. */
-enum { VI_PANDA_DQ_MARGIN_FACTOR = 2 };
-#define VI_PANDA_Q_MARGIN_RAD 0.2
-
-/* Which check a joint state failed (CtrlStatus.BadLimit in the DBC). */
-typedef enum {
-    VI_LIMIT_NONE = 0,
-    VI_LIMIT_POSITION_LOW = 1,
-    VI_LIMIT_POSITION_HIGH = 2,
-    VI_LIMIT_SPEED = 3,
-    VI_LIMIT_NONFINITE = 4
-} vi_limit;
+/* Margins of the check beyond the limits (VI_PANDA_Q_MARGIN_RAD, VI_PANDA_DQ_MARGIN_FACTOR), the limits
+ * themselves and which check a state failed (vi_limit, CtrlStatus.BadLimit): declared once, in
+ * tools/varimp_tools/declared/panda.toml and the DBC's value tables, generated into these headers. */
 
 /* VI_OK when every q is finite and within [q_min - margin, q_max + margin] and every |dq| finite and at most
  * VI_PANDA_DQ_MARGIN_FACTOR * dq_max; otherwise VI_E_NONFINITE or VI_E_RANGE with *joint_out (may be NULL) the

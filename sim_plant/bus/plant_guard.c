@@ -5,10 +5,6 @@
 
 #include "protocol/varimp_frames.h"
 
-_Static_assert((int)VI_PLANT_STATUS_FAULTS_WATCHDOG == (int)VI_PLANT_FAULT_WATCHDOG, "DBC PlantStatus.Faults");
-_Static_assert((int)VI_PLANT_STATUS_FAULTS_ESTOP == (int)VI_PLANT_FAULT_ESTOP, "DBC PlantStatus.Faults");
-_Static_assert((int)VI_PLANT_STATUS_FAULTS_TORQUE_LIMIT == (int)VI_PLANT_FAULT_TORQUE_LIMIT, "DBC PlantStatus.Faults");
-_Static_assert((int)VI_PLANT_STATUS_FAULTS_TORQUE_RATE == (int)VI_PLANT_FAULT_TORQUE_RATE, "DBC PlantStatus.Faults");
 
 void vi_plant_guard_init(vi_plant_guard_state *s)
 {

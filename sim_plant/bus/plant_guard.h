@@ -17,18 +17,16 @@
 #ifndef VI_PLANT_GUARD_H
 #define VI_PLANT_GUARD_H
 
+#include "protocol/varimp_codes.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
 
 enum { VI_PLANT_GUARD_MAX_JOINTS = 7 };
 
-enum vi_plant_fault {  /* PlantStatus.Faults; the DBC's value table names the same bits (checked in the .c) */
-    VI_PLANT_FAULT_WATCHDOG = 1u << 0,
-    VI_PLANT_FAULT_ESTOP = 1u << 1,
-    VI_PLANT_FAULT_TORQUE_LIMIT = 1u << 2,
-    VI_PLANT_FAULT_TORQUE_RATE = 1u << 3
-};
+/* PlantStatus.Faults (vi_plant_fault: WATCHDOG, ESTOP, TORQUE_LIMIT, TORQUE_RATE): the DBC's value table,
+ * generated into protocol/varimp_codes.h */
 
 typedef struct vi_plant_guard_params {
     int dof;

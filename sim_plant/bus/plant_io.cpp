@@ -118,11 +118,15 @@ vi_plant_node_params plant_node_params(const ArmModel &arm, const PlantConfig &c
     np.lockstep_wait_s = 1e-3 * cfg.lockstep_wait_ms;
     np.startup_wait_s = cfg.startup_wait_s;
     np.repeat_s = repeat_s;
+    np.pace = cfg.lockstep && cfg.pace > 0.0 ? cfg.pace : 0.0;
     return np;
 }
 
-void guard_report(const vi_plant_guard_state &guard, PlantReport &r)
+void node_report(const vi_plant_node &node, PlantReport &r)
 {
+    const vi_plant_guard_state &guard = node.guard;
+    r.last_command_step = node.last_command_step;
+    r.rx = node.rx.stats;
     r.commands = guard.commands;
     r.refused_commands = guard.refused;
     r.brake_step = guard.brake_step;

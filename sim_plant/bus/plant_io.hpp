@@ -62,8 +62,8 @@ struct PlantConfig;
 struct PlantReport;
 // The node's parameters from the arm's limits and the plant's safety parameters.
 vi_plant_node_params plant_node_params(const ArmModel &arm, const PlantConfig &cfg, double repeat_s);
-// The guard's counts and latched faults, into the report.
-void guard_report(const vi_plant_guard_state &guard, PlantReport &r);
+// The node's counts (commands, refusals, frames refused) and the guard's latched faults, into the report.
+void node_report(const vi_plant_node &node, PlantReport &r);
 
 // LCM: the ground truth out, human_force_t in (human.source = "lcm"), rate- and range-checked.
 struct PlantLcm {

@@ -29,7 +29,6 @@ struct Plant {
     PlantReport &r;
     std::string &error;
     PlantBody body;
-    vi_frame_rx rx{};
     vi_plant_node node{};
     PlantLcm lcm;
     vi_loop_profile prof{};
@@ -45,7 +44,6 @@ struct Plant {
     {
         const Scene &scene = cfg.scene;
         if (!body.init(cfg.practice_out != nullptr, error)) return false;
-        vi_frame_rx_init(&rx, 16, 8);
         const vi_plant_node_params np = plant_node_params(arm, cfg, kRepeatFirstState_s);
         if (vi_plant_node_init(&node, &np) != 0) return fail("the plant's safety parameters are out of range");
         r = PlantReport{};
@@ -60,6 +58,7 @@ struct Plant {
         vi_plant_node_start(&node, t_start);
         vi_loop_profile_init(&prof, cfg.profile, t_start);
         for (long k = 0; k < steps && *running; ++k) {
+            if (node.p.pace > 0.0) vi_sleep_until_s(vi_plant_node_not_before_s(&node, k));  // paced: not ahead of the wall clock
             sense(k, s);
             lap(PlantReport::kSense);
             if (!send_outputs(k, s)) return false;
@@ -134,7 +133,7 @@ struct Plant {
             if (n < 0) return receive_failed(n);
             if (n == 1) on_frame(frame);
         }
-        if (!vi_plant_node_end(&node))
+        if (!vi_plant_node_end(&node, node.p.pace > 0.0 ? vi_monotonic_s() : std::nan("")))
             return fail("no controller answered the first joint state within " + std::to_string(cfg.startup_wait_s) + " s");
         return true;
     }
@@ -151,25 +150,13 @@ struct Plant {
 
     void on_frame(const vi_can_frame &frame)
     {
-        const vi_dbc_message *m;
-        double v[VI_DBC_MAX_SIGNALS];
-        if (vi_frame_accept(&rx, &frame, &m, v) != VI_OK) return;
-        if (m == &vi_dbc_messages[VI_MSG_FT_WRENCH] && cfg.scene.human.source == HumanSource::Can) {
-            vi_ft_wrench_msg ft;
-            vi_ft_wrench_read(v, &ft);
-            Wrench6 w;
-            const bool ok = wrench_from_can(ft, cfg.scene.human, w);  // within the scene's bounds
-            if (ok) body.world.set_external_human(w, vi_monotonic_s() + 1e-3 * cfg.scene.human.can_timeout_ms);
-            (ok ? r.human_msgs : r.human_rejected)++;
-        } else if (m == &vi_dbc_messages[VI_MSG_EMERGENCY_STOP]) {
-            vi_emergency_stop_msg es;
-            vi_emergency_stop_read(v, &es);
-            vi_plant_node_on_estop(&node, es.Active >= 0.5);
-        } else if (m == &vi_dbc_messages[VI_MSG_TORQUE_COMMAND]) {
-            vi_torque_command_msg tc;
-            vi_torque_command_read(v, &tc);
-            if (vi_plant_node_on_command(&node, tc.StateStep, tc.Tau, tc.CmdMode >= 0.5) == VI_PLANT_COMMAND_ACCEPTED) r.last_command_step = node.k;
-        }
+        vi_ft_wrench_msg ft;
+        if (vi_plant_node_on_frame(&node, &frame, &ft) != VI_PLANT_FRAME_HUMAN || cfg.scene.human.source != HumanSource::Can)
+            return;
+        Wrench6 w;
+        const bool ok = wrench_from_can(ft, cfg.scene.human, w);  // within the scene's bounds
+        if (ok) body.world.set_external_human(w, vi_monotonic_s() + 1e-3 * cfg.scene.human.can_timeout_ms);
+        (ok ? r.human_msgs : r.human_rejected)++;
     }
 
     // The guard's torque on top of gravity compensation, the ground truth, then one ODE step.
@@ -193,8 +180,7 @@ struct Plant {
 
     void report()
     {
-        guard_report(node.guard, r);
-        r.rx = rx.stats;
+        node_report(node, r);
         r.link = link.stats;
         std::memcpy(r.phase_s, prof.phase_s, sizeof r.phase_s);
         if (cfg.scene.human.source == HumanSource::Lcm) {

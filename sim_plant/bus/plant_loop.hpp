@@ -32,12 +32,13 @@ namespace varimp {
 
 struct PlantConfig {
     bool lockstep = true;
-    double dt_s = 1e-3;
+    double dt_s = VI_CONTROL_PERIOD_S;
     Scene scene{};                     // duration, start posture, gravity compensation, friction, the world
     double watchdog_ms = 3.0;          // simulated time without a valid command before braking
-    double rate_max_Nm_s = 1000.0;     // the Panda's torque-rate limit: a faster-changing command is refused
+    double rate_max_Nm_s = VI_PANDA_TAU_RATE_MAX_NM_S;  // a faster-changing command is refused
     double lockstep_wait_ms = 500.0;   // wall time to wait for the command of one step in lock-step
     double startup_wait_s = 30.0;      // lock-step: wall time for a controller to answer the first state
+    double pace = -1.0;                // lock-step: simulated / wall time at most (0: unpaced; < 0: the program's default)
     bool profile = false;              // time each phase of a step (PlantReport::phase_s)
     const char *lcm_url = nullptr;     // ground truth on VARIMP_GROUND_TRUTH every step (and, with human.source =
                                        // "lcm", human_force_t in on VARIMP_HUMAN_FORCE); NULL: off

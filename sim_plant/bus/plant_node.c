@@ -3,6 +3,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "common/vi_error.h"
+
 enum { STATUS_EVERY = 10 };  /* PlantStatus every this many steps */
 
 static int positive(double x) { return isfinite(x) && x > 0.0; }
@@ -10,11 +12,13 @@ static int positive(double x) { return isfinite(x) && x > 0.0; }
 int vi_plant_node_init(vi_plant_node *n, const vi_plant_node_params *p)
 {
     if (!positive(p->lockstep_wait_s) || !positive(p->startup_wait_s) || !positive(p->repeat_s) || !positive(p->guard.dt_s) ||
-        p->guard.watchdog_steps < 1)
+        p->guard.watchdog_steps < 1 || !(isfinite(p->pace) && p->pace >= 0.0))
         return 1;
     memset(n, 0, sizeof *n);
     n->p = *p;
     vi_plant_guard_init(&n->guard);
+    vi_frame_rx_init(&n->rx, 16, 8);
+    n->last_command_step = -1;
     n->over = 1;
     return 0;
 }
@@ -62,6 +66,34 @@ vi_plant_command vi_plant_node_on_command(vi_plant_node *n, double state_step, c
 
 void vi_plant_node_on_estop(vi_plant_node *n, int active) { vi_plant_guard_estop(&n->guard, n->k, active); }
 
+vi_plant_frame vi_plant_node_on_frame(vi_plant_node *n, const vi_can_frame *frame, vi_ft_wrench_msg *ft)
+{
+    const vi_dbc_message *m;
+    double v[VI_DBC_MAX_SIGNALS];
+    if (vi_frame_accept(&n->rx, frame, &m, v) != VI_OK) return VI_PLANT_FRAME_OTHER;
+    if (m == &vi_dbc_messages[VI_MSG_FT_WRENCH]) {
+        vi_ft_wrench_read(v, ft);
+        return VI_PLANT_FRAME_HUMAN;
+    }
+    if (m == &vi_dbc_messages[VI_MSG_EMERGENCY_STOP]) {
+        vi_emergency_stop_msg es;
+        vi_emergency_stop_read(v, &es);
+        vi_plant_node_on_estop(n, es.Active >= 0.5);
+        return VI_PLANT_FRAME_ESTOP;
+    }
+    if (m != &vi_dbc_messages[VI_MSG_TORQUE_COMMAND]) return VI_PLANT_FRAME_OTHER;
+    vi_torque_command_msg tc;
+    vi_torque_command_read(v, &tc);
+    n->last_command = vi_plant_node_on_command(n, tc.StateStep, tc.Tau, tc.CmdMode >= 0.5);
+    if (n->last_command == VI_PLANT_COMMAND_ACCEPTED) n->last_command_step = n->k;
+    return VI_PLANT_FRAME_COMMAND;
+}
+
+unsigned long long vi_plant_node_rejected(const vi_plant_node *n)
+{
+    return n->rx.stats.unknown_id + n->rx.stats.bad_length + n->rx.stats.bad_crc + n->rx.stats.bad_counter;
+}
+
 int vi_plant_node_on_silence(vi_plant_node *n, double now_s)
 {
     int what = VI_PLANT_GO_ON;
@@ -77,10 +109,17 @@ int vi_plant_node_on_silence(vi_plant_node *n, double now_s)
     return what | (n->over ? VI_PLANT_WAIT_OVER : 0);
 }
 
-int vi_plant_node_end(vi_plant_node *n)
+double vi_plant_node_not_before_s(const vi_plant_node *n, long k)
+{
+    if (!n->p.lockstep || !(n->p.pace > 0.0) || k < 1) return -INFINITY;
+    return n->pace_t0_s + (double)k * n->p.guard.dt_s / n->p.pace;
+}
+
+int vi_plant_node_end(vi_plant_node *n, double now_s)
 {
     n->over = 1;
     if (n->p.lockstep && !n->guard.started) return 0;
+    if (n->k == 0) n->pace_t0_s = now_s - n->p.guard.dt_s / (n->p.pace > 0.0 ? n->p.pace : 1.0);  /* step 1 at once */
     vi_plant_guard_tick(&n->guard, &n->p.guard, n->k);
     return 1;
 }

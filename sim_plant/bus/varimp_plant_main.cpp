@@ -43,13 +43,16 @@ void usage(FILE *out)
 {
     std::fprintf(out,
                  "usage: varimp_plant --can URI [--scene FILE] [--lockstep] [--duration-s S] [--watchdog-ms MS] [--lcm URL] [--urdf FILE]\n"
-                 "                    [--practice-out FILE]\n"
+                 "                    [--practice-out FILE] [--pace FACTOR]\n"
                  "                    [--spin-us US] [--profile] [--rt PRIO]\n"
                  "       varimp_plant --scene FILE --check    varimp_plant --scene-help    varimp_plant --version\n"
                  "       varimp_plant --urdf FILE            (check a URDF and exit)\n"
                  "  --can URI         CAN link: %s\n"
                  "  --lockstep        wait for the command of each state before stepping (default: real time, 1 kHz)\n"
                  "  --duration-s S    simulated time to run (default: the scene's duration_s, 10)\n"
+                 "  --pace FACTOR     lock-step: simulated time runs at most FACTOR x wall time, the handshake unchanged\n"
+                 "                    (0: as fast as it goes; default 1 when the scene's human comes from CAN or LCM,\n"
+                 "                    so that a push in real time acts for as long as it lasts, else 0)\n"
                  "  --watchdog-ms MS  brake after MS of simulated time without a valid command (default 3)\n"
                  "  --lcm URL         publish the ground truth (varimp_ground_truth_t, channel VARIMP_GROUND_TRUTH)\n"
                  "                    every step, e.g. udpm://239.255.76.67:7667?ttl=0 (default: off)\n"
@@ -100,7 +103,7 @@ int parse_options(int argc, char **argv, Options &o, varimp::PlantConfig &cfg)
     static const option options[] = {VI_BUS_LONG_OPTIONS, {"watchdog-ms", required_argument, nullptr, 'w'},
                                      {"urdf", required_argument, nullptr, 'u'}, {"lcm", required_argument, nullptr, 'm'},
                                      {"scene", required_argument, nullptr, 's'}, {"scene-help", no_argument, nullptr, 'H'}, {"profile", no_argument, nullptr, 'p'},
-                                     {"practice-out", required_argument, nullptr, 'F'},
+                                     {"practice-out", required_argument, nullptr, 'F'}, {"pace", required_argument, nullptr, 'a'},
                                      {nullptr, 0, nullptr, 0}};
     int c;
     while ((c = vi_next_option(argc, argv, options, "varimp_plant", &o.bus)) != -1) {
@@ -109,6 +112,7 @@ int parse_options(int argc, char **argv, Options &o, varimp::PlantConfig &cfg)
         case 'm': cfg.lcm_url = optarg; break;
         case 'p': cfg.profile = true; break;
         case 'F': cfg.practice_out = optarg; break;
+        case 'a': if (vi_parse_double("varimp_plant", "--pace", optarg, 0.0, 1000.0, &cfg.pace)) return 2; break;
         case 's': o.scene_path = optarg; break;
         case 'k': o.check_only = true; break;
         case 'H': std::fputs(varimp::scene_help().c_str(), stdout); return 0;
@@ -131,6 +135,8 @@ int configure(const Options &o, varimp::PlantConfig &cfg)
         return 1;
     }
     if (o.bus.duration_s > 0) cfg.scene.duration_s = o.bus.duration_s;
+    const bool external = cfg.scene.human.source == varimp::HumanSource::Can || cfg.scene.human.source == varimp::HumanSource::Lcm;
+    if (cfg.pace < 0) cfg.pace = cfg.lockstep && external ? 1.0 : 0.0;  // a human in the loop keeps real time
     if (!o.check_only) return -1;
     if (!o.scene_path) { std::fprintf(stderr, "varimp_plant: --check needs --scene FILE\n"); return 2; }
     std::fputs(varimp::scene_toml(cfg.scene).c_str(), stdout);

@@ -8,9 +8,11 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 
+#include "robot/panda_declared.h"
+
 namespace varimp {
 
-constexpr int kMaxJoints = 7;
+constexpr int kMaxJoints = VI_PANDA_DOF;  // the longest chain a URDF may hold
 
 struct LinkInertia {
     double mass_kg = 0.0;

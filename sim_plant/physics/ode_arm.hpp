@@ -44,7 +44,7 @@ private:
     double q_build_[kMaxJoints] = {};   // pose at which the hinges were made (angle 0)
     double last_angle_[kMaxJoints] = {};
     double q_[kMaxJoints] = {};
-    double dt_s_ = 1e-3, g_ = 9.81;
+    double dt_s_ = VI_CONTROL_PERIOD_S, g_ = 9.81;
     void place(const double *q_rad);
     void read_angles();
 };

@@ -21,6 +21,8 @@ import time
 
 import numpy as np
 
+from varimp_tools import strict_json
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 URDF = ROOT / "sim_plant" / "models" / "panda.urdf"
 Q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785])
@@ -100,9 +102,7 @@ def main():
                      "max_abs_diff_from_ours_5s_rad": float(np.max(np.abs(q5 - q5_ours)))}
     res["mujoco_vs_pinocchio_5s_rad"] = float(np.max(np.abs(np.array(res["mujoco"]["q_5s_rad"]) - np.array(res["pinocchio"]["q_5s_rad"]))))
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".tmp")
-    tmp.write_text(json.dumps(res, indent=2) + "\n")
-    tmp.replace(out)
+    strict_json.write(out, res)
     print(f"plant anchors: ours {sps_ours:.0f} steps/s (C++); " + "; ".join(
         f"{n} {res[n]['steps_per_s_python_loop']:.0f} steps/s (Python loop), |q - ours| {res[n]['max_abs_diff_from_ours_1s_rad']:.2e} rad "
         f"at 1 s, {res[n]['max_abs_diff_from_ours_5s_rad']:.2e} at 5 s" for n in ("mujoco", "pinocchio")))

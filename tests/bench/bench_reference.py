@@ -3,13 +3,14 @@ measured in the same run (one scipy DARE solve of the full 6x6 problem against o
 one direct numpy GMR query against the firmware's GMR), and the full step's targets
 (median <= 5 us, p99.9 <= 20 us). Exit 1 when a target is missed."""
 import json
-import os
 import sys
 import time
 
 import numpy as np
 import scipy.linalg
 from scipy.special import logsumexp
+
+from varimp_tools import strict_json
 
 
 def median_us(fn, n):
@@ -65,9 +66,7 @@ def main():
                "median_met": full["median_us"] <= 5.0, "p999_met": full["p999_us"] <= 20.0}
     laws["references"] = ref
     laws["targets"] = targets
-    with open(out_path + ".tmp", "w") as f:
-        json.dump(laws, f, indent=2)
-    os.replace(out_path + ".tmp", out_path)
+    strict_json.write(out_path, laws)
     print(f"full door step: median {full['median_us']:.2f} us (<= 5), p99.9 {full['p999_us']:.2f} us (<= 20; median of "
           f"{full['rounds']} rounds: {', '.join(f'{v:.1f}' for v in full['round_p999_us'])}); "
           f"gain table {c['lqr_table_gains']['median_us']:.2f} us vs scipy DARE {ref['scipy_dare_6x6_median_us']:.0f} us; "

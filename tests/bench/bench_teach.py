@@ -1,12 +1,10 @@
 """Training time of the default synthesised data set: the full K sweep (1..10) with the final fit, and
 K = 5 alone (median of 3 runs each). Writes JSON to the path given."""
-import json
-import os
 import statistics
 import sys
 import time
 
-from varimp_tools import demonstrations, training
+from varimp_tools import demonstrations, strict_json, training
 
 
 def timed(fn, runs=3):
@@ -27,9 +25,7 @@ def main():
 
     r = dict(benchmark="teach", samples=int(len(X)), sweep_k1_to_10_and_fit_s=timed(sweep_and_fit),
              k5_fit_s=timed(lambda: training.fit(X, 5)))
-    with open(sys.argv[1] + ".tmp", "w") as f:
-        json.dump(r, f, indent=2)
-    os.replace(sys.argv[1] + ".tmp", sys.argv[1])
+    strict_json.write(sys.argv[1], r)
     print(f"teach: {r['samples']} samples; K sweep 1..10 + fit {r['sweep_k1_to_10_and_fit_s']:.2f} s, "
           f"K = 5 alone {r['k5_fit_s']:.3f} s")
 

@@ -20,7 +20,7 @@ import can
 import pytest
 
 from conftest import BIN, GROUP, PORT, URIS
-from varimp_tools import protocol
+from varimp_tools import panda, protocol
 
 DB = protocol.load_dbc()
 JS, TC, CS, PS = (DB.get_message_by_name(n) for n in ("JointState", "TorqueCommand", "CtrlStatus", "PlantStatus"))
@@ -86,7 +86,7 @@ class StandIn:
             if m.arbitration_id == TC.frame_id:
                 v = TC.decode(m.data, decode_choices=False)
                 taus = [v[f"Tau{i + 1}"] for i in range(7)]
-                assert all(abs(x) <= (87 if i < 4 else 12) for i, x in enumerate(taus)), taus
+                assert all(abs(x) <= panda.TAU_MAX_NM[i] for i, x in enumerate(taus)), taus
                 # and within the rate limit: 1000 Nm/s, 1 Nm per controller step (+ the DBC's 1e-4 Nm steps)
                 assert all(abs(x - y) <= 1.0 + 2e-4 for x, y in zip(taus, self.last_taus)), (self.last_taus, taus)
                 self.last_taus = taus

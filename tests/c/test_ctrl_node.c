@@ -12,6 +12,7 @@
 #include <cmocka.h>
 
 #include "app/ctrl_node.h"
+#include "common/vi_error.h"
 #include "common/vi_faults.h"
 
 typedef struct {
@@ -73,21 +74,24 @@ static vi_ft_wrench_msg push(double fx)
     return ft;
 }
 
-/* a lock-step state answered and sent (status counted when due): the answer */
-static vi_ctrl_answer lockstep_step(vi_ctrl_node *n, double k, int *statuses)
+/* the state of step k at t_s (NaN: lock-step) answered and, when a command, sent step_us after it came (status
+ * counted when due): the answer */
+static vi_ctrl_answer answer_step(vi_ctrl_node *n, double k, double t_s, double step_us, int *statuses)
 {
     const vi_joint_state_msg js = state(k, 0.125);
-    const vi_ctrl_answer a = vi_ctrl_node_on_state(n, 1, &js, NAN);
+    const vi_ctrl_answer a = vi_ctrl_node_on_state(n, 1, &js, t_s);
     if (a == VI_CTRL_COMMAND) {
-        if (vi_ctrl_node_status_due(n, NAN)) {
+        if (vi_ctrl_node_status_due(n, t_s)) {
             vi_ctrl_status_msg cs;
-            vi_ctrl_node_status(n, NAN, &cs);
+            vi_ctrl_node_status(n, t_s, &cs);
             ++*statuses;
         }
-        vi_ctrl_node_sent(n, NAN, 0);
+        vi_ctrl_node_sent(n, step_us);
     }
     return a;
 }
+
+static vi_ctrl_answer lockstep_step(vi_ctrl_node *n, double k, int *statuses) { return answer_step(n, k, NAN, NAN, statuses); }
 
 static void test_lockstep_repeats_the_command_for_a_repeated_state_and_steps_once(void **unused)
 {
@@ -252,27 +256,44 @@ static void test_first_answer_is_reported_once(void **unused)
     for (int k = 0; k < 3; ++k) {
         const vi_joint_state_msg js = state(k, 0.125);
         vi_ctrl_node_on_state(&n, 1, &js, NAN);
-        firsts += vi_ctrl_node_sent(&n, NAN, 7);
+        firsts += vi_ctrl_node_sent(&n, NAN);
     }
     assert_int_equal(firsts, 1);
-    assert_int_equal(n.tm.can_rx_rejects, 7);
+}
+
+static void test_frames_from_the_bus_are_checked_decoded_and_refusals_counted(void **unused)
+{
+    (void)unused;
+    vi_ctrl_node n;
+    recorder r;
+    start(&n, &r, 1, -1.0);
+    vi_can_frame f;
+    const vi_joint_state_msg js0 = state(0, 0.125);
+    assert_int_equal(vi_joint_state_pack(&js0, 0, &f), VI_OK);
+    assert_int_equal(vi_ctrl_node_on_frame(&n, &f, NAN), VI_CTRL_COMMAND);
+    vi_ctrl_node_sent(&n, NAN);
+    const vi_ft_wrench_msg ft = push(4.0);
+    assert_int_equal(vi_ft_wrench_pack(&ft, 0, &f), VI_OK);
+    assert_int_equal(vi_ctrl_node_on_frame(&n, &f, NAN), VI_CTRL_NONE);  /* step 0's wrench: not heard */
+    const vi_joint_state_msg js1 = state(1, 0.125);
+    assert_int_equal(vi_joint_state_pack(&js1, 1, &f), VI_OK);
+    f.data[5] ^= 0x40;  /* a bit flipped on the way: the CRC refuses it, a missed cycle */
+    assert_int_equal(vi_ctrl_node_on_frame(&n, &f, NAN), VI_CTRL_NONE);
+    f.id = 0x7ff;  /* an id of no message */
+    assert_int_equal(vi_ctrl_node_on_frame(&n, &f, NAN), VI_CTRL_NONE);
+    assert_int_equal(vi_joint_state_pack(&js1, 2, &f), VI_OK);
+    assert_int_equal(vi_ctrl_node_on_frame(&n, &f, NAN), VI_CTRL_COMMAND);
+    vi_ctrl_node_sent(&n, NAN);
+    assert_int_equal(vi_ctrl_node_rejected(&n), 2);
+    assert_int_equal(n.tm.can_rx_rejects, 2);
+    assert_int_equal(r.steps, 2);
+    assert_true(r.f[0] == 0.0);  /* the wrench came before step 1 */
 }
 
 /* real time: a state every 1/1024 s at t = 1 + k / 1024 s, sent step_us after it came */
 static vi_ctrl_answer realtime_step(vi_ctrl_node *n, int k, double step_us, int *statuses)
 {
-    const double t = 1.0 + k / 1024.0;
-    const vi_joint_state_msg js = state(k, 0.125);
-    const vi_ctrl_answer a = vi_ctrl_node_on_state(n, 1, &js, t);
-    if (a == VI_CTRL_COMMAND) {
-        if (vi_ctrl_node_status_due(n, t)) {
-            vi_ctrl_status_msg cs;
-            vi_ctrl_node_status(n, t, &cs);
-            ++*statuses;
-        }
-        vi_ctrl_node_sent(n, step_us, 0);
-    }
-    return a;
+    return answer_step(n, k, 1.0 + k / 1024.0, step_us, statuses);
 }
 
 static void test_realtime_heartbeat_every_10_ms_and_while_silent(void **unused)
@@ -335,6 +356,7 @@ int main(void)
         cmocka_unit_test(test_a_mode_that_cannot_start_fails_the_first_state),
         cmocka_unit_test(test_lockstep_idle_exit_after_the_first_state_only),
         cmocka_unit_test(test_first_answer_is_reported_once),
+        cmocka_unit_test(test_frames_from_the_bus_are_checked_decoded_and_refusals_counted),
         cmocka_unit_test(test_realtime_heartbeat_every_10_ms_and_while_silent),
         cmocka_unit_test(test_realtime_deadline_misses_latch_after_three_in_a_row),
     };

@@ -19,7 +19,7 @@ static const double TOO_MUCH[7] = {0, 0, 0, 0, 13.0, 0, 0}; /* joint 5 beyond it
 /* the Panda's limits, 1000 Nm/s, a 3-step watchdog; lock-step waits of 1/2 s, a start of 1/16 s repeated every 1/128 s */
 static vi_plant_node_params params(int lockstep)
 {
-    vi_plant_node_params p = {{7, {87, 87, 87, 87, 12, 12, 12}, 1000.0, DT, 3}, lockstep, 0.5, 0.0625, 0.0078125};
+    vi_plant_node_params p = {{7, {87, 87, 87, 87, 12, 12, 12}, 1000.0, DT, 3}, lockstep, 0.5, 0.0625, 0.0078125, 0.0};
     return p;
 }
 
@@ -30,7 +30,7 @@ static void started(vi_plant_node *n)
     vi_plant_node_start(n, 0.0);
     assert_int_equal(vi_plant_node_begin(n, 0, 0.0), VI_PLANT_WAIT_START);
     assert_int_equal(vi_plant_node_on_command(n, 0.0, ZERO, 1), VI_PLANT_COMMAND_ACCEPTED);
-    assert_int_equal(vi_plant_node_end(n), 1);
+    assert_int_equal(vi_plant_node_end(n, NAN), 1);
 }
 
 static void test_the_first_state_is_repeated_until_the_start_wait_ends(void **unused)
@@ -49,7 +49,7 @@ static void test_the_first_state_is_repeated_until_the_start_wait_ends(void **un
     }
     assert_true(t == 1.0625);
     assert_int_equal(repeats, 8);        /* at 1 + i/128, i = 1..8 */
-    assert_int_equal(vi_plant_node_end(&n), 0);  /* no controller answered */
+    assert_int_equal(vi_plant_node_end(&n, NAN), 0);  /* no controller answered */
 }
 
 static void test_a_refused_first_command_ends_the_start_without_a_controller(void **unused)
@@ -61,7 +61,7 @@ static void test_a_refused_first_command_ends_the_start_without_a_controller(voi
     vi_plant_node_begin(&n, 0, 0.0);
     assert_int_equal(vi_plant_node_on_command(&n, 0.0, TOO_MUCH, 1), VI_PLANT_COMMAND_REFUSED);
     assert_true(n.over);
-    assert_int_equal(vi_plant_node_end(&n), 0);
+    assert_int_equal(vi_plant_node_end(&n, NAN), 0);
     assert_int_equal(n.guard.faults, VI_PLANT_FAULT_TORQUE_LIMIT);
 }
 
@@ -80,7 +80,7 @@ static void test_lockstep_waits_for_the_command_of_its_own_state(void **unused)
         assert_false(n.over);
         assert_int_equal(vi_plant_node_on_command(&n, (double)k, ZERO, 1), VI_PLANT_COMMAND_ACCEPTED);
         assert_true(n.over);
-        assert_int_equal(vi_plant_node_end(&n), 1);
+        assert_int_equal(vi_plant_node_end(&n, NAN), 1);
     }
     assert_int_equal(n.guard.commands, 101);
     assert_int_equal(n.guard.faults, 0);
@@ -95,11 +95,11 @@ static void test_refused_or_missing_commands_are_counted_by_the_watchdog(void **
     vi_plant_node_begin(&n, 1, NAN);
     assert_int_equal(vi_plant_node_on_command(&n, 1.0, TOO_MUCH, 1), VI_PLANT_COMMAND_REFUSED);
     assert_true(n.over);
-    vi_plant_node_end(&n);
+    vi_plant_node_end(&n, NAN);
     for (long k = 2; k <= 3; ++k) {
         assert_int_equal(vi_plant_node_begin(&n, k, NAN), VI_PLANT_WAIT_COMMAND);
         assert_int_equal(vi_plant_node_on_silence(&n, NAN), VI_PLANT_WAIT_OVER);
-        vi_plant_node_end(&n);
+        vi_plant_node_end(&n, NAN);
         assert_int_equal(n.guard.braking, k == 3);
     }
     assert_int_equal(n.guard.brake_step, 3);
@@ -116,7 +116,7 @@ static void test_a_braked_plant_waits_one_step_then_a_release_resumes_the_handsh
     vi_plant_node_on_estop(&n, 1);
     assert_false(n.over);  /* an E-stop is no answer */
     vi_plant_node_on_silence(&n, NAN);
-    vi_plant_node_end(&n);
+    vi_plant_node_end(&n, NAN);
     assert_int_equal(n.guard.faults, VI_PLANT_FAULT_ESTOP);
     int waits = 0;
     for (long k = 2; k < 6; ++k, ++waits) {  /* braked and unanswered: one dt of wall time per step */
@@ -124,7 +124,7 @@ static void test_a_braked_plant_waits_one_step_then_a_release_resumes_the_handsh
         assert_int_equal(vi_plant_node_slice_us(&n, 2.0), 976);
         assert_int_equal(vi_plant_node_on_silence(&n, 2.0 + DT / 2), VI_PLANT_GO_ON);
         assert_int_equal(vi_plant_node_on_silence(&n, 2.0 + DT), VI_PLANT_WAIT_OVER);
-        assert_int_equal(vi_plant_node_end(&n), 1);
+        assert_int_equal(vi_plant_node_end(&n, NAN), 1);
     }
     assert_int_equal(waits, 4);
     /* braked, the command for k still ends the wait (checked, not applied); the release clears every bit */
@@ -132,7 +132,7 @@ static void test_a_braked_plant_waits_one_step_then_a_release_resumes_the_handsh
     assert_int_equal(vi_plant_node_on_command(&n, 6.0, ZERO, 1), VI_PLANT_COMMAND_ACCEPTED);
     assert_true(n.over);
     vi_plant_node_on_estop(&n, 0);
-    vi_plant_node_end(&n);
+    vi_plant_node_end(&n, NAN);
     assert_int_equal(n.guard.faults, 0);
     assert_int_equal(n.guard.resets, 1);
     assert_int_equal(vi_plant_node_next_kind(&n), VI_PLANT_WAIT_COMMAND);
@@ -152,7 +152,7 @@ static void test_real_time_ticks_on_an_absolute_clock_and_applies_the_latest_com
     assert_false(n.over);  /* commands never end a tick */
     assert_int_equal(vi_plant_node_on_silence(&n, 1.0 + DT / 2), VI_PLANT_GO_ON);
     assert_int_equal(vi_plant_node_on_silence(&n, 1.0 + DT), VI_PLANT_WAIT_OVER);
-    vi_plant_node_end(&n);
+    vi_plant_node_end(&n, NAN);
     double out[7];
     vi_plant_guard_torque(&n.guard, &n.p.guard, out);
     assert_true(out[4] == 0.5);
@@ -164,10 +164,35 @@ static void test_real_time_ticks_on_an_absolute_clock_and_applies_the_latest_com
     for (long k = 1; k <= 3; ++k) {
         if (k > 1) vi_plant_node_begin(&n, k, 1.0 + (double)k * DT);
         vi_plant_node_on_silence(&n, 1.0 + (double)(k + 1) * DT);
-        vi_plant_node_end(&n);
+        vi_plant_node_end(&n, NAN);
     }
     assert_int_equal(n.guard.brake_step, 3);
     assert_int_equal(vi_plant_node_mode_bits(&n, 0), VI_JOINT_STATE_PLANT_MODE_BRAKED);
+}
+
+static void test_a_paced_lockstep_keeps_to_the_wall_clock_from_the_first_answer(void **unused)
+{
+    (void)unused;
+    vi_plant_node n;
+    vi_plant_node_params p = params(1);
+    p.pace = 0.5;  /* half real time: a step every 2 dt of wall time */
+    assert_int_equal(vi_plant_node_init(&n, &p), 0);
+    assert_true(isinf(vi_plant_node_not_before_s(&n, 0)));  /* step 0 waits for the controller */
+    vi_plant_node_begin(&n, 0, 3.0);
+    vi_plant_node_on_command(&n, 0.0, ZERO, 1);
+    vi_plant_node_end(&n, 5.0);  /* answered at 5 s: the pace's clock starts there */
+    assert_true(vi_plant_node_not_before_s(&n, 1) == 5.0);
+    assert_true(vi_plant_node_not_before_s(&n, 1001) == 5.0 + 1000.0 * 2 * DT);
+    /* unpaced (or real time): never held back */
+    p.pace = 0.0;
+    assert_int_equal(vi_plant_node_init(&n, &p), 0);
+    assert_true(isinf(vi_plant_node_not_before_s(&n, 1000)) && vi_plant_node_not_before_s(&n, 1000) < 0);
+    p = params(0);
+    p.pace = 1.0;
+    assert_int_equal(vi_plant_node_init(&n, &p), 0);
+    assert_true(isinf(vi_plant_node_not_before_s(&n, 1000)));
+    p.pace = -1.0;
+    assert_int_not_equal(vi_plant_node_init(&n, &p), 0);
 }
 
 static void test_plant_status_every_tenth_step_with_the_command_age(void **unused)
@@ -208,6 +233,7 @@ int main(void)
         cmocka_unit_test(test_refused_or_missing_commands_are_counted_by_the_watchdog),
         cmocka_unit_test(test_a_braked_plant_waits_one_step_then_a_release_resumes_the_handshake),
         cmocka_unit_test(test_real_time_ticks_on_an_absolute_clock_and_applies_the_latest_command),
+        cmocka_unit_test(test_a_paced_lockstep_keeps_to_the_wall_clock_from_the_first_answer),
         cmocka_unit_test(test_plant_status_every_tenth_step_with_the_command_age),
         cmocka_unit_test(test_out_of_range_parameters_are_refused),
     };

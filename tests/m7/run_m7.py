@@ -16,6 +16,8 @@ import struct
 import subprocess
 import sys
 
+from varimp_tools import strict_json
+
 QEMU = ["qemu-system-arm", "-M", "mps2-an500", "-nographic", "-monitor", "none", "-serial", "none",
         "-semihosting-config", "enable=on,target=native", "-icount", "shift=0"]
 MODULES = ["m7_laws", "m7_robot", "m7_control", "m7_supervisor", "m7_protocol", "m7_common"]
@@ -65,9 +67,7 @@ def main():
            "door_step_us_at_480MHz_cpi1": round(door.get("instructions_mean", 0) / M7_HZ * 1e6, 1),
            "door_step_worst_us_at_480MHz_cpi1": round(door.get("instructions_max", 0) / M7_HZ * 1e6, 1)}
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".tmp")
-    tmp.write_text(json.dumps(res, indent=2) + "\n")
-    tmp.replace(out)
+    strict_json.write(out, res)  # strict JSON: a set without a bound (tolerance inf) is written as null
     for name, s in sets.items():
         print(f"m7: {name:22s} {s['instructions_mean']:9d} instructions/call (max {s['instructions_max']}), "
               f"{s['bit_identical']}/{s['values']} bit-identical, max rel. error {s['max_rel_err']:.1e} "

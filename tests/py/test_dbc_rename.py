@@ -1,5 +1,5 @@
 """Renaming a DBC signal is a compile error of the programs that use it, not a start-up failure: the typed
-frame layer (tools/varimp_tools/dbc_frames.py) is regenerated from a DBC with TorqueCommand.StateStep renamed,
+frame layer and the codes (tools/varimp_tools/dbc_frames.py, dbc_codes.py) are regenerated from a DBC with TorqueCommand.StateStep renamed,
 and the controller's and the plant's nodes and bus glue no longer compile against it; against the real DBC they do (the
 check can fail both ways). The compiler flags are the build's own (build/compile_commands.json)."""
 import json
@@ -21,6 +21,8 @@ def generate(dbc, out_dir):
     subprocess.run([sys.executable, "-m", "varimp_tools.dbc_frames", str(dbc), str(out_dir / "protocol" / "varimp_frames.h"),
                     str(out_dir / "protocol" / "varimp_frames.c")], check=True, cwd=ROOT,
                    env={**os.environ, "PYTHONPATH": str(ROOT / "tools")})
+    subprocess.run([sys.executable, "-m", "varimp_tools.dbc_codes", str(dbc), str(out_dir / "protocol" / "varimp_codes.h")],
+                   check=True, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT / "tools")})
 
 
 def syntax_check(source, include_first):

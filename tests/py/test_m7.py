@@ -2,9 +2,15 @@
 within each set's stated bound, the door step stays within its instruction budget, the core holds no
 static RAM of its own, and the no-heap link rule refuses an object that allocates, naming the symbols."""
 import json
+import math
 import subprocess
 
 from conftest import ROOT
+
+
+def strict_loads(text):
+    """json.loads that refuses NaN and Infinity (the file is strict JSON)."""
+    return json.loads(text, parse_constant=lambda c: (_ for _ in ()).throw(ValueError(f"{c} in m7.json")))
 
 M7 = ROOT / "build" / "m7" / "cmake"
 
@@ -12,7 +18,7 @@ M7 = ROOT / "build" / "m7" / "cmake"
 def test_golden_vectors_replay_on_the_m7():
     r = subprocess.run(["make", "-s", "cross-m7"], cwd=ROOT, capture_output=True, text=True, timeout=1200)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
-    m = json.loads((ROOT / "out" / "bench" / "m7.json").read_text())
+    m = strict_loads((ROOT / "out" / "bench" / "m7.json").read_text())
     assert m["pass"]
     sets = m["sets"]
     expected = {"libm", "fk_jacobian", "gmr_init", "gmr_cds", "lqr_table_init", "lqr_gains", "impedance_step", "door_step",
@@ -20,8 +26,9 @@ def test_golden_vectors_replay_on_the_m7():
                 "adaptive_law_step", "ilc_law_step"}
     assert set(sets) == expected
     for name, s in sets.items():
-        assert s["pass"] and s["max_rel_err"] <= s["tolerance"], name
-        bound = float("inf") if name == "libm" else 1e-9 if name.startswith("guided") else 1e-12
+        tolerance = math.inf if s["tolerance"] is None else s["tolerance"]  # libm's: no bound, null in strict JSON
+        assert s["pass"] and s["max_rel_err"] <= tolerance, name
+        bound = None if name == "libm" else 1e-9 if name.startswith("guided") else 1e-12
         assert s["tolerance"] == bound, name  # the bounds the README states
     assert sets["door_step"]["calls"] == 11000 and sets["door_step"]["values"] == 11000 * 11
     assert sets["door_step"]["instructions_max"] <= 48000  # the budget: 10 % of 1 ms at 480 MHz, CPI ~1

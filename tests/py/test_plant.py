@@ -2,7 +2,6 @@
 torques and one-step accelerations at 100 random configurations; energy of a passive swing; a
 gravity-compensated arm at rest; joint 6 through pi; bad URDFs refused by element; the controller's joint-limit
 tables (firmware/robot/panda_limits.c) equal the URDF's."""
-import re
 import subprocess
 
 import numpy as np
@@ -10,6 +9,7 @@ import pinocchio as pin
 import pytest
 
 from conftest import ROOT
+from varimp_tools import panda
 
 URDF = ROOT / "sim_plant" / "models" / "panda.urdf"
 PROBE = ROOT / "build" / "tests" / "plant_probe"
@@ -30,14 +30,20 @@ def fmt(*arrays):
 
 
 def test_controller_limit_tables_equal_the_urdf():
-    src = (ROOT / "firmware" / "robot" / "panda_limits.c").read_text()
-    table = {name: np.array([float(x) for x in re.search(name + r"\[VI_PANDA_DOF\] = \{([^}]*)\}", src).group(1).split(",")])
-             for name in ("VI_PANDA_Q_MIN_RAD", "VI_PANDA_Q_MAX_RAD", "VI_PANDA_DQ_MAX_RAD_S")}
+    """The controller's limits (declared/panda.toml, generated into firmware's robot/panda_declared.h) are the URDF's
+    as pinocchio reads it."""
     joints = [MODEL.joints[i] for i in range(1, MODEL.njoints)]
-    assert len(joints) == 7
-    np.testing.assert_allclose(table["VI_PANDA_Q_MIN_RAD"], MODEL.lowerPositionLimit, atol=1e-12)
-    np.testing.assert_allclose(table["VI_PANDA_Q_MAX_RAD"], MODEL.upperPositionLimit, atol=1e-12)
-    np.testing.assert_allclose(table["VI_PANDA_DQ_MAX_RAD_S"], MODEL.velocityLimit, atol=1e-12)
+    assert len(joints) == panda.DOF == 7
+    np.testing.assert_allclose(panda.Q_MIN_RAD, MODEL.lowerPositionLimit, atol=1e-12)
+    np.testing.assert_allclose(panda.Q_MAX_RAD, MODEL.upperPositionLimit, atol=1e-12)
+    np.testing.assert_allclose(panda.DQ_MAX_RAD_S, MODEL.velocityLimit, atol=1e-12)
+    np.testing.assert_allclose(panda.TAU_MAX_NM, MODEL.effortLimit, atol=1e-12)
+
+
+def test_the_pace_is_a_non_negative_factor():
+    for bad in ("-1", "nan", "x"):
+        out = subprocess.run([str(PLANT), "--can", "shm:nopace", "--lockstep", "--pace", bad], capture_output=True, text=True)
+        assert out.returncode == 2 and "--pace" in out.stderr, (bad, out.stderr)
 
 
 def test_model_matches_the_reference_masses():

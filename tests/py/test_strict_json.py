@@ -52,3 +52,15 @@ def test_door_claims_read_back_from_a_written_metrics_file(tmp_path):
     held = {c["id"]: c for c in door_claims(back, plan)}["p1.fig5c.gmr_stops_while_held"]
     assert held["verdict"] == stats.NOT_MEASURED   # the hand never stood still: nothing to measure
     strict_loads(strict_json.dumps(door_claims(back, plan)))  # the claims' records are strict JSON too
+
+
+def test_check_names_every_file_that_is_not_strict(tmp_path):
+    (tmp_path / "a").mkdir()
+    (tmp_path / "a" / "ok.json").write_text('{"x": null}')
+    (tmp_path / "a" / "inf.json").write_text('{"x": Infinity}')
+    (tmp_path / "nan.json").write_text('[NaN]')
+    bad = sorted(p.name for p, _ in strict_json.problems([tmp_path]))
+    assert bad == ["inf.json", "nan.json"]
+    assert strict_json.main(["check", str(tmp_path / "a")]) == 1
+    (tmp_path / "a" / "inf.json").unlink()
+    assert strict_json.main(["check", str(tmp_path / "a")]) == 0

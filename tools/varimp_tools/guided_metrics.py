@@ -25,6 +25,8 @@ defined when one trial's E_N is small. The mean and spread of the per-trial pair
 paired: same subject, same seed) are reported beside."""
 import numpy as np
 
+from varimp_tools import panda
+
 PLANE = (0, 1)  # paper 2's n = 2: x, y of the task coordinates
 
 
@@ -88,7 +90,7 @@ def improvement_percent(reference, other):
     return float(p), float(np.mean(paired)), float(np.std(paired))
 
 
-def run_metrics(log, repetitive, dt_s=1e-3):
+def run_metrics(log, repetitive, dt_s=panda.CONTROL_PERIOD_S):
     """E, J and the diagnostics of one run. log: per-step arrays passes, moving, x, x_h, f_h, v (n x 3), and x_r
     (eq. 5's reference, for E_r of eq. 13) when there is one. E_path's reference shape: the target's positions over
     every pass's movement (each pass traces the same shape)."""

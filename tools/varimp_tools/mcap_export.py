@@ -11,7 +11,10 @@ Every message of the varimp channels becomes a JSON message with a JSON Schema d
 and, in Foxglove's own schemas, so that its 3D panel draws them in the robot base frame "O":
   /varimp/tcp_pose, /varimp/tcp_pose_desired     foxglove.PoseInFrame  (telemetry: the TCP and its target)
   /varimp/tcp_pose_true                          foxglove.PoseInFrame  (ground truth TCP)
-Log time is the LCM log's event time; messages of other channels are counted and left out.
+Log time: a lock-step run's simulated time, the plant's step x 1 ms (its telemetry and ground truth say so in
+utime_us), so that Foxglove replays 11 s of a door case in 11 s; a real-time run's LCM event time (the wall
+clock). A message without a step of its own (human_force_t) in a lock-step log takes the last step's time.
+Messages of other channels are counted and left out.
 """
 import argparse
 import json
@@ -19,7 +22,7 @@ import math
 import pathlib
 import sys
 
-from varimp_tools import add_version, strict_json
+from varimp_tools import add_version, panda, strict_json
 
 TOPICS = {"VARIMP_TELEMETRY": "/varimp/telemetry", "VARIMP_GROUND_TRUTH": "/varimp/ground_truth",
           "VARIMP_HUMAN_FORCE": "/varimp/human_force"}
@@ -80,6 +83,16 @@ def poses(channel, msg):
     return []
 
 
+def sim_time_ns(channel, msg):
+    """The simulated time [ns] of a lock-step telemetry or ground-truth message (utime_us is its step x 1 ms then),
+    else None (a real-time message: utime_us is the clock it ran on)."""
+    step = {"VARIMP_TELEMETRY": "plant_step", "VARIMP_GROUND_TRUTH": "step"}.get(channel)
+    if step is None:
+        return None
+    k = getattr(msg, step)
+    return msg.utime_us * 1000 if k >= 0 and msg.utime_us == round(k * panda.CONTROL_PERIOD_S * 1e6) else None
+
+
 def export(logs, out_path):
     """Writes out_path; returns {topic: messages written} and the count of messages left out."""
     import lcm
@@ -99,12 +112,18 @@ def export(logs, out_path):
             return channels[topic]
 
         for log in logs:
+            simulated, last_sim_ns = None, 0  # the log's clock, from its first stepped message
             for ev in lcm.EventLog(str(log), "r"):
                 if ev.channel not in types:
                     skipped += 1
                     continue
                 msg = types[ev.channel].decode(ev.data)
-                t_ns = int(ev.timestamp) * 1000
+                sim_ns = sim_time_ns(ev.channel, msg)
+                if simulated is None and ev.channel in ("VARIMP_TELEMETRY", "VARIMP_GROUND_TRUTH"):
+                    simulated = sim_ns is not None
+                if simulated and sim_ns is not None:
+                    last_sim_ns = sim_ns
+                t_ns = last_sim_ns if simulated else int(ev.timestamp) * 1000
                 records = [(TOPICS[ev.channel], json_schema(types[ev.channel]), as_dict(msg))]
                 records += [(topic, POSE_IN_FRAME, pose(t_ns, p, q)) for topic, p, q in poses(ev.channel, msg)]
                 for topic, schema, data in records:

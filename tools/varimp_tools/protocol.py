@@ -47,9 +47,15 @@ def encode(db, name, values, counter):
 
 def values(db, message, signal):
     """The value table (VAL_) of a signal as {name: value}: fault bits, modes, states by the DBC's names
-    (the firmware's enums are generated from the same tables, and checked against vi_faults.h)."""
+    (the firmware's enums are generated from the same tables: varimp_tools.dbc_codes)."""
     choices = db.get_message_by_name(message).get_signal_by_name(signal).choices or {}
     return {str(name): int(value) for value, name in choices.items()}
+
+
+def door_phases(db):
+    """The door task's phases {name: code} (APPROACH 0 .. DONE 4): CtrlStatus.State's table less one, as the
+    firmware's vi_door_phase is generated (telemetry state carries the phase, CtrlStatus.State the phase + 1)."""
+    return {name: v - 1 for name, v in values(db, "CtrlStatus", "State").items() if name != "NONE"}
 
 
 def bit_names(table, bits):

@@ -10,7 +10,7 @@ import sys
 
 import numpy as np
 
-from varimp_tools import add_version
+from varimp_tools import add_version, panda
 
 
 def columns(path):
@@ -80,7 +80,7 @@ def draw(data, step, out_png):
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
-    ax.set_title(f"varimp recording at step {step} ({step * 1e-3:.2f} s), robot base frame O")
+    ax.set_title(f"varimp recording at step {step} ({step * panda.CONTROL_PERIOD_S:.2f} s), robot base frame O")
     pts = [np.array(line.get_data_3d(), dtype=float).T for line in ax.lines]
     allp = np.concatenate(pts) if pts else np.zeros((1, 3))
     lo, hi = allp.min(0), allp.max(0)

@@ -16,15 +16,15 @@ import sys
 
 import numpy as np
 
-from varimp_tools import protocol
+from varimp_tools import panda, protocol
 
 DB = protocol.load_dbc()
 FAULTS = protocol.values(DB, "CtrlStatus", "Faults")
 WRENCH_BOUND = protocol.values(DB, "CtrlStatus", "Status")["WRENCH_BOUND"]
 BAD_LIMITS = {v: k.lower().replace("_", " ") for k, v in protocol.values(DB, "CtrlStatus", "BadLimit").items()}
 PLANT_STATES = {v: k.lower() for k, v in protocol.values(DB, "PlantStatus", "State").items()}
-# The Panda's rated joint speeds [rad/s] (FCI limits, as firmware/robot/panda_limits.c and the URDF)
-DQ_MAX_RAD_S = np.array([2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61])
+PLANT_STATE = protocol.values(DB, "PlantStatus", "State")
+DQ_MAX_RAD_S = panda.DQ_MAX_RAD_S  # the Panda's rated joint speeds [rad/s] (declared/panda.toml)
 
 
 def fault_names(bits):
@@ -68,7 +68,7 @@ def check(tm, gt, at, ctrl, plant, finished=(True, "")):
         k = int(plant["brake_step"])
         rows = np.flatnonzero(gt["step"] == k)
         reasons.append(f"plant braked at step {k}" + (f" ({joint_at(gt, int(rows[0]))})" if len(rows) else ""))
-    bad_state = np.isin(gt["plant_state"], (2, 3))
+    bad_state = np.isin(gt["plant_state"], (PLANT_STATE["BRAKING"], PLANT_STATE["FAULT"]))
     if np.any(bad_state) and int(plant.get("brake_step", -1)) < 0:
         i = int(np.flatnonzero(bad_state)[0])
         reasons.append(f"plant {PLANT_STATES[int(gt['plant_state'][i])]} at step {int(gt['step'][i])}")

@@ -4,7 +4,8 @@
   varimp-view --lcm udpm://239.255.76.67:7667?ttl=0 [--save OUT.rrd]     (live; Ctrl-C ends)
 
 Without --save it opens the rerun viewer (a display is needed); with --save it writes a .rrd recording that
-`rerun OUT.rrd` opens later. On the timeline "step" (the plant's step k, 1 ms each), in the robot base frame O:
+`rerun OUT.rrd` opens later. On the timelines "step" (the plant's step k) and "sim_time" (k x 1 ms; logs), in the
+robot base frame O:
   world/robot/<link>     the Panda drawn from its URDF's visual geometry, posed by the ground truth's q
   world/tcp, world/tcp_desired, world/paths/*   the TCP, its target, and their whole paths (logs)
   world/stiffness        the translational stiffness K at the TCP as an ellipsoid: half-axes along K's
@@ -23,7 +24,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from varimp_tools import add_version, locations, run_log
+from varimp_tools import add_version, locations, panda, run_log
 
 STIFFNESS_M_PER_N_M = 0.01 / 200.0
 FORCE_M_PER_N = 0.01 / 2.0
@@ -118,7 +119,7 @@ def stiffness_ellipsoid(K3):
 def log_ground_truth(rec, urdf, gt, scene):
     """gt: the ground truth's arrays (varimp_tools.run_log), one sample per step on the "step" timeline."""
     import rerun as rr
-    idx = [rr.TimeColumn("step", sequence=gt["step"])]
+    idx = [rr.TimeColumn("step", sequence=gt["step"]), rr.TimeColumn("sim_time", duration=gt["step"] * panda.CONTROL_PERIOD_S)]
     n = len(gt["step"])
     ones = np.ones(n, int)
     poses = urdf.poses(gt["q_rad"])
@@ -147,7 +148,8 @@ def log_ground_truth(rec, urdf, gt, scene):
 def log_telemetry(rec, tm):
     """tm: the telemetry's arrays, on the ground truth's "step" timeline (plant_step)."""
     import rerun as rr
-    idx = [rr.TimeColumn("step", sequence=tm["plant_step"])]
+    idx = [rr.TimeColumn("step", sequence=tm["plant_step"]),
+           rr.TimeColumn("sim_time", duration=tm["plant_step"] * panda.CONTROL_PERIOD_S)]
     pd, p = tm["O_p_EE_d_m"], tm["O_p_EE_m"]
     ones = np.ones(len(p), int)
     rec.send_columns("world/tcp_desired", indexes=idx, columns=rr.Points3D.columns(positions=pd).partition(ones))

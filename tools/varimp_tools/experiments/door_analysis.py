@@ -5,11 +5,12 @@ import math
 
 import numpy as np
 
-from varimp_tools import protocol, run_validity
+from varimp_tools import panda, protocol, run_validity
 from varimp_tools.run_log import LogError, read_run, select_rows
 
 TANK_DEPLETED = protocol.values(run_validity.DB, "CtrlStatus", "Status")["TANK_DEPLETED"]
-DONE, OPEN = 4, 2  # firmware/app/door_task.h: VI_DOOR_DONE, VI_DOOR_OPEN
+PHASES = protocol.door_phases(run_validity.DB)
+DONE, OPEN = PHASES["DONE"], PHASES["OPEN"]
 
 
 def opened_angle(tm, gt, at):
@@ -55,7 +56,7 @@ def analyse(plan, log):
     dot = lambda a, b: np.sum(a * b, axis=1)
     along = lambda a, M, b: np.einsum("ni,nij,nj->n", a, M[:, :2, :2], b)
     w_xy = np.linalg.eigvalsh(K[:, :2, :2])
-    d = {"t": t["plant_step"] * 1e-3, "state": t["state"], "e_c": dot(e, u_r), "e_f": dot(e, u_t), "F_c": dot(F, u_r),
+    d = {"t": t["plant_step"] * panda.CONTROL_PERIOD_S, "state": t["state"], "e_c": dot(e, u_r), "e_f": dot(e, u_t), "F_c": dot(F, u_r),
          "F_f": dot(F, u_t), "U_c": dot(U, u_r), "U_f": dot(U, u_t), "k_ratio": w_xy[:, 1] / np.maximum(w_xy[:, 0], 1e-12),
          "tank": t["tank_energy_J"], "angle": g["door_angle_rad"], "x": p[:, 0], "y": p[:, 1],
          "kxx": K[:, 0, 0], "kxy": K[:, 0, 1], "kyy": K[:, 1, 1], "K": t["K_trans_N_m"], "k_c": along(u_r, K, u_r),
@@ -79,7 +80,7 @@ def metrics(d, plan):
     k_f = np.maximum(d["k_f"], 1e-9)
     m = {"e_constrained_end_mm": 1e3 * end(d["e_c"]), "F_constrained_end_N": end(d["F_c"]), "U_constrained_end_N": end(d["U_c"]),
          "k_c_end_N_m": float(np.mean(d["k_c"][last])), "K_max_N_m": float(np.max(np.abs(d["kxx"]))),
-         "paused_s": float(np.sum(np.hypot(d["e_c"], d["e_f"]) > plan["max_error_m"]) * 1e-3)}
+         "paused_s": float(np.sum(np.hypot(d["e_c"], d["e_f"]) > plan["max_error_m"]) * panda.CONTROL_PERIOD_S)}
     for name, key, scale in (("e_constrained", "e_c", 1e3), ("e_free", "e_f", 1e3), ("F_constrained", "F_c", 1.0),
                              ("F_free", "F_f", 1.0), ("U_constrained", "U_c", 1.0), ("U_free", "U_f", 1.0)):
         unit = "mm" if scale > 1 else "N"
@@ -116,7 +117,7 @@ def held_still(d, plan, opening):
     _, t0, t1 = plan["intervention"]
     w = (d["t"] >= t0) & (d["t"] < t1) & opening & d["frozen"]
     w[0] = False
-    return {"still_in_window_s": float(np.sum(w) * 1e-3),
+    return {"still_in_window_s": float(np.sum(w) * panda.CONTROL_PERIOD_S),
             "K_change_in_window_N_m": float(np.max(np.abs(np.diff(d["K"], axis=0)[w[1:]]))) if np.any(w) else float("nan")}
 
 

@@ -3,7 +3,7 @@ varimp_tools.guided_metrics's paper metrics): validity, E and J, the human's pea
 motion, and the learned against the applied disturbance."""
 import numpy as np
 
-from varimp_tools import guided_metrics
+from varimp_tools import guided_metrics, panda
 from varimp_tools.experiments.guided_plan import Job
 from varimp_tools.experiments.guided_run import load, validity
 from varimp_tools.run_log import LogError
@@ -65,7 +65,7 @@ def metrics(job, repetitive, cfg):
     res = validity(job, tm, gt, at)
     m, w = guided_metrics.run_metrics(L, repetitive)
     res.update(m)
-    dt = 1e-3
+    dt = panda.CONTROL_PERIOD_S
     P = list(guided_metrics.PLANE)
     f_h, v, d, u, d_hat = (L[k][:, P] for k in ("f_h", "v", "d", "u", "d_hat"))
     res["iterations_counted"] = int(L["iteration"][-1])
