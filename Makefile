@@ -25,9 +25,14 @@ export UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1
 VENV_PY := $(CURDIR)/.venv/bin/python
 # the tools and the generated LCM types are installed into the venv (tools/install-deps.sh): no PYTHONPATH
 
-.PHONY: all deps build install deb test test-c test-py test-bus bench cross-m7 cross-aarch64 asan fuzz valgrind teach demo experiments stance-study results-readme clean
+.PHONY: format all deps build install deb test test-c test-py test-bus bench cross-m7 cross-aarch64 asan fuzz valgrind teach demo experiments stance-study results-readme clean
 
 all: build
+
+# the tree's formatting (.clang-format, ruff.toml), applied; make test checks it (tests/py/test_format.py)
+format: deps
+	@clang-format -i $$(git ls-files '*.c' '*.h' '*.cpp' '*.hpp')
+	@.venv/bin/ruff format . && .venv/bin/ruff check --fix .
 
 deps:
 	@tools/install-deps.sh

@@ -1,5 +1,6 @@
 """Independent numpy references of the plant's scene laws, written from the papers and the documented
 models (sim_plant/scene/scene.hpp), shared by the law tests (tests/py) and the bus tests (tests/bus)."""
+
 import numpy as np
 
 
@@ -9,12 +10,21 @@ def paper2_field(kind, level, x, v):
         k, b = (20.0, 4.0) if level == 0 else (8 * (1 + 5 * level), 0.4 * (1 + 2 * level))
         return np.array([k * x[0] + b * v[0], k * x[1] + b * v[1], 0.0])
     if level == 0:
-        return np.array([28 * np.sin(160 * x[0]) ** 2 * x[0] + 4 * np.sin(80 * x[0]) ** 2 * v[0],
-                         28 * np.cos(240 * x[1]) ** 2 * x[1] + 4 * np.cos(40 * x[1]) ** 2 * v[1], 0.0])
+        return np.array(
+            [
+                28 * np.sin(160 * x[0]) ** 2 * x[0] + 4 * np.sin(80 * x[0]) ** 2 * v[0],
+                28 * np.cos(240 * x[1]) ** 2 * x[1] + 4 * np.cos(40 * x[1]) ** 2 * v[1],
+                0.0,
+            ]
+        )
     L = level
-    return np.array([20 * (1 + 3 * L) * np.sin(10 * x[0]) ** 2 * x[0] + 8 * (1 + L) * np.sin(10 * x[0]) ** 2 * v[0],
-                     20 * (1 + 3 * L) * np.cos(10 * x[1]) ** 2 * x[1] + 8 * (1 + L) * np.cos(10 * x[1]) ** 2 * v[1],
-                     0.0])
+    return np.array(
+        [
+            20 * (1 + 3 * L) * np.sin(10 * x[0]) ** 2 * x[0] + 8 * (1 + L) * np.sin(10 * x[0]) ** 2 * v[0],
+            20 * (1 + 3 * L) * np.cos(10 * x[1]) ** 2 * x[1] + 8 * (1 + L) * np.cos(10 * x[1]) ** 2 * v[1],
+            0.0,
+        ]
+    )
 
 
 def surface(c, curved, x, y):

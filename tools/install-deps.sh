@@ -11,7 +11,7 @@ mkdir -p "$top/build"
 debian_packages=(
     build-essential cmake pkg-config python3-venv
     libeigen3-dev libode-dev liburdfdom-dev liburdfdom-headers-dev libcmocka-dev libglib2.0-dev libtomlplusplus-dev
-    can-utils user-mode-linux kmod iproute2 valgrind universal-ctags openjdk-17-jdk-headless xz-utils
+    can-utils user-mode-linux kmod iproute2 valgrind universal-ctags openjdk-17-jdk-headless xz-utils clang-format
     gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-dev qemu-system-arm
 )
 

@@ -6,7 +6,7 @@
 #include "app/ctrl_modes.hpp"
 
 extern "C" {
-#include "app/ctrl_node.h"
+#include "core/ctrl_node.h"
 #include "common/vi_args.h"
 #include "common/vi_loop_stats.h"
 #include "robot/panda_declared.h"

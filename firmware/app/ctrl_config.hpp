@@ -10,10 +10,10 @@
 #include <string>
 
 extern "C" {
-#include "app/control_step.h"
-#include "app/door_task.h"
-#include "app/guided_step.h"
-#include "app/supervisor.h"
+#include "core/door_step.h"
+#include "core/door_task.h"
+#include "core/guided_step.h"
+#include "core/supervisor.h"
 }
 
 namespace varimp {
@@ -26,22 +26,22 @@ struct CtrlConfig {
     CtrlConfig();  // every parameter at its declared default
     std::string path;
     CtrlMode mode;
-    vi_supervisor_params supervisor;   // [controller] stale_ms, deadline_us, max_*; [guided] wrench_timeout_ms
+    vi_supervisor_params supervisor;  // [controller] stale_ms, deadline_us, max_*; [guided] wrench_timeout_ms
 
     // [door] (paper 1)
-    std::string model;                 // the GMR model file
-    vi_door_task_params task;          // the nominal door, the planner and its hinge estimate
-    vi_door_params door;               // case, LQR and Case 2 weights, Case 3's CDS, GMR input, tank levels
-    double K_c_N_m[9];                 // door.K_c's translational 3x3 (its rotational part: the LQR's)
-    double tank_T0_J;                  // the tank's energy at start
+    std::string model;         // the GMR model file
+    vi_door_task_params task;  // the nominal door, the planner and its hinge estimate
+    vi_door_params door;       // case, LQR and Case 2 weights, Case 3's CDS, GMR input, tank levels
+    double K_c_N_m[9];         // door.K_c's translational 3x3 (its rotational part: the LQR's)
+    double tank_T0_J;          // the tank's energy at start
 
     // [cartesian] hold and guided: constant Cartesian impedance about the reference (guided.K, guided.D)
     double K_trans_N_m, D_trans_Ns_m, K_rot_Nm_rad, D_rot_Nms_rad;
-    vi_impedance_params impedance;     // nullspace posture gains (its posture: the start posture)
+    vi_impedance_params impedance;  // nullspace posture gains (its posture: the start posture)
 
     // [guided] (paper 2)
-    vi_guided_params guided;           // admittance, base, eq. 5's inertia, the law and its rates, bounds
-    LawAxes law_axes;                  // guided.law_axis
+    vi_guided_params guided;  // admittance, base, eq. 5's inertia, the law and its rates, bounds
+    LawAxes law_axes;         // guided.law_axis
 
     // [damping] (diagnostic): tau = offset - B dq
     double damping_Nms_rad;

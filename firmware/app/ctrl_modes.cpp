@@ -19,13 +19,19 @@ void quat(const double R[9], double q[4])
 {
     const Eigen::Matrix3d M = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(R);
     const Eigen::Quaterniond e(M);
-    q[0] = e.w(); q[1] = e.x(); q[2] = e.y(); q[3] = e.z();
+    q[0] = e.w();
+    q[1] = e.x();
+    q[2] = e.y();
+    q[3] = e.z();
 }
 
 void diag6(double kt, double kr, double out[36])
 {
     std::memset(out, 0, 36 * sizeof *out);
-    for (int i = 0; i < 3; ++i) { out[7 * i] = kt; out[7 * (i + 3)] = kr; }
+    for (int i = 0; i < 3; ++i) {
+        out[7 * i] = kt;
+        out[7 * (i + 3)] = kr;
+    }
 }
 
 // the 6x6 impedance as telemetry's translational and rotational 3x3 blocks
@@ -65,9 +71,15 @@ bool Controller::prepare(std::string &error)
             error = std::string("door.model: ") + err;
             return false;
         }
-        if (gmr.input_dim != 3) { error = "door.model: " + cfg.model + " must take the 3-D TCP position as input"; return false; }
+        if (gmr.input_dim != 3) {
+            error = "door.model: " + cfg.model + " must take the 3-D TCP position as input";
+            return false;
+        }
     }
-    if (vi_lqr_table_init(&lqr, VI_CONTROL_PERIOD_S, 1.0, 1e12, 1201) != VI_OK) { error = "the LQR gain table failed its checks"; return false; }
+    if (vi_lqr_table_init(&lqr, VI_CONTROL_PERIOD_S, 1.0, 1e12, 1201) != VI_OK) {
+        error = "the LQR gain table failed its checks";
+        return false;
+    }
     return true;
 }
 
@@ -84,7 +96,10 @@ bool Controller::init(const double q[kDof], std::string &error)
         c.impedance = ip;
         c.dt_s = VI_CONTROL_PERIOD_S;
         const char *why = "";
-        if (vi_door_mode_init(&door, &c, &gmr, &lqr, q, &why) != VI_OK) { error = why; return false; }
+        if (vi_door_mode_init(&door, &c, &gmr, &lqr, q, &why) != VI_OK) {
+            error = why;
+            return false;
+        }
     }
     if ((cfg.mode == CtrlMode::Hold || cfg.mode == CtrlMode::Guided) && !init_guided(q, ip, error)) return false;
     vi_output_chain_panda(&damping_chain_p, VI_CONTROL_PERIOD_S);
@@ -102,10 +117,15 @@ bool Controller::init_guided(const double q[kDof], const vi_impedance_params &ip
     for (int i = 0; i < 3; ++i) guided_p.law_axis[i] = i < 2 || cfg.law_axes == LawAxes::Xyz;
     // eq. 21's hold after T_i: the still spell that reveals the end of an iteration, in steps (and a movement shorter
     // than iteration_min_s before it, which the ILC takes back whole)
-    guided_p.ilc.hold_steps = static_cast<size_t>(std::ceil((guided_p.iteration_still_s + guided_p.iteration_min_s) / VI_CONTROL_PERIOD_S)) + 1;
+    guided_p.ilc.hold_steps =
+        static_cast<size_t>(std::ceil((guided_p.iteration_still_s + guided_p.iteration_min_s) / VI_CONTROL_PERIOD_S)) +
+        1;
     guided_p.impedance = ip;
     vi_output_chain_panda(&guided_p.chain, VI_CONTROL_PERIOD_S);
-    if (vi_guided_init(&guided_s, &guided_p, q) != VI_OK) { error = "guided: bad parameters"; return false; }
+    if (vi_guided_init(&guided_s, &guided_p, q) != VI_OK) {
+        error = "guided: bad parameters";
+        return false;
+    }
     return true;
 }
 
@@ -166,7 +186,8 @@ void Controller::step_damping(const double q[kDof], const double dq[kDof], uint3
                               varimp_telemetry_t &tm)
 {
     double raw[kDof], R[9];
-    for (int i = 0; i < kDof; ++i) raw[i] = cfg.offset_Nm[i] - (i < 4 ? cfg.damping_Nms_rad : cfg.damping_Nms_rad / 5.0) * dq[i];
+    for (int i = 0; i < kDof; ++i)
+        raw[i] = cfg.offset_Nm[i] - (i < 4 ? cfg.damping_Nms_rad : cfg.damping_Nms_rad / 5.0) * dq[i];
     vi_output_chain_step(&damping_chain, &damping_chain_p, raw, faults_in, tau_Nm);
     vi_panda_fk(q, VI_PANDA_TCP, tm.O_p_EE_m, R);
     quat(R, tm.O_quat_EE);

@@ -1,6 +1,6 @@
 /* The guided step with the ILC's storage from the heap, for hosts (varimp_ctrl, the tests); the
  * microcontroller build leaves this file out and passes static storage to vi_guided_init_in. */
-#include "app/guided_step.h"
+#include "core/guided_step.h"
 #include "common/vi_error.h"
 
 #include <stdlib.h>

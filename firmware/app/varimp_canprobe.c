@@ -21,7 +21,11 @@
 #include "protocol/frame_codec.h"
 
 static volatile sig_atomic_t running = 1;
-static void on_signal(int sig) { (void)sig; running = 0; }
+static void on_signal(int sig)
+{
+    (void)sig;
+    running = 0;
+}
 
 static void usage(FILE *out)
 {
@@ -74,7 +78,10 @@ static int selected(const char *list, const char *name)
 static void sleep_until(struct timespec *t, long period_us)
 {
     t->tv_nsec += period_us * 1000L;
-    while (t->tv_nsec >= 1000000000L) { t->tv_nsec -= 1000000000L; t->tv_sec++; }
+    while (t->tv_nsec >= 1000000000L) {
+        t->tv_nsec -= 1000000000L;
+        t->tv_sec++;
+    }
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, t, NULL) == EINTR && running) {}
 }
 
@@ -95,7 +102,10 @@ static int do_send(vi_can_link *link, long count, long period_us, const char *me
             }
             vi_can_frame f;
             int rc = vi_frame_pack(m, v, counters[k], &f);
-            if (rc != VI_OK) { fprintf(stderr, "varimp_canprobe: packing %s: %s\n", m->name, vi_strerror(rc)); return 1; }
+            if (rc != VI_OK) {
+                fprintf(stderr, "varimp_canprobe: packing %s: %s\n", m->name, vi_strerror(rc));
+                return 1;
+            }
             v[0] = (double)(f.data[0] | (f.data[1] << 8));
             v[1] = counters[k]++;
             rc = vi_can_send(link, &f);
@@ -121,17 +131,24 @@ static int do_recv(vi_can_link *link, long count, long timeout_ms)
     struct timespec start, now;
     clock_gettime(CLOCK_MONOTONIC, &start);
     char uri[512];
-    printf("{\"ready\": \"%s\"}\n", vi_json_escape(uri, sizeof uri, link->uri)); /* the link is open: peers may send now */
+    printf("{\"ready\": \"%s\"}\n",
+           vi_json_escape(uri, sizeof uri, link->uri)); /* the link is open: peers may send now */
     fflush(stdout);
     int status = 0;
     while (running && (count <= 0 || (long)rx.stats.accepted < count)) {
         clock_gettime(CLOCK_MONOTONIC, &now);
-        const int64_t elapsed_us = (int64_t)(now.tv_sec - start.tv_sec) * 1000000 + (now.tv_nsec - start.tv_nsec) / 1000;
+        const int64_t elapsed_us = (int64_t)(now.tv_sec - start.tv_sec) * 1000000 +
+                                   (now.tv_nsec - start.tv_nsec) / 1000;
         const int64_t left_us = timeout_ms * 1000 - elapsed_us;
         if (left_us <= 0) break;
         vi_can_frame f;
         const int got = vi_can_recv(link, &f, left_us);
-        if (got < 0) { fprintf(stderr, "varimp_canprobe: receiving on %s: %s (%s)\n", link->uri, vi_strerror(got), strerror(errno)); status = 1; break; }
+        if (got < 0) {
+            fprintf(stderr, "varimp_canprobe: receiving on %s: %s (%s)\n", link->uri, vi_strerror(got),
+                    strerror(errno));
+            status = 1;
+            break;
+        }
         if (got == 0) continue;
         const vi_dbc_message *m;
         double v[VI_DBC_MAX_SIGNALS];
@@ -152,19 +169,22 @@ static int do_recv(vi_can_link *link, long count, long timeout_ms)
            "\"rx_unsupported\": %llu, \"rx_own_echo\": %llu, \"tx_frames\": %llu}}}\n",
            (unsigned long long)s->accepted, (unsigned long long)s->unknown_id, (unsigned long long)s->bad_length,
            (unsigned long long)s->bad_crc, (unsigned long long)s->bad_counter, (unsigned long long)s->lost,
-           (unsigned long long)l->rx_frames, (unsigned long long)l->rx_malformed,
-           (unsigned long long)l->rx_unsupported, (unsigned long long)l->rx_own_echo, (unsigned long long)l->tx_frames);
+           (unsigned long long)l->rx_frames, (unsigned long long)l->rx_malformed, (unsigned long long)l->rx_unsupported,
+           (unsigned long long)l->rx_own_echo, (unsigned long long)l->tx_frames);
     return status;
 }
 
 int main(int argc, char **argv)
 {
-    static const struct option options[] = {
-        {"can", required_argument, NULL, 'c'},       {"count", required_argument, NULL, 'n'},
-        {"period-us", required_argument, NULL, 'p'}, {"seed", required_argument, NULL, 's'},
-        {"messages", required_argument, NULL, 'm'},  {"timeout-ms", required_argument, NULL, 't'},
-        {"help", no_argument, NULL, 'h'},            {"version", no_argument, NULL, 'V'},
-        {NULL, 0, NULL, 0}};
+    static const struct option options[] = {{"can", required_argument, NULL, 'c'},
+                                            {"count", required_argument, NULL, 'n'},
+                                            {"period-us", required_argument, NULL, 'p'},
+                                            {"seed", required_argument, NULL, 's'},
+                                            {"messages", required_argument, NULL, 'm'},
+                                            {"timeout-ms", required_argument, NULL, 't'},
+                                            {"help", no_argument, NULL, 'h'},
+                                            {"version", no_argument, NULL, 'V'},
+                                            {NULL, 0, NULL, 0}};
     const char *uri = NULL, *messages = NULL;
     long count = -1, period_us = 1000, seed = 1, timeout_ms = 5000;
     int c;
@@ -193,7 +213,10 @@ int main(int argc, char **argv)
             const size_t n = e ? (size_t)(e - p) : strlen(p);
             char name[64];
             snprintf(name, sizeof name, "%.*s", (int)n, p);
-            if (n >= sizeof name || !vi_dbc_find_name(name)) { fprintf(stderr, "varimp_canprobe: --messages: '%.*s' is not a DBC message\n", (int)n, p); return 2; }
+            if (n >= sizeof name || !vi_dbc_find_name(name)) {
+                fprintf(stderr, "varimp_canprobe: --messages: '%.*s' is not a DBC message\n", (int)n, p);
+                return 2;
+            }
             p += n + (e ? 1 : 0);
         }
     }
@@ -204,8 +227,11 @@ int main(int argc, char **argv)
     vi_can_link link;
     const int rc = vi_can_open(&link, uri);
     if (rc != VI_OK) {
-        if (rc == VI_E_SYS) fprintf(stderr, "varimp_canprobe: cannot open --can %s: %s\n", uri, strerror(errno));
-        else fprintf(stderr, "varimp_canprobe: cannot open --can %s: %s (expected %s)\n", uri, vi_strerror(rc), vi_can_uri_help());
+        if (rc == VI_E_SYS)
+            fprintf(stderr, "varimp_canprobe: cannot open --can %s: %s\n", uri, strerror(errno));
+        else
+            fprintf(stderr, "varimp_canprobe: cannot open --can %s: %s (expected %s)\n", uri, vi_strerror(rc),
+                    vi_can_uri_help());
         return rc == VI_E_ARG ? 2 : 1;
     }
     const int status = strcmp(argv[optind], "send") == 0 ? do_send(&link, count < 0 ? 1 : count, period_us, messages)

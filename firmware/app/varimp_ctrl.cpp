@@ -17,8 +17,8 @@
 #include "varimp_telemetry_t.h"
 
 extern "C" {
-#include "app/ctrl_node.h"
-#include "common/run_summary.h"  /* the profiled phases */
+#include "core/ctrl_node.h"
+#include "common/run_summary.h" /* the profiled phases */
 #include "common/vi_error.h"
 #include "common/vi_loop_stats.h"
 #include "common/vi_realtime.h"
@@ -60,20 +60,31 @@ struct Loop {
 
     // one wait for a frame [us]: real time 5 us (the heartbeat and staleness are due between frames); lock-step
     // --idle-exit-s (2 s without it), so that a wait that ends empty is the idle exit
-    int64_t wait_us() const { return o.bus.lockstep ? static_cast<int64_t>(1e6 * (o.idle_exit_s > 0 ? o.idle_exit_s : 2.0)) : 5; }
+    int64_t wait_us() const
+    {
+        return o.bus.lockstep ? static_cast<int64_t>(1e6 * (o.idle_exit_s > 0 ? o.idle_exit_s : 2.0)) : 5;
+    }
     // the wall clock where the node's rules need it (lock-step: its clock is the plant's steps)
     double now_s() const { return o.bus.lockstep ? kNaN : vi_monotonic_s(); }
-    int fail(const char *what, int rc) { std::fprintf(stderr, "varimp_ctrl: %s: %s\n", what, vi_strerror(rc)); return 1; }
+    int fail(const char *what, int rc)
+    {
+        std::fprintf(stderr, "varimp_ctrl: %s: %s\n", what, vi_strerror(rc));
+        return 1;
+    }
 
     // 0 on a clean end, 1 after reporting a link or LCM failure
     int run()
     {
         vi_loop_profile_init(&prof, o.profile, t0 = vi_monotonic_s());
-        while (running && (o.max_steps < 0 || node.answered < o.max_steps) && (o.bus.duration_s < 0 || vi_monotonic_s() - t0 < o.bus.duration_s)) {
+        while (running && (o.max_steps < 0 || node.answered < o.max_steps) &&
+               (o.bus.duration_s < 0 || vi_monotonic_s() - t0 < o.bus.duration_s)) {
             vi_can_frame frame;
             const int got = vi_can_recv(&link, &frame, wait_us());
             lap(got > 0 ? VI_CTRL_PHASE_WAIT : VI_CTRL_PHASE_IDLE);
-            if (got < 0) { std::fprintf(stderr, "varimp_ctrl: receiving: %s (%s)\n", vi_strerror(got), std::strerror(errno)); return 1; }
+            if (got < 0) {
+                std::fprintf(stderr, "varimp_ctrl: receiving: %s (%s)\n", vi_strerror(got), std::strerror(errno));
+                return 1;
+            }
             const int rc = got == 0 ? idle() : on_frame(frame);
             lap(VI_CTRL_PHASE_ACCEPT);  // what is left of this frame's handling: its checks
             if (rc != -1) return rc;
@@ -132,9 +143,13 @@ struct Loop {
         const bool first = vi_ctrl_node_sent(&node, step_us);
         if (rc != -1) return rc;
         lap(VI_CTRL_PHASE_SEND);
-        if (lcm && publish() != 0) { std::fprintf(stderr, "varimp_ctrl: publishing telemetry on LCM failed\n"); return 1; }
+        if (lcm && publish() != 0) {
+            std::fprintf(stderr, "varimp_ctrl: publishing telemetry on LCM failed\n");
+            return 1;
+        }
         lap(VI_CTRL_PHASE_TELEMETRY);
-        if (first && o.profile) vi_loop_profile_reset(&prof, vi_monotonic_s());  // the start (waiting, init) is no step's cost
+        if (first && o.profile)
+            vi_loop_profile_reset(&prof, vi_monotonic_s());  // the start (waiting, init) is no step's cost
         idle_s_at_last_answer = prof.phase_s[VI_CTRL_PHASE_IDLE];
         return -1;
     }
@@ -163,7 +178,9 @@ int main(int argc, char **argv)
     lcm_t *lcm;
     if (!varimp::open_ctrl_lcm(o, lcm)) return 1;
     vi_can_link link;
-    rc = o.bus.rt_prio > 0 && vi_realtime_enter("varimp_ctrl", o.bus.rt_prio) != 0 ? 1 : vi_can_open_for(&link, o.bus.uri, "varimp_ctrl");
+    rc = o.bus.rt_prio > 0 && vi_realtime_enter("varimp_ctrl", o.bus.rt_prio) != 0
+             ? 1
+             : vi_can_open_for(&link, o.bus.uri, "varimp_ctrl");
     if (rc != 0) {
         if (lcm) lcm_destroy(lcm);
         return rc;

@@ -81,21 +81,29 @@ struct Options {
 // 0 ok, 2 bad arguments (message printed)
 int parse_options(int argc, char **argv, Options &o)
 {
-    if (!std::strcmp(argv[1], "fk")) o.command = Command::Fk;
-    else if (!std::strcmp(argv[1], "jacobian")) o.command = Command::Jacobian;
-    else if (!std::strcmp(argv[1], "mass")) o.command = Command::Mass;
-    else if (!std::strcmp(argv[1], "lambda")) o.command = Command::Lambda;
-    else if (!std::strcmp(argv[1], "feedforward")) o.command = Command::Feedforward;
-    else if (!std::strcmp(argv[1], "lqr")) o.command = Command::Lqr;
-    else if (!std::strcmp(argv[1], "gmr")) o.command = Command::Gmr;
-    else if (!std::strcmp(argv[1], "gmr-raw")) o.command = Command::GmrRaw;
+    if (!std::strcmp(argv[1], "fk"))
+        o.command = Command::Fk;
+    else if (!std::strcmp(argv[1], "jacobian"))
+        o.command = Command::Jacobian;
+    else if (!std::strcmp(argv[1], "mass"))
+        o.command = Command::Mass;
+    else if (!std::strcmp(argv[1], "lambda"))
+        o.command = Command::Lambda;
+    else if (!std::strcmp(argv[1], "feedforward"))
+        o.command = Command::Feedforward;
+    else if (!std::strcmp(argv[1], "lqr"))
+        o.command = Command::Lqr;
+    else if (!std::strcmp(argv[1], "gmr"))
+        o.command = Command::Gmr;
+    else if (!std::strcmp(argv[1], "gmr-raw"))
+        o.command = Command::GmrRaw;
     else {
         std::fprintf(stderr, "varimp_math: unknown command '%s'\n", argv[1]);
         return 2;
     }
     for (int i = 2; i < argc; ++i) {
-        const bool kinematic = o.command == Command::Fk || o.command == Command::Jacobian || o.command == Command::Lambda ||
-                               o.command == Command::Feedforward;
+        const bool kinematic = o.command == Command::Fk || o.command == Command::Jacobian ||
+                               o.command == Command::Lambda || o.command == Command::Feedforward;
         const bool gmr = o.command == Command::Gmr || o.command == Command::GmrRaw;
         if (kinematic && !std::strcmp(argv[i], "--tcp")) {
             o.frame = VI_PANDA_TCP;
@@ -116,7 +124,6 @@ int parse_options(int argc, char **argv, Options &o)
     }
     return 0;
 }
-
 
 // One input row through the command: its output row printed; false after reporting why not.
 bool eval_row(const Options &o, const vi_lqr_table &table, const vi_gmr_model &model, const double *in, long line_no)
@@ -223,7 +230,10 @@ int main(int argc, char **argv)
             return 1;
         }
     }
-    const int n_in = o.command == Command::Lqr ? 6 : o.command == Command::Feedforward ? 26 : o.model ? model.input_dim : VI_PANDA_DOF;
+    const int n_in = o.command == Command::Lqr           ? 6
+                     : o.command == Command::Feedforward ? 26
+                     : o.model                           ? model.input_dim
+                                                         : VI_PANDA_DOF;
     char line[4096], why[128];
     long line_no = 0;
     while (std::fgets(line, sizeof line, stdin)) {

@@ -84,18 +84,18 @@ Key text(const char *table, const char *name, std::string *field, const char *he
 
 namespace {
 
-std::string at(const toml::node &n)
-{
-    return ":" + std::to_string(n.source().begin.line);
-}
+std::string at(const toml::node &n) { return ":" + std::to_string(n.source().begin.line); }
 
 bool read_key(const std::string &file, const Key &k, const toml::node &v, std::string &error)
 {
     const std::string where = file + at(v) + ": " + k.table + "." + k.name;
     auto number = [&](const toml::node &x, double &out) {
-        if (x.is_floating_point()) out = *x.value<double>();
-        else if (x.is_integer()) out = static_cast<double>(*x.value<int64_t>());
-        else return false;
+        if (x.is_floating_point())
+            out = *x.value<double>();
+        else if (x.is_integer())
+            out = static_cast<double>(*x.value<int64_t>());
+        else
+            return false;
         return true;
     };
     auto in_range = [&](double x, const std::string &what) {
@@ -110,11 +110,17 @@ bool read_key(const std::string &file, const Key &k, const toml::node &v, std::s
     };
     switch (k.type) {
     case Type::Boolean:
-        if (!v.is_boolean()) { error = where + ": must be true or false"; return false; }
+        if (!v.is_boolean()) {
+            error = where + ": must be true or false";
+            return false;
+        }
         *k.boolean = *v.value<bool>();
         return true;
     case Type::Text:
-        if (!v.is_string() || v.value<std::string>()->empty()) { error = where + ": must be a non-empty quoted string"; return false; }
+        if (!v.is_string() || v.value<std::string>()->empty()) {
+            error = where + ": must be a non-empty quoted string";
+            return false;
+        }
         *k.text = *v.value<std::string>();
         return true;
     case Type::Choice:
@@ -124,7 +130,10 @@ bool read_key(const std::string &file, const Key &k, const toml::node &v, std::s
         }
         return true;
     case Type::Integer: {
-        if (!v.is_integer()) { error = where + ": must be an integer"; return false; }
+        if (!v.is_integer()) {
+            error = where + ": must be an integer";
+            return false;
+        }
         const double x = static_cast<double>(*v.value<int64_t>());
         if (!in_range(x, "")) return false;
         k.set_integer(static_cast<long>(x));
@@ -133,7 +142,10 @@ bool read_key(const std::string &file, const Key &k, const toml::node &v, std::s
     case Type::Real:
         if (k.n == 1 || k.each) {
             double x;
-            if (!number(v, x)) { error = where + ": must be a number"; return false; }
+            if (!number(v, x)) {
+                error = where + ": must be a number";
+                return false;
+            }
             if (!in_range(x, "")) return false;
             for (int i = 0; i < k.n; ++i) k.real[i] = x;
         } else {
@@ -143,7 +155,10 @@ bool read_key(const std::string &file, const Key &k, const toml::node &v, std::s
                 return false;
             }
             double tmp[64];
-            if (k.n > 64) { error = where + ": array keys hold at most 64 values"; return false; }
+            if (k.n > 64) {
+                error = where + ": array keys hold at most 64 values";
+                return false;
+            }
             for (int i = 0; i < k.n; ++i) {
                 if (!number(*a->get(static_cast<size_t>(i)), tmp[i])) {
                     error = where + "[" + std::to_string(i) + "]: must be a number";
@@ -167,16 +182,25 @@ bool walk(const std::string &file, const toml::table &tbl, const std::string &pr
             const std::string sub = prefix.empty() ? key : prefix + "." + key;
             bool known = false;
             for (const Key &k : ks) known = known || sub == k.table;
-            if (!known) { error = file + at(node) + ": unknown table [" + sub + "]"; return false; }
+            if (!known) {
+                error = file + at(node) + ": unknown table [" + sub + "]";
+                return false;
+            }
             tables.push_back(sub);
             if (!walk(file, *node.as_table(), sub, ks, tables, error)) return false;
             continue;
         }
-        if (prefix.empty()) { error = file + at(node) + ": '" + key + "' must be inside a table (e.g. [scene])"; return false; }
+        if (prefix.empty()) {
+            error = file + at(node) + ": '" + key + "' must be inside a table (e.g. [scene])";
+            return false;
+        }
         const Key *match = nullptr;
         for (const Key &k : ks)
             if (prefix == k.table && key == k.name) match = &k;
-        if (!match) { error = file + at(node) + ": unknown key " + prefix + "." + key; return false; }
+        if (!match) {
+            error = file + at(node) + ": unknown key " + prefix + "." + key;
+            return false;
+        }
         if (!read_key(file, *match, node, error)) return false;
         if (match->given) *match->given = true;  // any type of key
     }
@@ -218,7 +242,6 @@ std::string value_text(const Key &k)
     return "";
 }
 
-
 }  // namespace
 
 bool load_keys(const std::string &path, std::vector<Key> &keys, std::vector<std::string> &tables, std::string &error)
@@ -236,7 +259,8 @@ bool load_keys_text(const std::string &text, const std::string &name, std::vecto
         tbl = toml::parse(text, name);
     } catch (const toml::parse_error &e) {
         const auto &b = e.source().begin;
-        error = name + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) + ": " + std::string(e.description());
+        error = name + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) + ": " +
+                std::string(e.description());
         return false;
     }
     return walk(name, tbl, "", keys, tables, error);

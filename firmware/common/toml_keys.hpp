@@ -15,22 +15,23 @@ enum class Type { Real, Integer, Boolean, Choice, Text };
 
 struct Key {
     Key(const char *t, const char *nm, Type ty, double l, double h, const char *u, const char *hp)
-        : table(t), name(nm), type(ty), lo(l), hi(h), unit(u), help(hp) {}
+        : table(t), name(nm), type(ty), lo(l), hi(h), unit(u), help(hp)
+    {}
     const char *table, *name;
     Type type;
     double lo, hi;
     const char *unit, *help;
     double *real = nullptr;
-    int n = 1;                                           // Real: array length (1: a scalar)
-    bool each = false;                                   // Real: one TOML number, written to all n fields
-    std::function<void(long)> set_integer;               // Integer: the bound field, of any integral or enum type
+    int n = 1;                              // Real: array length (1: a scalar)
+    bool each = false;                      // Real: one TOML number, written to all n fields
+    std::function<void(long)> set_integer;  // Integer: the bound field, of any integral or enum type
     std::function<long()> get_integer;
     bool *boolean = nullptr;
     std::string *text = nullptr;
-    const char *choices = nullptr;                       // "a|b|c"
-    std::function<bool(const std::string &)> set_choice; // false: not one of choices
+    const char *choices = nullptr;                        // "a|b|c"
+    std::function<bool(const std::string &)> set_choice;  // false: not one of choices
     std::function<std::string()> get_choice;
-    bool *given = nullptr;                               // set when the file holds the key
+    bool *given = nullptr;  // set when the file holds the key
     // the declared default (has_default): def_real (n values, or 1 for all n), def_integer, def_text, def_choice
     bool has_default = false;
     std::vector<double> def_real;
@@ -46,7 +47,10 @@ Key choice(const char *table, const char *name, E *field, const char *choices, s
     k.choices = choices;
     k.set_choice = [field, names](const std::string &s) {
         for (size_t i = 0; i < names.size(); ++i)
-            if (s == names[i]) { *field = static_cast<E>(i); return true; }
+            if (s == names[i]) {
+                *field = static_cast<E>(i);
+                return true;
+            }
         return false;
     };
     k.get_choice = [field, names] { return std::string(names[static_cast<size_t>(*field)]); };

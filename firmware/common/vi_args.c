@@ -38,9 +38,13 @@ char *vi_json_escape(char *dst, size_t n, const char *s)
     size_t k = 0;
     for (; *s && k + 7 < n; ++s) {
         const unsigned char c = (unsigned char)*s;
-        if (c == '"' || c == '\\') { dst[k++] = '\\'; dst[k++] = (char)c; }
-        else if (c < 0x20) k += (size_t)snprintf(dst + k, n - k, "\\u%04x", c);
-        else dst[k++] = (char)c;
+        if (c == '"' || c == '\\') {
+            dst[k++] = '\\';
+            dst[k++] = (char)c;
+        } else if (c < 0x20)
+            k += (size_t)snprintf(dst + k, n - k, "\\u%04x", c);
+        else
+            dst[k++] = (char)c;
     }
     if (n) dst[k < n ? k : n - 1] = '\0';
     return dst;
@@ -48,8 +52,10 @@ char *vi_json_escape(char *dst, size_t n, const char *s)
 
 char *vi_json_number(char *buf, double x, int decimals)
 {
-    if (isfinite(x)) snprintf(buf, 32, "%.*f", decimals, x);
-    else snprintf(buf, 32, "null");
+    if (isfinite(x))
+        snprintf(buf, 32, "%.*f", decimals, x);
+    else
+        snprintf(buf, 32, "null");
     return buf;
 }
 
@@ -66,9 +72,15 @@ int vi_next_option(int argc, char **argv, const struct option *options, const ch
         switch (key) {
         case 'c': bus->uri = optarg; break;
         case 'l': bus->lockstep = 1; break;
-        case 'd': if (vi_parse_double(prog, "--duration-s", optarg, 1e-3, 1e6, &bus->duration_s)) exit(2); break;
-        case 'R': if (vi_parse_long(prog, "--rt", optarg, 1, 99, &bus->rt_prio)) exit(2); break;
-        case 'P': if (vi_parse_long(prog, "--spin-us", optarg, 0, 100000, &bus->spin_us)) exit(2); break;
+        case 'd':
+            if (vi_parse_double(prog, "--duration-s", optarg, 1e-3, 1e6, &bus->duration_s)) exit(2);
+            break;
+        case 'R':
+            if (vi_parse_long(prog, "--rt", optarg, 1, 99, &bus->rt_prio)) exit(2);
+            break;
+        case 'P':
+            if (vi_parse_long(prog, "--spin-us", optarg, 0, 100000, &bus->spin_us)) exit(2);
+            break;
         case 'V': printf("%s %s\n", prog, VARIMP_VERSION); exit(0);
         default: return key;
         }

@@ -9,17 +9,17 @@ extern "C" {
 
 enum vi_error {
     VI_OK = 0,
-    VI_E_ARG = -1,        /* bad argument: NULL, out-of-range parameter, malformed URI */
-    VI_E_SYS = -2,        /* a system call failed; errno holds the cause */
-    VI_E_UNSUPPORTED = -3,/* the backend or kernel lacks the feature (e.g. CAN FD on a classic socket) */
-    VI_E_MALFORMED = -4,  /* a datagram or frame that is not a valid CAN frame */
-    VI_E_UNKNOWN_ID = -5, /* a CAN ID that the DBC does not define */
-    VI_E_LENGTH = -6,     /* a frame whose length differs from the DBC's */
-    VI_E_CRC = -7,        /* a frame whose CRC does not match its content */
-    VI_E_COUNTER = -8,    /* a repeated or out-of-order rolling counter */
-    VI_E_RANGE = -9,      /* a value outside its signal's DBC range */
-    VI_E_NONFINITE = -10, /* NaN or Inf where a finite number is required */
-    VI_E_CLOSED = -11     /* the link is not open */
+    VI_E_ARG = -1,         /* bad argument: NULL, out-of-range parameter, malformed URI */
+    VI_E_SYS = -2,         /* a system call failed; errno holds the cause */
+    VI_E_UNSUPPORTED = -3, /* the backend or kernel lacks the feature (e.g. CAN FD on a classic socket) */
+    VI_E_MALFORMED = -4,   /* a datagram or frame that is not a valid CAN frame */
+    VI_E_UNKNOWN_ID = -5,  /* a CAN ID that the DBC does not define */
+    VI_E_LENGTH = -6,      /* a frame whose length differs from the DBC's */
+    VI_E_CRC = -7,         /* a frame whose CRC does not match its content */
+    VI_E_COUNTER = -8,     /* a repeated or out-of-order rolling counter */
+    VI_E_RANGE = -9,       /* a value outside its signal's DBC range */
+    VI_E_NONFINITE = -10,  /* NaN or Inf where a finite number is required */
+    VI_E_CLOSED = -11      /* the link is not open */
 };
 
 /* Short constant name of a return code, e.g. "VI_E_CRC"; "VI_E_?" for unknown values. */

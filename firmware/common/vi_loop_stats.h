@@ -25,9 +25,9 @@ enum { VI_LOOP_MAX_PHASES = 8 };
 
 /* Wall time per phase of a step: lap(ph, now) closes phase ph at now. */
 typedef struct vi_loop_profile {
-    int on;                              /* 0: every call is a no-op (the program reads no clock either) */
-    double lap_s;                        /* when the open phase began */
-    double phase_s[VI_LOOP_MAX_PHASES];  /* summed since the last reset */
+    int on;                             /* 0: every call is a no-op (the program reads no clock either) */
+    double lap_s;                       /* when the open phase began */
+    double phase_s[VI_LOOP_MAX_PHASES]; /* summed since the last reset */
 } vi_loop_profile;
 
 void vi_loop_profile_init(vi_loop_profile *p, int on, double now_s);

@@ -11,15 +11,15 @@ extern "C" {
 
 enum {
     VI_CAN_MAX_DATA = 64,
-    VI_CAN_FLAG_FD = 1u << 0,       /* CAN FD frame (else classic, len <= 8) */
-    VI_CAN_FLAG_BRS = 1u << 1,      /* FD bit-rate switch */
-    VI_CAN_FLAG_EXTENDED = 1u << 2  /* 29-bit identifier (else 11-bit) */
+    VI_CAN_FLAG_FD = 1u << 0,      /* CAN FD frame (else classic, len <= 8) */
+    VI_CAN_FLAG_BRS = 1u << 1,     /* FD bit-rate switch */
+    VI_CAN_FLAG_EXTENDED = 1u << 2 /* 29-bit identifier (else 11-bit) */
 };
 
 typedef struct vi_can_frame {
-    uint32_t id;                     /* 11- or 29-bit identifier, no flag bits */
-    uint8_t len;                     /* payload length in bytes: 0..8 classic, FD lengths up to 64 */
-    uint8_t flags;                   /* VI_CAN_FLAG_* */
+    uint32_t id;   /* 11- or 29-bit identifier, no flag bits */
+    uint8_t len;   /* payload length in bytes: 0..8 classic, FD lengths up to 64 */
+    uint8_t flags; /* VI_CAN_FLAG_* */
     uint8_t data[VI_CAN_MAX_DATA];
 } vi_can_frame;
 

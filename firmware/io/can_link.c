@@ -16,7 +16,8 @@
 const char *vi_can_uri_help(void)
 {
     return "socketcan:IFACE (e.g. socketcan:vcan0), udpmc:GROUP:PORT[:TTL] (e.g. udpmc:239.74.163.2:43113; TTL 0 keeps "
-           "it on this host, default 1) or shm:NAME (shared memory between programs on this host, NAME of [A-Za-z0-9._-])";
+           "it on this host, default 1) or shm:NAME (shared memory between programs on this host, NAME of "
+           "[A-Za-z0-9._-])";
 }
 
 int64_t vi_can_now_us(void)
@@ -68,7 +69,7 @@ static const vi_can_ops kBackends[] = {
 /* the backend that uri's scheme names, and in *rest what follows the scheme; NULL for none */
 static const vi_can_ops *find_backend(const char *uri, const char **rest)
 {
-    const char *name = strcmp(uri, "udpmc") == 0 ? "udpmc:" : uri;  /* "udpmc": the default group and port */
+    const char *name = strcmp(uri, "udpmc") == 0 ? "udpmc:" : uri; /* "udpmc": the default group and port */
     for (size_t i = 0; i < sizeof kBackends / sizeof kBackends[0]; ++i) {
         const size_t n = strlen(kBackends[i].scheme);
         if (strncmp(name, kBackends[i].scheme, n) == 0) {
@@ -119,7 +120,10 @@ int vi_can_send_queue(int fd, struct mmsghdr *msgs, int n)
         if (k < 0 && errno == EINTR) continue;
         if (k < 0) return VI_E_SYS;
         for (int i = done; i < done + k; ++i)
-            if (msgs[i].msg_len != msgs[i].msg_hdr.msg_iov[0].iov_len) { errno = EIO; return VI_E_SYS; }
+            if (msgs[i].msg_len != msgs[i].msg_hdr.msg_iov[0].iov_len) {
+                errno = EIO;
+                return VI_E_SYS;
+            }
         done += k;
     }
     return VI_OK;
@@ -141,7 +145,8 @@ static int read_queue(vi_can_link *link, int recv_flags, struct timespec *timeou
         msgs[i].msg_hdr.msg_namelen = sizeof q->from[i];
     }
     int n;
-    do n = recvmmsg(link->rx_fd, msgs, VI_CAN_BATCH, recv_flags, timeout); while (n < 0 && errno == EINTR && (recv_flags & MSG_DONTWAIT));
+    do n = recvmmsg(link->rx_fd, msgs, VI_CAN_BATCH, recv_flags, timeout);
+    while (n < 0 && errno == EINTR && (recv_flags & MSG_DONTWAIT));
     if (n < 0) return (errno == EAGAIN || errno == EWOULDBLOCK) ? 0 : VI_E_SYS;
     for (int i = 0; i < n; ++i) {
         q->len[i] = msgs[i].msg_len;
@@ -216,7 +221,7 @@ int vi_can_recv_within(vi_can_link *link, vi_can_frame *f, int64_t *left_us)
     if (!link || !f || !left_us) return VI_E_ARG;
     if (!link->ops) return VI_E_CLOSED;
     if (*left_us < -1) *left_us = -1;
-    int rc = read_one(link, f, 0);  /* queued by an earlier read: no system call */
+    int rc = read_one(link, f, 0); /* queued by an earlier read: no system call */
     if (rc != 0) return rc;
     if (link->spin_us > 0 && *left_us != 0) {
         const int64_t t0 = vi_can_now_us();
@@ -242,7 +247,10 @@ int vi_can_recv_within(vi_can_link *link, vi_can_frame *f, int64_t *left_us)
     }
 }
 
-vi_can_backend vi_can_backend_of(const vi_can_link *link) { return link && link->ops ? link->ops->backend : VI_CAN_CLOSED; }
+vi_can_backend vi_can_backend_of(const vi_can_link *link)
+{
+    return link && link->ops ? link->ops->backend : VI_CAN_CLOSED;
+}
 
 void vi_can_close(vi_can_link *link)
 {

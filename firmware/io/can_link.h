@@ -47,26 +47,26 @@ struct vi_can_ops;
  * oversized one) or struct canfd_frame (socketcan), as read. */
 typedef struct vi_can_rx_queue {
     uint8_t raw[VI_CAN_BATCH][VI_CAN_RAW_MAX];
-    uint32_t len[VI_CAN_BATCH];               /* bytes read (udpmc: the datagram's real length) */
-    struct sockaddr_in from[VI_CAN_BATCH];    /* udpmc: the sender */
+    uint32_t len[VI_CAN_BATCH];            /* bytes read (udpmc: the datagram's real length) */
+    struct sockaddr_in from[VI_CAN_BATCH]; /* udpmc: the sender */
     uint32_t from_len[VI_CAN_BATCH];
     int count, next;
 } vi_can_rx_queue;
 
 typedef struct vi_can_link {
     const struct vi_can_ops *ops; /* the backend's functions (NULL when closed) */
-    int rx_fd;                   /* socketcan: the one socket; udpmc: the group member; shm: the segment */
-    int tx_fd;                   /* udpmc: a connected sender with its own port (-1 for socketcan) */
-    int fd_frames;               /* socketcan: 1 when CAN FD frames are enabled on the socket */
-    struct sockaddr_in self;     /* udpmc: our sender's address, to drop our own echoes */
+    int rx_fd;                    /* socketcan: the one socket; udpmc: the group member; shm: the segment */
+    int tx_fd;                    /* udpmc: a connected sender with its own port (-1 for socketcan) */
+    int fd_frames;                /* socketcan: 1 when CAN FD frames are enabled on the socket */
+    struct sockaddr_in self;      /* udpmc: our sender's address, to drop our own echoes */
     vi_can_link_stats stats;
-    int64_t spin_us;             /* vi_can_recv polls this long before it sleeps (0 after vi_can_open) */
-    int wait_in_read;            /* socketcan, udpmc: 1 to sleep in the read itself, see vi_can_recv (0 after open) */
-    int64_t rx_timeout_us;       /* socketcan, udpmc: SO_RCVTIMEO set on rx_fd (0: none yet) */
+    int64_t spin_us;       /* vi_can_recv polls this long before it sleeps (0 after vi_can_open) */
+    int wait_in_read;      /* socketcan, udpmc: 1 to sleep in the read itself, see vi_can_recv (0 after open) */
+    int64_t rx_timeout_us; /* socketcan, udpmc: SO_RCVTIMEO set on rx_fd (0: none yet) */
     vi_can_rx_queue rxq;
-    struct vi_can_shm_bus *shm;  /* shm: the mapped segment */
-    uint32_t shm_id;             /* shm: this link's id on the bus */
-    uint64_t shm_cursor;         /* shm: the next ring index this link reads */
+    struct vi_can_shm_bus *shm; /* shm: the mapped segment */
+    uint32_t shm_id;            /* shm: this link's id on the bus */
+    uint64_t shm_cursor;        /* shm: the next ring index this link reads */
     char uri[VI_CAN_URI_MAX];
 } vi_can_link;
 
@@ -82,16 +82,16 @@ int vi_can_send(vi_can_link *link, const vi_can_frame *f);
 int vi_can_send_many(vi_can_link *link, const vi_can_frame *f, int n);
 
 /* Waits up to timeout_us (0: poll, < 0: forever; a wait sleeps whole ms, see vi_can_wait_us) for one valid
- * frame. 1 with *f filled, 0 on timeout, VI_E_SYS or VI_E_CLOSED. Malformed input is counted and skipped within the same wait. EINTR returns 0.
- * The first link->spin_us of the wait read the socket without sleeping: a peer's answer that comes within
- * them is taken without the two wake-ups a sleeping receiver costs.
- * With link->wait_in_read (lock-step) a socketcan or udpmc link sleeps in the read (recvmmsg) instead of in
- * select and then the read: one system call instead of two (in User-Mode Linux each costs ~35 us). The
- * kernel counts that read's timeout (SO_RCVTIMEO) in ticks, so a wait that ends with no frame may end up to
- * a tick (4 ms at HZ=250) early or late: right for a lock-step wait, whose timeout only matters when the
- * peer is gone, not for a real-time loop's 1 ms waits. A wait shorter than the timeout set before (what is
- * left of a budget after a skipped frame) sleeps in select as without it, so the timeout is set once; so does
- * a wait without limit, which a signal must still end (EINTR returns 0 either way). */
+ * frame. 1 with *f filled, 0 on timeout, VI_E_SYS or VI_E_CLOSED. Malformed input is counted and skipped within the
+ * same wait. EINTR returns 0. The first link->spin_us of the wait read the socket without sleeping: a peer's answer
+ * that comes within them is taken without the two wake-ups a sleeping receiver costs. With link->wait_in_read
+ * (lock-step) a socketcan or udpmc link sleeps in the read (recvmmsg) instead of in select and then the read: one
+ * system call instead of two (in User-Mode Linux each costs ~35 us). The kernel counts that read's timeout
+ * (SO_RCVTIMEO) in ticks, so a wait that ends with no frame may end up to a tick (4 ms at HZ=250) early or late: right
+ * for a lock-step wait, whose timeout only matters when the peer is gone, not for a real-time loop's 1 ms waits. A wait
+ * shorter than the timeout set before (what is left of a budget after a skipped frame) sleeps in select as without it,
+ * so the timeout is set once; so does a wait without limit, which a signal must still end (EINTR returns 0 either way).
+ */
 int vi_can_recv(vi_can_link *link, vi_can_frame *f, int64_t timeout_us);
 
 /* vi_can_recv with the wait as a budget: waits up to *left_us (< 0: forever) and leaves in it what is left

@@ -37,18 +37,18 @@
 enum { SHM_MAGIC = 0x76694353u /* "viCS" */, SHM_VERSION = 1, SHM_MASK = VI_CAN_SHM_SLOTS - 1 };
 
 typedef struct shm_slot {
-    _Atomic uint64_t seq;  /* 2i+1 while slot i is written, 2i+2 once it is whole */
-    uint32_t sender;       /* the writing link's id: a reader skips its own */
+    _Atomic uint64_t seq; /* 2i+1 while slot i is written, 2i+2 once it is whole */
+    uint32_t sender;      /* the writing link's id: a reader skips its own */
     vi_can_frame frame;
 } shm_slot;
 
 struct vi_can_shm_bus {
-    _Atomic uint32_t magic;     /* SHM_MAGIC, stored last by the creator */
+    _Atomic uint32_t magic; /* SHM_MAGIC, stored last by the creator */
     uint32_t version, slots, slot_size;
-    _Atomic uint64_t head;      /* the next index a writer claims */
-    _Atomic uint32_t next_id;   /* link ids */
-    _Atomic uint32_t wake;      /* futex word: +1 per send */
-    _Atomic uint32_t sleepers;  /* readers in futex_wait (a writer calls futex_wake only for them) */
+    _Atomic uint64_t head;     /* the next index a writer claims */
+    _Atomic uint32_t next_id;  /* link ids */
+    _Atomic uint32_t wake;     /* futex word: +1 per send */
+    _Atomic uint32_t sleepers; /* readers in futex_wait (a writer calls futex_wake only for them) */
     shm_slot ring[VI_CAN_SHM_SLOTS];
 };
 
@@ -63,7 +63,8 @@ static int shm_path(const char *name, char *path, size_t size)
     if (n == 0 || n > 48) return VI_E_ARG;
     for (size_t i = 0; i < n; ++i) {
         const char c = name[i];
-        if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '_' || c == '-'))
+        if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '_' ||
+              c == '-'))
             return VI_E_ARG;
     }
     if (name[0] == '.') return VI_E_ARG;
@@ -95,12 +96,15 @@ int vi_can_shm_open(vi_can_link *link, const char *name)
         if (st.st_size != 0 || tries == 200) break;
         pause_ms(5);
     }
-    if ((size_t)st.st_size != size) { errno = EPROTO; return VI_E_SYS; }
+    if ((size_t)st.st_size != size) {
+        errno = EPROTO;
+        return VI_E_SYS;
+    }
     void *p = mmap(NULL, size, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
     if (p == MAP_FAILED) return VI_E_SYS;
     struct vi_can_shm_bus *bus = p;
     link->shm = bus;
-    if (created) {  /* ftruncate gave zeros: the header, then the magic that says it is whole */
+    if (created) { /* ftruncate gave zeros: the header, then the magic that says it is whole */
         bus->version = SHM_VERSION;
         bus->slots = VI_CAN_SHM_SLOTS;
         bus->slot_size = (uint32_t)sizeof(shm_slot);
@@ -138,7 +142,7 @@ int vi_can_shm_send(vi_can_link *link, const vi_can_frame *f, int n)
         atomic_store(&s->seq, 2 * i + 1);
         s->sender = link->shm_id;
         s->frame = f[k];
-        atomic_store(&s->seq, 2 * i + 2);  /* seq_cst: the frame is visible before the word says so */
+        atomic_store(&s->seq, 2 * i + 2); /* seq_cst: the frame is visible before the word says so */
     }
     atomic_fetch_add(&bus->wake, 1);
     if (atomic_load(&bus->sleepers) > 0) futex(&bus->wake, FUTEX_WAKE, INT_MAX, NULL);
@@ -154,14 +158,17 @@ int vi_can_shm_fill(vi_can_link *link)
         const uint64_t i = link->shm_cursor;
         const shm_slot *s = &bus->ring[i & SHM_MASK];
         const uint64_t before = atomic_load(&s->seq);
-        if (before < 2 * i + 2) break;  /* not yet published (or claimed, being written) */
+        if (before < 2 * i + 2) break; /* not yet published (or claimed, being written) */
         if (before == 2 * i + 2) {
             const uint32_t sender = s->sender;
             vi_can_frame f;
             memcpy(&f, (const void *)&s->frame, sizeof f);
-            if (atomic_load(&s->seq) == before) {  /* not overwritten while we copied */
+            if (atomic_load(&s->seq) == before) { /* not overwritten while we copied */
                 link->shm_cursor = i + 1;
-                if (sender == link->shm_id) { link->stats.rx_own_echo++; continue; }
+                if (sender == link->shm_id) {
+                    link->stats.rx_own_echo++;
+                    continue;
+                }
                 memcpy(q->raw[n], &f, sizeof f);
                 q->len[n++] = (uint32_t)sizeof f;
                 continue;
@@ -181,14 +188,17 @@ int vi_can_shm_fill(vi_can_link *link)
 int vi_can_shm_take(vi_can_link *link, int i, vi_can_frame *f)
 {
     memcpy(f, link->rxq.raw[i], sizeof *f);
-    if (!vi_can_frame_valid(f)) { link->stats.rx_malformed++; return 0; }  /* a writer that is no varimp link */
+    if (!vi_can_frame_valid(f)) {
+        link->stats.rx_malformed++;
+        return 0;
+    } /* a writer that is no varimp link */
     return 1;
 }
 
 int vi_can_shm_wait(vi_can_link *link, int64_t *left_us)
 {
     struct vi_can_shm_bus *bus = link->shm;
-    const uint32_t seen = atomic_load(&bus->wake);  /* before looking: a send after this changes it */
+    const uint32_t seen = atomic_load(&bus->wake); /* before looking: a send after this changes it */
     const shm_slot *s = &bus->ring[link->shm_cursor & SHM_MASK];
     if (atomic_load(&s->seq) >= 2 * link->shm_cursor + 2 || *left_us == 0) return 1;
     const int64_t t0 = *left_us > 0 ? vi_can_now_us() : 0, wait_us = vi_can_wait_us(*left_us);
@@ -197,7 +207,7 @@ int vi_can_shm_wait(vi_can_link *link, int64_t *left_us)
     const long rc = futex(&bus->wake, FUTEX_WAIT, seen, *left_us < 0 ? NULL : &ts);
     const int saved = errno;
     atomic_fetch_sub(&bus->sleepers, 1);
-    if (*left_us > 0) {  /* the futex does not say what is left: the clock (vDSO here; shm is no UML path) */
+    if (*left_us > 0) { /* the futex does not say what is left: the clock (vDSO here; shm is no UML path) */
         const int64_t left = *left_us - (vi_can_now_us() - t0);
         *left_us = left > 0 && !(rc != 0 && saved == ETIMEDOUT) ? left : 0;
     }
@@ -216,10 +226,13 @@ void vi_can_shm_close(vi_can_link *link)
 int vi_can_shm_explain(const char *name, int err, char *buf, size_t size)
 {
     if (err == EPROTO)
-        snprintf(buf, size, "/dev/shm/varimp-can-%s is no varimp CAN ring of this layout (another program's, or an "
-                            "older build's): remove it or choose another NAME", name);
+        snprintf(buf, size,
+                 "/dev/shm/varimp-can-%s is no varimp CAN ring of this layout (another program's, or an "
+                 "older build's): remove it or choose another NAME",
+                 name);
     else if (err == ENOENT)
-        snprintf(buf, size, "this host has no /dev/shm (a tmpfs for shared memory): mount one (mount -t tmpfs shm "
-                            "/dev/shm) or use a udpmc: or socketcan: bus");
+        snprintf(buf, size,
+                 "this host has no /dev/shm (a tmpfs for shared memory): mount one (mount -t tmpfs shm "
+                 "/dev/shm) or use a udpmc: or socketcan: bus");
     return err == EPROTO || err == ENOENT;
 }

@@ -59,23 +59,34 @@ int vi_can_socketcan_send(vi_can_link *link, const vi_can_frame *f, int n)
 
 int vi_can_socketcan_fill(vi_can_link *link) { return vi_can_fill_queue(link, 0); }
 
-int vi_can_socketcan_fill_within(vi_can_link *link, int64_t *left_us) { return vi_can_fill_queue_within(link, 0, left_us); }
+int vi_can_socketcan_fill_within(vi_can_link *link, int64_t *left_us)
+{
+    return vi_can_fill_queue_within(link, 0, left_us);
+}
 
 int vi_can_socketcan_take(vi_can_link *link, int i, vi_can_frame *f)
 {
     struct canfd_frame raw;
     const size_t n = link->rxq.len[i];
-    if (n != CAN_MTU && n != CANFD_MTU) { link->stats.rx_malformed++; return 0; }
+    if (n != CAN_MTU && n != CANFD_MTU) {
+        link->stats.rx_malformed++;
+        return 0;
+    }
     memcpy(&raw, link->rxq.raw[i], n);
-    if (raw.can_id & (CAN_ERR_FLAG | CAN_RTR_FLAG)) { link->stats.rx_unsupported++; return 0; }
+    if (raw.can_id & (CAN_ERR_FLAG | CAN_RTR_FLAG)) {
+        link->stats.rx_unsupported++;
+        return 0;
+    }
     vi_can_frame out = {0};
     const int extended = (raw.can_id & CAN_EFF_FLAG) != 0;
     out.id = raw.can_id & (extended ? CAN_EFF_MASK : CAN_SFF_MASK);
     out.len = raw.len;
-    out.flags = (uint8_t)((extended ? VI_CAN_FLAG_EXTENDED : 0) |
-                          (n == CANFD_MTU ? VI_CAN_FLAG_FD : 0) |
+    out.flags = (uint8_t)((extended ? VI_CAN_FLAG_EXTENDED : 0) | (n == CANFD_MTU ? VI_CAN_FLAG_FD : 0) |
                           ((n == CANFD_MTU && (raw.flags & CANFD_BRS)) ? VI_CAN_FLAG_BRS : 0));
-    if (!vi_can_frame_valid(&out)) { link->stats.rx_malformed++; return 0; }
+    if (!vi_can_frame_valid(&out)) {
+        link->stats.rx_malformed++;
+        return 0;
+    }
     memcpy(out.data, raw.data, out.len);
     *f = out;
     return 1;

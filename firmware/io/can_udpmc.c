@@ -57,12 +57,12 @@ static int parse_group_port(const char *spec, struct sockaddr_in *out, int *ttl)
 static void own_echo_filter(int fd, const struct sockaddr_in *self)
 {
     struct sock_filter code[] = {
-        BPF_STMT(BPF_LD | BPF_H | BPF_ABS, 0),                                   /* UDP source port */
+        BPF_STMT(BPF_LD | BPF_H | BPF_ABS, 0), /* UDP source port */
         BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, ntohs(self->sin_port), 0, 3),
-        BPF_STMT(BPF_LD | BPF_W | BPF_ABS, (uint32_t)SKF_NET_OFF + 12),          /* IPv4 source address */
+        BPF_STMT(BPF_LD | BPF_W | BPF_ABS, (uint32_t)SKF_NET_OFF + 12), /* IPv4 source address */
         BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, ntohl(self->sin_addr.s_addr), 0, 1),
-        BPF_STMT(BPF_RET | BPF_K, 0),                                            /* ours: drop */
-        BPF_STMT(BPF_RET | BPF_K, 0xffffffffu),                                  /* keep */
+        BPF_STMT(BPF_RET | BPF_K, 0),           /* ours: drop */
+        BPF_STMT(BPF_RET | BPF_K, 0xffffffffu), /* keep */
     };
     const struct sock_fprog prog = {.len = sizeof code / sizeof code[0], .filter = code};
     (void)setsockopt(fd, SOL_SOCKET, SO_ATTACH_FILTER, &prog, sizeof prog);
@@ -120,19 +120,31 @@ int vi_can_udpmc_send(vi_can_link *link, const vi_can_frame *f, int n)
 
 int vi_can_udpmc_fill(vi_can_link *link) { return vi_can_fill_queue(link, MSG_TRUNC); }
 
-int vi_can_udpmc_fill_within(vi_can_link *link, int64_t *left_us) { return vi_can_fill_queue_within(link, MSG_TRUNC, left_us); }
+int vi_can_udpmc_fill_within(vi_can_link *link, int64_t *left_us)
+{
+    return vi_can_fill_queue_within(link, MSG_TRUNC, left_us);
+}
 
 int vi_can_udpmc_take(vi_can_link *link, int i, vi_can_frame *f)
 {
     const vi_can_rx_queue *q = &link->rxq;
     if (q->from_len[i] == sizeof q->from[i] && q->from[i].sin_port == link->self.sin_port &&
         q->from[i].sin_addr.s_addr == link->self.sin_addr.s_addr) {
-        link->stats.rx_own_echo++;  /* only when the kernel filter (own_echo_filter) is missing */
+        link->stats.rx_own_echo++; /* only when the kernel filter (own_echo_filter) is missing */
         return 0;
     }
-    if (q->len[i] > VI_UDPMC_MAX_DATAGRAM) { link->stats.rx_malformed++; return 0; }
+    if (q->len[i] > VI_UDPMC_MAX_DATAGRAM) {
+        link->stats.rx_malformed++;
+        return 0;
+    }
     const int rc = vi_udpmc_decode(q->raw[i], q->len[i], f, NULL);
-    if (rc == VI_E_UNSUPPORTED) { link->stats.rx_unsupported++; return 0; }
-    if (rc != VI_OK) { link->stats.rx_malformed++; return 0; }
+    if (rc == VI_E_UNSUPPORTED) {
+        link->stats.rx_unsupported++;
+        return 0;
+    }
+    if (rc != VI_OK) {
+        link->stats.rx_malformed++;
+        return 0;
+    }
     return 1;
 }

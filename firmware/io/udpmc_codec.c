@@ -16,7 +16,10 @@ typedef struct {
 
 static void put(writer *w, const void *src, size_t n)
 {
-    if (w->n + n > w->cap) { w->overflow = true; return; }
+    if (w->n + n > w->cap) {
+        w->overflow = true;
+        return;
+    }
     memcpy(w->p + w->n, src, n);
     w->n += n;
 }
@@ -35,10 +38,18 @@ static void put_bool(writer *w, bool v) { put_u8(w, v ? 0xC3 : 0xC2); }
 /* msgpack's smallest encoding of a non-negative integer, as msgpack-python chooses it. */
 static void put_uint(writer *w, uint32_t v)
 {
-    if (v < 0x80u) put_u8(w, (uint8_t)v);
-    else if (v <= 0xFFu) { put_u8(w, 0xCC); put_be(w, v, 1); }
-    else if (v <= 0xFFFFu) { put_u8(w, 0xCD); put_be(w, v, 2); }
-    else { put_u8(w, 0xCE); put_be(w, v, 4); }
+    if (v < 0x80u)
+        put_u8(w, (uint8_t)v);
+    else if (v <= 0xFFu) {
+        put_u8(w, 0xCC);
+        put_be(w, v, 1);
+    } else if (v <= 0xFFFFu) {
+        put_u8(w, 0xCD);
+        put_be(w, v, 2);
+    } else {
+        put_u8(w, 0xCE);
+        put_be(w, v, 4);
+    }
 }
 
 int vi_udpmc_encode(const vi_can_frame *f, double timestamp_s, uint8_t *buf, size_t cap)
@@ -49,17 +60,31 @@ int vi_udpmc_encode(const vi_can_frame *f, double timestamp_s, uint8_t *buf, siz
     uint64_t ts_bits;
     memcpy(&ts_bits, &timestamp_s, sizeof ts_bits);
     put_u8(&w, 0x8B); /* fixmap, 11 entries */
-    put_key(&w, "timestamp"); put_u8(&w, 0xCB); put_be(&w, ts_bits, 8);
-    put_key(&w, "arbitration_id"); put_uint(&w, f->id);
-    put_key(&w, "is_extended_id"); put_bool(&w, f->flags & VI_CAN_FLAG_EXTENDED);
-    put_key(&w, "is_remote_frame"); put_bool(&w, false);
-    put_key(&w, "is_error_frame"); put_bool(&w, false);
-    put_key(&w, "channel"); put_u8(&w, 0xC0);
-    put_key(&w, "dlc"); put_uint(&w, f->len);
-    put_key(&w, "data"); put_u8(&w, 0xC4); put_u8(&w, f->len); put(&w, f->data, f->len);
-    put_key(&w, "is_fd"); put_bool(&w, f->flags & VI_CAN_FLAG_FD);
-    put_key(&w, "bitrate_switch"); put_bool(&w, f->flags & VI_CAN_FLAG_BRS);
-    put_key(&w, "error_state_indicator"); put_bool(&w, false);
+    put_key(&w, "timestamp");
+    put_u8(&w, 0xCB);
+    put_be(&w, ts_bits, 8);
+    put_key(&w, "arbitration_id");
+    put_uint(&w, f->id);
+    put_key(&w, "is_extended_id");
+    put_bool(&w, f->flags & VI_CAN_FLAG_EXTENDED);
+    put_key(&w, "is_remote_frame");
+    put_bool(&w, false);
+    put_key(&w, "is_error_frame");
+    put_bool(&w, false);
+    put_key(&w, "channel");
+    put_u8(&w, 0xC0);
+    put_key(&w, "dlc");
+    put_uint(&w, f->len);
+    put_key(&w, "data");
+    put_u8(&w, 0xC4);
+    put_u8(&w, f->len);
+    put(&w, f->data, f->len);
+    put_key(&w, "is_fd");
+    put_bool(&w, f->flags & VI_CAN_FLAG_FD);
+    put_key(&w, "bitrate_switch");
+    put_bool(&w, f->flags & VI_CAN_FLAG_BRS);
+    put_key(&w, "error_state_indicator");
+    put_bool(&w, false);
     return w.overflow ? VI_E_ARG : (int)w.n;
 }
 
@@ -73,7 +98,10 @@ typedef struct {
 
 static bool take(reader *r, size_t n, const uint8_t **out)
 {
-    if (r->bad || n > r->n - r->at) { r->bad = true; return false; }
+    if (r->bad || n > r->n - r->at) {
+        r->bad = true;
+        return false;
+    }
     *out = r->p + r->at;
     r->at += n;
     return true;
@@ -102,16 +130,40 @@ static bool read_value(reader *r, value *v)
     const uint64_t t = take_be(r, 1);
     if (r->bad) return false;
     *v = (value){0};
-    if (t <= 0x7F) { v->kind = V_UINT; v->u = t; return true; }
-    if (t >= 0xE0) { v->kind = V_NEGINT; return true; }
-    if ((t & 0xE0) == 0xA0) { v->kind = V_STR; v->len = t & 0x1F; return take(r, v->len, &v->bytes); }
+    if (t <= 0x7F) {
+        v->kind = V_UINT;
+        v->u = t;
+        return true;
+    }
+    if (t >= 0xE0) {
+        v->kind = V_NEGINT;
+        return true;
+    }
+    if ((t & 0xE0) == 0xA0) {
+        v->kind = V_STR;
+        v->len = t & 0x1F;
+        return take(r, v->len, &v->bytes);
+    }
     switch (t) {
     case 0xC0: v->kind = V_NIL; return true;
-    case 0xC2: case 0xC3: v->kind = V_BOOL; v->u = (t == 0xC3); return true;
-    case 0xCC: case 0xCD: case 0xCE: case 0xCF:
-        v->kind = V_UINT; v->u = take_be(r, (size_t)1 << (t - 0xCC)); return !r->bad;
-    case 0xD0: case 0xD1: case 0xD2: case 0xD3:
-        v->kind = V_NEGINT; v->u = take_be(r, (size_t)1 << (t - 0xD0));
+    case 0xC2:
+    case 0xC3:
+        v->kind = V_BOOL;
+        v->u = (t == 0xC3);
+        return true;
+    case 0xCC:
+    case 0xCD:
+    case 0xCE:
+    case 0xCF:
+        v->kind = V_UINT;
+        v->u = take_be(r, (size_t)1 << (t - 0xCC));
+        return !r->bad;
+    case 0xD0:
+    case 0xD1:
+    case 0xD2:
+    case 0xD3:
+        v->kind = V_NEGINT;
+        v->u = take_be(r, (size_t)1 << (t - 0xD0));
         if (r->bad) return false;
         { /* a signed encoding of a non-negative value is still a valid non-negative integer */
             const unsigned bits = 8u << (t - 0xD0);
@@ -121,32 +173,54 @@ static bool read_value(reader *r, value *v)
         return true;
     case 0xCA: {
         const uint32_t b = (uint32_t)take_be(r, 4);
-        float f; memcpy(&f, &b, 4);
-        v->kind = V_FLOAT; v->f = (double)f; return !r->bad;
+        float f;
+        memcpy(&f, &b, 4);
+        v->kind = V_FLOAT;
+        v->f = (double)f;
+        return !r->bad;
     }
     case 0xCB: {
         const uint64_t b = take_be(r, 8);
         memcpy(&v->f, &b, 8);
-        v->kind = V_FLOAT; return !r->bad;
+        v->kind = V_FLOAT;
+        return !r->bad;
     }
-    case 0xD9: case 0xDA: case 0xDB:
-        v->kind = V_STR; v->len = (size_t)take_be(r, (size_t)1 << (t - 0xD9)); return take(r, v->len, &v->bytes);
-    case 0xC4: case 0xC5: case 0xC6:
-        v->kind = V_BIN; v->len = (size_t)take_be(r, (size_t)1 << (t - 0xC4)); return take(r, v->len, &v->bytes);
+    case 0xD9:
+    case 0xDA:
+    case 0xDB:
+        v->kind = V_STR;
+        v->len = (size_t)take_be(r, (size_t)1 << (t - 0xD9));
+        return take(r, v->len, &v->bytes);
+    case 0xC4:
+    case 0xC5:
+    case 0xC6:
+        v->kind = V_BIN;
+        v->len = (size_t)take_be(r, (size_t)1 << (t - 0xC4));
+        return take(r, v->len, &v->bytes);
     default: return false; /* arrays, maps, ext: no python-can field holds them */
     }
 }
 
 enum key { K_TIMESTAMP, K_ID, K_EXT, K_RTR, K_ERR, K_CHANNEL, K_DLC, K_DATA, K_FD, K_BRS, K_ESI, K_COUNT };
 /* python-can's field names with their lengths, so that a key is matched without a strlen per name. */
-#define KEY(name) {name, sizeof name - 1}
+#define KEY(name)             \
+    {                         \
+        name, sizeof name - 1 \
+    }
 static const struct {
     const char *name;
     size_t len;
-} key_names[K_COUNT] = {
-    KEY("timestamp"), KEY("arbitration_id"), KEY("is_extended_id"), KEY("is_remote_frame"), KEY("is_error_frame"),
-    KEY("channel"),   KEY("dlc"),            KEY("data"),           KEY("is_fd"),           KEY("bitrate_switch"),
-    KEY("error_state_indicator")};
+} key_names[K_COUNT] = {KEY("timestamp"),
+                        KEY("arbitration_id"),
+                        KEY("is_extended_id"),
+                        KEY("is_remote_frame"),
+                        KEY("is_error_frame"),
+                        KEY("channel"),
+                        KEY("dlc"),
+                        KEY("data"),
+                        KEY("is_fd"),
+                        KEY("bitrate_switch"),
+                        KEY("error_state_indicator")};
 #undef KEY
 
 static int key_of(const value *k)
@@ -172,9 +246,12 @@ int vi_udpmc_decode(const uint8_t *buf, size_t n, vi_can_frame *f, double *times
     const uint64_t head = take_be(&r, 1);
     size_t entries;
     if (r.bad) return VI_E_MALFORMED;
-    if ((head & 0xF0) == 0x80) entries = head & 0x0F;
-    else if (head == 0xDE) entries = (size_t)take_be(&r, 2);
-    else return VI_E_MALFORMED;
+    if ((head & 0xF0) == 0x80)
+        entries = head & 0x0F;
+    else if (head == 0xDE)
+        entries = (size_t)take_be(&r, 2);
+    else
+        return VI_E_MALFORMED;
 
     value vals[K_COUNT] = {{0}};
     bool seen[K_COUNT] = {false};

@@ -15,11 +15,7 @@ using Vec7 = Eigen::Matrix<double, 7, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6, Eigen::RowMajor>;
 using Jac = Eigen::Matrix<double, 6, 7, Eigen::RowMajor>;
 
-template <size_t N>
-bool finite(const double (&a)[N])
-{
-    return vi_all_finite(a, N);
-}
+template <size_t N> bool finite(const double (&a)[N]) { return vi_all_finite(a, N); }
 
 }  // namespace
 

@@ -17,19 +17,19 @@ extern "C" {
 #endif
 
 typedef struct vi_impedance_params {
-    double k_ns_Nm_rad;      /* nullspace posture stiffness */
-    double d_ns_Nms_rad;     /* nullspace posture damping */
-    double q_ns_rad[7];      /* nullspace posture */
-    double pinv_damping;     /* lambda of the damped pseudo-inverse, >= 0 */
+    double k_ns_Nm_rad;  /* nullspace posture stiffness */
+    double d_ns_Nms_rad; /* nullspace posture damping */
+    double q_ns_rad[7];  /* nullspace posture */
+    double pinv_damping; /* lambda of the damped pseudo-inverse, >= 0 */
 } vi_impedance_params;
 
 typedef struct vi_impedance_input {
     double q_rad[7], dq_rad_s[7];
-    double O_p_d_m[3];       /* desired TCP position */
-    double O_R_d[9];         /* desired TCP orientation, row-major */
-    double O_v_d[6];         /* desired TCP twist [m/s, rad/s] (eq. 25: 0) */
-    double O_F_ff[6];        /* task feedforward [N, Nm] (eq. 24: Lambda a_d + mu v_d; eq. 25: 0) */
-    double K[36], D[36];     /* 6x6 row-major: [N/m, N/rad; Nm/m, Nm/rad], damping likewise */
+    double O_p_d_m[3];   /* desired TCP position */
+    double O_R_d[9];     /* desired TCP orientation, row-major */
+    double O_v_d[6];     /* desired TCP twist [m/s, rad/s] (eq. 25: 0) */
+    double O_F_ff[6];    /* task feedforward [N, Nm] (eq. 24: Lambda a_d + mu v_d; eq. 25: 0) */
+    double K[36], D[36]; /* 6x6 row-major: [N/m, N/rad; Nm/m, Nm/rad], damping likewise */
 } vi_impedance_input;
 
 typedef struct vi_impedance_output {

@@ -6,8 +6,8 @@
 
 int vi_tank_init(vi_tank_state *s, const vi_tank_params *p, double T0_J)
 {
-    if (!s || !p || !(p->T_low_J >= 0.0) || !(p->T_high_J > p->T_low_J) || !isfinite(p->T_high_J) ||
-        !(p->dt_s > 0.0) || !isfinite(p->dt_s) || !(T0_J >= 0.0) || !isfinite(T0_J))
+    if (!s || !p || !(p->T_low_J >= 0.0) || !(p->T_high_J > p->T_low_J) || !isfinite(p->T_high_J) || !(p->dt_s > 0.0) ||
+        !isfinite(p->dt_s) || !(T0_J >= 0.0) || !isfinite(T0_J))
         return VI_E_ARG;
     *s = (vi_tank_state){.T_J = T0_J};
     return VI_OK;

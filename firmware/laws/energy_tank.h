@@ -21,31 +21,31 @@ extern "C" {
 #endif
 
 typedef struct vi_tank_params {
-    double T_low_J;     /* T_l: below it no energy is extracted (paper: 0.2 J) */
-    double T_high_J;    /* T_u: above it no dissipated energy is stored */
-    double dt_s;        /* step [s] */
+    double T_low_J;  /* T_l: below it no energy is extracted (paper: 0.2 J) */
+    double T_high_J; /* T_u: above it no dissipated energy is stored */
+    double dt_s;     /* step [s] */
 } vi_tank_params;
 
 typedef struct vi_tank_state {
-    double T_J;             /* tank energy */
-    double stored_J;        /* total dissipated energy offered to the tank since init */
-    double delivered_J;     /* total energy delivered to the varying stiffness (negative: given back) */
-    double spilled_J;       /* total inflow refused above T_u */
-    unsigned long cuts;     /* steps in which the varying stiffness was cut */
+    double T_J;         /* tank energy */
+    double stored_J;    /* total dissipated energy offered to the tank since init */
+    double delivered_J; /* total energy delivered to the varying stiffness (negative: given back) */
+    double spilled_J;   /* total inflow refused above T_u */
+    unsigned long cuts; /* steps in which the varying stiffness was cut */
 } vi_tank_state;
 
 typedef struct vi_tank_input {
-    double v_err[6];        /* v_d - v [m/s, rad/s] */
-    double e[6];            /* [p_d - p; o_ed] [m, rad] */
-    double D[36];           /* damping, 6x6 row-major */
-    double K_var[36];       /* K - K_c, 6x6 row-major */
+    double v_err[6];  /* v_d - v [m/s, rad/s] */
+    double e[6];      /* [p_d - p; o_ed] [m, rad] */
+    double D[36];     /* damping, 6x6 row-major */
+    double K_var[36]; /* K - K_c, 6x6 row-major */
 } vi_tank_input;
 
 typedef struct vi_tank_output {
-    int varying_on;         /* 1: apply K_c + K_var this step; 0: K_c only */
-    double stored_J;        /* dissipation offered this step (spilled_J of it was refused) */
-    double delivered_J;     /* this step; negative when the varying stiffness gave energy back */
-    double spilled_J;       /* this step */
+    int varying_on;     /* 1: apply K_c + K_var this step; 0: K_c only */
+    double stored_J;    /* dissipation offered this step (spilled_J of it was refused) */
+    double delivered_J; /* this step; negative when the varying stiffness gave energy back */
+    double spilled_J;   /* this step */
 } vi_tank_output;
 
 /* VI_OK or VI_E_ARG (0 <= T_l < T_u, dt > 0, T0 finite and >= 0 required). */

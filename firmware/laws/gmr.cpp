@@ -139,7 +139,9 @@ extern "C" int vi_gmr_cds(const vi_gmr_model *m, const double *x, double cds[9],
     Eigen::Vector3d lambda = raw.cwiseMin(m->eig_max);
     lambda = lambda.cwiseMax(lambda.maxCoeff() / m->cond_max);
     Eigen::Map<RowMat3> out(cds);
-    if (lambda == raw) out = C;  // inside the bounds: L L^T exactly, no round trip through the eigenbasis
-    else out = es.eigenvectors() * lambda.asDiagonal() * es.eigenvectors().transpose();
+    if (lambda == raw)
+        out = C;  // inside the bounds: L L^T exactly, no round trip through the eigenbasis
+    else
+        out = es.eigenvectors() * lambda.asDiagonal() * es.eigenvectors().transpose();
     return VI_OK;
 }

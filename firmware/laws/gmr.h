@@ -21,24 +21,24 @@ enum { VI_GMR_MAX_COMPONENTS = 16, VI_GMR_MAX_INPUT = 6, VI_GMR_OUTPUT = 6 };
 enum { VI_GMR_MAX_JOINT = VI_GMR_MAX_INPUT + VI_GMR_OUTPUT };
 
 typedef struct vi_gmr_params {
-    int components;                 /* K, 1..VI_GMR_MAX_COMPONENTS */
-    int input_dim;                  /* 1..VI_GMR_MAX_INPUT (e.g. 3: TCP position in O [m]) */
-    double weight[VI_GMR_MAX_COMPONENTS];                                   /* pi_k, sum 1 */
-    double mean[VI_GMR_MAX_COMPONENTS][VI_GMR_MAX_JOINT];                   /* [mu_x; mu_y] */
+    int components;                                       /* K, 1..VI_GMR_MAX_COMPONENTS */
+    int input_dim;                                        /* 1..VI_GMR_MAX_INPUT (e.g. 3: TCP position in O [m]) */
+    double weight[VI_GMR_MAX_COMPONENTS];                 /* pi_k, sum 1 */
+    double mean[VI_GMR_MAX_COMPONENTS][VI_GMR_MAX_JOINT]; /* [mu_x; mu_y] */
     double cov[VI_GMR_MAX_COMPONENTS][VI_GMR_MAX_JOINT * VI_GMR_MAX_JOINT]; /* row-major, (din+6)^2 used */
-    double l_diag_min;              /* floor of L_ii, > 0 */
-    double cond_max;                /* largest condition number of the CDS, >= 1 */
-    double eig_max;                 /* largest CDS eigenvalue, > 0 */
+    double l_diag_min;                                                      /* floor of L_ii, > 0 */
+    double cond_max; /* largest condition number of the CDS, >= 1 */
+    double eig_max;  /* largest CDS eigenvalue, > 0 */
 } vi_gmr_params;
 
 typedef struct vi_gmr_model {
     int components, input_dim;
     double l_diag_min, cond_max, eig_max;
-    double log_norm[VI_GMR_MAX_COMPONENTS];  /* log pi_k - log det(S_xx,k)/2 - din log(2 pi)/2 */
+    double log_norm[VI_GMR_MAX_COMPONENTS]; /* log pi_k - log det(S_xx,k)/2 - din log(2 pi)/2 */
     double mu_x[VI_GMR_MAX_COMPONENTS][VI_GMR_MAX_INPUT];
     double mu_y[VI_GMR_MAX_COMPONENTS][VI_GMR_OUTPUT];
-    double sxx_inv[VI_GMR_MAX_COMPONENTS][VI_GMR_MAX_INPUT * VI_GMR_MAX_INPUT];  /* row-major din x din */
-    double regress[VI_GMR_MAX_COMPONENTS][VI_GMR_OUTPUT * VI_GMR_MAX_INPUT];     /* S_yx S_xx^-1, 6 x din */
+    double sxx_inv[VI_GMR_MAX_COMPONENTS][VI_GMR_MAX_INPUT * VI_GMR_MAX_INPUT]; /* row-major din x din */
+    double regress[VI_GMR_MAX_COMPONENTS][VI_GMR_OUTPUT * VI_GMR_MAX_INPUT];    /* S_yx S_xx^-1, 6 x din */
 } vi_gmr_model;
 
 /* Validates p and precomputes the model. VI_OK, or VI_E_ARG (dimensions, floors), VI_E_NONFINITE,

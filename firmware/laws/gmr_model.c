@@ -20,8 +20,8 @@ unsigned long vi_crc32(unsigned long crc, const unsigned char *data, size_t n)
 
 typedef struct {
     const char *text, *end, *name;
-    const char *line;   /* start of the current line */
-    const char *at;     /* parse position within it */
+    const char *line; /* start of the current line */
+    const char *at;   /* parse position within it */
     int line_no;
     char *err;
     size_t err_size;
@@ -115,7 +115,7 @@ static int integer_line(parser *p, const char *key, int lo, int hi, int *out)
     double v;
     const int rc = numbers_line(p, key, &v, 1);
     if (rc != VI_OK) return rc;
-    if (!(v >= lo && v <= hi) || v != floor(v)) {  /* range first: (int)v of a huge v is undefined */
+    if (!(v >= lo && v <= hi) || v != floor(v)) { /* range first: (int)v of a huge v is undefined */
         char msg[128];
         snprintf(msg, sizeof msg, "'%s' must be an integer in [%d, %d]", key, lo, hi);
         return fail(p, VI_E_ARG, msg);
@@ -125,7 +125,8 @@ static int integer_line(parser *p, const char *key, int lo, int hi, int *out)
 }
 
 /* keep (may be NULL) gets the model's parameters as read, before vi_gmr_init derives the model from them */
-static int parse(const char *text, size_t n, const char *name, vi_gmr_model *m, vi_gmr_params *keep, char *err, size_t err_size)
+static int parse(const char *text, size_t n, const char *name, vi_gmr_model *m, vi_gmr_params *keep, char *err,
+                 size_t err_size)
 {
     parser p = {text, text + n, name, text, text, 0, err, err_size};
     char buf[64], msg[192];
@@ -202,8 +203,9 @@ static int parse(const char *text, size_t n, const char *name, vi_gmr_model *m, 
                                           : "weight <= 0, or covariance not symmetric or not positive definite");
         } else {
             p.line_no = header_line;
-            snprintf(msg, sizeof msg, "%s", rc == VI_E_RANGE ? "the component weights do not sum to 1 (within 1e-9)"
-                                                             : "l_diag_min, cond_max or eig_max out of range");
+            snprintf(msg, sizeof msg, "%s",
+                     rc == VI_E_RANGE ? "the component weights do not sum to 1 (within 1e-9)"
+                                      : "l_diag_min, cond_max or eig_max out of range");
         }
         return fail(&p, rc, msg);
     }

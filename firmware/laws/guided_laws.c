@@ -20,7 +20,8 @@ static int positive(const double *v, int n)
 int vi_admittance_init(vi_admittance_state *s, const vi_admittance_params *p, const double x0_m[N],
                        const double v0_m_s[N])
 {
-    if (!positive(p->M_kg, N) || !(p->dt_s > 0.0) || !vi_all_finite(x0_m, N) || (v0_m_s && !vi_all_finite(v0_m_s, N))) return VI_E_ARG;
+    if (!positive(p->M_kg, N) || !(p->dt_s > 0.0) || !vi_all_finite(x0_m, N) || (v0_m_s && !vi_all_finite(v0_m_s, N)))
+        return VI_E_ARG;
     for (int i = 0; i < N; ++i) {
         if (!(p->B_Ns_m[i] >= 0.0) || !isfinite(p->B_Ns_m[i])) return VI_E_ARG;
         s->x_r1[i] = x0_m[i];
@@ -128,7 +129,8 @@ static void learn(vi_guided_gains *g, const double de[N], const double x[N], con
 
 static int input_finite(const vi_guided_input *in)
 {
-    return vi_all_finite(in->x_m, N) && vi_all_finite(in->dx_m_s, N) && vi_all_finite(in->x_r_m, N) && vi_all_finite(in->dx_r_m_s, N);
+    return vi_all_finite(in->x_m, N) && vi_all_finite(in->dx_m_s, N) && vi_all_finite(in->x_r_m, N) &&
+           vi_all_finite(in->dx_r_m_s, N);
 }
 
 /* ---- adaptive impedance learning ---- */
@@ -136,7 +138,8 @@ static int input_finite(const vi_guided_input *in)
 int vi_adaptive_init(vi_guided_gains *s, const vi_guided_gains *initial)
 {
     if (initial) {
-        if (!vi_all_finite(initial->K, N * N) || !vi_all_finite(initial->K_v, N * N) || !vi_all_finite(initial->k_p, N)) return VI_E_ARG;
+        if (!vi_all_finite(initial->K, N * N) || !vi_all_finite(initial->K_v, N * N) || !vi_all_finite(initial->k_p, N))
+            return VI_E_ARG;
         *s = *initial;
     } else {
         memset(s, 0, sizeof *s);
@@ -174,7 +177,8 @@ int vi_ilc_init_in(vi_ilc_state *s, const vi_ilc_params *p, const vi_ilc_storage
     memset(s, 0, sizeof *s);
     const size_t samples = vi_ilc_samples(p);
     if (!samples) return VI_E_ARG;
-    if (!mem->profile || mem->profile_samples < samples || (p->hold_steps && (!mem->ring || mem->ring_steps < p->hold_steps)))
+    if (!mem->profile || mem->profile_samples < samples ||
+        (p->hold_steps && (!mem->ring || mem->ring_steps < p->hold_steps)))
         return VI_E_RANGE;
     s->samples = samples;
     s->profile = mem->profile;
@@ -214,7 +218,7 @@ static void apply_term(vi_ilc_state *s, const vi_ilc_params *p, const vi_ilc_ter
     const size_t j_hi = (size_t)ceil(u1) < s->samples ? (size_t)ceil(u1) : s->samples - 1;
     for (size_t j = (size_t)floor(u0); j <= j_hi; ++j) {
         double w = hat_primitive(u1 - (double)j) - hat_primitive(u0 - (double)j);
-        if (j == 0) w *= 2.0;  /* a half hat: one term per pass like the others */
+        if (j == 0) w *= 2.0; /* a half hat: one term per pass like the others */
         if (w > 0.0) learn(&s->profile[j], t->de, t->x, t->dx, p->A, p->A_v, p->A_p, t->lambda, sign * w);
     }
 }
@@ -249,7 +253,8 @@ int vi_ilc_step(vi_ilc_state *s, const vi_ilc_params *p, const vi_guided_input *
         return VI_E_NONFINITE;
     }
     const int by_path = p->path_step_m > 0.0;
-    const double speed = sqrt(in->dx_m_s[0] * in->dx_m_s[0] + in->dx_m_s[1] * in->dx_m_s[1] + in->dx_m_s[2] * in->dx_m_s[2]);
+    const double speed = sqrt(in->dx_m_s[0] * in->dx_m_s[0] + in->dx_m_s[1] * in->dx_m_s[1] +
+                              in->dx_m_s[2] * in->dx_m_s[2]);
     vi_ilc_term t;
     for (int i = 0; i < N; ++i) {
         const double v = fabs(in->dx_m_s[i]);
@@ -265,13 +270,13 @@ int vi_ilc_step(vi_ilc_state *s, const vi_ilc_params *p, const vi_guided_input *
     const int learning = !s->ended && in_T_bar && (by_path ? t.s0_m < p->path_max_m : s->k < s->samples);
     t.learned = learning;
     if (learning) apply_term(s, p, &t, 1.0);
-    if (s->ring) {  /* every step of the iteration, learned or not, so that a still spell is counted right */
+    if (s->ring) { /* every step of the iteration, learned or not, so that a still spell is counted right */
         s->ring[s->ring_next] = t;
         s->ring_next = (s->ring_next + 1) % p->hold_steps;
         if (s->ring_count < p->hold_steps) s->ring_count++;
     }
     vi_guided_gains g;
-    gains_at(s, p, &g);  /* K^_i: this step's term included (eq. 20) */
+    gains_at(s, p, &g); /* K^_i: this step's term included (eq. 20) */
     double de[N];
     command(&g, p->K_e, in, de, out);
     s->k++;

@@ -38,20 +38,19 @@
  * this table, tests/bus/test_paper_parameters.py measures the two reasons):
  *   experiment (set)          law        paper                                   used                      why
  *   V-A field_nonrep, V-C     velocity   a 500, b 3, c 50                        as stated
- *                             adaptive   K_e 0.1, A_f 0.5, A_d 1, A_c 0.05       VI-A's: K_e 150,          Section V's are the H-MAN's: on the
- *                                        (the H-MAN's)                           A_f = A_d = A_c = 1000    Panda they learn nothing of the field
- *                                                                                                          (|d^ - d| / |d| ~100 %)
- *   V-B field_rep, V-C        velocity   a 500, b 2, c 100                       as stated
- *                             ilc        K_e 0.1, A 1, A_v = A_p 0.05, eta 1,    VI-B's K_e, A, A_v, eta,  the H-MAN's, as above; A_p as VI-B;
- *                                        mu 0.01, T_bar 24 s (the H-MAN's)       mu; A_p 3.5; T_bar 24 s   T_bar is set by the task's duration
- *   VI-A carving              velocity   a 200, b 10, c 20                       as stated
- *                             adaptive   K_e 150, A_f = A_d = A_c = 1000         as stated
- *   VI-B grinding             velocity   a 200, b 5, c 10                        as stated
- *                             ilc        K_e 200, A = A_v 100, A_p 350,          A_p 3.5, the rest as      350 diverges within the first pass:
- *                                        eta 0.001, mu 0.005, T_bar 8 s          stated                    the k^_p term is a damper of A_p lambda
- *                                                                                                          <= A_p / eta = 350,000 Ns/m on e' in the
- *                                                                                                          iteration, above the ~2 m / dt =
- *                                                                                                          8,000-22,000 Ns/m a 1 kHz step takes */
+ *                             adaptive   K_e 0.1, A_f 0.5, A_d 1, A_c 0.05       VI-A's: K_e 150,          Section V's
+ * are the H-MAN's: on the (the H-MAN's)                           A_f = A_d = A_c = 1000    Panda they learn nothing of
+ * the field
+ *                                                                                                          (|d^ - d| /
+ * |d| ~100 %) V-B field_rep, V-C        velocity   a 500, b 2, c 100                       as stated ilc        K_e
+ * 0.1, A 1, A_v = A_p 0.05, eta 1,    VI-B's K_e, A, A_v, eta,  the H-MAN's, as above; A_p as VI-B; mu 0.01, T_bar 24 s
+ * (the H-MAN's)       mu; A_p 3.5; T_bar 24 s   T_bar is set by the task's duration VI-A carving              velocity
+ * a 200, b 10, c 20                       as stated adaptive   K_e 150, A_f = A_d = A_c = 1000         as stated VI-B
+ * grinding             velocity   a 200, b 5, c 10                        as stated ilc        K_e 200, A = A_v 100,
+ * A_p 350,          A_p 3.5, the rest as      350 diverges within the first pass: eta 0.001, mu 0.005, T_bar 8 s stated
+ * the k^_p term is a damper of A_p lambda
+ *                                                                                                          <= A_p / eta
+ * = 350,000 Ns/m on e' in the iteration, above the ~2 m / dt = 8,000-22,000 Ns/m a 1 kHz step takes */
 #ifndef VI_GUIDED_LAWS_H
 #define VI_GUIDED_LAWS_H
 
@@ -65,12 +64,12 @@ enum { VI_GUIDED_DIM = 3 };
 
 /* ---- admittance reference (eq. 5) ---- */
 typedef struct vi_admittance_params {
-    double M_kg[VI_GUIDED_DIM];     /* diagonal of M */
-    double B_Ns_m[VI_GUIDED_DIM];   /* diagonal of B */
+    double M_kg[VI_GUIDED_DIM];   /* diagonal of M */
+    double B_Ns_m[VI_GUIDED_DIM]; /* diagonal of B */
     double dt_s;
 } vi_admittance_params;
 typedef struct vi_admittance_state {
-    double x_r1[VI_GUIDED_DIM], x_r2[VI_GUIDED_DIM];  /* x_r(t - dt), x_r(t - 2 dt) */
+    double x_r1[VI_GUIDED_DIM], x_r2[VI_GUIDED_DIM]; /* x_r(t - dt), x_r(t - 2 dt) */
 } vi_admittance_state;
 /* Starts at x0 moving at v0 (NULL: at rest). */
 int vi_admittance_init(vi_admittance_state *s, const vi_admittance_params *p, const double x0_m[VI_GUIDED_DIM],
@@ -81,19 +80,21 @@ int vi_admittance_step(vi_admittance_state *s, const vi_admittance_params *p, co
 /* The same with this step's full SPD inertia M [kg] (3x3 row-major; paper 2's M is the robot's own,
  * state-dependent inertia): x_r(t) = (M + B dt)^-1 [dt^2 f_h - M x_r(t-2dt) + (B dt + 2M) x_r(t-dt)].
  * VI_E_NONFINITE on NaN/Inf input, VI_E_ARG when M + B dt is not positive definite (state unchanged). */
-int vi_admittance_step_inertia(vi_admittance_state *s, const vi_admittance_params *p, const double M_kg[VI_GUIDED_DIM * VI_GUIDED_DIM],
-                               const double f_h_N[VI_GUIDED_DIM], double x_r_m[VI_GUIDED_DIM], double dx_r_m_s[VI_GUIDED_DIM]);
+int vi_admittance_step_inertia(vi_admittance_state *s, const vi_admittance_params *p,
+                               const double M_kg[VI_GUIDED_DIM * VI_GUIDED_DIM], const double f_h_N[VI_GUIDED_DIM],
+                               double x_r_m[VI_GUIDED_DIM], double dx_r_m_s[VI_GUIDED_DIM]);
 
 /* ---- velocity-based baseline (eq. 24) ---- */
 typedef struct vi_velocity_law_params {
-    double a[VI_GUIDED_DIM], b[VI_GUIDED_DIM], c[VI_GUIDED_DIM];  /* [Ns/m], [s/m], [Ns/m], all > 0 */
+    double a[VI_GUIDED_DIM], b[VI_GUIDED_DIM], c[VI_GUIDED_DIM]; /* [Ns/m], [s/m], [Ns/m], all > 0 */
 } vi_velocity_law_params;
-int vi_velocity_law_step(const vi_velocity_law_params *p, const double dx_m_s[VI_GUIDED_DIM], double u_N[VI_GUIDED_DIM]);
+int vi_velocity_law_step(const vi_velocity_law_params *p, const double dx_m_s[VI_GUIDED_DIM],
+                         double u_N[VI_GUIDED_DIM]);
 
 /* ---- adaptive impedance learning (eqs. 11-12) ---- */
 typedef struct vi_adaptive_params {
-    double A_f[VI_GUIDED_DIM], A_d[VI_GUIDED_DIM], A_c[VI_GUIDED_DIM];  /* diagonal learning rates */
-    double K_e[VI_GUIDED_DIM];                                          /* diagonal assistive damping [Ns/m] */
+    double A_f[VI_GUIDED_DIM], A_d[VI_GUIDED_DIM], A_c[VI_GUIDED_DIM]; /* diagonal learning rates */
+    double K_e[VI_GUIDED_DIM];                                         /* diagonal assistive damping [Ns/m] */
     double dt_s;
 } vi_adaptive_params;
 typedef struct vi_guided_gains {
@@ -102,40 +103,40 @@ typedef struct vi_guided_gains {
     double k_p[VI_GUIDED_DIM];                 /* k^_p [N] */
 } vi_guided_gains;
 typedef struct vi_guided_input {
-    double x_m[VI_GUIDED_DIM], dx_m_s[VI_GUIDED_DIM];      /* TCP position (task origin) and velocity */
-    double x_r_m[VI_GUIDED_DIM], dx_r_m_s[VI_GUIDED_DIM];  /* reference and its velocity (eq. 5) */
+    double x_m[VI_GUIDED_DIM], dx_m_s[VI_GUIDED_DIM];     /* TCP position (task origin) and velocity */
+    double x_r_m[VI_GUIDED_DIM], dx_r_m_s[VI_GUIDED_DIM]; /* reference and its velocity (eq. 5) */
 } vi_guided_input;
 typedef struct vi_guided_output {
-    double u_N[VI_GUIDED_DIM];      /* command force */
-    double d_hat_N[VI_GUIDED_DIM];  /* learned disturbance K^ x + K^_v x' + k^_p (eq. 26) */
+    double u_N[VI_GUIDED_DIM];     /* command force */
+    double d_hat_N[VI_GUIDED_DIM]; /* learned disturbance K^ x + K^_v x' + k^_p (eq. 26) */
 } vi_guided_output;
 int vi_adaptive_init(vi_guided_gains *s, const vi_guided_gains *initial); /* initial NULL: zero */
 int vi_adaptive_step(vi_guided_gains *s, const vi_adaptive_params *p, const vi_guided_input *in, vi_guided_output *out);
 
 /* ---- iterative impedance learning (eqs. 20-21) ---- */
 typedef struct vi_ilc_params {
-    double A[VI_GUIDED_DIM], A_v[VI_GUIDED_DIM], A_p[VI_GUIDED_DIM];  /* diagonal learning rates */
-    double K_e[VI_GUIDED_DIM];                                        /* diagonal assistive damping */
-    double eta_m_s, mu_m_s;                                           /* the lambda guard, > 0 */
-    double T_bar_s, dt_s;                                             /* max iteration period, step */
-    double path_step_m;  /* 0: profile indexed by time; > 0: by path length, one sample per path_step_m */
-    double path_max_m;   /* path indexing: the longest path learned per iteration (sizes the profile) */
-    size_t hold_steps;   /* the longest still spell vi_ilc_end_iteration can take back [steps] (0: none) */
+    double A[VI_GUIDED_DIM], A_v[VI_GUIDED_DIM], A_p[VI_GUIDED_DIM]; /* diagonal learning rates */
+    double K_e[VI_GUIDED_DIM];                                       /* diagonal assistive damping */
+    double eta_m_s, mu_m_s;                                          /* the lambda guard, > 0 */
+    double T_bar_s, dt_s;                                            /* max iteration period, step */
+    double path_step_m; /* 0: profile indexed by time; > 0: by path length, one sample per path_step_m */
+    double path_max_m;  /* path indexing: the longest path learned per iteration (sizes the profile) */
+    size_t hold_steps;  /* the longest still spell vi_ilc_end_iteration can take back [steps] (0: none) */
 } vi_ilc_params;
-typedef struct vi_ilc_term {  /* one step's eq. 21 term, kept to take it back */
+typedef struct vi_ilc_term { /* one step's eq. 21 term, kept to take it back */
     double de[VI_GUIDED_DIM], x[VI_GUIDED_DIM], dx[VI_GUIDED_DIM], lambda[VI_GUIDED_DIM];
-    double s0_m, s1_m;  /* path indexing: the step's path interval */
-    size_t k;           /* time indexing: the step's sample */
-    int learned;        /* 0: the step added no term (past T_bar or path_max): nothing to take back */
+    double s0_m, s1_m; /* path indexing: the step's path interval */
+    size_t k;          /* time indexing: the step's sample */
+    int learned;       /* 0: the step added no term (past T_bar or path_max): nothing to take back */
 } vi_ilc_term;
 typedef struct vi_ilc_state {
-    vi_guided_gains *profile;  /* T_bar / dt + 1 (time) or path_max / path_step + 1 (path) samples */
-    size_t samples;            /* profile length */
-    size_t k;                  /* step within the current iteration (t = k dt) */
-    double path_m;             /* path length travelled within the current iteration */
-    unsigned iteration;        /* iterations begun */
-    int ended;                 /* the iteration's end was found: hold the gains until the next begins */
-    vi_ilc_term *ring;         /* the last hold_steps steps of this iteration (their terms, or none) */
+    vi_guided_gains *profile; /* T_bar / dt + 1 (time) or path_max / path_step + 1 (path) samples */
+    size_t samples;           /* profile length */
+    size_t k;                 /* step within the current iteration (t = k dt) */
+    double path_m;            /* path length travelled within the current iteration */
+    unsigned iteration;       /* iterations begun */
+    int ended;                /* the iteration's end was found: hold the gains until the next begins */
+    vi_ilc_term *ring;        /* the last hold_steps steps of this iteration (their terms, or none) */
     size_t ring_next, ring_count;
 } vi_ilc_state;
 /* The memory the ILC works in, the caller's: static arrays on a microcontroller, the heap on a host

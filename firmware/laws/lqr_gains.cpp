@@ -58,7 +58,10 @@ extern "C" int vi_lqr_scalar_dare(double dt_s, double s, double *k, double *d, d
         Ak = A1;
         G = 0.5 * (G1 + G1.transpose());
         H = 0.5 * (H1 + H1.transpose());
-        if (change < 1e-14 || Ak.norm() < 1e-300) { converged = true; break; }
+        if (change < 1e-14 || Ak.norm() < 1e-300) {
+            converged = true;
+            break;
+        }
     }
     if (!converged || !H.allFinite()) return VI_E_RANGE;
     const Mat2 &P = H;
@@ -100,8 +103,14 @@ extern "C" int vi_lqr_table_gains(const vi_lqr_table *t, double s, double *k, do
     if (std::isnan(s)) return VI_E_NONFINITE;
     int rc = VI_OK;
     double x = s > 0.0 ? (std::log(s) - t->log_s_min) / t->log_s_step : -1.0;
-    if (x < 0.0) { x = 0.0; rc = VI_E_RANGE; }
-    if (x > t->n - 1) { x = t->n - 1; rc = VI_E_RANGE; }
+    if (x < 0.0) {
+        x = 0.0;
+        rc = VI_E_RANGE;
+    }
+    if (x > t->n - 1) {
+        x = t->n - 1;
+        rc = VI_E_RANGE;
+    }
     int i = static_cast<int>(x);
     if (i > t->n - 2) i = t->n - 2;
     const double f = x - i;

@@ -19,11 +19,11 @@ extern "C" {
 enum { VI_LQR_TABLE_MAX_POINTS = 2048 };
 
 typedef struct vi_lqr_table {
-    double dt_s;               /* sample time the table was solved for [s] */
-    double log_s_min;          /* natural log of the smallest s = q/r in the table */
-    double log_s_step;         /* spacing in log s */
-    int n;                     /* points used, 2..VI_LQR_TABLE_MAX_POINTS */
-    double max_rel_residual;   /* largest relative Riccati residual over the table (checked at init) */
+    double dt_s;                           /* sample time the table was solved for [s] */
+    double log_s_min;                      /* natural log of the smallest s = q/r in the table */
+    double log_s_step;                     /* spacing in log s */
+    int n;                                 /* points used, 2..VI_LQR_TABLE_MAX_POINTS */
+    double max_rel_residual;               /* largest relative Riccati residual over the table (checked at init) */
     double log_k[VI_LQR_TABLE_MAX_POINTS]; /* log of the stiffness gain k(s) */
     double log_d[VI_LQR_TABLE_MAX_POINTS]; /* log of the damping gain d(s) */
 } vi_lqr_table;

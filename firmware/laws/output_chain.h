@@ -12,15 +12,15 @@ extern "C" {
 #endif
 
 typedef struct vi_output_chain_params {
-    double tau_max_Nm[7];     /* |tau| limits (the Panda's: declared/panda.toml) */
-    double rate_max_Nm_s;     /* |d tau / dt| limit (the Panda's: declared/panda.toml) */
-    double dt_s;              /* step [s] */
+    double tau_max_Nm[7]; /* |tau| limits (the Panda's: declared/panda.toml) */
+    double rate_max_Nm_s; /* |d tau / dt| limit (the Panda's: declared/panda.toml) */
+    double dt_s;          /* step [s] */
 } vi_output_chain_params;
 
 typedef struct vi_output_chain_state {
-    double tau_prev_Nm[7];    /* last command sent */
-    uint32_t faults;          /* latched VI_FAULT_* bits */
-    uint32_t saturated;       /* steps in which a limit clipped the command */
+    double tau_prev_Nm[7]; /* last command sent */
+    uint32_t faults;       /* latched VI_FAULT_* bits */
+    uint32_t saturated;    /* steps in which a limit clipped the command */
 } vi_output_chain_state;
 
 /* The Panda's limits at dt (1 kHz: dt = 1e-3). */

@@ -14,16 +14,16 @@ extern "C" {
 typedef struct vi_dbc_signal {
     const char *name;
     const char *unit;
-    double scale, offset;     /* physical = raw * scale + offset */
-    double minimum, maximum;  /* physical range from the DBC */
+    double scale, offset;    /* physical = raw * scale + offset */
+    double minimum, maximum; /* physical range from the DBC */
 } vi_dbc_signal;
 
 typedef struct vi_dbc_message {
     const char *name;
     uint32_t id;
-    uint8_t len;               /* payload bytes */
-    uint8_t is_fd;             /* 1: CAN FD frame with bit-rate switch, 0: classic */
-    uint16_t cycle_time_ms;    /* 0: event-driven */
+    uint8_t len;            /* payload bytes */
+    uint8_t is_fd;          /* 1: CAN FD frame with bit-rate switch, 0: classic */
+    uint16_t cycle_time_ms; /* 0: event-driven */
     uint8_t n_signals;
     const vi_dbc_signal *signals;
     /* Encode phys[n_signals] (rounded to the signal's resolution) into dst[size >= len]:

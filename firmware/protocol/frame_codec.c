@@ -10,8 +10,8 @@ int vi_frame_pack(const vi_dbc_message *m, const double *phys, uint8_t counter, 
     memcpy(v, phys, sizeof(double) * m->n_signals);
     v[0] = 0.0; /* Crc and Counter (signals 0 and 1 of every varimp frame) are set by the seal */
     v[1] = 0.0;
-    vi_can_frame f = {.id = m->id, .len = m->len,
-                      .flags = (uint8_t)(m->is_fd ? (VI_CAN_FLAG_FD | VI_CAN_FLAG_BRS) : 0)};
+    vi_can_frame f = {
+        .id = m->id, .len = m->len, .flags = (uint8_t)(m->is_fd ? (VI_CAN_FLAG_FD | VI_CAN_FLAG_BRS) : 0)};
     const int rc = m->pack(v, f.data, sizeof f.data);
     if (rc != VI_OK) return rc;
     vi_frame_seal(&f, counter);
@@ -28,16 +28,31 @@ void vi_frame_rx_init(vi_frame_rx *rx, uint8_t max_gap, uint8_t max_refused)
 int vi_frame_accept(vi_frame_rx *rx, const vi_can_frame *f, const vi_dbc_message **m_out, double *phys)
 {
     const vi_dbc_message *m = vi_dbc_find(f->id);
-    if (!m || (f->flags & VI_CAN_FLAG_EXTENDED)) { rx->stats.unknown_id++; return VI_E_UNKNOWN_ID; }
+    if (!m || (f->flags & VI_CAN_FLAG_EXTENDED)) {
+        rx->stats.unknown_id++;
+        return VI_E_UNKNOWN_ID;
+    }
     const int fd = (f->flags & VI_CAN_FLAG_FD) != 0;
-    if (f->len != m->len || fd != m->is_fd) { rx->stats.bad_length++; return VI_E_LENGTH; }
-    if (vi_frame_check_crc(f) != VI_OK) { rx->stats.bad_crc++; return VI_E_CRC; }
+    if (f->len != m->len || fd != m->is_fd) {
+        rx->stats.bad_length++;
+        return VI_E_LENGTH;
+    }
+    if (vi_frame_check_crc(f) != VI_OK) {
+        rx->stats.bad_crc++;
+        return VI_E_CRC;
+    }
     uint8_t lost = 0;
     vi_counter_guard *g = &rx->counters[m - vi_dbc_messages];
-    if (vi_counter_guard_accept(g, vi_frame_counter(f), &lost) != VI_OK) { rx->stats.bad_counter++; return VI_E_COUNTER; }
+    if (vi_counter_guard_accept(g, vi_frame_counter(f), &lost) != VI_OK) {
+        rx->stats.bad_counter++;
+        return VI_E_COUNTER;
+    }
     rx->stats.lost += lost;
     double v[VI_DBC_MAX_SIGNALS];
-    if (m->unpack(v, f->data, f->len) != VI_OK) { rx->stats.bad_length++; return VI_E_LENGTH; }
+    if (m->unpack(v, f->data, f->len) != VI_OK) {
+        rx->stats.bad_length++;
+        return VI_E_LENGTH;
+    }
     memcpy(phys, v, sizeof(double) * m->n_signals);
     rx->stats.accepted++;
     *m_out = m;

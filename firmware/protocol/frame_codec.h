@@ -22,10 +22,10 @@ int vi_frame_pack(const vi_dbc_message *m, const double *phys, uint8_t counter, 
 typedef struct vi_frame_rx_stats {
     uint64_t accepted;
     uint64_t unknown_id;
-    uint64_t bad_length;   /* length differs from the DBC, or FD/classic type differs */
+    uint64_t bad_length; /* length differs from the DBC, or FD/classic type differs */
     uint64_t bad_crc;
-    uint64_t bad_counter;  /* repeated or out-of-order counter */
-    uint64_t lost;         /* frames missing according to the counters of accepted frames */
+    uint64_t bad_counter; /* repeated or out-of-order counter */
+    uint64_t lost;        /* frames missing according to the counters of accepted frames */
 } vi_frame_rx_stats;
 
 typedef struct vi_frame_rx {

@@ -39,13 +39,13 @@ static inline uint8_t vi_frame_counter(const vi_can_frame *f) { return f->data[2
  * The first frame after init is taken as it comes; after max_refused consecutive refusals the last refused
  * counter becomes the reference, so a restarted sender is followed again from its next frame. */
 typedef struct vi_counter_guard {
-    uint8_t max_gap;       /* largest accepted forward step, 1..127 */
-    uint8_t max_refused;   /* consecutive refusals after which the next frame resynchronises */
-    uint8_t last;          /* last accepted counter */
-    uint8_t refused_run;   /* consecutive refusals so far */
-    uint8_t synced;        /* 0 until the first frame */
-    uint32_t lost;         /* frames missing between accepted ones, total */
-    uint32_t refused;      /* frames refused, total */
+    uint8_t max_gap;     /* largest accepted forward step, 1..127 */
+    uint8_t max_refused; /* consecutive refusals after which the next frame resynchronises */
+    uint8_t last;        /* last accepted counter */
+    uint8_t refused_run; /* consecutive refusals so far */
+    uint8_t synced;      /* 0 until the first frame */
+    uint32_t lost;       /* frames missing between accepted ones, total */
+    uint32_t refused;    /* frames refused, total */
 } vi_counter_guard;
 
 void vi_counter_guard_init(vi_counter_guard *g, uint8_t max_gap, uint8_t max_refused);

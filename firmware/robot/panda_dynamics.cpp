@@ -18,8 +18,8 @@ using Jac3 = Eigen::Matrix<double, 3, VI_PANDA_DOF>;
 
 struct LinkInertial {
     double mass_kg;
-    double com_m[3];          // in the link frame
-    double I_kgm2[6];         // about the COM, link axes: ixx ixy ixz iyy iyz izz
+    double com_m[3];   // in the link frame
+    double I_kgm2[6];  // about the COM, link axes: ixx ixy ixz iyy iyz izz
 };
 
 // Links 1..7 (Gaz et al.); link 7 carries the hand (0.73 kg) and the two 0.015 kg fingers, merged by the
@@ -32,9 +32,10 @@ constexpr LinkInertial kLinks[VI_PANDA_DOF] = {
     {3.587895, {-0.05317, 0.104419, 0.027454}, {0.025853, 0.007796, -0.001332, 0.019552, 0.008641, 0.028323}},
     {1.225946, {-0.011953, 0.041065, -0.038437}, {0.035549, -0.002117, -0.004037, 0.029474, 0.000229, 0.008627}},
     {1.666555, {0.060149, -0.014117, -0.010517}, {0.001964, 0.000109, -0.001158, 0.004354, 0.000341, 0.005433}},
-    {1.495522, {0.0017208742976286572, 0.0013603544171612294, 0.10021647868369704},
-     {0.016481691020087237, 0.0003933922971191777, -0.0007073875020821485, 0.014059085949614442,
-      -0.0010516521895224068, 0.0066804555566409565}},
+    {1.495522,
+     {0.0017208742976286572, 0.0013603544171612294, 0.10021647868369704},
+     {0.016481691020087237, 0.0003933922971191777, -0.0007073875020821485, 0.014059085949614442, -0.0010516521895224068,
+      0.0066804555566409565}},
 };
 
 Mat3 inertia_tensor(const double (&I)[6])
@@ -155,8 +156,8 @@ Vec7 solve_mass(const double L[VI_PANDA_DOF * VI_PANDA_DOF], Vec7 x)
 
 }  // namespace
 
-extern "C" int vi_panda_task_feedforward(const double q_rad[VI_PANDA_DOF], const double dq_rad_s[VI_PANDA_DOF], vi_panda_frame frame,
-                                         const double v_d[6], const double a_d[6], double F_ff[6])
+extern "C" int vi_panda_task_feedforward(const double q_rad[VI_PANDA_DOF], const double dq_rad_s[VI_PANDA_DOF],
+                                         vi_panda_frame frame, const double v_d[6], const double a_d[6], double F_ff[6])
 {
     Eigen::Map<Vec6> F(F_ff);
     F.setZero();

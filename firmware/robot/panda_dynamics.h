@@ -27,8 +27,8 @@ int vi_panda_cartesian_inertia(const double q_rad[VI_PANDA_DOF], vi_panda_frame 
  * with C the Christoffel form of the Coriolis matrix, (C w)_i = 1/2 [(d_dq M) w + (d_w M) dq - grad_q(dq^T M w)]_i,
  * and Jdot = d_dq J, every derivative of M and J a central difference (step 1e-6 rad along the direction): 20 mass
  * matrices and 2 Jacobians a call. VI_OK, or VI_E_ARG at a singular configuration (F_ff zero). */
-int vi_panda_task_feedforward(const double q_rad[VI_PANDA_DOF], const double dq_rad_s[VI_PANDA_DOF], vi_panda_frame frame,
-                              const double v_d[6], const double a_d[6], double F_ff[6]);
+int vi_panda_task_feedforward(const double q_rad[VI_PANDA_DOF], const double dq_rad_s[VI_PANDA_DOF],
+                              vi_panda_frame frame, const double v_d[6], const double a_d[6], double F_ff[6]);
 
 #ifdef __cplusplus
 }

@@ -18,8 +18,8 @@ struct DhRow {
 // Craig DH of Franka's documentation: a(i-1), d(i), alpha(i-1) for joints 1..7.
 constexpr double kPi = 3.14159265358979323846;
 constexpr DhRow kDh[VI_PANDA_DOF] = {
-    {0.0, 0.333, 1, 0},        {0.0, 0.0, 0, -1},   {0.0, 0.316, 0, 1}, {0.0825, 0.0, 0, 1},
-    {-0.0825, 0.384, 0, -1},   {0.0, 0.0, 0, 1},    {0.088, 0.0, 0, 1},
+    {0.0, 0.333, 1, 0},      {0.0, 0.0, 0, -1}, {0.0, 0.316, 0, 1}, {0.0825, 0.0, 0, 1},
+    {-0.0825, 0.384, 0, -1}, {0.0, 0.0, 0, 1},  {0.088, 0.0, 0, 1},
 };
 constexpr double kFlangeD_m = 0.107;
 constexpr double kHandYaw_rad = -kPi / 4;
@@ -30,10 +30,8 @@ Iso3 dh_transform(const DhRow &row, double q)
 {
     const double ct = std::cos(q), st = std::sin(q), ca = row.cos_alpha, sa = row.sin_alpha;
     Iso3 t;
-    t.matrix() << ct, -st, 0.0, row.a_m,
-                  st * ca, ct * ca, -sa, -row.d_m * sa,
-                  st * sa, ct * sa, ca, row.d_m * ca,
-                  0.0, 0.0, 0.0, 1.0;
+    t.matrix() << ct, -st, 0.0, row.a_m, st * ca, ct * ca, -sa, -row.d_m * sa, st * sa, ct * sa, ca, row.d_m * ca, 0.0,
+        0.0, 0.0, 1.0;
     return t;
 }
 

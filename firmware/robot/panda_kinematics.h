@@ -10,7 +10,7 @@
 extern "C" {
 #endif
 
-#include "robot/panda_declared.h"  /* VI_PANDA_DOF */
+#include "robot/panda_declared.h" /* VI_PANDA_DOF */
 
 typedef enum { VI_PANDA_FLANGE = 0, VI_PANDA_TCP = 1 } vi_panda_frame;
 

@@ -27,7 +27,8 @@ void PlantBody::sense(long k, double wall_s, Sensed &s)
     s.gt = varimp_ground_truth_t{};
     arm_fk(arm, s.q, s.T_joint, s.T_tcp);
     tcp_state(arm, s.T_joint, s.T_tcp, s.dq, s.gt);
-    s.wr = world.evaluate(static_cast<double>(k) * dt_s, Eigen::Vector3d(s.gt.O_p_TCP_m), Eigen::Vector3d(s.gt.O_v_TCP), wall_s);
+    s.wr = world.evaluate(static_cast<double>(k) * dt_s, Eigen::Vector3d(s.gt.O_p_TCP_m), Eigen::Vector3d(s.gt.O_v_TCP),
+                          wall_s);
     s.js = vi_joint_state_msg{};
     const size_t n = sizeof(double) * static_cast<size_t>(arm.dof);
     std::memcpy(s.js.Q, s.q, n);

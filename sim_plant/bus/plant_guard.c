@@ -5,7 +5,6 @@
 
 #include "protocol/varimp_frames.h"
 
-
 void vi_plant_guard_init(vi_plant_guard_state *s)
 {
     memset(s, 0, sizeof *s);
@@ -18,7 +17,8 @@ static void brake(vi_plant_guard_state *s, long k)
     s->braking = 1;
 }
 
-int vi_plant_guard_command(vi_plant_guard_state *s, const vi_plant_guard_params *p, long k, const double *tau_Nm, int cmd_on)
+int vi_plant_guard_command(vi_plant_guard_state *s, const vi_plant_guard_params *p, long k, const double *tau_Nm,
+                           int cmd_on)
 {
     /* the rate against the last accepted command, over the steps since it (a real-time command lost on the
      * way leaves a longer interval); 2e-4 Nm: two steps of the DBC's 1e-4 Nm quantisation */
@@ -57,7 +57,7 @@ void vi_plant_guard_estop(vi_plant_guard_state *s, long k, int active)
 void vi_plant_guard_tick(vi_plant_guard_state *s, const vi_plant_guard_params *p, long k)
 {
     if (!s->started) {
-        s->last_valid = k;  /* held until the first command: the watchdog has not started */
+        s->last_valid = k; /* held until the first command: the watchdog has not started */
         return;
     }
     if (!s->braking && k - s->last_valid >= p->watchdog_steps) {

@@ -30,26 +30,27 @@ enum { VI_PLANT_GUARD_MAX_JOINTS = 7 };
 
 typedef struct vi_plant_guard_params {
     int dof;
-    double tau_max_Nm[VI_PLANT_GUARD_MAX_JOINTS];  /* |tau_i| above this is refused [Nm] */
+    double tau_max_Nm[VI_PLANT_GUARD_MAX_JOINTS]; /* |tau_i| above this is refused [Nm] */
     double rate_max_Nm_s;                         /* the torque-rate limit [Nm/s] */
     double dt_s;                                  /* one plant step [s] */
     long watchdog_steps;                          /* steps without an accepted command that brake (>= 1) */
 } vi_plant_guard_params;
 
 typedef struct vi_plant_guard_state {
-    unsigned faults;              /* latched vi_plant_fault bits */
-    int braking;                  /* 1: the joints are braked (commands not applied) */
-    int started;                  /* 1 after the first accepted command */
-    long last_valid;              /* step of the last accepted command */
-    double tau_cmd_Nm[VI_PLANT_GUARD_MAX_JOINTS];  /* the last accepted command */
-    long brake_step;              /* first braked step, -1 never */
+    unsigned faults;                              /* latched vi_plant_fault bits */
+    int braking;                                  /* 1: the joints are braked (commands not applied) */
+    int started;                                  /* 1 after the first accepted command */
+    long last_valid;                              /* step of the last accepted command */
+    double tau_cmd_Nm[VI_PLANT_GUARD_MAX_JOINTS]; /* the last accepted command */
+    long brake_step;                              /* first braked step, -1 never */
     long resets, commands, refused;
 } vi_plant_guard_state;
 
 void vi_plant_guard_init(vi_plant_guard_state *s);
 
 /* A TorqueCommand at step k: 1 accepted, 0 refused (a fault bit latched). cmd_on: CmdMode 1 (else zero). */
-int vi_plant_guard_command(vi_plant_guard_state *s, const vi_plant_guard_params *p, long k, const double *tau_Nm, int cmd_on);
+int vi_plant_guard_command(vi_plant_guard_state *s, const vi_plant_guard_params *p, long k, const double *tau_Nm,
+                           int cmd_on);
 /* An EmergencyStop frame at step k. */
 void vi_plant_guard_estop(vi_plant_guard_state *s, long k, int active);
 /* The end of step k's wait for commands: the watchdog. */

@@ -1,6 +1,7 @@
 #include "plant_io.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 
@@ -79,20 +80,42 @@ vi_ft_wrench_msg ft_wrench_of(const SceneWrenches &wr, HumanSource source)
     return ft;
 }
 
-int pack_step_frames(const Sensed &s, long k, HumanSource human, const vi_plant_node &node, FrameCounters &c,
-                     vi_can_frame *out, int &n)
+bool PlantBus::send_step(const Sensed &s, long k, HumanSource human, const vi_plant_node &node)
 {
-    int rc = vi_joint_state_pack(&s.js, c.joint_state++, &out[n++]);
+    vi_can_frame out[3];
+    int n = 0, rc = vi_joint_state_pack(&s.js, counters.joint_state++, &out[n++]);
     if (rc == VI_OK && human != HumanSource::Can) {
         const vi_ft_wrench_msg ft = ft_wrench_of(s.wr, human);
-        rc = vi_ft_wrench_pack(&ft, c.ft_wrench++, &out[n++]);
+        rc = vi_ft_wrench_pack(&ft, counters.ft_wrench++, &out[n++]);
     }
     if (rc == VI_OK && vi_plant_node_status_due(k)) {
         vi_plant_status_msg ps;
         vi_plant_node_status(&node, k, &ps);
-        rc = vi_plant_status_pack(&ps, c.plant_status++, &out[n++]);
+        rc = vi_plant_status_pack(&ps, counters.plant_status++, &out[n++]);
     }
-    return rc;
+    return rc == VI_OK ? send(out, n, "JointState, FtWrench, PlantStatus") : fail("packing the step's frames", rc);
+}
+
+bool PlantBus::send_state(const vi_joint_state_msg &js)
+{
+    vi_can_frame frame;
+    const int rc = vi_joint_state_pack(&js, counters.joint_state++, &frame);
+    return rc == VI_OK ? send(&frame, 1, "JointState") : fail("packing JointState", rc);
+}
+
+bool PlantBus::send(const vi_can_frame *frames, int n, const char *names)
+{
+    const int rc = vi_can_send_many(&link, frames, n);
+    return rc == VI_OK || fail((std::string("sending ") + names).c_str(), rc);
+}
+
+bool PlantBus::failed_receive(int rc) { return fail("receiving", rc); }
+
+bool PlantBus::fail(const char *what, int rc)
+{
+    error = std::string(what) + ": " + vi_strerror(rc) +
+            (rc == VI_E_SYS ? std::string(" (") + std::strerror(errno) + ")" : "");
+    return false;
 }
 
 bool wrench_within(const double F[3], const double T[3], double max_force_N, double max_torque_Nm)
@@ -152,8 +175,8 @@ void on_human_force(const lcm_recv_buf_t *, const char *, const varimp_human_for
         h.window_start_s = t;
         h.in_window = 0;
     }
-    const bool ok = static_cast<double>(++h.in_window) <= h.max_rate_hz && m->valid_for_ms > 0 && m->valid_for_ms <= 10000 &&
-                    wrench_within(m->O_F_N, m->O_T_Nm, h.max_force_N, h.max_torque_Nm);
+    const bool ok = static_cast<double>(++h.in_window) <= h.max_rate_hz && m->valid_for_ms > 0 &&
+                    m->valid_for_ms <= 10000 && wrench_within(m->O_F_N, m->O_T_Nm, h.max_force_N, h.max_torque_Nm);
     if (!ok) {
         h.rejected++;
         return;

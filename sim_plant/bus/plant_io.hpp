@@ -13,6 +13,7 @@
 #include "varimp_human_force_t.h"
 
 extern "C" {
+#include "io/can_link.h"
 #include "plant_guard.h"
 #include "plant_node.h"
 #include "protocol/varimp_frames.h"
@@ -48,10 +49,23 @@ vi_ft_wrench_msg ft_wrench_of(const SceneWrenches &wr, HumanSource source);
 struct FrameCounters {
     uint8_t joint_state = 0, ft_wrench = 0, plant_status = 0;
 };
-// Step k's frames into out[n..]: JointState, FtWrench (unless the human's wrench comes from CAN itself) and
-// PlantStatus when the node says it is due. VI_OK or the packer's error.
-int pack_step_frames(const Sensed &s, long k, HumanSource human, const vi_plant_node &node, FrameCounters &c,
-                     vi_can_frame *out, int &n);
+// The plant's side of the CAN link: what it sends, and a link failure as the error's text.
+struct PlantBus {
+    vi_can_link &link;
+    FrameCounters counters;
+    std::string &error;
+    // Step k's frames in one system call: JointState, FtWrench (unless the human's wrench comes from CAN itself)
+    // and PlantStatus when the node says it is due
+    bool send_step(const Sensed &s, long k, HumanSource human, const vi_plant_node &node);
+    // the first state again: a controller that opened its link after it was sent starts on this one
+    bool send_state(const vi_joint_state_msg &js);
+    // false, with rc (vi_can_recv's) as the error
+    bool failed_receive(int rc);
+
+private:
+    bool send(const vi_can_frame *frames, int n, const char *names);
+    bool fail(const char *what, int rc);
+};
 
 // A human wrench the plant applies: finite, |F| and |T| within the scene's bounds.
 bool wrench_within(const double F[3], const double T[3], double max_force_N, double max_torque_Nm);
@@ -75,7 +89,7 @@ struct PlantLcm {
     double max_force_N = 0.0, max_torque_Nm = 0.0, max_rate_hz = 0.0;
     double window_start_s = -1.0;  // the rate bound: messages counted per 1 s window
     long in_window = 0;
-    uint8_t gt_buf[4096] = {0};    // ground truth encoded here: no allocation in the loop
+    uint8_t gt_buf[4096] = {0};  // ground truth encoded here: no allocation in the loop
 
     ~PlantLcm();
     // url NULL: off (then human.source = "lcm" is an error); false with the reason

@@ -17,7 +17,8 @@ extern "C" {
 namespace varimp {
 namespace {
 
-constexpr double kRepeatFirstState_s = 0.01;  // lock-step: a controller that opened its link after the first state starts within this
+// lock-step: a controller that opened its link after the first state was sent starts within this
+constexpr double kRepeatFirstState_s = 0.01;
 
 // The plant process: the arm and its world, and the bus around the node (plant_node.h: every rule of the
 // lock-step protocol and, through the guard, of the arm's safety). Each step: sense -> send -> wait -> act.
@@ -32,13 +33,19 @@ struct Plant {
     vi_plant_node node{};
     PlantLcm lcm;
     vi_loop_profile prof{};
-    FrameCounters counters;
-    bool external_human = false;           // the human's wrench comes from CAN or LCM (and is timed by the wall clock)
+    PlantBus bus;
+    bool external_human = false;  // the human's wrench comes from CAN or LCM (and is timed by the wall clock)
 
-    Plant(const ArmModel &a, const PlantConfig &c, vi_can_link &l, volatile sig_atomic_t *run, PlantReport &rep, std::string &err)
-        : arm(a), cfg(c), link(l), running(run), r(rep), error(err), body(a, c.scene, c.dt_s) {}
+    Plant(const ArmModel &a, const PlantConfig &c, vi_can_link &l, volatile sig_atomic_t *run, PlantReport &rep,
+          std::string &err)
+        : arm(a), cfg(c), link(l), running(run), r(rep), error(err), body(a, c.scene, c.dt_s), bus{l, {}, err}
+    {}
 
-    bool fail(const std::string &why) { error = why; return false; }
+    bool fail(const std::string &why)
+    {
+        error = why;
+        return false;
+    }
 
     bool init()
     {
@@ -58,10 +65,11 @@ struct Plant {
         vi_plant_node_start(&node, t_start);
         vi_loop_profile_init(&prof, cfg.profile, t_start);
         for (long k = 0; k < steps && *running; ++k) {
-            if (node.p.pace > 0.0) vi_sleep_until_s(vi_plant_node_not_before_s(&node, k));  // paced: not ahead of the wall clock
+            if (node.p.pace > 0.0)
+                vi_sleep_until_s(vi_plant_node_not_before_s(&node, k));  // paced: not ahead of the wall clock
             sense(k, s);
             lap(PlantReport::kSense);
-            if (!send_outputs(k, s)) return false;
+            if (!bus.send_step(s, k, cfg.scene.human.source, node)) return false;
             lap(PlantReport::kSend);
             if (!wait(k, s.js)) return false;
             lap(PlantReport::kWait);
@@ -90,25 +98,9 @@ struct Plant {
         Wrench6 w;
         double valid_s;
         if (lcm.take_human(w, valid_s)) body.world.set_external_human(w, vi_monotonic_s() + valid_s);  // holds valid_s
-        body.sense(k, external_human ? vi_monotonic_s() : 0.0, s);  // the wall clock times only an external human's force
+        body.sense(k, external_human ? vi_monotonic_s() : 0.0, s);  // the clock times only an external human's force
         s.js.PlantMode = vi_plant_node_mode_bits(&node, cfg.scene.gravity_compensation);
         vi_joint_state_clip(&s.js);  // a state beyond a signal's range is still sent, saturated
-    }
-
-    // JointState, the F/T sensor's FtWrench (unless the human comes from CAN) and, when due, PlantStatus: one system call
-    bool send_outputs(long k, const Sensed &s)
-    {
-        vi_can_frame out[3];
-        int n = 0;
-        const int rc = pack_step_frames(s, k, cfg.scene.human.source, node, counters, out, n);
-        return rc == VI_OK ? send(out, n, "JointState, FtWrench, PlantStatus") : fail(std::string("packing the step's frames: ") + vi_strerror(rc));
-    }
-
-    bool send(const vi_can_frame *frames, int n, const char *names)
-    {
-        const int rc = vi_can_send_many(&link, frames, n);
-        if (rc == VI_OK) return true;
-        return fail(std::string("sending ") + names + ": " + vi_strerror(rc) + (rc == VI_E_SYS ? std::string(" (") + std::strerror(errno) + ")" : ""));
     }
 
     // Step k's wait for commands, as long as the node says (plant_node.h's table); then the watchdog's tick.
@@ -120,38 +112,33 @@ struct Plant {
             while (!node.over && *running) {
                 vi_can_frame frame;
                 const int n = vi_can_recv_within(&link, &frame, &left_us);
-                if (n < 0) return receive_failed(n);
-                if (n == 1) on_frame(frame);
-                else if (left_us == 0) vi_plant_node_on_silence(&node, std::nan(""));
+                if (n < 0) return bus.failed_receive(n);
+                if (n == 1)
+                    on_frame(frame);
+                else if (left_us == 0)
+                    vi_plant_node_on_silence(&node, std::nan(""));
             }
         }
         while (!node.over && *running) {
-            if ((vi_plant_node_on_silence(&node, vi_monotonic_s()) & VI_PLANT_REPEAT_STATE) && !repeat_state(js)) return false;
+            const int what = vi_plant_node_on_silence(&node, vi_monotonic_s());
+            if ((what & VI_PLANT_REPEAT_STATE) && !bus.send_state(js)) return false;
             if (node.over) break;
             vi_can_frame frame;
             const int n = vi_can_recv(&link, &frame, vi_plant_node_slice_us(&node, vi_monotonic_s()));
-            if (n < 0) return receive_failed(n);
+            if (n < 0) return bus.failed_receive(n);
             if (n == 1) on_frame(frame);
         }
         if (!vi_plant_node_end(&node, node.p.pace > 0.0 ? vi_monotonic_s() : std::nan("")))
-            return fail("no controller answered the first joint state within " + std::to_string(cfg.startup_wait_s) + " s");
+            return fail("no controller answered the first joint state within " + std::to_string(cfg.startup_wait_s) +
+                        " s");
         return true;
     }
-
-    // the first state again: a controller that opened its link after it was sent starts on this one
-    bool repeat_state(const vi_joint_state_msg &js)
-    {
-        vi_can_frame frame;
-        const int rc = vi_joint_state_pack(&js, counters.joint_state++, &frame);
-        return rc == VI_OK ? send(&frame, 1, "JointState") : fail(std::string("packing JointState: ") + vi_strerror(rc));
-    }
-
-    bool receive_failed(int rc) { return fail(std::string("receiving: ") + vi_strerror(rc) + " (" + std::strerror(errno) + ")"); }
 
     void on_frame(const vi_can_frame &frame)
     {
         vi_ft_wrench_msg ft;
-        if (vi_plant_node_on_frame(&node, &frame, &ft) != VI_PLANT_FRAME_HUMAN || cfg.scene.human.source != HumanSource::Can)
+        if (vi_plant_node_on_frame(&node, &frame, &ft) != VI_PLANT_FRAME_HUMAN ||
+            cfg.scene.human.source != HumanSource::Can)
             return;
         Wrench6 w;
         const bool ok = wrench_from_can(ft, cfg.scene.human, w);  // within the scene's bounds
@@ -168,7 +155,8 @@ struct Plant {
         lap(PlantReport::kPhysics);
         if (lcm.lcm) {  // utime as the type says: simulated time in lock-step, the clock the step ran on in real time
             const double t_s = cfg.lockstep ? static_cast<double>(k) * cfg.dt_s : vi_monotonic_s();
-            ground_truth_of(arm, s, body.world, k, cfg.dt_s, t_s, node.guard, body.tau_motor_Nm, body.tau_friction_Nm, s.gt);
+            ground_truth_of(arm, s, body.world, k, cfg.dt_s, t_s, node.guard, body.tau_motor_Nm, body.tau_friction_Nm,
+                            s.gt);
             if (!lcm.publish(s.gt)) return fail("publishing the ground truth on LCM failed");
         }
         if (!lcm.drain()) return fail("reading LCM failed");
@@ -197,7 +185,8 @@ bool run_plant(const ArmModel &arm, const PlantConfig &cfg, vi_can_link &link, v
                PlantReport &r, std::string &error)
 {
     Plant plant(arm, cfg, link, running, r, error);
-    return plant.init() && plant.run(vi_monotonic_s()) && (!cfg.practice_out || write_profile(cfg.practice_out, plant.body.world.practice_learned(), error));
+    return plant.init() && plant.run(vi_monotonic_s()) &&
+           (!cfg.practice_out || write_profile(cfg.practice_out, plant.body.world.practice_learned(), error));
 }
 
 }  // namespace varimp

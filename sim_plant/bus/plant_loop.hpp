@@ -33,39 +33,39 @@ namespace varimp {
 struct PlantConfig {
     bool lockstep = true;
     double dt_s = VI_CONTROL_PERIOD_S;
-    Scene scene{};                     // duration, start posture, gravity compensation, friction, the world
-    double watchdog_ms = 3.0;          // simulated time without a valid command before braking
+    Scene scene{};             // duration, start posture, gravity compensation, friction, the world
+    double watchdog_ms = 3.0;  // simulated time without a valid command before braking
     double rate_max_Nm_s = VI_PANDA_TAU_RATE_MAX_NM_S;  // a faster-changing command is refused
-    double lockstep_wait_ms = 500.0;   // wall time to wait for the command of one step in lock-step
-    double startup_wait_s = 30.0;      // lock-step: wall time for a controller to answer the first state
-    double pace = -1.0;                // lock-step: simulated / wall time at most (0: unpaced; < 0: the program's default)
-    bool profile = false;              // time each phase of a step (PlantReport::phase_s)
-    const char *lcm_url = nullptr;     // ground truth on VARIMP_GROUND_TRUTH every step (and, with human.source =
-                                       // "lcm", human_force_t in on VARIMP_HUMAN_FORCE); NULL: off
+    double lockstep_wait_ms = 500.0;                    // wall time to wait for the command of one step in lock-step
+    double startup_wait_s = 30.0;   // lock-step: wall time for a controller to answer the first state
+    double pace = -1.0;             // lock-step: simulated / wall time at most (0: unpaced; < 0: the program's default)
+    bool profile = false;           // time each phase of a step (PlantReport::phase_s)
+    const char *lcm_url = nullptr;  // ground truth on VARIMP_GROUND_TRUTH every step (and, with human.source =
+                                    // "lcm", human_force_t in on VARIMP_HUMAN_FORCE); NULL: off
     const char *practice_out = nullptr;  // human.source = "model": the feedforward this trial taught the operator
                                          // (scene/human_practice.hpp), written here at the end; NULL: none
 };
 
 struct PlantReport {
     long steps = 0;
-    long commands = 0;                 // valid commands applied
-    long human_rejected = 0;           // human wrenches (CAN or LCM) refused: bounds, rate, validity
-    long refused_commands = 0;         // commands beyond the torque limits (refused: TORQUE_LIMIT or TORQUE_RATE latched)
+    long commands = 0;          // valid commands applied
+    long human_rejected = 0;    // human wrenches (CAN or LCM) refused: bounds, rate, validity
+    long refused_commands = 0;  // commands beyond the torque limits (refused: TORQUE_LIMIT or TORQUE_RATE latched)
     long last_command_step = -1;
-    long brake_step = -1;              // first braked step, -1 if never
+    long brake_step = -1;  // first braked step, -1 if never
     long resets = 0;
-    unsigned faults = 0;               // latched vi_plant_fault bits (cleared by a reset)
+    unsigned faults = 0;  // latched vi_plant_fault bits (cleared by a reset)
     double wall_s = 0.0;
-    double startup_s = 0.0;            // wall time to the first answered state (the controller's start)
-    double running_wall_s = 0.0;       // wall time after it: steps - 1 round trips
+    double startup_s = 0.0;       // wall time to the first answered state (the controller's start)
+    double running_wall_s = 0.0;  // wall time after it: steps - 1 round trips
     vi_frame_rx_stats rx{};
     vi_can_link_stats link{};
-    long human_msgs = 0;               // FtWrench frames (source can) or LCM messages (source lcm) applied
+    long human_msgs = 0;  // FtWrench frames (source can) or LCM messages (source lcm) applied
     // wall time per phase of a step, summed over the steps after the first answered one [s]: where a
     // lock-step round trip goes
     enum Phase { kSense, kSend, kWait, kGroundTruth, kPhysics, kPhases };
     double phase_s[kPhases] = {0};
-    bool human_model = false;          // the operator model pushed: its arm's impedance per axis of task coordinates
+    bool human_model = false;  // the operator model pushed: its arm's impedance per axis of task coordinates
     double human_K_N_m[3] = {0}, human_K_v_Ns_m[3] = {0};
 };
 inline const char *const kPlantPhaseNames[PlantReport::kPhases] = {"sense", "send", "wait", "ground_truth", "physics"};

@@ -5,14 +5,14 @@
 
 #include "common/vi_error.h"
 
-enum { STATUS_EVERY = 10 };  /* PlantStatus every this many steps */
+enum { STATUS_EVERY = 10 }; /* PlantStatus every this many steps */
 
 static int positive(double x) { return isfinite(x) && x > 0.0; }
 
 int vi_plant_node_init(vi_plant_node *n, const vi_plant_node_params *p)
 {
-    if (!positive(p->lockstep_wait_s) || !positive(p->startup_wait_s) || !positive(p->repeat_s) || !positive(p->guard.dt_s) ||
-        p->guard.watchdog_steps < 1 || !(isfinite(p->pace) && p->pace >= 0.0))
+    if (!positive(p->lockstep_wait_s) || !positive(p->startup_wait_s) || !positive(p->repeat_s) ||
+        !positive(p->guard.dt_s) || p->guard.watchdog_steps < 1 || !(isfinite(p->pace) && p->pace >= 0.0))
         return 1;
     memset(n, 0, sizeof *n);
     n->p = *p;
@@ -28,7 +28,8 @@ void vi_plant_node_start(vi_plant_node *n, double t0_s) { n->next_tick_s = t0_s;
 vi_plant_wait vi_plant_node_next_kind(const vi_plant_node *n)
 {
     if (!n->p.lockstep) return VI_PLANT_WAIT_TICK;
-    if (!n->guard.started) return VI_PLANT_WAIT_START;  /* before braked: an E-stop before the start still waits for one */
+    if (!n->guard.started)
+        return VI_PLANT_WAIT_START; /* before braked: an E-stop before the start still waits for one */
     return n->guard.braking ? VI_PLANT_WAIT_BRAKED : VI_PLANT_WAIT_COMMAND;
 }
 
@@ -60,7 +61,7 @@ vi_plant_command vi_plant_node_on_command(vi_plant_node *n, double state_step, c
 {
     if (n->p.lockstep && lround(state_step) != n->k) return VI_PLANT_COMMAND_STALE;
     const int accepted = vi_plant_guard_command(&n->guard, &n->p.guard, n->k, tau_Nm, cmd_on);
-    if (n->p.lockstep) n->over = 1;  /* accepted, or refused: then the watchdog counts the step */
+    if (n->p.lockstep) n->over = 1; /* accepted, or refused: then the watchdog counts the step */
     return accepted ? VI_PLANT_COMMAND_ACCEPTED : VI_PLANT_COMMAND_REFUSED;
 }
 
@@ -119,7 +120,7 @@ int vi_plant_node_end(vi_plant_node *n, double now_s)
 {
     n->over = 1;
     if (n->p.lockstep && !n->guard.started) return 0;
-    if (n->k == 0) n->pace_t0_s = now_s - n->p.guard.dt_s / (n->p.pace > 0.0 ? n->p.pace : 1.0);  /* step 1 at once */
+    if (n->k == 0) n->pace_t0_s = now_s - n->p.guard.dt_s / (n->p.pace > 0.0 ? n->p.pace : 1.0); /* step 1 at once */
     vi_plant_guard_tick(&n->guard, &n->p.guard, n->k);
     return 1;
 }

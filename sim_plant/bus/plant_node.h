@@ -29,27 +29,32 @@ extern "C" {
 
 typedef struct vi_plant_node_params {
     vi_plant_guard_params guard;
-    int lockstep;            /* 1: every step waits for the command that answers its state */
-    double lockstep_wait_s;  /* lock-step, running: wall time one step waits for its command [s] */
-    double startup_wait_s;   /* lock-step: wall time for a controller to answer the first state [s] */
-    double repeat_s;         /* lock-step, before the first command: the first state is sent again this often [s] */
-    double pace;             /* lock-step: simulated over wall time, at most (1: real time; 0: as fast as it goes) */
+    int lockstep;           /* 1: every step waits for the command that answers its state */
+    double lockstep_wait_s; /* lock-step, running: wall time one step waits for its command [s] */
+    double startup_wait_s;  /* lock-step: wall time for a controller to answer the first state [s] */
+    double repeat_s;        /* lock-step, before the first command: the first state is sent again this often [s] */
+    double pace;            /* lock-step: simulated over wall time, at most (1: real time; 0: as fast as it goes) */
 } vi_plant_node_params;
 
-typedef enum vi_plant_wait { VI_PLANT_WAIT_TICK, VI_PLANT_WAIT_COMMAND, VI_PLANT_WAIT_START, VI_PLANT_WAIT_BRAKED } vi_plant_wait;
+typedef enum vi_plant_wait {
+    VI_PLANT_WAIT_TICK,
+    VI_PLANT_WAIT_COMMAND,
+    VI_PLANT_WAIT_START,
+    VI_PLANT_WAIT_BRAKED
+} vi_plant_wait;
 
 typedef enum vi_plant_command {
-    VI_PLANT_COMMAND_STALE,     /* lock-step: answers another state; ignored */
-    VI_PLANT_COMMAND_ACCEPTED,  /* the guard took it */
-    VI_PLANT_COMMAND_REFUSED    /* beyond the torque or rate limit: the guard latched a fault */
+    VI_PLANT_COMMAND_STALE,    /* lock-step: answers another state; ignored */
+    VI_PLANT_COMMAND_ACCEPTED, /* the guard took it */
+    VI_PLANT_COMMAND_REFUSED   /* beyond the torque or rate limit: the guard latched a fault */
 } vi_plant_command;
 
 /* What a frame was (vi_plant_node_on_frame). */
 typedef enum vi_plant_frame {
-    VI_PLANT_FRAME_OTHER,    /* refused by the frame guard, or of no concern to the plant */
-    VI_PLANT_FRAME_COMMAND,  /* a TorqueCommand: n->last_command says what became of it */
-    VI_PLANT_FRAME_ESTOP,    /* an EmergencyStop, applied */
-    VI_PLANT_FRAME_HUMAN     /* an FtWrench: the program applies it when the scene's human comes from CAN */
+    VI_PLANT_FRAME_OTHER,   /* refused by the frame guard, or of no concern to the plant */
+    VI_PLANT_FRAME_COMMAND, /* a TorqueCommand: n->last_command says what became of it */
+    VI_PLANT_FRAME_ESTOP,   /* an EmergencyStop, applied */
+    VI_PLANT_FRAME_HUMAN    /* an FtWrench: the program applies it when the scene's human comes from CAN */
 } vi_plant_frame;
 
 /* What the end of a silent stretch of the wait means (vi_plant_node_on_silence). */
@@ -58,14 +63,14 @@ enum { VI_PLANT_GO_ON = 0, VI_PLANT_REPEAT_STATE = 1, VI_PLANT_WAIT_OVER = 2 };
 typedef struct vi_plant_node {
     vi_plant_node_params p;
     vi_plant_guard_state guard;
-    long k;                  /* the step that waits */
+    long k; /* the step that waits */
     vi_plant_wait kind;
-    int over;                /* 1: this step's wait has ended */
+    int over; /* 1: this step's wait has ended */
     double until_s, next_repeat_s, next_tick_s;
-    double pace_t0_s;        /* paced: wall time of step 1's begin, less one step's pace */
-    vi_plant_command last_command;  /* what became of the latest TorqueCommand */
-    long last_command_step;  /* the step of the last accepted command (-1: none) */
-    vi_frame_rx rx;          /* the frame guard: length, CRC, counter per message */
+    double pace_t0_s;              /* paced: wall time of step 1's begin, less one step's pace */
+    vi_plant_command last_command; /* what became of the latest TorqueCommand */
+    long last_command_step;        /* the step of the last accepted command (-1: none) */
+    vi_frame_rx rx;                /* the frame guard: length, CRC, counter per message */
 } vi_plant_node;
 
 /* Non-zero if a parameter is out of range (times not positive and finite, no watchdog step). */

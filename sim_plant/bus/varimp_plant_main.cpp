@@ -34,45 +34,48 @@ std::string default_urdf()
     const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
     if (n <= 0) return "share/varimp/models/panda.urdf";
     std::string dir(exe, static_cast<size_t>(n));
-    dir = dir.substr(0, dir.rfind('/'));            // PREFIX/bin
+    dir = dir.substr(0, dir.rfind('/'));  // PREFIX/bin
     return dir.substr(0, dir.rfind('/')) + "/share/varimp/models/panda.urdf";
 }
 void on_signal(int) { running = 0; }
 
 void usage(FILE *out)
 {
-    std::fprintf(out,
-                 "usage: varimp_plant --can URI [--scene FILE] [--lockstep] [--duration-s S] [--watchdog-ms MS] [--lcm URL] [--urdf FILE]\n"
-                 "                    [--practice-out FILE] [--pace FACTOR]\n"
-                 "                    [--spin-us US] [--profile] [--rt PRIO]\n"
-                 "       varimp_plant --scene FILE --check    varimp_plant --scene-help    varimp_plant --version\n"
-                 "       varimp_plant --urdf FILE            (check a URDF and exit)\n"
-                 "  --can URI         CAN link: %s\n"
-                 "  --lockstep        wait for the command of each state before stepping (default: real time, 1 kHz)\n"
-                 "  --duration-s S    simulated time to run (default: the scene's duration_s, 10)\n"
-                 "  --pace FACTOR     lock-step: simulated time runs at most FACTOR x wall time, the handshake unchanged\n"
-                 "                    (0: as fast as it goes; default 1 when the scene's human comes from CAN or LCM,\n"
-                 "                    so that a push in real time acts for as long as it lasts, else 0)\n"
-                 "  --watchdog-ms MS  brake after MS of simulated time without a valid command (default 3)\n"
-                 "  --lcm URL         publish the ground truth (varimp_ground_truth_t, channel VARIMP_GROUND_TRUTH)\n"
-                 "                    every step, e.g. udpm://239.255.76.67:7667?ttl=0 (default: off)\n"
-                 "  --scene FILE      the world around the robot (TOML; default: an empty scene, defaults below)\n"
-                 "  --check           with --scene: validate it, print the resolved scene as TOML and exit\n"
-                 "  --scene-help      print every scene key with its default, range and unit, and exit\n"
-                 "  --rt PRIO         real-time: mlockall and SCHED_FIFO at PRIO (1..99; needs root or CAP_SYS_NICE)\n"
-                 "  --practice-out F  (operator model) after the run, write the feedforward this trial taught the\n"
-                 "                    operator to F (CSV; the scene key human.feedforward_file of its next trial)\n"
-                 "  --profile         time each phase of a step (sense, send, wait, ground truth, physics) and print\n"
-                 "                    the means in the summary (phase_us_per_step; costs a clock read per phase)\n"
-                 "  --spin-us US      poll the bus for US microseconds before sleeping in a wait (default: 200 in\n"
-                 "                    lock-step on more than one CPU, else 0)\n"
-                 "  --urdf FILE       the robot (default: share/varimp/models/panda.urdf beside this program's bin/,\n"
-                 "                    here %s); alone: load it as the plant would\n"
-                 "                    (urdfdom; serial chain, limits, inertias, TCP link 'panda_tcp'), print it, exit\n"
-                 "The arm starts at rest at the scene's arm.q0_rad (default (0, -0.3, 0, -2.2, 0, 1.9, 0.785) rad), gravity compensated.\n"
-                 "Braked by the watchdog or an EmergencyStop, it recovers on an EmergencyStop frame with Active = 0.\n"
-                 "Prints a JSON summary at the end.\n",
-                 vi_can_uri_help(), default_urdf().c_str());
+    std::fprintf(
+        out,
+        "usage: varimp_plant --can URI [--scene FILE] [--lockstep] [--duration-s S] [--watchdog-ms MS] [--lcm URL] "
+        "[--urdf FILE]\n"
+        "                    [--practice-out FILE] [--pace FACTOR]\n"
+        "                    [--spin-us US] [--profile] [--rt PRIO]\n"
+        "       varimp_plant --scene FILE --check    varimp_plant --scene-help    varimp_plant --version\n"
+        "       varimp_plant --urdf FILE            (check a URDF and exit)\n"
+        "  --can URI         CAN link: %s\n"
+        "  --lockstep        wait for the command of each state before stepping (default: real time, 1 kHz)\n"
+        "  --duration-s S    simulated time to run (default: the scene's duration_s, 10)\n"
+        "  --pace FACTOR     lock-step: simulated time runs at most FACTOR x wall time, the handshake unchanged\n"
+        "                    (0: as fast as it goes; default 1 when the scene's human comes from CAN or LCM,\n"
+        "                    so that a push in real time acts for as long as it lasts, else 0)\n"
+        "  --watchdog-ms MS  brake after MS of simulated time without a valid command (default 3)\n"
+        "  --lcm URL         publish the ground truth (varimp_ground_truth_t, channel VARIMP_GROUND_TRUTH)\n"
+        "                    every step, e.g. udpm://239.255.76.67:7667?ttl=0 (default: off)\n"
+        "  --scene FILE      the world around the robot (TOML; default: an empty scene, defaults below)\n"
+        "  --check           with --scene: validate it, print the resolved scene as TOML and exit\n"
+        "  --scene-help      print every scene key with its default, range and unit, and exit\n"
+        "  --rt PRIO         real-time: mlockall and SCHED_FIFO at PRIO (1..99; needs root or CAP_SYS_NICE)\n"
+        "  --practice-out F  (operator model) after the run, write the feedforward this trial taught the\n"
+        "                    operator to F (CSV; the scene key human.feedforward_file of its next trial)\n"
+        "  --profile         time each phase of a step (sense, send, wait, ground truth, physics) and print\n"
+        "                    the means in the summary (phase_us_per_step; costs a clock read per phase)\n"
+        "  --spin-us US      poll the bus for US microseconds before sleeping in a wait (default: 200 in\n"
+        "                    lock-step on more than one CPU, else 0)\n"
+        "  --urdf FILE       the robot (default: share/varimp/models/panda.urdf beside this program's bin/,\n"
+        "                    here %s); alone: load it as the plant would\n"
+        "                    (urdfdom; serial chain, limits, inertias, TCP link 'panda_tcp'), print it, exit\n"
+        "The arm starts at rest at the scene's arm.q0_rad (default (0, -0.3, 0, -2.2, 0, 1.9, 0.785) rad), gravity "
+        "compensated.\n"
+        "Braked by the watchdog or an EmergencyStop, it recovers on an EmergencyStop frame with Active = 0.\n"
+        "Prints a JSON summary at the end.\n",
+        vi_can_uri_help(), default_urdf().c_str());
 }
 
 int check_urdf(const char *path, const char *tcp_link)
@@ -100,10 +103,15 @@ struct Options {
 // -1: go on; else the exit code (help printed, or a bad option reported)
 int parse_options(int argc, char **argv, Options &o, varimp::PlantConfig &cfg)
 {
-    static const option options[] = {VI_BUS_LONG_OPTIONS, {"watchdog-ms", required_argument, nullptr, 'w'},
-                                     {"urdf", required_argument, nullptr, 'u'}, {"lcm", required_argument, nullptr, 'm'},
-                                     {"scene", required_argument, nullptr, 's'}, {"scene-help", no_argument, nullptr, 'H'}, {"profile", no_argument, nullptr, 'p'},
-                                     {"practice-out", required_argument, nullptr, 'F'}, {"pace", required_argument, nullptr, 'a'},
+    static const option options[] = {VI_BUS_LONG_OPTIONS,
+                                     {"watchdog-ms", required_argument, nullptr, 'w'},
+                                     {"urdf", required_argument, nullptr, 'u'},
+                                     {"lcm", required_argument, nullptr, 'm'},
+                                     {"scene", required_argument, nullptr, 's'},
+                                     {"scene-help", no_argument, nullptr, 'H'},
+                                     {"profile", no_argument, nullptr, 'p'},
+                                     {"practice-out", required_argument, nullptr, 'F'},
+                                     {"pace", required_argument, nullptr, 'a'},
                                      {nullptr, 0, nullptr, 0}};
     int c;
     while ((c = vi_next_option(argc, argv, options, "varimp_plant", &o.bus)) != -1) {
@@ -112,16 +120,23 @@ int parse_options(int argc, char **argv, Options &o, varimp::PlantConfig &cfg)
         case 'm': cfg.lcm_url = optarg; break;
         case 'p': cfg.profile = true; break;
         case 'F': cfg.practice_out = optarg; break;
-        case 'a': if (vi_parse_double("varimp_plant", "--pace", optarg, 0.0, 1000.0, &cfg.pace)) return 2; break;
+        case 'a':
+            if (vi_parse_double("varimp_plant", "--pace", optarg, 0.0, 1000.0, &cfg.pace)) return 2;
+            break;
         case 's': o.scene_path = optarg; break;
         case 'k': o.check_only = true; break;
         case 'H': std::fputs(varimp::scene_help().c_str(), stdout); return 0;
-        case 'w': if (vi_parse_double("varimp_plant", "--watchdog-ms", optarg, 1.0, 1000.0, &cfg.watchdog_ms)) return 2; break;
+        case 'w':
+            if (vi_parse_double("varimp_plant", "--watchdog-ms", optarg, 1.0, 1000.0, &cfg.watchdog_ms)) return 2;
+            break;
         case 'h': usage(stdout); return 0;
         default: usage(stderr); return 2;
         }
     }
-    if (!o.check_only && (optind != argc || (!o.bus.uri && !o.urdf_path))) { usage(stderr); return 2; }
+    if (!o.check_only && (optind != argc || (!o.bus.uri && !o.urdf_path))) {
+        usage(stderr);
+        return 2;
+    }
     cfg.lockstep = o.bus.lockstep != 0;
     return -1;
 }
@@ -135,20 +150,39 @@ int configure(const Options &o, varimp::PlantConfig &cfg)
         return 1;
     }
     if (o.bus.duration_s > 0) cfg.scene.duration_s = o.bus.duration_s;
-    const bool external = cfg.scene.human.source == varimp::HumanSource::Can || cfg.scene.human.source == varimp::HumanSource::Lcm;
+    const bool external = cfg.scene.human.source == varimp::HumanSource::Can ||
+                          cfg.scene.human.source == varimp::HumanSource::Lcm;
     if (cfg.pace < 0) cfg.pace = cfg.lockstep && external ? 1.0 : 0.0;  // a human in the loop keeps real time
     if (!o.check_only) return -1;
-    if (!o.scene_path) { std::fprintf(stderr, "varimp_plant: --check needs --scene FILE\n"); return 2; }
+    if (!o.scene_path) {
+        std::fprintf(stderr, "varimp_plant: --check needs --scene FILE\n");
+        return 2;
+    }
     std::fputs(varimp::scene_toml(cfg.scene).c_str(), stdout);
     return 0;
 }
 
 void summary(const varimp::PlantReport &r, bool profiled)
 {
-    vi_plant_summary s{r.steps, r.commands, r.last_command_step, r.brake_step, r.resets, r.faults, r.wall_s, r.human_msgs,
+    vi_plant_summary s{r.steps,
+                       r.commands,
+                       r.last_command_step,
+                       r.brake_step,
+                       r.resets,
+                       r.faults,
+                       r.wall_s,
+                       r.human_msgs,
                        static_cast<long long>(r.rx.unknown_id + r.rx.bad_length + r.rx.bad_crc + r.rx.bad_counter),
-                       r.refused_commands, r.human_rejected, r.startup_s, r.running_wall_s, profiled, {}, r.human_model, {},
-                       r.human_model, {}};
+                       r.refused_commands,
+                       r.human_rejected,
+                       r.startup_s,
+                       r.running_wall_s,
+                       profiled,
+                       {},
+                       r.human_model,
+                       {},
+                       r.human_model,
+                       {}};
     for (int ph = 0; ph < VI_PLANT_PHASE_COUNT; ++ph)
         s.phase_us_per_step[ph] = r.steps > 1 ? 1e6 * r.phase_s[ph] / static_cast<double>(r.steps - 1) : 0.0;
     std::memcpy(s.human_K_N_m, r.human_K_N_m, sizeof s.human_K_N_m);

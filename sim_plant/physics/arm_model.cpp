@@ -39,8 +39,8 @@ bool link_inertia(const urdf::Link &l, LinkInertia &out, std::string &why)
     out = LinkInertia{};
     if (!l.inertial) return true;
     const urdf::Inertial &in = *l.inertial;
-    const Eigen::Matrix3d I = (Eigen::Matrix3d() << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz,
-                               in.izz).finished();
+    const Eigen::Matrix3d I =
+        (Eigen::Matrix3d() << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz).finished();
     if (!(in.mass >= 0.0) || !std::isfinite(in.mass) || !I.allFinite()) {
         why = "link '" + l.name + "': <inertial> mass or inertia is not a finite non-negative number";
         return false;
@@ -68,7 +68,10 @@ bool merge_fixed(const urdf::Link &link, const Eigen::Isometry3d &T, LinkInertia
             LinkInertia li;
             if (!link_inertia(*child, li, why)) return false;
             merge(acc, li, Tc);
-            if (child->name == tcp_link) { tcp_found = true; T_tcp = Tc; }
+            if (child->name == tcp_link) {
+                tcp_found = true;
+                T_tcp = Tc;
+            }
             if (!merge_fixed(*child, Tc, acc, tcp_link, tcp_found, T_tcp, next_moving, why)) return false;
         } else if (j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS) {
             if (next_moving) {
@@ -145,7 +148,8 @@ bool load_arm(const char *path, const char *tcp_link, ArmModel &arm, std::string
         arm.joint_name[i] = j->name;
         arm.origin[i] = to_iso(j->parent_to_joint_origin_transform);
         arm.axis[i] = Eigen::Vector3d(j->axis.x, j->axis.y, j->axis.z);
-        if (!(std::fabs(arm.axis[i].norm() - 1.0) < 1e-9)) return fail("joint '" + j->name + "': <axis> is not a unit vector");
+        if (!(std::fabs(arm.axis[i].norm() - 1.0) < 1e-9))
+            return fail("joint '" + j->name + "': <axis> is not a unit vector");
         if (!j->limits) return fail("joint '" + j->name + "': <limit> is missing");
         arm.q_min_rad[i] = j->type == urdf::Joint::CONTINUOUS ? -HUGE_VAL : j->limits->lower;
         arm.q_max_rad[i] = j->type == urdf::Joint::CONTINUOUS ? HUGE_VAL : j->limits->upper;
@@ -159,9 +163,16 @@ bool load_arm(const char *path, const char *tcp_link, ArmModel &arm, std::string
         Eigen::Isometry3d T_here = Eigen::Isometry3d::Identity();
         if (!merge_fixed(*next, Eigen::Isometry3d::Identity(), arm.link[i], tcp_link, found_here, T_here, below, why))
             return fail(why);
-        if (next->name == tcp_link) { found_here = true; T_here = Eigen::Isometry3d::Identity(); }
-        if (found_here) { tcp_found = true; T_tcp = T_here; }
-        if (!(arm.link[i].mass_kg > 0.0)) return fail("link '" + next->name + "': a moving link needs a positive <mass>");
+        if (next->name == tcp_link) {
+            found_here = true;
+            T_here = Eigen::Isometry3d::Identity();
+        }
+        if (found_here) {
+            tcp_found = true;
+            T_tcp = T_here;
+        }
+        if (!(arm.link[i].mass_kg > 0.0))
+            return fail("link '" + next->name + "': a moving link needs a positive <mass>");
         next = below;
     }
     if (arm.dof == 0) return fail("no revolute joint below the root link");

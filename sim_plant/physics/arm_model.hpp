@@ -26,8 +26,8 @@ struct ArmModel {
     Eigen::Isometry3d origin[kMaxJoints];  // parent link frame -> joint frame at q = 0
     Eigen::Vector3d axis[kMaxJoints];      // unit axis in the joint frame
     double q_min_rad[kMaxJoints], q_max_rad[kMaxJoints], dq_max_rad_s[kMaxJoints], tau_max_Nm[kMaxJoints];
-    LinkInertia link[kMaxJoints];          // moving link i (child of joint i), fixed descendants merged
-    Eigen::Isometry3d last_T_tcp;          // last moving link -> TCP frame (the frame named tcp_link)
+    LinkInertia link[kMaxJoints];  // moving link i (child of joint i), fixed descendants merged
+    Eigen::Isometry3d last_T_tcp;  // last moving link -> TCP frame (the frame named tcp_link)
 };
 
 // Loads path; tcp_link names the TCP frame (a fixed descendant of the last moving link).

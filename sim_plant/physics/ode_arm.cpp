@@ -131,7 +131,8 @@ double OdeArm::kinetic_energy_J() const
 {
     double ke = 0.0;
     for (int i = 0; i < arm_.dof; ++i) {
-        const dReal *v = dBodyGetLinearVel(body_[i]), *w = dBodyGetAngularVel(body_[i]), *R = dBodyGetRotation(body_[i]);
+        const dReal *v = dBodyGetLinearVel(body_[i]), *w = dBodyGetAngularVel(body_[i]),
+                    *R = dBodyGetRotation(body_[i]);
         Eigen::Matrix3d Rm;
         for (int r = 0; r < 3; ++r)
             for (int k = 0; k < 3; ++k) Rm(r, k) = R[4 * r + k];

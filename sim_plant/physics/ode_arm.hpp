@@ -41,7 +41,7 @@ private:
     dWorldID world_ = nullptr;
     dBodyID body_[kMaxJoints] = {};
     dJointID hinge_[kMaxJoints] = {};
-    double q_build_[kMaxJoints] = {};   // pose at which the hinges were made (angle 0)
+    double q_build_[kMaxJoints] = {};  // pose at which the hinges were made (angle 0)
     double last_angle_[kMaxJoints] = {};
     double q_[kMaxJoints] = {};
     double dt_s_ = VI_CONTROL_PERIOD_S, g_ = 9.81;

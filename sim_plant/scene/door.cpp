@@ -4,12 +4,14 @@
 
 namespace varimp {
 
-bool Door::init(dWorldID world, double dt_s, dBodyID hand, const Eigen::Vector3d &handle_m, const DoorParams &p, std::string &error)
+bool Door::init(dWorldID world, double dt_s, dBodyID hand, const Eigen::Vector3d &handle_m, const DoorParams &p,
+                std::string &error)
 {
     if (!(p.radius_m > 0.05 && p.radius_m < 2.0) || !(p.mass_kg > 0.0) || !(p.friction_Nm >= 0.0) ||
         !(p.spring_Nm_rad >= 0.0) || !std::isfinite(p.intervention_Nm) || !(p.grasp_stiffness_N_m > 0.0) ||
         !(p.grasp_damping_Ns_m >= 0.0) || !(dt_s > 0.0)) {
-        error = "door: radius must be in (0.05, 2) m, mass > 0, friction and spring >= 0, grasp stiffness > 0, damping >= 0";
+        error = "door: radius must be in (0.05, 2) m, mass > 0, friction and spring >= 0, grasp stiffness > 0, damping "
+                ">= 0";
         return false;
     }
     p_ = p;

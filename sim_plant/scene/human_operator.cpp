@@ -13,7 +13,8 @@ namespace {
 constexpr double kTwoPi = 6.283185307179586;
 }
 
-void HumanOperator::init(const HumanParams &p, const ContactParams *contact, bool curved_surface, const FieldParams *field)
+void HumanOperator::init(const HumanParams &p, const ContactParams *contact, bool curved_surface,
+                         const FieldParams *field)
 {
     p_ = p;
     contact_ = contact;
@@ -38,7 +39,8 @@ void HumanOperator::init(const HumanParams &p, const ContactParams *contact, boo
             Eigen::Vector3d e = Eigen::Vector3d::Zero();
             e[j] = h;
             div[j] = std::max(div[j], (field_force(*field, x + e, v)[j] - field_force(*field, x - e, v)[j]) / (2 * h));
-            div_v[j] = std::max(div_v[j], (field_force(*field, x, v + e)[j] - field_force(*field, x, v - e)[j]) / (2 * h));
+            div_v[j] = std::max(div_v[j],
+                                (field_force(*field, x, v + e)[j] - field_force(*field, x, v - e)[j]) / (2 * h));
         }
     }
     K_ += p.cocontraction * div;
@@ -68,16 +70,14 @@ void HumanOperator::path(double s, Eigen::Vector3d &p, Eigen::Vector3d &dp, Eige
         const double dth = span * 0.5 * w * std::sin(w * s), ddth = span * 0.5 * w * w * std::cos(w * s);
         p << R * std::cos(th), R * std::sin(th), 0;
         dp << -R * std::sin(th) * dth, R * std::cos(th) * dth, 0;
-        ddp << -R * (std::cos(th) * dth * dth + std::sin(th) * ddth), R * (-std::sin(th) * dth * dth + std::cos(th) * ddth), 0;
+        ddp << -R * (std::cos(th) * dth * dth + std::sin(th) * ddth),
+            R * (-std::sin(th) * dth * dth + std::cos(th) * ddth), 0;
         break;
     }
     }
 }
 
-Eigen::Vector3d HumanOperator::path_start_m() const
-{
-    return target(0.0).p_m;
-}
+Eigen::Vector3d HumanOperator::path_start_m() const { return target(0.0).p_m; }
 
 HumanTarget HumanOperator::target(double t) const
 {
@@ -90,9 +90,19 @@ HumanTarget HumanOperator::target(double t) const
         h.pass = static_cast<int>(pass_s_.size());
         s = 1.0;
         for (size_t i = 0; i < pass_s_.size(); ++i) {
-            if (tau < pass_s_[i]) { h.pass = static_cast<int>(i); s = tau / pass_s_[i]; T = pass_s_[i]; moving = true; break; }
+            if (tau < pass_s_[i]) {
+                h.pass = static_cast<int>(i);
+                s = tau / pass_s_[i];
+                T = pass_s_[i];
+                moving = true;
+                break;
+            }
             tau -= pass_s_[i];
-            if (tau < p_.pause_s) { h.pass = static_cast<int>(i); s = 1.0; break; }
+            if (tau < p_.pause_s) {
+                h.pass = static_cast<int>(i);
+                s = 1.0;
+                break;
+            }
             tau -= p_.pause_s;
         }
     }
@@ -109,7 +119,8 @@ HumanTarget HumanOperator::target(double t) const
     return h;
 }
 
-Eigen::Vector3d HumanOperator::feedback_N(const HumanTarget &x_h, const Eigen::Vector3d &x, const Eigen::Vector3d &v) const
+Eigen::Vector3d HumanOperator::feedback_N(const HumanTarget &x_h, const Eigen::Vector3d &x,
+                                          const Eigen::Vector3d &v) const
 {
     return -K_.cwiseProduct(x - x_h.p_m) - K_v_.cwiseProduct(v - x_h.v_m_s);
 }

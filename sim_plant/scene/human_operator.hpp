@@ -15,9 +15,9 @@ namespace varimp {
 
 struct HumanTarget {
     Eigen::Vector3d p_m, v_m_s, a_m_s2;  // task coordinates
-    int pass;                             // 0-based pass, -1 before the first, iterations after the last
-    bool moving;                          // within a pass's movement (not before, in a pause or after the last)
-    double progress;                      // g: pass + phase (0 before the first, pass + 1 in the pause after it)
+    int pass;                            // 0-based pass, -1 before the first, iterations after the last
+    bool moving;                         // within a pass's movement (not before, in a pause or after the last)
+    double progress;                     // g: pass + phase (0 before the first, pass + 1 in the pause after it)
 };
 
 class HumanOperator {

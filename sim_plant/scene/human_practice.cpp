@@ -18,8 +18,16 @@ const char *const kHeader = "progress,F_x_N,F_y_N";
 // the node interval [j, j + 1] holding g and the weight of node j + 1 in it
 void bracket(const std::vector<double> &g_nodes, double g, size_t &j, double &w)
 {
-    if (g <= g_nodes.front()) { j = 0; w = 0.0; return; }
-    if (g >= g_nodes.back()) { j = g_nodes.size() - 2; w = 1.0; return; }
+    if (g <= g_nodes.front()) {
+        j = 0;
+        w = 0.0;
+        return;
+    }
+    if (g >= g_nodes.back()) {
+        j = g_nodes.size() - 2;
+        w = 1.0;
+        return;
+    }
     j = static_cast<size_t>(std::upper_bound(g_nodes.begin(), g_nodes.end(), g) - g_nodes.begin()) - 1;
     w = (g - g_nodes[j]) / (g_nodes[j + 1] - g_nodes[j]);
 }
@@ -57,7 +65,10 @@ FeedforwardProfile zero_profile(int passes, int nodes_per_pass)
 bool load_profile(const std::string &path, int passes, double max_force_N, FeedforwardProfile &out, std::string &error)
 {
     std::ifstream f(path);
-    if (!f) { error = path + ": cannot open the feedforward profile"; return false; }
+    if (!f) {
+        error = path + ": cannot open the feedforward profile";
+        return false;
+    }
     FeedforwardProfile p;
     std::string line;
     int n = 0;
@@ -73,17 +84,22 @@ bool load_profile(const std::string &path, int passes, double max_force_N, Feedf
         int c = 0;
         for (; c < 4 && std::getline(ss, cell, ','); ++c)
             if (c == 3 || !number(cell, v[c])) {
-                error = path + ":" + std::to_string(n) + ": " + (c == 3 ? "more than 3 fields" : "field " + std::to_string(c + 1) +
-                                                                 " is not a finite number: \"" + cell + "\"");
+                error = path + ":" + std::to_string(n) + ": " +
+                        (c == 3 ? "more than 3 fields"
+                                : "field " + std::to_string(c + 1) + " is not a finite number: \"" + cell + "\"");
                 return false;
             }
-        if (c != 3) { error = path + ":" + std::to_string(n) + ": 3 fields expected (progress, F_x_N, F_y_N)"; return false; }
+        if (c != 3) {
+            error = path + ":" + std::to_string(n) + ": 3 fields expected (progress, F_x_N, F_y_N)";
+            return false;
+        }
         if (!p.progress.empty() && !(v[0] > p.progress.back())) {
             error = path + ":" + std::to_string(n) + ": progress must increase from row to row";
             return false;
         }
         if (std::hypot(v[1], v[2]) > max_force_N) {
-            error = path + ":" + std::to_string(n) + ": |F| above human.max_force_N (" + std::to_string(max_force_N) + " N)";
+            error = path + ":" + std::to_string(n) + ": |F| above human.max_force_N (" + std::to_string(max_force_N) +
+                    " N)";
             return false;
         }
         p.progress.push_back(v[0]);
@@ -102,7 +118,10 @@ bool write_profile(const std::string &path, const FeedforwardProfile &p, std::st
 {
     const std::string tmp = path + ".tmp";
     FILE *f = std::fopen(tmp.c_str(), "w");
-    if (!f) { error = tmp + ": " + std::strerror(errno); return false; }
+    if (!f) {
+        error = tmp + ": " + std::strerror(errno);
+        return false;
+    }
     std::fprintf(f, "%s\n", kHeader);
     for (size_t j = 0; j < p.progress.size(); ++j)
         std::fprintf(f, "%.17g,%.17g,%.17g\n", p.progress[j], p.F_N[j][0], p.F_N[j][1]);
@@ -117,8 +136,7 @@ bool write_profile(const std::string &path, const FeedforwardProfile &p, std::st
 
 PracticeTrial::PracticeTrial(const FeedforwardProfile &start)
     : start_(start), sum_(start.progress.size(), Eigen::Vector2d::Zero()), weight_(start.progress.size(), 0.0)
-{
-}
+{}
 
 void PracticeTrial::observe(double g, const Eigen::Vector2d &F_fb_N)
 {
@@ -140,7 +158,8 @@ FeedforwardProfile PracticeTrial::learned(double retention, double rate, double 
         Eigen::Vector2d sum = Eigen::Vector2d::Zero();
         double weight = 0.0;
         for (size_t i = 0; i < n; ++i) {
-            const double u = spread > 0.0 ? (p.progress[i] - p.progress[j]) / spread : (i == j ? 0.0 : std::numeric_limits<double>::infinity());
+            const double u = spread > 0.0 ? (p.progress[i] - p.progress[j]) / spread
+                                          : (i == j ? 0.0 : std::numeric_limits<double>::infinity());
             const double k = std::exp(-0.5 * u * u);
             sum += k * sum_[i];
             weight += k * weight_[i];

@@ -43,8 +43,8 @@
 namespace varimp {
 
 struct FeedforwardProfile {
-    std::vector<double> progress;            // nodes g_j, strictly increasing, 0 .. passes
-    std::vector<Eigen::Vector2d> F_N;        // F_ff at each node, task plane (x, y)
+    std::vector<double> progress;      // nodes g_j, strictly increasing, 0 .. passes
+    std::vector<Eigen::Vector2d> F_N;  // F_ff at each node, task plane (x, y)
     bool empty() const { return progress.empty(); }
     // F_ff(g) by linear interpolation between nodes (the end nodes' values beyond them); zero when empty.
     Eigen::Vector2d at(double g) const;

@@ -21,8 +21,9 @@ void add_door_keys(DoorParams &d, std::vector<Key> &k)
     k.push_back(real("door", "spring_Nm_rad", &d.spring_Nm_rad, 1, 0.0, 500.0, "Nm/rad", "closing spring"));
     k.push_back(real("door", "hinge_offset_m", d.hinge_offset_m, 2, -0.5, 0.5, "m",
                      "hinge (x, y) off its nominal place (paper 1's position uncertainty)"));
-    k.push_back(choice("door", "grasp", &d.grasp, "compliant|rigid", {"rigid", "compliant"},
-                       "the hand on the handle: compliant (a spring-damper, the soft hand of paper 1) or rigid (a ball joint)"));
+    k.push_back(choice(
+        "door", "grasp", &d.grasp, "compliant|rigid", {"rigid", "compliant"},
+        "the hand on the handle: compliant (a spring-damper, the soft hand of paper 1) or rigid (a ball joint)"));
     k.push_back(real("door", "grasp_stiffness_N_m", &d.grasp_stiffness_N_m, 1, 10.0, 1e6, "N/m",
                      "compliant grasp: translational stiffness between hand and handle (isotropic)"));
     k.push_back(real("door", "grasp_damping_Ns_m", &d.grasp_damping_Ns_m, 1, 0.0, 1e4, "Ns/m",
@@ -51,10 +52,13 @@ void add_contact_keys(ContactParams &c, std::vector<Key> &k)
     k.push_back(real("contact", "drag_Ns_m", &c.drag_Ns_m, 1, 0.0, 1e4, "Ns/m", "tangential cutting drag in contact"));
     k.push_back(real("contact", "mu", &c.mu, 1, 0.0, 2.0, "", "Coulomb friction coefficient"));
     k.push_back(real("contact", "v_eps_m_s", &c.v_eps_m_s, 1, 1e-6, 1.0, "m/s", "Coulomb smoothing velocity"));
-    k.push_back(real("contact", "offset_m", &c.offset_m, 1, -0.2, 0.2, "m", "surface height at the origin - start TCP z"));
-    k.push_back(real("contact", "curvature_radius_m", &c.curvature_radius_m, 1, 0.05, 10.0, "m", "grinding bump radius"));
+    k.push_back(
+        real("contact", "offset_m", &c.offset_m, 1, -0.2, 0.2, "m", "surface height at the origin - start TCP z"));
+    k.push_back(
+        real("contact", "curvature_radius_m", &c.curvature_radius_m, 1, 0.05, 10.0, "m", "grinding bump radius"));
     k.push_back(real("contact", "roughness_m", &c.roughness_m, 1, 0.0, 0.01, "m", "roughness amplitude"));
-    k.push_back(real("contact", "roughness_wavelength_m", &c.roughness_wavelength_m, 1, 1e-3, 1.0, "m", "roughness wavelength"));
+    k.push_back(real("contact", "roughness_wavelength_m", &c.roughness_wavelength_m, 1, 1e-3, 1.0, "m",
+                     "roughness wavelength"));
     k.push_back(real("contact", "tool_amplitude_N", &c.tool_amplitude_N, 1, 0.0, 100.0, "N", "rotary tool vibration"));
     k.push_back(real("contact", "tool_frequency_Hz", &c.tool_frequency_Hz, 1, 0.0, 250.0, "Hz",
                      "tool vibration frequency (<= 250: a quarter of the 1 kHz step)"));
@@ -66,8 +70,9 @@ void add_human_keys(HumanParams &h, Shadows &sh, std::vector<Key> &k)
                        "who pushes: nobody, the operator model, CAN FtWrench frames, LCM human_force_t"));
     k.push_back(real("human", "K_h_N_m", &h.K_h_N_m, 1, 0.0, 1e4, "N/m", "arm stiffness (eq. 2)"));
     k.push_back(real("human", "K_hv_Ns_m", &h.K_hv_Ns_m, 1, 0.0, 1e3, "Ns/m", "arm viscosity (eq. 2)"));
-    k.push_back(boolean("human", "practised", &h.practised,
-                        "a practised subject: impedance raised by the field's divergence, feedforward_file's internal model"));
+    k.push_back(
+        boolean("human", "practised", &h.practised,
+                "a practised subject: impedance raised by the field's divergence, feedforward_file's internal model"));
     k.push_back(real("human", "cocontraction", &h.cocontraction, 1, 0.0, 10.0, "",
                      "practised: the field's largest divergence along the path added to K_h and K_hv, times this"));
     k.push_back(text("human", "feedforward_file", &h.feedforward_file,
@@ -75,21 +80,24 @@ void add_human_keys(HumanParams &h, Shadows &sh, std::vector<Key> &k)
                      "varimp_plant --practice-out writes it; relative to the scene file)"));
     k.push_back(real("human", "practice_retention", &h.practice_retention, 1, 0.0, 1.0, "",
                      "--practice-out: the fraction of its feedforward a trial keeps (state-space adaptation's A)"));
-    k.push_back(real("human", "practice_rate", &h.practice_rate, 1, 0.0, 1.0, "",
-                     "--practice-out: the fraction of the arm's feedback force the feedforward takes over per trial (B)"));
+    k.push_back(
+        real("human", "practice_rate", &h.practice_rate, 1, 0.0, 1.0, "",
+             "--practice-out: the fraction of the arm's feedback force the feedforward takes over per trial (B)"));
     k.push_back(real("human", "practice_spread", &h.practice_spread, 1, 0.0, 1.0, "passes",
                      "--practice-out: width (std) of the Gaussian over the progress a node's learning spreads across"));
     k.push_back(integer("human", "practice_nodes", &sh.practice_nodes, 2, 10000,
                         "--practice-out: feedforward nodes per pass when the scene has no feedforward_file"));
     k.push_back(real("human", "M_h_kg", &h.M_h_kg, 1, 0.0, 100.0, "kg", "feedforward inertia of the robot (eq. 2)"));
-    k.push_back(real("human", "B_h_Ns_m", &h.B_h_Ns_m, 1, 0.0, 1e3, "Ns/m", "feedforward damping of the robot (eq. 2)"));
+    k.push_back(
+        real("human", "B_h_Ns_m", &h.B_h_Ns_m, 1, 0.0, 1e3, "Ns/m", "feedforward damping of the robot (eq. 2)"));
     k.push_back(choice("human", "target", &h.target, "circle|eight|arc", {"circle", "eight", "arc"},
                        "path of the target: circle, the \"8\", an arc back and forth"));
     k.push_back(real("human", "size_m", &h.size_m, 1, 1e-3, 0.5, "m", "circle radius, \"8\" half-width, arc radius"));
     k.push_back(real("human", "arc_span_rad", &h.arc_span_rad, 1, 0.1, 6.0, "rad", "arc: swept angle"));
     k.push_back(real("human", "period_s", &h.period_s, 1, 0.5, 600.0, "s", "nominal duration of one pass"));
     k.push_back(integer("human", "iterations", &sh.iterations, 1, 1000, "passes of the path in one trial"));
-    k.push_back(real("human", "timing_variation", &h.timing_variation, 1, 0.0, 0.3, "", "relative std of each pass's duration"));
+    k.push_back(real("human", "timing_variation", &h.timing_variation, 1, 0.0, 0.3, "",
+                     "relative std of each pass's duration"));
     k.push_back(real("human", "pause_s", &h.pause_s, 1, 0.0, 60.0, "s", "standing still between passes"));
     k.push_back(real("human", "start_s", &h.start_s, 1, 0.0, 600.0, "s", "the target waits this long at the start"));
     k.push_back(real("human", "press_m", &h.press_m, 1, 0.0, 0.05, "m", "contact scenes: target below the surface"));
@@ -114,12 +122,14 @@ std::vector<Key> keys(Scene &s, Shadows &sh)
                      "task origin in O (default: the human path start or the field rest point at the start TCP)",
                      &s.origin_given));
     k.push_back(real("arm", "q0_rad", s.q0_rad, kMaxJoints, -3.2, 3.8, "rad", "start posture, at rest"));
-    k.push_back(boolean("arm", "gravity_compensation", &s.gravity_compensation, "the robot compensates its own gravity (as the Panda)"));
-    k.push_back(choice("friction", "model", &s.friction.model, "off|viscous|identified", {"off", "viscous", "identified"},
-                       "joint friction in the plant"));
+    k.push_back(boolean("arm", "gravity_compensation", &s.gravity_compensation,
+                        "the robot compensates its own gravity (as the Panda)"));
+    k.push_back(choice("friction", "model", &s.friction.model, "off|viscous|identified",
+                       {"off", "viscous", "identified"}, "joint friction in the plant"));
     k.push_back(real("friction", "viscous_Nms_rad", s.friction.viscous_Nms_rad, kMaxJoints, 0.0, 10.0, "Nms/rad",
                      "viscous coefficients (explicit torque: above ~10 the wrist goes unstable at 1 kHz)"));
-    k.push_back(real("friction", "phi1_Nm", s.friction.phi1_Nm, kMaxJoints, 0.0, 10.0, "Nm", "identified model, level"));
+    k.push_back(
+        real("friction", "phi1_Nm", s.friction.phi1_Nm, kMaxJoints, 0.0, 10.0, "Nm", "identified model, level"));
     k.push_back(real("friction", "phi2_s_rad", s.friction.phi2_s_rad, kMaxJoints, 0.0, 1000.0, "s/rad",
                      "identified model, steepness (required with model = identified)", &s.friction.phi23_given));
     k.push_back(real("friction", "phi3_rad_s", s.friction.phi3_rad_s, kMaxJoints, -1.0, 1.0, "rad/s",
@@ -149,15 +159,17 @@ bool check(const std::string &file, Scene &s, const std::vector<std::string> &ta
             return false;
         }
     if (s.friction.model == FrictionModel::Identified && !s.friction.phi23_given) {
-        error = file + ": friction.phi2_s_rad and friction.phi3_rad_s are required with friction.model = \"identified\" "
-                       "(only phi1 is in the reference)";
+        error = file +
+                ": friction.phi2_s_rad and friction.phi3_rad_s are required with friction.model = \"identified\" "
+                "(only phi1 is in the reference)";
         return false;
     }
     if (s.door.intervention_end_s < s.door.intervention_start_s) {
         error = file + ": door.intervention.end_s is before door.intervention.start_s";
         return false;
     }
-    if (s.kind == SceneKind::Grinding && s.human.source == HumanSource::Model && s.human.size_m >= s.contact.curvature_radius_m) {
+    if (s.kind == SceneKind::Grinding && s.human.source == HumanSource::Model &&
+        s.human.size_m >= s.contact.curvature_radius_m) {
         error = file + ": human.size_m must be smaller than contact.curvature_radius_m (the path leaves the bump)";
         return false;
     }
@@ -203,7 +215,8 @@ bool load_scene(const std::string &path, Scene &scene, std::string &error)
     if (!h.feedforward_file.empty()) {
         const std::string::size_type slash = path.rfind('/');
         const std::string file = (h.feedforward_file[0] == '/' || slash == std::string::npos)
-                                     ? h.feedforward_file : path.substr(0, slash + 1) + h.feedforward_file;
+                                     ? h.feedforward_file
+                                     : path.substr(0, slash + 1) + h.feedforward_file;
         std::string why;
         if (!load_profile(file, h.iterations, h.max_force_N, h.feedforward, why)) {
             error = path + ": human.feedforward_file: " + why;

@@ -54,8 +54,8 @@ struct FieldParams {
 struct ContactParams {
     double stiffness_N_m = 2.0e4, damping_Ns_m = 50.0;
     double drag_Ns_m = 20.0, mu = 0.3, v_eps_m_s = 1e-3;
-    double offset_m = 0.0;               // surface height at the origin relative to the start TCP
-    double curvature_radius_m = 0.3;     // grinding bump radius (carving: flat)
+    double offset_m = 0.0;            // surface height at the origin relative to the start TCP
+    double curvature_radius_m = 0.3;  // grinding bump radius (carving: flat)
     double roughness_m = 0.0, roughness_wavelength_m = 0.01;
     double tool_amplitude_N = 1.0, tool_frequency_Hz = 40.0;
 };
@@ -71,38 +71,38 @@ struct ContactParams {
 // varimp_plant --practice-out over practice trials); practised = false: eq. 2 with the arm's own K_h, K_hv.
 struct HumanParams {
     HumanSource source = HumanSource::None;
-    double K_h_N_m = 300.0, K_hv_Ns_m = 30.0;   // arm stiffness and viscosity (per axis), unpractised
+    double K_h_N_m = 300.0, K_hv_Ns_m = 30.0;  // arm stiffness and viscosity (per axis), unpractised
     bool practised = true;
-    double cocontraction = 1.0;                 // practised: the field's divergence added to K_h, K_hv, times this
-    std::string feedforward_file;               // practised: the learned F_ff profile ("": none yet)
-    double practice_retention = 0.8;            // --practice-out: fraction of the feedforward kept per trial
-    double practice_rate = 0.6;                 // --practice-out: fraction of the feedback force learned per trial
-    double practice_spread = 0.05;              // --practice-out: width of its generalisation over the progress [passes]
-    int practice_nodes = 100;                   // --practice-out: profile nodes per pass when none is given
-    FeedforwardProfile feedforward;             // feedforward_file, read by load_scene
-    double M_h_kg = 2.0, B_h_Ns_m = 5.0;        // the human's feedforward model of the robot
+    double cocontraction = 1.0;           // practised: the field's divergence added to K_h, K_hv, times this
+    std::string feedforward_file;         // practised: the learned F_ff profile ("": none yet)
+    double practice_retention = 0.8;      // --practice-out: fraction of the feedforward kept per trial
+    double practice_rate = 0.6;           // --practice-out: fraction of the feedback force learned per trial
+    double practice_spread = 0.05;        // --practice-out: width of its generalisation over the progress [passes]
+    int practice_nodes = 100;             // --practice-out: profile nodes per pass when none is given
+    FeedforwardProfile feedforward;       // feedforward_file, read by load_scene
+    double M_h_kg = 2.0, B_h_Ns_m = 5.0;  // the human's feedforward model of the robot
     TargetShape target = TargetShape::Circle;
-    double size_m = 0.05;                       // circle radius, "8" half-width, arc radius
-    double arc_span_rad = 2.0;                  // arc: swept angle
+    double size_m = 0.05;       // circle radius, "8" half-width, arc radius
+    double arc_span_rad = 2.0;  // arc: swept angle
     double period_s = 8.0;
     int iterations = 1;
     double timing_variation = 0.0, pause_s = 1.0, start_s = 0.5;
-    double press_m = 0.002;                     // contact scenes: target below the surface
+    double press_m = 0.002;  // contact scenes: target below the surface
     unsigned seed = 1;
-    double can_timeout_ms = 100.0;              // source = can: a frame holds this long
-    double max_force_N = 100.0;                 // source = can | lcm: a larger |F| is refused (not applied)
-    double max_torque_Nm = 20.0;                // source = can | lcm: a larger |T| is refused
-    double max_rate_hz = 1100.0;                // source = lcm: messages beyond this rate are refused
+    double can_timeout_ms = 100.0;  // source = can: a frame holds this long
+    double max_force_N = 100.0;     // source = can | lcm: a larger |F| is refused (not applied)
+    double max_torque_Nm = 20.0;    // source = can | lcm: a larger |T| is refused
+    double max_rate_hz = 1100.0;    // source = lcm: messages beyond this rate are refused
 };
 
 struct Scene {
-    std::string path;                           // the file it came from ("" = defaults)
+    std::string path;  // the file it came from ("" = defaults)
     SceneKind kind = SceneKind::Free;
     double duration_s = 10.0;
     double q0_rad[kMaxJoints] = {0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785};
     bool gravity_compensation = true;
     bool origin_given = false;
-    double origin_m[3] = {0, 0, 0};             // task origin in O (else derived, see above)
+    double origin_m[3] = {0, 0, 0};  // task origin in O (else derived, see above)
     JointFrictionParams friction{};
     DoorParams door{};
     FieldParams field{};

@@ -11,7 +11,8 @@ bool SceneWorld::init(const Scene &scene, OdeArm &sim, const Eigen::Vector3d &st
     sim_ = &sim;
     const bool contact = scene.kind == SceneKind::Carving || scene.kind == SceneKind::Grinding;
     const bool curved = scene.kind == SceneKind::Grinding;
-    human_.init(scene.human, contact ? &scene_.contact : nullptr, curved, scene.kind == SceneKind::Field ? &scene_.field : nullptr);
+    human_.init(scene.human, contact ? &scene_.contact : nullptr, curved,
+                scene.kind == SceneKind::Field ? &scene_.field : nullptr);
     if (scene.origin_given) {
         origin_ = Eigen::Vector3d(scene.origin_m[0], scene.origin_m[1], scene.origin_m[2]);
     } else if (scene.human.source == HumanSource::Model) {
@@ -22,7 +23,8 @@ bool SceneWorld::init(const Scene &scene, OdeArm &sim, const Eigen::Vector3d &st
         origin_ = start_tcp_m;
     }
     if (scene.kind == SceneKind::Door) {
-        if (!door_.init(sim.world(), sim.dt_s(), sim.body(sim.arm().dof - 1), start_tcp_m, scene.door, error)) return false;
+        if (!door_.init(sim.world(), sim.dt_s(), sim.body(sim.arm().dof - 1), start_tcp_m, scene.door, error))
+            return false;
         has_door_ = true;
     }
     return true;
@@ -31,12 +33,15 @@ bool SceneWorld::init(const Scene &scene, OdeArm &sim, const Eigen::Vector3d &st
 void SceneWorld::start_practice()
 {
     const HumanParams &h = scene_.human;
-    practice_ = std::make_unique<PracticeTrial>(h.feedforward.empty() ? zero_profile(h.iterations, h.practice_nodes) : h.feedforward);
+    practice_ = std::make_unique<PracticeTrial>(h.feedforward.empty() ? zero_profile(h.iterations, h.practice_nodes)
+                                                                      : h.feedforward);
 }
 
 FeedforwardProfile SceneWorld::practice_learned() const
 {
-    return practice_ ? practice_->learned(scene_.human.practice_retention, scene_.human.practice_rate, scene_.human.practice_spread) : FeedforwardProfile{};
+    return practice_ ? practice_->learned(scene_.human.practice_retention, scene_.human.practice_rate,
+                                          scene_.human.practice_spread)
+                     : FeedforwardProfile{};
 }
 
 void SceneWorld::set_external_human(const Eigen::Matrix<double, 6, 1> &w, double valid_until_wall_s)

@@ -16,11 +16,11 @@ namespace varimp {
 
 struct SceneWrenches {
     Eigen::Matrix<double, 6, 1> human, disturbance, contact;  // (force [N], torque [Nm]) at the TCP, O frame
-    Eigen::Vector3d target_m = Eigen::Vector3d::Zero();        // human target in O (model source)
-    Eigen::Vector3d target_v_m_s = Eigen::Vector3d::Zero();    // its velocity in O (zero while it stands)
-    int pass = -1;                                              // the human's pass (model source)
-    bool target_moving = false;                                 // the target moves (paper 2's task window)
-    double depth_m = 0.0;                                       // surface penetration (contact scenes)
+    Eigen::Vector3d target_m = Eigen::Vector3d::Zero();       // human target in O (model source)
+    Eigen::Vector3d target_v_m_s = Eigen::Vector3d::Zero();   // its velocity in O (zero while it stands)
+    int pass = -1;                                            // the human's pass (model source)
+    bool target_moving = false;                               // the target moves (paper 2's task window)
+    double depth_m = 0.0;                                     // surface penetration (contact scenes)
 };
 
 class SceneWorld {

@@ -10,7 +10,8 @@ SurfacePoint surface_at(const ContactParams &p, bool curved, double x, double y)
     constexpr double kTwoPi = 6.283185307179586;
     double z = p.offset_m, dzdx = 0.0, dzdy = 0.0;
     if (curved) {  // a cylinder of radius R along y, its top at the origin (the path stays within |x| < R)
-        const double R = p.curvature_radius_m, xc = std::clamp(x, -0.999 * R, 0.999 * R), r = std::sqrt(R * R - xc * xc);
+        const double R = p.curvature_radius_m, xc = std::clamp(x, -0.999 * R, 0.999 * R),
+                     r = std::sqrt(R * R - xc * xc);
         z -= R - r;
         dzdx = -xc / r;
     }

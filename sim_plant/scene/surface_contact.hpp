@@ -10,8 +10,8 @@
 namespace varimp {
 
 struct SurfacePoint {
-    double height_m;          // z_s(x, y) in task coordinates
-    Eigen::Vector3d normal;   // unit, pointing out of the material (+z side)
+    double height_m;         // z_s(x, y) in task coordinates
+    Eigen::Vector3d normal;  // unit, pointing out of the material (+z side)
 };
 
 SurfacePoint surface_at(const ContactParams &p, bool curved, double x_m, double y_m);

@@ -13,7 +13,7 @@ Integrators: ours is ODE's first-order semi-implicit step (dWorldStep), MuJoCo's
 Euler, pinocchio here semi-implicit Euler on ABA's accelerations (v += a dt, q += v dt). MuJoCo's and
 pinocchio's loops run in Python (one call per step), ours in C++: compare their steps/s with that in mind.
 MuJoCo's joint limits are switched off; the run stays within them (max_excursion_from_q0_rad)."""
-import json
+
 import pathlib
 import subprocess
 import sys
@@ -37,21 +37,30 @@ def torque(k):
 
 def pinocchio_model():
     import pinocchio as pin
+
     model = pin.buildModelFromUrdf(str(URDF))
     return pin, model, model.createData()
 
 
 def ours():
     line = " ".join(repr(float(x)) for x in [STEPS, 0.0, *Q0, *AMP, *FREQ])
-    out = subprocess.run([str(ROOT / "build" / "tests" / "plant_probe"), str(URDF)], input=f"torques {line}\n",
-                         capture_output=True, text=True, check=True).stdout.split()
+    out = subprocess.run(
+        [str(ROOT / "build" / "tests" / "plant_probe"), str(URDF)],
+        input=f"torques {line}\n",
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.split()
     v = np.array([float(x) for x in out])
     return v[:7], v[7:14], float(v[14])
 
 
 def mujoco_run():
     import mujoco
-    mujoco.set_mju_user_warning(lambda text: print(f"bench_anchors: MuJoCo: {text}", file=sys.stderr))  # not MUJOCO_LOG.TXT in the CWD
+
+    mujoco.set_mju_user_warning(
+        lambda text: print(f"bench_anchors: MuJoCo: {text}", file=sys.stderr)
+    )  # not MUJOCO_LOG.TXT in the CWD
     m = mujoco.MjModel.from_xml_path(str(URDF))
     m.opt.timestep = DT
     m.opt.gravity[:] = 0.0
@@ -67,8 +76,11 @@ def mujoco_run():
     sps = STEPS / (time.perf_counter() - t0)
     # an unstable step (NaN, Inf or a huge acceleration) makes MuJoCo reset the state and go on: a number from
     # such a run anchors nothing
-    bad = {w.name: d.warning[w].number for w in mujoco.mjtWarning.__members__.values()
-           if w != mujoco.mjtWarning.mjNWARNING and d.warning[w].number}
+    bad = {
+        w.name: d.warning[w].number
+        for w in mujoco.mjtWarning.__members__.values()
+        if w != mujoco.mjtWarning.mjNWARNING and d.warning[w].number
+    }
     if bad:
         raise SystemExit(f"bench_anchors: MuJoCo warned during the run: {bad}")
     return q1, d.qpos.copy(), sps, mujoco.__version__
@@ -91,21 +103,47 @@ def pinocchio_run():
 def main():
     out = pathlib.Path(sys.argv[1])
     q1_ours, q5_ours, sps_ours = ours()
-    res = {"benchmark": "plant_anchors", "urdf": str(URDF.relative_to(ROOT)), "q0_rad": Q0.tolist(), "dt_s": DT,
-           "steps": STEPS, "torque": "a cos(2 pi f t)", "gravity_m_s2": 0.0, "a_Nm": AMP.tolist(), "f_Hz": FREQ.tolist(),
-           "ours_ode": {"steps_per_s": sps_ours, "q_1s_rad": q1_ours.tolist(), "q_5s_rad": q5_ours.tolist(),
-                        "max_excursion_from_q0_rad": float(np.max(np.abs(q5_ours - Q0)))}}
+    res = {
+        "benchmark": "plant_anchors",
+        "urdf": str(URDF.relative_to(ROOT)),
+        "q0_rad": Q0.tolist(),
+        "dt_s": DT,
+        "steps": STEPS,
+        "torque": "a cos(2 pi f t)",
+        "gravity_m_s2": 0.0,
+        "a_Nm": AMP.tolist(),
+        "f_Hz": FREQ.tolist(),
+        "ours_ode": {
+            "steps_per_s": sps_ours,
+            "q_1s_rad": q1_ours.tolist(),
+            "q_5s_rad": q5_ours.tolist(),
+            "max_excursion_from_q0_rad": float(np.max(np.abs(q5_ours - Q0))),
+        },
+    }
     for name, run in (("mujoco", mujoco_run), ("pinocchio", pinocchio_run)):
         q1, q5, sps, version = run()
-        res[name] = {"version": version, "steps_per_s_python_loop": round(sps, 1), "q_1s_rad": q1.tolist(), "q_5s_rad": q5.tolist(),
-                     "max_abs_diff_from_ours_1s_rad": float(np.max(np.abs(q1 - q1_ours))),
-                     "max_abs_diff_from_ours_5s_rad": float(np.max(np.abs(q5 - q5_ours)))}
-    res["mujoco_vs_pinocchio_5s_rad"] = float(np.max(np.abs(np.array(res["mujoco"]["q_5s_rad"]) - np.array(res["pinocchio"]["q_5s_rad"]))))
+        res[name] = {
+            "version": version,
+            "steps_per_s_python_loop": round(sps, 1),
+            "q_1s_rad": q1.tolist(),
+            "q_5s_rad": q5.tolist(),
+            "max_abs_diff_from_ours_1s_rad": float(np.max(np.abs(q1 - q1_ours))),
+            "max_abs_diff_from_ours_5s_rad": float(np.max(np.abs(q5 - q5_ours))),
+        }
+    res["mujoco_vs_pinocchio_5s_rad"] = float(
+        np.max(np.abs(np.array(res["mujoco"]["q_5s_rad"]) - np.array(res["pinocchio"]["q_5s_rad"])))
+    )
     out.parent.mkdir(parents=True, exist_ok=True)
     strict_json.write(out, res)
-    print(f"plant anchors: ours {sps_ours:.0f} steps/s (C++); " + "; ".join(
-        f"{n} {res[n]['steps_per_s_python_loop']:.0f} steps/s (Python loop), |q - ours| {res[n]['max_abs_diff_from_ours_1s_rad']:.2e} rad "
-        f"at 1 s, {res[n]['max_abs_diff_from_ours_5s_rad']:.2e} at 5 s" for n in ("mujoco", "pinocchio")))
+    print(
+        f"plant anchors: ours {sps_ours:.0f} steps/s (C++); "
+        + "; ".join(
+            f"{n} {res[n]['steps_per_s_python_loop']:.0f} steps/s (Python loop), |q - ours| "
+            f"{res[n]['max_abs_diff_from_ours_1s_rad']:.2e} rad "
+            f"at 1 s, {res[n]['max_abs_diff_from_ours_5s_rad']:.2e} at 5 s"
+            for n in ("mujoco", "pinocchio")
+        )
+    )
     return 0
 
 

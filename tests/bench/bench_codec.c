@@ -26,7 +26,8 @@ int main(void)
         if (strcmp(vi_dbc_messages[i].name, "JointState") == 0) js = &vi_dbc_messages[i];
     if (!js) return 1;
     double v[VI_DBC_MAX_SIGNALS];
-    for (int i = 0; i < js->n_signals; ++i) v[i] = js->signals[i].minimum + 0.37 * (js->signals[i].maximum - js->signals[i].minimum);
+    for (int i = 0; i < js->n_signals; ++i)
+        v[i] = js->signals[i].minimum + 0.37 * (js->signals[i].maximum - js->signals[i].minimum);
     vi_can_frame f;
     double t0 = now_ns();
     for (unsigned k = 0; k < N; ++k) {

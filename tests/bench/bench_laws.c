@@ -11,7 +11,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "app/control_step.h"
+#include "core/door_step.h"
 #include "laws/guided_laws.h"
 #include "robot/panda_kinematics.h"
 
@@ -36,21 +36,22 @@ static int first = 1;
 static void report(const char *name)
 {
     qsort(samples, STEPS, sizeof *samples, cmp);
-    printf("%s\n    \"%s\": {\"median_us\": %.3f, \"p99_us\": %.3f, \"p999_us\": %.3f, \"max_us\": %.3f}", first ? "" : ",",
-           name, samples[STEPS / 2], samples[STEPS * 99 / 100], samples[STEPS * 999 / 1000], samples[STEPS - 1]);
+    printf("%s\n    \"%s\": {\"median_us\": %.3f, \"p99_us\": %.3f, \"p999_us\": %.3f, \"max_us\": %.3f}",
+           first ? "" : ",", name, samples[STEPS / 2], samples[STEPS * 99 / 100], samples[STEPS * 999 / 1000],
+           samples[STEPS - 1]);
     first = 0;
 }
 
-#define TIME_LOOP(name, ...)                                    \
-    do {                                                        \
-        for (long k = 0; k < STEPS; ++k) {                      \
-            const double t = 1e-3 * (double)k;                  \
-            (void)t;                                            \
-            const double t0 = now_us();                         \
-            __VA_ARGS__;                                        \
-            samples[k] = now_us() - t0;                         \
-        }                                                       \
-        report(name);                                           \
+#define TIME_LOOP(name, ...)                   \
+    do {                                       \
+        for (long k = 0; k < STEPS; ++k) {     \
+            const double t = 1e-3 * (double)k; \
+            (void)t;                           \
+            const double t0 = now_us();        \
+            __VA_ARGS__;                       \
+            samples[k] = now_us() - t0;        \
+        }                                      \
+        report(name);                          \
     } while (0)
 
 static vi_gmr_model gmr;
@@ -105,8 +106,16 @@ int main(void)
     printf("{\"benchmark\": \"laws\", \"steps\": %d, \"mlockall\": %s, \"sched_fifo\": %s, \"pinned\": %s, \"laws\": {",
            STEPS, locked ? "true" : "false", fifo ? "true" : "false", pinned ? "true" : "false");
 
-    TIME_LOOP("panda_fk", { q[0] = q0[0] + 0.1 * sin(t); vi_panda_fk(q, VI_PANDA_TCP, p, R); sink += p[0]; });
-    TIME_LOOP("panda_jacobian", { q[0] = q0[0] + 0.1 * sin(t); vi_panda_jacobian(q, VI_PANDA_TCP, J); sink += J[3]; });
+    TIME_LOOP("panda_fk", {
+        q[0] = q0[0] + 0.1 * sin(t);
+        vi_panda_fk(q, VI_PANDA_TCP, p, R);
+        sink += p[0];
+    });
+    TIME_LOOP("panda_jacobian", {
+        q[0] = q0[0] + 0.1 * sin(t);
+        vi_panda_jacobian(q, VI_PANDA_TCP, J);
+        sink += J[3];
+    });
     TIME_LOOP("gmr_cds_K5", {
         const double x[3] = {0.3 + 0.2 * sin(t), 0.1 * cos(t), 0.5};
         vi_gmr_cds(&gmr, x, cds, NULL);
@@ -129,49 +138,90 @@ int main(void)
     memcpy(ii.q_rad, q0, sizeof q0);
     memcpy(ii.dq_rad_s, dq, sizeof dq);
     vi_panda_fk(q0, VI_PANDA_TCP, ii.O_p_d_m, ii.O_R_d);
-    for (int i = 0; i < 6; ++i) { ii.K[7 * i] = 500; ii.D[7 * i] = 30; }
+    for (int i = 0; i < 6; ++i) {
+        ii.K[7 * i] = 500;
+        ii.D[7 * i] = 30;
+    }
     vi_impedance_output io;
-    TIME_LOOP("cartesian_impedance", { ii.q_rad[0] = q0[0] + 0.1 * sin(t); vi_impedance_step(&ip, &ii, &io); sink += io.tau_Nm[0]; });
+    TIME_LOOP("cartesian_impedance", {
+        ii.q_rad[0] = q0[0] + 0.1 * sin(t);
+        vi_impedance_step(&ip, &ii, &io);
+        sink += io.tau_Nm[0];
+    });
     vi_tank_params tp = {0.2, 5.0, 1e-3};
     vi_tank_state ts;
     vi_tank_init(&ts, &tp, 1.0);
     vi_tank_input ti;
     memset(&ti, 0, sizeof ti);
-    for (int i = 0; i < 6; ++i) { ti.D[7 * i] = 30; ti.K_var[7 * i] = 100; }
+    for (int i = 0; i < 6; ++i) {
+        ti.D[7 * i] = 30;
+        ti.K_var[7 * i] = 100;
+    }
     vi_tank_output to;
-    TIME_LOOP("energy_tank", { ti.v_err[0] = 0.1 * sin(t); ti.e[0] = 0.01 * cos(t); vi_tank_step(&ts, &tp, &ti, &to); sink += ts.T_J; });
+    TIME_LOOP("energy_tank", {
+        ti.v_err[0] = 0.1 * sin(t);
+        ti.e[0] = 0.01 * cos(t);
+        vi_tank_step(&ts, &tp, &ti, &to);
+        sink += ts.T_J;
+    });
     vi_output_chain_params cp;
     vi_output_chain_panda(&cp, 1e-3);
     vi_output_chain_state cs;
     vi_output_chain_init(&cs);
     double tau[7] = {1, 2, 3, 4, 1, 1, 1}, tau_out[7];
-    TIME_LOOP("output_chain", { tau[0] = 5 * sin(t); vi_output_chain_step(&cs, &cp, tau, 0, tau_out); sink += tau_out[0]; });
+    TIME_LOOP("output_chain", {
+        tau[0] = 5 * sin(t);
+        vi_output_chain_step(&cs, &cp, tau, 0, tau_out);
+        sink += tau_out[0];
+    });
 
     const vi_admittance_params ap = {{2, 2, 2}, {5, 5, 5}, 1e-3};
     vi_admittance_state as;
     const double x0[3] = {0, 0, 0};
     vi_admittance_init(&as, &ap, x0, NULL);
     double xr[3], vr[3];
-    TIME_LOOP("admittance_reference", { const double f[3] = {sin(t), cos(t), 0}; vi_admittance_step(&as, &ap, f, xr, vr); sink += xr[0]; });
+    TIME_LOOP("admittance_reference", {
+        const double f[3] = {sin(t), cos(t), 0};
+        vi_admittance_step(&as, &ap, f, xr, vr);
+        sink += xr[0];
+    });
     const vi_velocity_law_params vp = {{500, 500, 500}, {3, 3, 3}, {50, 50, 50}};
     double u[3];
-    TIME_LOOP("velocity_based", { const double v[3] = {0.1 * sin(t), 0.1, 0}; vi_velocity_law_step(&vp, v, u); sink += u[0]; });
+    TIME_LOOP("velocity_based", {
+        const double v[3] = {0.1 * sin(t), 0.1, 0};
+        vi_velocity_law_step(&vp, v, u);
+        sink += u[0];
+    });
     const vi_adaptive_params adp = {{1e4, 1e4, 1e4}, {1e3, 1e3, 1e3}, {100, 100, 100}, {5, 5, 5}, 1e-3};
     vi_guided_gains gg;
     vi_adaptive_init(&gg, NULL);
     vi_guided_input gi = {{0.1, 0, 0}, {0.1, 0, 0}, {0.1, 0, 0}, {0.1, 0, 0}};
     vi_guided_output go;
-    TIME_LOOP("adaptive_learning", { gi.dx_m_s[0] = 0.1 * sin(t); vi_adaptive_step(&gg, &adp, &gi, &go); sink += go.u_N[0]; });
-    const vi_ilc_params ilp = {{1, 1, 1}, {0.1, 0.1, 0.1}, {0.1, 0.1, 0.1}, {5, 5, 5}, 1.0, 0.01, 24.0, 1e-3, 0.0, 0.0, 0};
+    TIME_LOOP("adaptive_learning", {
+        gi.dx_m_s[0] = 0.1 * sin(t);
+        vi_adaptive_step(&gg, &adp, &gi, &go);
+        sink += go.u_N[0];
+    });
+    const vi_ilc_params ilp = {{1, 1, 1}, {0.1, 0.1, 0.1}, {0.1, 0.1, 0.1}, {5, 5, 5}, 1.0, 0.01, 24.0, 1e-3, 0.0, 0.0,
+                               0};
     vi_ilc_state il;
     if (vi_ilc_init(&il, &ilp) != 0) return 1;
     vi_ilc_begin_iteration(&il);
-    TIME_LOOP("iterative_learning", { gi.dx_m_s[0] = 0.1 * sin(t); vi_ilc_step(&il, &ilp, &gi, &go); sink += go.u_N[0]; });
+    TIME_LOOP("iterative_learning", {
+        gi.dx_m_s[0] = 0.1 * sin(t);
+        vi_ilc_step(&il, &ilp, &gi, &go);
+        sink += go.u_N[0];
+    });
     vi_ilc_free(&il);
-    const vi_ilc_params ilp_path = {{8, 8, 8}, {0.4, 0.4, 0.4}, {0.4, 0.4, 0.4}, {20, 20, 20}, 0.02, 0.02, 24.0, 1e-3, 4e-5, 2.0, 0};
+    const vi_ilc_params ilp_path = {
+        {8, 8, 8}, {0.4, 0.4, 0.4}, {0.4, 0.4, 0.4}, {20, 20, 20}, 0.02, 0.02, 24.0, 1e-3, 4e-5, 2.0, 0};
     if (vi_ilc_init(&il, &ilp_path) != 0) return 1;
     vi_ilc_begin_iteration(&il);
-    TIME_LOOP("iterative_learning_by_path", { gi.dx_m_s[0] = 0.1 * sin(t); vi_ilc_step(&il, &ilp_path, &gi, &go); sink += go.u_N[0]; });
+    TIME_LOOP("iterative_learning_by_path", {
+        gi.dx_m_s[0] = 0.1 * sin(t);
+        vi_ilc_step(&il, &ilp_path, &gi, &go);
+        sink += go.u_N[0];
+    });
     vi_ilc_free(&il);
 
     vi_door_params dp;
@@ -220,10 +270,16 @@ int main(void)
     for (int r = 0; r < ROUNDS; ++r) order[r] = r;
     for (int a = 0; a < ROUNDS; ++a)
         for (int b = a + 1; b < ROUNDS; ++b)
-            if (p999[order[b]] < p999[order[a]]) { const int tmp = order[a]; order[a] = order[b]; order[b] = tmp; }
+            if (p999[order[b]] < p999[order[a]]) {
+                const int tmp = order[a];
+                order[a] = order[b];
+                order[b] = tmp;
+            }
     const int m = order[ROUNDS / 2];
-    printf(",\n    \"full_door_step_case1\": {\"median_us\": %.3f, \"p99_us\": %.3f, \"p999_us\": %.3f, \"max_us\": %.3f, "
-           "\"rounds\": %d, \"round_p999_us\": [", med[m], p99[m], p999[m], mx[m], ROUNDS);
+    printf(
+        ",\n    \"full_door_step_case1\": {\"median_us\": %.3f, \"p99_us\": %.3f, \"p999_us\": %.3f, \"max_us\": %.3f, "
+        "\"rounds\": %d, \"round_p999_us\": [",
+        med[m], p99[m], p999[m], mx[m], ROUNDS);
     for (int r = 0; r < ROUNDS; ++r) printf("%s%.3f", r ? ", " : "", p999[r]);
     printf("], \"round_median_us\": [");
     for (int r = 0; r < ROUNDS; ++r) printf("%s%.3f", r ? ", " : "", med[r]);

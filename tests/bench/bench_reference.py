@@ -2,6 +2,7 @@
 measured in the same run (one scipy DARE solve of the full 6x6 problem against one gain-table lookup;
 one direct numpy GMR query against the firmware's GMR), and the full step's targets
 (median <= 5 us, p99.9 <= 20 us). Exit 1 when a target is missed."""
+
 import json
 import sys
 import time
@@ -62,15 +63,22 @@ def main():
     ref["lqr_table_speedup"] = ref["scipy_dare_6x6_median_us"] / c["lqr_table_gains"]["median_us"]
     ref["gmr_speedup"] = ref["numpy_gmr_K5_median_us"] / c["gmr_cds_K5"]["median_us"]
     full = c["full_door_step_case1"]
-    targets = {"full_step_median_us_max": 5.0, "full_step_p999_us_max": 20.0,
-               "median_met": full["median_us"] <= 5.0, "p999_met": full["p999_us"] <= 20.0}
+    targets = {
+        "full_step_median_us_max": 5.0,
+        "full_step_p999_us_max": 20.0,
+        "median_met": full["median_us"] <= 5.0,
+        "p999_met": full["p999_us"] <= 20.0,
+    }
     laws["references"] = ref
     laws["targets"] = targets
     strict_json.write(out_path, laws)
-    print(f"full door step: median {full['median_us']:.2f} us (<= 5), p99.9 {full['p999_us']:.2f} us (<= 20; median of "
-          f"{full['rounds']} rounds: {', '.join(f'{v:.1f}' for v in full['round_p999_us'])}); "
-          f"gain table {c['lqr_table_gains']['median_us']:.2f} us vs scipy DARE {ref['scipy_dare_6x6_median_us']:.0f} us; "
-          f"GMR {c['gmr_cds_K5']['median_us']:.2f} us vs numpy {ref['numpy_gmr_K5_median_us']:.1f} us")
+    print(
+        f"full door step: median {full['median_us']:.2f} us (<= 5), p99.9 {full['p999_us']:.2f} us (<= 20; median of "
+        f"{full['rounds']} rounds: {', '.join(f'{v:.1f}' for v in full['round_p999_us'])}); "
+        f"gain table {c['lqr_table_gains']['median_us']:.2f} us vs scipy DARE {ref['scipy_dare_6x6_median_us']:.0f} "
+        f"us; "
+        f"GMR {c['gmr_cds_K5']['median_us']:.2f} us vs numpy {ref['numpy_gmr_K5_median_us']:.1f} us"
+    )
     return 0 if targets["median_met"] and targets["p999_met"] else 1
 
 

@@ -2,6 +2,7 @@
 
 They send multicast and CAN traffic, so they run only inside tests/run_isolated.sh (a network namespace
 it creates, or User-Mode Linux with a real vcan0), which sets VARIMP_ISOLATION."""
+
 import contextlib
 import json
 import os
@@ -28,10 +29,15 @@ def pytest_configure(config):
     # real-time runs need a scheduler that keeps 1 kHz (UML's one CPU runs every process and its kernel); the
     # lock-step scene tests check the physics, not the bus, so the faster of the two passes runs them
     config.addinivalue_line("markers", "netns_only: runs in the network-namespace pass only (real time, or physics)")
-    config.addinivalue_line("markers", f"realtime: a run on the wall clock; up to {REALTIME_RERUNS} reruns when it fails")
+    config.addinivalue_line(
+        "markers", f"realtime: a run on the wall clock; up to {REALTIME_RERUNS} reruns when it fails"
+    )
     if not os.environ.get("VARIMP_ISOLATION"):
-        pytest.exit("tests/bus send multicast and CAN traffic: run them through tests/run_isolated.sh "
-                    "(make test-bus), never in the machine's own network namespace", returncode=2)
+        pytest.exit(
+            "tests/bus send multicast and CAN traffic: run them through tests/run_isolated.sh "
+            "(make test-bus), never in the machine's own network namespace",
+            returncode=2,
+        )
 
 
 # A real-time run on this VM can fail without a fault of ours: the hypervisor stalls a process for 20-50 ms at
@@ -83,6 +89,7 @@ def write_scene(text):
     import atexit
     import shutil
     import tempfile
+
     d = tempfile.mkdtemp(prefix="varimp-scene-")
     atexit.register(shutil.rmtree, d, True)
     path = pathlib.Path(d) / "scene.toml"
@@ -90,8 +97,9 @@ def write_scene(text):
     return str(path)
 
 
-def run_plant_collect(plant_args, ctrl_args, capacity=10000, backend="udpmc", lockstep=True, during=None, summary=None,
-                      telemetry=None):
+def run_plant_collect(
+    plant_args, ctrl_args, capacity=10000, backend="udpmc", lockstep=True, during=None, summary=None, telemetry=None
+):
     """Runs varimp_plant with varimp_ctrl over one CAN backend and returns the plant's ground-truth messages.
     The controller is the diagnostic joint-damping mode unless ctrl_args hold a --config; its telemetry is
     collected into the telemetry list if one is given (else it runs with --no-lcm). during(lc, running) is
@@ -106,6 +114,7 @@ def run_plant_collect(plant_args, ctrl_args, capacity=10000, backend="udpmc", lo
     import tempfile
 
     import lcm
+
     from varimp import ground_truth_t, telemetry_t
 
     decoders = {"VARIMP_GROUND_TRUTH": ground_truth_t.decode, "VARIMP_TELEMETRY": telemetry_t.decode}
@@ -125,11 +134,34 @@ def run_plant_collect(plant_args, ctrl_args, capacity=10000, backend="udpmc", lo
     if telemetry is None:
         ctrl_args = ["--no-lcm", *ctrl_args]
     lcm_out = (lambda log: f"file://{log}?mode=w") if lockstep else (lambda log: LCM_URL)
-    plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", URIS[backend], *(["--lockstep"] if lockstep else []),
-                              "--lcm", lcm_out(gt_log), *plant_args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    ctrl = subprocess.Popen([str(BIN / "varimp_ctrl"), "--can", URIS[backend], "--idle-exit-s", "2",
-                             *(["--lockstep"] if lockstep else []), *ctrl_args], stdout=subprocess.PIPE, text=True,
-                            env={**os.environ, "LCM_DEFAULT_URL": lcm_out(tm_log)})
+    plant = subprocess.Popen(
+        [
+            str(BIN / "varimp_plant"),
+            "--can",
+            URIS[backend],
+            *(["--lockstep"] if lockstep else []),
+            "--lcm",
+            lcm_out(gt_log),
+            *plant_args,
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    ctrl = subprocess.Popen(
+        [
+            str(BIN / "varimp_ctrl"),
+            "--can",
+            URIS[backend],
+            "--idle-exit-s",
+            "2",
+            *(["--lockstep"] if lockstep else []),
+            *ctrl_args,
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "LCM_DEFAULT_URL": lcm_out(tm_log)},
+    )
     # lock-step: the plant steps once its log holds a message (the first state waits for a controller)
     running = (lambda: gt_log.exists() and gt_log.stat().st_size > 0) if lockstep else (lambda: bool(got))
     try:

@@ -5,6 +5,7 @@ take the controller's CPU, and the test would measure the scheduler, not the con
 Prints {"sent": n, "wall_s": s} when done.
 
 usage: flood.py GROUP PORT RATE_PER_S SECONDS SEED EXCLUDED_ID..."""
+
 import json
 import os
 import random
@@ -28,8 +29,15 @@ def main(group, port, rate_per_s, seconds, seed, *excluded):
             now = time.monotonic() - t0
             while sent < rate_per_s * min(now, seconds):  # catch up after a pause: the rate holds over the run
                 n = rng.choice(LENGTHS)
-                bus.send(can.Message(arbitration_id=rng.choice(ids), data=bytes(rng.getrandbits(8) for _ in range(n)),
-                                     is_fd=True, bitrate_switch=True, is_extended_id=False))
+                bus.send(
+                    can.Message(
+                        arbitration_id=rng.choice(ids),
+                        data=bytes(rng.getrandbits(8) for _ in range(n)),
+                        is_fd=True,
+                        bitrate_switch=True,
+                        is_extended_id=False,
+                    )
+                )
                 sent += 1
             if now >= seconds:
                 break

@@ -1,5 +1,6 @@
 """The C CAN link against python-can, both ways, on SocketCAN (vcan0) and udp_multicast, with classic and
 64-byte CAN FD frames; malformed input is refused, counted, and the link keeps working."""
+
 import json
 import socket
 import struct
@@ -65,9 +66,15 @@ def test_udpmc_datagrams_are_python_cans_bytes():
         for s in sent:
             datagram, _ = rx.recvfrom(1024)
             fields = msgpack.unpackb(datagram, raw=False)
-            msg = can.Message(timestamp=fields["timestamp"], arbitration_id=s["id"], is_extended_id=False,
-                              data=bytes.fromhex(s["data"]), is_fd=bool(s["fd"]), bitrate_switch=bool(s["fd"]),
-                              channel=None)
+            msg = can.Message(
+                timestamp=fields["timestamp"],
+                arbitration_id=s["id"],
+                is_extended_id=False,
+                data=bytes.fromhex(s["data"]),
+                is_fd=bool(s["fd"]),
+                bitrate_switch=bool(s["fd"]),
+                channel=None,
+            )
             assert datagram == pack_message(msg), s["name"]
     finally:
         rx.close()
@@ -81,23 +88,45 @@ def frame(name, counter, length=None, fd=None, corrupt=False, **values):
     if corrupt:
         data[10 % len(data)] ^= 0x40
     is_fd = m.is_fd if fd is None else fd
-    return can.Message(arbitration_id=m.frame_id, is_extended_id=False, data=bytes(data), is_fd=is_fd,
-                       bitrate_switch=is_fd)
+    return can.Message(
+        arbitration_id=m.frame_id, is_extended_id=False, data=bytes(data), is_fd=is_fd, bitrate_switch=is_fd
+    )
 
 
 def test_python_to_c_with_bad_frames(backend):
-    joints = {f"Q{i}": 0.1 * i - 0.35 for i in range(1, 8)} | {f"Qd{i}": -0.02 * i for i in range(1, 8)} | \
-             {f"TauJ{i}": 1.25 * i for i in range(1, 8)} | {"Step": 123456}
-    good = [frame("JointState", 0, **joints), frame("JointState", 1, **{**joints, "Step": 123457}),
-            frame("EmergencyStop", 0, Source=3, Reason=9, Active=1),
-            frame("JointState", 2, **{**joints, "Q4": -2.5, "Step": 123458}),
-            frame("TorqueCommand", 0, **{f"Tau{i}": -0.5 * i for i in range(1, 8)}, StateStep=123458, CmdMode=1)]
-    bad = [frame("JointState", 1, length=48),                       # FD frame of the wrong length
-           frame("JointState", 1, corrupt=True, **joints),          # bad CRC
-           frame("TorqueCommand", 5, length=8, fd=False),           # classic frame where the DBC has FD
-           can.Message(arbitration_id=0x555, is_extended_id=False, data=bytes(8))]  # not in the DBC
-    probe = subprocess.Popen([str(BIN / "varimp_canprobe"), "--can", URIS[backend], "recv", "--count",
-                              str(len(good)), "--timeout-ms", "15000"], stdout=subprocess.PIPE, text=True)
+    joints = (
+        {f"Q{i}": 0.1 * i - 0.35 for i in range(1, 8)}
+        | {f"Qd{i}": -0.02 * i for i in range(1, 8)}
+        | {f"TauJ{i}": 1.25 * i for i in range(1, 8)}
+        | {"Step": 123456}
+    )
+    good = [
+        frame("JointState", 0, **joints),
+        frame("JointState", 1, **{**joints, "Step": 123457}),
+        frame("EmergencyStop", 0, Source=3, Reason=9, Active=1),
+        frame("JointState", 2, **{**joints, "Q4": -2.5, "Step": 123458}),
+        frame("TorqueCommand", 0, **{f"Tau{i}": -0.5 * i for i in range(1, 8)}, StateStep=123458, CmdMode=1),
+    ]
+    bad = [
+        frame("JointState", 1, length=48),  # FD frame of the wrong length
+        frame("JointState", 1, corrupt=True, **joints),  # bad CRC
+        frame("TorqueCommand", 5, length=8, fd=False),  # classic frame where the DBC has FD
+        can.Message(arbitration_id=0x555, is_extended_id=False, data=bytes(8)),
+    ]  # not in the DBC
+    probe = subprocess.Popen(
+        [
+            str(BIN / "varimp_canprobe"),
+            "--can",
+            URIS[backend],
+            "recv",
+            "--count",
+            str(len(good)),
+            "--timeout-ms",
+            "15000",
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     try:
         assert "ready" in json.loads(probe.stdout.readline())
         with python_bus(backend) as bus:
@@ -109,8 +138,9 @@ def test_python_to_c_with_bad_frames(backend):
                 tx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
                 tx.setsockopt(socket.IPPROTO_IP, socket.IP_MULTICAST_TTL, 0)
                 tx.sendto(b"\x00\xffnot msgpack at all", (GROUP, PORT))
-                mismatch = msgpack.packb({"arbitration_id": 0x100, "is_extended_id": False, "dlc": 9,
-                                          "data": bytes(8)}, use_bin_type=True)
+                mismatch = msgpack.packb(
+                    {"arbitration_id": 0x100, "is_extended_id": False, "dlc": 9, "data": bytes(8)}, use_bin_type=True
+                )
                 tx.sendto(mismatch, (GROUP, PORT))
                 tx.close()
             for b in bad[2:]:
@@ -142,7 +172,12 @@ def test_batches_of_frames(backend):
     """The link's batched send and receive, and on udpmc the kernel filter of our own datagrams
     (tests/c/test_can_link_batch.c, CMocka)."""
     uri = URIS[backend].rsplit(":", 1)[0] + ":43141" if backend == "udpmc" else URIS[backend]
-    r = subprocess.run([str(TESTBIN / "test_can_link_batch")], capture_output=True, text=True, timeout=60,
-                       env={**__import__("os").environ, "VARIMP_TEST_CAN_URI": uri})
+    r = subprocess.run(
+        [str(TESTBIN / "test_can_link_batch")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env={**__import__("os").environ, "VARIMP_TEST_CAN_URI": uri},
+    )
     assert r.returncode == 0, r.stdout + r.stderr
     assert "PASSED" in r.stdout + r.stderr and "FAILED" not in r.stdout + r.stderr

@@ -1,5 +1,6 @@
 """candump shows the frames of a run and cantools decodes them with the DBC; varimp_plant and varimp_ctrl
 run a lock-step scene on the bus and the plant's watchdog brakes when the commands stop."""
+
 import json
 import re
 import subprocess
@@ -42,8 +43,13 @@ def test_candump_shows_frames_and_cantools_decodes_them():
         for sig in msg.signals:
             assert abs(decoded[sig.name] - s["values"][sig.name]) <= abs(sig.scale) / 2 * (1 + 1e-9) + 1e-9
     # cantools' own command line decodes the candump log too
-    r = subprocess.run([sys.executable, "-m", "cantools", "decode", str(ROOT / "firmware/protocol/varimp.dbc")],
-                       input=out, capture_output=True, text=True, timeout=60)
+    r = subprocess.run(
+        [sys.executable, "-m", "cantools", "decode", str(ROOT / "firmware/protocol/varimp.dbc")],
+        input=out,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert r.returncode == 0, r.stderr
     for name in ("JointState(", "TorqueCommand(", "FtWrench(", "EmergencyStop("):
         assert r.stdout.count(name) == 3, name
@@ -53,13 +59,32 @@ def test_candump_shows_frames_and_cantools_decodes_them():
 def test_lockstep_scene_and_watchdog(backend):
     """A 10 s lock-step run of the ODE plant with the trivial joint-damping controller; the controller
     stops after 5 s and the plant's watchdog brakes within 5 ms of simulated time."""
-    plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", URIS[backend], "--lockstep", "--duration-s", "10"],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    plant = subprocess.Popen(
+        [str(BIN / "varimp_plant"), "--can", URIS[backend], "--lockstep", "--duration-s", "10"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         time.sleep(0.3)  # the plant repeats its first state until a controller answers
-        ctrl = subprocess.run([str(BIN / "varimp_ctrl"), "--can", URIS[backend], "--lockstep", "--no-lcm", "--damping", "5",
-                               "--steps", "5000", "--idle-exit-s", "5"],
-                              capture_output=True, text=True, timeout=300)
+        ctrl = subprocess.run(
+            [
+                str(BIN / "varimp_ctrl"),
+                "--can",
+                URIS[backend],
+                "--lockstep",
+                "--no-lcm",
+                "--damping",
+                "5",
+                "--steps",
+                "5000",
+                "--idle-exit-s",
+                "5",
+            ],
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
         p_out, p_err = plant.communicate(timeout=300)
     finally:
         if plant.poll() is None:
@@ -72,5 +97,5 @@ def test_lockstep_scene_and_watchdog(backend):
     assert c["answered"] == 5000 and c["rejected"] == 0
     assert p["steps"] == 10000 and 4995 <= p["commands"] <= 5000 and p["rx_rejected"] == 0
     assert 4999 <= p["last_command_step"] <= 5010
-    assert 0 < p["brake_step"] - p["last_command_step"] <= 5   # steps are 1 ms of simulated time
-    assert p["faults"] & 1                                      # the watchdog bit, latched
+    assert 0 < p["brake_step"] - p["last_command_step"] <= 5  # steps are 1 ms of simulated time
+    assert p["faults"] & 1  # the watchdog bit, latched

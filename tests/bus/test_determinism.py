@@ -1,7 +1,9 @@
 """Lock-step runs are deterministic: the same seed gives the same logs whatever the worker count and however
-long the controller is held up and whichever bus carries the frames, byte for byte in every ground-truth message and in every telemetry field
+long the controller is held up and whichever bus carries the frames, byte for byte in every ground-truth message and
+in every telemetry field
 but the one that reads the wall clock (step_time_us: how long the step took). In lock-step the controller's
 clock is the plant's: telemetry utime_us is the state's step x 1 ms, and 1 step in 10 is timed."""
+
 import os
 import subprocess
 import sys
@@ -10,10 +12,9 @@ import time
 import numpy as np
 import pytest
 
+from conftest import BIN, ROOT
 from varimp_tools import run_log
 from varimp_tools.logged_run import SHM_DIR, run_logged
-
-from conftest import BIN, ROOT
 
 WALL_CLOCK = {"telemetry": {"step_time_us"}, "ground_truth": set()}
 
@@ -22,7 +23,9 @@ def records(path, key):
     """Every message of the log's channel for key as one structured array of its wire bytes."""
     evs, raw = run_log.events(path)
     mine = [(off, n) for ch, off, n, _ in evs if ch == run_log.CHANNELS[key]]
-    return np.frombuffer(b"".join(raw[off:off + n] for off, n in mine), dtype=run_log.wire_dtype(run_log.types()[key]))
+    return np.frombuffer(
+        b"".join(raw[off : off + n] for off, n in mine), dtype=run_log.wire_dtype(run_log.types()[key])
+    )
 
 
 def assert_lockstep_clock(tm, what):
@@ -48,11 +51,35 @@ def assert_same_logs(a, b, what):
 
 
 def experiment(out, workers):
-    subprocess.run([sys.executable, "-m", "varimp_tools.guided_experiment", "run", "--experiment", "field_nonrep",
-                    "--subjects", "1", "--trials", "2", "--workers", str(workers), "--no-rrd", "--out", str(out)],
-                   check=True, capture_output=True, text=True, timeout=600)
-    return {p.name.split(".")[0]: {k: out / "runs" / f"{p.name.split('.')[0]}.{k}.lcmlog" for k in ("telemetry", "ground_truth")}
-            for p in sorted((out / "runs").glob("*.scene.toml"))}
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "varimp_tools.guided_experiment",
+            "run",
+            "--experiment",
+            "field_nonrep",
+            "--subjects",
+            "1",
+            "--trials",
+            "2",
+            "--workers",
+            str(workers),
+            "--no-rrd",
+            "--out",
+            str(out),
+        ],
+        check=True,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    return {
+        p.name.split(".")[0]: {
+            k: out / "runs" / f"{p.name.split('.')[0]}.{k}.lcmlog" for k in ("telemetry", "ground_truth")
+        }
+        for p in sorted((out / "runs").glob("*.scene.toml"))
+    }
 
 
 @pytest.mark.netns_only  # a multicast run of its own per worker: lossless on the host kernel
@@ -71,9 +98,13 @@ def test_a_controller_held_up_changes_no_byte(tmp_path):
     scene = ROOT / "sim_plant" / "scenes" / "field_linear.toml"
     config = ROOT / "firmware" / "app" / "configs" / "paper2" / "field_nonrep_adaptive.toml"
     # the wrapper passes on the SIGTERM that ends the controller after the plant's last step (run_logged)
-    held = ["sh", "-c", '"$0" "$@" & c=$!; trap "kill -TERM $c" TERM; sleep 0.4; kill -STOP $c; sleep 0.3; kill -CONT $c; '
-            'wait $c; rc=$?; if [ $rc -gt 128 ]; then wait $c; rc=$?; fi; exit $rc',
-            str(BIN / "varimp_ctrl")]
+    held = [
+        "sh",
+        "-c",
+        '"$0" "$@" & c=$!; trap "kill -TERM $c" TERM; sleep 0.4; kill -STOP $c; sleep 0.3; kill -CONT $c; '
+        "wait $c; rc=$?; if [ $rc -gt 128 ]; then wait $c; rc=$?; fi; exit $rc",
+        str(BIN / "varimp_ctrl"),
+    ]
     logs = {}
     for name, ctrl_cmd in (("free", None), ("held", held)):
         logs[name] = {k: tmp_path / f"{name}.{k}.lcmlog" for k in ("telemetry", "ground_truth")}
@@ -92,7 +123,11 @@ def test_the_bus_changes_no_byte(tmp_path):
     for name, uri in (("udpmc", "udpmc:239.74.163.2:43152"), ("shm", f"shm:determinism-{os.getpid()}")):
         logs[name] = {k: tmp_path / f"{name}.{k}.lcmlog" for k in ("telemetry", "ground_truth")}
         plant, ctrl = run_logged(uri, scene, config, logs[name])
-        assert plant["commands"] == plant["steps"] == ctrl["answered"] and plant["brake_step"] == -1, (name, plant, ctrl)
+        assert plant["commands"] == plant["steps"] == ctrl["answered"] and plant["brake_step"] == -1, (
+            name,
+            plant,
+            ctrl,
+        )
     assert not (SHM_DIR / f"varimp-can-determinism-{os.getpid()}").exists()
     assert_same_logs(logs["udpmc"], logs["shm"], "udpmc against shm")
 
@@ -105,8 +140,18 @@ def run_ordered(tmp_path, name, ctrl_first):
     config = ROOT / "firmware" / "app" / "configs" / "paper2" / "field_nonrep_adaptive.toml"
     logs = {k: tmp_path / f"{name}.{k}.lcmlog" for k in ("telemetry", "ground_truth")}
     uri = f"shm:order-{os.getpid()}-{name}"
-    plant_cmd = [str(BIN / "varimp_plant"), "--can", uri, "--lockstep", "--lcm", f"file://{logs['ground_truth']}?mode=w",
-                 "--scene", str(scene), "--duration-s", "3"]
+    plant_cmd = [
+        str(BIN / "varimp_plant"),
+        "--can",
+        uri,
+        "--lockstep",
+        "--lcm",
+        f"file://{logs['ground_truth']}?mode=w",
+        "--scene",
+        str(scene),
+        "--duration-s",
+        "3",
+    ]
     ctrl_cmd = [str(BIN / "varimp_ctrl"), "--can", uri, "--lockstep", "--config", str(config), "--idle-exit-s", "1"]
     env = {**os.environ, "LCM_DEFAULT_URL": f"file://{logs['telemetry']}?mode=w"}
     try:

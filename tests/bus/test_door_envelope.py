@@ -5,6 +5,7 @@ target at the end of the opening, and no fault, brake or refused state (the runn
 otherwise). Shortened runs (4 s opening, 8 s each); the model is trained once per radius (netns: udp_multicast).
 The grasp is rigid: the hinge estimate fits the hand's path, which a rigid grasp holds on the real door's arc (with
 the soft hand's compliance the path lies between the plan and the arc, and the 0.2 m doors open 6-7 deg too far)."""
+
 import itertools
 import json
 import os
@@ -23,16 +24,46 @@ CORNERS = list(itertools.product((0.2, 0.5), (1.0, 8.0), (0.0, 0.5), (0.0, 2.0),
 
 
 def door_run(out, scene, port, model=None):
-    args = [sys.executable, "-m", "varimp_tools.door_experiment", "run", "--no-rrd", "--out", str(out), "--scene", str(scene),
-            "--can", f"udpmc:239.74.163.2:{port}", "--runs", "case1,case2,case3", "--hinge", "estimate",
-            "--open-s", "4", "--duration-s", "8"] + (["--model", str(model)] if model else [])
+    args = [
+        sys.executable,
+        "-m",
+        "varimp_tools.door_experiment",
+        "run",
+        "--no-rrd",
+        "--out",
+        str(out),
+        "--scene",
+        str(scene),
+        "--can",
+        f"udpmc:239.74.163.2:{port}",
+        "--runs",
+        "case1,case2,case3",
+        "--hinge",
+        "estimate",
+        "--open-s",
+        "4",
+        "--duration-s",
+        "8",
+    ] + (["--model", str(model)] if model else [])
     return subprocess.run(args, capture_output=True, text=True, env=ENV, timeout=600)
 
 
 def scene_file(path, R, mass, friction, spring, dx, dy):
-    path.write_text(tomli_w.dumps({"scene": {"kind": "door", "duration_s": 8.0},
-                                   "door": {"radius_m": R, "mass_kg": mass, "friction_Nm": friction,
-                                            "spring_Nm_rad": spring, "hinge_offset_m": [dx, dy], "grasp": "rigid"}}))
+    path.write_text(
+        tomli_w.dumps(
+            {
+                "scene": {"kind": "door", "duration_s": 8.0},
+                "door": {
+                    "radius_m": R,
+                    "mass_kg": mass,
+                    "friction_Nm": friction,
+                    "spring_Nm_rad": spring,
+                    "hinge_offset_m": [dx, dy],
+                    "grasp": "rigid",
+                },
+            }
+        )
+    )
     return path
 
 
@@ -66,8 +97,10 @@ def test_every_corner_of_the_door_envelope_opens_in_all_three_cases(tmp_path):
     failed = []
     for c, p, plan in results:
         if p.returncode != 0:
-            failed.append(f"R {c[0]} m, mass {c[1]} kg, friction {c[2]} Nm, spring {c[3]} Nm/rad, offset {c[4:]} m: "
-                          + p.stderr.strip()[-300:])
+            failed.append(
+                f"R {c[0]} m, mass {c[1]} kg, friction {c[2]} Nm, spring {c[3]} Nm/rad, offset {c[4:]} m: "
+                + p.stderr.strip()[-300:]
+            )
         elif sorted(plan["runs"]) != ["case1", "case2", "case3"] or not all(r["valid"] for r in plan["runs"].values()):
             failed.append(f"corner {c}: runner exited 0 with {plan['runs']}")
     print(f"door envelope: {len(CORNERS) - len(failed)} of {len(CORNERS)} corners open in all three cases")

@@ -5,6 +5,7 @@ controller's TorqueCommand and CtrlStatus frames (decoded with cantools, checked
 The controller runs its diagnostic damping mode with a 2 Nm offset on joint 1, so a healthy command is
 tau_1 = 2 Nm at rest and the safe command after a latched fault is 0 Nm, reached within the 1000 Nm/s rate
 limit (1 Nm per 1 ms step). Each test checks the reaction, the fault bit on CAN and its timing."""
+
 import contextlib
 import gc
 import json
@@ -42,13 +43,13 @@ class StandIn:
 
     def __init__(self, bus):
         self.bus, self.counter, self.step = bus, 0, 0
-        self.commands = {}   # state step -> (t, tau_1)
+        self.commands = {}  # state step -> (t, tau_1)
         self.last_taus = [0.0] * 7  # the controller's previous command [Nm] (it starts from zero)
-        self.status = []     # (t, faults)
+        self.status = []  # (t, faults)
         self.bad_state = []  # (t, BadJoint, BadLimit) of each CtrlStatus
         self.last_status_frame = None
         self.state_bits = []  # (t, Status): the per-step status bits
-        self.sent_s = []     # when each valid state went out
+        self.sent_s = []  # when each valid state went out
         self.step_us, self.overruns = [], 0  # the controller's own step time [us] and deadline misses
 
     def state(self, corrupt=None):
@@ -56,7 +57,9 @@ class StandIn:
         the arm cannot be in: joint 4 at the DBC's lower end, as a plant clips a NaN or an out-of-range value,
         or joint 2 at 10 rad/s, beyond twice its 2.175 rad/s), braked (PlantMode bit 0: the plant's brake)."""
         signals = {**{f"Q{i + 1}": q for i, q in enumerate(Q0)}, "Step": self.step}
-        signals.update({"clipped": {"Q4": -8.388608}, "speeding": {"Qd2": 10.0}, "braked": {"PlantMode": 1}}.get(corrupt, {}))
+        signals.update(
+            {"clipped": {"Q4": -8.388608}, "speeding": {"Qd2": 10.0}, "braked": {"PlantMode": 1}}.get(corrupt, {})
+        )
         data = protocol.encode(DB, "JointState", signals, self.counter % 256)
         valid_frame = corrupt in (None, "clipped", "speeding", "braked")
         if corrupt == "crc":
@@ -65,8 +68,9 @@ class StandIn:
             data = protocol.encode(DB, "JointState", {"Step": self.step}, (self.counter - 1) % 256)
         elif corrupt == "reorder":
             data = protocol.encode(DB, "JointState", {"Step": self.step}, (self.counter - 5) % 256)
-        self.bus.send(can.Message(arbitration_id=JS.frame_id, data=data, is_fd=True, bitrate_switch=True,
-                                  is_extended_id=False))
+        self.bus.send(
+            can.Message(arbitration_id=JS.frame_id, data=data, is_fd=True, bitrate_switch=True, is_extended_id=False)
+        )
         if valid_frame:
             self.counter += 1
         if corrupt is None:
@@ -121,8 +125,12 @@ class StandIn:
 @contextlib.contextmanager
 def controller(*args):
     uri = URIS["udpmc"]
-    p = subprocess.Popen([str(BIN / "varimp_ctrl"), "--can", uri, "--no-lcm", *args, "--idle-exit-s", "3"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(
+        [str(BIN / "varimp_ctrl"), "--can", uri, "--no-lcm", *args, "--idle-exit-s", "3"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     time.sleep(0.3)
     bus = can.Bus(interface="udp_multicast", channel=GROUP, port=PORT, fd=True, receive_own_messages=False)
     for name in ("JointState", "FtWrench"):  # cantools builds its codecs on first use: not while states run
@@ -146,8 +154,11 @@ def damping_config(tmp_path, extra=""):
     20: this Python stand-in on a 2-core VM pauses for more than 20 ms at times, and the controller then rightly
     latches STATE_STALE, which is not what most of these tests look at. The staleness tests keep the default."""
     cfg = tmp_path / "damping.toml"
-    cfg.write_text('[controller]\nmode = "damping"\nstale_ms = 200.0\n' + extra +
-                   '[damping]\ndamping_Nms_rad = 5.0\noffset_Nm = [2.0, 0, 0, 0, 0, 0, 0]\n')
+    cfg.write_text(
+        '[controller]\nmode = "damping"\nstale_ms = 200.0\n'
+        + extra
+        + "[damping]\ndamping_Nms_rad = 5.0\noffset_Nm = [2.0, 0, 0, 0, 0, 0, 0]\n"
+    )
     return cfg
 
 
@@ -182,12 +193,19 @@ def test_cantools_decode_prints_the_controllers_mode_state_and_faults_by_name(ct
     """The DBC's value tables: a CtrlStatus frame of the running controller (diagnostic mode damping), as a
     candump log line, decodes with `cantools decode` to Mode DAMPING, State NONE, Faults NONE; after a
     stale latch, Faults STATE_STALE."""
+
     def decoded():
         line = f"(0.000000) vcan0 {CS.frame_id:03X}##1{ctrl.last_status_frame.hex().upper()}\n"
-        r = subprocess.run([sys.executable, "-m", "cantools", "decode", str(protocol.DBC_PATH)], input=line,
-                           capture_output=True, text=True, timeout=60)
+        r = subprocess.run(
+            [sys.executable, "-m", "cantools", "decode", str(protocol.DBC_PATH)],
+            input=line,
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
         assert r.returncode == 0, r.stderr
         return r.stdout
+
     ctrl.run(50)
     out = decoded()
     print(out)
@@ -247,7 +265,9 @@ def test_corrupted_states_go_unanswered_then_a_run_latches_invalid(ctrl):
     refused = [ctrl.run(1, corrupt=c)[0][0] for c in ("crc", "repeat", "reorder")]
     after, _ = ctrl.run(100)
     assert not any(s in ctrl.commands for s in refused)  # refused: never answered
-    assert all(abs(ctrl.commands[s][1] - 2.0) < 1e-3 for s in after[5:] if s in ctrl.commands)  # single misses do not latch
+    assert all(
+        abs(ctrl.commands[s][1] - 2.0) < 1e-3 for s in after[5:] if s in ctrl.commands
+    )  # single misses do not latch
     assert not any(fb & STATE_INVALID for _, fb in ctrl.status)
     bad, t_bad = ctrl.run(25, corrupt="crc")
     assert not any(s in ctrl.commands for s in bad)
@@ -258,8 +278,9 @@ def test_corrupted_states_go_unanswered_then_a_run_latches_invalid(ctrl):
     assert_ramps_to_zero(ctrl, resumed)
 
 
-@pytest.mark.parametrize("corrupt, joint, limit", [("clipped", 4, "POSITION_LOW"), ("speeding", 2, "SPEED")],
-                         ids=["clipped", "speeding"])
+@pytest.mark.parametrize(
+    "corrupt, joint, limit", [("clipped", 4, "POSITION_LOW"), ("speeding", 2, "SPEED")], ids=["clipped", "speeding"]
+)
 def test_a_state_the_arm_cannot_be_in_is_answered_safe_and_reported_at_once(ctrl, corrupt, joint, limit):
     """A CRC-valid state the arm cannot be in (joint 4 at the DBC's lower end, as a plant clips a NaN or a value
     beyond the range; joint 2 at 10 rad/s, beyond twice its rated speed) is answered, with the safe command
@@ -300,8 +321,21 @@ def test_flood_of_random_frames_keeps_the_controller_answering_within_its_deadli
     # against the controller (python-can keeps its one socket private; its default queue drops half of them here)
     ctrl.bus._multicast._socket.setsockopt(socket.SOL_SOCKET, SO_RCVBUFFORCE, 256 << 20)
     ctrl.run(100)
-    flood = subprocess.Popen([sys.executable, str(HERE / "flood.py"), GROUP, str(PORT), "10000", "5", "7",
-                              str(TC.frame_id), str(CS.frame_id)], stdout=subprocess.PIPE, text=True)
+    flood = subprocess.Popen(
+        [
+            sys.executable,
+            str(HERE / "flood.py"),
+            GROUP,
+            str(PORT),
+            "10000",
+            "5",
+            "7",
+            str(TC.frame_id),
+            str(CS.frame_id),
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     steps, t0 = [], time.monotonic()
     while flood.poll() is None:  # a state about every 1 ms while the flood lasts
         steps.append(ctrl.state())
@@ -314,8 +348,10 @@ def test_flood_of_random_frames_keeps_the_controller_answering_within_its_deadli
     answered = [s for s in steps if s in ctrl.commands]
     taus = [ctrl.commands[s][1] for s in answered]
     during = [fb for t, fb in ctrl.status if t0 <= t <= t0 + wall]
-    print(f"flood: {report['sent']} random frames in {report['wall_s']:.2f} s ({rate:.0f}/s), "
-          f"{len(answered)} of {len(steps)} states answered")
+    print(
+        f"flood: {report['sent']} random frames in {report['wall_s']:.2f} s ({rate:.0f}/s), "
+        f"{len(answered)} of {len(steps)} states answered"
+    )
     # the flood happened: all 50,000 frames, at >= 80 % of 10,000/s on average (the babbler runs at nice 10 beside
     # the controller and the stand-in on 2 cores and catches up after this VM's stalls: 8,720-9,999/s measured)
     assert report["sent"] >= 50000 and rate >= 8000, report
@@ -340,20 +376,26 @@ def test_human_wrench_beyond_its_bound_is_not_followed_and_flagged(tmp_path):
     CAN while it lasts; 10 N is followed. The bit is not latched: the force is refused, the arm stays under
     control."""
     cfg = tmp_path / "guided.toml"
-    cfg.write_text('[controller]\nmode = "guided"\nstale_ms = 200.0\n[guided]\nwrench_bound_N = 60.0\n')  # as damping_config
+    cfg.write_text(
+        '[controller]\nmode = "guided"\nstale_ms = 200.0\n[guided]\nwrench_bound_N = 60.0\n'
+    )  # as damping_config
     ft = DB.get_message_by_name("FtWrench")
     with controller("--config", str(cfg)) as plant:
-        counter = iter(range(10 ** 6))
+        counter = iter(range(10**6))
 
         def push(fy, n):  # along y: the TCP lies in the x-z plane, so joint 1 feels it
             steps = []
             for _ in range(n):
                 data = protocol.encode(DB, "FtWrench", {"Source": 1, "Fy": fy}, next(counter) % 256)
-                plant.bus.send(can.Message(arbitration_id=ft.frame_id, data=data, is_fd=True, bitrate_switch=True,
-                                           is_extended_id=False))
+                plant.bus.send(
+                    can.Message(
+                        arbitration_id=ft.frame_id, data=data, is_fd=True, bitrate_switch=True, is_extended_id=False
+                    )
+                )
                 steps.append(plant.state())
                 plant.drain(time.monotonic() + 1e-3)
             return steps
+
         rest = push(0.0, 200)
         t_big = time.monotonic()
         big = push(100.0, 200)
@@ -370,17 +412,24 @@ def test_human_wrench_beyond_its_bound_is_not_followed_and_flagged(tmp_path):
 
 
 def malformed(data, k):
-    """The k-th of four broken TorqueCommand frames (all four answer each state): bad CRC, an FD length the DBC does not have, a classic
+    """The k-th of four broken TorqueCommand frames (all four answer each state): bad CRC, an FD length the DBC does
+    not have, a classic
     frame, a repeated counter (sealed with the previous frame's counter)."""
     kind = k % 4
     if kind == 0:
-        return can.Message(arbitration_id=TC.frame_id, data=bytes([data[0] ^ 0x5A]) + data[1:], is_fd=True, is_extended_id=False)
+        return can.Message(
+            arbitration_id=TC.frame_id, data=bytes([data[0] ^ 0x5A]) + data[1:], is_fd=True, is_extended_id=False
+        )
     if kind == 1:
         return can.Message(arbitration_id=TC.frame_id, data=data[:24], is_fd=True, is_extended_id=False)
     if kind == 2:
         return can.Message(arbitration_id=TC.frame_id, data=data[:8], is_fd=False, is_extended_id=False)
-    return can.Message(arbitration_id=TC.frame_id, data=protocol.seal(TC.frame_id, data, (data[2] - 1) % 256),
-                       is_fd=True, is_extended_id=False)
+    return can.Message(
+        arbitration_id=TC.frame_id,
+        data=protocol.seal(TC.frame_id, data, (data[2] - 1) % 256),
+        is_fd=True,
+        is_extended_id=False,
+    )
 
 
 class LockstepPlant:
@@ -389,9 +438,21 @@ class LockstepPlant:
 
     def __init__(self, tmp_path, duration_s):
         self.gt_log = tmp_path / "gt.lcmlog"
-        self.proc = subprocess.Popen([str(BIN / "varimp_plant"), "--can", URIS["udpmc"], "--lockstep", "--duration-s",
-                                      str(duration_s), "--lcm", f"file://{self.gt_log}?mode=w"],
-                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.proc = subprocess.Popen(
+            [
+                str(BIN / "varimp_plant"),
+                "--can",
+                URIS["udpmc"],
+                "--lockstep",
+                "--duration-s",
+                str(duration_s),
+                "--lcm",
+                f"file://{self.gt_log}?mode=w",
+            ],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
         self.bus = can.Bus(interface="udp_multicast", channel=GROUP, port=PORT, fd=True)
         self.tc_counter = 0
         for name in ("TorqueCommand", "EmergencyStop"):  # cantools builds its codecs on first use: not mid-run
@@ -413,7 +474,9 @@ class LockstepPlant:
 
     def command(self, step, tau5):
         """The TorqueCommand answering state `step`: tau5 on joint 5; returns its sealed payload."""
-        data = protocol.encode(DB, "TorqueCommand", {"CmdMode": 1, "Tau5": tau5, "StateStep": step}, self.tc_counter % 256)
+        data = protocol.encode(
+            DB, "TorqueCommand", {"CmdMode": 1, "Tau5": tau5, "StateStep": step}, self.tc_counter % 256
+        )
         self.tc_counter += 1
         return data
 
@@ -429,17 +492,23 @@ class LockstepPlant:
                 self.proc.wait()
         assert self.proc.returncode == 0, err
         import lcm
+
         from varimp import ground_truth_t
-        return json.loads(out.splitlines()[-1]), [ground_truth_t.decode(e.data) for e in lcm.EventLog(str(self.gt_log), "r")]
+
+        return json.loads(out.splitlines()[-1]), [
+            ground_truth_t.decode(e.data) for e in lcm.EventLog(str(self.gt_log), "r")
+        ]
 
 
 def fd(frame_id, data):
     return can.Message(arbitration_id=frame_id, data=data, is_fd=True, bitrate_switch=True, is_extended_id=False)
 
 
-@pytest.mark.parametrize("bad_tau5, bit, broken", [(100.0, PLANT_FAULT["TORQUE_LIMIT"], False),
-                                                   (5.0, PLANT_FAULT["TORQUE_RATE"], False), (5.0, 0, True)],
-                         ids=["limit", "rate", "malformed"])
+@pytest.mark.parametrize(
+    "bad_tau5, bit, broken",
+    [(100.0, PLANT_FAULT["TORQUE_LIMIT"], False), (5.0, PLANT_FAULT["TORQUE_RATE"], False), (5.0, 0, True)],
+    ids=["limit", "rate", "malformed"],
+)
 def test_plant_refuses_torques_beyond_the_limits_and_brakes(tmp_path, bad_tau5, bit, broken):
     """Faults the plant survives: a (python-can) controller answers 200 lock-step states validly (0.5 Nm on
     joint 5), then asks 100 Nm (limit 12 Nm: TORQUE_LIMIT) or jumps to 5 Nm (4.5 Nm in 1 ms, rate limit
@@ -458,7 +527,9 @@ def test_plant_refuses_torques_beyond_the_limits_and_brakes(tmp_path, bad_tau5, 
         if tau5 != 0.5 and first_bad is None:
             first_bad = step
         if broken and tau5 != 0.5:  # broken frames do not advance the counter: the repeated one repeats the last
-            data = protocol.encode(DB, "TorqueCommand", {"CmdMode": 1, "Tau5": tau5, "StateStep": step}, plant.tc_counter % 256)
+            data = protocol.encode(
+                DB, "TorqueCommand", {"CmdMode": 1, "Tau5": tau5, "StateStep": step}, plant.tc_counter % 256
+            )
             for k in range(4):
                 plant.bus.send(malformed(data, k))
         else:
@@ -472,16 +543,17 @@ def test_plant_refuses_torques_beyond_the_limits_and_brakes(tmp_path, bad_tau5, 
         assert p["refused_commands"] == 0 and p["rx_rejected"] >= 12 and p["faults"] == 1  # dropped; the watchdog's bit
     else:
         assert p["refused_commands"] >= 1 and p["faults"] & bit and p["faults"] & 1  # latched: limit or rate, watchdog
-        assert any(fb & bit for fb in status)               # reported on CAN
-    assert 0 < p["brake_step"] - first_bad <= 4             # watchdog_ms = 3 steps of simulated time
+        assert any(fb & bit for fb in status)  # reported on CAN
+    assert 0 < p["brake_step"] - first_bad <= 4  # watchdog_ms = 3 steps of simulated time
     assert max(abs(t[4]) for t in applied) <= 0.5 + 1e-9  # the refused command never applied
-    assert any(fb & 1 for fb in status)                     # the brake reported on CAN
+    assert any(fb & 1 for fb in status)  # the brake reported on CAN
 
 
 def test_a_run_of_missed_deadlines_latches_the_fault_and_the_safe_command(tmp_path):
-    """A controller too slow for its deadline: with deadline_us at its 1 us minimum every real step (state in to
-    command out, one CAN send included: 8-63 us here) is late; 20 late steps in a row latch DEADLINE (on CAN) and the command ramps to
-    zero. The same controller at the default 500 us latches nothing (the healthy runs above)."""
+    """A controller too slow for its deadline: with deadline_us at its 1 us minimum every real step (state in
+    to command out, one CAN send included: 8-63 us here) is late; 20 late steps in a row latch DEADLINE (on CAN)
+    and the command ramps to zero. The same controller at the default 500 us latches nothing (the healthy runs
+    above)."""
     cfg = damping_config(tmp_path, "deadline_us = 1.0\n")
     with controller("--config", str(cfg)) as plant:
         steps, _ = plant.run(200)
@@ -505,12 +577,32 @@ def test_plant_brakes_when_the_controller_dies_or_stalls(tmp_path, how):
     controller that comes back finds the plant braked and latches PLANT_BRAKED (and STATE_STALE: 300 ms
     without a state), so it commands the safe ramp instead of resuming."""
     import lcm
+
     from varimp import ground_truth_t
+
     gt_log = tmp_path / "gt.lcmlog"
-    plant = subprocess.Popen([str(BIN / "varimp_plant"), "--can", URIS["udpmc"], "--duration-s", "2.5",
-                              "--watchdog-ms", "100", "--lcm", f"file://{gt_log}?mode=w"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    ctrl = subprocess.Popen([str(BIN / "varimp_ctrl"), "--can", URIS["udpmc"], "--no-lcm", "--damping", "5",
-                             "--idle-exit-s", "0.5"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    plant = subprocess.Popen(
+        [
+            str(BIN / "varimp_plant"),
+            "--can",
+            URIS["udpmc"],
+            "--duration-s",
+            "2.5",
+            "--watchdog-ms",
+            "100",
+            "--lcm",
+            f"file://{gt_log}?mode=w",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    ctrl = subprocess.Popen(
+        [str(BIN / "varimp_ctrl"), "--can", URIS["udpmc"], "--no-lcm", "--damping", "5", "--idle-exit-s", "0.5"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         time.sleep(1.0)
         t_signal = time.monotonic()
@@ -575,7 +667,9 @@ def test_estop_then_release_then_normal_control_in_lockstep(tmp_path):
         plant.bus.send(fd(TC.frame_id, plant.command(step, 0.5)))
         answered += 1
     p, gt = plant.finish()
-    print(p, f"braked: {len(braked_gaps)} states, mean period {1e3 * sum(braked_gaps) / max(1, len(braked_gaps)):.2f} ms")
+    print(
+        p, f"braked: {len(braked_gaps)} states, mean period {1e3 * sum(braked_gaps) / max(1, len(braked_gaps)):.2f} ms"
+    )
     assert p["steps"] == 800 and p["resets"] == 1 and p["faults"] == 0
     assert stop_step <= p["brake_step"] <= stop_step + 1
     assert any(int(s["Faults"]) & PLANT_FAULT["ESTOP"] and int(s["State"]) == 2 for s in status)

@@ -4,6 +4,7 @@ subscriber on the same host and never the wire. The test makes two network names
 first publishes about 1000 telemetry messages, which its own subscriber receives; the neighbour, joined to
 LCM's group on the link, receives none of them, but does receive a control datagram sent with TTL 1 (so the
 link carries multicast), and the same run with the URL's ttl set to 1 reaches it (so the test can fail)."""
+
 import json
 import os
 import subprocess
@@ -44,13 +45,33 @@ def test_default_lcm_telemetry_never_leaves_the_host(host_and_neighbour, url):
     a, b = host_and_neighbour
     probe = os.path.join(HERE, "ttl_probe.py")
     env = {**os.environ, "PYTHONPATH": os.environ.get("PYTHONPATH", "")}
-    listener = subprocess.Popen(["ip", "netns", "exec", b, sys.executable, probe, "listen", "10.251.0.2", "60"],
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    listener = subprocess.Popen(
+        ["ip", "netns", "exec", b, sys.executable, probe, "listen", "10.251.0.2", "60"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
     try:
         assert json.loads(listener.stdout.readline()) == {"ready": True}, listener.stderr.read()
-        run = subprocess.run(["ip", "netns", "exec", a, sys.executable, probe, "session", str(BIN), "10.251.0.1",
-                              *([url] if url else [])],
-                             capture_output=True, text=True, timeout=120, env=env)
+        run = subprocess.run(
+            [
+                "ip",
+                "netns",
+                "exec",
+                a,
+                sys.executable,
+                probe,
+                "session",
+                str(BIN),
+                "10.251.0.1",
+                *([url] if url else []),
+            ],
+            capture_output=True,
+            text=True,
+            timeout=120,
+            env=env,
+        )
         assert run.returncode == 0, run.stderr
         here = json.loads(run.stdout.splitlines()[-1])
         out, err = listener.communicate(timeout=90)
@@ -59,13 +80,15 @@ def test_default_lcm_telemetry_never_leaves_the_host(host_and_neighbour, url):
             listener.kill()
             listener.wait()
     there = json.loads(out.splitlines()[-1])
-    print(f"telemetry on {url or 'LCM' + chr(39) + 's default URL'}: {here['telemetry_here']} messages on the host, "
-          f"{there['lcm_datagrams']} LCM datagrams on the neighbour; TTL-1 control datagram arrived: {there['control']}")
+    print(
+        f"telemetry on {url or 'LCM' + chr(39) + 's default URL'}: {here['telemetry_here']} messages on the host, "
+        f"{there['lcm_datagrams']} LCM datagrams on the neighbour; TTL-1 control datagram arrived: {there['control']}"
+    )
     assert here["plant_rc"] == 0 and here["ctrl_rc"] == 0, here
     # 1000 steps, each published; a Python subscriber drops bursts on a loaded 2-core machine (961-1000 seen)
     assert here["telemetry_here"] >= 500, here
-    assert there["control"], there                     # the link carries multicast
+    assert there["control"], there  # the link carries multicast
     if url is None:
-        assert there["lcm_datagrams"] == 0, there      # but not ttl=0 LCM
+        assert there["lcm_datagrams"] == 0, there  # but not ttl=0 LCM
     else:
-        assert there["lcm_datagrams"] >= 500, there    # ttl=1 leaves the host: what the default prevents
+        assert there["lcm_datagrams"] >= 500, there  # ttl=1 leaves the host: what the default prevents

@@ -1,10 +1,12 @@
 """A C publisher and a Python subscriber exchange the telemetry type over LCM udpm with ttl=0."""
+
 import subprocess
 
 import lcm
 import pytest
 
-from conftest import LCM_URL as URL, TESTBIN
+from conftest import LCM_URL as URL
+from conftest import TESTBIN
 from varimp import telemetry_t
 
 COUNT = 300
@@ -16,8 +18,9 @@ def test_c_publisher_python_subscriber():
     got = []
     sub = lc.subscribe("VARIMP_TELEMETRY", lambda channel, data: got.append(telemetry_t.decode(data)))
     sub.set_queue_capacity(COUNT)
-    pub = subprocess.Popen([str(TESTBIN / "lcm_telemetry_pub"), URL, str(COUNT), "1000"], stderr=subprocess.PIPE,
-                           text=True)
+    pub = subprocess.Popen(
+        [str(TESTBIN / "lcm_telemetry_pub"), URL, str(COUNT), "1000"], stderr=subprocess.PIPE, text=True
+    )
     try:
         idle = 0
         while idle < 10 and len(got) < COUNT:  # until 1 s without a message after the publisher ended

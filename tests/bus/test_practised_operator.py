@@ -3,11 +3,12 @@ trials, each teaching the operator's feedforward, sim_plant/scene/human_practice
 within 1.5 x (the disturbance on the path + the inertial terms) and below the controller's 60 N bound, in
 both level experiments' fields; the unpractised operator of eq. 2 (human.practised = false) yields to the
 field and pushes past the bound (the runs the experiments lost at L5 before). Lock-step on shm buses."""
+
 import numpy as np
 import pytest
 import tomli_w
-
 from scene_reference import paper2_field
+
 from varimp_tools import locations
 from varimp_tools.experiments import guided_plan as gp
 from varimp_tools.logged_run import bus_uri, run_logged
@@ -54,8 +55,10 @@ def test_the_practised_subject_holds_level_5_within_the_bound(tmp_path, experime
     h = scene["human"]
     inertial = np.linalg.norm((h["M_h_kg"] * a_h + h["B_h_Ns_m"] * v_h)[:, :2], axis=1)
     bound = 1.5 * np.max(d_path + inertial)
-    print(f"{experiment} L5, control off, practised: peak |f_h| {f_h.max():.1f} N, 1.5 x (|d| on the path + inertial) "
-          f"{bound:.1f} N, peak |d| on the path {d_path.max():.1f} N")
+    print(
+        f"{experiment} L5, control off, practised: peak |f_h| {f_h.max():.1f} N, 1.5 x (|d| on the path + inertial) "
+        f"{bound:.1f} N, peak |d| on the path {d_path.max():.1f} N"
+    )
     assert f_h.max() <= bound and f_h.max() < 60.0
     assert f_h.max() > 0.5 * d_path.max()  # it does push against the field
 

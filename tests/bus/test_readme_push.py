@@ -3,6 +3,7 @@ udp_multicast one): a lock-step plant with the human from CAN keeps to the wall 
 then), so varimp-push's 2 s push acts on the arm for 2 s of simulated time and moves it. The controller's
 telemetry (LCM, as the README leaves it) shows the force it was pushed with, step by step, and where the hand
 went. The plant ends with its scene; the controller, as a user would, is stopped then (SIGTERM: it exits 0)."""
+
 import os
 import re
 import shlex
@@ -32,6 +33,7 @@ def readme_block():
 @pytest.mark.netns_only
 def test_the_readme_push_block_moves_the_arm_for_the_push_s_two_seconds():
     from varimp import telemetry_t
+
     (plant_cmd, bg1), (ctrl_cmd, bg2), (push_cmd, bg3) = readme_block()
     assert bg1 and bg2 and not bg3 and "--lockstep" in plant_cmd and push_cmd[0].endswith("varimp-push")
     assert push_cmd[-2:] == ["--duration-s", "2"]

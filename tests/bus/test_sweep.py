@@ -1,6 +1,7 @@
 """Sweeps on Dask distributed (varimp_tools.sweep), netns: a grid of 8 lock-step runs on a 2-worker
 LocalCluster gives exactly the metrics of the serial runner (deterministic lock-step whatever the worker
 count), and a run made to fail is retried once and then reported as failed, not lost."""
+
 import json
 import subprocess
 import sys
@@ -11,22 +12,39 @@ from conftest import ROOT
 from varimp_tools import sweep
 from varimp_tools.progress import Progress
 
-GRID = '''experiment = "field_nonrep"
+GRID = """experiment = "field_nonrep"
 laws = ["off", "adaptive"]
 subjects = 2
 trials = 1
 seeds = [1, 2]
 [scene]
 "human.timing_variation" = 0.0
-'''
+"""
 
 
 def run(tmp_path, scheduler):
     grid = tmp_path / "grid.toml"
     grid.write_text(GRID)
     out = tmp_path / scheduler
-    p = subprocess.run([sys.executable, "-m", "varimp_tools.guided_experiment", "sweep", "--grid", str(grid), "--out", str(out),
-                        "--scheduler", scheduler, "--workers", "2"], capture_output=True, text=True, timeout=900)
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "varimp_tools.guided_experiment",
+            "sweep",
+            "--grid",
+            str(grid),
+            "--out",
+            str(out),
+            "--scheduler",
+            scheduler,
+            "--workers",
+            "2",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
     assert p.returncode == 0, p.stdout + p.stderr
     return json.loads((out / "sweep.json").read_text()), p.stdout
 
@@ -84,7 +102,9 @@ def documented_grids():
 def shortened(toml_text):
     """The same grid with one subject, one trial, the first seed and the first level: a run or two per point."""
     import tomllib
+
     import tomli_w
+
     g = tomllib.loads(toml_text)
     g["subjects"], g["trials"] = 1, 1
     for k in ("seeds", "levels"):
@@ -102,8 +122,24 @@ def test_every_documented_grid_runs(tmp_path):
         grid = tmp_path / f"grid{i}.toml"
         grid.write_text(shortened(text))
         out = tmp_path / f"out{i}"
-        p = subprocess.run([sys.executable, "-m", "varimp_tools.guided_experiment", "sweep", "--grid", str(grid), "--out", str(out),
-                            "--scheduler", "serial"], capture_output=True, text=True, timeout=900, cwd=ROOT)
+        p = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "varimp_tools.guided_experiment",
+                "sweep",
+                "--grid",
+                str(grid),
+                "--out",
+                str(out),
+                "--scheduler",
+                "serial",
+            ],
+            capture_output=True,
+            text=True,
+            timeout=900,
+            cwd=ROOT,
+        )
         assert p.returncode == 0, f"{where}: {p.stdout[-2000:]}{p.stderr[-2000:]}"
         rows = json.loads((out / "sweep.json").read_text())["rows"]
         assert rows and all(r["valid"] for r in rows), (where, [r.get("invalid_reason") for r in rows])

@@ -1,6 +1,7 @@
 """varimp-view live: from LCM traffic (udpm in the test's network namespace) into a recording. Published
 here: 50 ground-truth and 50 telemetry messages; the viewer, started with --lcm URL --save OUT.rrd, ends on
 SIGINT (its documented Ctrl-C) and the recording holds one sample per message on the step timeline."""
+
 import signal
 import subprocess
 import time
@@ -8,9 +9,9 @@ import time
 import lcm
 import pytest
 from rerun.chunk import RrdReader
-from varimp import ground_truth_t, telemetry_t
 
 from conftest import LCM_URL, ROOT
+from varimp import ground_truth_t, telemetry_t
 
 N = 50
 pytestmark = pytest.mark.netns_only  # the fixed start-up wait is sized for the host, not for UML's slow imports
@@ -18,8 +19,12 @@ pytestmark = pytest.mark.netns_only  # the fixed start-up wait is sized for the 
 
 def test_live_lcm_into_a_recording(tmp_path):
     out = tmp_path / "live.rrd"
-    viewer = subprocess.Popen([str(ROOT / ".venv" / "bin" / "varimp-view"), "--lcm", LCM_URL, "--save", str(out)],
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    viewer = subprocess.Popen(
+        [str(ROOT / ".venv" / "bin" / "varimp-view"), "--lcm", LCM_URL, "--save", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         # the viewer imports rerun, reads the URDF and subscribes, then says so: only then does the traffic start
         line = viewer.stderr.readline()

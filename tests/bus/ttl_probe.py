@@ -1,14 +1,15 @@
 """Helper of test_lcm_stays_on_the_host.py, run inside the namespaces that test makes (never in the host's own).
 
-  ttl_probe.py listen ADDR SECONDS     on the interface with address ADDR, join LCM's default group
-                                       239.255.76.67:7667 and count what arrives: LCM datagrams (magic
-                                       LC02/LC03) and the control datagram; prints JSON, exits when the control
-                                       datagram came (plus 0.3 s) or after SECONDS
-  ttl_probe.py session BIN ADDR [URL]  a 1 s lock-step run of varimp_plant and varimp_ctrl (udpmc, the
-                                       controller's telemetry on LCM's default URL: LCM_DEFAULT_URL unset; or
-                                       on URL), telemetry counted by a subscriber here on the same URL; then
-                                       one control datagram with TTL 1 to the group from ADDR; prints JSON
+ttl_probe.py listen ADDR SECONDS     on the interface with address ADDR, join LCM's default group
+                                     239.255.76.67:7667 and count what arrives: LCM datagrams (magic
+                                     LC02/LC03) and the control datagram; prints JSON, exits when the control
+                                     datagram came (plus 0.3 s) or after SECONDS
+ttl_probe.py session BIN ADDR [URL]  a 1 s lock-step run of varimp_plant and varimp_ctrl (udpmc, the
+                                     controller's telemetry on LCM's default URL: LCM_DEFAULT_URL unset; or
+                                     on URL), telemetry counted by a subscriber here on the same URL; then
+                                     one control datagram with TTL 1 to the group from ADDR; prints JSON
 """
+
 import json
 import os
 import socket
@@ -42,6 +43,7 @@ def listen(addr, seconds):
 
 def session(bin_dir, addr, url=None):
     import lcm
+
     env = {k: v for k, v in os.environ.items() if k != "LCM_DEFAULT_URL"}
     if url:
         env["LCM_DEFAULT_URL"] = url
@@ -50,10 +52,20 @@ def session(bin_dir, addr, url=None):
     sub = lc.subscribe("VARIMP_TELEMETRY", lambda channel, data: got.append(len(data)))
     sub.set_queue_capacity(5000)
     uri = "udpmc:239.74.163.9:43119"
-    plant = subprocess.Popen([os.path.join(bin_dir, "varimp_plant"), "--can", uri, "--lockstep", "--duration-s", "1"],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
-    ctrl = subprocess.Popen([os.path.join(bin_dir, "varimp_ctrl"), "--can", uri, "--lockstep", "--idle-exit-s", "2",
-                             "--damping", "5"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    plant = subprocess.Popen(
+        [os.path.join(bin_dir, "varimp_plant"), "--can", uri, "--lockstep", "--duration-s", "1"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+    ctrl = subprocess.Popen(
+        [os.path.join(bin_dir, "varimp_ctrl"), "--can", uri, "--lockstep", "--idle-exit-s", "2", "--damping", "5"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
     try:
         while plant.poll() is None or lc.handle_timeout(200) > 0:
             lc.handle_timeout(50)
@@ -69,7 +81,9 @@ def session(bin_dir, addr, url=None):
     for _ in range(3):
         tx.sendto(CONTROL, (GROUP, PORT))
         time.sleep(0.05)
-    print(json.dumps({"telemetry_here": len(got), "plant_rc": plant.returncode, "ctrl_rc": ctrl.returncode}), flush=True)
+    print(
+        json.dumps({"telemetry_here": len(got), "plant_rc": plant.returncode, "ctrl_rc": ctrl.returncode}), flush=True
+    )
 
 
 if __name__ == "__main__":

@@ -5,6 +5,7 @@ n physical values cantools decodes from those bytes. test_dbc_codec.c packs the 
 and must produce the same bytes, and unpacks the bytes and must produce the same values.
 Per message: every signal at its minimum, at its maximum, and seeded random values on and off the grid.
 """
+
 import random
 import sys
 
@@ -25,12 +26,16 @@ def vectors(m, rng, n_random):
             raw = pick(s, lo, hi)
             vals[s.name] = raw * s.scale + s.offset
         return vals
+
     yield on_grid(lambda s, lo, hi: max(lo, round((s.minimum - s.offset) / s.scale)))
     yield on_grid(lambda s, lo, hi: min(hi, round((s.maximum - s.offset) / s.scale)))
     for i in range(n_random):
         if i % 2 == 0:
-            yield on_grid(lambda s, lo, hi: rng.randint(max(lo, round((s.minimum - s.offset) / s.scale)),
-                                                        min(hi, round((s.maximum - s.offset) / s.scale))))
+            yield on_grid(
+                lambda s, lo, hi: rng.randint(
+                    max(lo, round((s.minimum - s.offset) / s.scale)), min(hi, round((s.maximum - s.offset) / s.scale))
+                )
+            )
         else:  # off the grid: the codec has to round like cantools does
             vals = {}
             for s in m.signals:

@@ -1,12 +1,13 @@
 /* Guided-mode parameters shared by the C tests: admittance M 5 kg, B 50 Ns/m; impedance 2000 N/m,
  * 120 Ns/m, 30 Nm/rad, 2 Nms/rad; paper 2's velocity law a 500, b 3, c 50; 5 Ns/m transparent damping;
- * paper 2's iteration rule at 1 cm/s and 0.5 s; the law on all three axes; 60 N wrench bound; nullspace posture q_ns; Panda chain. */
+ * paper 2's iteration rule at 1 cm/s and 0.5 s; the law on all three axes; 60 N wrench bound; nullspace posture q_ns;
+ * Panda chain. */
 #ifndef VI_TEST_GUIDED_PARAMS_H
 #define VI_TEST_GUIDED_PARAMS_H
 
 #include <string.h>
 
-#include "app/guided_step.h"
+#include "core/guided_step.h"
 
 static vi_guided_params guided_test_params(vi_guided_law law, vi_guided_base base, const double q_ns[7])
 {

@@ -24,17 +24,27 @@ static void disturbance(const sim_field *f, const double x[3], const double v[3]
 static void target_circle(double R, double T, double time, double p[3], double v[3], double a[3])
 {
     const double w = 2.0 * kPi / T;
-    p[0] = R * cos(w * time); p[1] = R * sin(w * time); p[2] = 0;
-    v[0] = -R * w * sin(w * time); v[1] = R * w * cos(w * time); v[2] = 0;
-    a[0] = -R * w * w * cos(w * time); a[1] = -R * w * w * sin(w * time); a[2] = 0;
+    p[0] = R * cos(w * time);
+    p[1] = R * sin(w * time);
+    p[2] = 0;
+    v[0] = -R * w * sin(w * time);
+    v[1] = R * w * cos(w * time);
+    v[2] = 0;
+    a[0] = -R * w * w * cos(w * time);
+    a[1] = -R * w * w * sin(w * time);
+    a[2] = 0;
 }
 
 /* arc back and forth along x: x = R sin(pi tau)... a smooth out-and-back of amplitude R over duration T */
 static void target_arc(double R, double T, double time, double p[3], double v[3], double a[3])
 {
     const double w = 2.0 * kPi / T;
-    p[0] = R * 0.5 * (1.0 - cos(w * time)); v[0] = R * 0.5 * w * sin(w * time); a[0] = R * 0.5 * w * w * cos(w * time);
-    p[1] = 0.3 * p[0]; v[1] = 0.3 * v[0]; a[1] = 0.3 * a[0];
+    p[0] = R * 0.5 * (1.0 - cos(w * time));
+    v[0] = R * 0.5 * w * sin(w * time);
+    a[0] = R * 0.5 * w * w * cos(w * time);
+    p[1] = 0.3 * p[0];
+    v[1] = 0.3 * v[0];
+    a[1] = 0.3 * a[0];
     p[2] = v[2] = a[2] = 0.0;
 }
 
@@ -45,8 +55,10 @@ sim_result sim_run(sim_law law, const sim_task *task, const sim_field *field, co
     memset(&r, 0, sizeof r);
     double x[3], v[3], xh[3], vh[3], ah[3];
     const int repetitive = task->iterations > 0;
-    if (repetitive && !task->circle_iterations) target_arc(task->radius_m, task->iteration_s[0], 0.0, xh, vh, ah);
-    else target_circle(task->radius_m, repetitive ? task->iteration_s[0] : task->period_s, 0.0, xh, vh, ah);
+    if (repetitive && !task->circle_iterations)
+        target_arc(task->radius_m, task->iteration_s[0], 0.0, xh, vh, ah);
+    else
+        target_circle(task->radius_m, repetitive ? task->iteration_s[0] : task->period_s, 0.0, xh, vh, ah);
     memcpy(x, xh, sizeof x);
     memcpy(v, vh, sizeof v);
     vi_admittance_params adm = {{kM, kM, kM}, {kB, kB, kB}, kDt};
@@ -68,8 +80,10 @@ sim_result sim_run(sim_law law, const sim_task *task, const sim_field *field, co
         if (law == LAW_ILC) vi_ilc_begin_iteration(&ilc);
         for (long k = 0; k < steps; ++k) {
             const double t = (double)k * kDt;
-            if (repetitive && !task->circle_iterations) target_arc(task->radius_m, T, t, xh, vh, ah);
-            else target_circle(task->radius_m, repetitive ? T : task->period_s, t, xh, vh, ah);
+            if (repetitive && !task->circle_iterations)
+                target_arc(task->radius_m, T, t, xh, vh, ah);
+            else
+                target_circle(task->radius_m, repetitive ? T : task->period_s, t, xh, vh, ah);
             double fh[3], xr[3], vr[3], u[3] = {0, 0, 0}, d[3];
             for (int i = 0; i < 3; ++i) fh[i] = kM * ah[i] + kB * vh[i] - kKh * (x[i] - xh[i]) - kKhv * (v[i] - vh[i]);
             vi_admittance_step(&as, &adm, fh, xr, vr);
@@ -81,10 +95,17 @@ sim_result sim_run(sim_law law, const sim_task *task, const sim_field *field, co
             vi_guided_output out;
             memset(&out, 0, sizeof out);
             if (law == LAW_VELOCITY) vi_velocity_law_step(vp, v, u);
-            if (law == LAW_ADAPTIVE) { vi_adaptive_step(&gains, ap, &in, &out); memcpy(u, out.u_N, sizeof u); }
-            if (law == LAW_ILC) { vi_ilc_step(&ilc, ip, &in, &out); memcpy(u, out.u_N, sizeof u); }
+            if (law == LAW_ADAPTIVE) {
+                vi_adaptive_step(&gains, ap, &in, &out);
+                memcpy(u, out.u_N, sizeof u);
+            }
+            if (law == LAW_ILC) {
+                vi_ilc_step(&ilc, ip, &in, &out);
+                memcpy(u, out.u_N, sizeof u);
+            }
             disturbance(field, x, v, d);
-            const double e2 = (x[0] - xh[0]) * (x[0] - xh[0]) + (x[1] - xh[1]) * (x[1] - xh[1]) + (x[2] - xh[2]) * (x[2] - xh[2]);
+            const double e2 = (x[0] - xh[0]) * (x[0] - xh[0]) + (x[1] - xh[1]) * (x[1] - xh[1]) +
+                              (x[2] - xh[2]) * (x[2] - xh[2]);
             err2 += e2;
             seg_err2 += e2;
             n++;
@@ -93,7 +114,10 @@ sim_result sim_run(sim_law law, const sim_task *task, const sim_field *field, co
                 seg_d2 += d[i] * d[i];
             }
             if (k > steps / 2) {
-                for (int i = 0; i < 3; ++i) { d_err2 += (out.d_hat_N[i] - d[i]) * (out.d_hat_N[i] - d[i]); d2 += d[i] * d[i]; }
+                for (int i = 0; i < 3; ++i) {
+                    d_err2 += (out.d_hat_N[i] - d[i]) * (out.d_hat_N[i] - d[i]);
+                    d2 += d[i] * d[i];
+                }
             }
             for (int s = 0; s < kSub; ++s) { /* plant, semi-implicit Euler at dt / kSub, f_h and u held */
                 disturbance(field, x, v, d);
@@ -106,7 +130,10 @@ sim_result sim_run(sim_law law, const sim_task *task, const sim_field *field, co
         }
         const double seg_rms = sqrt(seg_err2 / (double)steps);
         const double seg_d_err = sqrt(seg_d_err2 / seg_d2);
-        if (seg == 0) { r.rms_first_iter_m = seg_rms; r.d_err_first_iter = seg_d_err; }
+        if (seg == 0) {
+            r.rms_first_iter_m = seg_rms;
+            r.d_err_first_iter = seg_d_err;
+        }
         r.rms_last_iter_m = seg_rms;
         r.d_err_last_iter = seg_d_err;
     }

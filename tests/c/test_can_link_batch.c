@@ -177,7 +177,7 @@ static void budget_checks(pair *p)
     assert_int_equal(vi_can_recv_within(&p->rx, &got, &left_us), 1);
     assert_int_equal(got.id, a.id);
     assert_true(left_us > 1000000 && left_us <= 2000000);
-    double t0 = now_s();  /* a short timeout still sleeps (a whole ms), a real-time loop does not spin */
+    double t0 = now_s(); /* a short timeout still sleeps (a whole ms), a real-time loop does not spin */
     assert_int_equal(vi_can_recv(&p->rx, &got, 5), 0);
     assert_true(now_s() - t0 >= 0.0009);
     left_us = 100000;
@@ -236,7 +236,7 @@ static void test_a_wait_in_the_read_keeps_the_budget(void **state)
         usleep(50000);
         _exit(vi_can_send(&p->tx, &late) == VI_OK ? 0 : 1);
     }
-    t0 = now_s();  /* after the fork, which takes milliseconds in UML: the wait itself */
+    t0 = now_s(); /* after the fork, which takes milliseconds in UML: the wait itself */
     left_us = 2000000;
     assert_int_equal(vi_can_recv_within(&p->rx, &got, &left_us), 1);
     const double waited_us = 1e6 * (now_s() - t0);
@@ -256,7 +256,7 @@ static void test_a_wait_in_the_read_keeps_the_budget(void **state)
     assert_true(now_s() - t0 >= 0.0199);
     assert_int_equal(p->rx.rx_timeout_us, 2000000);
 
-    const vi_can_frame queued = frame(0x502, 3);  /* a frame already there is read at once */
+    const vi_can_frame queued = frame(0x502, 3); /* a frame already there is read at once */
     assert_int_equal(vi_can_send(&p->tx, &queued), VI_OK);
     usleep(5000);
     left_us = 2000000;

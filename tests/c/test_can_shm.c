@@ -62,11 +62,11 @@ static void test_frames_reach_the_others_in_order_not_the_sender(void **state)
     assert_int_equal(vi_can_open(&b, uri), VI_OK);
     const vi_can_frame sent[3] = {frame(0x100, 1), frame(0x110, 2), frame(0x120, 3)};
     assert_int_equal(vi_can_send_many(&a, sent, 2), VI_OK);
-    assert_int_equal(vi_can_open(&c, uri), VI_OK);  /* joins now: sees only what comes after */
+    assert_int_equal(vi_can_open(&c, uri), VI_OK); /* joins now: sees only what comes after */
     assert_int_equal(vi_can_send(&b, &sent[2]), VI_OK);
     vi_can_frame got;
     for (int i = 0; i < 3; ++i) {
-        assert_int_equal(vi_can_recv(&b, &got, 0), i < 2 ? 1 : 0);  /* b: a's two, not its own */
+        assert_int_equal(vi_can_recv(&b, &got, 0), i < 2 ? 1 : 0); /* b: a's two, not its own */
         if (i < 2) assert_memory_equal(&got, &sent[i], sizeof got);
     }
     assert_int_equal(vi_can_recv(&a, &got, 0), 1);
@@ -83,7 +83,7 @@ static void test_frames_reach_the_others_in_order_not_the_sender(void **state)
     vi_can_close(&a);
     vi_can_close(&b);
     vi_can_close(&c);
-    vi_can_close(&c);  /* twice: safe */
+    vi_can_close(&c); /* twice: safe */
     assert_int_equal(vi_can_backend_of(&a), VI_CAN_CLOSED);
 }
 
@@ -124,10 +124,10 @@ static void test_a_waiting_receiver_wakes_for_another_process_and_times_out(void
     double t0 = now_s();
     assert_int_equal(vi_can_recv(&r, &got, 30000), 0);
     assert_true(now_s() - t0 >= 0.029);
-    t0 = now_s();  /* a short timeout still sleeps (a whole ms), a real-time loop does not spin */
+    t0 = now_s(); /* a short timeout still sleeps (a whole ms), a real-time loop does not spin */
     assert_int_equal(vi_can_recv(&r, &got, 5), 0);
     assert_true(now_s() - t0 >= 0.0009);
-    int64_t spent_us = 30000;  /* a budget that runs out is 0, and stays 0 without a wait */
+    int64_t spent_us = 30000; /* a budget that runs out is 0, and stays 0 without a wait */
     assert_int_equal(vi_can_recv_within(&r, &got, &spent_us), 0);
     assert_int_equal(spent_us, 0);
     t0 = now_s();
@@ -136,7 +136,7 @@ static void test_a_waiting_receiver_wakes_for_another_process_and_times_out(void
     assert_true(now_s() - t0 < 0.02);
     const pid_t child = fork();
     assert_true(child >= 0);
-    if (child == 0) {  /* another process on the same bus, 50 ms later */
+    if (child == 0) { /* another process on the same bus, 50 ms later */
         vi_can_link w;
         if (vi_can_open(&w, uri) != VI_OK) _exit(3);
         const struct timespec ts = {0, 50000000L};
@@ -146,7 +146,7 @@ static void test_a_waiting_receiver_wakes_for_another_process_and_times_out(void
     }
     t0 = now_s();
     int64_t left_us = 5000000;
-    assert_int_equal(vi_can_recv_within(&r, &got, &left_us), 1);  /* sleeps in the futex until it comes */
+    assert_int_equal(vi_can_recv_within(&r, &got, &left_us), 1); /* sleeps in the futex until it comes */
     const double waited = now_s() - t0;
     const vi_can_frame want = frame(0x120, 9);
     assert_memory_equal(&got, &want, sizeof got);
@@ -181,7 +181,7 @@ static void test_bad_names_and_foreign_segments_are_refused(void **state)
     assert_int_equal(vi_can_open(&link, uri), VI_E_SYS);
     assert_int_equal(errno, EPROTO);
     assert_int_equal(link.rx_fd, -1);
-    vi_can_link good;  /* the size a ring has, from a ring opened under another name */
+    vi_can_link good; /* the size a ring has, from a ring opened under another name */
     char other[64];
     snprintf(other, sizeof other, "shm:%s-x", name);
     assert_int_equal(vi_can_open(&good, other), VI_OK);
@@ -191,7 +191,7 @@ static void test_bad_names_and_foreign_segments_are_refused(void **state)
     assert_int_equal(vi_can_shm_unlink(other + 4), VI_OK);
     assert_int_equal(ftruncate(fd, st.st_size), 0);
     close(fd);
-    assert_int_equal(vi_can_open(&link, uri), VI_E_SYS);  /* zeros: no magic (after waiting 1 s for one) */
+    assert_int_equal(vi_can_open(&link, uri), VI_E_SYS); /* zeros: no magic (after waiting 1 s for one) */
     assert_int_equal(errno, EPROTO);
     assert_int_equal(vi_can_shm_unlink("a/b"), VI_E_ARG);
 }
@@ -201,7 +201,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup_teardown(test_frames_reach_the_others_in_order_not_the_sender, setup, teardown),
         cmocka_unit_test_setup_teardown(test_a_lapped_reader_counts_what_it_lost_and_goes_on_in_order, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_a_waiting_receiver_wakes_for_another_process_and_times_out, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_a_waiting_receiver_wakes_for_another_process_and_times_out, setup,
+                                        teardown),
         cmocka_unit_test_setup_teardown(test_bad_names_and_foreign_segments_are_refused, setup, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

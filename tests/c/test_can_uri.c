@@ -17,9 +17,10 @@
 static void test_bad_uris_are_refused(void **state)
 {
     (void)state;
-    static const char *const bad[] = {"udpmc:239.74.163.2:0", "udpmc:239.74.163.2:65536", "udpmc:239.74.163.2:43113:256",
-                                      "udpmc:239.74.163.2:43113:-1", "udpmc:239.74.163.2:43113:", "udpmc:239.74.163.2:43113:1:2",
-                                      "udpmc:239.74.163.2:43113:x", "udpmc:10.0.0.1:43113", "udpmc:239.74.163.2:4311x"};
+    static const char *const bad[] = {
+        "udpmc:239.74.163.2:0",        "udpmc:239.74.163.2:65536",  "udpmc:239.74.163.2:43113:256",
+        "udpmc:239.74.163.2:43113:-1", "udpmc:239.74.163.2:43113:", "udpmc:239.74.163.2:43113:1:2",
+        "udpmc:239.74.163.2:43113:x",  "udpmc:10.0.0.1:43113",      "udpmc:239.74.163.2:4311x"};
     for (size_t i = 0; i < sizeof bad / sizeof *bad; ++i) {
         vi_can_link link;
         assert_int_equal(vi_can_open(&link, bad[i]), VI_E_ARG);
@@ -53,6 +54,7 @@ static void test_ttl_on_the_sending_socket(void **state)
 
 int main(void)
 {
-    const struct CMUnitTest tests[] = {cmocka_unit_test(test_bad_uris_are_refused), cmocka_unit_test(test_ttl_on_the_sending_socket)};
+    const struct CMUnitTest tests[] = {cmocka_unit_test(test_bad_uris_are_refused),
+                                       cmocka_unit_test(test_ttl_on_the_sending_socket)};
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -36,7 +36,7 @@ static void test_task_torque_by_hand(void **state)
     in.O_p_d_m[0] += 0.01;
     in.O_p_d_m[1] -= 0.02;
     for (int i = 0; i < 7; ++i) in.dq_rad_s[i] = 0.05 * (i - 3);
-    const double F_ff[6] = {1.5, -0.5, 0.25, 0.1, 0, -0.2};  /* eq. 24's feedforward passes straight into F */
+    const double F_ff[6] = {1.5, -0.5, 0.25, 0.1, 0, -0.2}; /* eq. 24's feedforward passes straight into F */
     memcpy(in.O_F_ff, F_ff, sizeof F_ff);
     vi_impedance_output out;
     assert_int_equal(vi_impedance_step(&p, &in, &out), VI_OK);
@@ -122,8 +122,10 @@ static void test_nonfinite_input_refused(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_task_torque_by_hand), cmocka_unit_test(test_nullspace_term_exerts_no_task_force),
-        cmocka_unit_test(test_orientation_error_turns_the_hand), cmocka_unit_test(test_nonfinite_input_refused),
+        cmocka_unit_test(test_task_torque_by_hand),
+        cmocka_unit_test(test_nullspace_term_exerts_no_task_force),
+        cmocka_unit_test(test_orientation_error_turns_the_hand),
+        cmocka_unit_test(test_nonfinite_input_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

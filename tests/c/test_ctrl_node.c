@@ -1,4 +1,4 @@
-/* The controller's node (firmware/app/ctrl_node.c) driven through scripted event sequences: each rule of the
+/* The controller's node (firmware/core/ctrl_node.c) driven through scripted event sequences: each rule of the
  * protocol with exact counts (the lock-step and heartbeat cases of tests/bus/test_faults.py, as unit tests).
  * A recording mode stands in for ctrl_modes: it counts its calls and answers tau_i = q_i + f_x. Times are sums of
  * powers of two, so every comparison is exact in binary. */
@@ -11,7 +11,7 @@
 
 #include <cmocka.h>
 
-#include "app/ctrl_node.h"
+#include "core/ctrl_node.h"
 #include "common/vi_error.h"
 #include "common/vi_faults.h"
 
@@ -29,8 +29,8 @@ static int rec_init(void *self, const double q[7])
     return r->fail_init;
 }
 
-static void rec_step(void *self, const double q[7], const double dq[7], const double f[3], uint32_t faults, double tau[7],
-                     varimp_telemetry_t *tm)
+static void rec_step(void *self, const double q[7], const double dq[7], const double f[3], uint32_t faults,
+                     double tau[7], varimp_telemetry_t *tm)
 {
     (void)dq;
     recorder *r = self;
@@ -42,8 +42,12 @@ static void rec_step(void *self, const double q[7], const double dq[7], const do
     tm->state = 2;
 }
 
-static const vi_supervisor_params SUP = {.stale_ms = 15.625, .deadline_us = 500.0, .max_invalid_states = 4,
-                                         .max_deadline_misses = 3, .wrench_timeout_ms = 62.5, .lockstep = 0};
+static const vi_supervisor_params SUP = {.stale_ms = 15.625,
+                                         .deadline_us = 500.0,
+                                         .max_invalid_states = 4,
+                                         .max_deadline_misses = 3,
+                                         .wrench_timeout_ms = 62.5,
+                                         .lockstep = 0};
 
 static void start(vi_ctrl_node *n, recorder *r, int lockstep, double idle_exit_s)
 {
@@ -91,7 +95,10 @@ static vi_ctrl_answer answer_step(vi_ctrl_node *n, double k, double t_s, double 
     return a;
 }
 
-static vi_ctrl_answer lockstep_step(vi_ctrl_node *n, double k, int *statuses) { return answer_step(n, k, NAN, NAN, statuses); }
+static vi_ctrl_answer lockstep_step(vi_ctrl_node *n, double k, int *statuses)
+{
+    return answer_step(n, k, NAN, NAN, statuses);
+}
 
 static void test_lockstep_repeats_the_command_for_a_repeated_state_and_steps_once(void **unused)
 {
@@ -102,7 +109,8 @@ static void test_lockstep_repeats_the_command_for_a_repeated_state_and_steps_onc
     int statuses = 0;
     assert_int_equal(lockstep_step(&n, 0, &statuses), VI_CTRL_COMMAND);
     const vi_torque_command_msg first = n.tc;
-    for (int i = 0; i < 5; ++i) assert_int_equal(lockstep_step(&n, 0, &statuses), VI_CTRL_REPEAT);  /* the plant's start repeats */
+    for (int i = 0; i < 5; ++i)
+        assert_int_equal(lockstep_step(&n, 0, &statuses), VI_CTRL_REPEAT); /* the plant's start repeats */
     assert_int_equal(r.inits, 1);
     assert_int_equal(r.steps, 1);
     assert_int_equal(n.answered, 1);
@@ -110,7 +118,7 @@ static void test_lockstep_repeats_the_command_for_a_repeated_state_and_steps_onc
     assert_int_equal(lockstep_step(&n, 1, &statuses), VI_CTRL_COMMAND);
     assert_int_equal(r.steps, 2);
     assert_true(n.tc.StateStep == 1.0);
-    assert_int_equal(statuses, 1);  /* with the first answer only */
+    assert_int_equal(statuses, 1); /* with the first answer only */
 }
 
 static void test_lockstep_heartbeat_every_tenth_answer_and_clock_from_the_steps(void **unused)
@@ -123,11 +131,11 @@ static void test_lockstep_heartbeat_every_tenth_answer_and_clock_from_the_steps(
     for (int k = 0; k < 25; ++k) {
         timed += vi_ctrl_node_times(&n, VI_JOINT_STATE_ID);
         assert_int_equal(lockstep_step(&n, k, &statuses), VI_CTRL_COMMAND);
-        assert_int_equal(n.tm.utime_us, 1000 * k);  /* the plant's step x 1 ms */
+        assert_int_equal(n.tm.utime_us, 1000 * k); /* the plant's step x 1 ms */
         assert_int_equal(n.tm.seq, k);
     }
-    assert_int_equal(statuses, 3);  /* answers 0, 10 and 20 */
-    assert_int_equal(timed, 3);     /* the same states are timed */
+    assert_int_equal(statuses, 3); /* answers 0, 10 and 20 */
+    assert_int_equal(timed, 3);    /* the same states are timed */
     assert_false(vi_ctrl_node_times(&n, VI_FT_WRENCH_ID));
 }
 
@@ -139,22 +147,22 @@ static void test_lockstep_wrench_is_heard_from_step_one_and_dies_after_its_timeo
     start(&n, &r, 1, -1.0);
     int statuses = 0;
     const vi_ft_wrench_msg ft = push(4.0);
-    vi_ctrl_node_on_wrench(&n, &ft, NAN);  /* before any state */
+    vi_ctrl_node_on_wrench(&n, &ft, NAN); /* before any state */
     lockstep_step(&n, 0, &statuses);
     assert_true(r.f[0] == 0.0);
-    vi_ctrl_node_on_wrench(&n, &ft, NAN);  /* after step 0's state: still not heard */
+    vi_ctrl_node_on_wrench(&n, &ft, NAN); /* after step 0's state: still not heard */
     lockstep_step(&n, 1, &statuses);
     assert_true(r.f[0] == 0.0);
-    vi_ctrl_node_on_wrench(&n, &ft, NAN);  /* after step 1's: from step 1 */
+    vi_ctrl_node_on_wrench(&n, &ft, NAN); /* after step 1's: from step 1 */
     lockstep_step(&n, 2, &statuses);
     assert_true(r.f[0] == 4.0);
     assert_true(n.tc.Tau[0] == 0.125 + 4.0);
-    lockstep_step(&n, 63, &statuses);  /* 62 ms after step 1: holds (62.5 ms) */
+    lockstep_step(&n, 63, &statuses); /* 62 ms after step 1: holds (62.5 ms) */
     assert_true(r.f[0] == 4.0);
-    lockstep_step(&n, 64, &statuses);  /* 63 ms: the dead-man zeroes it */
+    lockstep_step(&n, 64, &statuses); /* 63 ms: the dead-man zeroes it */
     assert_true(r.f[0] == 0.0);
     lockstep_step(&n, 65, &statuses);
-    assert_true(r.f[0] == 0.0);  /* and it stays zero */
+    assert_true(r.f[0] == 0.0); /* and it stays zero */
 }
 
 static void test_an_implausible_state_is_answered_safe_on_the_last_usable_state_with_the_status_at_once(void **unused)
@@ -167,17 +175,17 @@ static void test_an_implausible_state_is_answered_safe_on_the_last_usable_state_
     lockstep_step(&n, 0, &statuses);
     lockstep_step(&n, 1, &statuses);
     vi_joint_state_msg bad = state(2, 0.125);
-    bad.Qd[3] = 9.0;  /* joint 4 beyond twice its speed */
+    bad.Qd[3] = 9.0; /* joint 4 beyond twice its speed */
     assert_int_equal(vi_ctrl_node_on_state(&n, 1, &bad, NAN), VI_CTRL_COMMAND);
-    assert_true(vi_ctrl_node_status_due(&n, NAN));  /* answer 2: not a tenth, but safe */
+    assert_true(vi_ctrl_node_status_due(&n, NAN)); /* answer 2: not a tenth, but safe */
     vi_ctrl_status_msg cs;
     vi_ctrl_node_status(&n, NAN, &cs);
     assert_true(cs.Faults == VI_FAULT_STATE_IMPLAUSIBLE && cs.BadJoint == 4 && cs.BadLimit == VI_LIMIT_SPEED);
-    assert_true(cs.State == 3.0 && cs.Mode == 1.0);  /* the door phase + 1 */
+    assert_true(cs.State == 3.0 && cs.Mode == 1.0); /* the door phase + 1 */
     assert_int_equal(r.steps, 3);
-    assert_int_equal(r.faults, VI_FAULT_STATE_IMPLAUSIBLE);  /* the mode ramps to safe */
-    assert_true(n.tm.dq_rad_s[3] == 9.0);                    /* telemetry shows the state as it came */
-    assert_true(r.q[0] == 0.125);                            /* the step ran on the last usable state */
+    assert_int_equal(r.faults, VI_FAULT_STATE_IMPLAUSIBLE); /* the mode ramps to safe */
+    assert_true(n.tm.dq_rad_s[3] == 9.0);                   /* telemetry shows the state as it came */
+    assert_true(r.q[0] == 0.125);                           /* the step ran on the last usable state */
     assert_int_equal(n.tm.bad_joint, 4);
 }
 
@@ -190,11 +198,11 @@ static void test_refused_frames_are_missed_cycles_until_the_run_latches_invalid(
     int statuses = 0;
     lockstep_step(&n, 0, &statuses);
     for (int i = 1; i < 4; ++i) {
-        assert_int_equal(vi_ctrl_node_on_state(&n, 0, NULL, NAN), VI_CTRL_NONE);  /* a missed cycle: no answer */
+        assert_int_equal(vi_ctrl_node_on_state(&n, 0, NULL, NAN), VI_CTRL_NONE); /* a missed cycle: no answer */
         assert_int_equal(n.sup.faults, 0);
     }
     assert_int_equal(vi_ctrl_node_on_state(&n, 0, NULL, NAN), VI_CTRL_NONE);
-    assert_int_equal(n.sup.faults, VI_FAULT_STATE_INVALID);  /* the 4th in a row latches */
+    assert_int_equal(n.sup.faults, VI_FAULT_STATE_INVALID); /* the 4th in a row latches */
     assert_int_equal(r.steps, 1);
     /* the next usable state is answered, the mode stepping with the fault latched (it ramps to zero) */
     const vi_joint_state_msg js = state(1, 0.125);
@@ -238,12 +246,12 @@ static void test_lockstep_idle_exit_after_the_first_state_only(void **unused)
     recorder r;
     start(&n, &r, 1, 0.5);
     int statuses = 0;
-    assert_int_equal(vi_ctrl_node_idle(&n, NAN), 0);  /* waiting for the plant: no exit */
+    assert_int_equal(vi_ctrl_node_idle(&n, NAN), 0); /* waiting for the plant: no exit */
     lockstep_step(&n, 0, &statuses);
     assert_int_equal(vi_ctrl_node_idle(&n, NAN), VI_CTRL_IDLE_EXIT);
     start(&n, &r, 1, -1.0);
     lockstep_step(&n, 0, &statuses);
-    assert_int_equal(vi_ctrl_node_idle(&n, NAN), 0);  /* no --idle-exit-s */
+    assert_int_equal(vi_ctrl_node_idle(&n, NAN), 0); /* no --idle-exit-s */
 }
 
 static void test_first_answer_is_reported_once(void **unused)
@@ -274,12 +282,12 @@ static void test_frames_from_the_bus_are_checked_decoded_and_refusals_counted(vo
     vi_ctrl_node_sent(&n, NAN);
     const vi_ft_wrench_msg ft = push(4.0);
     assert_int_equal(vi_ft_wrench_pack(&ft, 0, &f), VI_OK);
-    assert_int_equal(vi_ctrl_node_on_frame(&n, &f, NAN), VI_CTRL_NONE);  /* step 0's wrench: not heard */
+    assert_int_equal(vi_ctrl_node_on_frame(&n, &f, NAN), VI_CTRL_NONE); /* step 0's wrench: not heard */
     const vi_joint_state_msg js1 = state(1, 0.125);
     assert_int_equal(vi_joint_state_pack(&js1, 1, &f), VI_OK);
-    f.data[5] ^= 0x40;  /* a bit flipped on the way: the CRC refuses it, a missed cycle */
+    f.data[5] ^= 0x40; /* a bit flipped on the way: the CRC refuses it, a missed cycle */
     assert_int_equal(vi_ctrl_node_on_frame(&n, &f, NAN), VI_CTRL_NONE);
-    f.id = 0x7ff;  /* an id of no message */
+    f.id = 0x7ff; /* an id of no message */
     assert_int_equal(vi_ctrl_node_on_frame(&n, &f, NAN), VI_CTRL_NONE);
     assert_int_equal(vi_joint_state_pack(&js1, 2, &f), VI_OK);
     assert_int_equal(vi_ctrl_node_on_frame(&n, &f, NAN), VI_CTRL_COMMAND);
@@ -287,7 +295,7 @@ static void test_frames_from_the_bus_are_checked_decoded_and_refusals_counted(vo
     assert_int_equal(vi_ctrl_node_rejected(&n), 2);
     assert_int_equal(n.tm.can_rx_rejects, 2);
     assert_int_equal(r.steps, 2);
-    assert_true(r.f[0] == 0.0);  /* the wrench came before step 1 */
+    assert_true(r.f[0] == 0.0); /* the wrench came before step 1 */
 }
 
 /* real time: a state every 1/1024 s at t = 1 + k / 1024 s, sent step_us after it came */
@@ -309,7 +317,7 @@ static void test_realtime_heartbeat_every_10_ms_and_while_silent(void **unused)
     assert_int_equal(statuses, 6);
     assert_int_equal(n.periods.n, 63);
     assert_true(vi_loop_periods_mean_s(&n.periods) == 1.0 / 1024.0);
-    assert_int_equal(n.tm.utime_us, llround(1e6 * (1.0 + 63 / 1024.0)));  /* the wall clock in real time */
+    assert_int_equal(n.tm.utime_us, llround(1e6 * (1.0 + 63 / 1024.0))); /* the wall clock in real time */
     /* silent from k = 64 on: the heartbeat at k = 66, 77, 88 (10 ms after 55, 66, 77); stale from k = 79 */
     int beats = 0;
     const double last = 1.0 + 63 / 1024.0;
@@ -335,7 +343,7 @@ static void test_realtime_deadline_misses_latch_after_three_in_a_row(void **unus
     int statuses = 0;
     realtime_step(&n, 0, 600.0, &statuses);
     realtime_step(&n, 1, 600.0, &statuses);
-    realtime_step(&n, 2, 100.0, &statuses);  /* the run is broken */
+    realtime_step(&n, 2, 100.0, &statuses); /* the run is broken */
     for (int k = 3; k < 5; ++k) realtime_step(&n, k, 600.0, &statuses);
     assert_int_equal(n.sup.faults, 0);
     realtime_step(&n, 5, 600.0, &statuses);

@@ -57,7 +57,8 @@ static void test_codec_matches_cantools(void **state)
         assert_int_equal(m->unpack(out_c, ref, m->len), VI_OK);
         for (int i = 0; i < n; ++i) {
             if (out_c[i] != out_ref[i]) {
-                fprintf(stderr, "%s.%s: C decodes %.17g, cantools %.17g\n", name, m->signals[i].name, out_c[i], out_ref[i]);
+                fprintf(stderr, "%s.%s: C decodes %.17g, cantools %.17g\n", name, m->signals[i].name, out_c[i],
+                        out_ref[i]);
                 fail();
             }
         }

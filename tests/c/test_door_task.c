@@ -1,4 +1,4 @@
-/* The door task (firmware/app/door_task.h): phases, the circular plan by hand, the 5 cm rule that holds
+/* The door task (firmware/core/door_task.h): phases, the circular plan by hand, the 5 cm rule that holds
  * the planner, and the GMR freeze while the hand stands still. */
 #include <math.h>
 #include <setjmp.h>
@@ -9,10 +9,11 @@
 
 #include <cmocka.h>
 
-#include "app/door_task.h"
+#include "core/door_task.h"
 #include "common/vi_error.h"
 
-static const vi_door_task_params P = {{0.5, 0.3}, 0.4, 0.3, 1.0, 2.0, 0.05, 0.005, 0.01, 0.1, 0.2, 0.2, 0.05, 1e-3, 0, 0.0, 0.0, 0.0};
+static const vi_door_task_params P = {{0.5, 0.3}, 0.4, 0.3,  1.0,  2.0, 0.05, 0.005, 0.01, 0.1,
+                                      0.2,        0.2, 0.05, 1e-3, 0,   0.0,  0.0,   0.0};
 static const double R0[9] = {1, 0, 0, 0, -1, 0, 0, 0, -1};
 
 static void test_plan_by_hand(void **state)
@@ -22,16 +23,19 @@ static void test_plan_by_hand(void **state)
     vi_door_handle(&P, 0.0, h);
     assert_true(fabs(h[0] - 0.5) < 1e-15 && fabs(h[1] - 0.0) < 1e-15 && h[2] == 0.4); /* closed: hinge + (0, -R) */
     vi_door_handle(&P, 1.5707963267948966, h);
-    assert_true(fabs(h[0] - 0.2) < 1e-15 && fabs(h[1] - 0.3) < 1e-15);                /* a quarter turn: towards -x */
+    assert_true(fabs(h[0] - 0.2) < 1e-15 && fabs(h[1] - 0.3) < 1e-15); /* a quarter turn: towards -x */
 }
 
 /* runs the task with the hand exactly on the plan (or held at hold_at if not NULL) */
-static void run(vi_door_task_state *s, int steps, const double *hold_at, vi_door_task_output *out, int *paused, int *frozen)
+static void run(vi_door_task_state *s, int steps, const double *hold_at, vi_door_task_output *out, int *paused,
+                int *frozen)
 {
     double p[3], v[3] = {0, 0, 0};
     for (int k = 0; k < steps; ++k) {
-        if (hold_at) memcpy(p, hold_at, sizeof p);
-        else memcpy(p, out->O_p_d_m, sizeof p);
+        if (hold_at)
+            memcpy(p, hold_at, sizeof p);
+        else
+            memcpy(p, out->O_p_d_m, sizeof p);
         if (!hold_at) memcpy(v, out->O_v_d, sizeof v);
         vi_door_task_step(s, &P, p, v, out);
         *paused += out->planner_paused;
@@ -56,11 +60,11 @@ static void test_phases_and_the_plan(void **state)
     double h[3];
     start(&s, &out, h);
     int paused = 0, frozen = 0;
-    run(&s, 150, NULL, &out, &paused, &frozen);                /* at the handle and still: approach ends after 0.1 s */
+    run(&s, 150, NULL, &out, &paused, &frozen); /* at the handle and still: approach ends after 0.1 s */
     assert_int_equal(s.phase, VI_DOOR_GRASP);
     run(&s, 250, NULL, &out, &paused, &frozen);
     assert_int_equal(s.phase, VI_DOOR_OPEN);
-    run(&s, 1000, NULL, &out, &paused, &frozen);               /* the quintic 10 u^3 - 15 u^4 + 6 u^5 of the plan clock */
+    run(&s, 1000, NULL, &out, &paused, &frozen); /* the quintic 10 u^3 - 15 u^4 + 6 u^5 of the plan clock */
     const double u = s.tau_s / P.open_s;
     assert_true(u > 0.3 && u < 0.7);
     assert_true(fabs(s.theta_d_rad - P.target_rad * u * u * u * (10 - 15 * u + 6 * u * u)) < 1e-12);
@@ -76,7 +80,7 @@ static void test_phases_and_the_plan(void **state)
     run(&s, 1, NULL, &out, &paused, &frozen);
     for (int i = 0; i < 2; ++i) assert_true(fabs((out.O_p_d_m[i] - p0[i]) / 1e-3 - out.O_v_d[i]) < 1e-3);
     assert_true(fabs(-(s.theta_d_rad - th0) / 1e-3 - out.O_v_d[5]) < 1e-9);
-    run(&s, 1400, NULL, &out, &paused, &frozen);               /* the rest of the plan, settle, release */
+    run(&s, 1400, NULL, &out, &paused, &frozen); /* the rest of the plan, settle, release */
     assert_true(fabs(s.theta_d_rad - 1.0) < 1e-12);
     assert_true(s.phase >= VI_DOOR_RELEASE);
     run(&s, 300, NULL, &out, &paused, &frozen);
@@ -96,7 +100,7 @@ static void test_desired_acceleration_is_the_twists_rate(void **state)
     double h[3];
     start(&s, &out, h);
     int paused = 0, frozen = 0;
-    run(&s, 400, NULL, &out, &paused, &frozen);  /* through the approach and the grasp into the opening */
+    run(&s, 400, NULL, &out, &paused, &frozen); /* through the approach and the grasp into the opening */
     assert_int_equal(s.phase, VI_DOOR_OPEN);
     double worst = 0.0, biggest = 0.0;
     prev = out;
@@ -134,12 +138,12 @@ static void test_planner_waits_beyond_5cm_and_the_gmr_freezes(void **state)
     double pd[3];
     vi_door_handle(&P, s.theta_d_rad, pd);
     const double err = hypot(pd[0] - h[0], pd[1] - h[1]);
-    assert_true(err > 0.05 && err < 0.0501);                   /* stopped right past 5 cm */
-    assert_true(paused > 700);                                 /* from about 0.17 rad (5 cm / 0.3 m) on */
-    assert_int_equal(frozen, 1500);                            /* the hand stood still all along */
+    assert_true(err > 0.05 && err < 0.0501); /* stopped right past 5 cm */
+    assert_true(paused > 700);               /* from about 0.17 rad (5 cm / 0.3 m) on */
+    assert_int_equal(frozen, 1500);          /* the hand stood still all along */
     const double held = s.theta_d_rad;
     run(&s, 500, h, &out, &paused, &frozen);
-    assert_true(s.theta_d_rad == held);                        /* no creeping */
+    assert_true(s.theta_d_rad == held); /* no creeping */
 }
 
 static void test_bad_parameters(void **state)
@@ -164,7 +168,8 @@ static void test_circle_fit(void **state)
         const double t = 0.02 * k, x = 0.03 + 0.33 * cos(t) - (0.03 + 0.33), y = 0.33 + 0.33 * sin(t) - 0.33;
         const double z = x * x + y * y, add[9] = {x * x, x * y, y * y, x, y, 1.0, x * z, y * z, z};
         for (int i = 0; i < 9; ++i) S[i] += add[i];
-        const double lx = 0.01 * k, ly = 0.5 * lx, lz = lx * lx + ly * ly, line[9] = {lx * lx, lx * ly, ly * ly, lx, ly, 1.0, lx * lz, ly * lz, lz};
+        const double lx = 0.01 * k, ly = 0.5 * lx, lz = lx * lx + ly * ly,
+                     line[9] = {lx * lx, lx * ly, ly * ly, lx, ly, 1.0, lx * lz, ly * lz, lz};
         for (int i = 0; i < 9; ++i) L[i] += line[i];
     }
     double c[2], r;
@@ -198,7 +203,8 @@ static void test_hinge_estimate_opens_an_offset_door_to_its_target(void **state)
         double hand[3] = {h[0], h[1], h[2]}, v[3] = {0, 0, 0}, opened = 0.0;
         for (int k = 0; k < 9000; ++k) {
             vi_door_task_step(&s, &p, hand, v, &out);
-            if (s.phase == VI_DOOR_OPEN) opened = phi0 - atan2(hand[1] - c[1], hand[0] - c[0]); /* as the hand lets go */
+            if (s.phase == VI_DOOR_OPEN)
+                opened = phi0 - atan2(hand[1] - c[1], hand[0] - c[0]); /* as the hand lets go */
             /* the hand on the real arc where the plan points, turned back by the lag (not behind the grasp) */
             const double phi_d = atan2(out.O_p_d_m[1] - c[1], out.O_p_d_m[0] - c[0]);
             const double phi = fmin(phi0, phi_d + (s.phase == VI_DOOR_OPEN ? lag : 0.0));
@@ -209,7 +215,8 @@ static void test_hinge_estimate_opens_an_offset_door_to_its_target(void **state)
             hand[1] = ny;
         }
         assert_int_equal(s.phase, VI_DOOR_DONE);
-        printf("hinge %s, lag %.1f rad: real door opened %.2f deg of %.2f; planner's hinge %.1f / %.1f mm off the real one\n",
+        printf("hinge %s, lag %.1f rad: real door opened %.2f deg of %.2f; planner's hinge %.1f / %.1f mm off the real "
+               "one\n",
                estimate ? "estimate" : "nominal", lag, opened * 57.29577951308232, p.target_rad * 57.29577951308232,
                1e3 * (s.O_hinge_m[0] - c[0]), 1e3 * (s.O_hinge_m[1] - c[1]));
         if (estimate) {

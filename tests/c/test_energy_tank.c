@@ -134,8 +134,10 @@ static void test_refusals(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_hand_computed_step), cmocka_unit_test(test_cut_exactly_when_it_would_fall_below_T_low),
-        cmocka_unit_test(test_no_storing_above_T_high), cmocka_unit_test(test_long_random_runs_balance_and_respect_T_low),
+        cmocka_unit_test(test_hand_computed_step),
+        cmocka_unit_test(test_cut_exactly_when_it_would_fall_below_T_low),
+        cmocka_unit_test(test_no_storing_above_T_high),
+        cmocka_unit_test(test_long_random_runs_balance_and_respect_T_low),
         cmocka_unit_test(test_refusals),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

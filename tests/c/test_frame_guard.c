@@ -165,10 +165,9 @@ static void test_pack_then_accept(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_crc16_check_value),       cmocka_unit_test(test_crc16_equals_the_bitwise_definition),
-        cmocka_unit_test(test_frame_crc_by_hand),
-        cmocka_unit_test(test_seal_detects_corruption), cmocka_unit_test(test_counter_guard),
-        cmocka_unit_test(test_pack_then_accept),
+        cmocka_unit_test(test_crc16_check_value), cmocka_unit_test(test_crc16_equals_the_bitwise_definition),
+        cmocka_unit_test(test_frame_crc_by_hand), cmocka_unit_test(test_seal_detects_corruption),
+        cmocka_unit_test(test_counter_guard),     cmocka_unit_test(test_pack_then_accept),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

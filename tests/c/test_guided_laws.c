@@ -114,8 +114,8 @@ static void test_velocity_law_by_hand(void **state)
     const double v[3] = {0.1, -1.0, 0.0};
     double u[3];
     assert_int_equal(vi_velocity_law_step(&p, v, u), VI_OK);
-    assert_near(u[0], -50.0 * 0.1, 1e-12);                    /* 500 e^-0.3 = 370 > c: capped at 50 */
-    assert_near(u[1], -500.0 * exp(-3.0) * -1.0, 1e-12);      /* 500 e^-3 = 24.9 < c */
+    assert_near(u[0], -50.0 * 0.1, 1e-12);               /* 500 e^-0.3 = 370 > c: capped at 50 */
+    assert_near(u[1], -500.0 * exp(-3.0) * -1.0, 1e-12); /* 500 e^-3 = 24.9 < c */
     assert_near(u[2], 0.0, 0.0);
 }
 
@@ -146,7 +146,8 @@ static void test_adaptive_update_by_hand(void **state)
 static void test_ilc_in_caller_storage(void **state)
 {
     (void)state;
-    const vi_ilc_params p = {{1, 1, 1}, {0.5, 0.5, 0.5}, {0.2, 0.2, 0.2}, {0.1, 0.1, 0.1}, 1.0, 0.01, 0.005, 1e-3, 0.0, 0.0, 3};
+    const vi_ilc_params p = {
+        {1, 1, 1}, {0.5, 0.5, 0.5}, {0.2, 0.2, 0.2}, {0.1, 0.1, 0.1}, 1.0, 0.01, 0.005, 1e-3, 0.0, 0.0, 3};
     assert_int_equal(vi_ilc_samples(&p), 6u);
     vi_guided_gains profile[6];
     vi_ilc_term ring[3];
@@ -167,7 +168,8 @@ static void test_ilc_in_caller_storage(void **state)
 static void test_ilc_update_guard_and_hold(void **state)
 {
     (void)state;
-    const vi_ilc_params p = {{1, 1, 1}, {0.5, 0.5, 0.5}, {0.2, 0.2, 0.2}, {0.1, 0.1, 0.1}, 1.0, 0.01, 0.005, 1e-3, 0.0, 0.0, 0};
+    const vi_ilc_params p = {
+        {1, 1, 1}, {0.5, 0.5, 0.5}, {0.2, 0.2, 0.2}, {0.1, 0.1, 0.1}, 1.0, 0.01, 0.005, 1e-3, 0.0, 0.0, 0};
     vi_ilc_state s;
     assert_int_equal(vi_ilc_init(&s, &p), VI_OK);
     assert_int_equal(s.samples, 6u); /* T_bar / dt + 1 */
@@ -177,10 +179,10 @@ static void test_ilc_update_guard_and_hold(void **state)
     vi_guided_output out;
     assert_int_equal(vi_ilc_step(&s, &p, &in, &out), VI_OK);
     const double de_x = 0.1, lam_x = 5.0, lam_y = 1.0 / 1.005;
-    assert_near(s.profile[0].K[0], de_x * 0.1 * 1 * lam_x, 1e-15);           /* e'_x x_x A lambda_x */
-    assert_near(s.profile[0].K[1], de_x * 0.2 * 1 * lam_y, 1e-15);           /* e'_x x_y A lambda_y */
+    assert_near(s.profile[0].K[0], de_x * 0.1 * 1 * lam_x, 1e-15); /* e'_x x_x A lambda_x */
+    assert_near(s.profile[0].K[1], de_x * 0.2 * 1 * lam_y, 1e-15); /* e'_x x_y A lambda_y */
     assert_near(s.profile[0].K_v[0], de_x * 0.2 * 0.5 * lam_x, 1e-15);
-    assert_near(s.profile[0].k_p[1], 0.2 * lam_y * 0.005, 1e-15);            /* A_p lambda_y e'_y */
+    assert_near(s.profile[0].k_p[1], 0.2 * lam_y * 0.005, 1e-15); /* A_p lambda_y e'_y */
     /* eq. 20: the command uses K^_i, this step's term included (the first iteration starts from zero) */
     const vi_guided_gains g0 = s.profile[0];
     double want0 = g0.k_p[0];
@@ -229,7 +231,8 @@ static void test_ilc_path_indexing_by_hand(void **state)
 {
     (void)state;
     /* one sample per 1 cm of path, 3 samples; at 0.2 m/s a 1 ms step covers 0.2 mm: weight 0.02 */
-    const vi_ilc_params p = {{1, 1, 1}, {0.5, 0.5, 0.5}, {0.2, 0.2, 0.2}, {0.1, 0.1, 0.1}, 1.0, 0.01, 10.0, 1e-3, 0.01, 0.02, 0};
+    const vi_ilc_params p = {
+        {1, 1, 1}, {0.5, 0.5, 0.5}, {0.2, 0.2, 0.2}, {0.1, 0.1, 0.1}, 1.0, 0.01, 10.0, 1e-3, 0.01, 0.02, 0};
     vi_ilc_state s;
     assert_int_equal(vi_ilc_init(&s, &p), VI_OK);
     assert_int_equal(s.samples, 3u); /* path_max / path_step + 1 */
@@ -247,7 +250,7 @@ static void test_ilc_path_indexing_by_hand(void **state)
     assert_near(s.profile[0].K[0], 1.0 * term, 1e-13); /* 1 cm: node 0's whole (half) hat, one term */
     assert_near(s.profile[1].K[0], 0.5 * term, 1e-13); /* node 1: the rising half of its hat */
     assert_near(s.profile[2].K[0], 0.0, 0.0);
-    assert_int_equal(vi_ilc_step(&s, &p, &moving, &out), VI_OK);        /* s = 1 cm: read node 1 */
+    assert_int_equal(vi_ilc_step(&s, &p, &moving, &out), VI_OK); /* s = 1 cm: read node 1 */
     assert_near(s.profile[1].K[0], (0.5 + 0.0198) * term, 1e-13);
     const vi_guided_gains g = s.profile[1];
     assert_near(out.d_hat_N[0], g.K[0] * 0.1 + g.K_v[0] * 0.2 + g.k_p[0], 1e-13);
@@ -257,8 +260,10 @@ static void test_ilc_path_indexing_by_hand(void **state)
     assert_int_equal(vi_ilc_step(&s, &p, &moving, &out), VI_OK);
     const double u = 0.52;
     const vi_guided_gains a1 = s.profile[1], b1 = s.profile[2];
-    assert_near(out.d_hat_N[0], ((1 - u) * a1.K[0] + u * b1.K[0]) * 0.1 + ((1 - u) * a1.K_v[0] + u * b1.K_v[0]) * 0.2 +
-                                    (1 - u) * a1.k_p[0] + u * b1.k_p[0], 1e-13);
+    assert_near(out.d_hat_N[0],
+                ((1 - u) * a1.K[0] + u * b1.K[0]) * 0.1 + ((1 - u) * a1.K_v[0] + u * b1.K_v[0]) * 0.2 +
+                    (1 - u) * a1.k_p[0] + u * b1.k_p[0],
+                1e-13);
     /* standing still: the path does not advance and nothing is learned */
     const vi_guided_input still = {{0.1, 0, 0}, {0, 0, 0}, {0, 0, 0}, {-0.1, 0, 0}};
     const vi_guided_gains before = s.profile[1];
@@ -300,7 +305,8 @@ static void test_ilc_path_profile_covers_every_node_once_at_any_speed(void **sta
         assert_true(full >= 999);
         assert_near(lo, 1.0, 1e-9);
         assert_near(hi, 1.0, 1e-9);
-        for (size_t j = (size_t)ceil((s.path_m) / h) + 1; j < s.samples; ++j) assert_near(s.profile[j].k_p[0], 0.0, 0.0);
+        for (size_t j = (size_t)ceil((s.path_m) / h) + 1; j < s.samples; ++j)
+            assert_near(s.profile[j].k_p[0], 0.0, 0.0);
         vi_ilc_free(&s);
     }
 }
@@ -311,8 +317,17 @@ static void test_ilc_holds_the_gains_after_T_i(void **state)
 {
     (void)state;
     for (int by_path = 0; by_path <= 1; ++by_path) {
-        const vi_ilc_params p = {{1, 1, 1}, {0.5, 0.5, 0.5}, {0.2, 0.2, 0.2}, {0.1, 0.1, 0.1}, 0.01, 0.01, 1.0, 1e-3,
-                                 by_path ? 1e-5 : 0.0, 0.1, 40};
+        const vi_ilc_params p = {{1, 1, 1},
+                                 {0.5, 0.5, 0.5},
+                                 {0.2, 0.2, 0.2},
+                                 {0.1, 0.1, 0.1},
+                                 0.01,
+                                 0.01,
+                                 1.0,
+                                 1e-3,
+                                 by_path ? 1e-5 : 0.0,
+                                 0.1,
+                                 40};
         vi_ilc_state s;
         assert_int_equal(vi_ilc_init(&s, &p), VI_OK);
         vi_ilc_begin_iteration(&s);
@@ -341,7 +356,8 @@ static void test_ilc_holds_the_gains_after_T_i(void **state)
         /* a spell that outlasts learning (past T_bar: 1 s here) holds nothing more to take back and is no error */
         for (int k = 0; k < 990; ++k) assert_int_equal(vi_ilc_step(&s, &p, &moving, &out), VI_OK);
         memcpy(before, s.profile, s.samples * sizeof *before);
-        for (int k = 0; k < 30; ++k) assert_int_equal(vi_ilc_step(&s, &p, &slow, &out), VI_OK);  /* 10 learn, 20 past T_bar */
+        for (int k = 0; k < 30; ++k)
+            assert_int_equal(vi_ilc_step(&s, &p, &slow, &out), VI_OK); /* 10 learn, 20 past T_bar */
         assert_int_equal(vi_ilc_end_iteration(&s, &p, 30), VI_OK);
         double worst2 = 0.0;
         for (size_t j = 0; j < s.samples; ++j) worst2 = fmax(worst2, fabs(s.profile[j].K[0] - before[j].K[0]));
@@ -365,7 +381,8 @@ static void test_ilc_learns_the_periodic_field_over_iterations_of_different_leng
      * mu = eta = 0.02 m/s; the same for both indexings. */
     sim_task task = {.radius_m = 0.05, .iterations = 4, .circle_iterations = 1, .iteration_s = {8.0, 8.6, 7.4, 8.3}};
     const sim_field field = {.paper2_repetitive = 1};
-    vi_ilc_params ip = {{8, 8, 8}, {0.4, 0.4, 0.4}, {0.4, 0.4, 0.4}, {20, 20, 20}, 0.02, 0.02, 10.0, 1e-3, 4e-5, 0.5, 0};
+    vi_ilc_params ip = {{8, 8, 8}, {0.4, 0.4, 0.4}, {0.4, 0.4, 0.4}, {20, 20, 20}, 0.02, 0.02, 10.0, 1e-3, 4e-5, 0.5,
+                        0};
     const sim_result off = sim_run(LAW_OFF, &task, &field, NULL, &ip, NULL);
     const sim_result by_path = sim_run(LAW_ILC, &task, &field, NULL, &ip, NULL);
     vi_ilc_params by_time_p = ip;
@@ -381,11 +398,11 @@ static void test_ilc_learns_the_periodic_field_over_iterations_of_different_leng
            1e3 * by_path.rms_last_iter_m, 100 * by_path.d_err_first_iter, 100 * by_path.d_err_last_iter,
            100 * long_run.d_err_last_iter, 1e3 * by_time.rms_first_iter_m, 1e3 * by_time.rms_last_iter_m,
            100 * by_time.d_err_first_iter, 100 * by_time.d_err_last_iter);
-    assert_true(by_path.d_err_last_iter < 0.5 * by_path.d_err_first_iter);   /* it learns the field */
+    assert_true(by_path.d_err_last_iter < 0.5 * by_path.d_err_first_iter); /* it learns the field */
     assert_true(by_path.rms_last_iter_m < 0.6 * by_path.rms_first_iter_m);
-    assert_true(long_run.d_err_last_iter < 0.3);                             /* and keeps converging */
-    assert_true(by_path.d_err_last_iter < 0.8 * by_time.d_err_last_iter);    /* time indexing misplaces it */
-    assert_true(off.rms_last_iter_m > 0.95 * off.rms_first_iter_m);          /* without learning nothing improves */
+    assert_true(long_run.d_err_last_iter < 0.3);                          /* and keeps converging */
+    assert_true(by_path.d_err_last_iter < 0.8 * by_time.d_err_last_iter); /* time indexing misplaces it */
+    assert_true(off.rms_last_iter_m > 0.95 * off.rms_first_iter_m);       /* without learning nothing improves */
 }
 
 static void test_ilc_with_the_papers_parameters_improves_tracking(void **state)
@@ -393,14 +410,18 @@ static void test_ilc_with_the_papers_parameters_improves_tracking(void **state)
     (void)state;
     /* eq. 21 as written (time-indexed) with paper 2's Section V-B parameters K_e 0.1, A 1, A_v = A_p 0.05,
      * eta 1, mu 0.01: tracking improves, the field is learned only partly (see the law's header) */
-    const sim_task task = {.radius_m = 0.05, .iterations = 4, .circle_iterations = 1, .iteration_s = {8.0, 8.6, 7.4, 8.3}};
+    const sim_task task = {
+        .radius_m = 0.05, .iterations = 4, .circle_iterations = 1, .iteration_s = {8.0, 8.6, 7.4, 8.3}};
     const sim_field field = {.paper2_repetitive = 1};
-    const vi_ilc_params ip = {{1, 1, 1}, {0.05, 0.05, 0.05}, {0.05, 0.05, 0.05}, {0.1, 0.1, 0.1}, 1.0, 0.01, 10.0, 1e-3, 0.0, 0.0, 0};
+    const vi_ilc_params ip = {
+        {1, 1, 1}, {0.05, 0.05, 0.05}, {0.05, 0.05, 0.05}, {0.1, 0.1, 0.1}, 1.0, 0.01, 10.0, 1e-3, 0.0, 0.0, 0};
     const sim_result il = sim_run(LAW_ILC, &task, &field, NULL, &ip, NULL);
     const sim_result off = sim_run(LAW_OFF, &task, &field, NULL, &ip, NULL);
-    printf("paper's parameters, time-indexed: RMS error %.2f -> %.2f mm (control off %.2f mm); learned-disturbance error "
-           "%.0f %% -> %.0f %%\n", 1e3 * il.rms_first_iter_m, 1e3 * il.rms_last_iter_m, 1e3 * off.rms_last_iter_m,
-           100 * il.d_err_first_iter, 100 * il.d_err_last_iter);
+    printf(
+        "paper's parameters, time-indexed: RMS error %.2f -> %.2f mm (control off %.2f mm); learned-disturbance error "
+        "%.0f %% -> %.0f %%\n",
+        1e3 * il.rms_first_iter_m, 1e3 * il.rms_last_iter_m, 1e3 * off.rms_last_iter_m, 100 * il.d_err_first_iter,
+        100 * il.d_err_last_iter);
     /* eq. 20 commands with the current iteration's gains, so the first iteration already learns (2.78 mm here,
      * 3.34 mm when the command lagged an iteration behind) and the drop to the last is smaller than it was */
     assert_true(il.rms_last_iter_m < 0.75 * il.rms_first_iter_m);

@@ -16,7 +16,7 @@ static void test_escape(void **state)
     assert_string_equal(vi_json_escape(buf, sizeof buf, "udpmc:239.74.163.2:43113"), "udpmc:239.74.163.2:43113");
     assert_string_equal(vi_json_escape(buf, sizeof buf, "a\"b\\c\td"), "a\\\"b\\\\c\\u0009d");
     char small[8];
-    assert_string_equal(vi_json_escape(small, sizeof small, "abcdefghij"), "a");  /* truncated, never overrun */
+    assert_string_equal(vi_json_escape(small, sizeof small, "abcdefghij"), "a"); /* truncated, never overrun */
 }
 
 static void test_numbers(void **state)

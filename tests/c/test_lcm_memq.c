@@ -86,6 +86,7 @@ static void test_decode_refuses_truncated(void **state)
 
 int main(void)
 {
-    const struct CMUnitTest tests[] = {cmocka_unit_test(test_memq_round_trip), cmocka_unit_test(test_decode_refuses_truncated)};
+    const struct CMUnitTest tests[] = {cmocka_unit_test(test_memq_round_trip),
+                                       cmocka_unit_test(test_decode_refuses_truncated)};
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

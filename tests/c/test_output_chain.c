@@ -80,7 +80,8 @@ static void test_external_fault_and_random_inputs_stay_in_limits(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_saturation_and_rate_limit), cmocka_unit_test(test_nan_latches_a_safe_ramp_to_zero),
+        cmocka_unit_test(test_saturation_and_rate_limit),
+        cmocka_unit_test(test_nan_latches_a_safe_ramp_to_zero),
         cmocka_unit_test(test_external_fault_and_random_inputs_stay_in_limits),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

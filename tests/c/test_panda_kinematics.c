@@ -51,7 +51,10 @@ static void test_jacobian_matches_central_differences(void **state)
     uint32_t x = 7u;
     for (int trial = 0; trial < 200; ++trial) {
         double q[7];
-        for (int i = 0; i < 7; ++i) { x = x * 1664525u + 1013904223u; q[i] = -2.5 + 5.0 * (x >> 8) / 16777216.0; }
+        for (int i = 0; i < 7; ++i) {
+            x = x * 1664525u + 1013904223u;
+            q[i] = -2.5 + 5.0 * (x >> 8) / 16777216.0;
+        }
         for (int frame = 0; frame < 2; ++frame) {
             double J[42];
             vi_panda_jacobian(q, (vi_panda_frame)frame, J);

@@ -40,8 +40,8 @@ static void test_start_pose_and_edges_pass(void **state)
     for (int i = 0; i < 7; ++i) {
         double qi[7], dqi[7];
         at_start(qi, dqi);
-        qi[i] = VI_PANDA_Q_MAX_RAD[i] + 0.19;  /* inside the 0.2 rad margin */
-        dqi[i] = -2.0 * VI_PANDA_DQ_MAX_RAD_S[i];  /* exactly twice the rated speed */
+        qi[i] = VI_PANDA_Q_MAX_RAD[i] + 0.19;     /* inside the 0.2 rad margin */
+        dqi[i] = -2.0 * VI_PANDA_DQ_MAX_RAD_S[i]; /* exactly twice the rated speed */
         expect(qi, dqi, VI_OK, 0, VI_LIMIT_NONE);
         qi[i] = VI_PANDA_Q_MIN_RAD[i] - 0.19;
         expect(qi, dqi, VI_OK, 0, VI_LIMIT_NONE);
@@ -61,7 +61,7 @@ static void test_beyond_each_limit_names_the_joint(void **state)
         q[i] = Q0[i];
         dq[i] = 2.0 * VI_PANDA_DQ_MAX_RAD_S[i] * 1.01;
         expect(q, dq, VI_E_RANGE, i, VI_LIMIT_SPEED);
-        dq[i] = -83.88608;  /* a velocity clipped to the DBC's lower end */
+        dq[i] = -83.88608; /* a velocity clipped to the DBC's lower end */
         expect(q, dq, VI_E_RANGE, i, VI_LIMIT_SPEED);
     }
     /* the first offender is named: joint 3's position before joint 5's velocity */
@@ -101,8 +101,9 @@ static void test_clipped_positions_are_out_of_every_range(void **state)
 
 int main(void)
 {
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_start_pose_and_edges_pass), cmocka_unit_test(test_beyond_each_limit_names_the_joint),
-        cmocka_unit_test(test_nan_and_inf_are_refused), cmocka_unit_test(test_clipped_positions_are_out_of_every_range)};
+    const struct CMUnitTest tests[] = {cmocka_unit_test(test_start_pose_and_edges_pass),
+                                       cmocka_unit_test(test_beyond_each_limit_names_the_joint),
+                                       cmocka_unit_test(test_nan_and_inf_are_refused),
+                                       cmocka_unit_test(test_clipped_positions_are_out_of_every_range)};
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -25,7 +25,7 @@ static void test_held_without_fault_until_the_first_command(void **state)
     (void)state;
     vi_plant_guard_state s;
     vi_plant_guard_init(&s);
-    for (long k = 0; k < 1000; ++k) vi_plant_guard_tick(&s, &P, k);  /* no watchdog before the first command */
+    for (long k = 0; k < 1000; ++k) vi_plant_guard_tick(&s, &P, k); /* no watchdog before the first command */
     assert_true(vi_plant_guard_held(&s));
     assert_int_equal(s.faults, 0);
     assert_int_equal(s.brake_step, -1);
@@ -35,7 +35,7 @@ static void test_held_without_fault_until_the_first_command(void **state)
     double out[7];
     vi_plant_guard_torque(&s, &P, out);
     assert_true(out[0] == 1.0 && out[6] == 1.0);
-    assert_int_equal(vi_plant_guard_command(&s, &P, 1001, tau, 0), 1);  /* CmdMode 0: zero torque */
+    assert_int_equal(vi_plant_guard_command(&s, &P, 1001, tau, 0), 1); /* CmdMode 0: zero torque */
     vi_plant_guard_torque(&s, &P, out);
     assert_true(out[0] == 0.0);
 }
@@ -44,11 +44,11 @@ static void test_watchdog_brakes_after_exactly_watchdog_steps_in_simulated_time(
 {
     (void)state;
     vi_plant_guard_state s;
-    started(&s);  /* last command at step 0 */
+    started(&s); /* last command at step 0 */
     vi_plant_guard_tick(&s, &P, 1);
     vi_plant_guard_tick(&s, &P, 2);
     assert_false(s.braking);
-    vi_plant_guard_tick(&s, &P, 3);  /* 3 steps without a command: 3 ms */
+    vi_plant_guard_tick(&s, &P, 3); /* 3 steps without a command: 3 ms */
     assert_true(s.braking);
     assert_int_equal(s.faults, VI_PLANT_FAULT_WATCHDOG);
     assert_int_equal(s.brake_step, 3);
@@ -63,18 +63,18 @@ static void test_limit_and_rate_violations_are_refused_and_latch(void **state)
     vi_plant_guard_state s;
     started(&s);
     double tau[7] = {0};
-    tau[4] = 12.0 + 1e-9;  /* joint 5 beyond 12 Nm */
+    tau[4] = 12.0 + 1e-9; /* joint 5 beyond 12 Nm */
     assert_int_equal(vi_plant_guard_command(&s, &P, 1, tau, 1), 0);
     assert_int_equal(s.faults, VI_PLANT_FAULT_TORQUE_LIMIT);
-    assert_true(s.tau_cmd_Nm[4] == 0.0);  /* never applied */
+    assert_true(s.tau_cmd_Nm[4] == 0.0); /* never applied */
     started(&s);
-    tau[4] = 1.0 + 2e-4;  /* 1 Nm per 1 ms step (+ two DBC quanta) is the rate limit: at it is accepted */
+    tau[4] = 1.0 + 2e-4; /* 1 Nm per 1 ms step (+ two DBC quanta) is the rate limit: at it is accepted */
     assert_int_equal(vi_plant_guard_command(&s, &P, 1, tau, 1), 1);
-    tau[4] = 2.0 + 4e-4 + 1e-6;  /* beyond it */
+    tau[4] = 2.0 + 4e-4 + 1e-6; /* beyond it */
     assert_int_equal(vi_plant_guard_command(&s, &P, 2, tau, 1), 0);
     assert_int_equal(s.faults, VI_PLANT_FAULT_TORQUE_RATE);
     assert_int_equal(s.refused, 1);
-    tau[4] = 3.0;  /* 2 Nm over the 2 steps since the last accepted one (a lost command) is within the rate */
+    tau[4] = 3.0; /* 2 Nm over the 2 steps since the last accepted one (a lost command) is within the rate */
     assert_int_equal(vi_plant_guard_command(&s, &P, 3, tau, 1), 1);
 }
 
@@ -85,18 +85,18 @@ static void test_estop_brakes_at_once_and_release_clears_every_latched_bit(void 
     started(&s);
     double tau[7] = {0};
     tau[0] = 100.0;
-    vi_plant_guard_command(&s, &P, 1, tau, 1);  /* TORQUE_LIMIT latched */
+    vi_plant_guard_command(&s, &P, 1, tau, 1); /* TORQUE_LIMIT latched */
     vi_plant_guard_estop(&s, 2, 1);
     assert_true(s.braking);
     assert_int_equal(s.faults, VI_PLANT_FAULT_TORQUE_LIMIT | VI_PLANT_FAULT_ESTOP);
     assert_int_equal(s.brake_step, 2);
-    for (long k = 3; k < 50; ++k) vi_plant_guard_tick(&s, &P, k);  /* braked: the watchdog adds nothing */
+    for (long k = 3; k < 50; ++k) vi_plant_guard_tick(&s, &P, k); /* braked: the watchdog adds nothing */
     assert_int_equal(s.faults, VI_PLANT_FAULT_TORQUE_LIMIT | VI_PLANT_FAULT_ESTOP);
-    vi_plant_guard_estop(&s, 50, 0);  /* the explicit reset */
+    vi_plant_guard_estop(&s, 50, 0); /* the explicit reset */
     assert_false(s.braking);
     assert_int_equal(s.faults, 0);
     assert_int_equal(s.resets, 1);
-    assert_int_equal(s.brake_step, 2);  /* the first braked step stays on record */
+    assert_int_equal(s.brake_step, 2); /* the first braked step stays on record */
     vi_plant_guard_tick(&s, &P, 52);   /* the watchdog restarts at the release */
     assert_false(s.braking);
     vi_plant_guard_tick(&s, &P, 53);

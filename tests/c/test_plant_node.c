@@ -16,7 +16,8 @@
 static const double ZERO[7] = {0};
 static const double TOO_MUCH[7] = {0, 0, 0, 0, 13.0, 0, 0}; /* joint 5 beyond its 12 Nm */
 
-/* the Panda's limits, 1000 Nm/s, a 3-step watchdog; lock-step waits of 1/2 s, a start of 1/16 s repeated every 1/128 s */
+/* the Panda's limits, 1000 Nm/s, a 3-step watchdog; lock-step waits of 1/2 s, a start of 1/16 s repeated every 1/128 s
+ */
 static vi_plant_node_params params(int lockstep)
 {
     vi_plant_node_params p = {{7, {87, 87, 87, 87, 12, 12, 12}, 1000.0, DT, 3}, lockstep, 0.5, 0.0625, 0.0078125, 0.0};
@@ -40,16 +41,16 @@ static void test_the_first_state_is_repeated_until_the_start_wait_ends(void **un
     const vi_plant_node_params p = params(1);
     assert_int_equal(vi_plant_node_init(&n, &p), 0);
     assert_int_equal(vi_plant_node_begin(&n, 0, 1.0), VI_PLANT_WAIT_START);
-    assert_int_equal(vi_plant_node_slice_us(&n, 1.0), 7812);  /* to the first repeat, not the whole start */
+    assert_int_equal(vi_plant_node_slice_us(&n, 1.0), 7812); /* to the first repeat, not the whole start */
     int repeats = 0;
     double t = 1.0;
-    while (!n.over) {  /* silence every 1/256 s */
+    while (!n.over) { /* silence every 1/256 s */
         t += 1.0 / 256.0;
         repeats += (vi_plant_node_on_silence(&n, t) & VI_PLANT_REPEAT_STATE) != 0;
     }
     assert_true(t == 1.0625);
-    assert_int_equal(repeats, 8);        /* at 1 + i/128, i = 1..8 */
-    assert_int_equal(vi_plant_node_end(&n, NAN), 0);  /* no controller answered */
+    assert_int_equal(repeats, 8);                    /* at 1 + i/128, i = 1..8 */
+    assert_int_equal(vi_plant_node_end(&n, NAN), 0); /* no controller answered */
 }
 
 static void test_a_refused_first_command_ends_the_start_without_a_controller(void **unused)
@@ -73,7 +74,7 @@ static void test_lockstep_waits_for_the_command_of_its_own_state(void **unused)
     for (long k = 1; k <= 100; ++k) {
         assert_int_equal(vi_plant_node_next_kind(&n), VI_PLANT_WAIT_COMMAND);
         assert_int_equal(vi_plant_node_begin(&n, k, NAN), VI_PLANT_WAIT_COMMAND);
-        assert_int_equal(vi_plant_node_slice_us(&n, NAN), 500000);  /* the link keeps this budget */
+        assert_int_equal(vi_plant_node_slice_us(&n, NAN), 500000); /* the link keeps this budget */
         /* the answer to the state before, repeated or late: stale, the wait goes on */
         assert_int_equal(vi_plant_node_on_command(&n, (double)(k - 1), ZERO, 1), VI_PLANT_COMMAND_STALE);
         assert_int_equal(vi_plant_node_on_command(&n, (double)(k + 1), ZERO, 1), VI_PLANT_COMMAND_STALE);
@@ -114,12 +115,12 @@ static void test_a_braked_plant_waits_one_step_then_a_release_resumes_the_handsh
     started(&n);
     vi_plant_node_begin(&n, 1, NAN);
     vi_plant_node_on_estop(&n, 1);
-    assert_false(n.over);  /* an E-stop is no answer */
+    assert_false(n.over); /* an E-stop is no answer */
     vi_plant_node_on_silence(&n, NAN);
     vi_plant_node_end(&n, NAN);
     assert_int_equal(n.guard.faults, VI_PLANT_FAULT_ESTOP);
     int waits = 0;
-    for (long k = 2; k < 6; ++k, ++waits) {  /* braked and unanswered: one dt of wall time per step */
+    for (long k = 2; k < 6; ++k, ++waits) { /* braked and unanswered: one dt of wall time per step */
         assert_int_equal(vi_plant_node_begin(&n, k, 2.0), VI_PLANT_WAIT_BRAKED);
         assert_int_equal(vi_plant_node_slice_us(&n, 2.0), 976);
         assert_int_equal(vi_plant_node_on_silence(&n, 2.0 + DT / 2), VI_PLANT_GO_ON);
@@ -146,10 +147,10 @@ static void test_real_time_ticks_on_an_absolute_clock_and_applies_the_latest_com
     assert_int_equal(vi_plant_node_init(&n, &p), 0);
     vi_plant_node_start(&n, 1.0);
     assert_int_equal(vi_plant_node_begin(&n, 0, 1.0), VI_PLANT_WAIT_TICK);
-    assert_int_equal(vi_plant_node_on_command(&n, 99.0, ZERO, 1), VI_PLANT_COMMAND_ACCEPTED);  /* StateStep unread */
+    assert_int_equal(vi_plant_node_on_command(&n, 99.0, ZERO, 1), VI_PLANT_COMMAND_ACCEPTED); /* StateStep unread */
     double tau[7] = {0, 0, 0, 0, 0.5, 0, 0};
     assert_int_equal(vi_plant_node_on_command(&n, 99.0, tau, 1), VI_PLANT_COMMAND_ACCEPTED);
-    assert_false(n.over);  /* commands never end a tick */
+    assert_false(n.over); /* commands never end a tick */
     assert_int_equal(vi_plant_node_on_silence(&n, 1.0 + DT / 2), VI_PLANT_GO_ON);
     assert_int_equal(vi_plant_node_on_silence(&n, 1.0 + DT), VI_PLANT_WAIT_OVER);
     vi_plant_node_end(&n, NAN);
@@ -175,12 +176,12 @@ static void test_a_paced_lockstep_keeps_to_the_wall_clock_from_the_first_answer(
     (void)unused;
     vi_plant_node n;
     vi_plant_node_params p = params(1);
-    p.pace = 0.5;  /* half real time: a step every 2 dt of wall time */
+    p.pace = 0.5; /* half real time: a step every 2 dt of wall time */
     assert_int_equal(vi_plant_node_init(&n, &p), 0);
-    assert_true(isinf(vi_plant_node_not_before_s(&n, 0)));  /* step 0 waits for the controller */
+    assert_true(isinf(vi_plant_node_not_before_s(&n, 0))); /* step 0 waits for the controller */
     vi_plant_node_begin(&n, 0, 3.0);
     vi_plant_node_on_command(&n, 0.0, ZERO, 1);
-    vi_plant_node_end(&n, 5.0);  /* answered at 5 s: the pace's clock starts there */
+    vi_plant_node_end(&n, 5.0); /* answered at 5 s: the pace's clock starts there */
     assert_true(vi_plant_node_not_before_s(&n, 1) == 5.0);
     assert_true(vi_plant_node_not_before_s(&n, 1001) == 5.0 + 1000.0 * 2 * DT);
     /* unpaced (or real time): never held back */
@@ -204,7 +205,7 @@ static void test_plant_status_every_tenth_step_with_the_command_age(void **unuse
     for (long k = 0; k < 100; ++k) due += vi_plant_node_status_due(k);
     assert_int_equal(due, 10);
     vi_plant_status_msg ps;
-    vi_plant_node_status(&n, 8, &ps);  /* last command at step 0 */
+    vi_plant_node_status(&n, 8, &ps); /* last command at step 0 */
     assert_true(ps.Step == 8.0 && ps.State == VI_PLANT_STATUS_STATE_RUNNING && ps.Faults == 0.0);
     assert_true(ps.CmdAge == 8.0 * DT * 1e3);
 }

@@ -35,9 +35,9 @@ static void test_joint_state_round_trip(void **state)
     vi_joint_state_read(phys, &in);
     assert_true(in.PlantMode == 6.0 && in.Step == 123456.0);
     for (int i = 0; i < 7; ++i) {
-        assert_true(fabs(in.Q[i] - out.Q[i]) <= 0.5e-6 + 1e-12);     /* 1e-6 rad resolution */
-        assert_true(fabs(in.Qd[i] - out.Qd[i]) <= 0.5e-5 + 1e-12);   /* 1e-5 rad/s */
-        assert_true(fabs(in.TauJ[i] - out.TauJ[i]) <= 0.5e-2 + 1e-12);  /* 0.01 Nm */
+        assert_true(fabs(in.Q[i] - out.Q[i]) <= 0.5e-6 + 1e-12);       /* 1e-6 rad resolution */
+        assert_true(fabs(in.Qd[i] - out.Qd[i]) <= 0.5e-5 + 1e-12);     /* 1e-5 rad/s */
+        assert_true(fabs(in.TauJ[i] - out.TauJ[i]) <= 0.5e-2 + 1e-12); /* 0.01 Nm */
     }
 }
 
@@ -45,12 +45,12 @@ static void test_out_of_range_is_refused_by_pack_and_saturated_by_clip(void **st
 {
     (void)state;
     vi_torque_command_msg tc = {.CmdMode = VI_TORQUE_COMMAND_CMD_MODE_TORQUE_OVER_GRAVITY, .StateStep = 1};
-    tc.Tau[2] = 900.0;  /* beyond the signal's 838.8607 Nm */
+    tc.Tau[2] = 900.0; /* beyond the signal's 838.8607 Nm */
     vi_can_frame f;
     assert_int_equal(vi_torque_command_pack(&tc, 0, &f), VI_E_RANGE);
     tc.Tau[3] = NAN;
     vi_torque_command_clip(&tc);
-    assert_true(tc.Tau[2] == 838.8607 && tc.Tau[3] == -838.8608);  /* NaN to the lower end */
+    assert_true(tc.Tau[2] == 838.8607 && tc.Tau[3] == -838.8608); /* NaN to the lower end */
     assert_int_equal(vi_torque_command_pack(&tc, 0, &f), VI_OK);
 }
 

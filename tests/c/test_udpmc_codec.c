@@ -13,18 +13,14 @@
 
 /* Frame id 0x123, data 01 02 03, classic, timestamp 1.5 s, as msgpack-python packs python-can's dict. */
 static const uint8_t hand_datagram[] = {
-    0x8B,
-    0xA9, 't', 'i', 'm', 'e', 's', 't', 'a', 'm', 'p', 0xCB, 0x3F, 0xF8, 0, 0, 0, 0, 0, 0,
-    0xAE, 'a', 'r', 'b', 'i', 't', 'r', 'a', 't', 'i', 'o', 'n', '_', 'i', 'd', 0xCD, 0x01, 0x23,
-    0xAE, 'i', 's', '_', 'e', 'x', 't', 'e', 'n', 'd', 'e', 'd', '_', 'i', 'd', 0xC2,
-    0xAF, 'i', 's', '_', 'r', 'e', 'm', 'o', 't', 'e', '_', 'f', 'r', 'a', 'm', 'e', 0xC2,
-    0xAE, 'i', 's', '_', 'e', 'r', 'r', 'o', 'r', '_', 'f', 'r', 'a', 'm', 'e', 0xC2,
-    0xA7, 'c', 'h', 'a', 'n', 'n', 'e', 'l', 0xC0,
-    0xA3, 'd', 'l', 'c', 0x03,
-    0xA4, 'd', 'a', 't', 'a', 0xC4, 0x03, 0x01, 0x02, 0x03,
-    0xA5, 'i', 's', '_', 'f', 'd', 0xC2,
-    0xAE, 'b', 'i', 't', 'r', 'a', 't', 'e', '_', 's', 'w', 'i', 't', 'c', 'h', 0xC2,
-    0xB5, 'e', 'r', 'r', 'o', 'r', '_', 's', 't', 'a', 't', 'e', '_', 'i', 'n', 'd', 'i', 'c', 'a', 't', 'o', 'r', 0xC2,
+    0x8B, 0xA9, 't', 'i', 'm', 'e', 's',  't',  'a',  'm',  'p',  0xCB, 0x3F, 0xF8, 0,    0,    0,    0,    0,    0,
+    0xAE, 'a',  'r', 'b', 'i', 't', 'r',  'a',  't',  'i',  'o',  'n',  '_',  'i',  'd',  0xCD, 0x01, 0x23, 0xAE, 'i',
+    's',  '_',  'e', 'x', 't', 'e', 'n',  'd',  'e',  'd',  '_',  'i',  'd',  0xC2, 0xAF, 'i',  's',  '_',  'r',  'e',
+    'm',  'o',  't', 'e', '_', 'f', 'r',  'a',  'm',  'e',  0xC2, 0xAE, 'i',  's',  '_',  'e',  'r',  'r',  'o',  'r',
+    '_',  'f',  'r', 'a', 'm', 'e', 0xC2, 0xA7, 'c',  'h',  'a',  'n',  'n',  'e',  'l',  0xC0, 0xA3, 'd',  'l',  'c',
+    0x03, 0xA4, 'd', 'a', 't', 'a', 0xC4, 0x03, 0x01, 0x02, 0x03, 0xA5, 'i',  's',  '_',  'f',  'd',  0xC2, 0xAE, 'b',
+    'i',  't',  'r', 'a', 't', 'e', '_',  's',  'w',  'i',  't',  'c',  'h',  0xC2, 0xB5, 'e',  'r',  'r',  'o',  'r',
+    '_',  's',  't', 'a', 't', 'e', '_',  'i',  'n',  'd',  'i',  'c',  'a',  't',  'o',  'r',  0xC2,
 };
 
 static void test_encode_matches_hand_bytes(void **state)
@@ -36,7 +32,7 @@ static void test_encode_matches_hand_bytes(void **state)
     assert_int_equal(n, (int)sizeof hand_datagram);
     assert_memory_equal(buf, hand_datagram, sizeof hand_datagram);
     assert_int_equal(vi_udpmc_encode(&f, 1.5, buf, 20), VI_E_ARG); /* too small a buffer */
-    const vi_can_frame bad = {.id = 0x800, .len = 3};                 /* 12-bit id in an 11-bit frame */
+    const vi_can_frame bad = {.id = 0x800, .len = 3};              /* 12-bit id in an 11-bit frame */
     assert_int_equal(vi_udpmc_encode(&bad, 1.5, buf, sizeof buf), VI_E_MALFORMED);
 }
 
@@ -52,7 +48,8 @@ static void test_decode_hand_bytes_and_fd_round_trip(void **state)
     assert_true(ts == 1.5);
     assert_int_equal(f.data[2], 3);
 
-    vi_can_frame fd = {.id = 0x1ABCDEF0 & 0x1FFFFFFF, .len = 64, .flags = VI_CAN_FLAG_FD | VI_CAN_FLAG_BRS | VI_CAN_FLAG_EXTENDED};
+    vi_can_frame fd = {
+        .id = 0x1ABCDEF0 & 0x1FFFFFFF, .len = 64, .flags = VI_CAN_FLAG_FD | VI_CAN_FLAG_BRS | VI_CAN_FLAG_EXTENDED};
     for (int i = 0; i < 64; ++i) fd.data[i] = (uint8_t)(255 - i);
     uint8_t buf[VI_UDPMC_MAX_DATAGRAM];
     const int n = vi_udpmc_encode(&fd, 12345.25, buf, sizeof buf);
@@ -117,9 +114,9 @@ static void test_fields_python_can_refuses(void **state)
     memcpy(d, hand_datagram, sizeof d);
     d[2] = 'T'; /* unknown key "Timestamp" */
     assert_int_equal(vi_udpmc_decode(d, sizeof d, &f, NULL), VI_E_MALFORMED);
-    const uint8_t twice[] = {0x84, 0xAE, 'a', 'r', 'b', 'i', 't', 'r', 'a', 't', 'i', 'o', 'n', '_', 'i', 'd', 0x05,
-                             0xA3, 'd', 'l', 'c', 0x00, 0xA3, 'd', 'l', 'c', 0x00, /* key repeated */
-                             0xA4, 'd', 'a', 't', 'a', 0xC4, 0x00};
+    const uint8_t twice[] = {0x84, 0xAE, 'a',  'r',  'b', 'i',  't', 'r',  'a',  't', 'i', 'o', 'n',  '_',
+                             'i',  'd',  0x05, 0xA3, 'd', 'l',  'c', 0x00, 0xA3, 'd', 'l', 'c', 0x00, /* key repeated */
+                             0xA4, 'd',  'a',  't',  'a', 0xC4, 0x00};
     assert_int_equal(vi_udpmc_decode(twice, sizeof twice, &f, NULL), VI_E_MALFORMED);
 }
 
@@ -127,15 +124,15 @@ static void test_defaults_like_python_can(void **state)
 {
     (void)state;
     /* {"arbitration_id": 5, "data": b"\x09"}: python-can takes is_extended_id = True when it is missing */
-    const uint8_t d[] = {0x82, 0xAE, 'a', 'r', 'b', 'i', 't', 'r', 'a', 't', 'i', 'o', 'n', '_', 'i', 'd', 0x05,
-                         0xA4, 'd', 'a', 't', 'a', 0xC4, 0x01, 0x09};
+    const uint8_t d[] = {0x82, 0xAE, 'a', 'r',  'b',  'i', 't', 'r', 'a', 't',  'i',  'o', 'n',
+                         '_',  'i',  'd', 0x05, 0xA4, 'd', 'a', 't', 'a', 0xC4, 0x01, 0x09};
     vi_can_frame f;
     assert_int_equal(vi_udpmc_decode(d, sizeof d, &f, NULL), VI_OK);
     assert_int_equal(f.flags, VI_CAN_FLAG_EXTENDED);
     assert_int_equal(f.id, 5);
     /* 9 data bytes without is_fd */
-    const uint8_t nine[] = {0x82, 0xAE, 'a', 'r', 'b', 'i', 't', 'r', 'a', 't', 'i', 'o', 'n', '_', 'i', 'd', 0x05,
-                            0xA4, 'd', 'a', 't', 'a', 0xC4, 0x09, 1, 2, 3, 4, 5, 6, 7, 8, 9};
+    const uint8_t nine[] = {0x82, 0xAE, 'a', 'r', 'b', 'i',  't',  'r', 'a', 't', 'i', 'o', 'n', '_', 'i', 'd', 0x05,
+                            0xA4, 'd',  'a', 't', 'a', 0xC4, 0x09, 1,   2,   3,   4,   5,   6,   7,   8,   9};
     assert_int_equal(vi_udpmc_decode(nine, sizeof nine, &f, NULL), VI_E_MALFORMED);
 }
 
@@ -148,7 +145,10 @@ static void test_garbage_never_crashes(void **state)
     unsigned accepted = 0;
     for (int round = 0; round < 20000; ++round) {
         const size_t n = (size_t)(round % 300);
-        for (size_t i = 0; i < n; ++i) { x = x * 1664525u + 1013904223u; buf[i] = (uint8_t)(x >> 24); }
+        for (size_t i = 0; i < n; ++i) {
+            x = x * 1664525u + 1013904223u;
+            buf[i] = (uint8_t)(x >> 24);
+        }
         if (round % 3 == 0 && n > 0) buf[0] = 0x8B; /* a map header, so the parser goes deeper */
         const int rc = vi_udpmc_decode(buf, n, &f, NULL);
         assert_true(rc == VI_OK || rc == VI_E_MALFORMED || rc == VI_E_UNSUPPORTED);
@@ -160,9 +160,9 @@ static void test_garbage_never_crashes(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_encode_matches_hand_bytes), cmocka_unit_test(test_decode_hand_bytes_and_fd_round_trip),
+        cmocka_unit_test(test_encode_matches_hand_bytes),   cmocka_unit_test(test_decode_hand_bytes_and_fd_round_trip),
         cmocka_unit_test(test_every_truncation_is_refused), cmocka_unit_test(test_fields_python_can_refuses),
-        cmocka_unit_test(test_defaults_like_python_can),   cmocka_unit_test(test_garbage_never_crashes),
+        cmocka_unit_test(test_defaults_like_python_can),    cmocka_unit_test(test_garbage_never_crashes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

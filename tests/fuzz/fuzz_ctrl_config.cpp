@@ -21,7 +21,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     const std::string printed = varimp::ctrl_config_toml(cfg);
     varimp::CtrlConfig again;
-    if (!varimp::load_ctrl_config_text(printed, "printed.toml", again, error) || varimp::ctrl_config_toml(again) != printed)
+    if (!varimp::load_ctrl_config_text(printed, "printed.toml", again, error) ||
+        varimp::ctrl_config_toml(again) != printed)
         std::abort();
     return 0;
 }

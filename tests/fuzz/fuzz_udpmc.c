@@ -22,6 +22,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (n <= 0) abort();
     if (vi_udpmc_decode(buf, (size_t)n, &g, &ts2) != VI_OK) abort();
     if (g.id != f.id || g.len != f.len || g.flags != f.flags || memcmp(g.data, f.data, f.len) != 0) abort();
-    if (!(ts2 == ts || (ts != ts && ts2 != ts2))) abort();  /* the same timestamp (NaN stays NaN) */
+    if (!(ts2 == ts || (ts != ts && ts2 != ts2))) abort(); /* the same timestamp (NaN stays NaN) */
     return 0;
 }

@@ -5,6 +5,7 @@
   fuzz_udpmc:       python-can's own udp_multicast datagrams (pack_message): classic, FD, extended, remote, error
   fuzz_gmr_model:   GMR model files written by tools/varimp_tools/gmr_model.py from scikit-learn fits
   fuzz_ctrl_config: the shipped configurations, the default one, and a door one"""
+
 import pathlib
 import shutil
 import struct
@@ -38,10 +39,14 @@ def write(target, name, blob):
 def frames():
     db = cantools.database.load_file(str(ROOT / "firmware" / "protocol" / "varimp.dbc"))
     for m in db.messages:
-        values = {s.name: (s.minimum + s.maximum) / 2 if s.minimum is not None and s.maximum is not None else 0
-                  for s in m.signals}
-        values = {k: (int(v) if m.get_signal_by_name(k).scale == 1 and m.get_signal_by_name(k).offset == 0 else v)
-                  for k, v in values.items()}
+        values = {
+            s.name: (s.minimum + s.maximum) / 2 if s.minimum is not None and s.maximum is not None else 0
+            for s in m.signals
+        }
+        values = {
+            k: (int(v) if m.get_signal_by_name(k).scale == 1 and m.get_signal_by_name(k).offset == 0 else v)
+            for k, v in values.items()
+        }
         raw = bytearray(m.encode(values, strict=False, padding=True))
         fd = 1 if m.is_fd else 0
         for counter in (0, 1, 255):
@@ -55,13 +60,16 @@ def frames():
 
 
 def datagrams():
-    msgs = {"classic": can.Message(arbitration_id=0x100, data=bytes(range(8)), is_extended_id=False),
-            "fd": can.Message(arbitration_id=0x110, data=bytes(range(64)), is_extended_id=False, is_fd=True,
-                              bitrate_switch=True),
-            "extended": can.Message(arbitration_id=0x1ABCDE, data=b"\x01\x02", is_extended_id=True),
-            "remote": can.Message(arbitration_id=0x10, is_remote_frame=True, dlc=0, is_extended_id=False),
-            "error": can.Message(arbitration_id=0, is_error_frame=True, is_extended_id=False),
-            "empty": can.Message(arbitration_id=0x7FF, data=b"", is_extended_id=False)}
+    msgs = {
+        "classic": can.Message(arbitration_id=0x100, data=bytes(range(8)), is_extended_id=False),
+        "fd": can.Message(
+            arbitration_id=0x110, data=bytes(range(64)), is_extended_id=False, is_fd=True, bitrate_switch=True
+        ),
+        "extended": can.Message(arbitration_id=0x1ABCDE, data=b"\x01\x02", is_extended_id=True),
+        "remote": can.Message(arbitration_id=0x10, is_remote_frame=True, dlc=0, is_extended_id=False),
+        "error": can.Message(arbitration_id=0, is_error_frame=True, is_extended_id=False),
+        "empty": can.Message(arbitration_id=0x7FF, data=b"", is_extended_id=False),
+    }
     for name, m in msgs.items():
         m.timestamp = 1.25
         write("fuzz_udpmc", name, pack_message(m))
@@ -81,8 +89,12 @@ def configs():
     for p in sorted((ROOT / "firmware" / "app" / "configs").glob("*.toml")):
         shutil.copy(p, OUT / "fuzz_ctrl_config" / p.name)
     write("fuzz_ctrl_config", "empty.toml", "")
-    write("fuzz_ctrl_config", "door.toml", '[controller]\nmode = "door"\n[door]\ncase = 3\nradius_m = 0.3\n'
-                                          'case3_cds = [0.6, 0, 0, 0, 0.6, 0, 0, 0, 0.6]\n')
+    write(
+        "fuzz_ctrl_config",
+        "door.toml",
+        '[controller]\nmode = "door"\n[door]\ncase = 3\nradius_m = 0.3\n'
+        "case3_cds = [0.6, 0, 0, 0, 0.6, 0, 0, 0, 0.6]\n",
+    )
     write("fuzz_ctrl_config", "damping.toml", '[controller]\nmode = "damping"\n[damping]\ndamping_Nms_rad = 3.0\n')
 
 

@@ -109,14 +109,18 @@ void put(Out &o, const vi_door_mode_config &c)
     o.i("impedance_case", d.impedance_case), o.i("gmr_desired", d.gmr_desired), o.f("r", d.r), o.f("scale", d.scale);
     o.f("zeta", d.zeta), o.a("Q_const", d.Q_const, 9), o.a("q_rot", d.q_rot, 3), o.a("K_c", d.K_c, 36);
     o.open("impedance"), put(o, d.impedance), o.close();
-    o.open("tank"), o.f("T_low_J", d.tank.T_low_J), o.f("T_high_J", d.tank.T_high_J), o.f("dt_s", d.tank.dt_s), o.close();
+    o.open("tank"), o.f("T_low_J", d.tank.T_low_J), o.f("T_high_J", d.tank.T_high_J), o.f("dt_s", d.tank.dt_s),
+        o.close();
     o.open("chain"), put(o, d.chain), o.close();
     o.close();
     const vi_door_task_params &t = c.task;
     o.open("task");
-    o.a("hinge_m", t.hinge_m, 2), o.f("handle_z_m", t.handle_z_m), o.f("radius_m", t.radius_m), o.f("target_rad", t.target_rad);
-    o.f("open_s", t.open_s), o.f("max_error_m", t.max_error_m), o.f("still_speed_m_s", t.still_speed_m_s), o.f("reach_m", t.reach_m);
-    o.f("settle_s", t.settle_s), o.f("grasp_s", t.grasp_s), o.f("release_s", t.release_s), o.f("approach_speed_m_s", t.approach_speed_m_s);
+    o.a("hinge_m", t.hinge_m, 2), o.f("handle_z_m", t.handle_z_m), o.f("radius_m", t.radius_m),
+        o.f("target_rad", t.target_rad);
+    o.f("open_s", t.open_s), o.f("max_error_m", t.max_error_m), o.f("still_speed_m_s", t.still_speed_m_s),
+        o.f("reach_m", t.reach_m);
+    o.f("settle_s", t.settle_s), o.f("grasp_s", t.grasp_s), o.f("release_s", t.release_s),
+        o.f("approach_speed_m_s", t.approach_speed_m_s);
     o.f("dt_s", t.dt_s), o.i("estimate_hinge", t.estimate_hinge), o.f("estimate_arc_m", t.estimate_arc_m);
     o.f("estimate_tau_s", t.estimate_tau_s), o.f("max_hinge_shift_m", t.max_hinge_shift_m);
     o.close();
@@ -127,7 +131,8 @@ void put(Out &o, const vi_door_mode_config &c)
 
 void put(Out &o, const vi_guided_params &p)
 {
-    o.open("admittance"), o.a("M_kg", p.admittance.M_kg, 3), o.a("B_Ns_m", p.admittance.B_Ns_m, 3), o.f("dt_s", p.admittance.dt_s), o.close();
+    o.open("admittance"), o.a("M_kg", p.admittance.M_kg, 3), o.a("B_Ns_m", p.admittance.B_Ns_m, 3),
+        o.f("dt_s", p.admittance.dt_s), o.close();
     o.a("K", p.K, 36), o.a("D", p.D, 36), o.f("D_transparent_Ns_m", p.D_transparent_Ns_m);
     o.i("base", p.base), o.i("inertia", p.inertia), o.i("law", p.law);
     o.raw(".law_axis = {" + std::to_string(p.law_axis[0]) + ", " + std::to_string(p.law_axis[1]) + ", " +
@@ -136,7 +141,8 @@ void put(Out &o, const vi_guided_params &p)
     o.open("adaptive"), o.a("A_f", p.adaptive.A_f, 3), o.a("A_d", p.adaptive.A_d, 3), o.a("A_c", p.adaptive.A_c, 3);
     o.a("K_e", p.adaptive.K_e, 3), o.f("dt_s", p.adaptive.dt_s), o.close();
     const vi_ilc_params &l = p.ilc;
-    o.open("ilc"), o.a("A", l.A, 3), o.a("A_v", l.A_v, 3), o.a("A_p", l.A_p, 3), o.a("K_e", l.K_e, 3), o.f("eta_m_s", l.eta_m_s);
+    o.open("ilc"), o.a("A", l.A, 3), o.a("A_v", l.A_v, 3), o.a("A_p", l.A_p, 3), o.a("K_e", l.K_e, 3),
+        o.f("eta_m_s", l.eta_m_s);
     o.f("mu_m_s", l.mu_m_s), o.f("T_bar_s", l.T_bar_s), o.f("dt_s", l.dt_s), o.f("path_step_m", l.path_step_m);
     o.f("path_max_m", l.path_max_m), o.i("hold_steps", static_cast<long long>(l.hold_steps)), o.close();
     o.f("iteration_speed_m_s", p.iteration_speed_m_s), o.f("iteration_still_s", p.iteration_still_s);
@@ -203,7 +209,8 @@ int main(int argc, char **argv)
 
     // the door mode as varimp_ctrl sets it up (ctrl_modes.cpp), replayed over the recording
     vi_door_mode_config dc{};
-    dc.door = door_cfg.door, dc.task = door_cfg.task, dc.tank_T0_J = door_cfg.tank_T0_J, dc.impedance = door_cfg.impedance;
+    dc.door = door_cfg.door, dc.task = door_cfg.task, dc.tank_T0_J = door_cfg.tank_T0_J,
+    dc.impedance = door_cfg.impedance;
     std::memcpy(dc.K_c_N_m, door_cfg.K_c_N_m, sizeof dc.K_c_N_m);
     dc.dt_s = 1e-3;
     static vi_door_mode door;
@@ -227,7 +234,8 @@ int main(int argc, char **argv)
             gmr_in.insert(gmr_in.end(), door.out.impedance.O_p_m, door.out.impedance.O_p_m + 3);
             double cds[9];
             golden_gmr(&gmr, door.out.impedance.O_p_m, cds);
-            for (int i = 0; i < 9; ++i) cds[i] *= door.door_p.scale * door.door_p.r;  // a Q the table covers (Q / r <= 1e12)
+            for (int i = 0; i < 9; ++i)
+                cds[i] *= door.door_p.scale * door.door_p.r;  // a Q the table covers (Q / r <= 1e12)
             lqr_in.insert(lqr_in.end(), cds, cds + 9);
         }
     }
@@ -236,7 +244,8 @@ int main(int argc, char **argv)
         double y[GOLDEN_LQR_OUT > GOLDEN_IMP_OUT ? GOLDEN_LQR_OUT : GOLDEN_IMP_OUT];
         golden_gmr(&gmr, &gmr_in[3 * k], y), gmr_out.insert(gmr_out.end(), y, y + GOLDEN_GMR_OUT);
         golden_lqr(&lqr, &lqr_in[9 * k], y), lqr_out.insert(lqr_out.end(), y, y + GOLDEN_LQR_OUT);
-        golden_impedance(&door.door_p.impedance, &imp_in[GOLDEN_IMP_IN * k], y), imp_out.insert(imp_out.end(), y, y + GOLDEN_IMP_OUT);
+        golden_impedance(&door.door_p.impedance, &imp_in[GOLDEN_IMP_IN * k], y),
+            imp_out.insert(imp_out.end(), y, y + GOLDEN_IMP_OUT);
     }
     std::vector<double> fk_in, fk_out, lqr_table(lqr.log_k, lqr.log_k + lqr.n);
     lqr_table.insert(lqr_table.end(), lqr.log_d, lqr.log_d + lqr.n);
@@ -277,7 +286,8 @@ int main(int argc, char **argv)
         // the profile is 168 B a sample: the config's 1 m at 40 um (25001 samples, 4.2 MB) is more RAM than an
         // MCU has; 0.2 m (5001 samples) covers the recorded run's path and fits beside everything else
         gp[l].ilc.path_max_m = 0.2;
-        if (gp[l].law == VI_LAW_ILC && (vi_ilc_samples(&gp[l].ilc) > GOLDEN_ILC_SAMPLES || gp[l].ilc.hold_steps > GOLDEN_ILC_HOLD))
+        if (gp[l].law == VI_LAW_ILC &&
+            (vi_ilc_samples(&gp[l].ilc) > GOLDEN_ILC_SAMPLES || gp[l].ilc.hold_steps > GOLDEN_ILC_HOLD))
             die("the ILC needs more storage than GOLDEN_ILC_SAMPLES / GOLDEN_ILC_HOLD");
         static vi_guided_state s;
         if (vi_guided_init_in(&s, &gp[l], q0, &mem) != VI_OK) die(std::string(laws[l]) + ": vi_guided_init_in failed");
@@ -304,11 +314,13 @@ int main(int argc, char **argv)
         if (vi_ilc_init_in(&is, &gp[2].ilc, &mem) != VI_OK) die("ilc: vi_ilc_init_in failed");
         for (int k = 0; k < GOLDEN_LAW_STEPS; ++k) {
             double t[GOLDEN_TANK_IN] = {0}, y[GOLDEN_TANK_OUT > 7 ? GOLDEN_TANK_OUT : 7];
-            for (int i = 0; i < 6; ++i) t[i] = uniform(rng, -0.05, 0.05), t[6 + i] = uniform(rng, -0.01, 0.01), t[12 + 7 * i] = 50.0;
+            for (int i = 0; i < 6; ++i)
+                t[i] = uniform(rng, -0.05, 0.05), t[6 + i] = uniform(rng, -0.01, 0.01), t[12 + 7 * i] = 50.0;
             for (int i = 0; i < 3; ++i)
                 for (int j = i; j < 3; ++j) t[48 + 6 * i + j] = t[48 + 6 * j + i] = uniform(rng, -200.0, 200.0);
             golden_tank(&ts, &door.door_p.tank, t, y);
-            tank_in.insert(tank_in.end(), t, t + GOLDEN_TANK_IN), tank_out.insert(tank_out.end(), y, y + GOLDEN_TANK_OUT);
+            tank_in.insert(tank_in.end(), t, t + GOLDEN_TANK_IN),
+                tank_out.insert(tank_out.end(), y, y + GOLDEN_TANK_OUT);
             double c7[7];
             for (int i = 0; i < 7; ++i) c7[i] = uniform(rng, -100.0, 100.0);
             golden_chain(&cs, &cp, c7, y);
@@ -319,26 +331,34 @@ int main(int argc, char **argv)
             double l[GOLDEN_LEARN_IN];
             for (int i = 0; i < 3; ++i) {
                 const double x = 0.1 * std::sin(1e-3 * k + i), dx = 0.1 * std::cos(1e-3 * k + i);
-                l[i] = x, l[3 + i] = dx, l[6 + i] = x + uniform(rng, -0.005, 0.005), l[9 + i] = dx + uniform(rng, -0.02, 0.02);
+                l[i] = x, l[3 + i] = dx, l[6 + i] = x + uniform(rng, -0.005, 0.005),
+                l[9 + i] = dx + uniform(rng, -0.02, 0.02);
             }
             learn_in.insert(learn_in.end(), l, l + GOLDEN_LEARN_IN);
-            golden_adaptive(&as, &gp[1].adaptive, l, y), adaptive_out.insert(adaptive_out.end(), y, y + GOLDEN_LEARN_OUT);
+            golden_adaptive(&as, &gp[1].adaptive, l, y),
+                adaptive_out.insert(adaptive_out.end(), y, y + GOLDEN_LEARN_OUT);
             golden_ilc(&is, &gp[2].ilc, l, y), ilc_out.insert(ilc_out.end(), y, y + GOLDEN_LEARN_OUT);
         }
     }
 
     Out h, c;
-    h.raw("/* generated by tests/m7/golden_gen.cpp from " + door_path + ": do not edit */\n#pragma once\n"
+    h.raw("/* generated by tests/m7/golden_gen.cpp from " + door_path +
+          ": do not edit */\n#pragma once\n"
           "#include \"golden_sets.h\"\n");
-    h.raw("enum { GOLDEN_LIBM_N = 4096, GOLDEN_UNIT_N = " + std::to_string(n_unit) + ", GOLDEN_FK_N = 64, GOLDEN_LQR_POINTS = " + std::to_string(lqr.n) +
-          ", GOLDEN_DOOR_STEPS = " + std::to_string(door_steps.size()) + ", GOLDEN_GUIDED_STEPS = " +
-          std::to_string(guided_steps.size()) + " };\n");
+    h.raw("enum { GOLDEN_LIBM_N = 4096, GOLDEN_UNIT_N = " + std::to_string(n_unit) +
+          ", GOLDEN_FK_N = 64, GOLDEN_LQR_POINTS = " + std::to_string(lqr.n) +
+          ", GOLDEN_DOOR_STEPS = " + std::to_string(door_steps.size()) +
+          ", GOLDEN_GUIDED_STEPS = " + std::to_string(guided_steps.size()) + " };\n");
     h.raw("extern const vi_gmr_params golden_gmr_params;\nextern const vi_door_mode_config golden_door_config;\n"
-          "extern const vi_guided_params golden_guided_params[3];\nextern const vi_impedance_params golden_impedance_params;\n"
-          "extern const double golden_tank_in[], golden_tank_out[], golden_chain_in[], golden_chain_out[], golden_vel_in[],\n"
+          "extern const vi_guided_params golden_guided_params[3];\nextern const vi_impedance_params "
+          "golden_impedance_params;\n"
+          "extern const double golden_tank_in[], golden_tank_out[], golden_chain_in[], golden_chain_out[], "
+          "golden_vel_in[],\n"
           "    golden_vel_out[], golden_learn_in[], golden_adaptive_out[], golden_ilc_out[];\n"
-          "extern const double golden_libm_in[], golden_libm_out[], golden_fk_in[], golden_fk_out[], golden_gmr_in[], golden_gmr_out[], golden_lqr_table_out[],\n"
-          "    golden_lqr_in[], golden_lqr_out[], golden_imp_in[], golden_imp_out[], golden_door_out[], golden_guided_out[];\n"
+          "extern const double golden_libm_in[], golden_libm_out[], golden_fk_in[], golden_fk_out[], golden_gmr_in[], "
+          "golden_gmr_out[], golden_lqr_table_out[],\n"
+          "    golden_lqr_in[], golden_lqr_out[], golden_imp_in[], golden_imp_out[], golden_door_out[], "
+          "golden_guided_out[];\n"
           "extern const int32_t golden_door_in[][GOLDEN_DOOR_IN], golden_guided_in[][GOLDEN_GUIDED_IN];\n");
     c.raw("/* generated by tests/m7/golden_gen.cpp: do not edit */\n#include \"golden_data.h\"\n");
     c.raw("const vi_gmr_params golden_gmr_params = {"), put(c, gmr_p), c.raw("};\n");
@@ -347,17 +367,22 @@ int main(int argc, char **argv)
     for (auto &p : gp) c.raw("{"), put(c, p), c.raw("}, ");
     c.raw("};\n");
     c.raw("const vi_impedance_params golden_impedance_params = {"), put(c, door.door_p.impedance), c.raw("};\n");
-    table(c, "const double golden_tank_in[]", tank_in, 12), table(c, "const double golden_tank_out[]", tank_out, GOLDEN_TANK_OUT);
+    table(c, "const double golden_tank_in[]", tank_in, 12),
+        table(c, "const double golden_tank_out[]", tank_out, GOLDEN_TANK_OUT);
     table(c, "const double golden_chain_in[]", chain_in, 7), table(c, "const double golden_chain_out[]", chain_out, 7);
     table(c, "const double golden_vel_in[]", vel_in, 3), table(c, "const double golden_vel_out[]", vel_out, 3);
     table(c, "const double golden_learn_in[]", learn_in, GOLDEN_LEARN_IN);
-    table(c, "const double golden_adaptive_out[]", adaptive_out, 6), table(c, "const double golden_ilc_out[]", ilc_out, 6);
-    table(c, "const double golden_libm_in[]", libm_in, 2), table(c, "const double golden_libm_out[]", libm_out, GOLDEN_LIBM_OUT);
+    table(c, "const double golden_adaptive_out[]", adaptive_out, 6),
+        table(c, "const double golden_ilc_out[]", ilc_out, 6);
+    table(c, "const double golden_libm_in[]", libm_in, 2),
+        table(c, "const double golden_libm_out[]", libm_out, GOLDEN_LIBM_OUT);
     table(c, "const double golden_fk_in[]", fk_in, 7), table(c, "const double golden_fk_out[]", fk_out, GOLDEN_FK_OUT);
     table(c, "const double golden_gmr_in[]", gmr_in, 3), table(c, "const double golden_gmr_out[]", gmr_out, 9);
     table(c, "const double golden_lqr_table_out[]", lqr_table, 8);
-    table(c, "const double golden_lqr_in[]", lqr_in, 9), table(c, "const double golden_lqr_out[]", lqr_out, GOLDEN_LQR_OUT);
-    table(c, "const double golden_imp_in[]", imp_in, GOLDEN_IMP_IN), table(c, "const double golden_imp_out[]", imp_out, GOLDEN_IMP_OUT);
+    table(c, "const double golden_lqr_in[]", lqr_in, 9),
+        table(c, "const double golden_lqr_out[]", lqr_out, GOLDEN_LQR_OUT);
+    table(c, "const double golden_imp_in[]", imp_in, GOLDEN_IMP_IN),
+        table(c, "const double golden_imp_out[]", imp_out, GOLDEN_IMP_OUT);
     itable(c, "const int32_t golden_door_in[][GOLDEN_DOOR_IN]", door_steps);
     table(c, "const double golden_door_out[]", door_out, GOLDEN_DOOR_OUT);
     itable(c, "const int32_t golden_guided_in[][GOLDEN_GUIDED_IN]", guided_steps);

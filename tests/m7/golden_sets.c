@@ -17,7 +17,8 @@ void golden_joint_state(const int32_t counts[14], double q_rad[7], double dq_rad
 void golden_libm(const double ab[2], double out[GOLDEN_LIBM_OUT])
 {
     const double a = ab[0], b = ab[1];
-    out[0] = sin(a), out[1] = cos(a), out[2] = exp(b), out[3] = log(fabs(b)), out[4] = atan2(a, b), out[5] = sqrt(fabs(b));
+    out[0] = sin(a), out[1] = cos(a), out[2] = exp(b), out[3] = log(fabs(b)), out[4] = atan2(a, b),
+    out[5] = sqrt(fabs(b));
 }
 
 void golden_fk(const double q_rad[7], double out[GOLDEN_FK_OUT])
@@ -55,7 +56,8 @@ void golden_impedance(const vi_impedance_params *p, const double in[GOLDEN_IMP_I
     memcpy(out + 7, y.O_F, sizeof y.O_F);
 }
 
-void golden_tank(vi_tank_state *s, const vi_tank_params *p, const double in[GOLDEN_TANK_IN], double out[GOLDEN_TANK_OUT])
+void golden_tank(vi_tank_state *s, const vi_tank_params *p, const double in[GOLDEN_TANK_IN],
+                 double out[GOLDEN_TANK_OUT])
 {
     vi_tank_input x;
     memcpy(x.v_err, in, sizeof x.v_err);
@@ -87,7 +89,8 @@ static void learn_input(const double in[GOLDEN_LEARN_IN], vi_guided_input *x)
     memcpy(x->dx_r_m_s, in + 9, sizeof x->dx_r_m_s);
 }
 
-void golden_adaptive(vi_guided_gains *s, const vi_adaptive_params *p, const double in[GOLDEN_LEARN_IN], double out[GOLDEN_LEARN_OUT])
+void golden_adaptive(vi_guided_gains *s, const vi_adaptive_params *p, const double in[GOLDEN_LEARN_IN],
+                     double out[GOLDEN_LEARN_OUT])
 {
     vi_guided_input x;
     learn_input(in, &x);

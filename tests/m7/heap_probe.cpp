@@ -3,7 +3,7 @@
 #include <cstdlib>
 
 extern "C" {
-#include "app/door_mode.h"
+#include "core/door_mode.h"
 }
 
 vi_door_mode *volatile kept_mode;  // volatile: the compiler may not elide the allocations

@@ -26,8 +26,8 @@ typedef struct {
     double max_err;       /* largest |got - want| / scale of the value's column */
     double max_err_early; /* the same over the first tenth of the calls (growth along a replay) */
     uint32_t early_calls;
-    double tol;           /* the set's bound on max_err */
-    int rc;               /* a core call's error */
+    double tol; /* the set's bound on max_err */
+    int rc;     /* a core call's error */
     uint32_t t0;
 } set;
 
@@ -92,13 +92,17 @@ static int report(const set *s, double instructions_per_tick)
 {
     const int pass = s->rc == VI_OK && s->max_err <= s->tol;
     vi_sh_write("{\"set\": \""), vi_sh_write(s->name), vi_sh_write("\", \"calls\": "), vi_sh_write_u64(s->calls);
-    vi_sh_write(", \"ticks\": "), vi_sh_write_u64(s->ticks), vi_sh_write(", \"ticks_max\": "), vi_sh_write_u64(s->ticks_max);
-    vi_sh_write(", \"instructions_per_tick_x1000\": "), vi_sh_write_u64((uint64_t)(instructions_per_tick * 1000.0 + 0.5));
-    vi_sh_write(", \"values\": "), vi_sh_write_u64(s->values), vi_sh_write(", \"bit_identical\": "), vi_sh_write_u64(s->identical);
+    vi_sh_write(", \"ticks\": "), vi_sh_write_u64(s->ticks), vi_sh_write(", \"ticks_max\": "),
+        vi_sh_write_u64(s->ticks_max);
+    vi_sh_write(", \"instructions_per_tick_x1000\": "),
+        vi_sh_write_u64((uint64_t)(instructions_per_tick * 1000.0 + 0.5));
+    vi_sh_write(", \"values\": "), vi_sh_write_u64(s->values), vi_sh_write(", \"bit_identical\": "),
+        vi_sh_write_u64(s->identical);
     vi_sh_write(", \"max_rel_err_bits\": \""), vi_sh_write_hex64(bits(s->max_err));
     vi_sh_write("\", \"max_rel_err_first_tenth_bits\": \""), vi_sh_write_hex64(bits(s->max_err_early));
     vi_sh_write("\", \"tolerance_bits\": \""), vi_sh_write_hex64(bits(s->tol)), vi_sh_write("\", \"stack_bytes\": ");
-    vi_sh_write_u64(vi_m7_stack_used_bytes()), vi_sh_write(", \"rc\": "), vi_sh_write_u64((uint64_t)(s->rc < 0 ? -s->rc : s->rc));
+    vi_sh_write_u64(vi_m7_stack_used_bytes()), vi_sh_write(", \"rc\": "),
+        vi_sh_write_u64((uint64_t)(s->rc < 0 ? -s->rc : s->rc));
     vi_sh_write(pass ? ", \"pass\": true}\n" : ", \"pass\": false}\n");
     return pass;
 }
@@ -119,7 +123,8 @@ int main(void)
     set s;
     double y[GOLDEN_FK_OUT];
 
-    start(&s, "libm", GOLDEN_LIBM_N, INFINITY);  /* not a pass criterion: where newlib and glibc round differently, the sets below inherit it */
+    start(&s, "libm", GOLDEN_LIBM_N,
+          INFINITY); /* not a pass criterion: where newlib and glibc round differently, the sets below inherit it */
     scales(golden_libm_out, GOLDEN_LIBM_N, GOLDEN_LIBM_OUT, scale);
     for (int k = 0; k < GOLDEN_LIBM_N; ++k) {
         tic(&s), golden_libm(&golden_libm_in[2 * k], y), toc(&s);
@@ -207,9 +212,11 @@ int main(void)
     vi_output_chain_init(&chain);
     vi_adaptive_init(&gains, NULL);
     const int ilc_rc = vi_ilc_init_in(&ilc, &golden_guided_params[2].ilc, &mem);
-    static const char *const laws[5] = {"tank_step", "output_chain_step", "velocity_law", "adaptive_law_step", "ilc_law_step"};
+    static const char *const laws[5] = {"tank_step", "output_chain_step", "velocity_law", "adaptive_law_step",
+                                        "ilc_law_step"};
     static const int width[5] = {GOLDEN_TANK_OUT, GOLDEN_CHAIN_OUT, GOLDEN_VEL_OUT, GOLDEN_LEARN_OUT, GOLDEN_LEARN_OUT};
-    const double *const want_of[5] = {golden_tank_out, golden_chain_out, golden_vel_out, golden_adaptive_out, golden_ilc_out};
+    const double *const want_of[5] = {golden_tank_out, golden_chain_out, golden_vel_out, golden_adaptive_out,
+                                      golden_ilc_out};
     for (int l = 0; l < 5; ++l) {
         start(&s, laws[l], GOLDEN_LAW_STEPS, TOL);
         s.rc = l == 4 ? ilc_rc : VI_OK;
@@ -220,7 +227,9 @@ int main(void)
             case 0: golden_tank(&tank, &door.door_p.tank, &golden_tank_in[GOLDEN_TANK_IN * k], y); break;
             case 1: golden_chain(&chain, &chain_p, &golden_chain_in[GOLDEN_CHAIN_IN * k], y); break;
             case 2: golden_velocity(&golden_guided_params[0].velocity, &golden_vel_in[GOLDEN_VEL_IN * k], y); break;
-            case 3: golden_adaptive(&gains, &golden_guided_params[1].adaptive, &golden_learn_in[GOLDEN_LEARN_IN * k], y); break;
+            case 3:
+                golden_adaptive(&gains, &golden_guided_params[1].adaptive, &golden_learn_in[GOLDEN_LEARN_IN * k], y);
+                break;
             default: golden_ilc(&ilc, &golden_guided_params[2].ilc, &golden_learn_in[GOLDEN_LEARN_IN * k], y); break;
             }
             toc(&s);
@@ -231,7 +240,8 @@ int main(void)
 
     /* the RAM the integrator provides for the state (the core itself holds none) */
     vi_sh_write("{\"state_bytes\": {\"vi_gmr_model\": "), vi_sh_write_u64(sizeof gmr);
-    vi_sh_write(", \"vi_lqr_table\": "), vi_sh_write_u64(sizeof lqr), vi_sh_write(", \"vi_door_mode\": "), vi_sh_write_u64(sizeof door);
+    vi_sh_write(", \"vi_lqr_table\": "), vi_sh_write_u64(sizeof lqr), vi_sh_write(", \"vi_door_mode\": "),
+        vi_sh_write_u64(sizeof door);
     vi_sh_write(", \"vi_guided_state\": "), vi_sh_write_u64(sizeof guided);
     vi_sh_write(", \"ilc_profile_per_sample\": "), vi_sh_write_u64(sizeof ilc_profile[0]);
     vi_sh_write(", \"ilc_ring_per_step\": "), vi_sh_write_u64(sizeof ilc_ring[0]), vi_sh_write("}}\n");

@@ -75,13 +75,16 @@ int main(int argc, char **argv)
             std::string path;
             in >> path;
             scene = Scene{};
-            if (!load_scene(path, scene, err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+            if (!load_scene(path, scene, err)) {
+                std::fprintf(stderr, "%s\n", err.c_str());
+                return 1;
+            }
             const bool contact = scene.kind == SceneKind::Carving || scene.kind == SceneKind::Grinding;
             human.init(scene.human, contact ? &scene.contact : nullptr, scene.kind == SceneKind::Grinding,
                        scene.kind == SceneKind::Field ? &scene.field : nullptr);
-            practice = std::make_unique<PracticeTrial>(scene.human.feedforward.empty()
-                                                           ? zero_profile(scene.human.iterations, scene.human.practice_nodes)
-                                                           : scene.human.feedforward);
+            practice = std::make_unique<PracticeTrial>(
+                scene.human.feedforward.empty() ? zero_profile(scene.human.iterations, scene.human.practice_nodes)
+                                                : scene.human.feedforward);
             std::printf("ok\n");
             std::fflush(stdout);
             continue;
@@ -96,14 +99,20 @@ int main(int argc, char **argv)
             for (int i = 0; i < n; ++i) std::printf(i ? " %.17g" : "%.17g", tau[i]);
         } else if (cmd == "accel" && (int)v.size() == 1 + 2 * n) {
             OdeArm sim;
-            if (!sim.init(arm, v.data() + 1, v[0], g, err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+            if (!sim.init(arm, v.data() + 1, v[0], g, err)) {
+                std::fprintf(stderr, "%s\n", err.c_str());
+                return 1;
+            }
             sim.step(v.data() + 1 + n);
             double dq[kMaxJoints];
             sim.state(nullptr, dq);
             for (int i = 0; i < n; ++i) std::printf(i ? " %.17g" : "%.17g", dq[i] / v[0]);
         } else if (cmd == "swing" && (int)v.size() == 2 + n) {
             OdeArm sim;
-            if (!sim.init(arm, v.data() + 2, v[0], g, err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+            if (!sim.init(arm, v.data() + 2, v[0], g, err)) {
+                std::fprintf(stderr, "%s\n", err.c_str());
+                return 1;
+            }
             const double E0 = sim.kinetic_energy_J() + sim.potential_energy_J();
             double peak = 0.0, drift = 0.0;
             const double zero[kMaxJoints] = {0};
@@ -117,7 +126,10 @@ int main(int argc, char **argv)
             std::printf("%.17g %.17g %.17g", peak, drift, loss);
         } else if (cmd == "hold" && (int)v.size() == 1 + n) {
             OdeArm sim;
-            if (!sim.init(arm, v.data() + 1, 1e-3, g, err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+            if (!sim.init(arm, v.data() + 1, 1e-3, g, err)) {
+                std::fprintf(stderr, "%s\n", err.c_str());
+                return 1;
+            }
             double q[kMaxJoints], tau[kMaxJoints], worst = 0.0;
             for (long k = 0, steps = std::lround(v[0] / 1e-3); k < steps; ++k) {
                 sim.state(q, nullptr);
@@ -129,7 +141,10 @@ int main(int argc, char **argv)
             std::printf("%.17g", worst);
         } else if (cmd == "cross6" && (int)v.size() == 2 + n) {
             OdeArm sim;
-            if (!sim.init(arm, v.data() + 2, 1e-3, g, err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+            if (!sim.init(arm, v.data() + 2, 1e-3, g, err)) {
+                std::fprintf(stderr, "%s\n", err.c_str());
+                return 1;
+            }
             double q[kMaxJoints], prev[kMaxJoints], tau[kMaxJoints], worst = 0.0;
             sim.state(prev, nullptr);
             for (long k = 0, steps = std::lround(v[0] / 1e-3); k < steps; ++k) {
@@ -143,14 +158,20 @@ int main(int argc, char **argv)
             std::printf("%.17g %.17g", worst, q[5]);
         } else if (cmd == "bench" && (int)v.size() == 2 + n) {
             OdeArm sim;
-            if (!sim.init(arm, v.data() + 2, 1e-3, g, err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+            if (!sim.init(arm, v.data() + 2, 1e-3, g, err)) {
+                std::fprintf(stderr, "%s\n", err.c_str());
+                return 1;
+            }
             // what the plant loop does per step besides the bus: TCP state, the scene's wrenches, gravity
             Scene bench_scene;
             bench_scene.kind = v[1] > 0.5 ? SceneKind::Door : SceneKind::Free;
             SceneWorld world;
             Eigen::Isometry3d T[kMaxJoints], tcp;
             arm_fk(arm, v.data() + 2, T, tcp);
-            if (!world.init(bench_scene, sim, tcp.translation(), err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+            if (!world.init(bench_scene, sim, tcp.translation(), err)) {
+                std::fprintf(stderr, "%s\n", err.c_str());
+                return 1;
+            }
             double q[kMaxJoints], dq[kMaxJoints], tau[kMaxJoints];
             timespec t0, t1;
             clock_gettime(CLOCK_MONOTONIC, &t0);
@@ -172,7 +193,10 @@ int main(int argc, char **argv)
             std::printf("%.1f", (double)steps / s);
         } else if (cmd == "torques" && (int)v.size() == 2 + 3 * n) {
             OdeArm sim;
-            if (!sim.init(arm, v.data() + 2, 1e-3, v[1], err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+            if (!sim.init(arm, v.data() + 2, 1e-3, v[1], err)) {
+                std::fprintf(stderr, "%s\n", err.c_str());
+                return 1;
+            }
             const double *amp = v.data() + 2 + n, *f = amp + n;
             double q1[kMaxJoints] = {0}, q[kMaxJoints], tau[kMaxJoints];
             timespec t0, t1;
@@ -188,14 +212,17 @@ int main(int argc, char **argv)
             sim.state(q, nullptr);
             print(q1, n, true);
             print(q, n, false);
-            std::printf(" %.1f", (double)steps / ((double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec)));
+            std::printf(" %.1f",
+                        (double)steps / ((double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec)));
         } else if (cmd == "field" && v.size() == 6) {
-            const Eigen::Vector3d d = field_force(scene.field, Eigen::Vector3d(v.data()), Eigen::Vector3d(v.data() + 3));
+            const Eigen::Vector3d d = field_force(scene.field, Eigen::Vector3d(v.data()),
+                                                  Eigen::Vector3d(v.data() + 3));
             print(d.data(), 3, true);
         } else if (cmd == "contact" && v.size() == 7) {
             double depth;
             const bool curved = scene.kind == SceneKind::Grinding;
-            const Eigen::Vector3d f = contact_force(scene.contact, curved, Eigen::Vector3d(v.data()), Eigen::Vector3d(v.data() + 3), v[6], &depth);
+            const Eigen::Vector3d f = contact_force(scene.contact, curved, Eigen::Vector3d(v.data()),
+                                                    Eigen::Vector3d(v.data() + 3), v[6], &depth);
             print(f.data(), 3, true);
             print(&depth, 1, false);
         } else if (cmd == "surface" && v.size() == 2) {
@@ -221,7 +248,8 @@ int main(int argc, char **argv)
             practice->observe(h.progress, f.head<2>());
             print(f.data(), 3, true);
         } else if (cmd == "learned" && v.empty() && practice) {
-            const FeedforwardProfile l = practice->learned(scene.human.practice_retention, scene.human.practice_rate, scene.human.practice_spread);
+            const FeedforwardProfile l = practice->learned(scene.human.practice_retention, scene.human.practice_rate,
+                                                           scene.human.practice_spread);
             for (size_t j = 0; j < l.progress.size(); ++j) {
                 print(&l.progress[j], 1, j == 0);
                 print(l.F_N[j].data(), 2, false);

@@ -17,6 +17,7 @@ def assert_refused(run, path, text, message):
 def random_model(rng, K, D=3):
     """A random, valid GMR model (varimp_tools.gmr_model.GmrModel) over D inputs and the 6 Cholesky outputs."""
     from varimp_tools import gmr_model
+
     dj = D + 6
     means, covs = [], []
     for _ in range(K):
@@ -25,11 +26,12 @@ def random_model(rng, K, D=3):
         covs.append(A @ A.T + 0.01 * np.eye(dj))
         means.append(mean)
     names = ["px_m", "py_m", "pz_m"] if D == 3 else [f"x{i + 1}" for i in range(D)]
-    return gmr_model.GmrModel(rng.dirichlet(np.ones(K)), np.array(means), np.array(covs), names,
-                              l_diag_min=1e-4, cond_max=1e4, eig_max=1e3)
+    return gmr_model.GmrModel(
+        rng.dirichlet(np.ones(K)), np.array(means), np.array(covs), names, l_diag_min=1e-4, cond_max=1e4, eig_max=1e3
+    )
 
 
 def resealed(text):
     """A model file's text with its crc32 line recomputed: an edit that passes the checksum."""
-    body = text[:text.rindex("crc32 ")]
+    body = text[: text.rindex("crc32 ")]
     return body + f"crc32 {zlib.crc32(body.encode()):08x}\n"

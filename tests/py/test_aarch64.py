@@ -1,6 +1,7 @@
 """The whole varimp_ctrl for arm64 Linux (make cross-aarch64): it builds from the host's module lists
 (firmware/sources.cmake) and, under qemu-aarch64 against the native plant, gives paper 1's door Case 1 metrics
 within the README's bound of the native controller's (1e-9 relative) and the very same TCP path."""
+
 import json
 import subprocess
 

@@ -16,6 +16,7 @@ A TOML file cut at a line end, or inside a number, can still be a valid, shorter
 checksum): the truncated cases cut inside an array or a string, which the parser must refuse. The model file
 carries a CRC-32, so any cut of it is refused; a CSV file cut inside a row is refused, one cut at a row's
 end is a shorter demonstration."""
+
 import os
 import subprocess
 import sys
@@ -54,7 +55,7 @@ def garbage(text, marker):
     """bytes that are not UTF-8 (and a NUL) in place of marker's first occurrence."""
     assert marker in text, marker
     i = text.index(marker)
-    return text[:i].encode() + b"\x00\xff\xfe\x80" + text[i + len(marker):].encode()
+    return text[:i].encode() + b"\x00\xff\xfe\x80" + text[i + len(marker) :].encode()
 
 
 def replace(text, old, new):
@@ -93,46 +94,113 @@ def far_hand(t):
 # loader -> (the good file's text or a callable making it, its name, how to run on path p in folder d,
 #            {kind: (mutation of the good text, what stderr must say)})
 LOADERS = {
-    "config": (CONFIG, "ctrl.toml", lambda p, d: [str(BIN / "varimp_ctrl"), "--config", str(p), "--check"], {
-        "truncated": (lambda t: cut_after(t, '\nlaw = "adap'), ":16:12: Error while parsing string"),
-        "corrupted": (lambda t: garbage(t, "5.0"), ":14:10: Encountered invalid utf-8"),
-        "mistyped": (lambda t: replace(t, "B_Ns_m = 5.0", 'B_Ns_m = "5"'), ":14: guided.B_Ns_m: must be a number"),
-        "out_of_range": (lambda t: replace(t, "B_Ns_m = 5.0", "B_Ns_m = -5.0"), "guided.B_Ns_m: -5 is outside [0, 1000] Ns/m"),
-    }),
-    "model": (model_text, "door.gmr", lambda p, d: [str(BIN / "varimp_math"), "gmr", "--model", str(p)], {
-        "truncated": (lambda t: t[: len(t) * 2 // 3], "no 'crc32"),
-        "corrupted": (lambda t: garbage(t, "covariance"), "checksum mismatch"),
-        "mistyped": (lambda t: resealed(replace(t, "weight 0.", "weight six.")), "'weight' value 1: 'six."),
-        "out_of_range": (lambda t: resealed(replace(t, "components 2", "components 99")), "must be an integer in [1, 16]"),
-    }),
-    "scene": (SCENE, "carving.toml", lambda p, d: [str(BIN / "varimp_plant"), "--scene", str(p), "--check"], {
-        "truncated": (lambda t: cut_after(t, 'target = "ei'), "Error while parsing string"),
-        "corrupted": (lambda t: garbage(t, "20000.0"), ":8:17: Encountered invalid utf-8"),
-        "mistyped": (lambda t: replace(t, "mu = 0.3", 'mu = "0.3"'), ":11: contact.mu: must be a number"),
-        "out_of_range": (lambda t: replace(t, "stiffness_N_m = 20000.0", "stiffness_N_m = 1e12"), "contact.stiffness_N_m: 1e+12 is outside"),
-    }),
-    "urdf": (URDF, "arm.urdf", lambda p, d: [str(BIN / "varimp_plant"), "--urdf", str(p)], {
-        "truncated": (lambda t: t[: len(t) // 2], "not a valid URDF"),
-        "corrupted": (lambda t: garbage(t, "<inertial>"), "not a valid URDF"),
-        "mistyped": (lambda t: urdf_mass("panda_link3", "heavy"), "mass [heavy] is not a float; Could not parse inertial element for Link [panda_link3]"),
-        "out_of_range": (lambda t: urdf_mass("panda_link0", "-3.0"), "link 'panda_link0': <inertial> mass or inertia is not a finite non-negative"),
-    }),
-    "demonstrations": (demo_csv, "demos/a.csv",
-                       lambda p, d: [sys.executable, "-m", "varimp_tools.teach", "--demos", str(p.parent), "--out", str(d / "out"),
-                                     "--quiet", "--k-max", "3", "--varimp-math", str(BIN / "varimp_math")], {
-        "truncated": (lambda t: t[: t.index("\n", len(t) // 2) - 8], "row ends before column"),
-        "corrupted": (lambda t: garbage(t, t.splitlines()[3][:12]), ":4: byte 0xff is not UTF-8 text"),
-        "mistyped": (mistype_csv, "'fast' in column 'time_s' is not a number"),
-        "out_of_range": (far_hand, "the forearm (elbow-hand) is"),
-    }),
-    "push_profile": (lambda tmp: "t_s,fx_N,fy_N,fz_N\n0,0,5,0\n0.05,0,5,0\n", "push.csv",
-                     lambda p, d: [sys.executable, "-m", "varimp_tools.push", "--interface", "socketcan", "--channel",
-                                   "vcan0", "csv", str(p)], {
-        "truncated": (lambda t: t[: t.rindex(",")], ":3: need t_s, fx_N, fy_N, fz_N"),
-        "corrupted": (lambda t: garbage(t, "0.05"), ":3: byte 0xff is not UTF-8 text"),
-        "mistyped": (lambda t: replace(t, "0,0,5,0", "0,0,five,0"), ":2: not a number"),
-        "out_of_range": (lambda t: replace(t, "0.05,0,5,0", "0.05,0,5000,0"), ":3: need 0 <= t_s <= 3600 and |force| <= 500 N"),
-    }),
+    "config": (
+        CONFIG,
+        "ctrl.toml",
+        lambda p, d: [str(BIN / "varimp_ctrl"), "--config", str(p), "--check"],
+        {
+            "truncated": (lambda t: cut_after(t, '\nlaw = "adap'), ":16:12: Error while parsing string"),
+            "corrupted": (lambda t: garbage(t, "5.0"), ":14:10: Encountered invalid utf-8"),
+            "mistyped": (lambda t: replace(t, "B_Ns_m = 5.0", 'B_Ns_m = "5"'), ":14: guided.B_Ns_m: must be a number"),
+            "out_of_range": (
+                lambda t: replace(t, "B_Ns_m = 5.0", "B_Ns_m = -5.0"),
+                "guided.B_Ns_m: -5 is outside [0, 1000] Ns/m",
+            ),
+        },
+    ),
+    "model": (
+        model_text,
+        "door.gmr",
+        lambda p, d: [str(BIN / "varimp_math"), "gmr", "--model", str(p)],
+        {
+            "truncated": (lambda t: t[: len(t) * 2 // 3], "no 'crc32"),
+            "corrupted": (lambda t: garbage(t, "covariance"), "checksum mismatch"),
+            "mistyped": (lambda t: resealed(replace(t, "weight 0.", "weight six.")), "'weight' value 1: 'six."),
+            "out_of_range": (
+                lambda t: resealed(replace(t, "components 2", "components 99")),
+                "must be an integer in [1, 16]",
+            ),
+        },
+    ),
+    "scene": (
+        SCENE,
+        "carving.toml",
+        lambda p, d: [str(BIN / "varimp_plant"), "--scene", str(p), "--check"],
+        {
+            "truncated": (lambda t: cut_after(t, 'target = "ei'), "Error while parsing string"),
+            "corrupted": (lambda t: garbage(t, "20000.0"), ":8:17: Encountered invalid utf-8"),
+            "mistyped": (lambda t: replace(t, "mu = 0.3", 'mu = "0.3"'), ":11: contact.mu: must be a number"),
+            "out_of_range": (
+                lambda t: replace(t, "stiffness_N_m = 20000.0", "stiffness_N_m = 1e12"),
+                "contact.stiffness_N_m: 1e+12 is outside",
+            ),
+        },
+    ),
+    "urdf": (
+        URDF,
+        "arm.urdf",
+        lambda p, d: [str(BIN / "varimp_plant"), "--urdf", str(p)],
+        {
+            "truncated": (lambda t: t[: len(t) // 2], "not a valid URDF"),
+            "corrupted": (lambda t: garbage(t, "<inertial>"), "not a valid URDF"),
+            "mistyped": (
+                lambda t: urdf_mass("panda_link3", "heavy"),
+                "mass [heavy] is not a float; Could not parse inertial element for Link [panda_link3]",
+            ),
+            "out_of_range": (
+                lambda t: urdf_mass("panda_link0", "-3.0"),
+                "link 'panda_link0': <inertial> mass or inertia is not a finite non-negative",
+            ),
+        },
+    ),
+    "demonstrations": (
+        demo_csv,
+        "demos/a.csv",
+        lambda p, d: [
+            sys.executable,
+            "-m",
+            "varimp_tools.teach",
+            "--demos",
+            str(p.parent),
+            "--out",
+            str(d / "out"),
+            "--quiet",
+            "--k-max",
+            "3",
+            "--varimp-math",
+            str(BIN / "varimp_math"),
+        ],
+        {
+            "truncated": (lambda t: t[: t.index("\n", len(t) // 2) - 8], "row ends before column"),
+            "corrupted": (lambda t: garbage(t, t.splitlines()[3][:12]), ":4: byte 0xff is not UTF-8 text"),
+            "mistyped": (mistype_csv, "'fast' in column 'time_s' is not a number"),
+            "out_of_range": (far_hand, "the forearm (elbow-hand) is"),
+        },
+    ),
+    "push_profile": (
+        lambda tmp: "t_s,fx_N,fy_N,fz_N\n0,0,5,0\n0.05,0,5,0\n",
+        "push.csv",
+        lambda p, d: [
+            sys.executable,
+            "-m",
+            "varimp_tools.push",
+            "--interface",
+            "socketcan",
+            "--channel",
+            "vcan0",
+            "csv",
+            str(p),
+        ],
+        {
+            "truncated": (lambda t: t[: t.rindex(",")], ":3: need t_s, fx_N, fy_N, fz_N"),
+            "corrupted": (lambda t: garbage(t, "0.05"), ":3: byte 0xff is not UTF-8 text"),
+            "mistyped": (lambda t: replace(t, "0,0,5,0", "0,0,five,0"), ":2: not a number"),
+            "out_of_range": (
+                lambda t: replace(t, "0.05,0,5,0", "0.05,0,5000,0"),
+                ":3: need 0 <= t_s <= 3600 and |force| <= 500 N",
+            ),
+        },
+    ),
 }
 
 
@@ -147,8 +215,16 @@ def run(loader, text, tmp_path):
     (path.write_bytes if isinstance(text, bytes) else path.write_text)(text)
     before = snapshot(tmp_path)
     env = {**os.environ, "PYTHONPATH": str(ROOT / "tools")}
-    out = subprocess.run(argv(path, tmp_path), cwd=tmp_path, capture_output=True, text=True, errors="replace",
-                         timeout=120, env=env, stdin=subprocess.DEVNULL)
+    out = subprocess.run(
+        argv(path, tmp_path),
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        errors="replace",
+        timeout=120,
+        env=env,
+        stdin=subprocess.DEVNULL,
+    )
     return path, out, before, snapshot(tmp_path)
 
 

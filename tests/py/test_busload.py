@@ -1,11 +1,12 @@
 """The bus-load tool against frame lengths worked out by hand, and the protocol's budget."""
+
 import json
 import math
 
 import pytest
 
-from varimp_tools import busload
 from conftest import ROOT
+from varimp_tools import busload
 
 DBC = ROOT / "firmware" / "protocol" / "varimp.dbc"
 

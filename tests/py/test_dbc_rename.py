@@ -1,7 +1,9 @@
 """Renaming a DBC signal is a compile error of the programs that use it, not a start-up failure: the typed
-frame layer and the codes (tools/varimp_tools/dbc_frames.py, dbc_codes.py) are regenerated from a DBC with TorqueCommand.StateStep renamed,
+frame layer and the codes (tools/varimp_tools/dbc_frames.py, dbc_codes.py) are regenerated from a DBC with
+TorqueCommand.StateStep renamed,
 and the controller's and the plant's nodes and bus glue no longer compile against it; against the real DBC they do (the
 check can fail both ways). The compiler flags are the build's own (build/compile_commands.json)."""
+
 import json
 import os
 import pathlib
@@ -13,16 +15,35 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 DBC = ROOT / "firmware" / "protocol" / "varimp.dbc"
-GLUE = ("firmware/app/ctrl_node.c", "sim_plant/bus/plant_node.c", "sim_plant/bus/plant_loop.cpp", "firmware/app/supervisor.c")
+GLUE = (
+    "firmware/core/ctrl_node.c",
+    "sim_plant/bus/plant_node.c",
+    "sim_plant/bus/plant_loop.cpp",
+    "firmware/core/supervisor.c",
+)
 
 
 def generate(dbc, out_dir):
     (out_dir / "protocol").mkdir(parents=True)
-    subprocess.run([sys.executable, "-m", "varimp_tools.dbc_frames", str(dbc), str(out_dir / "protocol" / "varimp_frames.h"),
-                    str(out_dir / "protocol" / "varimp_frames.c")], check=True, cwd=ROOT,
-                   env={**os.environ, "PYTHONPATH": str(ROOT / "tools")})
-    subprocess.run([sys.executable, "-m", "varimp_tools.dbc_codes", str(dbc), str(out_dir / "protocol" / "varimp_codes.h")],
-                   check=True, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT / "tools")})
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "varimp_tools.dbc_frames",
+            str(dbc),
+            str(out_dir / "protocol" / "varimp_frames.h"),
+            str(out_dir / "protocol" / "varimp_frames.c"),
+        ],
+        check=True,
+        cwd=ROOT,
+        env={**os.environ, "PYTHONPATH": str(ROOT / "tools")},
+    )
+    subprocess.run(
+        [sys.executable, "-m", "varimp_tools.dbc_codes", str(dbc), str(out_dir / "protocol" / "varimp_codes.h")],
+        check=True,
+        cwd=ROOT,
+        env={**os.environ, "PYTHONPATH": str(ROOT / "tools")},
+    )
 
 
 def syntax_check(source, include_first):
@@ -33,7 +54,9 @@ def syntax_check(source, include_first):
     entry = next(e for e in json.loads(db.read_text()) if pathlib.Path(e["file"]) == ROOT / source)
     args = shlex.split(entry["command"]) if "command" in entry else entry["arguments"]
     out = args.index("-o")
-    args = [args[0], f"-I{include_first}"] + [a for i, a in enumerate(args[1:], 1) if i not in (out, out + 1) and a != "-c"]
+    args = [args[0], f"-I{include_first}"] + [
+        a for i, a in enumerate(args[1:], 1) if i not in (out, out + 1) and a != "-c"
+    ]
     return subprocess.run(args + ["-fsyntax-only"], capture_output=True, text=True, cwd=entry["directory"])
 
 
@@ -51,4 +74,6 @@ def test_a_renamed_signal_breaks_the_build(tmp_path, source):
     assert ok.returncode == 0, ok.stderr[-2000:]
     broken = syntax_check(source, renamed)
     assert broken.returncode != 0
-    assert any(name in broken.stderr for name in ("StateStep", "PlantMode", "PLANT_MODE", "STATE_IMPLAUSIBLE")), broken.stderr[-2000:]
+    assert any(name in broken.stderr for name in ("StateStep", "PlantMode", "PLANT_MODE", "STATE_IMPLAUSIBLE")), (
+        broken.stderr[-2000:]
+    )

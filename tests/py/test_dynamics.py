@@ -1,11 +1,12 @@
 """varimp_math mass/lambda (the firmware's Panda inertia, firmware/robot/panda_dynamics.cpp) against
 pinocchio on sim_plant/models/panda.urdf (test-only reference) at 300 random configurations; a singular
 configuration is refused by line."""
+
 import subprocess
 
 import numpy as np
-import pytest
 import pinocchio as pin
+import pytest
 
 from conftest import ROOT
 
@@ -18,8 +19,13 @@ DATA = MODEL.createData()
 
 
 def run(args, qs):
-    p = subprocess.run([str(MATH), *args], input="".join(" ".join(repr(float(v)) for v in q) + "\n" for q in qs),
-                       capture_output=True, text=True, timeout=60)
+    p = subprocess.run(
+        [str(MATH), *args],
+        input="".join(" ".join(repr(float(v)) for v in q) + "\n" for q in qs),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     return p
 
 
@@ -74,9 +80,11 @@ def test_singular_configuration_is_refused_by_line():
 def christoffel_coriolis(q, dq, h=1e-6):
     """C(q, dq) in the Christoffel form from pinocchio's M(q) (crba) by central differences, in numpy:
     C_ik = sum_j 1/2 (dM_ik/dq_j + dM_ij/dq_k - dM_jk/dq_i) dq_j."""
+
     def mass(x):
         M = pin.crba(MODEL, DATA, x)
         return np.triu(M) + np.triu(M, 1).T
+
     dM = np.array([(mass(q + h * e) - mass(q - h * e)) / (2 * h) for e in np.eye(7)])  # dM[a][b, c] = dM_bc/dq_a
     # G[i, j, k] = 1/2 (dM_ik/dq_j + dM_ij/dq_k - dM_jk/dq_i)
     G = 0.5 * (dM.transpose(1, 0, 2) + dM.transpose(1, 2, 0) - dM)
@@ -89,11 +97,25 @@ def test_eq24_feedforward_matches_pinocchio():
     differences; C(q, dq) dq also against pinocchio's RNEA (its velocity product)."""
     rng = np.random.default_rng(21)
     q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785])
-    rows = [np.concatenate([q0 + rng.uniform(-0.4, 0.4, 7), rng.uniform(-0.8, 0.8, 7), rng.uniform(-0.3, 0.3, 6),
-                            rng.uniform(-2, 2, 6)]) for _ in range(40)]
+    rows = [
+        np.concatenate(
+            [
+                q0 + rng.uniform(-0.4, 0.4, 7),
+                rng.uniform(-0.8, 0.8, 7),
+                rng.uniform(-0.3, 0.3, 6),
+                rng.uniform(-2, 2, 6),
+            ]
+        )
+        for _ in range(40)
+    ]
     rows.append(np.concatenate([q0, np.zeros(7), np.zeros(6), [0, 0, 0, 0, 0, 1.0]]))  # at rest: Lambda a_d alone
-    p = subprocess.run([str(MATH), "feedforward", "--tcp"], input="".join(" ".join(map(repr, map(float, r))) + "\n" for r in rows),
-                       capture_output=True, text=True, timeout=60)
+    p = subprocess.run(
+        [str(MATH), "feedforward", "--tcp"],
+        input="".join(" ".join(map(repr, map(float, r))) + "\n" for r in rows),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert p.returncode == 0, p.stderr
     fid = MODEL.getFrameId("panda_tcp")
     worst = 0.0

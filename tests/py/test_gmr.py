@@ -1,6 +1,7 @@
 """The firmware's GMR (varimp_math gmr / gmr-raw) against a direct numpy implementation of paper 1's
 eqs. 11-13, on random models and on a scikit-learn-trained one; SPD far from the data; malformed model
 files refused with a message naming the file, the line and the fault."""
+
 import subprocess
 
 import numpy as np
@@ -18,11 +19,17 @@ MATH = ROOT / "build" / "bin" / "varimp_math"
 def numpy_gmr(model, x):
     """eqs. 11-13: weights h_k and the conditional mean of the output given x."""
     D = model.input_dim
-    logw = np.array([np.log(w) + multivariate_normal(m[:D], S[:D, :D]).logpdf(x)
-                     for w, m, S in zip(model.weights, model.means, model.covariances)])
+    logw = np.array(
+        [
+            np.log(w) + multivariate_normal(m[:D], S[:D, :D]).logpdf(x)
+            for w, m, S in zip(model.weights, model.means, model.covariances)
+        ]
+    )
     h = np.exp(logw - logsumexp(logw))
-    y = sum(hk * (m[D:] + S[D:, :D] @ np.linalg.solve(S[:D, :D], x - m[:D]))
-            for hk, m, S in zip(h, model.means, model.covariances))
+    y = sum(
+        hk * (m[D:] + S[D:, :D] @ np.linalg.solve(S[:D, :D], x - m[:D]))
+        for hk, m, S in zip(h, model.means, model.covariances)
+    )
     return y, h
 
 
@@ -106,20 +113,26 @@ def test_spd_and_bounded_ten_sigma_outside(tmp_path):
         assert lam.min() > 0 and lam.max() <= 50.0 * (1 + 1e-9) and lam.max() / lam.min() <= 1e3 * (1 + 1e-6)
 
 
-@pytest.mark.parametrize("mutate, why", [
-    (lambda t: t[: len(t) // 2], "no 'crc32"),                                            # truncated
-    (lambda t: t.replace("weight 0.", "weight 1.", 1), "checksum mismatch"),               # edited, not resealed
-    (lambda t: resealed(t.replace("mean ", "mean 0.5 ", 1)), "'mean' has more than 9"),   # wrong dimensions
-    (lambda t: resealed(t.replace("input_dim 3", "input_dim 2", 1)), "names more inputs"),  # wrong dimensions
-    (lambda t: resealed(t.replace("mean ", "mean x", 1)), "is not a number"),               # non-numeric
-    (lambda t: resealed(t.replace("varimp-gmr 1", "varimp-gmr 2", 1)), "version"),
-    (lambda t: resealed(t.replace("components 2", "components 3", 1)), "'component' was expected"),
-    (lambda t: "hello\n", "no 'crc32"),
-    (lambda t: resealed(t.replace("weight 0.", "weight 0.0", 1)), "do not sum to 1"),
-    # found by make fuzz: an integer beyond int's range was cast before the range check (undefined behaviour)
-    (lambda t: resealed(t.replace("input_dim 3", "input_dim 18032556115027601", 1)), "must be an integer in [1, 6]"),
-    (lambda t: resealed(t.replace("components 2", "components -1e300", 1)), "must be an integer in [1, 16]"),
-])
+@pytest.mark.parametrize(
+    "mutate, why",
+    [
+        (lambda t: t[: len(t) // 2], "no 'crc32"),  # truncated
+        (lambda t: t.replace("weight 0.", "weight 1.", 1), "checksum mismatch"),  # edited, not resealed
+        (lambda t: resealed(t.replace("mean ", "mean 0.5 ", 1)), "'mean' has more than 9"),  # wrong dimensions
+        (lambda t: resealed(t.replace("input_dim 3", "input_dim 2", 1)), "names more inputs"),  # wrong dimensions
+        (lambda t: resealed(t.replace("mean ", "mean x", 1)), "is not a number"),  # non-numeric
+        (lambda t: resealed(t.replace("varimp-gmr 1", "varimp-gmr 2", 1)), "version"),
+        (lambda t: resealed(t.replace("components 2", "components 3", 1)), "'component' was expected"),
+        (lambda t: "hello\n", "no 'crc32"),
+        (lambda t: resealed(t.replace("weight 0.", "weight 0.0", 1)), "do not sum to 1"),
+        # found by make fuzz: an integer beyond int's range was cast before the range check (undefined behaviour)
+        (
+            lambda t: resealed(t.replace("input_dim 3", "input_dim 18032556115027601", 1)),
+            "must be an integer in [1, 6]",
+        ),
+        (lambda t: resealed(t.replace("components 2", "components -1e300", 1)), "must be an integer in [1, 16]"),
+    ],
+)
 def test_malformed_models_are_refused(tmp_path, mutate, why):
     rng = np.random.default_rng(1)
     model = random_model(rng, 2)

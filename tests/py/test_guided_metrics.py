@@ -1,5 +1,6 @@
 """Paper 2's metrics (tools/varimp_tools/guided_metrics.py) against hand-computed logs: the task window, E
 (eq. 29), J (eqs. 25, 27) in the task plane, P_E / P_F (eqs. 30-31)."""
+
 import numpy as np
 import pytest
 
@@ -9,14 +10,20 @@ DT = 1e-3
 
 
 def log_of(passes, moving, x, x_h, f_h, v):
-    return {"passes": np.array(passes), "moving": np.array(moving, bool), "x": np.array(x, float),
-            "x_h": np.array(x_h, float), "f_h": np.array(f_h, float), "v": np.array(v, float)}
+    return {
+        "passes": np.array(passes),
+        "moving": np.array(moving, bool),
+        "x": np.array(x, float),
+        "x_h": np.array(x_h, float),
+        "f_h": np.array(f_h, float),
+        "v": np.array(v, float),
+    }
 
 
 def test_window_is_the_pass_movement_not_the_pause():
     #          before   pass 0 moving      pause (pass 0)   after the last
     passes = [-1, -1, 0, 0, 0, 0, 0, 0, 0, 1, 1]
-    moving = [0, 0, 1, 0, 1, 1, 0, 0, 0, 0, 0]   # a standing step inside the movement stays in
+    moving = [0, 0, 1, 0, 1, 1, 0, 0, 0, 0, 0]  # a standing step inside the movement stays in
     w = gm.task_window(np.array(passes), np.array(moving, bool), repetitive=False)
     assert np.flatnonzero(w).tolist() == [2, 3, 4, 5]
 
@@ -53,13 +60,19 @@ def test_run_metrics_leave_out_the_pause_and_the_other_passes():
     f_h = [[1.0, 0, 0]] * 6
     v = [[0.5, 0, 0]] * 6
     m, w = gm.run_metrics(log_of(passes, moving, x, zeros, f_h, v), repetitive=False, dt_s=DT)
-    assert m["E"] == pytest.approx(0.003 * DT) and m["J"] == pytest.approx(1.5 * DT) and m["window_s"] == pytest.approx(3 * DT)
+    assert (
+        m["E"] == pytest.approx(0.003 * DT)
+        and m["J"] == pytest.approx(1.5 * DT)
+        and m["window_s"] == pytest.approx(3 * DT)
+    )
     # repetitive: E of every iteration, J of the last one only (eq. 27)
     passes = [0, 0, 0, 1, 1, 1, 2]
     moving = [1, 1, 0, 1, 1, 0, 0]
     x = [[0.002, 0, 0]] * 3 + [[0.001, 0, 0]] * 3 + [[0.05, 0, 0]]
     f_h = [[1.0, 0, 0]] * 3 + [[2.0, 0, 0]] * 4
-    m, w = gm.run_metrics(log_of(passes, moving, x, [[0.0, 0, 0]] * 7, f_h, [[1.0, 0, 0]] * 7), repetitive=True, dt_s=DT)
+    m, w = gm.run_metrics(
+        log_of(passes, moving, x, [[0.0, 0, 0]] * 7, f_h, [[1.0, 0, 0]] * 7), repetitive=True, dt_s=DT
+    )
     assert m["E_pass"] == pytest.approx([0.004 * DT, 0.002 * DT]) and m["E"] == pytest.approx(0.002 * DT)
     assert m["E_first"] == m["E_pass"][0] and m["E_last"] == m["E_pass"][1]
     assert m["J"] == pytest.approx(4 * DT) and m["J_pass"] == pytest.approx([2 * DT, 4 * DT])
@@ -85,17 +98,24 @@ def test_eq13_error_and_the_path_error_on_a_synthetic_run():
     t = np.arange(0, T, DT)
     w = 2 * np.pi / T
     x_h = np.c_[R * np.cos(w * t), R * np.sin(w * t), np.zeros_like(t)]
-    lag = w * t - np.pi / 2                       # a quarter turn behind, 1 cm outside
-    x = np.c_[(R + 0.01) * np.cos(lag), (R + 0.01) * np.sin(lag), np.full_like(t, 0.003)]   # z is no path error
+    lag = w * t - np.pi / 2  # a quarter turn behind, 1 cm outside
+    x = np.c_[(R + 0.01) * np.cos(lag), (R + 0.01) * np.sin(lag), np.full_like(t, 0.003)]  # z is no path error
     x_r = x + np.array([0.002, -0.001, 0.05])
-    log = {**log_of(np.zeros(len(t), int), np.ones(len(t)), x, x_h, np.zeros((len(t), 3)), np.zeros((len(t), 3))), "x_r": x_r}
+    log = {
+        **log_of(np.zeros(len(t), int), np.ones(len(t)), x, x_h, np.zeros((len(t), 3)), np.zeros((len(t), 3))),
+        "x_r": x_r,
+    }
     m, _ = gm.run_metrics(log, repetitive=False)
-    assert m["E_path"] == pytest.approx(0.01 * T, rel=2e-3)    # the circle is sampled every 1 ms: 0.3 mm chords
+    assert m["E_path"] == pytest.approx(0.01 * T, rel=2e-3)  # the circle is sampled every 1 ms: 0.3 mm chords
     # a quarter turn between them: |x - x_h| = sqrt(R^2 + (R + 0.01)^2) at every step
-    assert m["E"] == pytest.approx(np.sqrt(R ** 2 + (R + 0.01) ** 2) * T, rel=1e-3)
-    assert m["E_r"] == pytest.approx(np.hypot(0.002, 0.001) * T, rel=1e-3)   # in the plane: x_r's z offset left out
-    assert "E_r" not in gm.run_metrics(log_of(np.zeros(len(t), int), np.ones(len(t)), x, x_h, np.zeros((len(t), 3)),
-                                              np.zeros((len(t), 3))), False)[0]
+    assert m["E"] == pytest.approx(np.sqrt(R**2 + (R + 0.01) ** 2) * T, rel=1e-3)
+    assert m["E_r"] == pytest.approx(np.hypot(0.002, 0.001) * T, rel=1e-3)  # in the plane: x_r's z offset left out
+    assert (
+        "E_r"
+        not in gm.run_metrics(
+            log_of(np.zeros(len(t), int), np.ones(len(t)), x, x_h, np.zeros((len(t), 3)), np.zeros((len(t), 3))), False
+        )[0]
+    )
 
 
 def test_path_error_per_pass_in_a_repetitive_run():
@@ -107,7 +127,9 @@ def test_path_error_per_pass_in_a_repetitive_run():
     target = np.r_[s, s[::-1]]
     x_h = np.c_[target, np.zeros(2 * n), np.zeros(2 * n)]
     off = np.r_[np.full(n, 0.004), np.full(n, 0.001)]
-    x = np.c_[np.r_[s ** 2, s[::-1] ** 0.5], off, np.zeros(2 * n)]   # along the segment at another pace
-    m, _ = gm.run_metrics(log_of(passes, np.ones(2 * n), x, x_h, np.zeros((2 * n, 3)), np.zeros((2 * n, 3))), repetitive=True)
+    x = np.c_[np.r_[s**2, s[::-1] ** 0.5], off, np.zeros(2 * n)]  # along the segment at another pace
+    m, _ = gm.run_metrics(
+        log_of(passes, np.ones(2 * n), x, x_h, np.zeros((2 * n, 3)), np.zeros((2 * n, 3))), repetitive=True
+    )
     assert m["E_path_pass"] == pytest.approx([0.004 * n * DT, 0.001 * n * DT], rel=1e-9)
     assert m["E_path_first"] == m["E_path_pass"][0] and m["E_path_last"] == m["E_path_pass"][1] == m["E_path"]

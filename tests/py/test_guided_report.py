@@ -1,5 +1,6 @@
 """The paper 2 report's own arithmetic (tools/varimp_tools/experiments/guided_analysis.py) on hand-made series: the work
 budget (J = driving + braking), the best constant eq. 6 fit, the lag of d^ behind d, the still-spell length."""
+
 import numpy as np
 import pytest
 
@@ -10,10 +11,10 @@ DT = 1e-3
 
 def test_work_budget_by_hand():
     v = np.array([[1.0, 0, 0], [1.0, 0, 0], [0, 2.0, 0]])
-    f_h = np.array([[3.0, 0, 0], [-1.0, 5, 0], [0, -0.5, 7]])        # powers 3, -1, -1
-    d = np.array([[0.5, 0, 0], [0.5, 0, 0], [0, 0, 9]])              # 0.5 + 0.5 + 0
-    u = np.array([[-2.0, 0, 0], [0, 0, 0], [0, 1.0, 0]])             # -2 + 0 + 2
-    d_hat = np.array([[1.0, 0, 0], [0, 0, 0], [0, -1.0, 0]])         # -(1 + 0 - 2)
+    f_h = np.array([[3.0, 0, 0], [-1.0, 5, 0], [0, -0.5, 7]])  # powers 3, -1, -1
+    d = np.array([[0.5, 0, 0], [0.5, 0, 0], [0, 0, 9]])  # 0.5 + 0.5 + 0
+    u = np.array([[-2.0, 0, 0], [0, 0, 0], [0, 1.0, 0]])  # -2 + 0 + 2
+    d_hat = np.array([[1.0, 0, 0], [0, 0, 0], [0, -1.0, 0]])  # -(1 + 0 - 2)
     w = work_budget(f_h, v, d, u, d_hat, DT)
     assert w["W_h_drive_J"] == pytest.approx(3 * DT) and w["W_h_brake_J"] == pytest.approx(2 * DT)
     assert w["W_env_J"] == pytest.approx(1 * DT) and w["W_law_J"] == pytest.approx(0.0)
@@ -30,7 +31,7 @@ def test_eq6_fit_explains_an_eq6_field_and_not_a_vibration():
     assert eq6_fit_residual(x, v, d) < 1e-9
     vib = 1.5 * np.c_[np.sin(2 * np.pi * 40 * t), np.cos(2 * np.pi * 40 * t)]
     # the vibration is orthogonal to everything slow: what is left is its share of the total
-    share = np.sqrt(np.sum(vib ** 2) / np.sum((d + vib) ** 2))
+    share = np.sqrt(np.sum(vib**2) / np.sum((d + vib) ** 2))
     assert eq6_fit_residual(x, v, d + vib) == pytest.approx(share, rel=0.02)
 
 

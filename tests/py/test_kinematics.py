@@ -1,5 +1,6 @@
 """varimp_math fk/jacobian against an independent numpy product of the Panda's Craig DH transforms (Franka
 Emika's FCI documentation, written out below), at 1000 random configurations; bad input lines are named."""
+
 import subprocess
 
 import numpy as np
@@ -9,8 +10,15 @@ from conftest import ROOT
 
 MATH = ROOT / "build" / "bin" / "varimp_math"
 # a(i-1), d(i), alpha(i-1), as in Franka's documentation
-DH = [(0, 0.333, 0), (0, 0, -np.pi / 2), (0, 0.316, np.pi / 2), (0.0825, 0, np.pi / 2),
-      (-0.0825, 0.384, -np.pi / 2), (0, 0, np.pi / 2), (0.088, 0, np.pi / 2)]
+DH = [
+    (0, 0.333, 0),
+    (0, 0, -np.pi / 2),
+    (0, 0.316, np.pi / 2),
+    (0.0825, 0, np.pi / 2),
+    (-0.0825, 0.384, -np.pi / 2),
+    (0, 0, np.pi / 2),
+    (0.088, 0, np.pi / 2),
+]
 Q_MIN = np.array([-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973])
 Q_MAX = np.array([2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973])
 
@@ -68,10 +76,15 @@ def test_jacobian_matches_central_differences_of_numpy_fk():
             assert np.max(np.abs(J[3:, j] - w)) < 1e-6
 
 
-@pytest.mark.parametrize("line, why", [("0 0 0 0 0 0\n", "expected 7 numbers"),
-                                       ("0 0 0 nan 0 0 0\n", "field 4: not a finite number"),
-                                       ("0 0 0 0 0 0 0 0\n", "more than 7"),
-                                       ("0 0 x 0 0 0 0\n", "field 3")])
+@pytest.mark.parametrize(
+    "line, why",
+    [
+        ("0 0 0 0 0 0\n", "expected 7 numbers"),
+        ("0 0 0 nan 0 0 0\n", "field 4: not a finite number"),
+        ("0 0 0 0 0 0 0 0\n", "more than 7"),
+        ("0 0 x 0 0 0 0\n", "field 3"),
+    ],
+)
 def test_bad_lines_are_named(line, why):
     r = run(["fk"], ["0 0 0 0 0 0 0\n", line])
     assert r.returncode == 1

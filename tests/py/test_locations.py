@@ -1,5 +1,6 @@
 """The tools find programs and data by one rule (varimp_tools.locations): an install prefix when
 VARIMP_PREFIX is set, else the checkout they were installed from; never a path built from a source file."""
+
 import os
 import pathlib
 import subprocess
@@ -15,8 +16,9 @@ print(protocol.DBC_PATH); print(plots.VARIMP_MATH)
 
 def where(**env):
     clean = {k: v for k, v in os.environ.items() if k not in ("VARIMP_PREFIX", "VARIMP_BIN_DIR")}
-    out = subprocess.run([sys.executable, "-c", PY], env={**clean, **env}, capture_output=True, text=True, check=True,
-                         cwd="/")
+    out = subprocess.run(
+        [sys.executable, "-c", PY], env={**clean, **env}, capture_output=True, text=True, check=True, cwd="/"
+    )
     return [pathlib.Path(line) for line in out.stdout.splitlines()]
 
 
@@ -42,13 +44,26 @@ def test_door_experiment_help_shows_the_prefix_scene(tmp_path):
     (tmp_path / "share/varimp").mkdir(parents=True)
     (tmp_path / "share/varimp/varimp.dbc").write_bytes((ROOT / "firmware/protocol/varimp.dbc").read_bytes())
     clean = {k: v for k, v in os.environ.items() if k != "VARIMP_PREFIX"}
-    out = subprocess.run([sys.executable, "-m", "varimp_tools.door_experiment", "run", "--help"], capture_output=True,
-                         text=True, env={**clean, "VARIMP_PREFIX": str(tmp_path), "COLUMNS": "400"}, cwd="/")
+    out = subprocess.run(
+        [sys.executable, "-m", "varimp_tools.door_experiment", "run", "--help"],
+        capture_output=True,
+        text=True,
+        env={**clean, "VARIMP_PREFIX": str(tmp_path), "COLUMNS": "400"},
+        cwd="/",
+    )
     assert out.returncode == 0 and str(tmp_path / "share/varimp/scenes/door.toml") in out.stdout
 
 
 def test_a_prefix_without_the_dbc_is_named(tmp_path):
-    out = subprocess.run([sys.executable, "-c", "import varimp_tools.run_validity"], capture_output=True, text=True,
-                         env={**os.environ, "VARIMP_PREFIX": str(tmp_path)}, cwd="/")
+    out = subprocess.run(
+        [sys.executable, "-c", "import varimp_tools.run_validity"],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "VARIMP_PREFIX": str(tmp_path)},
+        cwd="/",
+    )
     assert out.returncode == 1
-    assert f"{tmp_path}/share/varimp/varimp.dbc: the varimp DBC is not there (programs and data: {tmp_path} (VARIMP_PREFIX" in out.stderr
+    assert (
+        f"{tmp_path}/share/varimp/varimp.dbc: the varimp DBC is not there (programs and data: {tmp_path} (VARIMP_PREFIX"
+        in out.stderr
+    )

@@ -1,5 +1,6 @@
 """A program that cannot be started fails its run (RunFailed, naming the program and why), so an experiment
 marks that run invalid and goes on instead of ending with a traceback. Nothing is sent: no plant starts."""
+
 import pytest
 
 from varimp_tools import logged_run

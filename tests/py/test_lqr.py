@@ -1,5 +1,6 @@
 """The LQR gain table (varimp_math lqr) against scipy's solve_discrete_are on the full 6x6 problem of
 eq. 28 discretised by zero-order hold, and against the continuous-time oracle as dt shrinks."""
+
 import subprocess
 
 import numpy as np
@@ -21,10 +22,12 @@ def random_spd(rng, n, lo=1e-3, hi=10.0):
 
 
 def lqr_table(Qs, r, dt):
-    lines = "".join(" ".join(repr(float(Q[i, j])) for i, j in [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]) + "\n"
-                    for Q in Qs)
-    p = subprocess.run([str(MATH), "lqr", "--r", repr(r), "--dt", repr(dt)], input=lines, capture_output=True,
-                       text=True, timeout=120)
+    lines = "".join(
+        " ".join(repr(float(Q[i, j])) for i, j in [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]) + "\n" for Q in Qs
+    )
+    p = subprocess.run(
+        [str(MATH), "lqr", "--r", repr(r), "--dt", repr(dt)], input=lines, capture_output=True, text=True, timeout=120
+    )
     assert p.returncode == 0, p.stderr
     out = np.array([[float(v) for v in line.split()] for line in p.stdout.splitlines()])
     return out[:, :9].reshape(-1, 3, 3), out[:, 9:].reshape(-1, 3, 3)
@@ -81,9 +84,12 @@ def test_approaches_the_continuous_oracle_as_dt_shrinks():
     assert errors[0] / errors[1] > 5 and errors[1] / errors[2] > 5
 
 
-@pytest.mark.parametrize("line, why", [("1 0 0 -1 0 1\n", "not SPD"), ("1 0 0 1 0\n", "expected 6 numbers"),
-                                       ("1e-9 0 0 1 0 1\n", "outside the table")])
+@pytest.mark.parametrize(
+    "line, why",
+    [("1 0 0 -1 0 1\n", "not SPD"), ("1 0 0 1 0\n", "expected 6 numbers"), ("1e-9 0 0 1 0 1\n", "outside the table")],
+)
 def test_bad_q_is_named(line, why):
-    p = subprocess.run([str(MATH), "lqr", "--r", "1e-6"], input="1 0 0 1 0 1\n" + line, capture_output=True,
-                       text=True, timeout=60)
+    p = subprocess.run(
+        [str(MATH), "lqr", "--r", "1e-6"], input="1 0 0 1 0 1\n" + line, capture_output=True, text=True, timeout=60
+    )
     assert p.returncode == 1 and "line 2" in p.stderr and why in p.stderr

@@ -1,6 +1,7 @@
 """The control core on a Cortex-M7 (make cross-m7): the golden-vector replay passes on QEMU's mps2-an500
 within each set's stated bound, the door step stays within its instruction budget, the core holds no
 static RAM of its own, and the no-heap link rule refuses an object that allocates, naming the symbols."""
+
 import json
 import math
 import subprocess
@@ -12,6 +13,7 @@ def strict_loads(text):
     """json.loads that refuses NaN and Infinity (the file is strict JSON)."""
     return json.loads(text, parse_constant=lambda c: (_ for _ in ()).throw(ValueError(f"{c} in m7.json")))
 
+
 M7 = ROOT / "build" / "m7" / "cmake"
 
 
@@ -21,9 +23,24 @@ def test_golden_vectors_replay_on_the_m7():
     m = strict_loads((ROOT / "out" / "bench" / "m7.json").read_text())
     assert m["pass"]
     sets = m["sets"]
-    expected = {"libm", "fk_jacobian", "gmr_init", "gmr_cds", "lqr_table_init", "lqr_gains", "impedance_step", "door_step",
-                "guided_velocity_step", "guided_adaptive_step", "guided_ilc_step", "tank_step", "output_chain_step", "velocity_law",
-                "adaptive_law_step", "ilc_law_step"}
+    expected = {
+        "libm",
+        "fk_jacobian",
+        "gmr_init",
+        "gmr_cds",
+        "lqr_table_init",
+        "lqr_gains",
+        "impedance_step",
+        "door_step",
+        "guided_velocity_step",
+        "guided_adaptive_step",
+        "guided_ilc_step",
+        "tank_step",
+        "output_chain_step",
+        "velocity_law",
+        "adaptive_law_step",
+        "ilc_law_step",
+    }
     assert set(sets) == expected
     for name, s in sets.items():
         tolerance = math.inf if s["tolerance"] is None else s["tolerance"]  # libm's: no bound, null in strict JSON
@@ -36,12 +53,15 @@ def test_golden_vectors_replay_on_the_m7():
     for law in ("tank_step", "output_chain_step", "velocity_law", "adaptive_law_step", "ilc_law_step"):
         # no libm call and no Eigen kernel inside: the same operations in the same order, bit for bit
         assert sets[law]["bit_identical"] == sets[law]["values"] > 0, law
-    assert all(v["static_ram_bytes"] == 0 for k, v in m["modules"].items() if not k.startswith("m7_replay"))  # state: the caller's
+    assert all(
+        v["static_ram_bytes"] == 0 for k, v in m["modules"].items() if not k.startswith("m7_replay")
+    )  # state: the caller's
 
 
 def test_the_m7_link_refuses_the_heap():
-    r = subprocess.run(["cmake", "--build", str(M7), "--target", "m7_heap_probe.elf"], capture_output=True, text=True,
-                       timeout=600)
+    r = subprocess.run(
+        ["cmake", "--build", str(M7), "--target", "m7_heap_probe.elf"], capture_output=True, text=True, timeout=600
+    )
     assert r.returncode != 0
     assert "undefined reference to `__wrap_malloc'" in r.stdout + r.stderr
     assert "undefined reference to `__wrap__Znwj'" in r.stdout + r.stderr

@@ -2,15 +2,16 @@
 one message per LCM event on each topic, the same values, Foxglove's PoseInFrame for the TCP, NaN as null,
 other channels left out, a bad argument refused with usage; a lock-step log on its simulated time (the step x
 1 ms), a real-time one on its events' wall clock."""
+
 import json
 import math
 import subprocess
 
 import lcm
 from mcap.reader import make_reader
-from varimp import ground_truth_t, telemetry_t
 
 from conftest import ROOT
+from varimp import ground_truth_t, telemetry_t
 
 TOOL = ROOT / ".venv" / "bin" / "varimp-mcap"
 
@@ -19,7 +20,9 @@ def write_log(path, n, lockstep=True):
     """n steps logged at twice real time (events 500 us apart): a lock-step run ahead of the wall clock."""
     log = lcm.EventLog(str(path), "w", overwrite=True)
     for k in range(n):
-        utime = 1000 * k if lockstep else 7_000_000_000 + 1000 * k  # lock-step: the step x 1 ms; else the clock it ran on
+        utime = (
+            1000 * k if lockstep else 7_000_000_000 + 1000 * k
+        )  # lock-step: the step x 1 ms; else the clock it ran on
         tm = telemetry_t()
         tm.seq, tm.plant_step, tm.utime_us = k, k, utime
         tm.q_rad = [0.1 * k + i for i in range(7)]
@@ -48,13 +51,20 @@ def test_logs_to_mcap_and_back(tmp_path):
         reader = make_reader(f)
         for schema, channel, message in reader.iter_messages():
             got.setdefault(channel.topic, []).append((schema.name, message.log_time, json.loads(message.data)))
-    assert {t: len(v) for t, v in got.items()} == {"/varimp/telemetry": 5, "/varimp/ground_truth": 5, "/varimp/tcp_pose": 5,
-                                                   "/varimp/tcp_pose_desired": 5, "/varimp/tcp_pose_true": 5}
+    assert {t: len(v) for t, v in got.items()} == {
+        "/varimp/telemetry": 5,
+        "/varimp/ground_truth": 5,
+        "/varimp/tcp_pose": 5,
+        "/varimp/tcp_pose_desired": 5,
+        "/varimp/tcp_pose_true": 5,
+    }
     name, t_ns, tm3 = got["/varimp/telemetry"][3]
     assert name == "varimp.telemetry_t" and t_ns == 3_000_000 and math.isclose(tm3["q_rad"][4], 4.3)
     assert got["/varimp/telemetry"][2][2]["tank_energy_J"] is None  # NaN: null in JSON
     name, _, pose = got["/varimp/tcp_pose"][4]
-    assert name == "foxglove.PoseInFrame" and pose["frame_id"] == "O" and math.isclose(pose["pose"]["position"]["y"], 0.04)
+    assert (
+        name == "foxglove.PoseInFrame" and pose["frame_id"] == "O" and math.isclose(pose["pose"]["position"]["y"], 0.04)
+    )
     assert pose["pose"]["orientation"] == {"w": 1.0, "x": 0.0, "y": 0.0, "z": 0.0}
     assert math.isclose(got["/varimp/tcp_pose_true"][4][2]["pose"]["position"]["y"], 0.08)
 
@@ -74,7 +84,11 @@ def test_a_lockstep_log_replays_on_simulated_time_a_real_time_one_on_the_wall_cl
 
 
 def test_bad_arguments(tmp_path):
-    r = subprocess.run([str(TOOL), str(tmp_path / "missing.lcmlog"), str(tmp_path / "out.mcap")], capture_output=True, text=True)
+    r = subprocess.run(
+        [str(TOOL), str(tmp_path / "missing.lcmlog"), str(tmp_path / "out.mcap")], capture_output=True, text=True
+    )
     assert r.returncode == 1 and "missing.lcmlog" in r.stderr and not (tmp_path / "out.mcap").exists()
-    r = subprocess.run([str(TOOL), str(tmp_path / "x.lcmlog"), str(tmp_path / "out.txt")], capture_output=True, text=True)
+    r = subprocess.run(
+        [str(TOOL), str(tmp_path / "x.lcmlog"), str(tmp_path / "out.txt")], capture_output=True, text=True
+    )
     assert r.returncode == 2 and r.stderr.startswith("usage:")

@@ -1,6 +1,7 @@
 """The Panda's limits declared once (tools/varimp_tools/declared/panda.toml): the URDF the plant builds its arm
 from carries the same <limit> tags, the build's generated header is what the declaration generates now, and no
 source outside the declaration types the torque limits, the rate limit or the control period again."""
+
 import pathlib
 import re
 import xml.etree.ElementTree as ET
@@ -33,7 +34,11 @@ def test_the_check_sees_a_urdf_that_differs(tmp_path):
     assert text != URDF.read_text()
     bad = tmp_path / "panda.urdf"
     bad.write_text(text)
-    efforts = [float(j.find("limit").get("effort")) for j in ET.parse(bad).getroot().iter("joint") if j.get("type") == "revolute"]
+    efforts = [
+        float(j.find("limit").get("effort"))
+        for j in ET.parse(bad).getroot().iter("joint")
+        if j.get("type") == "revolute"
+    ]
     assert not np.array_equal(efforts, panda.TAU_MAX_NM)
 
 

@@ -2,6 +2,7 @@
 torques and one-step accelerations at 100 random configurations; energy of a passive swing; a
 gravity-compensated arm at rest; joint 6 through pi; bad URDFs refused by element; the controller's joint-limit
 tables (firmware/robot/panda_limits.c) equal the URDF's."""
+
 import subprocess
 
 import numpy as np
@@ -42,7 +43,9 @@ def test_controller_limit_tables_equal_the_urdf():
 
 def test_the_pace_is_a_non_negative_factor():
     for bad in ("-1", "nan", "x"):
-        out = subprocess.run([str(PLANT), "--can", "shm:nopace", "--lockstep", "--pace", bad], capture_output=True, text=True)
+        out = subprocess.run(
+            [str(PLANT), "--can", "shm:nopace", "--lockstep", "--pace", bad], capture_output=True, text=True
+        )
         assert out.returncode == 2 and "--pace" in out.stderr, (bad, out.stderr)
 
 
@@ -67,26 +70,38 @@ def test_gravity_and_one_step_accelerations_match_pinocchio():
     moderate = g_ref + rng.uniform(-1, 1, size=(100, 7)) * scale
     full = rng.uniform(-1, 1, size=(100, 7)) * np.array([87, 87, 87, 87, 12, 12, 12])
     errs = {}
-    for name, taus, dt in (("moderate, 1 ms", moderate, 1e-3), ("full range, 1 ms", full, 1e-3),
-                           ("full range, 0.1 ms", full, 1e-4)):
+    for name, taus, dt in (
+        ("moderate, 1 ms", moderate, 1e-3),
+        ("full range, 1 ms", full, 1e-3),
+        ("full range, 0.1 ms", full, 1e-4),
+    ):
         out = probe([f"accel {dt} {fmt(q, t)}\n" for q, t in zip(qs, taus)])
         errs[name] = max(np.abs(a - pin.aba(MODEL, data, q, np.zeros(7), t)).max() for q, t, a in zip(qs, taus, out))
-    print(f"gravity max error {g_err:.2e} Nm; one-step acceleration max error " +
-          ", ".join(f"{k}: {v:.1e} rad/s^2" for k, v in errs.items()))
+    print(
+        f"gravity max error {g_err:.2e} Nm; one-step acceleration max error "
+        + ", ".join(f"{k}: {v:.1e} rad/s^2" for k, v in errs.items())
+    )
     assert g_err < 1e-6
     assert errs["moderate, 1 ms"] < 1e-4 and errs["full range, 0.1 ms"] < 1e-4
 
 
 def test_passive_swing_energy_and_a_compensated_arm_at_rest():
-    gentle = [0.0, 3.0, 0.0, -0.15, 0.0, 0.2, 0.0]   # hanging down, a little off its rest
+    gentle = [0.0, 3.0, 0.0, -0.15, 0.0, 0.2, 0.0]  # hanging down, a little off its rest
     home = [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]
-    swing_1ms, swing_01ms, hold_home, hold_other = probe([
-        f"swing 0.001 5 {fmt(gentle)}\n", f"swing 0.0001 5 {fmt(gentle)}\n",
-        f"hold 10 {fmt(home)}\n", "hold 10 0.5 0.2 -0.3 -1.5 0.4 2.5 -0.5\n"])
+    swing_1ms, swing_01ms, hold_home, hold_other = probe(
+        [
+            f"swing 0.001 5 {fmt(gentle)}\n",
+            f"swing 0.0001 5 {fmt(gentle)}\n",
+            f"hold 10 {fmt(home)}\n",
+            "hold 10 0.5 0.2 -0.3 -1.5 0.4 2.5 -0.5\n",
+        ]
+    )
     loss_1ms = swing_1ms[1] / swing_1ms[0]
     loss_01ms = swing_01ms[1] / swing_01ms[0]
-    print(f"passive swing over 5 s: peak KE {swing_1ms[0]:.2f} J; largest |E - E0| {100 * loss_1ms:.2f} % of it at "
-          f"1 ms, {100 * loss_01ms:.2f} % at 0.1 ms")
+    print(
+        f"passive swing over 5 s: peak KE {swing_1ms[0]:.2f} J; largest |E - E0| {100 * loss_1ms:.2f} % of it at "
+        f"1 ms, {100 * loss_01ms:.2f} % at 0.1 ms"
+    )
     assert loss_1ms < 0.03 and loss_01ms < loss_1ms / 5
     assert swing_1ms[0] > 1.0  # it did swing
     print(f"gravity-compensated arm at rest for 10 s: drift {hold_home[0]:.1e} and {hold_other[0]:.1e} rad")
@@ -94,7 +109,7 @@ def test_passive_swing_energy_and_a_compensated_arm_at_rest():
 
 
 def test_joint6_crosses_pi_without_a_jump():
-    (step_max, q6_end), = probe(["cross6 0.6 0.2 0 -0.3 0 -2.2 0 3.0 0.785\n"])
+    ((step_max, q6_end),) = probe(["cross6 0.6 0.2 0 -0.3 0 -2.2 0 3.0 0.785\n"])
     assert q6_end > np.pi + 0.05 and step_max < 0.01
 
 
@@ -106,14 +121,21 @@ def bad_urdf(tmp_path, old, new, count=1):
     return p
 
 
-@pytest.mark.parametrize("old, new, why", [
-    ('<limit lower="-2.8973" upper="2.8973" effort="87" velocity="2.175"/>', "", "Joint [panda_joint1] is of type REVOLUTE but it does not specify limits"),  # urdfdom's own words
-    ('<axis xyz="0 0 1"/>', '<axis xyz="0 0 2"/>', "<axis> is not a unit vector"),
-    ('ixx="0.70337"', 'ixx="-0.70337"', "link 'panda_link1': <inertia> is not positive definite"),
-    ('<mass value="4.970684"/>', '<mass value="0"/>', "link 'panda_link1': a moving link needs a positive <mass>"),
-    ('<link name="panda_tcp"/>', '<link name="panda_tool"/>', "not a valid URDF"),
-    ('</robot>', '<bad', "not a valid URDF"),
-])
+@pytest.mark.parametrize(
+    "old, new, why",
+    [
+        (
+            '<limit lower="-2.8973" upper="2.8973" effort="87" velocity="2.175"/>',
+            "",
+            "Joint [panda_joint1] is of type REVOLUTE but it does not specify limits",
+        ),  # urdfdom's own words
+        ('<axis xyz="0 0 1"/>', '<axis xyz="0 0 2"/>', "<axis> is not a unit vector"),
+        ('ixx="0.70337"', 'ixx="-0.70337"', "link 'panda_link1': <inertia> is not positive definite"),
+        ('<mass value="4.970684"/>', '<mass value="0"/>', "link 'panda_link1': a moving link needs a positive <mass>"),
+        ('<link name="panda_tcp"/>', '<link name="panda_tool"/>', "not a valid URDF"),
+        ("</robot>", "<bad", "not a valid URDF"),
+    ],
+)
 def test_bad_urdfs_are_refused_by_element(tmp_path, old, new, why):
     path = bad_urdf(tmp_path, old, new)
     out = subprocess.run([str(PLANT), "--urdf", str(path)], capture_output=True, text=True)

@@ -2,6 +2,7 @@
 environment (no PYTHONPATH, only the venv's bin and the system's on PATH), from the repository root, the tool
 starts and its --help exits 0 (the command's own arguments would run an experiment). The tools are the
 installed console scripts (.venv/bin/varimp-*) or `python -m varimp_tools.<module>`."""
+
 import re
 import shlex
 import subprocess
@@ -57,7 +58,9 @@ def test_the_readme_names_its_tools():
         assert (VENV_BIN / name).exists(), f"{name} is not installed: make installs the tools (tools/install-deps.sh)"
 
 
-@pytest.mark.parametrize("line, argv", COMMANDS, ids=[f"{a[-1].rsplit('/', 1)[-1]}:{i}" for i, (_, a) in enumerate(COMMANDS)])
+@pytest.mark.parametrize(
+    "line, argv", COMMANDS, ids=[f"{a[-1].rsplit('/', 1)[-1]}:{i}" for i, (_, a) in enumerate(COMMANDS)]
+)
 def test_each_readme_tool_starts_from_a_clean_shell(line, argv):
     r = subprocess.run(argv + ["--help"], capture_output=True, text=True, env=CLEAN_ENV, cwd=ROOT, timeout=120)
     assert r.returncode == 0 and "usage:" in r.stdout, (line, r.stderr[-1000:])

@@ -3,13 +3,14 @@ EventLog from messages of random values, read back field by field (values, dtype
 telemetry aligned to its ground-truth row, each field converted (and each selection of rows made) only when
 read; a foreign channel skipped, a cut-off last event ignored as LCM's
 reader does, a wrong sync word, a wrong fingerprint and a wrong size refused with file and place named."""
+
 import struct
 
 import lcm
 import numpy as np
 import pytest
-from varimp import ground_truth_t, human_force_t, telemetry_t
 
+from varimp import ground_truth_t, human_force_t, telemetry_t
 from varimp_tools import run_log
 
 
@@ -25,7 +26,7 @@ def random_message(t, rng):
             v = [bool(x) for x in rng.integers(0, 2, n)]
         else:
             bits = {"int8_t": 8, "int16_t": 16, "int32_t": 32, "int64_t": 64}[typename]
-            v = [int(x) for x in rng.integers(-2 ** (bits - 1), 2 ** (bits - 1) - 1, n, dtype=np.int64)]
+            v = [int(x) for x in rng.integers(-(2 ** (bits - 1)), 2 ** (bits - 1) - 1, n, dtype=np.int64)]
         setattr(m, name, (v if dims else v[0]))
     return m
 
@@ -98,16 +99,16 @@ def test_read_logs_takes_files_in_any_order(run):
 def test_a_cut_off_last_event_ends_the_log(run):
     logs, tms, _ = run
     raw = logs["telemetry"].read_bytes()
-    logs["telemetry"].write_bytes(raw[:-len(b"xyz") - len("OTHER") - 10])  # into the foreign event's header
+    logs["telemetry"].write_bytes(raw[: -len(b"xyz") - len("OTHER") - 10])  # into the foreign event's header
     assert len(run_log.read_run(logs)[0]["seq"]) == len(tms)
-    logs["telemetry"].write_bytes(raw[:-len(b"xyz") - len("OTHER") - 28 - 5])  # the last telemetry message cut
+    logs["telemetry"].write_bytes(raw[: -len(b"xyz") - len("OTHER") - 28 - 5])  # the last telemetry message cut
     assert len(run_log.read_run(logs)[0]["seq"]) == len(tms) - 1
 
 
 def test_corrupt_logs_are_named(run, tmp_path):
     logs, tms, gts = run
     raw = bytearray(logs["ground_truth"].read_bytes())
-    raw[len(raw) // 2:len(raw) // 2 + 4] = b"\0\0\0\0"
+    raw[len(raw) // 2 : len(raw) // 2 + 4] = b"\0\0\0\0"
     bad = tmp_path / "bad.lcmlog"
     bad.write_bytes(bytes(raw))
     with pytest.raises(run_log.LogError, match=r"bad.lcmlog: byte \d+: not an LCM log event"):
@@ -115,7 +116,9 @@ def test_corrupt_logs_are_named(run, tmp_path):
     m = bytearray(gts[0].encode())
     m[0] ^= 1  # the fingerprint
     write(bad, [("VARIMP_GROUND_TRUTH", gts[1].encode()), ("VARIMP_GROUND_TRUTH", bytes(m))])
-    with pytest.raises(run_log.LogError, match="VARIMP_GROUND_TRUTH message 1: fingerprint 0x.* is not this build's ground_truth_t"):
+    with pytest.raises(
+        run_log.LogError, match="VARIMP_GROUND_TRUTH message 1: fingerprint 0x.* is not this build's ground_truth_t"
+    ):
         run_log.read_run({**logs, "ground_truth": bad})
     write(bad, [("VARIMP_GROUND_TRUTH", human_force_t().encode())])
     with pytest.raises(run_log.LogError, match=r"messages of \[\d+\] bytes, ground_truth_t encodes to"):
@@ -139,31 +142,43 @@ def test_the_wire_layout_is_lcms():
 
 
 def reference_index(raw):
-    """Event by event, as LCM's reader walks a log (a 28-byte header: sync, number, time, lengths): (channel, data offset, data length, timestamp [us])."""
+    """Event by event, as LCM's reader walks a log (a 28-byte header: sync, number, time, lengths): (channel, data
+    offset, data length, timestamp [us])."""
     out, at = [], 0
     while at + 28 <= len(raw):
         sync, _, t_us, n_ch, n_data = struct.unpack_from(">IqqII", raw, at)
         assert sync == 0xEDA1DA01
         if at + 28 + n_ch + n_data > len(raw):
             break
-        out.append((raw[at + 28:at + 28 + n_ch].decode(), at + 28 + n_ch, n_data, t_us))
+        out.append((raw[at + 28 : at + 28 + n_ch].decode(), at + 28 + n_ch, n_data, t_us))
         at += 28 + n_ch + n_data
     return out
 
 
-@pytest.mark.parametrize("layout", ["one channel", "interleaved", "a longer event inside", "another channel at the end",
-                                    "cut off inside", "a single event"])
+@pytest.mark.parametrize(
+    "layout",
+    [
+        "one channel",
+        "interleaved",
+        "a longer event inside",
+        "another channel at the end",
+        "cut off inside",
+        "a single event",
+    ],
+)
 def test_the_fast_index_is_the_event_walk(tmp_path, layout):
     """index() reads a log of one channel and size at once and the rest event by event: every layout gives
     what walking the log event by event gives."""
     rng = np.random.default_rng(3)
     gts = [random_message(ground_truth_t, rng).encode() for _ in range(40)]
-    events = {"one channel": [("VARIMP_GROUND_TRUTH", m) for m in gts],
-              "interleaved": [(("VARIMP_GROUND_TRUTH", "OTHER")[k % 2], m) for k, m in enumerate(gts)],
-              "a longer event inside": [("VARIMP_GROUND_TRUTH", m + (b"x" if k == 17 else b"")) for k, m in enumerate(gts)],
-              "another channel at the end": [("VARIMP_GROUND_TRUTH", m) for m in gts] + [("VARIMP_TELEMETRY", b"abc")],
-              "cut off inside": [("VARIMP_GROUND_TRUTH", m) for m in gts],
-              "a single event": [("VARIMP_GROUND_TRUTH", gts[0])]}[layout]
+    events = {
+        "one channel": [("VARIMP_GROUND_TRUTH", m) for m in gts],
+        "interleaved": [(("VARIMP_GROUND_TRUTH", "OTHER")[k % 2], m) for k, m in enumerate(gts)],
+        "a longer event inside": [("VARIMP_GROUND_TRUTH", m + (b"x" if k == 17 else b"")) for k, m in enumerate(gts)],
+        "another channel at the end": [("VARIMP_GROUND_TRUTH", m) for m in gts] + [("VARIMP_TELEMETRY", b"abc")],
+        "cut off inside": [("VARIMP_GROUND_TRUTH", m) for m in gts],
+        "a single event": [("VARIMP_GROUND_TRUTH", gts[0])],
+    }[layout]
     path = tmp_path / "x.lcmlog"
     write(path, events)
     if layout == "cut off inside":

@@ -1,6 +1,7 @@
 """The programs' run summaries as declared once (tools/varimp_tools/declared/run_summary.toml): a lock-step run
 of both programs on a shared-memory bus prints exactly the declared keys with their types, and the reader
 refuses a summary that lacks a key, has an undeclared one or a wrong type, naming the program and the key."""
+
 import json
 import pathlib
 import subprocess
@@ -17,9 +18,21 @@ def run_pair(tmp_path, *extra):
     bus = f"shm:summary{uuid.uuid4().hex[:8]}"
     scene = tmp_path / "scene.toml"
     scene.write_text('[scene]\nkind = "free"\nduration_s = 0.05\n')
-    cmd = {"plant": [str(locations.program("varimp_plant")), "--can", bus, "--lockstep", "--scene", str(scene), *extra],
-           "ctrl": [str(locations.program("varimp_ctrl")), "--can", bus, "--lockstep", "--no-lcm", "--idle-exit-s", "0.5",
-                    "--damping", "5", *extra]}
+    cmd = {
+        "plant": [str(locations.program("varimp_plant")), "--can", bus, "--lockstep", "--scene", str(scene), *extra],
+        "ctrl": [
+            str(locations.program("varimp_ctrl")),
+            "--can",
+            bus,
+            "--lockstep",
+            "--no-lcm",
+            "--idle-exit-s",
+            "0.5",
+            "--damping",
+            "5",
+            *extra,
+        ],
+    }
     procs = {k: subprocess.Popen(c, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for k, c in cmd.items()}
     try:
         out = {k: p.communicate(timeout=60) for k, p in procs.items()}
@@ -49,8 +62,11 @@ def test_both_programs_print_exactly_the_declared_summary(tmp_path, extra):
 
 
 def test_the_reader_names_what_is_wrong():
-    ok = {f["name"]: (0 if f["type"] == "int" else 0.0 if f["type"] == "number" else "x")
-          for f in run_summary.fields("ctrl") if not f.get("optional")}
+    ok = {
+        f["name"]: (0 if f["type"] == "int" else 0.0 if f["type"] == "number" else "x")
+        for f in run_summary.fields("ctrl")
+        if not f.get("optional")
+    }
     assert run_summary.parse("ctrl", json.dumps(ok))["answered"] == 0
     missing = dict(ok)
     del missing["overruns"]

@@ -1,6 +1,7 @@
 """The comparisons behind every verdict (tools/varimp_tools/experiments/stats.py) on crafted samples: each kind's four
 outcomes, paired against independent giving different verdicts on the same numbers, the trend test on crafted level
 means, intervals against scipy's own, and a property test: the numbers a comparison prints are the ones it judged."""
+
 import math
 import re
 
@@ -15,13 +16,15 @@ def test_paired_four_outcomes_and_the_t_interval():
     a, b = [1.0, 1.1, 0.9, 1.05, 0.95], [1.2, 1.32, 1.08, 1.27, 1.13]
     c = stats.paired(a, b, "a", "b", "m s")
     d = np.subtract(a, b)
-    half = sps.t.ppf(0.975, 4) * d.std(ddof=1) / math.sqrt(5)   # t(0.975, 4) = 2.776, not 2
-    assert c.estimate == pytest.approx(d.mean()) and (c.low, c.high) == pytest.approx((d.mean() - half, d.mean() + half))
+    half = sps.t.ppf(0.975, 4) * d.std(ddof=1) / math.sqrt(5)  # t(0.975, 4) = 2.776, not 2
+    assert c.estimate == pytest.approx(d.mean()) and (c.low, c.high) == pytest.approx(
+        (d.mean() - half, d.mean() + half)
+    )
     assert c.effect == pytest.approx(d.mean() / np.mean(b)) and c.dof == 4
-    assert c.outcome(-1) == stats.HOLDS                      # a below b, measurably
-    assert c.outcome(+1) == stats.FAILS                      # not above
-    assert c.outcome(-1, min_effect=0.5) == stats.FAILS      # below, but not by the half "much" would need here
-    assert stats.paired(a, [x + 0.001 for x in a], "a", "b").outcome(-1) == stats.NO_DIFF   # inside the 2 % floor
+    assert c.outcome(-1) == stats.HOLDS  # a below b, measurably
+    assert c.outcome(+1) == stats.FAILS  # not above
+    assert c.outcome(-1, min_effect=0.5) == stats.FAILS  # below, but not by the half "much" would need here
+    assert stats.paired(a, [x + 0.001 for x in a], "a", "b").outcome(-1) == stats.NO_DIFF  # inside the 2 % floor
     assert stats.paired(a, [x * (1 + 0.1 * (-1) ** i) for i, x in enumerate(a)], "a", "b").outcome(-1) == stats.NO_DIFF
     assert stats.paired([], [], "a", "b").outcome(-1) == stats.NOT_MEASURED
     assert stats.paired([1.0, float("nan")], [2.0, 3.0], "a", "b").outcome(-1) == stats.NOT_MEASURED
@@ -48,10 +51,10 @@ def test_independent_and_single_outcomes():
     assert stats.independent([], [1.0], "a", "b").outcome(-1) == stats.NOT_MEASURED
     assert stats.single(1.0, 2.0, "a", "b").outcome(-1) == stats.HOLDS
     assert stats.single(2.0, 1.0, "a", "b").outcome(-1) == stats.FAILS
-    assert stats.single(1.0, 1.01, "a", "b").outcome(-1) == stats.NO_DIFF        # within 2 %
+    assert stats.single(1.0, 1.01, "a", "b").outcome(-1) == stats.NO_DIFF  # within 2 %
     assert stats.single(1e-6, 2e-6, "a", "b", scale=1.0).outcome(-1) == stats.NO_DIFF  # tiny beside the quantity's size
     assert stats.single(float("nan"), 1.0, "a", "b").outcome(-1) == stats.NOT_MEASURED
-    assert stats.single(1.0, 0.0, "a", "b").outcome(+1) == stats.HOLDS            # no relative effect, still measurable
+    assert stats.single(1.0, 0.0, "a", "b").outcome(+1) == stats.HOLDS  # no relative effect, still measurable
 
 
 def test_no_obvious_difference():
@@ -69,8 +72,12 @@ def test_trend_on_crafted_level_means():
     rise = 10.0 * levels + rng.normal(0, 1.0, len(levels))
     c = stats.trend(levels, rise, "P", "level", "%", percent=True)
     fit = sps.linregress(levels, rise)
-    assert c.estimate == pytest.approx(fit.slope) and c.high - c.estimate == pytest.approx(sps.t.ppf(0.975, 23) * fit.stderr)
-    assert c.outcome(+1) == stats.HOLDS and c.effect == pytest.approx(4 * fit.slope)   # the change over L1..L5, in points
+    assert c.estimate == pytest.approx(fit.slope) and c.high - c.estimate == pytest.approx(
+        sps.t.ppf(0.975, 23) * fit.stderr
+    )
+    assert c.outcome(+1) == stats.HOLDS and c.effect == pytest.approx(
+        4 * fit.slope
+    )  # the change over L1..L5, in points
     flat = stats.trend(levels, 50 + rng.normal(0, 3.0, len(levels)), "P", "level", "%", percent=True)
     assert flat.outcome(+1) == stats.NO_DIFF
     assert stats.trend(levels, -rise, "P", "level", "%", percent=True).outcome(+1) == stats.FAILS
@@ -91,9 +98,15 @@ def test_the_printed_numbers_are_the_compared_ones():
     for _ in range(200):
         n = int(rng.integers(2, 9))
         a, b = rng.lognormal(0, 1, n), rng.lognormal(0, 1, n)
-        for c in (stats.paired(a, b, "a", "b", "J"), stats.independent(a, b, "a", "b", "J"), stats.single(a[0], b[0], "a", "b", "J")):
+        for c in (
+            stats.paired(a, b, "a", "b", "J"),
+            stats.independent(a, b, "a", "b", "J"),
+            stats.single(a[0], b[0], "a", "b", "J"),
+        ):
             number = r"([-+]?\d*\.?\d+(?:e[-+]?\d+)?)"
-            m = re.match(rf"a {number} vs b {number} J: difference {number} J \(.*\), 95 % CI \[{number}, {number}\]", c.text())
+            m = re.match(
+                rf"a {number} vs b {number} J: difference {number} J \(.*\), 95 % CI \[{number}, {number}\]", c.text()
+            )
             got = [float(x) for x in m.groups()]
             assert got[0] == pytest.approx(np.mean(c.a), rel=1e-3) and got[1] == pytest.approx(np.mean(c.b), rel=1e-3)
             assert got[2] == pytest.approx(c.estimate, rel=1e-3, abs=1e-12)

@@ -1,5 +1,6 @@
 """Teaching: the arm stiffness model by hand and over postures, demonstrations in and out, training,
 the exported model evaluated by the firmware against the Python GMR, bad input, the one command."""
+
 import csv
 import json
 import subprocess
@@ -31,10 +32,10 @@ def test_stiffness_model_second_hand_posture_and_rotation():
     S, E, H = np.array([0, 0, 0.5]), np.array([0, 0.25, 0.4]), np.array([0, 0.45, 0.5])
     C, lam, _ = arm_stiffness.cds(S, E, H)
     d1 = 0.45
-    d2 = np.linalg.norm(np.cross(E - S, H - S)) / d1          # = 0.1 (elbow 0.1 m below the line)
+    d2 = np.linalg.norm(np.cross(E - S, H - S)) / d1  # = 0.1 (elbow 0.1 m below the line)
     assert d2 == pytest.approx(0.1, abs=1e-12)
     assert np.allclose(np.linalg.eigvalsh(C[0]), sorted([1.0, 0.245 / d1, 2.7118 * 0.1]), atol=1e-12)
-    assert np.allclose(C[0] @ [0, 1, 0], [0, 1, 0], atol=1e-12)   # major axis along the shoulder-hand line
+    assert np.allclose(C[0] @ [0, 1, 0], [0, 1, 0], atol=1e-12)  # major axis along the shoulder-hand line
     # rotating the whole arm rotates the CDS: C(R x) = R C R^T
     a = 0.7
     R = np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]])
@@ -50,8 +51,9 @@ def random_postures(rng, n, upper=(0.28, 0.32), fore=(0.24, 0.28), reach=(0.5, 0
     u /= np.linalg.norm(u, axis=1)[:, None]
     L1, L2 = rng.uniform(*upper, n), rng.uniform(*fore, n)
     H = S + (rng.uniform(*reach, n) * (L1 + L2))[:, None] * u
-    E = np.vstack([demonstrations.elbow_positions(S[i:i + 1], H[i:i + 1], L1[i], L2[i], rng.uniform(-1, 1))
-                   for i in range(n)])
+    E = np.vstack(
+        [demonstrations.elbow_positions(S[i : i + 1], H[i : i + 1], L1[i], L2[i], rng.uniform(-1, 1)) for i in range(n)]
+    )
     return S, E, H
 
 
@@ -61,7 +63,7 @@ def test_eigenvalue_order_over_realistic_postures_and_spd():
     C, lam, V = arm_stiffness.cds(S, E, H)
     assert np.all(lam[:, 0] > lam[:, 1]) and np.all(lam[:, 1] > lam[:, 2]) and np.all(lam[:, 2] > 0)
     assert np.all(np.linalg.eigvalsh(C) > 0)
-    assert np.allclose(np.einsum("nji,njk->nik", V, V), np.eye(3), atol=1e-12)   # orthonormal axes
+    assert np.allclose(np.einsum("nji,njk->nik", V, V), np.eye(3), atol=1e-12)  # orthonormal axes
     # the documented criterion: median > minor exactly when d1 d2 < alpha1 / alpha2 (any arm)
     S2, E2, H2 = random_postures(rng, 20000, upper=(0.26, 0.40), fore=(0.22, 0.36))
     _, lam2, _ = arm_stiffness.cds(S2, E2, H2)
@@ -92,7 +94,7 @@ def test_every_demonstrated_cds_is_spd():
     assert sh[0] == pytest.approx(handle0[0] - 0.40) and sh[1] == pytest.approx(handle0[1] - 0.15)
     assert sh[2] - (task.handle_z_m - 1.05) == pytest.approx(0.818 * 1.75)
     reach = np.linalg.norm(demos[0].hand - demos[0].shoulder, axis=1) / (person.upper_arm_m + person.forearm_m)
-    assert 0.6 < reach.min() and reach.max() < 0.95   # within a comfortable reach, never a straight arm
+    assert 0.6 < reach.min() and reach.max() < 0.95  # within a comfortable reach, never a straight arm
     # seeded: the same seed gives the same data, another seed other trials
     again = demonstrations.synthesise()
     assert np.array_equal(demos[3].elbow, again[3].elbow)
@@ -126,13 +128,21 @@ def write_rows(path, header, rows):
 GOOD = ["0.0", "0.1", "0", "0.65", "0.2", "0.1", "0.4", "0.45", "0.05", "0.45"]
 
 
-@pytest.mark.parametrize("header, rows, where, what", [
-    (demonstrations.COLUMNS[:4] + demonstrations.COLUMNS[5:], [GOOD[:4] + GOOD[5:]], ":1:", "missing column 'elbow_x_m'"),
-    (demonstrations.COLUMNS, [GOOD, ["0.01"] + GOOD[1:8] + ["nan", "0.45"]], ":3:9:", "not a finite number"),
-    (demonstrations.COLUMNS, [GOOD, ["0.01", "0.1", "abc"] + GOOD[3:]], ":3:3:", "'abc' in column 'shoulder_y_m'"),
-    (demonstrations.COLUMNS, [GOOD, ["0.0"] + GOOD[1:]], ":3:1:", "does not increase"),
-    (demonstrations.COLUMNS, [GOOD[:5]], ":2:6:", "row ends before column 'elbow_y_m'"),
-])
+@pytest.mark.parametrize(
+    "header, rows, where, what",
+    [
+        (
+            demonstrations.COLUMNS[:4] + demonstrations.COLUMNS[5:],
+            [GOOD[:4] + GOOD[5:]],
+            ":1:",
+            "missing column 'elbow_x_m'",
+        ),
+        (demonstrations.COLUMNS, [GOOD, ["0.01"] + GOOD[1:8] + ["nan", "0.45"]], ":3:9:", "not a finite number"),
+        (demonstrations.COLUMNS, [GOOD, ["0.01", "0.1", "abc"] + GOOD[3:]], ":3:3:", "'abc' in column 'shoulder_y_m'"),
+        (demonstrations.COLUMNS, [GOOD, ["0.0"] + GOOD[1:]], ":3:1:", "does not increase"),
+        (demonstrations.COLUMNS, [GOOD[:5]], ":2:6:", "row ends before column 'elbow_y_m'"),
+    ],
+)
 def test_bad_csv_is_named(tmp_path, header, rows, where, what):
     path = tmp_path / "bad.csv"
     write_rows(path, header, rows)
@@ -142,8 +152,14 @@ def test_bad_csv_is_named(tmp_path, header, rows, where, what):
 
 
 def run_teach(*args, timeout=300):
-    return subprocess.run([sys.executable, "-m", "varimp_tools.teach", *args], cwd=ROOT, capture_output=True,
-                          text=True, timeout=timeout, env={"PYTHONPATH": str(ROOT / "tools"), "PATH": "/usr/bin:/bin"})
+    return subprocess.run(
+        [sys.executable, "-m", "varimp_tools.teach", *args],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env={"PYTHONPATH": str(ROOT / "tools"), "PATH": "/usr/bin:/bin"},
+    )
 
 
 def test_bad_input_to_the_command_writes_nothing(tmp_path):
@@ -162,7 +178,9 @@ def test_bad_input_to_the_command_writes_nothing(tmp_path):
     (demos / "a.csv").unlink()
     demonstrations.write_csv(demos / "short.csv", short)
     r = run_teach("--demos", str(demos), "--out", str(out), "--components", "5")
-    assert r.returncode == 1 and str(demos) in r.stderr and "30 samples" in r.stderr and "at least 50" in r.stderr, r.stderr
+    assert r.returncode == 1 and str(demos) in r.stderr and "30 samples" in r.stderr and "at least 50" in r.stderr, (
+        r.stderr
+    )
     assert not out.exists()
 
 
@@ -183,8 +201,9 @@ def test_one_command_and_the_firmware_matches_the_python_gmr(tmp_path):
     off = along + rng.normal(0, 0.1, size=along.shape)
     X = np.vstack([along, off])
     lines = "".join(" ".join(repr(float(v)) for v in x) + "\n" for x in X)
-    p = subprocess.run([str(MATH), "gmr", "--model", str(out / "model.gmr")], input=lines, capture_output=True,
-                       text=True, timeout=60)
+    p = subprocess.run(
+        [str(MATH), "gmr", "--model", str(out / "model.gmr")], input=lines, capture_output=True, text=True, timeout=60
+    )
     assert p.returncode == 0, p.stderr
     fw = np.array([[float(v) for v in line.split()] for line in p.stdout.splitlines()]).reshape(-1, 3, 3)
     py = gmr.cds(model, X)
@@ -207,16 +226,22 @@ def read_model(path):
         else:
             kv[key] = vals
     D = int(kv["input_dim"][0])
-    return gmr_model.GmrModel(np.array([c["weight"][0] for c in comps]), np.array([c["mean"] for c in comps]),
-                              np.array([c["covariance"].reshape(D + 6, D + 6) for c in comps]), kv["input"],
-                              float(kv["l_diag_min"][0]), float(kv["cond_max"][0]), float(kv["eig_max"][0]))
+    return gmr_model.GmrModel(
+        np.array([c["weight"][0] for c in comps]),
+        np.array([c["mean"] for c in comps]),
+        np.array([c["covariance"].reshape(D + 6, D + 6) for c in comps]),
+        kv["input"],
+        float(kv["l_diag_min"][0]),
+        float(kv["cond_max"][0]),
+        float(kv["eig_max"][0]),
+    )
 
 
 def test_k_choice_follows_the_curve():
     curve = [(1, 10.0, 0, 0), (2, 14.0, 0, 0), (3, 16.0, 0, 0), (4, 16.3, 0, 0), (5, 16.4, 0, 0)]
-    assert training.choose_k(curve, knee=0.1) == 3    # 3 -> 4 adds 0.3 < 0.4 = 10 % of the 1 -> 2 gain
-    assert training.choose_k(curve, knee=0.05) == 4   # 3 -> 4 adds 0.3 >= 0.2, 4 -> 5 adds 0.1 < 0.2
-    assert training.choose_k(curve, knee=0.6) == 2    # 2 -> 3 adds 2.0 < 2.4
+    assert training.choose_k(curve, knee=0.1) == 3  # 3 -> 4 adds 0.3 < 0.4 = 10 % of the 1 -> 2 gain
+    assert training.choose_k(curve, knee=0.05) == 4  # 3 -> 4 adds 0.3 >= 0.2, 4 -> 5 adds 0.1 < 0.2
+    assert training.choose_k(curve, knee=0.6) == 2  # 2 -> 3 adds 2.0 < 2.4
 
 
 def test_unreachable_door_is_refused_by_name(tmp_path):

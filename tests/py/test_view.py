@@ -2,6 +2,7 @@
 with rerun's RRD reader: the expected entities, one sample per logged step on the "step" timeline, the link
 poses the URDF chain gives (checked against the firmware's own FK, varimp_math), the stiffness ellipsoid by
 its stated rule, and the door panel at the logged angle; and a still picture drawn from the recording."""
+
 import math
 import subprocess
 
@@ -9,9 +10,9 @@ import lcm
 import numpy as np
 import pytest
 from rerun.chunk import RrdReader
-from varimp import ground_truth_t, telemetry_t
 
 from conftest import ROOT
+from varimp import ground_truth_t, telemetry_t
 from varimp_tools import rrd_snapshot, view
 
 N = 40
@@ -19,7 +20,10 @@ Q0 = [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]
 
 
 def write_logs(tmp_path):
-    tl, gl = lcm.EventLog(str(tmp_path / "t.lcmlog"), "w", overwrite=True), lcm.EventLog(str(tmp_path / "g.lcmlog"), "w", overwrite=True)
+    tl, gl = (
+        lcm.EventLog(str(tmp_path / "t.lcmlog"), "w", overwrite=True),
+        lcm.EventLog(str(tmp_path / "g.lcmlog"), "w", overwrite=True),
+    )
     for k in range(N):
         q = [x + 0.01 * k for x in Q0]
         gt = ground_truth_t()
@@ -41,23 +45,50 @@ def write_logs(tmp_path):
 def test_recording_read_back(tmp_path):
     logs, scene = write_logs(tmp_path)
     out = tmp_path / "run.rrd"
-    r = subprocess.run([str(ROOT / ".venv" / "bin" / "varimp-view"), "--log", *map(str, logs), "--scene", str(scene),
-                        "--save", str(out)], capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [
+            str(ROOT / ".venv" / "bin" / "varimp-view"),
+            "--log",
+            *map(str, logs),
+            "--scene",
+            str(scene),
+            "--save",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     rows, batches = {}, {}
     for c in RrdReader(out).stream():
         rows[c.entity_path] = rows.get(c.entity_path, 0) + c.num_rows
         batches.setdefault(c.entity_path, []).append(c.to_record_batch())
-    for entity in ("/world/robot/panda_link3", "/world/robot/panda_hand", "/world/tcp", "/world/tcp_desired", "/world/stiffness",
-                   "/world/force/human", "/world/door", "/series/tank_J", "/series/fault_bits", "/series/status_bits"):
+    for entity in (
+        "/world/robot/panda_link3",
+        "/world/robot/panda_hand",
+        "/world/tcp",
+        "/world/tcp_desired",
+        "/world/stiffness",
+        "/world/force/human",
+        "/world/door",
+        "/series/tank_J",
+        "/series/fault_bits",
+        "/series/status_bits",
+    ):
         assert rows.get(entity) == N, (entity, rows.get(entity))  # one sample per logged step
     assert rows["/world/paths/tcp"] == 1 and "/world/robot/panda_link0/visual0/shape" in rows
     data = rrd_snapshot.columns(str(out))
     # the hand's frame is the flange's origin: the same as the firmware's FK (varimp_math fk) for the logged q
     k = 17
     q = [x + 0.01 * k for x in Q0]
-    fk = subprocess.run([str(ROOT / "build" / "bin" / "varimp_math"), "fk"], input=" ".join(map(str, q)) + "\n",
-                        capture_output=True, text=True, check=True).stdout.split()
+    fk = subprocess.run(
+        [str(ROOT / "build" / "bin" / "varimp_math"), "fk"],
+        input=" ".join(map(str, q)) + "\n",
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.split()
     hand = rrd_snapshot.at_step(data["/world/robot/panda_hand"], "translation", k)[0]
     assert np.allclose(hand, [float(x) for x in fk[:3]], atol=1e-6), (hand, fk[:3])
     # K = diag(400, 200, 1000) N/m: half-axes 2, 1, 5 cm (1 cm per 200 N/m)
@@ -75,7 +106,11 @@ def test_recording_read_back(tmp_path):
 
 def test_bad_arguments(tmp_path):
     tool = str(ROOT / ".venv" / "bin" / "varimp-view")
-    r = subprocess.run([tool, "--log", str(tmp_path / "none.lcmlog"), "--save", str(tmp_path / "x.rrd")], capture_output=True, text=True)
+    r = subprocess.run(
+        [tool, "--log", str(tmp_path / "none.lcmlog"), "--save", str(tmp_path / "x.rrd")],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 1 and "none.lcmlog" in r.stderr
     r = subprocess.run([tool, "--log", "a", "--save", str(tmp_path / "x.png")], capture_output=True, text=True)
     assert r.returncode == 2 and r.stderr.startswith("usage:")
@@ -88,5 +123,9 @@ def test_a_corrupt_log_is_named_and_nothing_written(tmp_path):
     bad = tmp_path / "bad.lcmlog"
     bad.write_bytes(b"\x01" * 64)
     out = tmp_path / "x.rrd"
-    r = subprocess.run([str(ROOT / ".venv" / "bin" / "varimp-view"), "--log", str(bad), "--save", str(out)], capture_output=True, text=True)
+    r = subprocess.run(
+        [str(ROOT / ".venv" / "bin" / "varimp-view"), "--log", str(bad), "--save", str(out)],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 1 and f"{bad}: byte 0: not an LCM log event" in r.stderr and not out.exists()

@@ -1,4 +1,5 @@
 """varimp tools: protocol, bus load, teaching, experiments. Run each module with --help."""
+
 import argparse
 import pathlib
 from importlib import metadata

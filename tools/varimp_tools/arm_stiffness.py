@@ -17,6 +17,7 @@ alphas (alpha1/alpha2 = 0.0903 m^2) the order holds in every posture of an arm w
 multiply to less than 0.0903 m^2 (e.g. upper arm 0.30 m, forearm to the grip 0.28 m), and the median
 also stays below 1 for any hand at least alpha1 = 0.245 m from the shoulder.
 """
+
 import numpy as np
 
 ALPHA1, ALPHA2 = 0.2450, 2.7118

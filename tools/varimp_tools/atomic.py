@@ -1,5 +1,6 @@
 """Atomic file output for every tool: the data goes to a temporary file beside the target, which is
 renamed over it only when complete, so a failed run never leaves a partial file."""
+
 import contextlib
 import os
 import pathlib

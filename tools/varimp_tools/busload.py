@@ -14,6 +14,7 @@ CRC delimiter count at the nominal rate):
                                    n <= 16, else 21) + ceil((4 + CRC) / 4) fixed stuff bits,
                           with dynamic stuff = floor((22 + 8n - 1) / 4) - 4 over SOF..data.
 """
+
 import argparse
 import math
 import pathlib
@@ -68,8 +69,16 @@ def report(dbc, nominal_bps=1e6, data_bps=5e6):
     for m in sorted(db.messages, key=lambda m: m.frame_id):
         fd_us, classic_us, frames = frame_time_us(m, nominal_bps, data_bps)
         cycle = m.cycle_time or 0
-        row = dict(name=m.name, id=m.frame_id, bytes=m.length, fd=bool(m.is_fd), cycle_ms=cycle,
-                   fd_frame_us=round(fd_us, 3), classic_frames=frames, classic_us=round(classic_us, 3))
+        row = dict(
+            name=m.name,
+            id=m.frame_id,
+            bytes=m.length,
+            fd=bool(m.is_fd),
+            cycle_ms=cycle,
+            fd_frame_us=round(fd_us, 3),
+            classic_frames=frames,
+            classic_us=round(classic_us, 3),
+        )
         if cycle > 0:
             row["fd_load_percent"] = 100.0 * fd_us / (cycle * 1000.0)
             row["classic_load_percent"] = 100.0 * classic_us / (cycle * 1000.0)
@@ -78,33 +87,55 @@ def report(dbc, nominal_bps=1e6, data_bps=5e6):
         rows.append(row)
     if not any(r.get("fd_load_percent") is not None for r in rows):
         raise ValueError("no periodic message (GenMsgCycleTime > 0) to compute a cycle load from")
-    return dict(dbc=str(dbc), nominal_bitrate=nominal_bps, data_bitrate=data_bps, messages=rows,
-                fd_load_percent=fd_load, classic_load_percent=classic_load)
+    return dict(
+        dbc=str(dbc),
+        nominal_bitrate=nominal_bps,
+        data_bitrate=data_bps,
+        messages=rows,
+        fd_load_percent=fd_load,
+        classic_load_percent=classic_load,
+    )
 
 
 def print_table(r, out=sys.stdout):
     out.write(f"Bus load of {r['dbc']} (worst-case bit stuffing)\n")
-    out.write(f"CAN FD: {r['nominal_bitrate'] / 1e6:g} Mbit/s arbitration, {r['data_bitrate'] / 1e6:g} Mbit/s data; "
-              f"classic CAN: {r['nominal_bitrate'] / 1e6:g} Mbit/s\n\n")
-    out.write(f"{'message':<16}{'id':>7}{'bytes':>7}{'cycle':>8}{'FD us':>9}{'FD %':>8}{'classic':>9}{'cl. us':>9}{'cl. %':>9}\n")
+    out.write(
+        f"CAN FD: {r['nominal_bitrate'] / 1e6:g} Mbit/s arbitration, {r['data_bitrate'] / 1e6:g} Mbit/s data; "
+        f"classic CAN: {r['nominal_bitrate'] / 1e6:g} Mbit/s\n\n"
+    )
+    out.write(
+        f"{'message':<16}{'id':>7}{'bytes':>7}{'cycle':>8}{'FD us':>9}{'FD %':>8}"
+        f"{'classic':>9}{'cl. us':>9}{'cl. %':>9}\n"
+    )
     for m in r["messages"]:
         cyc = f"{m['cycle_ms']} ms" if m["cycle_ms"] else "event"
         fdp = f"{m['fd_load_percent']:.2f}" if "fd_load_percent" in m else "-"
         clp = f"{m['classic_load_percent']:.2f}" if "classic_load_percent" in m else "-"
-        out.write(f"{m['name']:<16}{hex(m['id']):>7}{m['bytes']:>7}{cyc:>8}{m['fd_frame_us']:>9.1f}{fdp:>8}"
-                  f"{m['classic_frames']:>9}{m['classic_us']:>9.1f}{clp:>9}\n")
-    out.write(f"\nwhole cycle at 1 kHz: CAN FD {r['fd_load_percent']:.1f} %   classic CAN {r['classic_load_percent']:.1f} %\n")
+        out.write(
+            f"{m['name']:<16}{hex(m['id']):>7}{m['bytes']:>7}{cyc:>8}{m['fd_frame_us']:>9.1f}{fdp:>8}"
+            f"{m['classic_frames']:>9}{m['classic_us']:>9.1f}{clp:>9}\n"
+        )
+    out.write(
+        f"\nwhole cycle at 1 kHz: CAN FD {r['fd_load_percent']:.1f} %   classic CAN {r['classic_load_percent']:.1f} %\n"
+    )
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description="Bus load of the DBC's periodic traffic, worst-case bit stuffing.",
-                                 epilog=__doc__.split("\n\n", 1)[1], formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description="Bus load of the DBC's periodic traffic, worst-case bit stuffing.",
+        epilog=__doc__.split("\n\n", 1)[1],
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     add_version(ap)
     ap.add_argument("dbc", nargs="?", default=str(locations.data("dbc")), help="DBC file (default: %(default)s)")
     ap.add_argument("--nominal-bitrate", type=float, default=1e6, help="arbitration/classic bit rate [bit/s]")
     ap.add_argument("--data-bitrate", type=float, default=5e6, help="CAN FD data-phase bit rate [bit/s]")
-    ap.add_argument("--limit-percent", type=float, default=50.0,
-                    help="exit 1 when the CAN FD load reaches this (default: %(default)s)")
+    ap.add_argument(
+        "--limit-percent",
+        type=float,
+        default=50.0,
+        help="exit 1 when the CAN FD load reaches this (default: %(default)s)",
+    )
     ap.add_argument("--json", metavar="FILE", help="also write the report as JSON to FILE")
     a = ap.parse_args(argv)
     if not (a.nominal_bitrate > 0 and a.data_bitrate > 0):
@@ -120,8 +151,10 @@ def main(argv=None):
         path.parent.mkdir(parents=True, exist_ok=True)
         strict_json.write(path, r)
     if r["fd_load_percent"] >= a.limit_percent:
-        print(f"busload: CAN FD load {r['fd_load_percent']:.1f} % reaches the limit of {a.limit_percent:g} %",
-              file=sys.stderr)
+        print(
+            f"busload: CAN FD load {r['fd_load_percent']:.1f} % reaches the limit of {a.limit_percent:g} %",
+            file=sys.stderr,
+        )
         return 1
     return 0
 

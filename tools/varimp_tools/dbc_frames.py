@@ -6,6 +6,7 @@ that vi_frame_accept returns, the message's index in vi_dbc_messages, and an enu
 Controller, plant and probe use these instead of looking signals up by string, so renaming a DBC signal is
 a compile error, not a start-up one. Crc and Counter are left out: frame_codec seals and checks them.
 """
+
 import argparse
 import pathlib
 import re
@@ -52,66 +53,103 @@ def enum_name(text):
     return name
 
 
+def _message_header(index, m):
+    """The header's lines of message m: its id, struct, pack / clip / read and its value tables' enums."""
+    h = []
+    snake = camel_to_snake_case(m.name)
+    t = f"vi_{snake}_msg"
+    upper = snake.upper()
+    h.append(f"/* {m.name} (0x{m.frame_id:03x}, {m.length} bytes): {c_comment(m.comment)} */")
+    h.append(f"enum {{ VI_MSG_{upper} = {index}, VI_{upper}_ID = 0x{m.frame_id:03x} }};")
+    h.append(f"typedef struct {t} {{")
+    for field, idx, s in fields(m):
+        unit = f" [{s.unit}]" if s.unit else ""
+        dims = f"[{len(idx)}]" if len(idx) > 1 else ""
+        text = c_comment(s.comment) if len(idx) == 1 else re.sub(r"\b1\b", "i", c_comment(s.comment), count=1)
+        h.append(f"    double {field}{dims};{' ' * max(1, 24 - len(field) - len(dims))}/*{unit} {text} */")
+    h.append(f"}} {t};")
+    h.append("/* Seals m into a frame with this counter: VI_OK, VI_E_NONFINITE or VI_E_RANGE (frame_codec.h). */")
+    h.append(f"int vi_{snake}_pack(const {t} *m, uint8_t counter, vi_can_frame *out);")
+    h.append("/* Every field clipped into its DBC range (a NaN to the range's lower end), so a value beyond it is")
+    h.append(" * still sent, saturated. */")
+    h.append(f"void vi_{snake}_clip({t} *m);")
+    h.append("/* The fields from phys[], the values vi_frame_accept returned for this message. */")
+    h.append(f"void vi_{snake}_read(const double *phys, {t} *m);")
+    for s in m.signals:
+        if s.choices:
+            h.append(f"enum vi_{snake}_{camel_to_snake_case(s.name)} {{")
+            for value, label in s.choices.items():
+                h.append(f"    VI_{upper}_{camel_to_snake_case(s.name).upper()}_{enum_name(label)} = {int(value)},")
+            h.append("};")
+    h.append("")
+    return h
+
+
+def _message_source(m):
+    """The source's lines of message m: pack, clip and read."""
+    snake = camel_to_snake_case(m.name)
+    t = f"vi_{snake}_msg"
+    upper = snake.upper()
+    c = []
+    n = len(m.signals)
+    c.append(f"int vi_{snake}_pack(const {t} *m, uint8_t counter, vi_can_frame *out)\n{{")
+    c.append(f"    double phys[{n}] = {{0}};")
+    for field, idx, _ in fields(m):
+        for k, i in enumerate(idx):
+            c.append(f"    phys[{i}] = m->{field}{f'[{k}]' if len(idx) > 1 else ''};")
+    c.append(f"    return vi_frame_pack(&vi_dbc_messages[VI_MSG_{upper}], phys, counter, out);\n}}\n")
+    c.append(f"void vi_{snake}_clip({t} *m)\n{{")
+    for field, idx, _ in fields(m):
+        for k, i in enumerate(idx):
+            sig = m.signals[i]
+            ref = f"m->{field}{f'[{k}]' if len(idx) > 1 else ''}"
+            lo = sig.minimum if sig.minimum is not None else raw_min(sig) * sig.scale + sig.offset
+            hi = sig.maximum if sig.maximum is not None else raw_max(sig) * sig.scale + sig.offset
+            c.append(f"    {ref} = fmin(fmax({ref}, {float(lo)!r}), {float(hi)!r});")
+    c.append("}\n")
+    c.append(f"void vi_{snake}_read(const double *phys, {t} *m)\n{{")
+    for field, idx, _ in fields(m):
+        for k, i in enumerate(idx):
+            c.append(f"    m->{field}{f'[{k}]' if len(idx) > 1 else ''} = phys[{i}];")
+    c.append("}\n")
+    return c
+
+
 def generate(dbc_path):
     db = cantools.database.load_file(str(dbc_path))
     name = pathlib.Path(dbc_path).name
-    h = [f"/* Generated from {name} by tools/varimp_tools/dbc_frames.py. Do not edit. */",
-         "#ifndef VI_VARIMP_FRAMES_H", "#define VI_VARIMP_FRAMES_H", "",
-         "#include <stdint.h>", "", '#include "io/can_frame.h"', '#include "protocol/dbc_table.h"', "",
-         "#ifdef __cplusplus", 'extern "C" {', "#endif", "",
-         f"#define VI_DBC_MESSAGE_COUNT {len(db.messages)}", ""]
-    c = [f"/* Generated from {name} by tools/varimp_tools/dbc_frames.py. Do not edit. */",
-         '#include "protocol/varimp_frames.h"', "", "#include <math.h>", "", '#include "protocol/frame_codec.h"', "",
-         "_Static_assert(VI_DBC_MESSAGE_COUNT <= VI_FRAME_MAX_MESSAGES, "
-         '"more DBC messages than frame_codec has counter guards");', ""]
+    h = [
+        f"/* Generated from {name} by tools/varimp_tools/dbc_frames.py. Do not edit. */",
+        "#ifndef VI_VARIMP_FRAMES_H",
+        "#define VI_VARIMP_FRAMES_H",
+        "",
+        "#include <stdint.h>",
+        "",
+        '#include "io/can_frame.h"',
+        '#include "protocol/dbc_table.h"',
+        "",
+        "#ifdef __cplusplus",
+        'extern "C" {',
+        "#endif",
+        "",
+        f"#define VI_DBC_MESSAGE_COUNT {len(db.messages)}",
+        "",
+    ]
+    c = [
+        f"/* Generated from {name} by tools/varimp_tools/dbc_frames.py. Do not edit. */",
+        '#include "protocol/varimp_frames.h"',
+        "",
+        "#include <math.h>",
+        "",
+        '#include "protocol/frame_codec.h"',
+        "",
+        "_Static_assert(VI_DBC_MESSAGE_COUNT <= VI_FRAME_MAX_MESSAGES, "
+        '"more DBC messages than frame_codec has counter guards");',
+        "",
+    ]
     for index, m in enumerate(db.messages):
-        snake = camel_to_snake_case(m.name)
-        t = f"vi_{snake}_msg"
-        upper = snake.upper()
-        h.append(f"/* {m.name} (0x{m.frame_id:03x}, {m.length} bytes): {c_comment(m.comment)} */")
-        h.append(f"enum {{ VI_MSG_{upper} = {index}, VI_{upper}_ID = 0x{m.frame_id:03x} }};")
-        h.append(f"typedef struct {t} {{")
-        for field, idx, s in fields(m):
-            unit = f" [{s.unit}]" if s.unit else ""
-            dims = f"[{len(idx)}]" if len(idx) > 1 else ""
-            text = c_comment(s.comment) if len(idx) == 1 else re.sub(r"\b1\b", "i", c_comment(s.comment), count=1)
-            h.append(f"    double {field}{dims};{' ' * max(1, 24 - len(field) - len(dims))}/*{unit} {text} */")
-        h.append(f"}} {t};")
-        h.append(f"/* Seals m into a frame with this counter: VI_OK, VI_E_NONFINITE or VI_E_RANGE (frame_codec.h). */")
-        h.append(f"int vi_{snake}_pack(const {t} *m, uint8_t counter, vi_can_frame *out);")
-        h.append(f"/* Every field clipped into its DBC range (a NaN to the range's lower end), so a value beyond it is")
-        h.append(f" * still sent, saturated. */")
-        h.append(f"void vi_{snake}_clip({t} *m);")
-        h.append(f"/* The fields from phys[], the values vi_frame_accept returned for this message. */")
-        h.append(f"void vi_{snake}_read(const double *phys, {t} *m);")
-        for s in m.signals:
-            if s.choices:
-                h.append(f"enum vi_{snake}_{camel_to_snake_case(s.name)} {{")
-                for value, label in s.choices.items():
-                    h.append(f"    VI_{upper}_{camel_to_snake_case(s.name).upper()}_{enum_name(label)} = {int(value)},")
-                h.append("};")
-        h.append("")
-        n = len(m.signals)
-        c.append(f"int vi_{snake}_pack(const {t} *m, uint8_t counter, vi_can_frame *out)\n{{")
-        c.append(f"    double phys[{n}] = {{0}};")
-        for field, idx, _ in fields(m):
-            for k, i in enumerate(idx):
-                c.append(f"    phys[{i}] = m->{field}{f'[{k}]' if len(idx) > 1 else ''};")
-        c.append(f"    return vi_frame_pack(&vi_dbc_messages[VI_MSG_{upper}], phys, counter, out);\n}}\n")
-        c.append(f"void vi_{snake}_clip({t} *m)\n{{")
-        for field, idx, _ in fields(m):
-            for k, i in enumerate(idx):
-                sig = m.signals[i]
-                ref = f"m->{field}{f'[{k}]' if len(idx) > 1 else ''}"
-                lo = sig.minimum if sig.minimum is not None else raw_min(sig) * sig.scale + sig.offset
-                hi = sig.maximum if sig.maximum is not None else raw_max(sig) * sig.scale + sig.offset
-                c.append(f"    {ref} = fmin(fmax({ref}, {float(lo)!r}), {float(hi)!r});")
-        c.append("}\n")
-        c.append(f"void vi_{snake}_read(const double *phys, {t} *m)\n{{")
-        for field, idx, _ in fields(m):
-            for k, i in enumerate(idx):
-                c.append(f"    m->{field}{f'[{k}]' if len(idx) > 1 else ''} = phys[{i}];")
-        c.append("}\n")
+        h += _message_header(index, m)
+        c += _message_source(m)
     h += ["#ifdef __cplusplus", "}", "#endif", "#endif"]
     return "\n".join(h) + "\n", "\n".join(c)
 

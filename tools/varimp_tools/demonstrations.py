@@ -21,6 +21,7 @@ lengths allow, turned about the shoulder-hand axis by the swivel angle from the 
 robot base frame O: the person is where a person would stand to open this door. Trials differ by the
 shoulder's place, the swivel angle and the duration (seeded).
 """
+
 import csv
 import dataclasses
 import io
@@ -35,7 +36,7 @@ COLUMNS = ["time_s"] + [f"{part}_{ax}_m" for part in ("shoulder", "elbow", "hand
 
 
 SEGMENT_RANGE_M = (0.1, 0.6)  # upper arm and forearm of any adult, generously: a row outside is not an arm
-REACH_M = 3.0                 # the demonstrator stands at the robot (Panda reach 0.855 m)
+REACH_M = 3.0  # the demonstrator stands at the robot (Panda reach 0.855 m)
 
 
 class DemoError(ValueError):
@@ -45,19 +46,20 @@ class DemoError(ValueError):
 @dataclasses.dataclass
 class Demo:
     name: str
-    time_s: np.ndarray     # (N,)
-    shoulder: np.ndarray   # (N, 3)
+    time_s: np.ndarray  # (N,)
+    shoulder: np.ndarray  # (N, 3)
     elbow: np.ndarray
     hand: np.ndarray
 
 
 def arm_row_check(path, line_no, values):
     """A row whose points are out of reach or whose segments no arm has is refused, naming line and quantity."""
-    points = {part: np.array(values[1 + 3 * i: 4 + 3 * i]) for i, part in enumerate(("shoulder", "elbow", "hand"))}
+    points = {part: np.array(values[1 + 3 * i : 4 + 3 * i]) for i, part in enumerate(("shoulder", "elbow", "hand"))}
     for part, p in points.items():
         if np.linalg.norm(p) > REACH_M:
-            raise DemoError(f"{path}:{line_no}: the {part} is {np.linalg.norm(p):.3f} m from the robot base, "
-                            f"beyond {REACH_M} m")
+            raise DemoError(
+                f"{path}:{line_no}: the {part} is {np.linalg.norm(p):.3f} m from the robot base, beyond {REACH_M} m"
+            )
     lo, hi = SEGMENT_RANGE_M
     for name, a, b in (("upper arm (shoulder-elbow)", "shoulder", "elbow"), ("forearm (elbow-hand)", "elbow", "hand")):
         d = float(np.linalg.norm(points[b] - points[a]))
@@ -93,7 +95,9 @@ def read_csv(path):
                 try:
                     v = float(text)
                 except ValueError:
-                    raise DemoError(f"{path}:{line_no}:{col + 1}: '{text}' in column '{name}' is not a number") from None
+                    raise DemoError(
+                        f"{path}:{line_no}:{col + 1}: '{text}' in column '{name}' is not a number"
+                    ) from None
                 if not math.isfinite(v):
                     raise DemoError(f"{path}:{line_no}:{col + 1}: column '{name}' is {text}, not a finite number")
                 values.append(v)
@@ -113,15 +117,17 @@ def write_csv(path, demo):
     w = csv.writer(buf)
     w.writerow(COLUMNS)
     for k in range(len(demo.time_s)):
-        w.writerow([f"{demo.time_s[k]:.4f}"] + [repr(float(v)) for v in (*demo.shoulder[k], *demo.elbow[k], *demo.hand[k])])
+        w.writerow(
+            [f"{demo.time_s[k]:.4f}"] + [repr(float(v)) for v in (*demo.shoulder[k], *demo.elbow[k], *demo.hand[k])]
+        )
     atomic.write_text(path, buf.getvalue(), newline="")
 
 
 @dataclasses.dataclass
 class DoorTask:
-    hinge_xy_m: tuple = (0.55, 0.35)   # door hinge axis in O (vertical)
-    radius_m: float = 0.30             # hinge to handle
-    handle_z_m: float = 0.45           # handle height in O
+    hinge_xy_m: tuple = (0.55, 0.35)  # door hinge axis in O (vertical)
+    radius_m: float = 0.30  # hinge to handle
+    handle_z_m: float = 0.45  # handle height in O
     opening_rad: float = math.radians(60.0)
     duration_s: float = 4.0
 
@@ -129,14 +135,15 @@ class DoorTask:
 @dataclasses.dataclass
 class Person:
     """A standing adult opening the door (fractions of stature: Winter 2009, after Drillis and Contini 1966)."""
-    height_m: float = 1.75                   # body height (stature)
-    front_m: float = 0.40                    # shoulder in front of the closed door's plane, on the side it opens to
-    lateral_m: float = 0.15                  # shoulder beyond the closed handle along the panel, away from the hinge
-    swivel_rad: float = math.radians(30.0)   # elbow turned about the shoulder-hand axis from its lowest point
-    handle_above_floor_m: float = 1.05       # DIN 18101
-    shoulder_jitter_m: float = 0.02          # per trial, uniform in each axis
+
+    height_m: float = 1.75  # body height (stature)
+    front_m: float = 0.40  # shoulder in front of the closed door's plane, on the side it opens to
+    lateral_m: float = 0.15  # shoulder beyond the closed handle along the panel, away from the hinge
+    swivel_rad: float = math.radians(30.0)  # elbow turned about the shoulder-hand axis from its lowest point
+    handle_above_floor_m: float = 1.05  # DIN 18101
+    shoulder_jitter_m: float = 0.02  # per trial, uniform in each axis
     swivel_jitter_rad: float = math.radians(5.0)
-    duration_jitter: float = 0.1             # per trial, relative
+    duration_jitter: float = 0.1  # per trial, relative
 
     @property
     def upper_arm_m(self):
@@ -151,8 +158,8 @@ class Person:
         """The shoulder in O for this door: in front of its closed plane, beside its handle, at 0.818 H."""
         hinge = np.asarray(task.hinge_xy_m, float)
         handle0 = handle_path(task, np.zeros(1), 1.0)[0]
-        panel = (handle0[:2] - hinge) / task.radius_m                  # hinge -> handle, door closed
-        opens = np.array([-panel[1], panel[0]])                        # where the handle goes first
+        panel = (handle0[:2] - hinge) / task.radius_m  # hinge -> handle, door closed
+        opens = np.array([-panel[1], panel[0]])  # where the handle goes first
         if np.dot(handle_path(task, np.array([0.5]), 1.0)[0][:2] - handle0[:2], opens) < 0:
             opens = -opens
         xy = handle0[:2] + self.front_m * opens + self.lateral_m * panel
@@ -163,44 +170,84 @@ class Person:
 def add_person_arguments(ap):
     """The demonstrator's stance as command-line options (teach, door_experiment); person_from(args) reads them."""
     p = Person()
-    ap.add_argument("--height", type=float, default=p.height_m,
-                    help="the demonstrator's body height [m]; segment lengths and shoulder height follow it (default: %(default)s)")
-    ap.add_argument("--front", type=float, default=p.front_m,
-                    help="shoulder in front of the closed door's plane, on its opening side [m] (default: %(default)s)")
-    ap.add_argument("--lateral", type=float, default=p.lateral_m,
-                    help="shoulder beyond the closed handle along the panel, away from the hinge [m] (default: %(default)s)")
-    ap.add_argument("--swivel-deg", type=float, default=math.degrees(p.swivel_rad),
-                    help="elbow swivel from its lowest point [deg] (default: %(default)s)")
-    ap.add_argument("--handle-above-floor", type=float, default=p.handle_above_floor_m,
-                    help="the handle's height above the floor the person stands on [m] (default: %(default)s)")
+    ap.add_argument(
+        "--height",
+        type=float,
+        default=p.height_m,
+        help="the demonstrator's body height [m]; segment lengths and shoulder height follow it (default: %(default)s)",
+    )
+    ap.add_argument(
+        "--front",
+        type=float,
+        default=p.front_m,
+        help="shoulder in front of the closed door's plane, on its opening side [m] (default: %(default)s)",
+    )
+    ap.add_argument(
+        "--lateral",
+        type=float,
+        default=p.lateral_m,
+        help="shoulder beyond the closed handle along the panel, away from the hinge [m] (default: %(default)s)",
+    )
+    ap.add_argument(
+        "--swivel-deg",
+        type=float,
+        default=math.degrees(p.swivel_rad),
+        help="elbow swivel from its lowest point [deg] (default: %(default)s)",
+    )
+    ap.add_argument(
+        "--handle-above-floor",
+        type=float,
+        default=p.handle_above_floor_m,
+        help="the handle's height above the floor the person stands on [m] (default: %(default)s)",
+    )
 
 
 def person_arguments_error(a):
     """What is out of an adult's range in the stance options, or None."""
-    for name, v, lo, hi in (("--height", a.height, 1.4, 2.1), ("--front", a.front, 0.0, 1.0), ("--lateral", a.lateral, -0.5, 1.0),
-                            ("--handle-above-floor", a.handle_above_floor, 0.6, 1.4)):
+    for name, v, lo, hi in (
+        ("--height", a.height, 1.4, 2.1),
+        ("--front", a.front, 0.0, 1.0),
+        ("--lateral", a.lateral, -0.5, 1.0),
+        ("--handle-above-floor", a.handle_above_floor, 0.6, 1.4),
+    ):
         if not (lo <= v <= hi):
             return f"{name} must be in [{lo}, {hi}] m (an adult standing at a door), got {v}"
     return None
 
 
 def person_from(a):
-    return Person(height_m=a.height, front_m=a.front, lateral_m=a.lateral, swivel_rad=math.radians(a.swivel_deg),
-                  handle_above_floor_m=a.handle_above_floor)
+    return Person(
+        height_m=a.height,
+        front_m=a.front,
+        lateral_m=a.lateral,
+        swivel_rad=math.radians(a.swivel_deg),
+        handle_above_floor_m=a.handle_above_floor,
+    )
 
 
 def person_argv(a):
     """The stance options again, to pass on to teach."""
-    return ["--height", repr(a.height), "--front", repr(a.front), "--lateral", repr(a.lateral), "--swivel-deg", repr(a.swivel_deg),
-            "--handle-above-floor", repr(a.handle_above_floor)]
+    return [
+        "--height",
+        repr(a.height),
+        "--front",
+        repr(a.front),
+        "--lateral",
+        repr(a.lateral),
+        "--swivel-deg",
+        repr(a.swivel_deg),
+        "--handle-above-floor",
+        repr(a.handle_above_floor),
+    ]
 
 
 def handle_path(task, t, duration_s):
     s = np.clip(t / duration_s, 0.0, 1.0)
     phi = task.opening_rad * (10 * s**3 - 15 * s**4 + 6 * s**5)
     hx, hy = task.hinge_xy_m
-    return np.stack([hx - task.radius_m * np.sin(phi), hy - task.radius_m * np.cos(phi),
-                     np.full_like(phi, task.handle_z_m)], axis=1)
+    return np.stack(
+        [hx - task.radius_m * np.sin(phi), hy - task.radius_m * np.cos(phi), np.full_like(phi, task.handle_z_m)], axis=1
+    )
 
 
 def elbow_positions(shoulder, hand, upper_m, fore_m, swivel_rad):
@@ -209,9 +256,11 @@ def elbow_positions(shoulder, hand, upper_m, fore_m, swivel_rad):
     d = np.linalg.norm(d_vec, axis=1)
     if np.any(d >= upper_m + fore_m) or np.any(d <= abs(upper_m - fore_m)):
         worst = float(d.max())
-        raise DemoError(f"the hand is {worst:.3f} m from the shoulder but the arm reaches "
-                        f"{upper_m + fore_m:.3f} m: stand closer (--front, --lateral), taller (--height) or move the door "
-                        f"(--hinge, --door-radius)")
+        raise DemoError(
+            f"the hand is {worst:.3f} m from the shoulder but the arm reaches "
+            f"{upper_m + fore_m:.3f} m: stand closer (--front, --lateral), taller (--height) or move the door "
+            f"(--hinge, --door-radius)"
+        )
     u = d_vec / d[:, None]
     a = (upper_m**2 - fore_m**2 + d**2) / (2 * d)
     rho = np.sqrt(upper_m**2 - a**2)

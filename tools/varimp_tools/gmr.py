@@ -1,5 +1,6 @@
 """GMR of paper 1 (eqs. 11-13) in numpy, on a gmr_model.GmrModel: the Python reference for the firmware's
 GMR (firmware/laws/gmr.h), with the same SPD floors. Inputs (N, D); outputs (N, 6) or CDS (N, 3, 3)."""
+
 import numpy as np
 from scipy.special import logsumexp
 
@@ -14,12 +15,12 @@ def regress(model, X):
     Sxx, Syx = model.covariances[:, :D, :D], model.covariances[:, D:, :D]
     Sxx_inv = np.linalg.inv(Sxx)
     logdet = np.linalg.slogdet(Sxx)[1]
-    dx = X[:, None, :] - mu_x[None]                                     # (N, K, D)
+    dx = X[:, None, :] - mu_x[None]  # (N, K, D)
     maha = np.einsum("nki,kij,nkj->nk", dx, Sxx_inv, dx)
     logw = np.log(model.weights) - 0.5 * logdet - 0.5 * D * np.log(2 * np.pi) - 0.5 * maha
     h = np.exp(logw - logsumexp(logw, axis=1, keepdims=True))
-    A = np.einsum("kij,kjl->kil", Syx, Sxx_inv)                        # (K, 6, D)
-    cond = mu_y[None] + np.einsum("kij,nkj->nki", A, dx)               # (N, K, 6)
+    A = np.einsum("kij,kjl->kil", Syx, Sxx_inv)  # (K, 6, D)
+    cond = mu_y[None] + np.einsum("kij,nkj->nki", A, dx)  # (N, K, 6)
     return h, np.einsum("nk,nki->ni", h, cond)
 
 

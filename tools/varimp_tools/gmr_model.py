@@ -4,6 +4,7 @@ A model is K Gaussian components over [input (D values); vech-rowwise lower Chol
 (L11 L21 L22 L31 L32 L33)], with the SPD floors the firmware applies (l_diag_min, cond_max, eig_max).
 Files are written atomically: a failed write leaves no partial file.
 """
+
 import dataclasses
 import zlib
 
@@ -16,10 +17,10 @@ FORMAT, VERSION, OUTPUT_DIM = "varimp-gmr", 1, 6
 
 @dataclasses.dataclass
 class GmrModel:
-    weights: np.ndarray        # (K,)
-    means: np.ndarray          # (K, D + 6)
-    covariances: np.ndarray    # (K, D + 6, D + 6)
-    input_names: list          # D names, e.g. ["px_m", "py_m", "pz_m"]
+    weights: np.ndarray  # (K,)
+    means: np.ndarray  # (K, D + 6)
+    covariances: np.ndarray  # (K, D + 6, D + 6)
+    input_names: list  # D names, e.g. ["px_m", "py_m", "pz_m"]
     l_diag_min: float = 1e-3
     cond_max: float = 1e3
     eig_max: float = 100.0
@@ -54,14 +55,24 @@ def _num(x):
 def dumps(model):
     model.validate()
     dj = model.input_dim + OUTPUT_DIM
-    lines = [f"{FORMAT} {VERSION}", f"input_dim {model.input_dim}", "input " + " ".join(model.input_names),
-             "output chol_lower_rowwise", f"components {len(model.weights)}", f"l_diag_min {_num(model.l_diag_min)}",
-             f"cond_max {_num(model.cond_max)}", f"eig_max {_num(model.eig_max)}"]
+    lines = [
+        f"{FORMAT} {VERSION}",
+        f"input_dim {model.input_dim}",
+        "input " + " ".join(model.input_names),
+        "output chol_lower_rowwise",
+        f"components {len(model.weights)}",
+        f"l_diag_min {_num(model.l_diag_min)}",
+        f"cond_max {_num(model.cond_max)}",
+        f"eig_max {_num(model.eig_max)}",
+    ]
     for k in range(len(model.weights)):
         S = 0.5 * (model.covariances[k] + model.covariances[k].T)  # exactly symmetric in the file
-        lines += [f"component {k + 1}", f"weight {_num(model.weights[k])}",
-                  "mean " + " ".join(_num(v) for v in model.means[k]),
-                  "covariance " + " ".join(_num(v) for v in S.reshape(dj * dj))]
+        lines += [
+            f"component {k + 1}",
+            f"weight {_num(model.weights[k])}",
+            "mean " + " ".join(_num(v) for v in model.means[k]),
+            "covariance " + " ".join(_num(v) for v in S.reshape(dj * dj)),
+        ]
     body = "\n".join(lines) + "\n"
     return body + f"crc32 {zlib.crc32(body.encode()):08x}\n"
 
@@ -75,5 +86,10 @@ def from_sklearn(gmm, input_names, **floors):
     """A GmrModel from a fitted sklearn.mixture.GaussianMixture with covariance_type='full'."""
     if gmm.covariance_type != "full":
         raise ValueError("the GMR model needs full covariances (covariance_type='full')")
-    return GmrModel(np.asarray(gmm.weights_, float), np.asarray(gmm.means_, float),
-                    np.asarray(gmm.covariances_, float), list(input_names), **floors)
+    return GmrModel(
+        np.asarray(gmm.weights_, float),
+        np.asarray(gmm.means_, float),
+        np.asarray(gmm.covariances_, float),
+        list(input_names),
+        **floors,
+    )

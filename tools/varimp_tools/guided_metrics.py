@@ -23,6 +23,7 @@ P_E, P_F (eqs. 30-31): a ratio of means, (mean E_N - mean E) / mean E_N. The pap
 values over trials that were run in a pseudo-random order, not pairwise; a ratio of means also stays
 defined when one trial's E_N is small. The mean and spread of the per-trial paired ratios (our trials are
 paired: same subject, same seed) are reported beside."""
+
 import numpy as np
 
 from varimp_tools import panda
@@ -35,7 +36,7 @@ def pass_window(passes, moving, k):
     idx = np.flatnonzero((passes == k) & moving)
     mask = np.zeros(len(passes), bool)
     if len(idx):
-        mask[idx[0]:idx[-1] + 1] = True
+        mask[idx[0] : idx[-1] + 1] = True
     return mask
 
 
@@ -59,6 +60,7 @@ def path_error(x_m, shape_m, window, dt_s, axes=PLANE):
     given as a polyline (its points [m] in order along it, e.g. the target's positions over its passes), in the plane:
     the nearest vertex, then the nearer of its two segments."""
     from scipy.spatial import cKDTree
+
     shape, x = np.asarray(shape_m)[:, axes], np.asarray(x_m)[window][:, axes]
     _, j = cKDTree(shape).query(x)
     best = np.linalg.norm(x - shape[j], axis=1)
@@ -100,11 +102,16 @@ def run_metrics(log, repetitive, dt_s=panda.CONTROL_PERIOD_S):
         raise ValueError("the human target never moved: no task window")
     x, x_h, f_h, v = (np.asarray(log[k]) for k in ("x", "x_h", "f_h", "v"))
     e = np.linalg.norm(x[:, PLANE] - x_h[:, PLANE], axis=1)
-    res = {"E": total_error(x, x_h, w, dt_s), "J": effort(f_h, v, w, dt_s),
-           "E_3d": total_error(x, x_h, w, dt_s, (0, 1, 2)), "J_3d": effort(f_h, v, w, dt_s, (0, 1, 2)),
-           "window_s": float(np.sum(w) * dt_s), "rms_err_mm": float(1e3 * np.sqrt(np.mean(e[w] ** 2))),
-           "f_h_mean_N": float(np.mean(np.linalg.norm(f_h[w][:, PLANE], axis=1))),
-           "speed_mean_m_s": float(np.mean(np.linalg.norm(v[w][:, PLANE], axis=1)))}
+    res = {
+        "E": total_error(x, x_h, w, dt_s),
+        "J": effort(f_h, v, w, dt_s),
+        "E_3d": total_error(x, x_h, w, dt_s, (0, 1, 2)),
+        "J_3d": effort(f_h, v, w, dt_s, (0, 1, 2)),
+        "window_s": float(np.sum(w) * dt_s),
+        "rms_err_mm": float(1e3 * np.sqrt(np.mean(e[w] ** 2))),
+        "f_h_mean_N": float(np.mean(np.linalg.norm(f_h[w][:, PLANE], axis=1))),
+        "speed_mean_m_s": float(np.mean(np.linalg.norm(v[w][:, PLANE], axis=1))),
+    }
     shape = x_h[moving & (passes >= 0)]
     res["E_path"] = path_error(x, shape, w, dt_s)
     if "x_r" in log:

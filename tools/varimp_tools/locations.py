@@ -7,14 +7,19 @@ where this source file happens to lie:
 3. else the Python environment's prefix laid out as in 1 (the package installed beside the programs).
 VARIMP_BIN_DIR moves the programs alone (the sanitizer build's, build/asan/bin). Every path can also be
 given by the tool's own flag."""
+
 import os
 import pathlib
 import sys
 
 _CHECKOUT = pathlib.Path(__file__).resolve().parents[2]
 _INSTALLED = {"dbc": "varimp.dbc", "scenes": "scenes", "configs": "configs", "models": "models"}
-_IN_CHECKOUT = {"dbc": "firmware/protocol/varimp.dbc", "scenes": "sim_plant/scenes", "configs": "firmware/app/configs",
-                "models": "sim_plant/models"}
+_IN_CHECKOUT = {
+    "dbc": "firmware/protocol/varimp.dbc",
+    "scenes": "sim_plant/scenes",
+    "configs": "firmware/app/configs",
+    "models": "sim_plant/models",
+}
 
 
 def _prefix():
@@ -47,5 +52,7 @@ def program(name):
 def where():
     """The rule in use, as text for an error message."""
     prefix = _prefix()
-    how = "VARIMP_PREFIX" if os.environ.get("VARIMP_PREFIX") else "the Python prefix" if prefix else "the source checkout"
+    how = (
+        "VARIMP_PREFIX" if os.environ.get("VARIMP_PREFIX") else "the Python prefix" if prefix else "the source checkout"
+    )
     return f"{prefix or _CHECKOUT} ({how}; set VARIMP_PREFIX to an install prefix)"

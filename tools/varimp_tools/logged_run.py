@@ -1,6 +1,7 @@
 """One lock-step closed-loop run of varimp_plant and varimp_ctrl over a CAN link, the plant writing its
 ground truth and the controller its telemetry straight into LCM log files (LCM's file:// provider), so
 every step is kept whatever the CPU load. Shared by the experiment runners."""
+
 import os
 import pathlib
 import queue
@@ -67,18 +68,45 @@ def run_logged(can_uri, scene, config, logs, plant_args=(), timeout_s=900, ctrl_
         remove_bus(can_uri)
 
 
+def _commands(can_uri, scene, config, logs, plant_args, ctrl_cmd):
+    """The plant's and the controller's command lines of one lock-step run."""
+    plant_cmd = [
+        str(locations.program("varimp_plant")),
+        "--can",
+        can_uri,
+        "--lockstep",
+        "--lcm",
+        f"file://{logs['ground_truth']}?mode=w",
+        "--scene",
+        str(scene),
+        *plant_args,
+    ]
+    ctrl_cmd = [
+        *(ctrl_cmd or [str(locations.program("varimp_ctrl"))]),
+        "--can",
+        can_uri,
+        "--lockstep",
+        "--config",
+        str(config),
+        "--idle-exit-s",
+        "1",
+    ]
+    return plant_cmd, ctrl_cmd
+
+
 def _run_logged(can_uri, scene, config, logs, plant_args, timeout_s, ctrl_cmd):
     logs = {k: pathlib.Path(logs[k]).resolve() for k in ("telemetry", "ground_truth")}
     for f in logs.values():
         f.unlink(missing_ok=True)
     env = {**os.environ, "LCM_DEFAULT_URL": f"file://{logs['telemetry']}?mode=w"}
     # the programs' output goes to files, not pipes: nothing blocks however much they print while we wait
-    with tempfile.TemporaryFile("w+") as p_out, tempfile.TemporaryFile("w+") as p_err, \
-            tempfile.TemporaryFile("w+") as c_out, tempfile.TemporaryFile("w+") as c_err:
-        plant_cmd = [str(locations.program("varimp_plant")), "--can", can_uri, "--lockstep", "--lcm",
-                     f"file://{logs['ground_truth']}?mode=w", "--scene", str(scene), *plant_args]
-        ctrl_cmd = [*(ctrl_cmd or [str(locations.program("varimp_ctrl"))]), "--can", can_uri, "--lockstep", "--config",
-                    str(config), "--idle-exit-s", "1"]
+    with (
+        tempfile.TemporaryFile("w+") as p_out,
+        tempfile.TemporaryFile("w+") as p_err,
+        tempfile.TemporaryFile("w+") as c_out,
+        tempfile.TemporaryFile("w+") as c_err,
+    ):
+        plant_cmd, ctrl_cmd = _commands(can_uri, scene, config, logs, plant_args, ctrl_cmd)
         try:  # a program that cannot be started fails this run, not the caller's experiment
             plant = subprocess.Popen(plant_cmd, stdout=p_out, stderr=p_err, text=True)
         except OSError as e:
@@ -119,7 +147,10 @@ def _run_logged(can_uri, scene, config, logs, plant_args, timeout_s, ctrl_cmd):
         for name, f in (("p_out", p_out), ("p_err", p_err), ("c_out", c_out), ("c_err", c_err)):
             f.seek(0)
             text[name] = f.read()
-    failures = [("varimp_ctrl", config, ctrl.returncode, text["c_err"]), ("varimp_plant", scene, plant.returncode, text["p_err"])]
+    failures = [
+        ("varimp_ctrl", config, ctrl.returncode, text["c_err"]),
+        ("varimp_plant", scene, plant.returncode, text["p_err"]),
+    ]
     if not ctrl_failed_first:  # whichever failed first says why: the other often only waited for it in vain
         failures.reverse()
     for program, what, rc, err in failures:

@@ -3,6 +3,7 @@ the build generates the firmware's header from the same file:
 
     python -m varimp_tools.panda header.h   (the build step; never edit the output)
 """
+
 import argparse
 import pathlib
 import tomllib
@@ -43,14 +44,20 @@ def _c_number(x):
 
 
 def generate_c():
-    lines = ["/* Generated from tools/varimp_tools/declared/panda.toml by varimp_tools.panda. Do not edit. */",
-             "#ifndef VI_PANDA_DECLARED_H", "#define VI_PANDA_DECLARED_H", "",
-             f"enum {{ VI_PANDA_DOF = {DOF} }};  /* joints */",
-             f"#define VI_CONTROL_PERIOD_S {_c_number(CONTROL_PERIOD_S)}  /* one controller step, one plant step [s] */",
-             f"#define VI_PANDA_TAU_RATE_MAX_NM_S {_c_number(TAU_RATE_MAX_NM_S)}  /* |d tau / dt| limit [Nm/s] */",
-             f"#define VI_PANDA_Q_MARGIN_RAD {_c_number(Q_MARGIN_RAD)}  /* plausibility margin beyond the stops [rad] */",
-             f"#define VI_PANDA_DQ_MARGIN_FACTOR {_c_number(DQ_MARGIN_FACTOR)}  /* plausible |dq| up to this x the rated speed */",
-             "", "/* per-joint initialisers: `const double x[VI_PANDA_DOF] = VI_PANDA_..._INIT;` */"]
+    lines = [
+        "/* Generated from tools/varimp_tools/declared/panda.toml by varimp_tools.panda. Do not edit. */",
+        "#ifndef VI_PANDA_DECLARED_H",
+        "#define VI_PANDA_DECLARED_H",
+        "",
+        f"enum {{ VI_PANDA_DOF = {DOF} }};  /* joints */",
+        f"#define VI_CONTROL_PERIOD_S {_c_number(CONTROL_PERIOD_S)}  /* one controller step, one plant step [s] */",
+        f"#define VI_PANDA_TAU_RATE_MAX_NM_S {_c_number(TAU_RATE_MAX_NM_S)}  /* |d tau / dt| limit [Nm/s] */",
+        f"#define VI_PANDA_Q_MARGIN_RAD {_c_number(Q_MARGIN_RAD)}  /* plausibility margin beyond the stops [rad] */",
+        f"#define VI_PANDA_DQ_MARGIN_FACTOR {_c_number(DQ_MARGIN_FACTOR)}  /* plausible |dq| up to this x the rated "
+        f"speed */",
+        "",
+        "/* per-joint initialisers: `const double x[VI_PANDA_DOF] = VI_PANDA_..._INIT;` */",
+    ]
     units = {"q_min_rad": "rad", "q_max_rad": "rad", "dq_max_rad_s": "rad/s", "tau_max_Nm": "Nm"}
     for k in ARRAYS:
         values = ", ".join(_c_number(x) for x in _D[k])
@@ -60,7 +67,9 @@ def generate_c():
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description="Generate the firmware's Panda header from declared/panda.toml (build step)")
+    ap = argparse.ArgumentParser(
+        description="Generate the firmware's Panda header from declared/panda.toml (build step)"
+    )
     ap.add_argument("header")
     a = ap.parse_args(argv)
     atomic.write_text(a.header, generate_c())

@@ -1,6 +1,7 @@
 """Figures of paper 1, Fig. 3: demonstrated hand paths with stiffness ellipses (left) and the GMR
 reproduction along a planned circular trajectory (right), both in the X-Y plane of O. The right figure
 is computed by the firmware's GMR (varimp_math gmr), so it shows what the robot will use."""
+
 import subprocess
 
 import matplotlib
@@ -27,8 +28,9 @@ def save(fig, path, dpi=110):
 
 def firmware_cds(model_path, X, varimp_math=VARIMP_MATH):
     lines = "".join(" ".join(repr(float(v)) for v in x) + "\n" for x in X)
-    p = subprocess.run([str(varimp_math), "gmr", "--model", str(model_path)], input=lines, capture_output=True,
-                       text=True, timeout=120)
+    p = subprocess.run(
+        [str(varimp_math), "gmr", "--model", str(model_path)], input=lines, capture_output=True, text=True, timeout=120
+    )
     if p.returncode != 0:
         raise RuntimeError(f"varimp_math gmr failed: {p.stderr.strip()}")
     return np.array([[float(v) for v in line.split()] for line in p.stdout.splitlines()]).reshape(-1, 3, 3)
@@ -37,8 +39,17 @@ def firmware_cds(model_path, X, varimp_math=VARIMP_MATH):
 def add_ellipse(ax, center, C3, color):
     lam, V = np.linalg.eigh(C3[:2, :2])
     angle = np.degrees(np.arctan2(V[1, 1], V[0, 1]))
-    ax.add_patch(Ellipse(center[:2], 2 * ELLIPSE_SCALE_M * lam[1], 2 * ELLIPSE_SCALE_M * lam[0], angle=angle,
-                         fill=False, color=color, lw=1))
+    ax.add_patch(
+        Ellipse(
+            center[:2],
+            2 * ELLIPSE_SCALE_M * lam[1],
+            2 * ELLIPSE_SCALE_M * lam[0],
+            angle=angle,
+            fill=False,
+            color=color,
+            lw=1,
+        )
+    )
 
 
 def demonstrations_figure(path, demos, cds_per_demo, every=40):

@@ -1,5 +1,6 @@
 """One progress bar for every long run (tqdm: rate and ETA on stderr), quiet when stderr is not a terminal
 (make's logs, CI, a pipe): the tools' own lines still say what finished."""
+
 import sys
 import threading
 
@@ -10,8 +11,9 @@ class Progress:
     """bar = Progress(n, "runs"); bar.step() from any thread; bar.close() (or use it as a context manager)."""
 
     def __init__(self, total, unit, desc=None):
-        self._bar = tqdm(total=total, unit=unit, desc=desc, file=sys.stderr, disable=not sys.stderr.isatty(),
-                         dynamic_ncols=True)
+        self._bar = tqdm(
+            total=total, unit=unit, desc=desc, file=sys.stderr, disable=not sys.stderr.isatty(), dynamic_ncols=True
+        )
         self._lock = threading.Lock()
 
     def step(self, n=1):

@@ -1,6 +1,7 @@
 """The varimp CAN protocol in Python: the DBC through cantools, plus the frame guard of every frame
 (Crc over the ID and bytes 2.., Counter in byte 2; see firmware/protocol/frame_guard.h).
 The CRC is crccheck's CRC-16/CCITT-FALSE, independent of the firmware's implementation."""
+
 import pathlib
 
 import cantools
@@ -72,8 +73,15 @@ def parse_can_uri(uri):
         return "socketcan", rest, None, None
     if kind == "udpmc":
         parts = rest.split(":")
-        if len(parts) in (2, 3) and parts[0] and all(p.isdigit() for p in parts[1:]) and 0 < int(parts[1]) < 65536 \
-                and (len(parts) == 2 or int(parts[2]) <= 255):
+        if (
+            len(parts) in (2, 3)
+            and parts[0]
+            and all(p.isdigit() for p in parts[1:])
+            and 0 < int(parts[1]) < 65536
+            and (len(parts) == 2 or int(parts[2]) <= 255)
+        ):
             return "udp_multicast", parts[0], int(parts[1]), int(parts[2]) if len(parts) == 3 else 1
-    raise ValueError(f"--can {uri!r}: expected socketcan:IFACE (e.g. socketcan:vcan0) or udpmc:GROUP:PORT[:TTL] "
-                     "(e.g. udpmc:239.74.163.2:43113; TTL 0 keeps it on this host)")
+    raise ValueError(
+        f"--can {uri!r}: expected socketcan:IFACE (e.g. socketcan:vcan0) or udpmc:GROUP:PORT[:TTL] "
+        "(e.g. udpmc:239.74.163.2:43113; TTL 0 keeps it on this host)"
+    )

@@ -11,6 +11,7 @@ and the controller reads the same frames. Frames go out at --rate-hz (default 10
 ends the frames stop, and the plant's dead-man drops the push. Forces are bounded at 500 N per axis (the
 plant refuses more than its scene's human.max_force_N, 100 N by default).
 Exit status: 0 sent; 1 a bad profile file or a bus that cannot be opened; 2 a bad argument."""
+
 import argparse
 import csv
 import io
@@ -22,8 +23,7 @@ import numpy as np
 
 from varimp_tools import add_version, protocol, textfile
 
-
-MAX_FORCE_N = 500.0      # per axis, for every command (the plant's own bound is lower: scene human.max_force_N)
+MAX_FORCE_N = 500.0  # per axis, for every command (the plant's own bound is lower: scene human.max_force_N)
 MAX_DURATION_S = 3600.0
 
 
@@ -50,6 +50,7 @@ def bus_args(a, ap):
 
 def open_bus(interface, channel, port, ttl):
     import can
+
     try:
         if interface == "socketcan":
             return can.Bus(interface="socketcan", channel=channel, fd=True)
@@ -61,15 +62,21 @@ def open_bus(interface, channel, port, ttl):
 class Sender:
     def __init__(self, bus):
         import can
+
         self.can, self.bus, self.db, self.counter = can, bus, protocol.load_dbc(), 0
         self.frame_id = self.db.get_message_by_name("FtWrench").frame_id
 
     def send(self, f):
         if not all(math.isfinite(v) for v in f):
             fail(f"refusing a non-finite force {list(f)}")
-        data = protocol.encode(self.db, "FtWrench", {"Source": 1, "Fx": f[0], "Fy": f[1], "Fz": f[2]}, self.counter % 256)
-        self.bus.send(self.can.Message(arbitration_id=self.frame_id, data=data, is_fd=True, bitrate_switch=True,
-                                       is_extended_id=False))
+        data = protocol.encode(
+            self.db, "FtWrench", {"Source": 1, "Fx": f[0], "Fy": f[1], "Fz": f[2]}, self.counter % 256
+        )
+        self.bus.send(
+            self.can.Message(
+                arbitration_id=self.frame_id, data=data, is_fd=True, bitrate_switch=True, is_extended_id=False
+            )
+        )
         if self.counter == 0:  # what a script that starts this tool first can wait for
             print("push: sending", flush=True)
         self.counter += 1
@@ -110,7 +117,11 @@ def read_profile(path):
         if rows and vals[0] <= rows[-1][0]:
             fail(f"{path}:{i}: time must increase", 1)
         if not all(abs(f) <= MAX_FORCE_N for f in vals[1:]) or not 0.0 <= vals[0] <= MAX_DURATION_S:
-            fail(f"{path}:{i}: need 0 <= t_s <= {MAX_DURATION_S:g} and |force| <= {MAX_FORCE_N:g} N per axis, got {row[:4]}", 1)
+            fail(
+                f"{path}:{i}: need 0 <= t_s <= {MAX_DURATION_S:g} and |force| <= {MAX_FORCE_N:g} N per axis, got "
+                f"{row[:4]}",
+                1,
+            )
         rows.append(vals)
     if not rows:
         fail(f"{path}: no samples", 1)
@@ -120,10 +131,14 @@ def read_profile(path):
 def operator(a, sender):
     """Paper 2's eq. 2 without feedforward: f_h = K_h (x_h - x) - K_hv (x' - x_h'), x from telemetry."""
     import lcm
+
     from varimp import telemetry_t  # the generated LCM types, installed with the tools (make)
+
     state = {"p": None}
     lc = lcm.LCM()
-    lc.subscribe("VARIMP_TELEMETRY", lambda ch, data: state.__setitem__("p", np.array(telemetry_t.decode(data).O_p_EE_m)))
+    lc.subscribe(
+        "VARIMP_TELEMETRY", lambda ch, data: state.__setitem__("p", np.array(telemetry_t.decode(data).O_p_EE_m))
+    )
     while state["p"] is None:
         if lc.handle_timeout(5000) <= 0:
             fail("no telemetry on VARIMP_TELEMETRY within 5 s (is varimp_ctrl running with LCM?)")
@@ -135,9 +150,15 @@ def operator(a, sender):
             pass
         s = w * t
         if a.target == "circle":
-            xh, vh = start + R * np.array([math.cos(s) - 1, math.sin(s), 0]), R * w * np.array([-math.sin(s), math.cos(s), 0])
+            xh, vh = (
+                start + R * np.array([math.cos(s) - 1, math.sin(s), 0]),
+                R * w * np.array([-math.sin(s), math.cos(s), 0]),
+            )
         else:  # the "8"
-            xh, vh = start + R * np.array([math.sin(s), 0.5 * math.sin(2 * s), 0]), R * w * np.array([math.cos(s), math.cos(2 * s), 0])
+            xh, vh = (
+                start + R * np.array([math.sin(s), 0.5 * math.sin(2 * s), 0]),
+                R * w * np.array([math.cos(s), math.cos(2 * s), 0]),
+            )
         v = (state["p"] - prev) / max(t - prev_t, 1e-3)
         prev, prev_t = state["p"].copy(), t
         f = a.K_h * (xh - state["p"]) - a.K_hv * (v - vh)
@@ -147,9 +168,14 @@ def operator(a, sender):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_version(ap)
-    ap.add_argument("--can", metavar="URI", help="the bus, as the C programs take it: socketcan:IFACE or udpmc:GROUP:PORT "
-                    "(default: socketcan:vcan0)")
-    ap.add_argument("--interface", choices=("socketcan", "udp_multicast"), help="older form of --can: python-can interface")
+    ap.add_argument(
+        "--can",
+        metavar="URI",
+        help="the bus, as the C programs take it: socketcan:IFACE or udpmc:GROUP:PORT (default: socketcan:vcan0)",
+    )
+    ap.add_argument(
+        "--interface", choices=("socketcan", "udp_multicast"), help="older form of --can: python-can interface"
+    )
     ap.add_argument("--channel", help="older form of --can: socketcan interface or udp_multicast group (default vcan0)")
     ap.add_argument("--port", type=int, help="older form of --can: udp_multicast port (default 43113)")
     ap.add_argument("--rate-hz", type=float, default=100.0, help="frames per second (default: %(default)s)")
@@ -161,7 +187,7 @@ def main(argv=None):
     p.add_argument("file")
     o = sub.add_parser("operator", help="a live operator (paper 2, eq. 2) reading the TCP from telemetry")
     o.add_argument("--target", choices=("circle", "eight"), default="circle")
-    o.add_argument("--size-m", type=float, default=0.05, help="circle radius / \"8\" half-width (default: %(default)s)")
+    o.add_argument("--size-m", type=float, default=0.05, help='circle radius / "8" half-width (default: %(default)s)')
     o.add_argument("--period-s", type=float, default=8.0, help="(default: %(default)s)")
     o.add_argument("--duration-s", type=float, default=8.0, help="(default: %(default)s)")
     o.add_argument("--K-h", type=float, default=300.0, help="arm stiffness [N/m] (default: %(default)s)")
@@ -171,9 +197,13 @@ def main(argv=None):
     if not 1.0 <= a.rate_hz <= 1000.0:
         ap.error(f"--rate-hz must be in [1, 1000], got {a.rate_hz}")
     profile = read_profile(a.file) if a.cmd == "csv" else None
-    if a.cmd == "constant" and (not 0 < a.duration_s <= MAX_DURATION_S or not all(abs(f) <= MAX_FORCE_N for f in a.force)):
+    if a.cmd == "constant" and (
+        not 0 < a.duration_s <= MAX_DURATION_S or not all(abs(f) <= MAX_FORCE_N for f in a.force)
+    ):
         ap.error(f"--duration-s in (0, {MAX_DURATION_S:g}] and |force| <= {MAX_FORCE_N:g} N per axis")
-    if a.cmd == "operator" and not (0 < a.size_m <= 0.5 and 0.5 <= a.period_s <= 600 and 0 < a.duration_s <= 3600 and a.max_force > 0):
+    if a.cmd == "operator" and not (
+        0 < a.size_m <= 0.5 and 0.5 <= a.period_s <= 600 and 0 < a.duration_s <= 3600 and a.max_force > 0
+    ):
         ap.error("operator: --size-m in (0, 0.5], --period-s in [0.5, 600], --duration-s in (0, 3600], --max-force > 0")
     bus = open_bus(*bus_args(a, ap))  # only after every argument is checked
     sender = Sender(bus)

@@ -5,6 +5,7 @@ machines without a display, where the rerun viewer cannot run.
 
 usage: python -m varimp_tools.rrd_snapshot REC.rrd OUT.png [--step K]   (default: the middle of the run)
 """
+
 import argparse
 import sys
 
@@ -16,6 +17,7 @@ from varimp_tools import add_version, panda
 def columns(path):
     """{entity: [(steps or None, {component: list of values})]} of every chunk in the recording."""
     from rerun.chunk import RrdReader
+
     out = {}
     for c in RrdReader(path).stream():
         rb = c.to_record_batch()
@@ -48,16 +50,34 @@ def draw(data, step, out_png):
     from scipy.spatial.transform import Rotation
 
     from varimp_tools import plots  # Agg first, and the one way figures are saved
+
     plt = plots.plt
     fig = plt.figure(figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")
-    chain = lambda e: (1, 0) if e.endswith("hand") else (0, int("".join(ch for ch in e.rsplit("/", 1)[1] if ch.isdigit()) or 0))
+    chain = lambda e: (
+        (1, 0) if e.endswith("hand") else (0, int("".join(ch for ch in e.rsplit("/", 1)[1] if ch.isdigit()) or 0))
+    )
     links = sorted((e for e in data if e.startswith("/world/robot/") and e.count("/") == 3), key=chain)  # base to hand
-    joints = [np.array(at_step(data[e], "translation", step)[0]) for e in links if at_step(data[e], "translation", step)]
+    joints = [
+        np.array(at_step(data[e], "translation", step)[0]) for e in links if at_step(data[e], "translation", step)
+    ]
     if joints:
         J = np.array([[0.0, 0.0, 0.0]] + joints)
-        ax.plot(J[:, 0], J[:, 1], J[:, 2], "-o", color="0.45", lw=6, ms=5, solid_capstyle="round", label="Panda (link frames)")
-    for entity, color, label in (("/world/paths/tcp", "tab:blue", "TCP path"), ("/world/paths/tcp_desired", "tab:orange", "target path")):
+        ax.plot(
+            J[:, 0],
+            J[:, 1],
+            J[:, 2],
+            "-o",
+            color="0.45",
+            lw=6,
+            ms=5,
+            solid_capstyle="round",
+            label="Panda (link frames)",
+        )
+    for entity, color, label in (
+        ("/world/paths/tcp", "tab:blue", "TCP path"),
+        ("/world/paths/tcp_desired", "tab:orange", "target path"),
+    ):
         strips = at_step(data.get(entity, []), "strips", step)
         if strips:
             P = np.array(strips[0])
@@ -68,7 +88,9 @@ def draw(data, step, out_png):
         u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 24), np.linspace(0, np.pi, 12))
         S = np.stack([np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)], -1) * np.array(h[0])
         P = S @ Rotation.from_quat(q[0]).as_matrix().T + np.array(c[0])
-        ax.plot_wireframe(P[..., 0], P[..., 1], P[..., 2], color="tab:green", lw=0.5, label="stiffness K (1 cm per 200 N/m)")
+        ax.plot_wireframe(
+            P[..., 0], P[..., 1], P[..., 2], color="tab:green", lw=0.5, label="stiffness K (1 cm per 200 N/m)"
+        )
     door = data.get("/world/door", [])
     dc, dh, dq = (at_step(door, k, step) for k in ("centers", "half_sizes", "quaternions"))
     if dc and dh and dq:

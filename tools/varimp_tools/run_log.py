@@ -8,6 +8,7 @@ built from the lcm-gen type's own field list (__slots__, __typenames__, __dimens
 fixed-size fields big-endian in that order after an 8-byte fingerprint), so a run of 8000 steps is read in
 milliseconds instead of seconds of per-message decode. The fingerprint of every message is checked against
 the type's; tests/py/test_run_log.py holds the result to lcm-gen's own decode field by field."""
+
 import mmap
 import pathlib
 import struct
@@ -18,8 +19,16 @@ import numpy as np
 CHANNELS = {"telemetry": "VARIMP_TELEMETRY", "ground_truth": "VARIMP_GROUND_TRUTH"}
 SYNC = 0xEDA1DA01
 _HEADER = struct.Struct(">IqqII")  # sync, event number, timestamp [us], channel length, data length
-_WIRE = {"double": ">f8", "float": ">f4", "int64_t": ">i8", "int32_t": ">i4", "int16_t": ">i2", "int8_t": "i1",
-         "byte": "u1", "boolean": "i1"}
+_WIRE = {
+    "double": ">f8",
+    "float": ">f4",
+    "int64_t": ">i8",
+    "int32_t": ">i4",
+    "int16_t": ">i2",
+    "int8_t": "i1",
+    "byte": "u1",
+    "boolean": "i1",
+}
 
 
 class LogError(RuntimeError):
@@ -101,7 +110,7 @@ def index(path):
         start = at + _HEADER.size
         if start + n_channel + n_data > len(raw):
             break
-        name = raw[start:start + n_channel].decode("utf-8", "replace")
+        name = raw[start : start + n_channel].decode("utf-8", "replace")
         if name not in names:
             names.append(name)
         rest.append((names.index(name), start + n_channel, n_data, t))
@@ -123,13 +132,13 @@ def _uniform_prefix(raw):
     if sync != SYNC or n == 0:
         return None
     ev = np.frombuffer(raw, dtype=np.uint8, count=n * stride).reshape(n, stride)
-    same = np.r_[0:4, 20:_HEADER.size + n_channel]  # all but the event number and the timestamp
+    same = np.r_[0:4, 20 : _HEADER.size + n_channel]  # all but the event number and the timestamp
     differ = np.flatnonzero((ev[:, same] != ev[0, same]).any(axis=1))
     n = int(differ[0]) if len(differ) else n
     if n == 0:
         return None
     t_us = ev[:n, 12:20].copy().view(">i8").ravel().astype(np.int64)
-    name = raw[_HEADER.size:_HEADER.size + n_channel].decode("utf-8", "replace")
+    name = raw[_HEADER.size : _HEADER.size + n_channel].decode("utf-8", "replace")
     return name, n, stride, np.arange(n, dtype=np.int64) * stride + _HEADER.size + n_channel, n_data, t_us
 
 
@@ -153,28 +162,34 @@ def messages(path, channel, lcm_type, indexed=None):
     off, n = off[mine], n[mine]
     sizes = set(np.unique(n).tolist())
     if sizes != {dtype.itemsize}:
-        raise LogError(f"{path}: {channel}: messages of {sorted(sizes)} bytes, {lcm_type.__name__} encodes to "
-                       f"{dtype.itemsize}: a log written before the message type changed?")
+        raise LogError(
+            f"{path}: {channel}: messages of {sorted(sizes)} bytes, {lcm_type.__name__} encodes to "
+            f"{dtype.itemsize}: a log written before the message type changed?"
+        )
     step = np.diff(off)
     if len(step) and (step == step[0]).all() and step[0] >= dtype.itemsize:  # evenly spaced: a view of the file's bytes
         rec = np.ndarray((len(off),), dtype=dtype, buffer=raw, offset=int(off[0]), strides=(int(step[0]),))
     else:
-        rec = np.frombuffer(b"".join(raw[o:o + k] for o, k in zip(off.tolist(), n.tolist())), dtype=dtype)
+        rec = np.frombuffer(b"".join(raw[o : o + k] for o, k in zip(off.tolist(), n.tolist())), dtype=dtype)
     fingerprint = struct.unpack(">Q", lcm_type._get_packed_fingerprint())[0]
     bad = np.flatnonzero(rec["_fingerprint"] != fingerprint)
     if len(bad):
-        raise LogError(f"{path}: {channel} message {bad[0]}: fingerprint 0x{int(rec['_fingerprint'][bad[0]]):016X} is not "
-                       f"this build's {lcm_type.__name__} (0x{fingerprint:016X}): a log written before the type changed?")
+        raise LogError(
+            f"{path}: {channel} message {bad[0]}: fingerprint 0x{int(rec['_fingerprint'][bad[0]]):016X} is not "
+            f"this build's {lcm_type.__name__} (0x{fingerprint:016X}): a log written before the type changed?"
+        )
     boolean = {name for name, typename in zip(lcm_type.__slots__, lcm_type.__typenames__) if typename == "boolean"}
 
     def convert(name):
         v = rec[name]
         return v != 0 if name in boolean else v.astype(np.float64 if v.dtype.kind == "f" else np.int64)
+
     return Fields(lcm_type.__slots__, convert)
 
 
 def types():
     from varimp import ground_truth_t, telemetry_t
+
     return {"telemetry": telemetry_t, "ground_truth": ground_truth_t}
 
 

@@ -5,6 +5,7 @@ instead of a default that hides it.
 
     python -m varimp_tools.run_summary header.h source.c   (the build step; never edit the output)
 """
+
 import argparse
 import json
 import pathlib
@@ -88,16 +89,25 @@ def _struct(program):
     for f in fields(program):
         if f["type"] == "phases":
             prefix = f"VI_{program.upper()}_PHASE_"
-            lines.append("enum { " + ", ".join(f"{prefix}{p.upper()}" for p in f["phases"]) +
-                         f", {prefix}COUNT }};  /* {f['name']}'s indices */")
-    lines.append(f"/* One JSON line on out: the fields in declaration order, a non-finite number as null. */")
+            lines.append(
+                "enum { "
+                + ", ".join(f"{prefix}{p.upper()}" for p in f["phases"])
+                + f", {prefix}COUNT }};  /* {f['name']}'s indices */"
+            )
+    lines.append("/* One JSON line on out: the fields in declaration order, a non-finite number as null. */")
     lines.append(f"void {name}_write(FILE *out, const {name} *s);")
     return lines
 
 
 def _writer(program):
     name = f"vi_{program}_summary"
-    body = [f"void {name}_write(FILE *out, const {name} *s)", "{", "    char b[64];", "    const char *sep = \"\";", "    fputs(\"{\", out);"]
+    body = [
+        f"void {name}_write(FILE *out, const {name} *s)",
+        "{",
+        "    char b[64];",
+        '    const char *sep = "";',
+        '    fputs("{", out);',
+    ]
     for f in fields(program):
         key, t = f["name"], f["type"]
         ind = "    "
@@ -109,19 +119,21 @@ def _writer(program):
         if t == "int":
             body.append(f'{ind}fprintf(out, "%lld", s->{key});')
         elif t == "number":
-            body.append(f'{ind}fputs(vi_json_number(b, s->{key}, {f["decimals"]}), out);')
+            body.append(f"{ind}fputs(vi_json_number(b, s->{key}, {f['decimals']}), out);")
         elif t == "string":
             body.append(f'{ind}fprintf(out, "\\"%s\\"", vi_json_escape(b, sizeof b, s->{key} ? s->{key} : ""));')
         elif t == "numbers":
-            body.append(f'{ind}for (int i = 0; i < {f["n"]}; ++i) {{')
+            body.append(f"{ind}for (int i = 0; i < {f['n']}; ++i) {{")
             body.append(f'{ind}    if (isfinite(s->{key}[i])) fprintf(out, "%s%.6g", i ? ", " : "[", s->{key}[i]);')
             body.append(f'{ind}    else fprintf(out, "%snull", i ? ", " : "[");')
-            body.append(f'{ind}}}')
+            body.append(f"{ind}}}")
             body.append(f'{ind}fputs("]", out);')
         elif t == "phases":
             for i, p in enumerate(f["phases"]):
-                body.append(f'{ind}fprintf(out, "%s\\"{p}\\": %s", "{"{" if i == 0 else ", "}", '
-                            f'vi_json_number(b, s->{key}[{i}], {f["decimals"]}));')
+                body.append(
+                    f'{ind}fprintf(out, "%s\\"{p}\\": %s", "{"{" if i == 0 else ", "}", '
+                    f"vi_json_number(b, s->{key}[{i}], {f['decimals']}));"
+                )
             body.append(f'{ind}fputs("}}", out);')
         else:
             raise ValueError(f"{DECLARATION}: {program}.{key}: unknown type '{t}'")
@@ -133,14 +145,30 @@ def _writer(program):
 
 
 def generate_c():
-    head = ["/* Generated from tools/varimp_tools/declared/run_summary.toml by varimp_tools.run_summary. Do not edit. */",
-            "#ifndef VI_RUN_SUMMARY_H", "#define VI_RUN_SUMMARY_H", "", "#include <stdio.h>", "",
-            "#ifdef __cplusplus", 'extern "C" {', "#endif", ""]
+    head = [
+        "/* Generated from tools/varimp_tools/declared/run_summary.toml by varimp_tools.run_summary. Do not edit. */",
+        "#ifndef VI_RUN_SUMMARY_H",
+        "#define VI_RUN_SUMMARY_H",
+        "",
+        "#include <stdio.h>",
+        "",
+        "#ifdef __cplusplus",
+        'extern "C" {',
+        "#endif",
+        "",
+    ]
     for program in PROGRAMS:
         head += [f"/* {PROGRAMS[program]}'s run summary */"] + _struct(program) + [""]
     head += ["#ifdef __cplusplus", "}", "#endif", "#endif", ""]
-    src = ["/* Generated from tools/varimp_tools/declared/run_summary.toml by varimp_tools.run_summary. Do not edit. */",
-           '#include "common/run_summary.h"', "", "#include <math.h>", "", '#include "common/vi_args.h"', ""]
+    src = [
+        "/* Generated from tools/varimp_tools/declared/run_summary.toml by varimp_tools.run_summary. Do not edit. */",
+        '#include "common/run_summary.h"',
+        "",
+        "#include <math.h>",
+        "",
+        '#include "common/vi_args.h"',
+        "",
+    ]
     for program in PROGRAMS:
         src += _writer(program) + [""]
     return "\n".join(head), "\n".join(src)

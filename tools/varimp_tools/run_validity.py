@@ -12,6 +12,7 @@ A run is invalid when
 - the controller stopped answering before the plant stopped (the telemetry ends early);
 - the task did not finish (the runner's own test: the human's last pass, the door's target angle).
 """
+
 import sys
 
 import numpy as np
@@ -35,8 +36,10 @@ def joint_at(gt, row):
     """The joint nearest its rated speed at ground-truth row `row`, as text."""
     ratio = np.abs(gt["dq_rad_s"][row]) / DQ_MAX_RAD_S
     j = int(np.argmax(ratio))
-    return (f"joint {j + 1} at {gt['dq_rad_s'][row][j]:+.2f} rad/s ({ratio[j]:.2f} x rated), "
-            f"q {gt['q_rad'][row][j]:+.3f} rad")
+    return (
+        f"joint {j + 1} at {gt['dq_rad_s'][row][j]:+.2f} rad/s ({ratio[j]:.2f} x rated), "
+        f"q {gt['q_rad'][row][j]:+.3f} rad"
+    )
 
 
 def check(tm, gt, at, ctrl, plant, finished=(True, "")):
@@ -47,21 +50,29 @@ def check(tm, gt, at, ctrl, plant, finished=(True, "")):
         i = int(np.flatnonzero(latched)[0])
         step = int(tm["plant_step"][i])
         row = at[i] if at[i] >= 0 else int(np.searchsorted(gt["step"], step).clip(0, len(gt["step"]) - 1))
-        where = (f"joint {int(tm['bad_joint'][i])} {BAD_LIMITS[int(tm['bad_limit'][i])]} in the state it was sent"
-                 if int(tm["bad_joint"][i]) else joint_at(gt, row))
+        where = (
+            f"joint {int(tm['bad_joint'][i])} {BAD_LIMITS[int(tm['bad_limit'][i])]} in the state it was sent"
+            if int(tm["bad_joint"][i])
+            else joint_at(gt, row)
+        )
         reasons.append(f"controller latched {'+'.join(fault_names(latched[i]))} at plant step {step} ({where})")
     status = tm["status_bits"].astype(np.int64)
     refused = int(np.sum((status & WRENCH_BOUND) != 0))
     if refused:
         i = int(np.flatnonzero(status & WRENCH_BOUND)[0])
         f = np.linalg.norm(tm["O_F_human_N"], axis=1)
-        reasons.append(f"controller refused the human wrench (WRENCH_BOUND) in {refused} steps from plant step "
-                       f"{int(tm['plant_step'][i])} (largest |f_h| {f.max():.1f} N)")
+        reasons.append(
+            f"controller refused the human wrench (WRENCH_BOUND) in {refused} steps from plant step "
+            f"{int(tm['plant_step'][i])} (largest |f_h| {f.max():.1f} N)"
+        )
     summary_faults = int(ctrl.get("faults", 0))
     if summary_faults and not np.any(latched):
         reasons.append(f"controller latched {'+'.join(fault_names(summary_faults))} (summary)")
-    for key, what in (("rejected", "CAN frames rejected"), ("implausible_states", "implausible joint states"),
-                      ("overruns", "deadline misses")):
+    for key, what in (
+        ("rejected", "CAN frames rejected"),
+        ("implausible_states", "implausible joint states"),
+        ("overruns", "deadline misses"),
+    ):
         if int(ctrl.get(key, 0)) > 0:
             reasons.append(f"controller: {int(ctrl[key])} {what}")
     if int(plant.get("brake_step", -1)) >= 0:
@@ -73,7 +84,9 @@ def check(tm, gt, at, ctrl, plant, finished=(True, "")):
         i = int(np.flatnonzero(bad_state)[0])
         reasons.append(f"plant {PLANT_STATES[int(gt['plant_state'][i])]} at step {int(gt['step'][i])}")
     if int(plant.get("faults", 0)) or np.any(gt["fault_bits"]):
-        reasons.append(f"plant fault bits {int(plant.get('faults', 0)) | int(np.bitwise_or.reduce(gt['fault_bits'])):#x}")
+        reasons.append(
+            f"plant fault bits {int(plant.get('faults', 0)) | int(np.bitwise_or.reduce(gt['fault_bits'])):#x}"
+        )
     answered = at[at >= 0]
     last_gt = int(gt["step"][-1])
     if not len(answered) or int(gt["step"][answered.max()]) < last_gt - 2:
@@ -82,8 +95,11 @@ def check(tm, gt, at, ctrl, plant, finished=(True, "")):
     done, not_done = finished
     if not done:
         reasons.append(f"task not finished: {not_done}")
-    return {"valid": not reasons, "invalid_reason": "; ".join(reasons) if reasons else None,
-            "wrench_refused_steps": refused}
+    return {
+        "valid": not reasons,
+        "invalid_reason": "; ".join(reasons) if reasons else None,
+        "wrench_refused_steps": refused,
+    }
 
 
 def exit_code(tool, runs, allow):

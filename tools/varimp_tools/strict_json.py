@@ -5,6 +5,7 @@ A reader sees null where the value is missing; text stays escaped by json itself
 
     python -m varimp_tools.strict_json check DIR [DIR ...]   every *.json under the folders is strict JSON
                                                              (exit 1 naming each file that holds NaN or Infinity)"""
+
 import json
 import math
 
@@ -47,6 +48,7 @@ def _refuse_constant(name):
 def problems(folders):
     """[(path, why)] of the *.json files under folders that are not strict JSON (NaN, Infinity, or no JSON)."""
     import pathlib
+
     out = []
     for folder in folders:
         for path in sorted(pathlib.Path(folder).rglob("*.json")):
@@ -60,6 +62,7 @@ def problems(folders):
 def main(argv=None):
     import argparse
     import sys
+
     ap = argparse.ArgumentParser(description="Check that every JSON file under the folders is strict JSON")
     ap.add_argument("command", choices=["check"])
     ap.add_argument("folders", nargs="+")

@@ -20,7 +20,8 @@ GRID.toml (every key optional but experiment; a list sweeps, a single value is s
 The client plans every run (its scene and controller config written under OUT/runs/, which must be a
 directory the workers share) and submits them; a worker runs the plant and the controller in lock-step
 on a bus of their own (--bus shm, the default: shared memory, no network; --bus udpmc: a udp_multicast port
-of its own with TTL 0, nothing leaves the host), computes the run's metrics from its logs (varimp_tools.experiments.guided_analysis)
+of its own with TTL 0, nothing leaves the host), computes the run's metrics from its logs
+(varimp_tools.experiments.guided_analysis)
 and returns the metrics and the log paths only. A run that fails is retried once by Dask and then reported
 as failed, not lost. Results: OUT/sweep.json (one row per run), progress on stderr (tqdm), the Dask
 dashboard's address printed. With --bus udpmc the runs send multicast on the worker's loopback: run the
@@ -29,6 +30,7 @@ workers inside a network namespace (tests/run_isolated.sh --netns) or on nodes w
 --scheduler local (default) starts a LocalCluster of --workers processes here; tcp://HOST:8786 uses a
 running scheduler (every worker needs the same varimp install and the shared OUT); serial runs the same
 function in this process, one run after the other (the reference a sweep is checked against)."""
+
 import itertools
 import json
 import pathlib
@@ -56,10 +58,11 @@ class GridError(ValueError):
 @dataclass
 class SweepRun:
     """One grid point's run: the experiment's Job (its grid point in job.point) and what a worker needs besides."""
+
     job: gp.Job
-    cfg: dict          # the controller config as varimp_ctrl resolved it
+    cfg: dict  # the controller config as varimp_ctrl resolved it
     repetitive: bool
-    slot: int          # its bus slot
+    slot: int  # its bus slot
     bus: str = "shm"
 
 
@@ -93,7 +96,14 @@ def grid_axes(grid):
     n_subjects, n_trials = int(grid.get("subjects", 1)), int(grid.get("trials", 1))
     if not (1 <= n_subjects <= 50 and 1 <= n_trials <= 50):
         raise GridError("subjects and trials must be in [1, 50]")
-    return laws, scenes, n_subjects, n_trials, as_list(grid.get("levels", list(levels) if levels else [None])), repetitive
+    return (
+        laws,
+        scenes,
+        n_subjects,
+        n_trials,
+        as_list(grid.get("levels", list(levels) if levels else [None])),
+        repetitive,
+    )
 
 
 def law_config(configs, runs, experiment, law, params):
@@ -119,7 +129,8 @@ def plan(grid, out):
     runs.mkdir(parents=True, exist_ok=True)
     planned, configs = [], {}
     for scene_path, seed, level, scene_keys, params in itertools.product(
-            scenes, as_list(grid.get("seeds", [1])), levels, points(grid.get("scene", {})), points(grid.get("params", {}))):
+        scenes, as_list(grid.get("seeds", [1])), levels, points(grid.get("scene", {})), points(grid.get("params", {}))
+    ):
         resolved_scene = gp.resolved("varimp_plant", "--scene", scene_path)
         for si, sub in enumerate(gp.subjects(n_subjects, int(seed))):
             for trial in range(n_trials):
@@ -129,8 +140,18 @@ def plan(grid, out):
                 for law in laws:
                     config, cfg = law_config(configs, runs, grid["experiment"], law, params)
                     point = {"seed": seed, "scene_base": str(scene_path), "scene_keys": scene_keys, "params": params}
-                    job = gp.job_at(runs, f"r{len(planned):04d}_{law}", s, law=law, subject=si + 1, trial=trial + 1,
-                                    level=level, K_h_N_m=sub["K_h_N_m"], config=config, point=point)
+                    job = gp.job_at(
+                        runs,
+                        f"r{len(planned):04d}_{law}",
+                        s,
+                        law=law,
+                        subject=si + 1,
+                        trial=trial + 1,
+                        level=level,
+                        K_h_N_m=sub["K_h_N_m"],
+                        config=config,
+                        point=point,
+                    )
                     planned.append(SweepRun(job, cfg, repetitive, SLOT0 + len(planned)))
     return planned
 
@@ -141,14 +162,24 @@ def execute(run):
     job = run.job
     with open(pathlib.Path(job.log["telemetry"]).with_name(f"{job.name}.attempts"), "a") as f:
         f.write(f"{time.time():.3f}\n")
-    job.plant, job.ctrl = run_logged(bus_uri(run.bus, run.slot, ttl=0), job.scene, job.config, job.log)  # TTL 0: this host
+    job.plant, job.ctrl = run_logged(
+        bus_uri(run.bus, run.slot, ttl=0), job.scene, job.config, job.log
+    )  # TTL 0: this host
     row, _ = metrics(job, run.repetitive, run.cfg)
     return {**summary(run), **row}
 
 
 def summary(run):
     j = run.job
-    return {"name": j.name, "law": j.law, "subject": j.subject, "trial": j.trial, "level": j.level, **j.point, "log": j.log}
+    return {
+        "name": j.name,
+        "law": j.law,
+        "subject": j.subject,
+        "trial": j.trial,
+        "level": j.level,
+        **j.point,
+        "log": j.log,
+    }
 
 
 def failed(run, error):
@@ -171,12 +202,21 @@ def run_serial(runs, bar):
 
 def run_dask(runs, scheduler, workers, bar):
     from dask.distributed import Client, LocalCluster, as_completed
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0") \
-        if scheduler == "local" else None
+
+    cluster = (
+        LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0")
+        if scheduler == "local"
+        else None
+    )
     with Client(cluster if cluster else scheduler) as client:
-        print(f"sweep: {len(runs)} runs on {scheduler} ({len(client.scheduler_info()['workers'])} workers), "
-              f"dashboard {client.dashboard_link}", flush=True)
-        futures = {client.submit(execute, run, retries=1, pure=False, key=f"varimp-{run.job.name}"): run for run in runs}
+        print(
+            f"sweep: {len(runs)} runs on {scheduler} ({len(client.scheduler_info()['workers'])} workers), "
+            f"dashboard {client.dashboard_link}",
+            flush=True,
+        )
+        futures = {
+            client.submit(execute, run, retries=1, pure=False, key=f"varimp-{run.job.name}"): run for run in runs
+        }
         rows = {}
         for fut in as_completed(futures):
             run = futures[fut]
@@ -205,11 +245,15 @@ def cmd_sweep(a):
     with bar:
         rows = run_serial(runs, bar) if a.scheduler == "serial" else run_dask(runs, a.scheduler, a.workers, bar)
     wall = time.monotonic() - t0
-    strict_json.write(out / "sweep.json", {"grid": grid, "scheduler": a.scheduler, "workers": a.workers,
-                                            "wall_s": wall, "rows": rows})
+    strict_json.write(
+        out / "sweep.json", {"grid": grid, "scheduler": a.scheduler, "workers": a.workers, "wall_s": wall, "rows": rows}
+    )
     bad = [r for r in rows if r.get("failed")]
     invalid = [r for r in rows if not r.get("valid") and not r.get("failed")]
-    print(f"sweep: {len(rows)} runs in {wall:.0f} s, {len(bad)} failed, {len(invalid)} invalid; results in {out / 'sweep.json'}")
+    print(
+        f"sweep: {len(rows)} runs in {wall:.0f} s, {len(bad)} failed, {len(invalid)} invalid; results in "
+        f"{out / 'sweep.json'}"
+    )
     for r in bad + invalid:
         print(f"  {r['name']}: {r['invalid_reason']}")
     return 1 if bad else 0

@@ -1,5 +1,6 @@
 """Reading a user's text file (CSV demonstrations, push profiles) whole, refusing what is not text with the
 file and line named, so that no parser downstream meets undecodable bytes or a NUL."""
+
 import pathlib
 
 

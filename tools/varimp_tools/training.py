@@ -6,6 +6,7 @@ K is chosen from the curve of converged average log-likelihood against K (the pa
 gradient of converged average log-likelihood ... with respect to accumulative values of K"): the smallest
 K after which one more component adds less than `knee` (default 10 %) of what the second one added.
 """
+
 import time
 
 import numpy as np
@@ -40,10 +41,19 @@ def min_samples(k):
 
 def fit(X, k, seed=0, reg_covar=1e-6, tol=1e-4, max_iter=500):
     if len(X) < min_samples(k):
-        raise TrainingError(f"{len(X)} samples, but K = {k} components need at least {min_samples(k)} "
-                            f"(K x (9 + 1)): record longer or more demonstrations, or lower K")
-    gmm = GaussianMixture(n_components=k, covariance_type="full", tol=tol, reg_covar=reg_covar, max_iter=max_iter,
-                          random_state=seed, init_params="kmeans")
+        raise TrainingError(
+            f"{len(X)} samples, but K = {k} components need at least {min_samples(k)} "
+            f"(K x (9 + 1)): record longer or more demonstrations, or lower K"
+        )
+    gmm = GaussianMixture(
+        n_components=k,
+        covariance_type="full",
+        tol=tol,
+        reg_covar=reg_covar,
+        max_iter=max_iter,
+        random_state=seed,
+        init_params="kmeans",
+    )
     gmm.fit(X)
     return gmm
 
@@ -51,6 +61,7 @@ def fit(X, k, seed=0, reg_covar=1e-6, tol=1e-4, max_iter=500):
 def sweep(X, k_max=10, seed=0, show_progress=True):
     """[(K, converged average log-likelihood, iterations, seconds)] for K = 1..k_max."""
     from varimp_tools.progress import Progress
+
     curve = []
     with Progress(k_max if show_progress else 0, "K", "GMM sweep over K") as bar:
         for k in range(1, k_max + 1):
@@ -78,8 +89,11 @@ def floors_from_data(X):
     C = arm_stiffness.vech_to_cds(X[:, 3:])
     lam = np.linalg.eigvalsh(C)
     diag = X[:, [3, 5, 8]]
-    return dict(l_diag_min=0.5 * float(diag.min()), cond_max=max(10.0, 2.0 * float((lam[:, -1] / lam[:, 0]).max())),
-                eig_max=2.0 * float(lam.max()))
+    return dict(
+        l_diag_min=0.5 * float(diag.min()),
+        cond_max=max(10.0, 2.0 * float((lam[:, -1] / lam[:, 0]).max())),
+        eig_max=2.0 * float(lam.max()),
+    )
 
 
 def to_model(gmm, X):

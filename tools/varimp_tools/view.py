@@ -14,123 +14,56 @@ robot base frame O:
   world/door             the door panel at its angle (with --scene of a door), or world/surface (contact scenes)
   series/...             tank energy, |position error|, learned disturbance, fault and status bits
 """
+
 import argparse
-import math
 import pathlib
 import signal
 import sys
 import time
-import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from varimp_tools import add_version, locations, panda, run_log
-
-STIFFNESS_M_PER_N_M = 0.01 / 200.0
-FORCE_M_PER_N = 0.01 / 2.0
-
-
-def default_urdf():
-    return locations.data("models") / "panda.urdf"
-
-
-def rpy_matrix(rpy):
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
-
-
-def origin(el):
-    o = el.find("origin") if el is not None else None
-    xyz = [float(v) for v in (o.get("xyz", "0 0 0") if o is not None else "0 0 0").split()]
-    rpy = [float(v) for v in (o.get("rpy", "0 0 0") if o is not None else "0 0 0").split()]
-    T = np.eye(4)
-    T[:3, :3], T[:3, 3] = rpy_matrix(rpy), xyz
-    return T
-
-
-class Urdf:
-    """The serial chain of a URDF (revolute joints about z, fixed joints) and each link's visual geometry."""
-
-    def __init__(self, path):
-        root = ET.parse(path).getroot()
-        self.visuals = {}  # link -> [(T_link_visual, kind, dims)]
-        for link in root.findall("link"):
-            for v in link.findall("visual"):
-                g = v.find("geometry")[0]
-                dims = {k: float(x) if " " not in x else [float(y) for y in x.split()] for k, x in g.attrib.items()}
-                self.visuals.setdefault(link.get("name"), []).append((origin(v), g.tag, dims))
-        self.joints = [(j.get("type"), j.find("parent").get("link"), j.find("child").get("link"), origin(j))
-                       for j in root.findall("joint")]
-        self.base = root.findall("link")[0].get("name")
-
-    def poses(self, q):
-        """{link: 4x4 pose in O} for joint angles q (the revolute joints in file order); q of shape (N, n)
-        gives (N, 4, 4) poses, one per row."""
-        q = np.asarray(q, float)
-        lead = q.shape[:-1]
-        T = {self.base: np.broadcast_to(np.eye(4), lead + (4, 4))}
-        k = 0
-        for typ, parent, child, T_pj in self.joints:
-            Tj = T[parent] @ T_pj
-            if typ == "revolute":
-                c, s = np.cos(q[..., k]), np.sin(q[..., k])
-                Rz = np.zeros(lead + (4, 4))
-                Rz[..., 0, 0], Rz[..., 0, 1], Rz[..., 1, 0], Rz[..., 1, 1] = c, -s, s, c
-                Rz[..., 2, 2] = Rz[..., 3, 3] = 1.0
-                Tj = Tj @ Rz
-                k += 1
-            T[child] = Tj
-        return T
-
-
-def quat_xyzw(R):
-    from scipy.spatial.transform import Rotation
-    return Rotation.from_matrix(R).as_quat()
-
-
-def log_robot_geometry(rec, urdf):
-    """Each link's visuals, once (static), in the link's own entity frame."""
-    import rerun as rr
-    for link, vis in urdf.visuals.items():
-        for i, (T, kind, d) in enumerate(vis):
-            path = f"world/robot/{link}/visual{i}"
-            rec.log(path, rr.Transform3D(translation=T[:3, 3], mat3x3=T[:3, :3]), static=True)
-            if kind == "cylinder":
-                rec.log(path + "/shape", rr.Cylinders3D(lengths=[d["length"]], radii=[d["radius"]], colors=[(200, 200, 210)]), static=True)
-            elif kind == "sphere":
-                rec.log(path + "/shape", rr.Ellipsoids3D(half_sizes=[[d["radius"]] * 3], colors=[(200, 200, 210)], fill_mode="solid"), static=True)
-            elif kind == "box":
-                rec.log(path + "/shape", rr.Boxes3D(sizes=[d["size"]], colors=[(120, 120, 130)], fill_mode="solid"), static=True)
-
-
-def stiffness_ellipsoid(K3):
-    """Half-sizes [m] and rotation (xyzw) of K's ellipsoid: eigenvalues times STIFFNESS_M_PER_N_M. K3: one
-    row-major 3x3 (9 values) or N of them (N, 9), giving (3,), (4,) or (N, 3), (N, 4)."""
-    K = np.asarray(K3, float).reshape(-1, 3, 3)
-    w, V = np.linalg.eigh(0.5 * (K + np.swapaxes(K, 1, 2)))
-    V[np.linalg.det(V) < 0, :, 0] *= -1.0  # a rotation, not a reflection
-    half, quat = np.clip(w, 0.0, None) * STIFFNESS_M_PER_N_M, quat_xyzw(V)
-    return (half[0], quat[0]) if np.ndim(K3) == 1 else (half, quat)
+from varimp_tools import add_version, panda, run_log
+from varimp_tools.view_geometry import (  # noqa: F401  (re-exported: view.Urdf, view.stiffness_ellipsoid, ...)
+    FORCE_M_PER_N,
+    STIFFNESS_M_PER_N_M,
+    Urdf,
+    default_urdf,
+    log_robot_geometry,
+    origin,
+    quat_xyzw,
+    rpy_matrix,
+    stiffness_ellipsoid,
+)
 
 
 def log_ground_truth(rec, urdf, gt, scene):
     """gt: the ground truth's arrays (varimp_tools.run_log), one sample per step on the "step" timeline."""
     import rerun as rr
-    idx = [rr.TimeColumn("step", sequence=gt["step"]), rr.TimeColumn("sim_time", duration=gt["step"] * panda.CONTROL_PERIOD_S)]
+
+    idx = [
+        rr.TimeColumn("step", sequence=gt["step"]),
+        rr.TimeColumn("sim_time", duration=gt["step"] * panda.CONTROL_PERIOD_S),
+    ]
     n = len(gt["step"])
     ones = np.ones(n, int)
     poses = urdf.poses(gt["q_rad"])
     for link in urdf.visuals:
-        rec.send_columns(f"world/robot/{link}", indexes=idx, columns=rr.Transform3D.columns(  # quaternions: rerun
-            translation=poses[link][:, :3, 3], quaternion=quat_xyzw(poses[link][:, :3, :3])))  # encodes mat3x3 per row
+        rec.send_columns(
+            f"world/robot/{link}",
+            indexes=idx,
+            columns=rr.Transform3D.columns(  # quaternions: rerun
+                translation=poses[link][:, :3, 3], quaternion=quat_xyzw(poses[link][:, :3, :3])
+            ),
+        )  # encodes mat3x3 per row
     p = gt["O_p_TCP_m"]
     rec.send_columns("world/tcp", indexes=idx, columns=rr.Points3D.columns(positions=p).partition(ones))
     for name, field in (("human", "O_W_human"), ("contact", "O_W_contact"), ("disturbance", "O_W_disturbance")):
-        rec.send_columns(f"world/force/{name}", indexes=idx, columns=rr.Arrows3D.columns(
-            origins=p, vectors=gt[field][:, :3] * FORCE_M_PER_N).partition(ones))
+        rec.send_columns(
+            f"world/force/{name}",
+            indexes=idx,
+            columns=rr.Arrows3D.columns(origins=p, vectors=gt[field][:, :3] * FORCE_M_PER_N).partition(ones),
+        )
     rec.log("world/paths/tcp", rr.LineStrips3D([p], colors=[(40, 160, 255)]), static=True)
     door = (scene or {}).get("door")
     if door is not None:
@@ -141,24 +74,39 @@ def log_ground_truth(rec, urdf, gt, scene):
         # of -angle about z (quaternion xyzw (0, 0, sin(-angle/2), cos(-angle/2)))
         centres = np.c_[hinge[0] - 0.5 * R * np.sin(angle), hinge[1] - 0.5 * R * np.cos(angle), np.full(n, 0.40)]
         quats = np.c_[np.zeros(n), np.zeros(n), -np.sin(0.5 * angle), np.cos(0.5 * angle)]
-        rec.send_columns("world/door", indexes=idx, columns=rr.Boxes3D.columns(
-            centers=centres, half_sizes=np.tile([0.01, 0.5 * R, 0.40], (n, 1)), quaternions=quats).partition(ones))
+        rec.send_columns(
+            "world/door",
+            indexes=idx,
+            columns=rr.Boxes3D.columns(
+                centers=centres, half_sizes=np.tile([0.01, 0.5 * R, 0.40], (n, 1)), quaternions=quats
+            ).partition(ones),
+        )
 
 
 def log_telemetry(rec, tm):
     """tm: the telemetry's arrays, on the ground truth's "step" timeline (plant_step)."""
     import rerun as rr
-    idx = [rr.TimeColumn("step", sequence=tm["plant_step"]),
-           rr.TimeColumn("sim_time", duration=tm["plant_step"] * panda.CONTROL_PERIOD_S)]
+
+    idx = [
+        rr.TimeColumn("step", sequence=tm["plant_step"]),
+        rr.TimeColumn("sim_time", duration=tm["plant_step"] * panda.CONTROL_PERIOD_S),
+    ]
     pd, p = tm["O_p_EE_d_m"], tm["O_p_EE_m"]
     ones = np.ones(len(p), int)
     rec.send_columns("world/tcp_desired", indexes=idx, columns=rr.Points3D.columns(positions=pd).partition(ones))
     half, quat = stiffness_ellipsoid(tm["K_trans_N_m"])
-    rec.send_columns("world/stiffness", indexes=idx, columns=rr.Ellipsoids3D.columns(
-        centers=p, half_sizes=half, quaternions=quat).partition(ones))
+    rec.send_columns(
+        "world/stiffness",
+        indexes=idx,
+        columns=rr.Ellipsoids3D.columns(centers=p, half_sizes=half, quaternions=quat).partition(ones),
+    )
     rec.log("world/paths/tcp_desired", rr.LineStrips3D([pd], colors=[(255, 140, 0)]), static=True)
-    series = {"series/tank_J": tm["tank_energy_J"], "series/position_error_m": np.linalg.norm(tm["e_pos_m"], axis=1),
-              "series/fault_bits": tm["fault_bits"], "series/status_bits": tm["status_bits"]}
+    series = {
+        "series/tank_J": tm["tank_energy_J"],
+        "series/position_error_m": np.linalg.norm(tm["e_pos_m"], axis=1),
+        "series/fault_bits": tm["fault_bits"],
+        "series/status_bits": tm["status_bits"],
+    }
     for axis in range(3):
         series[f"series/learned_disturbance_N/{'xyz'[axis]}"] = tm["O_d_hat_N"][:, axis]
     for path, values in series.items():
@@ -169,6 +117,7 @@ def record(logs, out_rrd=None, scene=None, urdf_path=None, spawn=False):
     """A recording of the run in these LCM logs: saved to out_rrd, or shown in a spawned viewer.
     Returns {"telemetry": n, "ground_truth": n} messages logged."""
     import rerun as rr
+
     data = run_log.read_logs(logs)
     if all(v is None for v in data.values()):  # before anything is written
         raise run_log.LogError(f"no varimp telemetry or ground truth in {' '.join(map(str, logs))}")
@@ -192,7 +141,9 @@ def live(url, out_rrd, urdf_path):
     """Streams LCM traffic into the viewer (or out_rrd) until Ctrl-C."""
     import lcm
     import rerun as rr
+
     from varimp import ground_truth_t, telemetry_t
+
     rec = rr.RecordingStream("varimp")
     if out_rrd:
         rec.save(str(out_rrd))
@@ -209,7 +160,9 @@ def live(url, out_rrd, urdf_path):
             if link in urdf.visuals:
                 rec.log(f"world/robot/{link}", rr.Transform3D(translation=P[:3, 3], mat3x3=P[:3, :3]))
         rec.log("world/tcp", rr.Points3D([m.O_p_TCP_m]))
-        rec.log("world/force/human", rr.Arrows3D(origins=[m.O_p_TCP_m], vectors=[np.array(m.O_W_human[:3]) * FORCE_M_PER_N]))
+        rec.log(
+            "world/force/human", rr.Arrows3D(origins=[m.O_p_TCP_m], vectors=[np.array(m.O_W_human[:3]) * FORCE_M_PER_N])
+        )
 
     def on_tm(_, data):
         m = telemetry_t.decode(data)
@@ -264,6 +217,7 @@ def main(argv=None):
     scene = None
     if a.scene:
         import tomllib
+
         try:
             scene = tomllib.loads(pathlib.Path(a.scene).read_text())
         except (OSError, tomllib.TOMLDecodeError) as e:
@@ -281,8 +235,10 @@ def main(argv=None):
     except run_log.LogError as e:
         print(f"varimp-view: {e}", file=sys.stderr)
         return 1
-    print(f"varimp-view: {counts['telemetry']} telemetry and {counts['ground_truth']} ground-truth steps"
-          + (f" in {a.save}" if a.save else ""))
+    print(
+        f"varimp-view: {counts['telemetry']} telemetry and {counts['ground_truth']} ground-truth steps"
+        + (f" in {a.save}" if a.save else "")
+    )
     return 0
 
 

@@ -18,7 +18,8 @@ void vi_sh_write_u64(uint64_t v)
 {
     char buf[21], *p = buf + sizeof buf - 1;
     *p = '\0';
-    do *--p = (char)('0' + v % 10); while (v /= 10);
+    do *--p = (char)('0' + v % 10);
+    while (v /= 10);
     vi_sh_write(p);
 }
 
@@ -33,6 +34,5 @@ void vi_sh_write_hex64(uint64_t v)
 void vi_sh_exit(int status)
 {
     call(SYS_EXIT, (const void *)(uintptr_t)(status == 0 ? ADP_STOPPED_APPLICATION_EXIT : ADP_STOPPED_RUNTIME_ERROR));
-    for (;;) {
-    }
+    for (;;) {}
 }

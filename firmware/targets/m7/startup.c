@@ -30,7 +30,7 @@ uint32_t vi_m7_ticks_since(uint32_t then) { return (then - SYST_CVR) & 0xFFFFFFu
 
 double vi_m7_instructions_per_tick(void)
 {
-    enum { LOOPS = 1000000 };  /* 2 instructions each: subs, bne */
+    enum { LOOPS = 1000000 }; /* 2 instructions each: subs, bne */
     uint32_t n = LOOPS;
     const uint32_t t0 = vi_m7_ticks();
     __asm__ volatile("1: subs %0, %0, #1\n\tbne 1b" : "+r"(n) : : "cc");
@@ -77,7 +77,20 @@ void abort(void)
 }
 
 __attribute__((section(".vectors"), used)) static const void *const vectors[16] = {
-    __stack_top, (const void *)vi_m7_reset, (const void *)fault, (const void *)fault, (const void *)fault,
-    (const void *)fault, (const void *)fault, 0, 0, 0, 0, (const void *)fault, (const void *)fault, 0,
-    (const void *)fault, (const void *)fault,
+    __stack_top,
+    (const void *)vi_m7_reset,
+    (const void *)fault,
+    (const void *)fault,
+    (const void *)fault,
+    (const void *)fault,
+    (const void *)fault,
+    0,
+    0,
+    0,
+    0,
+    (const void *)fault,
+    (const void *)fault,
+    0,
+    (const void *)fault,
+    (const void *)fault,
 };

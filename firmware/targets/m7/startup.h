@@ -18,8 +18,8 @@ uint32_t vi_m7_stack_used_bytes(void);
  * instruction is one nanosecond of virtual time, so ticks count instructions at a fixed ratio, which
  * vi_m7_instructions_per_tick measures on a loop of known length. Intervals must stay below 2^24 ticks. */
 void vi_m7_ticks_start(void);
-uint32_t vi_m7_ticks(void);                       /* the counter's current value */
-uint32_t vi_m7_ticks_since(uint32_t then);        /* ticks elapsed since then */
+uint32_t vi_m7_ticks(void);                /* the counter's current value */
+uint32_t vi_m7_ticks_since(uint32_t then); /* ticks elapsed since then */
 double vi_m7_instructions_per_tick(void);
 
 #ifdef __cplusplus

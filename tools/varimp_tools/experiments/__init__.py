@@ -11,7 +11,13 @@ guided_experiment, door_experiment and stance_study, and the sweep, only parse a
     <x>_figures   figures(...)   the figures (plots.save), their file names
 
 with x = guided (paper 2) or door (paper 1). Beside them: the comparisons behind every verdict (stats), the claims
-registry's types (registry), and each paper's claims as the paper states them with their judges (paper1_claims;
-paper2_claims, paper2_samples, paper2_judge)."""
-STAGES = {"plan": ("plan", "prepare"), "run": ("execute", "run_all"), "analysis": ("metrics", "measure"), "report": "report",
-          "figures": "figures"}
+registry's types (registry), and each paper's claims as the paper states them with their judges (paper1_claims,
+paper1_judge; paper2_claims, paper2_samples, paper2_judge)."""
+
+STAGES = {
+    "plan": ("plan", "prepare"),
+    "run": ("execute", "run_all"),
+    "analysis": ("metrics", "measure"),
+    "report": "report",
+    "figures": "figures",
+}

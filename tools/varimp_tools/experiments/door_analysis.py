@@ -1,6 +1,7 @@
 """Paper 1's door runs, measured from their logs: a run's validity, its per-step series in the real door's constrained
 (along the panel, towards the real hinge) and free (along the arc) directions, and its metrics (pure functions of
 those series)."""
+
 import math
 
 import numpy as np
@@ -30,9 +31,18 @@ def validity(plan, run):
         return {"valid": False, "invalid_reason": str(e)}
     angle, target = opened_angle(tm, gt, at), plan["target_rad"]
     done = int(tm["state"][-1]) == DONE and abs(angle - target) <= math.radians(5.0)
-    r = run_validity.check(tm, gt, at, run.ctrl or {}, run.plant or {},
-                           (done, f"door task state {int(tm['state'][-1])} at the end ({DONE} = done), door opened to "
-                                  f"{math.degrees(angle):.1f} deg of {math.degrees(target):.1f} (within 5 required)"))
+    r = run_validity.check(
+        tm,
+        gt,
+        at,
+        run.ctrl or {},
+        run.plant or {},
+        (
+            done,
+            f"door task state {int(tm['state'][-1])} at the end ({DONE} = done), door opened to "
+            f"{math.degrees(angle):.1f} deg of {math.degrees(target):.1f} (within 5 required)",
+        ),
+    )
     r.pop("wrench_refused_steps")
     return r
 
@@ -43,7 +53,7 @@ def analyse(plan, log):
     (paper 1's "interaction forces (control input)", which the Panda's external force observer reports). LogError
     when the logs cannot be read."""
     tm, gt, at = read_run(log)
-    hinge = np.array(plan["nominal_hinge_m"]) + np.array(plan["hinge_offset_m"])   # the real hinge
+    hinge = np.array(plan["nominal_hinge_m"]) + np.array(plan["hinge_offset_m"])  # the real hinge
     ok = at >= 0
     g, t = select_rows(gt, at[ok]), select_rows(tm, ok)  # the answered steps of ground truth and telemetry
     p = t["O_p_EE_m"]
@@ -56,14 +66,34 @@ def analyse(plan, log):
     dot = lambda a, b: np.sum(a * b, axis=1)
     along = lambda a, M, b: np.einsum("ni,nij,nj->n", a, M[:, :2, :2], b)
     w_xy = np.linalg.eigvalsh(K[:, :2, :2])
-    d = {"t": t["plant_step"] * panda.CONTROL_PERIOD_S, "state": t["state"], "e_c": dot(e, u_r), "e_f": dot(e, u_t), "F_c": dot(F, u_r),
-         "F_f": dot(F, u_t), "U_c": dot(U, u_r), "U_f": dot(U, u_t), "k_ratio": w_xy[:, 1] / np.maximum(w_xy[:, 0], 1e-12),
-         "tank": t["tank_energy_J"], "angle": g["door_angle_rad"], "x": p[:, 0], "y": p[:, 1],
-         "kxx": K[:, 0, 0], "kxy": K[:, 0, 1], "kyy": K[:, 1, 1], "K": t["K_trans_N_m"], "k_c": along(u_r, K, u_r),
-         "k_f": along(u_t, K, u_t), "d_f": along(u_t, D, u_t), "v_f": dot(g["O_v_TCP"][:, :2], u_t), "k_fc": along(u_t, K, u_r),
-         "tank_cut": (t["status_bits"] & TANK_DEPLETED) != 0, "frozen": t["gmr_frozen"] != 0,
-         # how far the plan lies off the real door's arc (through the grasp point): the handle holds the hand on it
-         "plan_off_arc": np.linalg.norm(t["O_p_EE_d_m"][:, :2] - hinge, axis=1) - np.linalg.norm(p[0, :2] - hinge)}
+    d = {
+        "t": t["plant_step"] * panda.CONTROL_PERIOD_S,
+        "state": t["state"],
+        "e_c": dot(e, u_r),
+        "e_f": dot(e, u_t),
+        "F_c": dot(F, u_r),
+        "F_f": dot(F, u_t),
+        "U_c": dot(U, u_r),
+        "U_f": dot(U, u_t),
+        "k_ratio": w_xy[:, 1] / np.maximum(w_xy[:, 0], 1e-12),
+        "tank": t["tank_energy_J"],
+        "angle": g["door_angle_rad"],
+        "x": p[:, 0],
+        "y": p[:, 1],
+        "kxx": K[:, 0, 0],
+        "kxy": K[:, 0, 1],
+        "kyy": K[:, 1, 1],
+        "K": t["K_trans_N_m"],
+        "k_c": along(u_r, K, u_r),
+        "k_f": along(u_t, K, u_t),
+        "d_f": along(u_t, D, u_t),
+        "v_f": dot(g["O_v_TCP"][:, :2], u_t),
+        "k_fc": along(u_t, K, u_r),
+        "tank_cut": (t["status_bits"] & TANK_DEPLETED) != 0,
+        "frozen": t["gmr_frozen"] != 0,
+        # how far the plan lies off the real door's arc (through the grasp point): the handle holds the hand on it
+        "plan_off_arc": np.linalg.norm(t["O_p_EE_d_m"][:, :2] - hinge, axis=1) - np.linalg.norm(p[0, :2] - hinge),
+    }
     return d, len(tm["seq"]), len(gt["step"])
 
 
@@ -72,40 +102,65 @@ def metrics(d, plan):
     over the opening, its first half and last 20 %, the tank, and the intervention's window."""
     opening = d["state"] == OPEN
     idx = np.flatnonzero(opening)
-    first, second, last = idx[: len(idx) // 2], idx[len(idx) // 2:], idx[int(0.8 * len(idx)):]
+    first, second, last = idx[: len(idx) // 2], idx[len(idx) // 2 :], idx[int(0.8 * len(idx)) :]
     rms = lambda v, rows=opening: float(np.sqrt(np.mean(v[rows] ** 2)))
     peak = lambda v: float(np.max(np.abs(v[opening])))
     at_peak = lambda v: int(np.argmax(np.abs(v[opening])))
     end = lambda v: float(np.mean(np.abs(v[last])))
     k_f = np.maximum(d["k_f"], 1e-9)
-    m = {"e_constrained_end_mm": 1e3 * end(d["e_c"]), "F_constrained_end_N": end(d["F_c"]), "U_constrained_end_N": end(d["U_c"]),
-         "k_c_end_N_m": float(np.mean(d["k_c"][last])), "K_max_N_m": float(np.max(np.abs(d["kxx"]))),
-         "paused_s": float(np.sum(np.hypot(d["e_c"], d["e_f"]) > plan["max_error_m"]) * panda.CONTROL_PERIOD_S)}
-    for name, key, scale in (("e_constrained", "e_c", 1e3), ("e_free", "e_f", 1e3), ("F_constrained", "F_c", 1.0),
-                             ("F_free", "F_f", 1.0), ("U_constrained", "U_c", 1.0), ("U_free", "U_f", 1.0)):
+    m = {
+        "e_constrained_end_mm": 1e3 * end(d["e_c"]),
+        "F_constrained_end_N": end(d["F_c"]),
+        "U_constrained_end_N": end(d["U_c"]),
+        "k_c_end_N_m": float(np.mean(d["k_c"][last])),
+        "K_max_N_m": float(np.max(np.abs(d["kxx"]))),
+        "paused_s": float(np.sum(np.hypot(d["e_c"], d["e_f"]) > plan["max_error_m"]) * panda.CONTROL_PERIOD_S),
+    }
+    for name, key, scale in (
+        ("e_constrained", "e_c", 1e3),
+        ("e_free", "e_f", 1e3),
+        ("F_constrained", "F_c", 1.0),
+        ("F_free", "F_f", 1.0),
+        ("U_constrained", "U_c", 1.0),
+        ("U_free", "U_f", 1.0),
+    ):
         unit = "mm" if scale > 1 else "N"
         m[f"{name}_rms_{unit}"], m[f"{name}_peak_{unit}"] = scale * rms(d[key]), scale * peak(d[key])
-    m.update({"U_free_mean_N": float(np.mean(np.abs(d["U_f"][opening]))), "F_free_mean_N": float(np.mean(np.abs(d["F_f"][opening]))),
-              "U_constrained_first_half_rms_N": rms(d["U_c"], first), "F_constrained_first_half_rms_N": rms(d["F_c"], first),
-              "e_constrained_first_half_rms_mm": 1e3 * rms(d["e_c"], first),
-              # where along the opening the constrained input and force peak, and the stiffness along the panel there
-              "U_constrained_peak_pct": float(100 * at_peak(d["U_c"]) / max(np.sum(opening) - 1, 1)),
-              "k_c_at_U_peak_N_m": float(d["k_c"][opening][at_peak(d["U_c"])]),
-              "F_constrained_peak_pct": float(100 * at_peak(d["F_c"]) / max(np.sum(opening) - 1, 1)),
-              "k_c_at_F_peak_N_m": float(d["k_c"][opening][at_peak(d["F_c"])]),
-              # the applied stiffness's x-y axis ratio along the opening (paper 1, Fig. 4a's ellipses)
-              "k_xy_ratio_min": float(np.min(d["k_ratio"][opening])), "k_xy_ratio_max": float(np.max(d["k_ratio"][opening])),
-              "k_xy_ratio_mean": float(np.mean(d["k_ratio"][opening])),
-              "final_angle_rad": float(d["angle"][-1]), "target_rad": plan["target_rad"], "opened_angle_rad": float(d["angle"][idx[-1]]),
-              "tank_min_J": float(np.min(d["tank"])), "tank_cut_steps": int(np.sum(d["tank_cut"])), "done": bool(d["state"][-1] == DONE),
-              "k_f_mean_N_m": float(np.mean(d["k_f"][opening])), "d_f_mean_Ns_m": float(np.mean(d["d_f"][opening])),
-              "v_f_rms_m_s": rms(d["v_f"]), "k_c_peak_N_m": float(np.max(d["k_c"][opening])),
-              "k_c_first_half_N_m": float(np.mean(d["k_c"][first])), "plan_off_arc_first_half_rms_mm": 1e3 * rms(d["plan_off_arc"], first),
-              # eq. 25's damping resists the motion along the arc: the stiffness holds D v, a lag of D v / k
-              "lag_free_rms_mm": 1e3 * rms(d["d_f"] * d["v_f"] / k_f),
-              # and the stiffness's coupling of the panel's error into the arc: 0 ~ U_f = -k_f e_f - k_fc e_c - d_f v_f
-              "coupled_free_rms_mm": 1e3 * rms(d["k_fc"] * d["e_c"] / k_f),
-              "predicted_free_rms_mm": 1e3 * rms(-(d["k_fc"] * d["e_c"] + d["d_f"] * d["v_f"]) / k_f)})
+    m.update(
+        {
+            "U_free_mean_N": float(np.mean(np.abs(d["U_f"][opening]))),
+            "F_free_mean_N": float(np.mean(np.abs(d["F_f"][opening]))),
+            "U_constrained_first_half_rms_N": rms(d["U_c"], first),
+            "F_constrained_first_half_rms_N": rms(d["F_c"], first),
+            "e_constrained_first_half_rms_mm": 1e3 * rms(d["e_c"], first),
+            # where along the opening the constrained input and force peak, and the stiffness along the panel there
+            "U_constrained_peak_pct": float(100 * at_peak(d["U_c"]) / max(np.sum(opening) - 1, 1)),
+            "k_c_at_U_peak_N_m": float(d["k_c"][opening][at_peak(d["U_c"])]),
+            "F_constrained_peak_pct": float(100 * at_peak(d["F_c"]) / max(np.sum(opening) - 1, 1)),
+            "k_c_at_F_peak_N_m": float(d["k_c"][opening][at_peak(d["F_c"])]),
+            # the applied stiffness's x-y axis ratio along the opening (paper 1, Fig. 4a's ellipses)
+            "k_xy_ratio_min": float(np.min(d["k_ratio"][opening])),
+            "k_xy_ratio_max": float(np.max(d["k_ratio"][opening])),
+            "k_xy_ratio_mean": float(np.mean(d["k_ratio"][opening])),
+            "final_angle_rad": float(d["angle"][-1]),
+            "target_rad": plan["target_rad"],
+            "opened_angle_rad": float(d["angle"][idx[-1]]),
+            "tank_min_J": float(np.min(d["tank"])),
+            "tank_cut_steps": int(np.sum(d["tank_cut"])),
+            "done": bool(d["state"][-1] == DONE),
+            "k_f_mean_N_m": float(np.mean(d["k_f"][opening])),
+            "d_f_mean_Ns_m": float(np.mean(d["d_f"][opening])),
+            "v_f_rms_m_s": rms(d["v_f"]),
+            "k_c_peak_N_m": float(np.max(d["k_c"][opening])),
+            "k_c_first_half_N_m": float(np.mean(d["k_c"][first])),
+            "plan_off_arc_first_half_rms_mm": 1e3 * rms(d["plan_off_arc"], first),
+            # eq. 25's damping resists the motion along the arc: the stiffness holds D v, a lag of D v / k
+            "lag_free_rms_mm": 1e3 * rms(d["d_f"] * d["v_f"] / k_f),
+            # and the stiffness's coupling of the panel's error into the arc: 0 ~ U_f = -k_f e_f - k_fc e_c - d_f v_f
+            "coupled_free_rms_mm": 1e3 * rms(d["k_fc"] * d["e_c"] / k_f),
+            "predicted_free_rms_mm": 1e3 * rms(-(d["k_fc"] * d["e_c"] + d["d_f"] * d["v_f"]) / k_f),
+        }
+    )
     m.update(held_still(d, plan, opening))
     m.update(initial_and_halves(d, idx, first, second))
     return m
@@ -117,8 +172,10 @@ def held_still(d, plan, opening):
     _, t0, t1 = plan["intervention"]
     w = (d["t"] >= t0) & (d["t"] < t1) & opening & d["frozen"]
     w[0] = False
-    return {"still_in_window_s": float(np.sum(w) * panda.CONTROL_PERIOD_S),
-            "K_change_in_window_N_m": float(np.max(np.abs(np.diff(d["K"], axis=0)[w[1:]]))) if np.any(w) else float("nan")}
+    return {
+        "still_in_window_s": float(np.sum(w) * panda.CONTROL_PERIOD_S),
+        "K_change_in_window_N_m": float(np.max(np.abs(np.diff(d["K"], axis=0)[w[1:]]))) if np.any(w) else float("nan"),
+    }
 
 
 def initial_and_halves(d, idx, first, second):
@@ -137,14 +194,16 @@ def initial_and_halves(d, idx, first, second):
 def stiffness_against_geometry(case1, iv):
     """Paper 1, Fig. 5c: the intervention run's translational x-y stiffness against the door's angle, and against
     time, beside Case 1's: the RMS over the intervention's opening of |K - K_case1| / |K_case1| (Frobenius norms)."""
+
     def K(d, rows):
         return np.c_[d["kxx"][rows], d["kxy"][rows], d["kyy"][rows]]
+
     o1, oi = np.flatnonzero(case1["state"] == OPEN), np.flatnonzero(iv["state"] == OPEN)
     ang = case1["angle"][o1]
     order = np.argsort(ang)
     at_angle = np.column_stack([np.interp(iv["angle"][oi], ang[order], K(case1, o1)[order, j]) for j in range(3)])
     at_time = np.column_stack([np.interp(iv["t"][oi], case1["t"][o1], K(case1, o1)[:, j]) for j in range(3)])
-    rel = lambda ref: float(np.sqrt(np.mean(np.sum((K(iv, oi) - ref) ** 2, axis=1) / np.sum(ref ** 2, axis=1))))
+    rel = lambda ref: float(np.sqrt(np.mean(np.sum((K(iv, oi) - ref) ** 2, axis=1) / np.sum(ref**2, axis=1))))
     return {"K_vs_angle_rel": rel(at_angle), "K_vs_time_rel": rel(at_time)}
 
 

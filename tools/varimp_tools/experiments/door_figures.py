@@ -1,6 +1,7 @@
 """Paper 1's figures from the door runs' series (door_analysis.analyse): Fig. 5a-b (error and control input along the
 arc and the panel), Fig. 4a (paths and stiffness ellipses), Fig. 4b (the tank) and Fig. 5c (the intervention).
 Saved by plots.save."""
+
 import math
 
 import numpy as np
@@ -20,14 +21,20 @@ def error_and_input(path, data):
     fig, ax = plots.plt.subplots(2, 2, figsize=(11, 7), sharex=True)
     for name in CASES:
         d = data[name]
-        for (i, j), key, what in (((0, 0), "e_f", "tracking error, free [mm]"), ((1, 0), "e_c", "tracking error, constrained [mm]"),
-                                  ((0, 1), "U_f", "control input, free [N]"), ((1, 1), "U_c", "control input, constrained [N]")):
+        for (i, j), key, what in (
+            ((0, 0), "e_f", "tracking error, free [mm]"),
+            ((1, 0), "e_c", "tracking error, constrained [mm]"),
+            ((0, 1), "U_f", "control input, free [N]"),
+            ((1, 1), "U_c", "control input, constrained [N]"),
+        ):
             ax[i, j].plot(d["t"], d[key] * (1e3 if key.startswith("e") else 1.0), color=COLORS[name], label=label(name))
             ax[i, j].set_ylabel(what)
     for a in ax[1]:
         a.set_xlabel("time [s]")
     ax[0, 0].legend()
-    fig.suptitle("Paper 1, Fig. 5a-b: tracking error and interaction force (control input; hinge off its nominal place)")
+    fig.suptitle(
+        "Paper 1, Fig. 5a-b: tracking error and interaction force (control input; hinge off its nominal place)"
+    )
     plots.save(fig, path)
 
 
@@ -51,13 +58,23 @@ def paths_and_stiffness(path, plan, data):
     for a, name in zip(ax, CASES):
         d = data[name]
         a.plot(d["x"], d["y"], "k-", lw=1)
-        a.plot(nominal[0] - plan["radius_m"] * np.sin(th), nominal[1] - plan["radius_m"] * np.cos(th), "b:", lw=1,
-               label="planned (nominal door)")
+        a.plot(
+            nominal[0] - plan["radius_m"] * np.sin(th),
+            nominal[1] - plan["radius_m"] * np.cos(th),
+            "b:",
+            lw=1,
+            label="planned (nominal door)",
+        )
         # the real door: its handle starts at the start TCP (grasped there), turning about the real hinge
         r0 = np.array([d["x"][0], d["y"][0]]) - hinge
         phi0 = math.atan2(r0[1], r0[0])
-        a.plot(hinge[0] + np.linalg.norm(r0) * np.cos(phi0 - th), hinge[1] + np.linalg.norm(r0) * np.sin(phi0 - th), "r:", lw=1,
-               label="real door arc")
+        a.plot(
+            hinge[0] + np.linalg.norm(r0) * np.cos(phi0 - th),
+            hinge[1] + np.linalg.norm(r0) * np.sin(phi0 - th),
+            "r:",
+            lw=1,
+            label="real door arc",
+        )
         for i in np.linspace(0, len(d["t"]) - 1, 8).astype(int):
             a.plot(*stiffness_ellipse(d, i), color="tab:green", lw=1)
         a.set_title(label(name))
@@ -65,8 +82,10 @@ def paths_and_stiffness(path, plan, data):
         a.set_aspect("equal")
     ax[0].set_ylabel("y [m]")
     ax[0].legend(loc="lower left", fontsize=8)
-    fig.suptitle("Paper 1, Fig. 4a: executed paths and translational stiffness ellipses (x-y; half-axes proportional to "
-                 "the eigenvalues, the largest 4 cm)")
+    fig.suptitle(
+        "Paper 1, Fig. 4a: executed paths and translational stiffness ellipses (x-y; half-axes proportional to "
+        "the eigenvalues, the largest 4 cm)"
+    )
     plots.save(fig, path)
 
 
@@ -84,7 +103,8 @@ def tank(path, plan, data):
 
 
 def intervention(path, plan, d):
-    """Fig. 5c: the door's angle, the error against the planner's 50 mm, the stiffness and the tank, the window shaded."""
+    """Fig. 5c: the door's angle, the error against the planner's 50 mm, the stiffness and the tank, the window
+    shaded."""
     torque, t0, t1 = plan["intervention"]
     fig, ax = plots.plt.subplots(4, 1, figsize=(8, 9), sharex=True)
     ax[0].plot(d["t"], d["angle"], label="door angle [rad]")

@@ -1,6 +1,7 @@
 """Paper 1's door experiment, planned (Section III): the nominal door the controller is told, the model trained for it
 (varimp_tools.teach), Case 2's scale and Case 3's constant CDS by paper 1's rules, and the four runs (DoorRun) with
 their controller configs and scenes written under the output folder."""
+
 import json
 import math
 import pathlib
@@ -43,16 +44,17 @@ _PERSON = demonstrations.Person()
 @dataclass
 class DoorOptions:
     """What the experiment is asked for (the CLI's options; stance_study sets the demonstrator's stance)."""
+
     out: str
     scene: str = str(locations.data("scenes") / "door.toml")
-    model: str = None             # a GMR model file; None: train one for the nominal door
-    hinge: str = "nominal"        # the planner's circle: nominal (paper 1) or estimate
+    model: str = None  # a GMR model file; None: train one for the nominal door
+    hinge: str = "nominal"  # the planner's circle: nominal (paper 1) or estimate
     opening_deg: float = 60.0
     open_s: float = OPEN_S
     law: str = "eq25"
-    r: float = 1e-6               # LQR control weight (paper 1)
-    intervention: tuple = None    # (N, from_s, to_s); None: default_intervention(open_s)
-    duration_s: float = None      # simulated time per run; None: the opening + 6 s
+    r: float = 1e-6  # LQR control weight (paper 1)
+    intervention: tuple = None  # (N, from_s, to_s); None: default_intervention(open_s)
+    duration_s: float = None  # simulated time per run; None: the opening + 6 s
     runs: tuple = tuple(RUNS)
     rrd: bool = False
     height: float = _PERSON.height_m
@@ -66,18 +68,24 @@ class DoorOptions:
         self.duration_s = self.duration_s or self.open_s + 6.0
 
     def demonstrator(self):
-        return {"height_m": self.height, "front_m": self.front, "lateral_m": self.lateral, "swivel_deg": self.swivel_deg,
-                "handle_above_floor_m": self.handle_above_floor}
+        return {
+            "height_m": self.height,
+            "front_m": self.front,
+            "lateral_m": self.lateral,
+            "swivel_deg": self.swivel_deg,
+            "handle_above_floor_m": self.handle_above_floor,
+        }
 
 
 @dataclass
 class DoorRun:
     """One of the four runs: what it runs, and (filled in as it runs and is checked) what came of it."""
+
     name: str
     case: int
     config: str
     scene: str
-    log: dict                     # {"telemetry": path, "ground_truth": path}
+    log: dict  # {"telemetry": path, "ground_truth": path}
     plant: dict = field(default_factory=dict)
     ctrl: dict = field(default_factory=dict)
     run_error: str = ""
@@ -106,7 +114,7 @@ def resolved_scene(scene):
     """The scene as the plant reads it (every key, defaults filled in)."""
     s = tomllib.loads(run_tool([locations.program("varimp_plant"), "--scene", scene, "--check"]))
     if s["scene"]["kind"] != "door":
-        raise DoorError(f"{scene}: scene.kind must be \"door\", is \"{s['scene']['kind']}\"")
+        raise DoorError(f'{scene}: scene.kind must be "door", is "{s["scene"]["kind"]}"')
     return s
 
 
@@ -120,13 +128,18 @@ def handle(hinge, R, theta, z):
 
 
 def gmr_cds(model, points):
-    out = run_tool([locations.program("varimp_math"), "gmr", "--model", model],
-                   "".join(" ".join(repr(float(v)) for v in p) + "\n" for p in points))
+    out = run_tool(
+        [locations.program("varimp_math"), "gmr", "--model", model],
+        "".join(" ".join(repr(float(v)) for v in p) + "\n" for p in points),
+    )
     return [np.array([float(v) for v in line.split()]).reshape(3, 3) for line in out.splitlines()]
 
 
 def lqr_K(cds_list, r):
-    text = "".join(" ".join(repr(float(c[i, j])) for i, j in ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))) + "\n" for c in cds_list)
+    text = "".join(
+        " ".join(repr(float(c[i, j])) for i, j in ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))) + "\n"
+        for c in cds_list
+    )
     out = run_tool([locations.program("varimp_math"), "lqr", "--r", repr(r), "--dt", "0.001"], text)
     return [np.array([float(v) for v in line.split()[:9]]).reshape(3, 3) for line in out.splitlines()]
 
@@ -136,7 +149,9 @@ def write_config(path, values):
     tables = {}
     for key, v in values.items():
         table, name = key.split(".")
-        tables.setdefault(table, {})[name] = [float(x) for x in np.ravel(v)] if isinstance(v, (list, tuple, np.ndarray)) else v
+        tables.setdefault(table, {})[name] = (
+            [float(x) for x in np.ravel(v)] if isinstance(v, (list, tuple, np.ndarray)) else v
+        )
     path.write_text(tomli_w.dumps(tables))
 
 
@@ -149,7 +164,7 @@ def xy_ratio(c):
 def major_to_panel_deg(c, theta):
     """Angle [deg, 0..90] between a CDS's x-y major axis and the nominal panel at opening angle theta."""
     w, V = np.linalg.eigh(np.asarray(c)[:2, :2])
-    panel = np.array([math.sin(theta), math.cos(theta)])      # handle -> hinge
+    panel = np.array([math.sin(theta), math.cos(theta)])  # handle -> hinge
     return float(math.degrees(math.acos(min(1.0, abs(float(V[:, 1] @ panel))))))
 
 
@@ -157,10 +172,28 @@ def trained_model(o, out, hinge, R, tcp):
     """The GMR model: the option's, or one trained from the demonstrator's demonstrations on the nominal door."""
     if o.model:
         return pathlib.Path(o.model)
-    run_tool([sys.executable, "-m", "varimp_tools.teach", "--out", out / "teach", "--quiet",
-              "--hinge", repr(float(hinge[0])), repr(float(hinge[1])), "--door-radius", repr(float(R)),
-              "--handle-height", repr(float(tcp[2])), "--opening-deg", repr(o.opening_deg), "--duration", repr(o.open_s),
-              *demonstrations.person_argv(o)])
+    run_tool(
+        [
+            sys.executable,
+            "-m",
+            "varimp_tools.teach",
+            "--out",
+            out / "teach",
+            "--quiet",
+            "--hinge",
+            repr(float(hinge[0])),
+            repr(float(hinge[1])),
+            "--door-radius",
+            repr(float(R)),
+            "--handle-height",
+            repr(float(tcp[2])),
+            "--opening-deg",
+            repr(o.opening_deg),
+            "--duration",
+            repr(o.open_s),
+            *demonstrations.person_argv(o),
+        ]
+    )
     return out / "teach" / "model.gmr"
 
 
@@ -179,43 +212,76 @@ def case_runs(o, out, s, tcp, hinge, K_c, base):
             scene["door"]["intervention"] = {"torque_Nm": force * real_radius, "start_s": t0, "end_s": t1}
         scene_path = out / f"{name}.scene.toml"
         scene_path.write_text(tomli_w.dumps(scene))
-        runs[name] = DoorRun(name=name, case=case, config=str(cfg), scene=str(scene_path),
-                             log={k: str(out / f"{name}.{k}.lcmlog") for k in ("telemetry", "ground_truth")})
+        runs[name] = DoorRun(
+            name=name,
+            case=case,
+            config=str(cfg),
+            scene=str(scene_path),
+            log={k: str(out / f"{name}.{k}.lcmlog") for k in ("telemetry", "ground_truth")},
+        )
     return runs
 
 
 def prepare(o):
-    """Scene, nominal door, model and the runs' configs and scenes, written under o.out; the plan (its "runs" DoorRuns)."""
+    """Scene, nominal door, model and the runs' configs and scenes, written under o.out; the plan (its "runs"
+    DoorRuns)."""
     out = pathlib.Path(o.out)
     out.mkdir(parents=True, exist_ok=True)
     s = resolved_scene(o.scene)
     door = s["door"]
     R, target = door["radius_m"], math.radians(o.opening_deg)
     tcp = start_tcp(s["arm"]["q0_rad"])
-    hinge = np.array([tcp[0], tcp[1] + R])          # nominal: the closed handle at the start TCP
+    hinge = np.array([tcp[0], tcp[1] + R])  # nominal: the closed handle at the start TCP
     model = trained_model(o, out, hinge, R, tcp)
     thetas = np.linspace(0.0, target, 60)
     cds = gmr_cds(model, [handle(hinge, R, th, tcp[2]) for th in thetas])
     K1 = lqr_K(cds, o.r)
-    scale = math.sqrt(np.mean([np.linalg.det(k[:2, :2]) for k in K1]) / np.mean([np.linalg.det(c[:2, :2]) for c in cds]))
+    scale = math.sqrt(
+        np.mean([np.linalg.det(k[:2, :2]) for k in K1]) / np.mean([np.linalg.det(c[:2, :2]) for c in cds])
+    )
     # paper 1: "the average stiffness along the whole path was considered as the constant stiffness in each case"
     K_c = {1: np.mean(K1, axis=0), 2: scale * np.mean(cds, axis=0), 3: lqr_K([cds[0]], o.r)[0]}
-    base = {"controller.mode": "door", "door.hinge": o.hinge, "door.model": str(model.resolve()), "door.hinge_m": hinge[:2],
-            "door.handle_z_m": float(tcp[2]), "door.radius_m": float(R), "door.target_rad": target, "door.open_s": o.open_s,
-            "door.r": o.r, "door.scale": scale, "door.case3_cds": cds[0], "door.law": o.law}
-    plan = {"hinge_planner": o.hinge, "law": o.law, "open_s": o.open_s, "grasp": door["grasp"],
-            "grasp_stiffness_N_m": door["grasp_stiffness_N_m"], "grasp_damping_Ns_m": door["grasp_damping_Ns_m"],
-            "nominal_hinge_m": hinge[:2].tolist(), "radius_m": R, "handle_z_m": float(tcp[2]), "target_rad": target,
-            "hinge_offset_m": door["hinge_offset_m"], "case2_scale": scale, "case3_cds": cds[0].tolist(),
-            "intervention": list(o.intervention), "door_friction_Nm": door["friction_Nm"],
-            "cds_xy_ratio_span": [float(min(xy_ratio(c) for c in cds)), float(max(xy_ratio(c) for c in cds))],
-            "cds_xy_ratio": [xy_ratio(c) for c in cds],
-            "cds_major_to_panel_deg": [major_to_panel_deg(c, th) for c, th in zip(cds, thetas)],
-            "demonstrator": None if o.model else o.demonstrator(),
-            "K_c_N_m": {str(c): K.tolist() for c, K in K_c.items()},
-            "runs": case_runs(o, out, s, tcp, hinge, K_c, base)}
+    base = {
+        "controller.mode": "door",
+        "door.hinge": o.hinge,
+        "door.model": str(model.resolve()),
+        "door.hinge_m": hinge[:2],
+        "door.handle_z_m": float(tcp[2]),
+        "door.radius_m": float(R),
+        "door.target_rad": target,
+        "door.open_s": o.open_s,
+        "door.r": o.r,
+        "door.scale": scale,
+        "door.case3_cds": cds[0],
+        "door.law": o.law,
+    }
+    plan = {
+        "hinge_planner": o.hinge,
+        "law": o.law,
+        "open_s": o.open_s,
+        "grasp": door["grasp"],
+        "grasp_stiffness_N_m": door["grasp_stiffness_N_m"],
+        "grasp_damping_Ns_m": door["grasp_damping_Ns_m"],
+        "nominal_hinge_m": hinge[:2].tolist(),
+        "radius_m": R,
+        "handle_z_m": float(tcp[2]),
+        "target_rad": target,
+        "hinge_offset_m": door["hinge_offset_m"],
+        "case2_scale": scale,
+        "case3_cds": cds[0].tolist(),
+        "intervention": list(o.intervention),
+        "door_friction_Nm": door["friction_Nm"],
+        "cds_xy_ratio_span": [float(min(xy_ratio(c) for c in cds)), float(max(xy_ratio(c) for c in cds))],
+        "cds_xy_ratio": [xy_ratio(c) for c in cds],
+        "cds_major_to_panel_deg": [major_to_panel_deg(c, th) for c, th in zip(cds, thetas)],
+        "demonstrator": None if o.model else o.demonstrator(),
+        "K_c_N_m": {str(c): K.tolist() for c, K in K_c.items()},
+        "runs": case_runs(o, out, s, tcp, hinge, K_c, base),
+    }
     # the thresholds the controller applied, as it resolved its config (every case shares them)
-    cfg = tomllib.loads(run_tool([locations.program("varimp_ctrl"), "--config", plan["runs"]["case1"].config, "--check"]))["door"]
+    cfg = tomllib.loads(
+        run_tool([locations.program("varimp_ctrl"), "--config", plan["runs"]["case1"].config, "--check"])
+    )["door"]
     plan.update({k: cfg[k] for k in ("tank_T_low_J", "tank_T0_J", "max_error_m", "still_speed_m_s")})
     write_plan(out, plan)
     return plan
@@ -223,4 +289,6 @@ def prepare(o):
 
 def write_plan(out, plan):
     """plan.json, its runs as records."""
-    strict_json.write(pathlib.Path(out) / "plan.json", {**plan, "runs": {n: r.record() for n, r in plan["runs"].items()}})
+    strict_json.write(
+        pathlib.Path(out) / "plan.json", {**plan, "runs": {n: r.record() for n, r in plan["runs"].items()}}
+    )

@@ -1,5 +1,6 @@
 """Paper 1's door runs, run and checked: each DoorRun a closed loop over the given CAN link (logged_run), its
 validity decided from its logs (door_analysis.validity) as it ends, and a rerun recording beside them if asked."""
+
 import pathlib
 import time
 import tomllib
@@ -33,9 +34,12 @@ def run_all(plan, can_uri, o, quiet=False):
     for name, run in plan["runs"].items():
         run_one(plan, run, can_uri, o)
         if bar:
-            print(f"door_experiment: {name} (case {run.case}): {run.wall_s:.1f} s, "
-                  + ("valid" if run.valid else f"INVALID: {run.invalid_reason}")
-                  + f", logs {run.log['telemetry']}, {run.log['ground_truth']}", flush=True)
+            print(
+                f"door_experiment: {name} (case {run.case}): {run.wall_s:.1f} s, "
+                + ("valid" if run.valid else f"INVALID: {run.invalid_reason}")
+                + f", logs {run.log['telemetry']}, {run.log['ground_truth']}",
+                flush=True,
+            )
             bar.step()
     if bar:
         bar.close()

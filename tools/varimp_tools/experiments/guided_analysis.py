@@ -1,6 +1,7 @@
 """Paper 2's runs, measured: a run's row of metrics.json from its logs (pure functions of its arrays, beside
 varimp_tools.guided_metrics's paper metrics): validity, E and J, the human's peak force, the work budget on the
 motion, and the learned against the applied disturbance."""
+
 import numpy as np
 
 from varimp_tools import guided_metrics, panda
@@ -23,9 +24,13 @@ def work_budget(f_h, v, d, u, d_hat, dt):
     braking (< 0; J = drive + brake), the environment's (field or contact), the law's u and of it the learned
     compensation -d^ (the rest is the assistive -K_e e')."""
     p_h = np.sum(f_h * v, axis=1)
-    return {"W_h_drive_J": float(np.sum(p_h[p_h > 0]) * dt), "W_h_brake_J": float(-np.sum(p_h[p_h < 0]) * dt),
-            "W_env_J": float(np.sum(d * v) * dt), "W_law_J": float(np.sum(u * v) * dt),
-            "W_dhat_J": float(-np.sum(d_hat * v) * dt)}
+    return {
+        "W_h_drive_J": float(np.sum(p_h[p_h > 0]) * dt),
+        "W_h_brake_J": float(-np.sum(p_h[p_h < 0]) * dt),
+        "W_env_J": float(np.sum(d * v) * dt),
+        "W_law_J": float(np.sum(u * v) * dt),
+        "W_dhat_J": float(-np.sum(d_hat * v) * dt),
+    }
 
 
 def eq6_fit_residual(x, v, d):
@@ -33,7 +38,7 @@ def eq6_fit_residual(x, v, d):
     window): the part of the applied disturbance no constant visco-elastic model explains."""
     A = np.hstack([x, v, np.ones((len(x), 1))])
     coef, *_ = np.linalg.lstsq(A, d, rcond=None)
-    return float(np.sqrt(np.sum((A @ coef - d) ** 2) / np.sum(d ** 2)))
+    return float(np.sqrt(np.sum((A @ coef - d) ** 2) / np.sum(d**2)))
 
 
 def lag_s(d, d_hat, dt, max_s=2.0):
@@ -47,15 +52,20 @@ def disturbance_learned(L, w, d, d_hat, v, moved, repetitive, dt):
     """|d^ - d| / |d| over the window's halves (and each iteration), the best eq. 6 fit and d^'s lag."""
     P = list(guided_metrics.PLANE)
     idx = np.flatnonzero(w)
-    first, second = idx[: len(idx) // 2], idx[len(idx) // 2:]
+    first, second = idx[: len(idx) // 2], idx[len(idx) // 2 :]
     if np.sum(d[second] ** 2) <= 0:
         return {}
     rel = lambda i: float(np.sqrt(np.sum((d_hat[i] - d[i]) ** 2) / np.sum(d[i] ** 2)))
-    res = {"d_hat_rel_err_first": rel(first), "d_hat_rel_err": rel(second),
-           "d_fit_rel_err": eq6_fit_residual(L["x"][second][:, P], v[second], d[second]),
-           "d_hat_lag_s": lag_s(d[second], d_hat[second], dt)}
+    res = {
+        "d_hat_rel_err_first": rel(first),
+        "d_hat_rel_err": rel(second),
+        "d_fit_rel_err": eq6_fit_residual(L["x"][second][:, P], v[second], d[second]),
+        "d_hat_lag_s": lag_s(d[second], d_hat[second], dt),
+    }
     if repetitive:  # each iteration's learned-disturbance error (paper 2, V-B: d^ "converges to the actual values")
-        res["d_hat_rel_err_pass"] = [rel(np.flatnonzero(guided_metrics.pass_window(L["passes"], L["moving"], k))) for k in moved]
+        res["d_hat_rel_err_pass"] = [
+            rel(np.flatnonzero(guided_metrics.pass_window(L["passes"], L["moving"], k))) for k in moved
+        ]
     return res
 
 
@@ -69,7 +79,7 @@ def metrics(job, repetitive, cfg):
     P = list(guided_metrics.PLANE)
     f_h, v, d, u, d_hat = (L[k][:, P] for k in ("f_h", "v", "d", "u", "d_hat"))
     res["iterations_counted"] = int(L["iteration"][-1])
-    res["F_net_mean_N"] = float(np.mean(np.linalg.norm((d + u)[w], axis=1)))   # what the human must counter
+    res["F_net_mean_N"] = float(np.mean(np.linalg.norm((d + u)[w], axis=1)))  # what the human must counter
     res["d_mean_N"] = float(np.mean(np.linalg.norm(d[w], axis=1)))
     res["K_h_N_m"] = float(job.K_h_N_m)
     # the human's largest force in the plane over the run, beside the applied disturbance's (the 60 N bound)
@@ -80,8 +90,10 @@ def metrics(job, repetitive, cfg):
     if repetitive:
         slow = np.linalg.norm(L["v"], axis=1) < cfg["guided"]["iteration_speed_m_s"]
         # the still spell after each pass but the last: from the end of its movement to the next one's start
-        res["still_run_s"] = [longest_run(slow[(L["passes"] == k) & ~guided_metrics.pass_window(L["passes"], L["moving"], k)]) * dt
-                              for k in moved[:-1]]
+        res["still_run_s"] = [
+            longest_run(slow[(L["passes"] == k) & ~guided_metrics.pass_window(L["passes"], L["moving"], k)]) * dt
+            for k in moved[:-1]
+        ]
     res.update(work_budget(f_h[w], v[w], d[w], u[w], d_hat[w], dt))
     if job.law in ("adaptive", "ilc"):
         res.update(disturbance_learned(L, w, d, d_hat, v, moved, repetitive, dt))

@@ -1,5 +1,6 @@
 """Paper 2's figures from metrics.json's rows and the first valid run's series: Fig. 6 over the levels, the tracking
 error with the learned against the applied disturbance, and E per subject (Figs. 7 / 11). Saved by plots.save."""
+
 import numpy as np
 
 from varimp_tools import plots
@@ -20,8 +21,15 @@ def fig6_levels(path, plan, rows, error):
     for law in laws:
         for j, key in enumerate((error, "J")):
             m = [mean_std(rows, law, key, L) for L in levels]
-            ax[1, j].errorbar(levels, [v[0] for v in m], [v[1] for v in m], marker="o", capsize=3, color=COLOR[law],
-                              label=LAW_NAMES[law])
+            ax[1, j].errorbar(
+                levels,
+                [v[0] for v in m],
+                [v[1] for v in m],
+                marker="o",
+                capsize=3,
+                color=COLOR[law],
+                label=LAW_NAMES[law],
+            )
     ax[0, 0].set_ylabel("P_E [%] (eq. 30)")
     ax[0, 1].set_ylabel("P_F [%] (eq. 31)")
     ax[1, 0].set_ylabel("E [m s] (eq. 29)")
@@ -52,7 +60,9 @@ def error_disturbance(path, plan, series):
     ax[1].set_xlabel("time [s]")
     ax[0].legend(fontsize=8)
     ax[1].legend(fontsize=8, ncol=2)
-    fig.suptitle(f"Paper 2 ({plan['experiment']}): tracking error, and learned vs applied disturbance (first valid run)")
+    fig.suptitle(
+        f"Paper 2 ({plan['experiment']}): tracking error, and learned vs applied disturbance (first valid run)"
+    )
     plots.save(fig, path)
 
 

@@ -1,5 +1,6 @@
 """Paper 2's runs, run and checked: each Job a lock-step closed loop over a bus of its own (logged_run), its logs read
 back (run_log) and the run's validity decided (run_validity) before anything is measured."""
+
 import pathlib
 import tomllib
 
@@ -17,8 +18,11 @@ def run_one(job, can_uri, rrd=False):
     feedforward it taught the operator there."""
     bad = next((f for f in job.practised_after if not f.valid), None)
     if bad:  # a subject whose practice went wrong is not a practised subject: the first bad trial says why
-        job.run_error = (bad.run_error if bad.run_error.startswith("practice trial ") else
-                         f"practice trial {bad.name} is invalid: {bad.invalid_reason}")
+        job.run_error = (
+            bad.run_error
+            if bad.run_error.startswith("practice trial ")
+            else f"practice trial {bad.name} is invalid: {bad.invalid_reason}"
+        )
         return
     try:
         args = ("--practice-out", job.practice_out) if job.practice_out else ()
@@ -36,13 +40,29 @@ def load(job):
     tm, gt, at = read_run(job.log)  # LogError: the caller makes the run invalid
     ok = at >= 0
     g, t = select_rows(gt, at[ok]), select_rows(tm, ok)  # the answered steps of ground truth and telemetry
-    return tm, gt, at, {"t": g["sim_time_s"], "passes": g["human_pass"], "moving": g["human_target_moving"] != 0,
-                        "x": g["O_p_TCP_m"] - g["O_p_task_origin_m"], "x_h": g["O_p_human_target_m"] - g["O_p_task_origin_m"],
-                        "x_r": t["O_p_EE_d_m"] - g["O_p_task_origin_m"],  # guided mode: eq. 5's reference in O
-                        "f_h": g["O_W_human"][:, :3], "v": g["O_v_TCP"][:, :3],
-                        "d": np.where(np.any(g["O_W_disturbance"][:, :3] != 0, axis=1, keepdims=True),
-                                      g["O_W_disturbance"][:, :3], g["O_W_contact"][:, :3]),
-                        "u": t["O_u_N"], "d_hat": t["O_d_hat_N"], "iteration": t["iteration"]}
+    return (
+        tm,
+        gt,
+        at,
+        {
+            "t": g["sim_time_s"],
+            "passes": g["human_pass"],
+            "moving": g["human_target_moving"] != 0,
+            "x": g["O_p_TCP_m"] - g["O_p_task_origin_m"],
+            "x_h": g["O_p_human_target_m"] - g["O_p_task_origin_m"],
+            "x_r": t["O_p_EE_d_m"] - g["O_p_task_origin_m"],  # guided mode: eq. 5's reference in O
+            "f_h": g["O_W_human"][:, :3],
+            "v": g["O_v_TCP"][:, :3],
+            "d": np.where(
+                np.any(g["O_W_disturbance"][:, :3] != 0, axis=1, keepdims=True),
+                g["O_W_disturbance"][:, :3],
+                g["O_W_contact"][:, :3],
+            ),
+            "u": t["O_u_N"],
+            "d_hat": t["O_d_hat_N"],
+            "iteration": t["iteration"],
+        },
+    )
 
 
 def validity(job, tm, gt, at):
@@ -51,8 +71,14 @@ def validity(job, tm, gt, at):
         return {"valid": False, "invalid_reason": job.run_error, "wrench_refused_steps": 0}
     n = int(job.passes)
     done = int(gt["human_pass"][-1]) >= n
-    return run_validity.check(tm, gt, at, job.ctrl or {}, job.plant or {},
-                              (done, f"the human's target ended in pass {int(gt['human_pass'][-1]) + 1} of {n}"))
+    return run_validity.check(
+        tm,
+        gt,
+        at,
+        job.ctrl or {},
+        job.plant or {},
+        (done, f"the human's target ended in pass {int(gt['human_pass'][-1]) + 1} of {n}"),
+    )
 
 
 def check(job):
@@ -81,16 +107,27 @@ def execute(jobs, rounds, workers, rrd, label, bus="shm"):
 
     with bar:
         for runs in [*rounds, jobs]:
-            longest_first = sorted(runs, key=lambda j: -tomllib.loads(pathlib.Path(j.scene).read_text())["scene"]["duration_s"])
+            longest_first = sorted(
+                runs, key=lambda j: -tomllib.loads(pathlib.Path(j.scene).read_text())["scene"]["duration_s"]
+            )
             map_on_buses(work, longest_first, workers, bus)
 
 
 def finish(out, meta, jobs, rounds, wall_s):
     """plan.json: the plan, every recorded and practice run with what came of it."""
-    strict_json.write(pathlib.Path(out) / "plan.json", {**meta, "jobs": [j.record() for j in jobs],
-                                                        "practice": [j.record() for r in rounds for j in r], "wall_s": wall_s})
+    strict_json.write(
+        pathlib.Path(out) / "plan.json",
+        {
+            **meta,
+            "jobs": [j.record() for j in jobs],
+            "practice": [j.record() for r in rounds for j in r],
+            "wall_s": wall_s,
+        },
+    )
 
 
 def invalid_exit(rows, allow):
     """The runner's exit code over the recorded runs (the unpractised operator's are expected to fail: reported)."""
-    return run_validity.exit_code("guided_experiment", [(r["name"], r) for r in rows if not r.get("unpractised")], allow)
+    return run_validity.exit_code(
+        "guided_experiment", [(r["name"], r) for r in rows if not r.get("unpractised")], allow
+    )

@@ -1,10 +1,19 @@
 """Paper 2's verdicts: each claim of experiments/paper2_claims.py judged on a report's rows. One function per kind
 of claim; every number a verdict prints is one of its comparisons' (experiments/stats.py)."""
+
 from dataclasses import dataclass
 
 from varimp_tools.experiments import stats
 from varimp_tools.experiments.paper2_claims import BY_EXPERIMENT, CLAIMS, ERROR_KEY
-from varimp_tools.experiments.paper2_samples import LAW_NAMES, d_hat_why, error_why, improvement, level_points, units, work_why
+from varimp_tools.experiments.paper2_samples import (
+    LAW_NAMES,
+    d_hat_why,
+    error_why,
+    improvement,
+    level_points,
+    units,
+    work_why,
+)
 from varimp_tools.experiments.registry import ANY, MUCH, MUCH_POINTS, WELL, verdict
 
 UNITS = {"E": "m s", "E_path": "m s", "E_r": "m s", "J": "J"}
@@ -13,9 +22,9 @@ UNITS = {"E": "m s", "E_path": "m s", "E_r": "m s", "J": "J"}
 @dataclass(frozen=True)
 class Context:
     rows: list
-    laws: tuple      # (off, velocity, learning)
-    error: str       # the E the error claims read
-    levels: tuple    # the disturbance levels (level experiments), else ()
+    laws: tuple  # (off, velocity, learning)
+    error: str  # the E the error claims read
+    levels: tuple  # the disturbance levels (level experiments), else ()
 
     @property
     def learn(self):
@@ -42,7 +51,9 @@ def why(ctx, a, b, key):
 
 def why_learning(ctx, comps, explain):
     """Reasons for the comparisons of learning against another law that did not hold."""
-    return "; ".join(f"against {LAW_NAMES[o]}: {explain(ctx.rows, ctx.learn, o)}" for o, c in comps if c.outcome(-1) != stats.HOLDS)
+    return "; ".join(
+        f"against {LAW_NAMES[o]}: {explain(ctx.rows, ctx.learn, o)}" for o, c in comps if c.outcome(-1) != stats.HOLDS
+    )
 
 
 def learning_lowest(ctx, claim, key, explain):
@@ -65,7 +76,10 @@ def well_identified(ctx, claim):
 
 
 def d_hat_converges(ctx, claim):
-    first, last = units(ctx.rows, ctx.learn, "d_hat_rel_err_pass[0]"), units(ctx.rows, ctx.learn, "d_hat_rel_err_pass[-1]")
+    first, last = (
+        units(ctx.rows, ctx.learn, "d_hat_rel_err_pass[0]"),
+        units(ctx.rows, ctx.learn, "d_hat_rel_err_pass[-1]"),
+    )
     m = stats.match(last, first)
     c = stats.paired(m.a, m.b, "learning's |d^ - d| / |d|, last iteration", "first iteration")
     return verdict(claim, [c], c.outcome(-1), d_hat_why(ctx.rows, ctx.learn))
@@ -74,8 +88,14 @@ def d_hat_converges(ctx, claim):
 def points_at(ctx, law, key, level, of):
     p, q = improvement(ctx.rows, law, key, level), improvement(ctx.rows, of, key, level)
     m = stats.match(p, q)
-    return stats.paired(m.a, m.b, f"{LAW_NAMES[law]} P_{'E' if key != 'J' else 'F'} at L{level}",
-                        f"{LAW_NAMES[of]}'s", "%", percent=True)
+    return stats.paired(
+        m.a,
+        m.b,
+        f"{LAW_NAMES[law]} P_{'E' if key != 'J' else 'F'} at L{level}",
+        f"{LAW_NAMES[of]}'s",
+        "%",
+        percent=True,
+    )
 
 
 def no_obvious_advantage(ctx, claim):
@@ -95,7 +115,9 @@ def benefit_grows(ctx, claim):
 
 def no_gain_above_L3(ctx, claim):
     c = rising(ctx, ctx.learn, ctx.error, [L for L in ctx.levels if L >= 3])
-    return verdict(claim, [c], stats.FAILS if c.direction() == 1 else (stats.HOLDS if c.measured else stats.NOT_MEASURED))
+    return verdict(
+        claim, [c], stats.FAILS if c.direction() == 1 else (stats.HOLDS if c.measured else stats.NOT_MEASURED)
+    )
 
 
 def effort_reduction_grows(ctx, claim):
@@ -114,20 +136,26 @@ def learning_benefit_larger(ctx, claim):
 
 
 def advantage_grows(ctx, claim):
-    comps = [rising(ctx, ctx.learn, k, ctx.levels, of=ctx.laws[1], name=f"learning's P_{n} minus velocity-based's")
-             for k, n in ((ctx.error, "E"), ("J", "F"))]
+    comps = [
+        rising(ctx, ctx.learn, k, ctx.levels, of=ctx.laws[1], name=f"learning's P_{n} minus velocity-based's")
+        for k, n in ((ctx.error, "E"), ("J", "F"))
+    ]
     return verdict(claim, comps, stats.all_of(c.outcome(+1) for c in comps))
 
 
 def no_gain_over_iterations(ctx, claim, law):
     m = stats.match(units(ctx.rows, law, f"{ctx.error}_pass[-1]"), units(ctx.rows, law, f"{ctx.error}_pass[0]"))
     c = stats.paired(m.a, m.b, f"{LAW_NAMES[law]} {ctx.error}, last iteration", "first iteration", UNITS[ctx.error])
-    return verdict(claim, [c], stats.FAILS if c.direction() == -1 else (stats.HOLDS if c.measured else stats.NOT_MEASURED))
+    return verdict(
+        claim, [c], stats.FAILS if c.direction() == -1 else (stats.HOLDS if c.measured else stats.NOT_MEASURED)
+    )
 
 
 def first_iteration_similar(ctx, claim):
     m = stats.match(units(ctx.rows, ctx.learn, f"{ctx.error}_pass[0]"), units(ctx.rows, "off", f"{ctx.error}_pass[0]"))
-    c = stats.paired(m.a, m.b, f"{LAW_NAMES[ctx.learn]} {ctx.error}, first iteration", "control off's", UNITS[ctx.error])
+    c = stats.paired(
+        m.a, m.b, f"{LAW_NAMES[ctx.learn]} {ctx.error}, first iteration", "control off's", UNITS[ctx.error]
+    )
     return verdict(claim, [c], c.outcome_within(MUCH))
 
 
@@ -138,8 +166,12 @@ def approaches_each_iteration(ctx, claim):
             x.append(k + 1)
             y.append(e)
     slope = stats.trend(x, y, f"{LAW_NAMES[ctx.learn]} {ctx.error} per iteration", "iteration", UNITS[ctx.error])
-    m = stats.match(units(ctx.rows, ctx.learn, f"{ctx.error}_pass[-1]"), units(ctx.rows, ctx.learn, f"{ctx.error}_pass[0]"))
-    last = stats.paired(m.a, m.b, f"{LAW_NAMES[ctx.learn]} {ctx.error}, last iteration", "first iteration", UNITS[ctx.error])
+    m = stats.match(
+        units(ctx.rows, ctx.learn, f"{ctx.error}_pass[-1]"), units(ctx.rows, ctx.learn, f"{ctx.error}_pass[0]")
+    )
+    last = stats.paired(
+        m.a, m.b, f"{LAW_NAMES[ctx.learn]} {ctx.error}, last iteration", "first iteration", UNITS[ctx.error]
+    )
     return verdict(claim, [slope, last], stats.all_of([slope.outcome(-1), last.outcome(-1)]))
 
 
@@ -154,8 +186,10 @@ def judges(ctx):
     lowest_E = lambda c: learning_lowest(ctx, c, e, error_why)
     lowest_J = lambda c: learning_lowest(ctx, c, "J", work_why)
     return {
-        "p2.VA.E_learning_lowest": lowest_E, "p2.VA.J_learning_lowest": lowest_J,
-        "p2.VB.E_learning_lowest": lowest_E, "p2.VB.J_learning_lowest": lowest_J,
+        "p2.VA.E_learning_lowest": lowest_E,
+        "p2.VA.J_learning_lowest": lowest_J,
+        "p2.VB.E_learning_lowest": lowest_E,
+        "p2.VB.J_learning_lowest": lowest_J,
         "p2.VA.E_velocity_improves": lambda c: law_below(ctx, c, vel, off, [e]),
         "p2.VB.E_velocity_partly": lambda c: law_below(ctx, c, vel, off, [e]),
         "p2.VA.d_hat_well_identified": lambda c: well_identified(ctx, c),

@@ -4,10 +4,15 @@ The unit of a sample is a subject: the mean of its valid trials (its trials are 
 their timing only). With a single subject (the level experiments, as paper 2's Section V-C) the unit is a trial.
 Every condition runs the same subjects and the same trial seeds, so two conditions' samples are matched by that key
 and compared paired; a subject or trial with no valid run under one of them drops out of that pair."""
+
 import numpy as np
 
-LAW_NAMES = {"off": "control off", "velocity": "velocity-based", "adaptive": "impedance learning (adaptive)",
-             "ilc": "impedance learning (iterative)"}
+LAW_NAMES = {
+    "off": "control off",
+    "velocity": "velocity-based",
+    "adaptive": "impedance learning (adaptive)",
+    "ilc": "impedance learning (iterative)",
+}
 
 
 def recorded(rows):
@@ -61,14 +66,24 @@ def mean_of(rows, law, key, level=None):
 
 def work_why(rows, a, b, level=None):
     """Why a's effort J is not below b's, from the work budget on the motion (the laws' means)."""
-    m = {law: {k: mean_of(rows, law, k, level) for k in ("J", "W_h_drive_J", "W_h_brake_J", "W_env_J", "W_law_J", "W_dhat_J")}
-         for law in (a, b)}
+    m = {
+        law: {
+            k: mean_of(rows, law, k, level)
+            for k in ("J", "W_h_drive_J", "W_h_brake_J", "W_env_J", "W_law_J", "W_dhat_J")
+        }
+        for law in (a, b)
+    }
     x, y = m[a], m[b]
-    return (f"work on the motion, {LAW_NAMES[a]} / {LAW_NAMES[b]}: environment {x['W_env_J']:+.3f} / {y['W_env_J']:+.3f} J, "
-            f"law {x['W_law_J']:+.3f} / {y['W_law_J']:+.3f} J (of it -d^ {x['W_dhat_J']:+.3f} / {y['W_dhat_J']:+.3f} J), human "
-            f"driving {x['W_h_drive_J']:.3f} / {y['W_h_drive_J']:.3f} J and braking {x['W_h_brake_J']:.3f} / "
-            f"{y['W_h_brake_J']:.3f} J; J = |drive| + |brake|, so the {x['J'] - y['J']:+.3f} J are "
-            f"{x['W_h_brake_J'] - y['W_h_brake_J']:+.3f} J of braking and {x['W_h_drive_J'] - y['W_h_drive_J']:+.3f} J of driving")
+    return (
+        f"work on the motion, {LAW_NAMES[a]} / {LAW_NAMES[b]}: environment {x['W_env_J']:+.3f} / {y['W_env_J']:+.3f} "
+        f"J, "
+        f"law {x['W_law_J']:+.3f} / {y['W_law_J']:+.3f} J (of it -d^ {x['W_dhat_J']:+.3f} / {y['W_dhat_J']:+.3f} J), "
+        f"human "
+        f"driving {x['W_h_drive_J']:.3f} / {y['W_h_drive_J']:.3f} J and braking {x['W_h_brake_J']:.3f} / "
+        f"{y['W_h_brake_J']:.3f} J; J = |drive| + |brake|, so the {x['J'] - y['J']:+.3f} J are "
+        f"{x['W_h_brake_J'] - y['W_h_brake_J']:+.3f} J of braking and {x['W_h_drive_J'] - y['W_h_drive_J']:+.3f} J of "
+        f"driving"
+    )
 
 
 def error_why(rows, a, b, level=None):
@@ -76,13 +91,17 @@ def error_why(rows, a, b, level=None):
     deflection it gives the arm."""
     f = {law: mean_of(rows, law, "F_net_mean_N", level) for law in (a, b)}
     K = mean_of(rows, a, "K_h_N_m", level)
-    return (f"the net force of environment and law on the arm |d + u| averages {f[a]:.2f} N under {LAW_NAMES[a]} and "
-            f"{f[b]:.2f} N under {LAW_NAMES[b]} (applied |d| {mean_of(rows, a, 'd_mean_N', level):.2f} N), which a "
-            f"{K:.0f} N/m arm yields to by {1e3 * f[a] / K:.1f} / {1e3 * f[b] / K:.1f} mm; RMS error to the target "
-            f"{mean_of(rows, a, 'rms_err_mm', level):.1f} / {mean_of(rows, b, 'rms_err_mm', level):.1f} mm")
+    return (
+        f"the net force of environment and law on the arm |d + u| averages {f[a]:.2f} N under {LAW_NAMES[a]} and "
+        f"{f[b]:.2f} N under {LAW_NAMES[b]} (applied |d| {mean_of(rows, a, 'd_mean_N', level):.2f} N), which a "
+        f"{K:.0f} N/m arm yields to by {1e3 * f[a] / K:.1f} / {1e3 * f[b] / K:.1f} mm; RMS error to the target "
+        f"{mean_of(rows, a, 'rms_err_mm', level):.1f} / {mean_of(rows, b, 'rms_err_mm', level):.1f} mm"
+    )
 
 
 def d_hat_why(rows, learn):
     fit, lag = mean_of(rows, learn, "d_fit_rel_err"), mean_of(rows, learn, "d_hat_lag_s")
-    return (f"the best constant eq. 6 model d = K x + K_v x' + k_p fitted to the applied disturbance over the second half "
-            f"leaves {100 * fit:.0f} % of it unexplained, and d^ lags d by {lag:.2f} s")
+    return (
+        f"the best constant eq. 6 model d = K x + K_v x' + k_p fitted to the applied disturbance over the second half "
+        f"leaves {100 * fit:.0f} % of it unexplained, and d^ lags d by {lag:.2f} s"
+    )

@@ -21,6 +21,7 @@ relative to y's mean; for values in percent, such as P_E and P_F, the change its
 Outcomes: HOLDS (measurable, in the claimed direction, and at least the effect the paper's words imply),
 FAILS (measurable the other way, or the right way but smaller than the words imply), NO_DIFF (not measurable),
 NOT_MEASURED (a sample missing or not finite)."""
+
 import math
 from dataclasses import dataclass, field
 
@@ -44,19 +45,20 @@ def num4(v):
 @dataclass(frozen=True)
 class Comparison:
     """a against b (or, kind "trend", y over x in a and b). All numbers in the unit of the metric."""
+
     kind: str
     a_name: str
     b_name: str
     a: tuple
     b: tuple
     unit: str = ""
-    percent: bool = False          # the values are percentages: the effect is in points, not relative
+    percent: bool = False  # the values are percentages: the effect is in points, not relative
     estimate: float = float("nan")  # mean(a - b), mean(a) - mean(b), or the slope
     low: float = float("nan")
     high: float = float("nan")
-    effect: float = float("nan")   # relative (a fraction) or, with percent, in points
+    effect: float = float("nan")  # relative (a fraction) or, with percent, in points
     dof: float = float("nan")
-    floor: float = float("nan")    # the smallest measurable |estimate|
+    floor: float = float("nan")  # the smallest measurable |estimate|
 
     @property
     def n(self):
@@ -64,7 +66,12 @@ class Comparison:
 
     @property
     def measured(self):
-        return self.n > 0 and len(self.b) > 0 and all(math.isfinite(v) for v in (*self.a, *self.b)) and math.isfinite(self.estimate)
+        return (
+            self.n > 0
+            and len(self.b) > 0
+            and all(math.isfinite(v) for v in (*self.a, *self.b))
+            and math.isfinite(self.estimate)
+        )
 
     def direction(self):
         """+1 measurably above, -1 measurably below, 0 not measurable."""
@@ -107,18 +114,37 @@ class Comparison:
         if not self.measured:
             return f"{self.a_name} vs {self.b_name}: not measured ({self.n} and {len(self.b)} samples)"
         if self.kind == "trend":
-            return (f"{self.a_name}: slope {num4(self.estimate)}{u} per {self.b_name}, 95 % CI [{num4(self.low)}, "
-                    f"{num4(self.high)}] over {self.n} points, change over the range {self.effect_text()}")
-        how = {"paired": f"paired over {self.n}", "independent": f"Welch over {self.n} and {len(self.b)}",
-               "single": "single runs, the interval is the 2 % floor"}[self.kind]
-        return (f"{self.a_name} {num4(float(np.mean(self.a)))} vs {self.b_name} {num4(float(np.mean(self.b)))}{u}: difference "
-                f"{num4(self.estimate)}{u} ({self.effect_text()}), 95 % CI [{num4(self.low)}, {num4(self.high)}] ({how})")
+            return (
+                f"{self.a_name}: slope {num4(self.estimate)}{u} per {self.b_name}, 95 % CI [{num4(self.low)}, "
+                f"{num4(self.high)}] over {self.n} points, change over the range {self.effect_text()}"
+            )
+        how = {
+            "paired": f"paired over {self.n}",
+            "independent": f"Welch over {self.n} and {len(self.b)}",
+            "single": "single runs, the interval is the 2 % floor",
+        }[self.kind]
+        return (
+            f"{self.a_name} {num4(float(np.mean(self.a)))} vs {self.b_name} {num4(float(np.mean(self.b)))}{u}: "
+            f"difference "
+            f"{num4(self.estimate)}{u} ({self.effect_text()}), 95 % CI [{num4(self.low)}, {num4(self.high)}] ({how})"
+        )
 
     def record(self):
         """The comparison for claims.json."""
-        return {"kind": self.kind, "a": self.a_name, "b": self.b_name, "a_samples": list(self.a), "b_samples": list(self.b),
-                "unit": self.unit, "estimate": self.estimate, "interval": [self.low, self.high], "effect": self.effect,
-                "effect_unit": "points" if self.percent else "fraction", "dof": self.dof, "floor": self.floor}
+        return {
+            "kind": self.kind,
+            "a": self.a_name,
+            "b": self.b_name,
+            "a_samples": list(self.a),
+            "b_samples": list(self.b),
+            "unit": self.unit,
+            "estimate": self.estimate,
+            "interval": [self.low, self.high],
+            "effect": self.effect,
+            "effect_unit": "points" if self.percent else "fraction",
+            "dof": self.dof,
+            "floor": self.floor,
+        }
 
 
 def _finite(a, b):
@@ -150,8 +176,21 @@ def paired(a, b, a_name, b_name, unit="", percent=False):
         half = float(sps.t.ppf(0.5 + LEVEL / 2, len(d) - 1) * np.std(d, ddof=1) / math.sqrt(len(d)))
     else:
         half = _floor(a, b)  # one pair: no spread to estimate
-    return Comparison("paired", a_name, b_name, a, b, unit, percent, est, est - half, est + half, _effect(est, b, percent),
-                      len(d) - 1, _floor(a, b))
+    return Comparison(
+        "paired",
+        a_name,
+        b_name,
+        a,
+        b,
+        unit,
+        percent,
+        est,
+        est - half,
+        est + half,
+        _effect(est, b, percent),
+        len(d) - 1,
+        _floor(a, b),
+    )
 
 
 def independent(a, b, a_name, b_name, unit="", percent=False):
@@ -165,12 +204,27 @@ def independent(a, b, a_name, b_name, unit="", percent=False):
     vb = np.var(b, ddof=1) / len(b) if len(b) > 1 else 0.0
     se = math.sqrt(va + vb)
     if se > 0:
-        dof = (va + vb) ** 2 / ((va ** 2 / (len(a) - 1) if len(a) > 1 else 0) + (vb ** 2 / (len(b) - 1) if len(b) > 1 else 0))
+        dof = (va + vb) ** 2 / (
+            (va**2 / (len(a) - 1) if len(a) > 1 else 0) + (vb**2 / (len(b) - 1) if len(b) > 1 else 0)
+        )
         half = float(sps.t.ppf(0.5 + LEVEL / 2, dof) * se)
     else:
         dof, half = float("nan"), _floor(a, b)
-    return Comparison("independent", a_name, b_name, a, b, unit, percent, est, est - half, est + half, _effect(est, b, percent),
-                      dof, _floor(a, b))
+    return Comparison(
+        "independent",
+        a_name,
+        b_name,
+        a,
+        b,
+        unit,
+        percent,
+        est,
+        est - half,
+        est + half,
+        _effect(est, b, percent),
+        dof,
+        _floor(a, b),
+    )
 
 
 def single(a, b, a_name, b_name, unit="", percent=False, scale=0.0):
@@ -182,7 +236,9 @@ def single(a, b, a_name, b_name, unit="", percent=False, scale=0.0):
         return c
     est, fl = a[0] - b[0], max(_floor(a, b), FLOOR * abs(scale))
     # the interval is the floor itself: "measurable" is then |estimate| > floor (the interval excludes zero)
-    return Comparison("single", a_name, b_name, a, b, unit, percent, est, est - fl, est + fl, _effect(est, b, percent), 0, fl)
+    return Comparison(
+        "single", a_name, b_name, a, b, unit, percent, est, est - fl, est + fl, _effect(est, b, percent), 0, fl
+    )
 
 
 def trend(x, y, y_name, x_name, unit="", percent=False):
@@ -198,13 +254,27 @@ def trend(x, y, y_name, x_name, unit="", percent=False):
     mean_y = abs(float(np.mean(y)))
     effect = change if percent else (change / mean_y if mean_y > 0 else float("nan"))
     floor = FLOOR * max(abs(v) for v in y) / span  # a change over the range below 2 % of y is not measurable
-    return Comparison("trend", y_name, x_name, y, x, unit, percent, float(fit.slope), float(fit.slope) - half,
-                      float(fit.slope) + half, effect, len(y) - 2, floor)
+    return Comparison(
+        "trend",
+        y_name,
+        x_name,
+        y,
+        x,
+        unit,
+        percent,
+        float(fit.slope),
+        float(fit.slope) - half,
+        float(fit.slope) + half,
+        effect,
+        len(y) - 2,
+        floor,
+    )
 
 
 @dataclass
 class Matched:
     """Samples of two conditions matched by key (subject, or trial): the keys both have, in order."""
+
     keys: list = field(default_factory=list)
     a: list = field(default_factory=list)
     b: list = field(default_factory=list)

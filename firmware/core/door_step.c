@@ -1,4 +1,4 @@
-#include "app/control_step.h"
+#include "core/door_step.h"
 
 #include <string.h>
 
@@ -44,7 +44,8 @@ int vi_door_step(vi_door_state *s, const vi_door_params *p, const vi_door_input 
     out->status = 0;
     double Kt[9], Dt[9], Kr[9] = {0}, Dr[9] = {0};
     int rc = translational(s, p, in, Kt, Dt);
-    for (int i = 0; i < 3 && rc == VI_OK; ++i) rc = vi_lqr_table_gains(s->lqr, p->q_rot[i] / p->r, &Kr[4 * i], &Dr[4 * i]);
+    for (int i = 0; i < 3 && rc == VI_OK; ++i)
+        rc = vi_lqr_table_gains(s->lqr, p->q_rot[i] / p->r, &Kr[4 * i], &Dr[4 * i]);
     blocks(Kt, Kr, out->K);
     blocks(Dt, Dr, out->D);
 
@@ -57,7 +58,8 @@ int vi_door_step(vi_door_state *s, const vi_door_params *p, const vi_door_input 
     memset(imp.O_F_ff, 0, sizeof imp.O_F_ff);
     if (p->law == VI_DOOR_LAW_EQ24) {
         memcpy(imp.O_v_d, in->O_v_d, sizeof imp.O_v_d);
-        const int rc_ff = vi_panda_task_feedforward(in->q_rad, in->dq_rad_s, VI_PANDA_TCP, in->O_v_d, in->O_a_d, imp.O_F_ff);
+        const int rc_ff = vi_panda_task_feedforward(in->q_rad, in->dq_rad_s, VI_PANDA_TCP, in->O_v_d, in->O_a_d,
+                                                    imp.O_F_ff);
         if (rc == VI_OK) rc = rc_ff;
     }
     memcpy(imp.K, out->K, sizeof imp.K);
@@ -82,7 +84,7 @@ int vi_door_step(vi_door_state *s, const vi_door_params *p, const vi_door_input 
         }
         for (int j = 0; j < 7; ++j)
             for (int i = 0; i < 6; ++i) out->impedance.tau_Nm[j] -= out->impedance.O_J[7 * i + j] * F_var[i];
-        for (int i = 0; i < 6; ++i) out->impedance.O_F[i] -= F_var[i];  /* the wrench commanded */
+        for (int i = 0; i < 6; ++i) out->impedance.O_F[i] -= F_var[i]; /* the wrench commanded */
         for (int i = 0; i < 36; ++i) out->K[i] = p->K_c[i];
     }
     /* a depleted tank is a status, not latched into a stop: the robot keeps K_c */

@@ -1,4 +1,4 @@
-#include "app/supervisor.h"
+#include "core/supervisor.h"
 
 #include <math.h>
 
@@ -25,21 +25,22 @@ void vi_supervisor_init(vi_supervisor_state *s)
 
 void vi_supervisor_tick(vi_supervisor_state *s, const vi_supervisor_params *p, double t_s)
 {
-    if (!p->lockstep && s->last_state_s >= 0.0 && 1e3 * (t_s - s->last_state_s) >= p->stale_ms) s->faults |= VI_FAULT_STATE_STALE;
+    if (!p->lockstep && s->last_state_s >= 0.0 && 1e3 * (t_s - s->last_state_s) >= p->stale_ms)
+        s->faults |= VI_FAULT_STATE_STALE;
 }
 
 vi_sup_action vi_supervisor_on_state(vi_supervisor_state *s, const vi_supervisor_params *p, const vi_sup_state_event *e)
 {
-    if (!e->frame_ok) {  /* a missed cycle; a run of them (libfranka stops after 20) latches */
+    if (!e->frame_ok) { /* a missed cycle; a run of them (libfranka stops after 20) latches */
         if (++s->invalid_run >= p->max_invalid_states) s->faults |= VI_FAULT_STATE_INVALID;
         return VI_SUP_SKIP;
     }
     s->invalid_run = 0;
-    vi_supervisor_tick(s, p, e->t_s);  /* a state that comes too late is stale all the same */
+    vi_supervisor_tick(s, p, e->t_s); /* a state that comes too late is stale all the same */
     s->last_state_s = e->t_s;
     /* the plant braked (its watchdog or an E-stop): what the laws integrated meanwhile is stale */
     if (e->plant_braked) s->faults |= VI_FAULT_PLANT_BRAKED;
-    if (e->bad_joint >= 0) {  /* like the robot's own reflex: stop at once, and say which joint and why */
+    if (e->bad_joint >= 0) { /* like the robot's own reflex: stop at once, and say which joint and why */
         if (!(s->faults & VI_FAULT_STATE_IMPLAUSIBLE)) {
             s->bad_joint = e->bad_joint + 1;
             s->bad_limit = e->limit;

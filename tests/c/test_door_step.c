@@ -11,9 +11,9 @@
 
 #include <cmocka.h>
 
-#include "app/control_step.h"
-#include "app/door_task.h"
-#include "app/guided_step.h"
+#include "core/door_step.h"
+#include "core/door_task.h"
+#include "core/guided_step.h"
 #include "guided_params.h"
 #include "common/vi_faults.h"
 #include "common/vi_error.h"
@@ -28,11 +28,31 @@ extern void *__libc_memalign(size_t, size_t);
 extern void __libc_free(void *);
 static volatile int counting;
 static volatile long allocations;
-void *malloc(size_t n) { if (counting) allocations++; return __libc_malloc(n); }
-void *calloc(size_t a, size_t b) { if (counting) allocations++; return __libc_calloc(a, b); }
-void *realloc(void *p, size_t n) { if (counting) allocations++; return __libc_realloc(p, n); }
-void *memalign(size_t a, size_t n) { if (counting) allocations++; return __libc_memalign(a, n); }
-void *aligned_alloc(size_t a, size_t n) { if (counting) allocations++; return __libc_memalign(a, n); }
+void *malloc(size_t n)
+{
+    if (counting) allocations++;
+    return __libc_malloc(n);
+}
+void *calloc(size_t a, size_t b)
+{
+    if (counting) allocations++;
+    return __libc_calloc(a, b);
+}
+void *realloc(void *p, size_t n)
+{
+    if (counting) allocations++;
+    return __libc_realloc(p, n);
+}
+void *memalign(size_t a, size_t n)
+{
+    if (counting) allocations++;
+    return __libc_memalign(a, n);
+}
+void *aligned_alloc(size_t a, size_t n)
+{
+    if (counting) allocations++;
+    return __libc_memalign(a, n);
+}
 int posix_memalign(void **out, size_t a, size_t n)
 {
     if (counting) allocations++;
@@ -107,7 +127,7 @@ static int setup(void **state)
 static void test_no_allocation_in_100k_steps_of_every_case(void **state)
 {
     (void)state;
-    for (int c = 1; c <= 4; ++c) {  /* the three cases with eq. 25, and Case 1 with eq. 24's feedforward */
+    for (int c = 1; c <= 4; ++c) { /* the three cases with eq. 25, and Case 1 with eq. 24's feedforward */
         vi_door_params p;
         make_params(&p, (vi_impedance_case)(c == 4 ? 1 : c));
         p.law = c == 4 ? VI_DOOR_LAW_EQ24 : VI_DOOR_LAW_EQ25;
@@ -117,7 +137,8 @@ static void test_no_allocation_in_100k_steps_of_every_case(void **state)
         memset(&in, 0, sizeof in);
         double prev[7] = {0};
         /* the door task runs beside it (its plan is not fed in: the freeze toggles below are wanted) */
-        const vi_door_task_params tp = {{0.46, 0.3}, 0.4, 0.3, 1.0, 20.0, 0.05, 0.005, 0.01, 0.1, 0.2, 0.2, 0.05, 1e-3, 0, 0.0, 0.0, 0.0};
+        const vi_door_task_params tp = {{0.46, 0.3}, 0.4, 0.3,  1.0,  20.0, 0.05, 0.005, 0.01, 0.1,
+                                        0.2,         0.2, 0.05, 1e-3, 0,    0.0,  0.0,   0.0};
         vi_door_task_state ts;
         double p0[3], R0[9];
         vi_panda_fk(q0, VI_PANDA_TCP, p0, R0);
@@ -155,7 +176,8 @@ static void test_no_allocation_in_100k_steps_of_every_case(void **state)
     }
     /* the door task with the hinge estimate, through a whole opening of a door whose hinge sits 3 cm off in x and y
      * (the hand on the real arc): its circle fit is nine running sums, nothing allocated */
-    const vi_door_task_params ep = {{0.5, 0.3}, 0.4, 0.3, 1.0, 2.0, 0.05, 0.005, 0.01, 0.1, 0.2, 0.2, 0.05, 1e-3, 1, 0.03, 0.3, 0.1};
+    const vi_door_task_params ep = {{0.5, 0.3}, 0.4, 0.3,  1.0,  2.0, 0.05, 0.005, 0.01, 0.1,
+                                    0.2,        0.2, 0.05, 1e-3, 1,   0.03, 0.3,   0.1};
     double h[3];
     vi_door_handle(&ep, 0.0, h);
     const double R0[9] = {1, 0, 0, 0, -1, 0, 0, 0, -1}, c[2] = {0.53, 0.33}, R = hypot(h[0] - c[0], h[1] - c[1]);
@@ -189,7 +211,8 @@ static void test_no_allocation_in_100k_guided_and_hold_steps(void **state)
     (void)state;
     vi_guided_params gp = guided_test_params(VI_LAW_ILC, VI_BASE_ADMITTANCE, q0);
     /* the law with the most state: the profile is allocated at init, not after */
-    gp.ilc = (vi_ilc_params){{8, 8, 8}, {0.4, 0.4, 0.4}, {0.4, 0.4, 0.4}, {20, 20, 20}, 0.02, 0.02, 24.0, 1e-3, 4e-5, 1.0, 500};
+    gp.ilc = (vi_ilc_params){
+        {8, 8, 8}, {0.4, 0.4, 0.4}, {0.4, 0.4, 0.4}, {20, 20, 20}, 0.02, 0.02, 24.0, 1e-3, 4e-5, 1.0, 500};
     gp.impedance.k_ns_Nm_rad = 10;
     gp.impedance.d_ns_Nms_rad = 2;
     for (int follow = 0; follow <= 1; ++follow) {
@@ -216,8 +239,8 @@ static void test_no_allocation_in_100k_guided_and_hold_steps(void **state)
                     fail_msg("%s step %ld joint %d: %g", follow ? "guided" : "hold", k, i, out.tau_Nm[i]);
         }
         counting = 0;
-        printf("%s: %ld allocations in 100000 steps (%u iterations)\n", follow ? "guided ILC, transparent" : "hold", allocations,
-               gs.iteration);
+        printf("%s: %ld allocations in 100000 steps (%u iterations)\n", follow ? "guided ILC, transparent" : "hold",
+               allocations, gs.iteration);
         vi_guided_free(&gs);
         assert_int_equal(allocations, 0);
     }
@@ -317,18 +340,18 @@ static void test_eq25_and_eq24_by_hand(void **state)
     memcpy(in.O_v_d, v_d, sizeof v_d);
     memcpy(in.O_a_d, a_d, sizeof a_d);
     vi_door_output out[3];
-    for (int law = 0; law < 3; ++law) {  /* eq. 25, eq. 24, and eq. 25 with v_d = a_d = 0 */
+    for (int law = 0; law < 3; ++law) { /* eq. 25, eq. 24, and eq. 25 with v_d = a_d = 0 */
         vi_door_params p;
         make_params(&p, VI_CASE_CONST_LQR);
         p.law = law == 1 ? VI_DOOR_LAW_EQ24 : VI_DOOR_LAW_EQ25;
-        p.chain.rate_max_Nm_s = 1e9;  /* the first step: no rate limit between the two */
+        p.chain.rate_max_Nm_s = 1e9; /* the first step: no rate limit between the two */
         vi_door_state s;
         init_state(&s, &p, 1.0);
         vi_door_input x = in;
         if (law == 2) memset(x.O_v_d, 0, sizeof x.O_v_d), memset(x.O_a_d, 0, sizeof x.O_a_d);
         assert_int_equal(vi_door_step(&s, &p, &x, &out[law]), VI_OK);
     }
-    for (int j = 0; j < 7; ++j) assert_true(fabs(out[0].tau_Nm[j] - out[2].tau_Nm[j]) == 0.0);  /* eq. 25 ignores v_d */
+    for (int j = 0; j < 7; ++j) assert_true(fabs(out[0].tau_Nm[j] - out[2].tau_Nm[j]) == 0.0); /* eq. 25 ignores v_d */
     double J[42], p_m[3], Rm[9], Jdq[6] = {0}, F_ff[6];
     vi_panda_fk_jacobian(in.q_rad, VI_PANDA_TCP, p_m, Rm, J);
     for (int r = 0; r < 6; ++r)
@@ -347,7 +370,7 @@ static void test_eq25_and_eq24_by_hand(void **state)
         assert_true(fabs(out[0].impedance.O_F[r] - F25[r]) < 1e-9);
         assert_true(fabs(out[1].impedance.O_F[r] - F24[r]) < 1e-9);
     }
-    for (int j = 0; j < 7; ++j) {  /* the torques differ by J^T (F24 - F25) */
+    for (int j = 0; j < 7; ++j) { /* the torques differ by J^T (F24 - F25) */
         double d = 0.0;
         for (int r = 0; r < 6; ++r) d += J[7 * r + j] * (F24[r] - F25[r]);
         assert_true(fabs(out[1].impedance.tau_Nm[j] - out[0].impedance.tau_Nm[j] - d) < 1e-9);

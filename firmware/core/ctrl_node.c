@@ -1,4 +1,4 @@
-#include "app/ctrl_node.h"
+#include "core/ctrl_node.h"
 
 #include <math.h>
 #include <string.h>
@@ -76,7 +76,7 @@ static vi_sup_state_event state_event(vi_ctrl_node *n, int frame_ok, const vi_jo
 
 vi_ctrl_answer vi_ctrl_node_on_state(vi_ctrl_node *n, int frame_ok, const vi_joint_state_msg *js_in, double t_in_s)
 {
-    static const vi_joint_state_msg none;  /* what a refused frame is answered on: the safe command for step 0 */
+    static const vi_joint_state_msg none; /* what a refused frame is answered on: the safe command for step 0 */
     const vi_joint_state_msg *js = frame_ok && js_in ? js_in : &none;
     const vi_sup_state_event e = state_event(n, frame_ok && js_in, js, t_in_s);
     const vi_sup_action action = vi_supervisor_on_state(&n->sup, &n->p.sup, &e);
@@ -93,12 +93,14 @@ vi_ctrl_answer vi_ctrl_node_on_state(vi_ctrl_node *n, int frame_ok, const vi_joi
     }
     n->safe = action == VI_SUP_SAFE;
     n->t_s = clock_s(n, t_in_s, js->Step);
-    if (!vi_supervisor_wrench_fresh(&n->sup, &n->p.sup, n->t_s)) n->O_f_h_N[0] = n->O_f_h_N[1] = n->O_f_h_N[2] = 0.0;  /* dead-man */
+    if (!vi_supervisor_wrench_fresh(&n->sup, &n->p.sup, n->t_s))
+        n->O_f_h_N[0] = n->O_f_h_N[1] = n->O_f_h_N[2] = 0.0; /* dead-man */
     memset(&n->tm, 0, sizeof n->tm);
     memset(&n->tc, 0, sizeof n->tc);
     /* the safe answer: the mode's step on the last usable state with the fault latched (it ramps to zero) */
-    if (n->ready) n->mode.step(n->mode.self, n->last_q_rad, n->last_dq_rad_s, n->O_f_h_N, n->sup.faults, n->tc.Tau, &n->tm);
-    memcpy(n->tm.q_rad, js->Q, sizeof n->tm.q_rad);  /* telemetry shows the state as it came */
+    if (n->ready)
+        n->mode.step(n->mode.self, n->last_q_rad, n->last_dq_rad_s, n->O_f_h_N, n->sup.faults, n->tc.Tau, &n->tm);
+    memcpy(n->tm.q_rad, js->Q, sizeof n->tm.q_rad); /* telemetry shows the state as it came */
     memcpy(n->tm.dq_rad_s, js->Qd, sizeof n->tm.dq_rad_s);
     n->tm.fault_bits |= (int32_t)n->sup.faults;
     n->tm.bad_joint = (int8_t)n->sup.bad_joint;
@@ -112,7 +114,8 @@ vi_ctrl_answer vi_ctrl_node_on_state(vi_ctrl_node *n, int frame_ok, const vi_joi
 int vi_ctrl_node_status_due(const vi_ctrl_node *n, double now_s)
 {
     if (n->safe) return 1;
-    return n->p.sup.lockstep ? n->answered % VI_CTRL_STATUS_EVERY == 0 : now_s - n->last_status_s >= VI_CTRL_STATUS_PERIOD_S;
+    return n->p.sup.lockstep ? n->answered % VI_CTRL_STATUS_EVERY == 0
+                             : now_s - n->last_status_s >= VI_CTRL_STATUS_PERIOD_S;
 }
 
 void vi_ctrl_node_status(vi_ctrl_node *n, double now_s, vi_ctrl_status_msg *cs)
@@ -133,7 +136,7 @@ void vi_ctrl_node_status(vi_ctrl_node *n, double now_s, vi_ctrl_status_msg *cs)
 
 int vi_ctrl_node_sent(vi_ctrl_node *n, double step_us)
 {
-    n->worst_us = step_us > n->worst_us ? step_us : n->worst_us;  /* NaN (not timed) changes neither */
+    n->worst_us = step_us > n->worst_us ? step_us : n->worst_us; /* NaN (not timed) changes neither */
     n->window_us = step_us > n->window_us ? step_us : n->window_us;
     vi_supervisor_step_done(&n->sup, &n->p.sup, step_us);
     n->tm.utime_us = llround(1e6 * n->t_s);

@@ -1,4 +1,4 @@
-#include "app/guided_step.h"
+#include "core/guided_step.h"
 
 #include <math.h>
 #include <string.h>
@@ -25,12 +25,14 @@ static int eq5_inertia(vi_guided_state *s, const vi_guided_params *p, const doub
     return VI_OK;
 }
 
-int vi_guided_init_in(vi_guided_state *s, const vi_guided_params *p, const double q_rad[7], const vi_ilc_storage *ilc_mem)
+int vi_guided_init_in(vi_guided_state *s, const vi_guided_params *p, const double q_rad[7],
+                      const vi_ilc_storage *ilc_mem)
 {
-    if (!vi_all_finite(q_rad, 7) || !(p->wrench_bound_N > 0.0) || !vi_all_finite(p->K, 36) || !vi_all_finite(p->D, 36) ||
-        !(p->D_transparent_Ns_m >= 0.0) || !(p->iteration_speed_m_s > 0.0) || !(p->iteration_still_s > 0.0) ||
-        !(p->iteration_min_s >= 0.0) ||
-        (p->law == VI_LAW_ILC && !((double)p->ilc.hold_steps * p->admittance.dt_s >= p->iteration_still_s + p->iteration_min_s)))
+    if (!vi_all_finite(q_rad, 7) || !(p->wrench_bound_N > 0.0) || !vi_all_finite(p->K, 36) ||
+        !vi_all_finite(p->D, 36) || !(p->D_transparent_Ns_m >= 0.0) || !(p->iteration_speed_m_s > 0.0) ||
+        !(p->iteration_still_s > 0.0) || !(p->iteration_min_s >= 0.0) ||
+        (p->law == VI_LAW_ILC &&
+         !((double)p->ilc.hold_steps * p->admittance.dt_s >= p->iteration_still_s + p->iteration_min_s)))
         return VI_E_ARG;
     memset(s, 0, sizeof *s);
     vi_panda_fk(q_rad, VI_PANDA_TCP, s->O_p_r_m, s->O_R_r);
@@ -57,7 +59,8 @@ static int detect_iteration(vi_guided_state *s, const vi_guided_params *p, doubl
         if (s->moving && (double)s->still_steps * dt >= p->iteration_still_s - 0.5 * dt) {
             s->moving = 0;
             const int none = (double)(s->iteration_steps - s->still_steps + 1) * dt < p->iteration_min_s - 0.5 * dt;
-            if (s->ilc.profile) rc = vi_ilc_end_iteration(&s->ilc, &p->ilc, none ? s->iteration_steps : s->still_steps - 1);
+            if (s->ilc.profile)
+                rc = vi_ilc_end_iteration(&s->ilc, &p->ilc, none ? s->iteration_steps : s->still_steps - 1);
             if (none) {
                 s->iteration--;
                 if (s->ilc.profile) s->ilc.iteration--;
@@ -98,7 +101,12 @@ static int law_force(vi_guided_state *s, const vi_guided_params *p, const vi_imp
     case VI_LAW_OFF: break;
     case VI_LAW_VELOCITY: rc = vi_velocity_law_step(&p->velocity, v, go.u_N); break;
     case VI_LAW_ADAPTIVE: rc = vi_adaptive_step(&s->gains, &p->adaptive, &gi, &go); break;
-    case VI_LAW_ILC: if (s->moving || s->iteration) { const int r = vi_ilc_step(&s->ilc, &p->ilc, &gi, &go); if (rc == VI_OK) rc = r; } break;
+    case VI_LAW_ILC:
+        if (s->moving || s->iteration) {
+            const int r = vi_ilc_step(&s->ilc, &p->ilc, &gi, &go);
+            if (rc == VI_OK) rc = r;
+        }
+        break;
     }
     memcpy(out->O_u_N, go.u_N, sizeof out->O_u_N);
     memcpy(out->O_d_hat_N, go.d_hat_N, sizeof out->O_d_hat_N);
@@ -106,7 +114,8 @@ static int law_force(vi_guided_state *s, const vi_guided_params *p, const vi_imp
     return rc;
 }
 
-int vi_guided_step(vi_guided_state *s, const vi_guided_params *p, const vi_guided_step_input *in, vi_guided_step_output *out)
+int vi_guided_step(vi_guided_state *s, const vi_guided_params *p, const vi_guided_step_input *in,
+                   vi_guided_step_output *out)
 {
     uint32_t faults = in->faults_in;
     int rc = VI_OK;
@@ -116,11 +125,15 @@ int vi_guided_step(vi_guided_state *s, const vi_guided_params *p, const vi_guide
     out->status = 0;
     if (in->follow) {
         double f[3] = {0, 0, 0};
-        const double mag = sqrt(in->O_f_h_N[0] * in->O_f_h_N[0] + in->O_f_h_N[1] * in->O_f_h_N[1] + in->O_f_h_N[2] * in->O_f_h_N[2]);
-        if (!(mag <= p->wrench_bound_N)) out->status |= VI_STATUS_WRENCH_BOUND;  /* also NaN: not followed */
-        else memcpy(f, in->O_f_h_N, sizeof f);
-        rc = eq5_inertia(s, p, in->q_rad);  /* singular: last step's M is kept, and LAW_INPUT latches */
-        const int rc_adm = vi_admittance_step_inertia(&s->admittance, &p->admittance, s->O_M_kg, f, s->O_p_r_m, s->O_v_r_m_s);
+        const double mag = sqrt(in->O_f_h_N[0] * in->O_f_h_N[0] + in->O_f_h_N[1] * in->O_f_h_N[1] +
+                                in->O_f_h_N[2] * in->O_f_h_N[2]);
+        if (!(mag <= p->wrench_bound_N))
+            out->status |= VI_STATUS_WRENCH_BOUND; /* also NaN: not followed */
+        else
+            memcpy(f, in->O_f_h_N, sizeof f);
+        rc = eq5_inertia(s, p, in->q_rad); /* singular: last step's M is kept, and LAW_INPUT latches */
+        const int rc_adm = vi_admittance_step_inertia(&s->admittance, &p->admittance, s->O_M_kg, f, s->O_p_r_m,
+                                                      s->O_v_r_m_s);
         if (rc == VI_OK) rc = rc_adm;
     } else {
         memset(s->O_v_r_m_s, 0, sizeof s->O_v_r_m_s);
@@ -135,7 +148,7 @@ int vi_guided_step(vi_guided_state *s, const vi_guided_params *p, const vi_guide
     memset(imp.O_F_ff, 0, sizeof imp.O_F_ff);
     memcpy(imp.K, p->K, sizeof imp.K);
     memcpy(imp.D, p->D, sizeof imp.D);
-    if (transparent) {  /* no translational spring, only damping against the TCP velocity */
+    if (transparent) { /* no translational spring, only damping against the TCP velocity */
         for (int i = 0; i < 3; ++i)
             for (int j = 0; j < 6; ++j) imp.K[6 * i + j] = imp.D[6 * i + j] = 0.0;
         for (int i = 0; i < 3; ++i) imp.D[7 * i] = p->D_transparent_Ns_m;
@@ -149,7 +162,7 @@ int vi_guided_step(vi_guided_state *s, const vi_guided_params *p, const vi_guide
     if (in->follow && rc_imp == VI_OK) {
         const int rc_law = law_force(s, p, &out->impedance, out->impedance.O_J, in->dq_rad_s, out);
         if (rc == VI_OK) rc = rc_law;
-        for (int j = 0; j < 7; ++j)  /* tau += J_v^T u */
+        for (int j = 0; j < 7; ++j) /* tau += J_v^T u */
             for (int i = 0; i < 3; ++i) out->impedance.tau_Nm[j] += out->impedance.O_J[7 * i + j] * out->O_u_N[i];
     }
     const uint32_t latch = faults | (rc != VI_OK ? VI_FAULT_LAW_INPUT : 0u);

@@ -1,4 +1,4 @@
-#include "app/door_task.h"
+#include "core/door_task.h"
 
 #include <math.h>
 #include <string.h>
@@ -46,11 +46,12 @@ static double door_angle(const vi_door_task_state *s, const double O_p_m[3])
 }
 
 /* The planner's circle at theta: handle, and its derivative with respect to theta */
-static void planned(const vi_door_task_state *s, const vi_door_task_params *p, double theta, double O_p_m[3], double dp[2])
+static void planned(const vi_door_task_state *s, const vi_door_task_params *p, double theta, double O_p_m[3],
+                    double dp[2])
 {
     const double ux = s->O_h0_m[0] - s->O_hinge_m[0], uy = s->O_h0_m[1] - s->O_hinge_m[1];
     const double c = cos(theta), sn = sin(theta);
-    O_p_m[0] = s->O_hinge_m[0] + c * ux + sn * uy;   /* c + Rz(-theta) (h0 - c) */
+    O_p_m[0] = s->O_hinge_m[0] + c * ux + sn * uy; /* c + Rz(-theta) (h0 - c) */
     O_p_m[1] = s->O_hinge_m[1] - sn * ux + c * uy;
     O_p_m[2] = p->handle_z_m;
     dp[0] = -sn * ux + c * uy;
@@ -76,7 +77,7 @@ static void estimate_hinge(vi_door_task_state *s, const vi_door_task_params *p, 
         }
     }
     if (!s->fit_used) return;
-    const double a = fmin(1.0, p->dt_s / p->estimate_tau_s);  /* first order towards the latest fit, each step */
+    const double a = fmin(1.0, p->dt_s / p->estimate_tau_s); /* first order towards the latest fit, each step */
     s->O_hinge_m[0] += a * (s->fit_m[0] - s->O_hinge_m[0]);
     s->O_hinge_m[1] += a * (s->fit_m[1] - s->O_hinge_m[1]);
 }
@@ -86,8 +87,10 @@ int vi_door_task_init(vi_door_task_state *s, const vi_door_task_params *p, const
     if (!(p->radius_m > 0.0) || !(p->open_s > 0.0) || !(p->dt_s > 0.0) || !(p->max_error_m > 0.0) ||
         !(p->still_speed_m_s >= 0.0) || !(p->reach_m > 0.0) || !(p->settle_s >= 0.0) || !(p->grasp_s >= 0.0) ||
         !(p->release_s >= 0.0) || !(p->approach_speed_m_s > 0.0) || !isfinite(p->target_rad) ||
-        !vi_all_finite(p->hinge_m, 2) || !isfinite(p->handle_z_m) || !vi_all_finite(O_p_m, 3) || !vi_all_finite(O_R, 9) ||
-        (p->estimate_hinge && (!(p->estimate_arc_m > 0.0) || !(p->estimate_tau_s > 0.0) || !(p->max_hinge_shift_m > 0.0))))
+        !vi_all_finite(p->hinge_m, 2) || !isfinite(p->handle_z_m) || !vi_all_finite(O_p_m, 3) ||
+        !vi_all_finite(O_R, 9) ||
+        (p->estimate_hinge &&
+         (!(p->estimate_arc_m > 0.0) || !(p->estimate_tau_s > 0.0) || !(p->max_hinge_shift_m > 0.0))))
         return VI_E_ARG;
     memset(s, 0, sizeof *s);
     double h0[3];
@@ -134,12 +137,13 @@ static void desired(const vi_door_task_state *s, const vi_door_task_params *p, d
     out->O_v_d[0] = dp[0] * dtheta;
     out->O_v_d[1] = dp[1] * dtheta;
     out->O_v_d[5] = -dtheta;
-    for (int i = 0; i < 2; ++i) out->O_a_d[i] = -(out->O_p_d_m[i] - s->O_hinge_m[i]) * dtheta * dtheta + dp[i] * ddtheta;
+    for (int i = 0; i < 2; ++i)
+        out->O_a_d[i] = -(out->O_p_d_m[i] - s->O_hinge_m[i]) * dtheta * dtheta + dp[i] * ddtheta;
     out->O_a_d[5] = -ddtheta;
 }
 
-void vi_door_task_step(vi_door_task_state *s, const vi_door_task_params *p, const double O_p_m[3], const double O_v_m_s[3],
-                       vi_door_task_output *out)
+void vi_door_task_step(vi_door_task_state *s, const vi_door_task_params *p, const double O_p_m[3],
+                       const double O_v_m_s[3], vi_door_task_output *out)
 {
     const double dt = p->dt_s;
     double handle0[3];
@@ -148,14 +152,15 @@ void vi_door_task_step(vi_door_task_state *s, const vi_door_task_params *p, cons
     const double speed = norm3(O_v_m_s);
     out->gmr_frozen = speed < p->still_speed_m_s;
     s->phase_s += dt;
-    double dtheta = 0.0, ddtheta = 0.0;  /* planned angular rate and acceleration this step */
+    double dtheta = 0.0, ddtheta = 0.0; /* planned angular rate and acceleration this step */
     switch (s->phase) {
-    case VI_DOOR_APPROACH: {  /* the target slides to the handle; done when the hand is there and still */
+    case VI_DOOR_APPROACH: { /* the target slides to the handle; done when the hand is there and still */
         double d[3], dist;
         for (int i = 0; i < 3; ++i) d[i] = handle0[i] - s->O_p_target_m[i];
         dist = norm3(d);
         const double stepm = p->approach_speed_m_s * dt;
-        for (int i = 0; i < 3; ++i) s->O_p_target_m[i] = dist <= stepm ? handle0[i] : s->O_p_target_m[i] + d[i] * stepm / dist;
+        for (int i = 0; i < 3; ++i)
+            s->O_p_target_m[i] = dist <= stepm ? handle0[i] : s->O_p_target_m[i] + d[i] * stepm / dist;
         double e[3];
         for (int i = 0; i < 3; ++i) e[i] = O_p_m[i] - handle0[i];
         s->settle_s = (dist <= stepm && norm3(e) < p->reach_m && speed < p->still_speed_m_s) ? s->settle_s + dt : 0.0;
@@ -166,7 +171,7 @@ void vi_door_task_step(vi_door_task_state *s, const vi_door_task_params *p, cons
         if (s->phase_s >= p->grasp_s) {
             enter(s, VI_DOOR_OPEN);
             s->settle_s = 0.0;
-            if (p->estimate_hinge) {  /* the fit is made about the grasp point, where the hand holds the handle */
+            if (p->estimate_hinge) { /* the fit is made about the grasp point, where the hand holds the handle */
                 s->O_h0_m[0] = O_p_m[0];
                 s->O_h0_m[1] = O_p_m[1];
             }
@@ -196,7 +201,9 @@ void vi_door_task_step(vi_door_task_state *s, const vi_door_task_params *p, cons
         }
         /* done planning and the hand has come to rest (within the 5 cm rule: the real door may sit off the
          * nominal arc, so the error need not vanish) */
-        s->settle_s = (s->tau_s >= p->open_s && !out->planner_paused && dtheta == 0.0 && speed < p->still_speed_m_s) ? s->settle_s + dt : 0.0;
+        s->settle_s = (s->tau_s >= p->open_s && !out->planner_paused && dtheta == 0.0 && speed < p->still_speed_m_s)
+                          ? s->settle_s + dt
+                          : 0.0;
         if (s->settle_s >= p->settle_s) enter(s, VI_DOOR_RELEASE);
         break;
     }

@@ -32,49 +32,49 @@ extern "C" {
 /* vi_door_phase (VI_DOOR_APPROACH .. VI_DOOR_DONE): the DBC's CtrlStatus.State table - 1 (protocol/varimp_codes.h) */
 
 typedef struct vi_door_task_params {
-    double hinge_m[2], handle_z_m, radius_m;   /* nominal door */
-    double target_rad, open_s;                 /* opening angle and planned duration */
-    double max_error_m;                        /* planner pauses above this tracking error (0.05) */
-    double still_speed_m_s;                    /* GMR frozen below this TCP speed */
-    double reach_m, settle_s;                  /* approach done: within reach_m and still for settle_s;
-                                                  open done: planned angle reached and still for settle_s */
-    double grasp_s, release_s;                 /* time to close and to open the gripper */
-    double approach_speed_m_s;                 /* approach: the target moves towards the handle at this speed */
+    double hinge_m[2], handle_z_m, radius_m; /* nominal door */
+    double target_rad, open_s;               /* opening angle and planned duration */
+    double max_error_m;                      /* planner pauses above this tracking error (0.05) */
+    double still_speed_m_s;                  /* GMR frozen below this TCP speed */
+    double reach_m, settle_s;                /* approach done: within reach_m and still for settle_s;
+                                                open done: planned angle reached and still for settle_s */
+    double grasp_s, release_s;               /* time to close and to open the gripper */
+    double approach_speed_m_s;               /* approach: the target moves towards the handle at this speed */
     double dt_s;
-    int estimate_hinge;                        /* 1: re-centre the planned circle on the fitted hinge */
-    double estimate_arc_m;                     /* the fit is used once the hand is this far from the grasp */
-    double estimate_tau_s;                     /* time constant of the planner's hinge towards the fit */
-    double max_hinge_shift_m;                  /* fits further than this from the nominal hinge are ignored */
+    int estimate_hinge;       /* 1: re-centre the planned circle on the fitted hinge */
+    double estimate_arc_m;    /* the fit is used once the hand is this far from the grasp */
+    double estimate_tau_s;    /* time constant of the planner's hinge towards the fit */
+    double max_hinge_shift_m; /* fits further than this from the nominal hinge are ignored */
 } vi_door_task_params;
 
 typedef struct vi_door_task_state {
     vi_door_phase phase;
-    double phase_s;            /* time in the current phase */
-    double tau_s;              /* planner clock (open) */
-    double settle_s;           /* time close and still (approach) */
-    double O_R0[9];            /* hand orientation at the start */
-    double O_p_target_m[3];    /* approach: the moving target */
+    double phase_s;         /* time in the current phase */
+    double tau_s;           /* planner clock (open) */
+    double settle_s;        /* time close and still (approach) */
+    double O_R0[9];         /* hand orientation at the start */
+    double O_p_target_m[3]; /* approach: the moving target */
     double theta_d_rad;
-    double O_h0_m[2];          /* the grasp point (the hand at the start of the opening) */
-    double O_hinge_m[2];       /* the planner's hinge: nominal, then following the fit */
-    double fit_sum[9];         /* Kasa fit sums about h0: x2 xy y2 x y n xz yz z, z = x^2 + y^2 */
-    double fit_last_m[2];      /* the last point added (one per mm of path) */
-    double fit_m[2];           /* the latest usable fit's hinge in O */
-    int fit_used;              /* the fit has taken over */
+    double O_h0_m[2];     /* the grasp point (the hand at the start of the opening) */
+    double O_hinge_m[2];  /* the planner's hinge: nominal, then following the fit */
+    double fit_sum[9];    /* Kasa fit sums about h0: x2 xy y2 x y n xz yz z, z = x^2 + y^2 */
+    double fit_last_m[2]; /* the last point added (one per mm of path) */
+    double fit_m[2];      /* the latest usable fit's hinge in O */
+    int fit_used;         /* the fit has taken over */
 } vi_door_task_state;
 
 typedef struct vi_door_task_output {
-    double O_p_d_m[3], O_R_d[9], O_v_d[6], O_a_d[6];  /* desired pose, twist, and the twist's rate [m/s^2, rad/s^2] */
+    double O_p_d_m[3], O_R_d[9], O_v_d[6], O_a_d[6]; /* desired pose, twist, and the twist's rate [m/s^2, rad/s^2] */
     double theta_d_rad;
     int gmr_frozen;
-    int planner_paused;        /* the 5 cm rule held the planner this step */
+    int planner_paused; /* the 5 cm rule held the planner this step */
 } vi_door_task_output;
 
 /* Starts at the TCP pose (p, R); VI_E_ARG on a bad parameter (R > 0, T_open > 0, dt > 0, ...). */
 int vi_door_task_init(vi_door_task_state *s, const vi_door_task_params *p, const double O_p_m[3], const double O_R[9]);
 /* One step from the measured TCP position and linear velocity. */
-void vi_door_task_step(vi_door_task_state *s, const vi_door_task_params *p, const double O_p_m[3], const double O_v_m_s[3],
-                       vi_door_task_output *out);
+void vi_door_task_step(vi_door_task_state *s, const vi_door_task_params *p, const double O_p_m[3],
+                       const double O_v_m_s[3], vi_door_task_output *out);
 /* Handle position of the nominal door at angle theta. */
 void vi_door_handle(const vi_door_task_params *p, double theta_rad, double O_p_m[3]);
 /* Least-squares circle through the points whose Kasa sums are given: centre relative to the sums' origin and

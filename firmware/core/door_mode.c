@@ -1,4 +1,4 @@
-#include "app/door_mode.h"
+#include "core/door_mode.h"
 
 #include <string.h>
 
@@ -17,9 +17,11 @@ int vi_door_mode_init(vi_door_mode *m, const vi_door_mode_config *c, const vi_gm
     memset(m, 0, sizeof *m);
     m->door_p = c->door;
     double K3[9], D3[9];
-    if (m->door_p.impedance_case == VI_CASE_CONST_LQR && vi_lqr_gains(lqr, m->door_p.Q_const, m->door_p.r, K3, D3) != VI_OK)
+    if (m->door_p.impedance_case == VI_CASE_CONST_LQR &&
+        vi_lqr_gains(lqr, m->door_p.Q_const, m->door_p.r, K3, D3) != VI_OK)
         return refuse(why, "door.case3_cds must be positive definite with eigenvalues / r inside the gain table");
-    if (m->door_p.impedance_case != VI_CASE_CONST_LQR && !gmr) return refuse(why, "door.model: Cases 1 and 2 need a GMR model");
+    if (m->door_p.impedance_case != VI_CASE_CONST_LQR && !gmr)
+        return refuse(why, "door.model: Cases 1 and 2 need a GMR model");
     /* the constant part: K_c translational, and the (constant) rotational LQR stiffness */
     memset(m->door_p.K_c, 0, sizeof m->door_p.K_c);
     for (int i = 0; i < 3; ++i) {
@@ -30,12 +32,13 @@ int vi_door_mode_init(vi_door_mode *m, const vi_door_mode_config *c, const vi_gm
         m->door_p.K_c[7 * (i + 3)] = k;
     }
     m->door_p.impedance = c->impedance;
-    memcpy(m->door_p.impedance.q_ns_rad, q_rad, sizeof m->door_p.impedance.q_ns_rad);  /* the start posture */
+    memcpy(m->door_p.impedance.q_ns_rad, q_rad, sizeof m->door_p.impedance.q_ns_rad); /* the start posture */
     m->door_p.tank.dt_s = c->dt_s;
     vi_output_chain_panda(&m->door_p.chain, c->dt_s);
     m->door_s.gmr = gmr;
     m->door_s.lqr = lqr;
-    if (vi_tank_init(&m->door_s.tank, &m->door_p.tank, c->tank_T0_J) != VI_OK) return refuse(why, "door.tank_*: bad tank levels");
+    if (vi_tank_init(&m->door_s.tank, &m->door_p.tank, c->tank_T0_J) != VI_OK)
+        return refuse(why, "door.tank_*: bad tank levels");
     vi_output_chain_init(&m->door_s.chain);
     m->task_p = c->task;
     m->task_p.dt_s = c->dt_s;

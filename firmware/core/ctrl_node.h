@@ -24,7 +24,7 @@
 
 #include <stdint.h>
 
-#include "app/supervisor.h"
+#include "core/supervisor.h"
 #include "common/vi_loop_stats.h"
 #include "robot/panda_declared.h"
 #include "protocol/frame_codec.h"
@@ -36,8 +36,8 @@ extern "C" {
 #endif
 
 enum { VI_CTRL_DOF = VI_PANDA_DOF, VI_CTRL_STATUS_EVERY = 10 };
-#define VI_CTRL_STEP_S VI_CONTROL_PERIOD_S  /* one plant step: the lock-step clock's tick [s] */
-#define VI_CTRL_STATUS_PERIOD_S 10e-3 /* the real-time heartbeat's period [s] */
+#define VI_CTRL_STEP_S VI_CONTROL_PERIOD_S /* one plant step: the lock-step clock's tick [s] */
+#define VI_CTRL_STATUS_PERIOD_S 10e-3      /* the real-time heartbeat's period [s] */
 
 /* The mode behind the node (ctrl_modes: door, hold, guided, damping). */
 typedef struct vi_ctrl_mode {
@@ -46,22 +46,22 @@ typedef struct vi_ctrl_mode {
      * cannot start (the program says why). */
     int (*init)(void *self, const double q_rad[VI_CTRL_DOF]);
     /* One step of the mode's law: the torques and its telemetry (gains, errors, fault and status bits). */
-    void (*step)(void *self, const double q_rad[VI_CTRL_DOF], const double dq_rad_s[VI_CTRL_DOF], const double O_f_h_N[3],
-                 uint32_t faults, double tau_Nm[VI_CTRL_DOF], varimp_telemetry_t *tm);
+    void (*step)(void *self, const double q_rad[VI_CTRL_DOF], const double dq_rad_s[VI_CTRL_DOF],
+                 const double O_f_h_N[3], uint32_t faults, double tau_Nm[VI_CTRL_DOF], varimp_telemetry_t *tm);
 } vi_ctrl_mode;
 
 typedef struct vi_ctrl_node_params {
-    vi_supervisor_params sup;  /* its lockstep flag is the node's */
-    int status_mode;           /* CtrlStatus.Mode */
-    int door;                  /* 1: CtrlStatus.State is the door phase + 1, else NONE */
-    double idle_exit_s;        /* stop when no frame came for this long after the first state; <= 0 never [s] */
+    vi_supervisor_params sup; /* its lockstep flag is the node's */
+    int status_mode;          /* CtrlStatus.Mode */
+    int door;                 /* 1: CtrlStatus.State is the door phase + 1, else NONE */
+    double idle_exit_s;       /* stop when no frame came for this long after the first state; <= 0 never [s] */
 } vi_ctrl_node_params;
 
 typedef enum {
-    VI_CTRL_NONE = 0,     /* a missed cycle: nothing to send */
-    VI_CTRL_REPEAT = 1,   /* send the last command (node.tc) again, nothing else */
-    VI_CTRL_COMMAND = 2,  /* send node.tc (and CtrlStatus when vi_ctrl_node_status_due), then vi_ctrl_node_sent */
-    VI_CTRL_FAILED = 3    /* the mode could not start: stop */
+    VI_CTRL_NONE = 0,    /* a missed cycle: nothing to send */
+    VI_CTRL_REPEAT = 1,  /* send the last command (node.tc) again, nothing else */
+    VI_CTRL_COMMAND = 2, /* send node.tc (and CtrlStatus when vi_ctrl_node_status_due), then vi_ctrl_node_sent */
+    VI_CTRL_FAILED = 3   /* the mode could not start: stop */
 } vi_ctrl_answer;
 
 /* What a wait without a frame asks for (bits): send CtrlStatus, then stop. */
@@ -71,21 +71,21 @@ typedef struct vi_ctrl_node {
     vi_ctrl_node_params p;
     vi_ctrl_mode mode;
     vi_supervisor_state sup;
-    int ready;                          /* the mode is set up */
-    int safe;                           /* the pending answer is the safe one */
-    double O_f_h_N[3];                  /* the human's force, as the latest FtWrench said [N] */
-    double last_q_rad[VI_CTRL_DOF];     /* the last usable state */
+    int ready;                      /* the mode is set up */
+    int safe;                       /* the pending answer is the safe one */
+    double O_f_h_N[3];              /* the human's force, as the latest FtWrench said [N] */
+    double last_q_rad[VI_CTRL_DOF]; /* the last usable state */
     double last_dq_rad_s[VI_CTRL_DOF];
-    double last_step;                   /* Step of the last answered state; -1 none */
-    double t_s;                         /* the pending answer's clock [s] */
-    double last_status_s;               /* wall time of the last CtrlStatus (real time) [s] */
-    double worst_us, window_us;         /* state in to command out: the run's worst, since the last CtrlStatus */
-    long answered;                      /* distinct states answered */
-    int64_t seq;                        /* telemetry's sequence number */
-    vi_torque_command_msg tc;           /* the latest command */
-    varimp_telemetry_t tm;              /* the latest step's telemetry */
-    vi_loop_periods periods;            /* real time: the joint states' period as the controller sees it */
-    vi_frame_rx rx;                     /* the frame guard: length, CRC, counter per message */
+    double last_step;           /* Step of the last answered state; -1 none */
+    double t_s;                 /* the pending answer's clock [s] */
+    double last_status_s;       /* wall time of the last CtrlStatus (real time) [s] */
+    double worst_us, window_us; /* state in to command out: the run's worst, since the last CtrlStatus */
+    long answered;              /* distinct states answered */
+    int64_t seq;                /* telemetry's sequence number */
+    vi_torque_command_msg tc;   /* the latest command */
+    varimp_telemetry_t tm;      /* the latest step's telemetry */
+    vi_loop_periods periods;    /* real time: the joint states' period as the controller sees it */
+    vi_frame_rx rx;             /* the frame guard: length, CRC, counter per message */
 } vi_ctrl_node;
 
 void vi_ctrl_node_init(vi_ctrl_node *n, const vi_ctrl_node_params *p, vi_ctrl_mode mode);

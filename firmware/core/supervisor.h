@@ -20,37 +20,37 @@
 
 #include <stdint.h>
 
-#include "robot/panda_limits.h"  /* vi_limit: which check a state failed */
+#include "robot/panda_limits.h" /* vi_limit: which check a state failed */
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
 typedef struct vi_supervisor_params {
-    double stale_ms;               /* no accepted joint state for this long latches STATE_STALE [ms] */
-    double deadline_us;            /* state in to command out slower than this is a miss [us] */
-    long max_invalid_states;       /* refused JointState frames in a row that latch STATE_INVALID (>= 1) */
-    long max_deadline_misses;      /* misses in a row that latch DEADLINE (>= 1) */
-    double wrench_timeout_ms;      /* an FtWrench holds for this long [ms] */
-    int lockstep;                  /* 1: the plant waits for every answer (no stale, no deadline) */
+    double stale_ms;          /* no accepted joint state for this long latches STATE_STALE [ms] */
+    double deadline_us;       /* state in to command out slower than this is a miss [us] */
+    long max_invalid_states;  /* refused JointState frames in a row that latch STATE_INVALID (>= 1) */
+    long max_deadline_misses; /* misses in a row that latch DEADLINE (>= 1) */
+    double wrench_timeout_ms; /* an FtWrench holds for this long [ms] */
+    int lockstep;             /* 1: the plant waits for every answer (no stale, no deadline) */
 } vi_supervisor_params;
 
 typedef enum {
-    VI_SUP_SKIP = 0,    /* a missed cycle: no answer */
-    VI_SUP_ANSWER = 1,  /* run the mode's step on this state (it ramps to safe if a fault is latched) */
-    VI_SUP_SAFE = 2     /* answer with the safe command: the state cannot be used */
+    VI_SUP_SKIP = 0,   /* a missed cycle: no answer */
+    VI_SUP_ANSWER = 1, /* run the mode's step on this state (it ramps to safe if a fault is latched) */
+    VI_SUP_SAFE = 2    /* answer with the safe command: the state cannot be used */
 } vi_sup_action;
 
 typedef struct vi_supervisor_state {
-    uint32_t faults;          /* latched vi_fault bits */
-    long invalid_run;         /* refused JointState frames since the last accepted one */
-    long miss_run;            /* deadline misses in a row */
-    uint64_t overruns;        /* deadline misses in all */
-    uint64_t implausible;     /* states the arm cannot be in, in all */
-    int bad_joint;            /* 1-7: joint of the first implausible state; 0 none */
-    vi_limit bad_limit;       /* the check that state failed */
-    double last_state_s;      /* when the last accepted state came; < 0 none yet */
-    double wrench_s;          /* when the last FtWrench came; < 0 none */
+    uint32_t faults;      /* latched vi_fault bits */
+    long invalid_run;     /* refused JointState frames since the last accepted one */
+    long miss_run;        /* deadline misses in a row */
+    uint64_t overruns;    /* deadline misses in all */
+    uint64_t implausible; /* states the arm cannot be in, in all */
+    int bad_joint;        /* 1-7: joint of the first implausible state; 0 none */
+    vi_limit bad_limit;   /* the check that state failed */
+    double last_state_s;  /* when the last accepted state came; < 0 none yet */
+    double wrench_s;      /* when the last FtWrench came; < 0 none */
 } vi_supervisor_state;
 
 /* A frame with the JointState ID. frame_ok: it passed the frame guard (length, CRC, counter); then
@@ -68,7 +68,8 @@ typedef struct vi_sup_state_event {
 int vi_supervisor_check(const vi_supervisor_params *p);
 void vi_supervisor_init(vi_supervisor_state *s);
 
-vi_sup_action vi_supervisor_on_state(vi_supervisor_state *s, const vi_supervisor_params *p, const vi_sup_state_event *e);
+vi_sup_action vi_supervisor_on_state(vi_supervisor_state *s, const vi_supervisor_params *p,
+                                     const vi_sup_state_event *e);
 /* No frame came; now is t_s. */
 void vi_supervisor_tick(vi_supervisor_state *s, const vi_supervisor_params *p, double t_s);
 /* A step took step_us from state in to command out. */
