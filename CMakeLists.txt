@@ -117,22 +117,23 @@ add_custom_command(
           ${CMAKE_SOURCE_DIR}/tools/varimp_tools/dbc_codes.py
   COMMENT "cantools: C codec, signal table, typed frames and codes from varimp.dbc")
 
-# ---- declared once: the programs' run summaries (struct + JSON writer) from tools/varimp_tools/declared ----
+# ---- declared once (tools/varimp_tools/declared/NAME.toml): each generator module writes its C files into gen/ ----
 set(DECLARED "${CMAKE_SOURCE_DIR}/tools/varimp_tools/declared")
-add_custom_command(
-  OUTPUT ${GEN}/common/run_summary.h ${GEN}/common/run_summary.c
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN}/common
-  COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/tools
-          "${VARIMP_PYTHON}" -m varimp_tools.run_summary ${GEN}/common/run_summary.h ${GEN}/common/run_summary.c
-  DEPENDS ${DECLARED}/run_summary.toml ${CMAKE_SOURCE_DIR}/tools/varimp_tools/run_summary.py
-  COMMENT "run summaries from declared/run_summary.toml")
-add_custom_command(
-  OUTPUT ${GEN}/robot/panda_declared.h
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN}/robot
-  COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/tools
-          "${VARIMP_PYTHON}" -m varimp_tools.panda ${GEN}/robot/panda_declared.h
-  DEPENDS ${DECLARED}/panda.toml ${CMAKE_SOURCE_DIR}/tools/varimp_tools/panda.py
-  COMMENT "the Panda's dof, control period and limits from declared/panda.toml")
+function(varimp_declared toml module dir)  # the outputs follow: gen/<dir>/<file> ...
+  set(outs)
+  foreach(f ${ARGN})
+    list(APPEND outs ${GEN}/${dir}/${f})
+  endforeach()
+  add_custom_command(
+    OUTPUT ${outs}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN}/${dir}
+    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/tools "${VARIMP_PYTHON}" -m varimp_tools.${module} ${outs}
+    DEPENDS ${DECLARED}/${toml}.toml ${CMAKE_SOURCE_DIR}/tools/varimp_tools/${module}.py
+    COMMENT "${dir}/${ARGV3} from declared/${toml}.toml")
+endfunction()
+varimp_declared(run_summary run_summary common run_summary.h run_summary.c)  # both programs' summaries
+varimp_declared(plant plant_params sim plant_params.h)                      # varimp_plant's own parameters
+varimp_declared(panda panda robot panda_declared.h)                         # the Panda's dof, period, limits
 
 set(VARIMP_FIRMWARE ${CMAKE_CURRENT_SOURCE_DIR}/firmware)
 set(VARIMP_GEN ${GEN})
@@ -200,7 +201,7 @@ target_compile_options(varimp_canprobe PRIVATE ${VARIMP_STRICT})
 add_library(varimp_sim STATIC sim_plant/physics/arm_model.cpp sim_plant/physics/ode_arm.cpp sim_plant/physics/joint_friction.cpp
   sim_plant/scene/scene.cpp sim_plant/scene/scene_world.cpp sim_plant/scene/door.cpp sim_plant/scene/virtual_field.cpp
   sim_plant/scene/surface_contact.cpp sim_plant/scene/human_operator.cpp sim_plant/scene/human_practice.cpp
-  sim_plant/bus/plant_io.cpp sim_plant/bus/plant_body.cpp sim_plant/bus/plant_loop.cpp)
+  sim_plant/bus/plant_io.cpp sim_plant/bus/plant_body.cpp sim_plant/bus/plant_loop.cpp ${GEN}/sim/plant_params.h)
 add_library(varimp_toml STATIC ${VARIMP_TOML_HOSTED})
 target_include_directories(varimp_toml PUBLIC firmware)
 target_link_libraries(varimp_toml PUBLIC tomlplusplus::tomlplusplus)

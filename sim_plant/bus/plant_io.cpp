@@ -136,12 +136,12 @@ vi_plant_node_params plant_node_params(const ArmModel &arm, const PlantConfig &c
     std::memcpy(np.guard.tau_max_Nm, arm.tau_max_Nm, sizeof np.guard.tau_max_Nm);
     np.guard.rate_max_Nm_s = cfg.rate_max_Nm_s;
     np.guard.dt_s = cfg.dt_s;
-    np.guard.watchdog_steps = std::max(1L, std::lround(cfg.watchdog_ms * 1e-3 / cfg.dt_s));
+    np.guard.watchdog_steps = std::max(1L, std::lround(cfg.params.watchdog_ms * 1e-3 / cfg.dt_s));
     np.lockstep = cfg.lockstep;
-    np.lockstep_wait_s = 1e-3 * cfg.lockstep_wait_ms;
-    np.startup_wait_s = cfg.startup_wait_s;
+    np.lockstep_wait_s = 1e-3 * cfg.params.lockstep_wait_ms;
+    np.startup_wait_s = cfg.params.startup_wait_s;
     np.repeat_s = repeat_s;
-    np.pace = cfg.lockstep && cfg.pace > 0.0 ? cfg.pace : 0.0;
+    np.pace = cfg.lockstep && cfg.params.pace > 0.0 ? cfg.params.pace : 0.0;
     return np;
 }
 

@@ -129,8 +129,8 @@ struct Plant {
             if (n == 1) on_frame(frame);
         }
         if (!vi_plant_node_end(&node, node.p.pace > 0.0 ? vi_monotonic_s() : std::nan("")))
-            return fail("no controller answered the first joint state within " + std::to_string(cfg.startup_wait_s) +
-                        " s");
+            return fail("no controller answered the first joint state within " +
+                        std::to_string(cfg.params.startup_wait_s) + " s");
         return true;
     }
 

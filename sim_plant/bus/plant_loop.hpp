@@ -26,6 +26,7 @@ extern "C" {
 #include "io/can_link.h"
 #include "protocol/frame_codec.h"
 #include "plant_guard.h"
+#include "sim/plant_params.h"
 }
 
 namespace varimp {
@@ -33,15 +34,13 @@ namespace varimp {
 struct PlantConfig {
     bool lockstep = true;
     double dt_s = VI_CONTROL_PERIOD_S;
-    Scene scene{};             // duration, start posture, gravity compensation, friction, the world
-    double watchdog_ms = 3.0;  // simulated time without a valid command before braking
+    Scene scene{};  // duration, start posture, gravity compensation, friction, the world
     double rate_max_Nm_s = VI_PANDA_TAU_RATE_MAX_NM_S;  // a faster-changing command is refused
-    double lockstep_wait_ms = 500.0;                    // wall time to wait for the command of one step in lock-step
-    double startup_wait_s = 30.0;   // lock-step: wall time for a controller to answer the first state
-    double pace = -1.0;             // lock-step: simulated / wall time at most (0: unpaced; < 0: the program's default)
-    bool profile = false;           // time each phase of a step (PlantReport::phase_s)
-    const char *lcm_url = nullptr;  // ground truth on VARIMP_GROUND_TRUTH every step (and, with human.source =
-                                    // "lcm", human_force_t in on VARIMP_HUMAN_FORCE); NULL: off
+    // watchdog_ms, lockstep_wait_ms, startup_wait_s, pace (< 0: the program's default): declared/plant.toml
+    vi_plant_params params = VI_PLANT_PARAMS_DEFAULTS;
+    bool profile = false;                // time each phase of a step (PlantReport::phase_s)
+    const char *lcm_url = nullptr;       // ground truth on VARIMP_GROUND_TRUTH every step (and, with human.source =
+                                         // "lcm", human_force_t in on VARIMP_HUMAN_FORCE); NULL: off
     const char *practice_out = nullptr;  // human.source = "model": the feedforward this trial taught the operator
                                          // (scene/human_practice.hpp), written here at the end; NULL: none
 };

@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <algorithm>
 #include <cstring>
 
 #include <string>
@@ -43,19 +44,15 @@ void usage(FILE *out)
 {
     std::fprintf(
         out,
-        "usage: varimp_plant --can URI [--scene FILE] [--lockstep] [--duration-s S] [--watchdog-ms MS] [--lcm URL] "
-        "[--urdf FILE]\n"
-        "                    [--practice-out FILE] [--pace FACTOR]\n"
+        "usage: varimp_plant --can URI [--scene FILE] [--lockstep] [--duration-s S] [--lcm URL] [--urdf FILE]\n"
+        "                    [--practice-out FILE] [--watchdog-ms MS] [--lockstep-wait-ms MS]\n"
+        "                    [--startup-wait-s S] [--pace FACTOR]\n"
         "                    [--spin-us US] [--profile] [--rt PRIO]\n"
         "       varimp_plant --scene FILE --check    varimp_plant --scene-help    varimp_plant --version\n"
         "       varimp_plant --urdf FILE            (check a URDF and exit)\n"
         "  --can URI         CAN link: %s\n"
         "  --lockstep        wait for the command of each state before stepping (default: real time, 1 kHz)\n"
         "  --duration-s S    simulated time to run (default: the scene's duration_s, 10)\n"
-        "  --pace FACTOR     lock-step: simulated time runs at most FACTOR x wall time, the handshake unchanged\n"
-        "                    (0: as fast as it goes; default 1 when the scene's human comes from CAN or LCM,\n"
-        "                    so that a push in real time acts for as long as it lasts, else 0)\n"
-        "  --watchdog-ms MS  brake after MS of simulated time without a valid command (default 3)\n"
         "  --lcm URL         publish the ground truth (varimp_ground_truth_t, channel VARIMP_GROUND_TRUTH)\n"
         "                    every step, e.g. udpm://239.255.76.67:7667?ttl=0 (default: off)\n"
         "  --scene FILE      the world around the robot (TOML; default: an empty scene, defaults below)\n"
@@ -76,6 +73,14 @@ void usage(FILE *out)
         "Braked by the watchdog or an EmergencyStop, it recovers on an EmergencyStop frame with Active = 0.\n"
         "Prints a JSON summary at the end.\n",
         vi_can_uri_help(), default_urdf().c_str());
+    std::fprintf(out, "The plant's own parameters (tools/varimp_tools/declared/plant.toml):\n");
+    for (const vi_plant_param_info &p : VI_PLANT_PARAM_INFO) {
+        std::fprintf(out, "  --%-17s %s\n%20s[%s] %g .. %g, ", p.flag, p.help, "", p.unit, p.min, p.max);
+        if (p.unset)
+            std::fprintf(out, "unset: %s\n", p.unset);
+        else
+            std::fprintf(out, "default %g\n", p.def);
+    }
 }
 
 int check_urdf(const char *path, const char *tcp_link)
@@ -100,19 +105,30 @@ struct Options {
     bool check_only = false;
 };
 
+// --flag VALUE of a declared parameter, within its range; false after saying why
+bool parse_param(const vi_plant_param_info &p, vi_plant_params &params)
+{
+    const std::string flag = std::string("--") + p.flag;
+    double *field = reinterpret_cast<double *>(reinterpret_cast<char *>(&params) + p.offset);
+    return vi_parse_double("varimp_plant", flag.c_str(), optarg, p.min, p.max, field) == 0;
+}
+
 // -1: go on; else the exit code (help printed, or a bad option reported)
 int parse_options(int argc, char **argv, Options &o, varimp::PlantConfig &cfg)
 {
-    static const option options[] = {VI_BUS_LONG_OPTIONS,
-                                     {"watchdog-ms", required_argument, nullptr, 'w'},
-                                     {"urdf", required_argument, nullptr, 'u'},
-                                     {"lcm", required_argument, nullptr, 'm'},
-                                     {"scene", required_argument, nullptr, 's'},
-                                     {"scene-help", no_argument, nullptr, 'H'},
-                                     {"profile", no_argument, nullptr, 'p'},
-                                     {"practice-out", required_argument, nullptr, 'F'},
-                                     {"pace", required_argument, nullptr, 'a'},
-                                     {nullptr, 0, nullptr, 0}};
+    static const option fixed[] = {VI_BUS_LONG_OPTIONS,
+                                   {"urdf", required_argument, nullptr, 'u'},
+                                   {"lcm", required_argument, nullptr, 'm'},
+                                   {"scene", required_argument, nullptr, 's'},
+                                   {"scene-help", no_argument, nullptr, 'H'},
+                                   {"profile", no_argument, nullptr, 'p'},
+                                   {"practice-out", required_argument, nullptr, 'F'}};
+    constexpr int kFixed = sizeof fixed / sizeof fixed[0], kParam = 1000;  // a declared parameter's code: kParam + i
+    static option options[kFixed + VI_PLANT_PARAM_COUNT + 1];
+    std::copy(fixed, fixed + kFixed, options);
+    for (int i = 0; i < VI_PLANT_PARAM_COUNT; ++i)
+        options[kFixed + i] = {VI_PLANT_PARAM_INFO[i].flag, required_argument, nullptr, kParam + i};
+    options[kFixed + VI_PLANT_PARAM_COUNT] = {nullptr, 0, nullptr, 0};
     int c;
     while ((c = vi_next_option(argc, argv, options, "varimp_plant", &o.bus)) != -1) {
         switch (c) {
@@ -120,17 +136,16 @@ int parse_options(int argc, char **argv, Options &o, varimp::PlantConfig &cfg)
         case 'm': cfg.lcm_url = optarg; break;
         case 'p': cfg.profile = true; break;
         case 'F': cfg.practice_out = optarg; break;
-        case 'a':
-            if (vi_parse_double("varimp_plant", "--pace", optarg, 0.0, 1000.0, &cfg.pace)) return 2;
-            break;
         case 's': o.scene_path = optarg; break;
         case 'k': o.check_only = true; break;
         case 'H': std::fputs(varimp::scene_help().c_str(), stdout); return 0;
-        case 'w':
-            if (vi_parse_double("varimp_plant", "--watchdog-ms", optarg, 1.0, 1000.0, &cfg.watchdog_ms)) return 2;
-            break;
         case 'h': usage(stdout); return 0;
-        default: usage(stderr); return 2;
+        default:
+            if (c < kParam || c >= kParam + VI_PLANT_PARAM_COUNT) {
+                usage(stderr);
+                return 2;
+            }
+            if (!parse_param(VI_PLANT_PARAM_INFO[c - kParam], cfg.params)) return 2;
         }
     }
     if (!o.check_only && (optind != argc || (!o.bus.uri && !o.urdf_path))) {
@@ -152,7 +167,8 @@ int configure(const Options &o, varimp::PlantConfig &cfg)
     if (o.bus.duration_s > 0) cfg.scene.duration_s = o.bus.duration_s;
     const bool external = cfg.scene.human.source == varimp::HumanSource::Can ||
                           cfg.scene.human.source == varimp::HumanSource::Lcm;
-    if (cfg.pace < 0) cfg.pace = cfg.lockstep && external ? 1.0 : 0.0;  // a human in the loop keeps real time
+    if (cfg.params.pace < 0)
+        cfg.params.pace = cfg.lockstep && external ? 1.0 : 0.0;  // a human in the loop keeps real time
     if (!o.check_only) return -1;
     if (!o.scene_path) {
         std::fprintf(stderr, "varimp_plant: --check needs --scene FILE\n");
