@@ -36,10 +36,7 @@ vi_ctrl_answer vi_ctrl_node_on_frame(vi_ctrl_node *n, const vi_can_frame *frame,
     return vi_ctrl_node_on_state(n, verdict == VI_OK, &js, t_in_s);
 }
 
-uint64_t vi_ctrl_node_rejected(const vi_ctrl_node *n)
-{
-    return n->rx.stats.unknown_id + n->rx.stats.bad_length + n->rx.stats.bad_crc + n->rx.stats.bad_counter;
-}
+uint64_t vi_ctrl_node_rejected(const vi_ctrl_node *n) { return vi_frame_rx_refused(&n->rx.stats); }
 
 /* the loop's clock at a frame: the plant's step in lock-step, the frame's wall clock in real time [s] */
 static double clock_s(const vi_ctrl_node *n, double wall_s, double step)

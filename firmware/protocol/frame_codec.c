@@ -25,6 +25,11 @@ void vi_frame_rx_init(vi_frame_rx *rx, uint8_t max_gap, uint8_t max_refused)
     for (size_t i = 0; i < VI_FRAME_MAX_MESSAGES; ++i) vi_counter_guard_init(&rx->counters[i], max_gap, max_refused);
 }
 
+uint64_t vi_frame_rx_refused(const vi_frame_rx_stats *s)
+{
+    return s->unknown_id + s->bad_length + s->bad_crc + s->bad_counter;
+}
+
 int vi_frame_accept(vi_frame_rx *rx, const vi_can_frame *f, const vi_dbc_message **m_out, double *phys)
 {
     const vi_dbc_message *m = vi_dbc_find(f->id);

@@ -35,6 +35,8 @@ typedef struct vi_frame_rx {
 
 /* max_gap, max_refused: see vi_counter_guard_init. */
 void vi_frame_rx_init(vi_frame_rx *rx, uint8_t max_gap, uint8_t max_refused);
+/* Frames refused so far, for every reason (unknown id, length, CRC, counter). */
+uint64_t vi_frame_rx_refused(const vi_frame_rx_stats *s);
 
 /* Checks f; on VI_OK *m_out is its DBC message and phys[n_signals] its decoded values. Otherwise returns
  * VI_E_UNKNOWN_ID, VI_E_LENGTH, VI_E_CRC or VI_E_COUNTER, counts it, and leaves phys untouched. */

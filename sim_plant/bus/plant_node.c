@@ -90,11 +90,6 @@ vi_plant_frame vi_plant_node_on_frame(vi_plant_node *n, const vi_can_frame *fram
     return VI_PLANT_FRAME_COMMAND;
 }
 
-unsigned long long vi_plant_node_rejected(const vi_plant_node *n)
-{
-    return n->rx.stats.unknown_id + n->rx.stats.bad_length + n->rx.stats.bad_crc + n->rx.stats.bad_counter;
-}
-
 int vi_plant_node_on_silence(vi_plant_node *n, double now_s)
 {
     int what = VI_PLANT_GO_ON;

@@ -90,8 +90,6 @@ long long vi_plant_node_slice_us(const vi_plant_node *n, double now_s);
 vi_plant_command vi_plant_node_on_command(vi_plant_node *n, double state_step, const double *tau_Nm, int cmd_on);
 /* A frame from the bus during step k's wait, checked by the frame guard and decoded; an FtWrench into *ft. */
 vi_plant_frame vi_plant_node_on_frame(vi_plant_node *n, const vi_can_frame *frame, vi_ft_wrench_msg *ft);
-/* Frames the guard refused so far (unknown id, length, CRC, counter). */
-unsigned long long vi_plant_node_rejected(const vi_plant_node *n);
 /* An EmergencyStop frame. */
 void vi_plant_node_on_estop(vi_plant_node *n, int active);
 /* A silent stretch ended at now_s (COMMAND: the link's budget ran out; now_s unread): VI_PLANT_* bits. */

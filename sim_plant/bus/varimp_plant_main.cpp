@@ -3,11 +3,11 @@
 // TOML file (door, virtual fields, carving and grinding contact, the human operator), LCM ground truth.
 #include <getopt.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
-#include <algorithm>
 #include <cstring>
 
 #include <string>
@@ -188,7 +188,7 @@ void summary(const varimp::PlantReport &r, bool profiled)
                        r.faults,
                        r.wall_s,
                        r.human_msgs,
-                       static_cast<long long>(r.rx.unknown_id + r.rx.bad_length + r.rx.bad_crc + r.rx.bad_counter),
+                       static_cast<long long>(vi_frame_rx_refused(&r.rx)),
                        r.refused_commands,
                        r.human_rejected,
                        r.startup_s,
