@@ -134,6 +134,18 @@ endfunction()
 varimp_declared(run_summary run_summary common run_summary.h run_summary.c)  # both programs' summaries
 varimp_declared(plant plant_params sim plant_params.h)                      # varimp_plant's own parameters
 varimp_declared(panda panda robot panda_declared.h)                         # the Panda's dof, period, limits
+# the controller's config keys and the plant's scene keys: declared/<which>.toml -> gen/<dir>/<header>
+function(varimp_declared_keys which dir header)
+  add_custom_command(
+    OUTPUT ${GEN}/${dir}/${header}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN}/${dir}
+    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/tools "${VARIMP_PYTHON}" -m varimp_tools.config_keys
+            ${which} ${GEN}/${dir}/${header}
+    DEPENDS ${DECLARED}/${which}.toml ${CMAKE_SOURCE_DIR}/tools/varimp_tools/config_keys.py
+    COMMENT "${dir}/${header} from declared/${which}.toml")
+endfunction()
+varimp_declared_keys(ctrl_config app ctrl_config_keys.hpp)  # varimp_ctrl --config
+varimp_declared_keys(scene sim scene_keys.hpp)              # varimp_plant --scene
 
 set(VARIMP_FIRMWARE ${CMAKE_CURRENT_SOURCE_DIR}/firmware)
 set(VARIMP_GEN ${GEN})
@@ -202,8 +214,9 @@ add_library(varimp_sim STATIC sim_plant/physics/arm_model.cpp sim_plant/physics/
   sim_plant/scene/scene.cpp sim_plant/scene/scene_world.cpp sim_plant/scene/door.cpp sim_plant/scene/virtual_field.cpp
   sim_plant/scene/surface_contact.cpp sim_plant/scene/human_operator.cpp sim_plant/scene/human_practice.cpp
   sim_plant/bus/plant_io.cpp sim_plant/bus/plant_body.cpp sim_plant/bus/plant_loop.cpp ${GEN}/sim/plant_params.h)
-add_library(varimp_toml STATIC ${VARIMP_TOML_HOSTED})
-target_include_directories(varimp_toml PUBLIC firmware)
+# the generated key tables ride with the TOML reader every config and scene reader links
+add_library(varimp_toml STATIC ${VARIMP_TOML_HOSTED} ${GEN}/app/ctrl_config_keys.hpp ${GEN}/sim/scene_keys.hpp)
+target_include_directories(varimp_toml PUBLIC firmware ${GEN})
 target_link_libraries(varimp_toml PUBLIC tomlplusplus::tomlplusplus)
 target_compile_options(varimp_toml PRIVATE ${VARIMP_STRICT})
 target_include_directories(varimp_sim PUBLIC sim_plant/physics sim_plant/scene sim_plant/bus)

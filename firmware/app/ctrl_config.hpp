@@ -1,10 +1,10 @@
 // The controller's configuration (varimp_ctrl --config FILE.toml). Every parameter is declared once, in
-// ctrl_config.cpp, with its TOML key, default, range, unit and meaning (`varimp_ctrl --config-help` prints
-// them), and the key is bound straight to the field of the step's params struct that uses it (the
-// supervisor's, the door task's, the door step's, the guided step's): there is no copy in between. Only
-// what a law derives at the first joint state (the 6x6 K and D, the tank's K_c, the law's axes, the
-// steps of a time) is computed from the few fields kept here. Unknown or out-of-range keys are refused
-// naming FILE:LINE and table.key.
+// tools/varimp_tools/declared/ctrl_config.toml, with its TOML key, default, range, unit and meaning (the build
+// generates the key table; `varimp_ctrl --config-help` prints it), and the key is bound straight to the field of
+// the step's params struct that uses it (the supervisor's, the door task's, the door step's, the guided step's):
+// there is no copy in between. Only what a law derives at the first joint state (the 6x6 K and D, the tank's K_c,
+// the law's axes, the steps of a time) is computed from the few fields kept here. Unknown or out-of-range keys
+// are refused naming FILE:LINE and table.key.
 #pragma once
 
 #include <string>

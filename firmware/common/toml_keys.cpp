@@ -10,52 +10,59 @@
 
 namespace varimp {
 
-Key real(const char *table, const char *name, double *field, int n, double lo, double hi, const char *unit,
-         const char *help, bool *given)
+namespace {
+
+Key number_key(const char *table, const char *name, double *field, int n, std::vector<double> def, double lo, double hi,
+               const char *unit, const char *help)
 {
     Key k{table, name, Type::Real, lo, hi, unit, help};
     k.real = field;
     k.n = n;
-    k.given = given;
+    k.def_real = std::move(def);
     return k;
 }
 
-Key integer(const char *table, const char *name, long *field, double lo, double hi, const char *help)
-{
-    Key k = integer<long>(table, name, field, 0, lo, hi, help);
-    k.has_default = false;  // the field's value before loading is the default
-    return k;
-}
+}  // namespace
 
 Key real(const char *table, const char *name, double *field, int n, std::vector<double> def, double lo, double hi,
          const char *unit, const char *help)
 {
-    Key k = real(table, name, field, n, lo, hi, unit, help);
-    k.has_default = true;
-    k.def_real = std::move(def);
-    return k;
+    return number_key(table, name, field, n, std::move(def), lo, hi, unit, help);
 }
 
 Key real_each(const char *table, const char *name, double *field, int n, double def, double lo, double hi,
               const char *unit, const char *help)
 {
-    Key k = real(table, name, field, n, {def}, lo, hi, unit, help);
+    Key k = number_key(table, name, field, n, {def}, lo, hi, unit, help);
     k.each = true;
+    return k;
+}
+
+Key boolean(const char *table, const char *name, bool *field, bool def, const char *help)
+{
+    Key k{table, name, Type::Boolean, 0, 0, "", help};
+    k.boolean = field;
+    k.def_boolean = def;
     return k;
 }
 
 Key text(const char *table, const char *name, std::string *field, const char *def, const char *help)
 {
-    Key k = text(table, name, field, help);
-    k.has_default = true;
+    Key k{table, name, Type::Text, 0, 0, "", help};
+    k.text = field;
     k.def_text = def;
+    return k;
+}
+
+Key given_by(Key k, bool *given)
+{
+    k.given = given;
     return k;
 }
 
 void apply_defaults(std::vector<Key> &keys)
 {
     for (Key &k : keys) {
-        if (!k.has_default) continue;
         switch (k.type) {
         case Type::Real:
             for (int i = 0; i < k.n; ++i) k.real[i] = k.def_real[k.def_real.size() == 1 ? 0 : static_cast<size_t>(i)];
@@ -63,23 +70,9 @@ void apply_defaults(std::vector<Key> &keys)
         case Type::Integer: k.set_integer(k.def_integer); break;
         case Type::Choice: k.set_choice(k.def_choice); break;
         case Type::Text: *k.text = k.def_text; break;
-        case Type::Boolean: break;
+        case Type::Boolean: *k.boolean = k.def_boolean; break;
         }
     }
-}
-
-Key boolean(const char *table, const char *name, bool *field, const char *help)
-{
-    Key k{table, name, Type::Boolean, 0, 0, "", help};
-    k.boolean = field;
-    return k;
-}
-
-Key text(const char *table, const char *name, std::string *field, const char *help)
-{
-    Key k{table, name, Type::Text, 0, 0, "", help};
-    k.text = field;
-    return k;
 }
 
 namespace {

@@ -1,12 +1,13 @@
-// Configuration files in TOML where every key is declared once, with its type, default (declared with the
-// key and set by apply_defaults, or, for keys declared without one, the bound field's value before
-// loading), range, unit and meaning: the loader refuses unknown tables and keys,
+// Configuration files in TOML where every key is declared once (tools/varimp_tools/declared/, generated into a
+// key table), with its type, default (set by apply_defaults), range, unit and meaning: the loader refuses
+// unknown tables and keys,
 // wrong types, values out of range and malformed TOML with FILE:LINE: table.key: what; the same table
 // prints the help and the resolved file. Used by the plant's scenes and the controller's config.
 #pragma once
 
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace varimp {
@@ -32,39 +33,37 @@ struct Key {
     std::function<bool(const std::string &)> set_choice;  // false: not one of choices
     std::function<std::string()> get_choice;
     bool *given = nullptr;  // set when the file holds the key
-    // the declared default (has_default): def_real (n values, or 1 for all n), def_integer, def_text, def_choice
-    bool has_default = false;
+    // the declared default: def_real (n values, or 1 for all n), def_integer, def_boolean, def_text, def_choice
     std::vector<double> def_real;
     long def_integer = 0;
+    bool def_boolean = false;
     std::string def_text, def_choice;
 };
 
+// The constructors the generated key tables call (varimp_tools.config_keys): each key with its declared default.
+
+// A choice key bound to a field of any enum or integral type E: values maps each name to the value it sets;
+// choices ("a|b|c") is how help and errors list them; def is the default's name.
 template <class E>
-Key choice(const char *table, const char *name, E *field, const char *choices, std::vector<const char *> names,
-           const char *help)
+Key choice(const char *table, const char *name, E *field, const char *def, const char *choices,
+           std::vector<std::pair<const char *, E>> values, const char *help)
 {
     Key k{table, name, Type::Choice, 0, 0, "", help};
     k.choices = choices;
-    k.set_choice = [field, names](const std::string &s) {
-        for (size_t i = 0; i < names.size(); ++i)
-            if (s == names[i]) {
-                *field = static_cast<E>(i);
+    k.set_choice = [field, values](const std::string &s) {
+        for (const auto &v : values)
+            if (s == v.first) {
+                *field = v.second;
                 return true;
             }
         return false;
     };
-    k.get_choice = [field, names] { return std::string(names[static_cast<size_t>(*field)]); };
-    return k;
-}
-
-// The same with its default declared here: def is the field's value for the name names[def].
-template <class E>
-Key choice(const char *table, const char *name, E *field, E def, const char *choices, std::vector<const char *> names,
-           const char *help)
-{
-    Key k = choice(table, name, field, choices, names, help);
-    k.has_default = true;
-    k.def_choice = names[static_cast<size_t>(def)];
+    k.get_choice = [field, values] {
+        for (const auto &v : values)
+            if (*field == v.second) return std::string(v.first);
+        return std::string("?");
+    };
+    k.def_choice = def;
     return k;
 }
 
@@ -75,27 +74,22 @@ Key integer(const char *table, const char *name, T *field, long def, double lo, 
     Key k{table, name, Type::Integer, lo, hi, "", help};
     k.set_integer = [field](long v) { *field = static_cast<T>(v); };
     k.get_integer = [field] { return static_cast<long>(*field); };
-    k.has_default = true;
     k.def_integer = def;
     return k;
 }
 
-// A real key with its default: def holds n values (an array key), or one for all n.
+// A real key: def holds n values (an array key), or one for all n.
 Key real(const char *table, const char *name, double *field, int n, std::vector<double> def, double lo, double hi,
          const char *unit, const char *help);
-// One TOML number written to each of n fields (a per-axis parameter the file sets for all axes), with its default.
+// One TOML number written to each of n fields (a per-axis parameter the file sets for all axes).
 Key real_each(const char *table, const char *name, double *field, int n, double def, double lo, double hi,
               const char *unit, const char *help);
-// A text key with its default.
+Key boolean(const char *table, const char *name, bool *field, bool def, const char *help);
 Key text(const char *table, const char *name, std::string *field, const char *def, const char *help);
-// Every field to its declared default (keys without one are left as they are).
+// The key with *given set when a file holds it (the field's default is then not what applies).
+Key given_by(Key k, bool *given);
+// Every field to its declared default.
 void apply_defaults(std::vector<Key> &keys);
-
-Key real(const char *table, const char *name, double *field, int n, double lo, double hi, const char *unit,
-         const char *help, bool *given = nullptr);
-Key integer(const char *table, const char *name, long *field, double lo, double hi, const char *help);
-Key boolean(const char *table, const char *name, bool *field, const char *help);
-Key text(const char *table, const char *name, std::string *field, const char *help);
 
 // Parses path and reads every key it holds into the bound fields; tables receives the tables seen
 // (for the caller's own cross-checks). On error the message names the file, line and key; fields of

@@ -18,21 +18,19 @@ namespace varimp {
 
 enum class GraspKind { Rigid, Compliant };
 
+// The door's parameters: defaults, ranges and units declared with the scene's keys ([door],
+// tools/varimp_tools/declared/scene.toml, where the grasp's numbers are argued).
 struct DoorParams {
-    double radius_m = 0.30;             // hinge axis to handle
-    double mass_kg = 3.0;               // panel (uniform rod from the hinge to the handle, for its inertia)
-    double friction_Nm = 0.05;          // hinge Coulomb friction
-    double spring_Nm_rad = 0.0;         // closing spring
-    double hinge_offset_m[2] = {0, 0};  // hinge x, y off its nominal place
-    double intervention_Nm = 0.0;       // resisting torque during [intervention_start_s, intervention_end_s)
-    double intervention_start_s = 0.0, intervention_end_s = 0.0;
-    // The grasp. No published translational stiffness of a SoftHand power grasp was found (Catalano et al.,
-    // IJRR 33(5), 2014: "very soft" elastic ligaments, joint not grasp stiffness): 1000 N/m, the order of
-    // paper 1's stiffness along the panel (700-900 N/m), so that hand and arm share the planner's mismatch;
-    // 30 Ns/m, a damping ratio of 0.5 on the panel's 1 kg at the handle (a third of the 3 kg rod).
-    GraspKind grasp = GraspKind::Compliant;
-    double grasp_stiffness_N_m = 1000.0;
-    double grasp_damping_Ns_m = 30.0;
+    double radius_m;           // hinge axis to handle
+    double mass_kg;            // panel (uniform rod from the hinge to the handle, for its inertia)
+    double friction_Nm;        // hinge Coulomb friction
+    double spring_Nm_rad;      // closing spring
+    double hinge_offset_m[2];  // hinge x, y off its nominal place
+    double intervention_Nm;    // resisting torque during [intervention_start_s, intervention_end_s)
+    double intervention_start_s, intervention_end_s;
+    GraspKind grasp;  // the hand on the handle: a compliant spring-damper or a rigid ball joint
+    double grasp_stiffness_N_m;
+    double grasp_damping_Ns_m;
 };
 
 class Door {

@@ -1,5 +1,6 @@
 // A plant scene: everything the simulated world holds besides the robot, read from a TOML file. Every key is
-// declared once in scene.cpp with its default, range and unit; `varimp_plant --scene-help` prints them all.
+// declared once in tools/varimp_tools/declared/scene.toml with its default, range and unit; `varimp_plant
+// --scene-help` prints them all.
 // Unknown tables or keys, wrong types, values out of range and malformed TOML are refused with a message
 // naming the file, the key (as table.key) and, for syntax errors, the line and column.
 //
@@ -21,14 +22,18 @@ enum class HumanSource { None, Model, Can, Lcm };
 enum class TargetShape { Circle, Eight, Arc };
 enum class FieldKind { Linear, Periodic };
 
+// The scene's parameters. Their defaults, ranges and units are declared with their keys in
+// tools/varimp_tools/declared/scene.toml (the build generates the key table, gen/sim/scene_keys.hpp): a Scene
+// starts at those defaults; the fields below carry no second copy of them.
+
 // Joint friction acting in the plant (ground truth reports it): off; viscous tau = -b dq; or the identified
 // model of Gaz et al., tau = -(phi1 / (1 + exp(-phi2 (dq + phi3))) - phi1 / (1 + exp(-phi2 phi3))).
 struct JointFrictionParams {
-    FrictionModel model = FrictionModel::Off;
-    double viscous_Nms_rad[kMaxJoints] = {0.5, 0.5, 0.5, 0.5, 0.3, 0.3, 0.3};
-    double phi1_Nm[kMaxJoints] = {0.546, 0.872, 0.641, 1.279, 0.839, 0.303, 0.565};  // reference/panda.md
-    double phi2_s_rad[kMaxJoints] = {};  // no default: the identified model needs them from the scene file
-    double phi3_rad_s[kMaxJoints] = {};
+    FrictionModel model;
+    double viscous_Nms_rad[kMaxJoints];
+    double phi1_Nm[kMaxJoints];
+    double phi2_s_rad[kMaxJoints];  // no usable default: the identified model needs them from the scene file
+    double phi3_rad_s[kMaxJoints];
     bool phi23_given = false;
 };
 
@@ -39,10 +44,10 @@ struct JointFrictionParams {
 // k = 20 (1 + 3 L), b = 8 (1 + L), wk = wb = 10 rad/m); level = 0 takes the explicit keys (defaults:
 // Sections V-A and V-B, linear k = 20, b = 4; periodic k = 28, wk = (160, 240), b = 4, wb = (80, 40)).
 struct FieldParams {
-    FieldKind kind = FieldKind::Linear;
-    int level = 0;
-    double k_N_m[2] = {20, 20}, b_Ns_m[2] = {4, 4};
-    double wk_rad_m[2] = {160, 240}, wb_rad_m[2] = {80, 40};
+    FieldKind kind;
+    int level;
+    double k_N_m[2], b_Ns_m[2];
+    double wk_rad_m[2], wb_rad_m[2];
 };
 
 // Contact with a surface under the tool (carving: flat hard board; grinding: a rough cylindrical bump).
@@ -52,12 +57,12 @@ struct FieldParams {
 // force -(c_t + mu F_n / sqrt(|v_t|^2 + v_eps^2)) v_t (cutting drag and smoothed Coulomb friction); while in
 // contact the rotary tool adds a force of amplitude A rotating at f in the tangent plane.
 struct ContactParams {
-    double stiffness_N_m = 2.0e4, damping_Ns_m = 50.0;
-    double drag_Ns_m = 20.0, mu = 0.3, v_eps_m_s = 1e-3;
-    double offset_m = 0.0;            // surface height at the origin relative to the start TCP
-    double curvature_radius_m = 0.3;  // grinding bump radius (carving: flat)
-    double roughness_m = 0.0, roughness_wavelength_m = 0.01;
-    double tool_amplitude_N = 1.0, tool_frequency_Hz = 40.0;
+    double stiffness_N_m, damping_Ns_m;
+    double drag_Ns_m, mu, v_eps_m_s;
+    double offset_m;            // surface height at the origin relative to the start TCP
+    double curvature_radius_m;  // grinding bump radius (carving: flat)
+    double roughness_m, roughness_wavelength_m;
+    double tool_amplitude_N, tool_frequency_Hz;
 };
 
 // The human operator of paper 2, eq. 2: f_h = M_h x_h'' + B_h x_h' - K_h (x - x_h) - K_hv (x' - x_h'), with
@@ -70,44 +75,45 @@ struct ContactParams {
 // divergence along the path, and the feedforward F_ff(progress) of feedforward_file added to f_h (learned by
 // varimp_plant --practice-out over practice trials); practised = false: eq. 2 with the arm's own K_h, K_hv.
 struct HumanParams {
-    HumanSource source = HumanSource::None;
-    double K_h_N_m = 300.0, K_hv_Ns_m = 30.0;  // arm stiffness and viscosity (per axis), unpractised
-    bool practised = true;
-    double cocontraction = 1.0;           // practised: the field's divergence added to K_h, K_hv, times this
-    std::string feedforward_file;         // practised: the learned F_ff profile ("": none yet)
-    double practice_retention = 0.8;      // --practice-out: fraction of the feedforward kept per trial
-    double practice_rate = 0.6;           // --practice-out: fraction of the feedback force learned per trial
-    double practice_spread = 0.05;        // --practice-out: width of its generalisation over the progress [passes]
-    int practice_nodes = 100;             // --practice-out: profile nodes per pass when none is given
-    FeedforwardProfile feedforward;       // feedforward_file, read by load_scene
-    double M_h_kg = 2.0, B_h_Ns_m = 5.0;  // the human's feedforward model of the robot
-    TargetShape target = TargetShape::Circle;
-    double size_m = 0.05;       // circle radius, "8" half-width, arc radius
-    double arc_span_rad = 2.0;  // arc: swept angle
-    double period_s = 8.0;
-    int iterations = 1;
-    double timing_variation = 0.0, pause_s = 1.0, start_s = 0.5;
-    double press_m = 0.002;  // contact scenes: target below the surface
-    unsigned seed = 1;
-    double can_timeout_ms = 100.0;  // source = can: a frame holds this long
-    double max_force_N = 100.0;     // source = can | lcm: a larger |F| is refused (not applied)
-    double max_torque_Nm = 20.0;    // source = can | lcm: a larger |T| is refused
-    double max_rate_hz = 1100.0;    // source = lcm: messages beyond this rate are refused
+    HumanSource source;
+    double K_h_N_m, K_hv_Ns_m;  // arm stiffness and viscosity (per axis), unpractised
+    bool practised;
+    double cocontraction;            // practised: the field's divergence added to K_h, K_hv, times this
+    std::string feedforward_file;    // practised: the learned F_ff profile ("": none yet)
+    double practice_retention;       // --practice-out: fraction of the feedforward kept per trial
+    double practice_rate;            // --practice-out: fraction of the feedback force learned per trial
+    double practice_spread;          // --practice-out: width of its generalisation over the progress [passes]
+    int practice_nodes;              // --practice-out: profile nodes per pass when none is given
+    FeedforwardProfile feedforward;  // feedforward_file, read by load_scene
+    double M_h_kg, B_h_Ns_m;         // the human's feedforward model of the robot
+    TargetShape target;
+    double size_m;        // circle radius, "8" half-width, arc radius
+    double arc_span_rad;  // arc: swept angle
+    double period_s;
+    int iterations;
+    double timing_variation, pause_s, start_s;
+    double press_m;  // contact scenes: target below the surface
+    unsigned seed;
+    double can_timeout_ms;  // source = can: a frame holds this long
+    double max_force_N;     // source = can | lcm: a larger |F| is refused (not applied)
+    double max_torque_Nm;   // source = can | lcm: a larger |T| is refused
+    double max_rate_hz;     // source = lcm: messages beyond this rate are refused
 };
 
 struct Scene {
+    Scene();           // every key at its declared default
     std::string path;  // the file it came from ("" = defaults)
-    SceneKind kind = SceneKind::Free;
-    double duration_s = 10.0;
-    double q0_rad[kMaxJoints] = {0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785};
-    bool gravity_compensation = true;
+    SceneKind kind;
+    double duration_s;
+    double q0_rad[kMaxJoints];
+    bool gravity_compensation;
     bool origin_given = false;
-    double origin_m[3] = {0, 0, 0};  // task origin in O (else derived, see above)
-    JointFrictionParams friction{};
-    DoorParams door{};
-    FieldParams field{};
-    ContactParams contact{};
-    HumanParams human{};
+    double origin_m[3];  // task origin in O (else derived, see above)
+    JointFrictionParams friction;
+    DoorParams door;
+    FieldParams field;
+    ContactParams contact;
+    HumanParams human;
 };
 
 // Reads path into scene (which holds the defaults for keys the file leaves out). false + message.

@@ -39,9 +39,7 @@ import time
 import tomllib
 from dataclasses import dataclass
 
-import tomli_w
-
-from varimp_tools import locations, strict_json
+from varimp_tools import config_keys, locations, strict_json
 from varimp_tools.experiments import guided_plan as gp
 from varimp_tools.experiments.guided_analysis import metrics
 from varimp_tools.logged_run import RunFailed, bus_uri, run_logged
@@ -117,7 +115,7 @@ def law_config(configs, runs, experiment, law, params):
         for k, v in params.items():
             dotted_set(c, k, v)
         path = runs / f"config_{len(configs):03d}_{law}.toml"
-        path.write_text(tomli_w.dumps(c))
+        config_keys.write("ctrl_config", path, c)
         configs[key] = (str(path), gp.resolved("varimp_ctrl", "--config", path))
     return configs[key]
 

@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 
-from varimp_tools import add_version, panda, run_log
+from varimp_tools import add_version, config_keys, panda, run_log
 from varimp_tools.view_geometry import (  # noqa: F401  (re-exported: view.Urdf, view.stiffness_ellipsoid, ...)
     FORCE_M_PER_N,
     STIFFNESS_M_PER_N_M,
@@ -67,8 +67,11 @@ def log_ground_truth(rec, urdf, gt, scene):
     rec.log("world/paths/tcp", rr.LineStrips3D([p], colors=[(40, 160, 255)]), static=True)
     door = (scene or {}).get("door")
     if door is not None:
-        hinge = np.array(door.get("hinge_m", [0.4635, 0.30]))[:2] + np.array(door.get("hinge_offset_m", [0.0, 0.0]))
-        R = door.get("radius_m", 0.30)
+        # the scene's hinge: the controller's nominal one, offset
+        nominal = config_keys.default("ctrl_config", "door", "hinge_m")
+        offset = door.get("hinge_offset_m", config_keys.default("scene", "door", "hinge_offset_m"))
+        hinge = np.array(nominal) + np.array(offset)
+        R = door.get("radius_m", config_keys.default("scene", "door", "radius_m"))
         angle = gt["door_angle_rad"]
         # the panel from the hinge through the closed handle at hinge + (0, -R), opening towards -x: a turn
         # of -angle about z (quaternion xyzw (0, 0, sin(-angle/2), cos(-angle/2)))

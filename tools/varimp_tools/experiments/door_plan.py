@@ -11,9 +11,8 @@ import tomllib
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
-import tomli_w
 
-from varimp_tools import demonstrations, locations, strict_json
+from varimp_tools import config_keys, demonstrations, locations, strict_json
 
 RUNS = {"case1": 1, "case2": 2, "case3": 3, "intervention": 1}
 CASES = ("case1", "case2", "case3")
@@ -152,7 +151,7 @@ def write_config(path, values):
         tables.setdefault(table, {})[name] = (
             [float(x) for x in np.ravel(v)] if isinstance(v, (list, tuple, np.ndarray)) else v
         )
-    path.write_text(tomli_w.dumps(tables))
+    config_keys.write("ctrl_config", path, tables)
 
 
 def xy_ratio(c):
@@ -211,7 +210,7 @@ def case_runs(o, out, s, tcp, hinge, K_c, base):
             real_radius = float(np.linalg.norm(tcp[:2] - (hinge + np.array(s["door"]["hinge_offset_m"]))))
             scene["door"]["intervention"] = {"torque_Nm": force * real_radius, "start_s": t0, "end_s": t1}
         scene_path = out / f"{name}.scene.toml"
-        scene_path.write_text(tomli_w.dumps(scene))
+        config_keys.write("scene", scene_path, scene)
         runs[name] = DoorRun(
             name=name,
             case=case,

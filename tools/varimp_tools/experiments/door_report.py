@@ -6,8 +6,11 @@ import math
 
 import numpy as np
 
+from varimp_tools import config_keys
 from varimp_tools.experiments import paper1_judge, registry, stats
 from varimp_tools.experiments.door_plan import CASES, OPEN_S
+
+DEFAULT_LAW = config_keys.default("ctrl_config", "door", "law")
 
 # the report's table (and the README's): label, RMS key, peak key (over the opening phase)
 TABLE_ROWS = [
@@ -68,7 +71,7 @@ def door_reasons(m, plan):
         f"stiffness's x-y coupling carries the panel's error into the arc by {three('coupled_free_rms_mm')} mm RMS: "
         f"together "
         f"(-(k_fc e_c + d_f v_f) / k_f, each step) {three('predicted_free_rms_mm')} mm RMS"
-        if plan.get("law", "eq25") == "eq25"
+        if plan.get("law", DEFAULT_LAW) == "eq25"
         else f"the stiffness along the arc averages {three('k_f_mean_N_m', '{:.0f}')} N/m over the opening and the "
         f"control input "
         f"along it {three('U_free_rms_N')} N RMS"
@@ -161,7 +164,7 @@ def method(plan):
         + "Law: "
         + (
             "eq. 25 (v_d = 0: F = -D J dq + K e, as paper 1 ran it)"
-            if plan.get("law", "eq25") == "eq25"
+            if plan.get("law", DEFAULT_LAW) == "eq25"
             else "eq. 24 (the planner v_d and the feedforward Lambda a_d + mu v_d)"
         )
         + f"; opening planned over {plan.get('open_s', OPEN_S):g} s (paper 1: 10 s); "

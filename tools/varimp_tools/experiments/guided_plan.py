@@ -10,9 +10,8 @@ import tomllib
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
-import tomli_w
 
-from varimp_tools import locations
+from varimp_tools import config_keys, locations
 
 EXPERIMENTS = {
     # name: (scene, laws, repetitive, levels)
@@ -136,7 +135,7 @@ def job_at(folder, name, scene, **fields):
     """A job whose scene is written to folder/NAME.scene.toml, its logs beside it."""
     folder = pathlib.Path(folder)
     path = folder / f"{name}.scene.toml"
-    path.write_text(tomli_w.dumps(scene))
+    config_keys.write("scene", path, scene)
     return Job(
         name=name,
         passes=scene["human"]["iterations"],
