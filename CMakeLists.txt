@@ -188,6 +188,15 @@ target_include_directories(varimp_plant_guard PUBLIC sim_plant/bus)
 target_link_libraries(varimp_plant_guard PUBLIC varimp_protocol m)
 target_compile_options(varimp_plant_guard PRIVATE ${VARIMP_STRICT})
 
+# the plant's node for a real arm's cycle, as a shared library with a flat C interface (varimp-franka loads it
+# with ctypes): the same node, guard and codec as varimp_plant, compiled position-independent from their sources
+add_library(varimp_robot_link SHARED sim_plant/bridge/robot_link.c sim_plant/bus/plant_guard.c sim_plant/bus/plant_node.c
+            ${VARIMP_PROTOCOL_CORE} ${VARIMP_COMMON_CORE} ${GEN}/protocol/varimp_codes.h)
+target_include_directories(varimp_robot_link PRIVATE sim_plant/bus firmware ${GEN}/protocol ${GEN})
+target_link_libraries(varimp_robot_link PRIVATE m)
+target_compile_options(varimp_robot_link PRIVATE ${VARIMP_STRICT})
+set_target_properties(varimp_robot_link PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
+
 # every safety latch of the controller (pure; the DBC's value tables are checked against it at compile time)
 add_library(varimp_supervisor STATIC ${VARIMP_SUPERVISOR_CORE})
 target_link_libraries(varimp_supervisor PUBLIC varimp_robot varimp_protocol)
@@ -348,6 +357,7 @@ target_compile_options(bench_laws PRIVATE ${VARIMP_STRICT})
 
 # ---- make install PREFIX=...: the programs and the data they find beside their bin/ ----
 install(TARGETS varimp_ctrl varimp_plant varimp_canprobe varimp_math RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS varimp_robot_link LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})  # varimp-franka
 install(FILES firmware/protocol/varimp.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/varimp)
 install(FILES sim_plant/models/panda.urdf DESTINATION ${CMAKE_INSTALL_DATADIR}/varimp/models)
 install(DIRECTORY firmware/app/configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/varimp/configs FILES_MATCHING PATTERN "*.toml")

@@ -9,6 +9,8 @@
 #   make test     every test suite: C unit tests, Python tests, and the bus tests on real SocketCAN
 #                 (inside User-Mode Linux where the kernel has no CAN) and udp_multicast (network namespace)
 #   make bench    the benchmarks; JSON results under out/bench/
+#   make franka-sim-test varimp-franka (the bridge to a Franka arm) against franky-sim, a simulator of the arm's
+#                 network protocol on 127.0.0.1, with varimp_ctrl on the bus (also part of make test-bus)
 #   make cross-m7 the control core on a Cortex-M7 (QEMU mps2-an500): golden vectors, sizes, instructions (out/bench/m7.json)
 #   make cross-aarch64 varimp_ctrl for arm64 Linux, run under qemu-aarch64 in the door Case 1 closed loop, compared with the native one
 #   make asan     the C tests under AddressSanitizer and UndefinedBehaviorSanitizer (build/asan/)
@@ -25,7 +27,7 @@ export UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1
 VENV_PY := $(CURDIR)/.venv/bin/python
 # the tools and the generated LCM types are installed into the venv (tools/install-deps.sh): no PYTHONPATH
 
-.PHONY: format all deps build install deb test test-c test-py test-bus bench cross-m7 cross-aarch64 asan fuzz valgrind teach demo experiments stance-study results-readme clean
+.PHONY: format all deps build install deb test test-c test-py test-bus franka-sim-test bench cross-m7 cross-aarch64 asan fuzz valgrind teach demo experiments stance-study results-readme clean
 
 all: build
 
@@ -71,6 +73,10 @@ test-bus: build
 	@tests/run_isolated.sh --netns -- $(VENV_PY) -m pytest -q -rfER -p no:cacheprovider --color=no tests/bus -m "not socketcan"
 	@echo "== bus tests: SocketCAN vcan0 (User-Mode Linux unless the host has vcan), udp_multicast, LCM udpm"
 	@tests/run_isolated.sh --vcan -- $(VENV_PY) -m pytest -q -rfER -p no:cacheprovider --color=no tests/bus -m "not netns_only"
+
+franka-sim-test: build
+	@echo "== varimp-franka against franky-sim (the Franka protocol on 127.0.0.1), in a network namespace"
+	@tests/run_isolated.sh --netns -- $(VENV_PY) -m pytest -q -rfER -s -p no:cacheprovider --color=no tests/bus/test_franka_sim.py
 
 bench: build
 	@mkdir -p out/bench

@@ -44,6 +44,12 @@ def bin_dir():
     return prefix / "bin" if prefix else _CHECKOUT / "build" / "bin"
 
 
+def library(name):
+    """Path of one of the C shared libraries (varimp_robot_link): build/lib in the checkout, else PREFIX/lib."""
+    prefix = _prefix()
+    return (prefix / "lib" if prefix else _CHECKOUT / "build" / "lib") / f"lib{name}.so"
+
+
 def program(name):
     """Path of one of the C programs (varimp_plant, varimp_ctrl, varimp_math, varimp_canprobe)."""
     return bin_dir() / name

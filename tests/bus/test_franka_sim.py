@@ -1,0 +1,160 @@
+"""varimp-franka against a Franka simulator that speaks the robot's own network protocol (franky-sim, MuJoCo,
+an FR3 on 127.0.0.1): the unchanged varimp_ctrl binary on one side of the bus, libfranka (pylibfranka) on the
+other, both SCHED_FIFO. Hold for 10 s and guided with a varimp-push for 5 s: every cycle answered within its
+600 us budget, the latency state-out to command-in reported; an EmergencyStop on the bus stops the arm; a killed
+controller stops it within the watchdog. make franka-sim-test runs this file alone."""
+
+import contextlib
+import json
+import os
+import pathlib
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import can
+import pytest
+
+from conftest import BIN, ROOT
+from varimp_tools import protocol
+
+pytest.importorskip(
+    "pylibfranka", reason="pylibfranka (libfranka's Python bindings) is not installed: make installs it"
+)
+pytest.importorskip(
+    "franky_sim", reason="franky-sim (the Franka protocol simulator) is not installed: make installs it"
+)
+
+pytestmark = [pytest.mark.netns_only, pytest.mark.realtime]
+
+VENV = pathlib.Path(sys.executable).parent
+GROUP, PORT = "239.74.163.2", 43150
+URI = f"udpmc:{GROUP}:{PORT}:0"
+# The watchdog of these runs: 20 ms, not varimp-franka's default 3 ms, because this VM stalls a process for 5-50
+# ms at times (tests/bus/conftest.py), and a stall of the controller or of the bridge longer than the watchdog
+# stops the arm, rightly; each test's summary says how many cycles went unanswered within their budget.
+WATCHDOG_MS = 20
+
+
+@pytest.fixture(scope="module")
+def simulator():
+    """franky-sim on 127.0.0.1 (libfranka's command port 1337), for the whole module; stopped by PID."""
+    log = open(ROOT / "build" / "franky-sim.log", "w")
+    sim = subprocess.Popen(
+        [str(VENV / "franky-sim"), "-s", "mujoco", "--hostname", "127.0.0.1"], stdout=log, stderr=log
+    )
+    try:
+        for _ in range(300):
+            with contextlib.suppress(OSError), socket.create_connection(("127.0.0.1", 1337), timeout=0.1):
+                break
+            assert sim.poll() is None, "franky-sim exited: build/franky-sim.log"
+            time.sleep(0.1)
+        else:
+            pytest.fail("franky-sim did not listen on 127.0.0.1:1337 within 30 s")
+        yield sim
+    finally:
+        sim.terminate()
+        sim.wait(timeout=10)
+        log.close()
+
+
+def controller(config_text, tmp_path):
+    path = tmp_path / "ctrl.toml"
+    path.write_text(config_text)
+    return subprocess.Popen(
+        [str(BIN / "varimp_ctrl"), "--can", URI, "--config", str(path), "--no-lcm", "--rt", "80"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+def bridge(duration_s, tmp_path):
+    return subprocess.Popen(
+        [
+            *(str(VENV / "varimp-franka"), "--robot", "127.0.0.1", "--can", URI, "--realtime", "ignore"),
+            *("--duration-s", str(duration_s), "--watchdog-ms", str(WATCHDOG_MS), "--rt", "80"),
+            *("--summary", str(tmp_path / "bridge.json")),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+def finish(br, ctrl, tmp_path, timeout_s):
+    out, err = br.communicate(timeout=timeout_s)
+    if ctrl.poll() is None:
+        ctrl.send_signal(signal.SIGTERM)
+    ctrl.communicate(timeout=10)
+    assert br.returncode == 0, err
+    summary = json.loads((tmp_path / "bridge.json").read_text())
+    lat = summary["latency_us"]
+    print(
+        f"{summary['cycles']} cycles, {summary['missed']} unanswered within the budget; latency state -> command "
+        f"[us]: median {lat['median']:.0f}, p99 {lat['p99']:.0f}, max {lat['max']:.0f}"
+    )
+    return summary, err
+
+
+def assert_answered(summary, steps):
+    assert summary["cycles"] == steps
+    assert summary["missed"] == 0, summary
+    assert summary["faults"] == [] and summary["braked_cycles"] == 0, summary
+
+
+def test_hold_for_10_s_every_cycle_answered(simulator, tmp_path):
+    ctrl = controller('[controller]\nmode = "hold"\n', tmp_path)
+    summary, _ = finish(bridge(10, tmp_path), ctrl, tmp_path, 60)
+    assert_answered(summary, 10000)
+    assert summary["q_moved_max_rad"] < 0.01  # held at the start pose
+    assert 0 < summary["latency_us"]["median"] < 600
+
+
+def test_guided_with_a_push_for_5_s_moves_the_arm(simulator, tmp_path):
+    ctrl = controller('[controller]\nmode = "guided"\n[guided]\nlaw = "off"\n', tmp_path)
+    br = bridge(5, tmp_path)
+    time.sleep(1.0)
+    push = subprocess.run(
+        [str(VENV / "varimp-push"), "--can", URI, "constant", "--force", "0", "3", "0", "--duration-s", "2"],
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
+    assert push.returncode == 0, push.stderr
+    summary, _ = finish(br, ctrl, tmp_path, 60)
+    assert_answered(summary, 5000)
+    assert summary["q_moved_max_rad"] > 0.02, summary  # the push moved the arm
+
+
+def send_estop(active):
+    db = protocol.load_dbc()
+    m = db.get_message_by_name("EmergencyStop")
+    data = protocol.encode(db, "EmergencyStop", {"Source": 3, "Reason": 1, "Active": active}, 0)
+    with can.Bus(interface="udp_multicast", channel=GROUP, port=PORT, hop_limit=0, fd=True) as bus:
+        bus.send(can.Message(arbitration_id=m.frame_id, data=data, is_fd=m.is_fd, is_extended_id=False))
+
+
+def test_an_emergency_stop_on_the_bus_stops_the_arm(simulator, tmp_path):
+    ctrl = controller('[controller]\nmode = "hold"\n', tmp_path)
+    br = bridge(3, tmp_path)
+    time.sleep(1.5)
+    send_estop(1)
+    summary, err = finish(br, ctrl, tmp_path, 60)
+    assert "ESTOP" in summary["faults"] and summary["braked_cycles"] > 500, summary
+    assert "braked: ESTOP" in err and "motion stopped" in err
+    assert summary["q_moved_max_rad"] < 0.01  # the arm holds itself
+
+
+def test_a_killed_controller_stops_the_arm_within_the_watchdog(simulator, tmp_path):
+    ctrl = controller('[controller]\nmode = "hold"\n', tmp_path)
+    br = bridge(3, tmp_path)
+    time.sleep(1.5)
+    os.kill(ctrl.pid, signal.SIGKILL)
+    summary, err = finish(br, ctrl, tmp_path, 60)
+    assert "WATCHDOG" in summary["faults"], summary
+    braked = [e["step"] for e in summary["events"] if e["what"].startswith("braked")]
+    assert len(braked) == 1 and braked[0] > 1000, summary  # once, after the kill at 1.5 s
+    assert braked[0] - summary["last_answered_step"] <= WATCHDOG_MS + 1, summary
