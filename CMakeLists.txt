@@ -128,11 +128,12 @@ function(varimp_declared toml module dir)  # the outputs follow: gen/<dir>/<file
     OUTPUT ${outs}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN}/${dir}
     COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/tools "${VARIMP_PYTHON}" -m varimp_tools.${module} ${outs}
-    DEPENDS ${DECLARED}/${toml}.toml ${CMAKE_SOURCE_DIR}/tools/varimp_tools/${module}.py
+    DEPENDS ${DECLARED}/${toml}.toml ${DECLARED_EXTRA_${toml}} ${CMAKE_SOURCE_DIR}/tools/varimp_tools/${module}.py
     COMMENT "${dir}/${ARGV3} from declared/${toml}.toml")
 endfunction()
 varimp_declared(run_summary run_summary common run_summary.h run_summary.c)  # both programs' summaries
 varimp_declared(plant plant_params sim plant_params.h)                      # varimp_plant's own parameters
+set(DECLARED_EXTRA_panda ${DECLARED}/fr3.toml)  # the FR3 rides in the arms' header
 varimp_declared(panda panda robot panda_declared.h)                         # the Panda's dof, period, limits
 # the controller's config keys and the plant's scene keys: declared/<which>.toml -> gen/<dir>/<header>
 function(varimp_declared_keys which dir header)

@@ -167,6 +167,7 @@ vi_ctrl_node_params ctrl_node_params(const CtrlOptions &o, const Controller &ctl
     p.status_mode = static_cast<int>(ctl.cfg.mode);
     p.door = ctl.cfg.mode == CtrlMode::Door;
     p.idle_exit_s = o.idle_exit_s;
+    p.arm = ctl.cfg.arm;
     return p;
 }
 

@@ -26,6 +26,7 @@ struct CtrlConfig {
     CtrlConfig();  // every parameter at its declared default
     std::string path;
     CtrlMode mode;
+    int arm;                          // VI_ARM_*: the arm whose limits a joint state is checked against
     vi_supervisor_params supervisor;  // [controller] stale_ms, deadline_us, max_*; [guided] wrench_timeout_ms
 
     // [door] (paper 1)

@@ -64,7 +64,8 @@ static vi_sup_state_event state_event(vi_ctrl_node *n, int frame_ok, const vi_jo
     vi_sup_state_event e = {clock_s(n, t_in_s, n->last_step), frame_ok, -1, VI_LIMIT_NONE, 0};
     if (!frame_ok) return e;
     int limit = VI_LIMIT_NONE;
-    if (vi_panda_state_check(js->Q, js->Qd, &e.bad_joint, &limit) != VI_OK) e.limit = (vi_limit)limit;
+    if (vi_arm_state_check(&VI_ARM_LIMITS[n->p.arm], js->Q, js->Qd, &e.bad_joint, &limit) != VI_OK)
+        e.limit = (vi_limit)limit;
     e.plant_braked = ((unsigned)js->PlantMode & VI_JOINT_STATE_PLANT_MODE_BRAKED) != 0;
     e.t_s = clock_s(n, t_in_s, js->Step);
     if (!n->p.sup.lockstep && n->sup.last_state_s > 0) vi_loop_periods_add(&n->periods, t_in_s - n->sup.last_state_s);

@@ -55,6 +55,7 @@ typedef struct vi_ctrl_node_params {
     int status_mode;          /* CtrlStatus.Mode */
     int door;                 /* 1: CtrlStatus.State is the door phase + 1, else NONE */
     double idle_exit_s;       /* stop when no frame came for this long after the first state; <= 0 never [s] */
+    int arm;                  /* VI_ARM_*: whose limits the plausibility check of a state applies */
 } vi_ctrl_node_params;
 
 typedef enum {

@@ -149,6 +149,7 @@ int vi_robot_link_status_frame(void *link, long k, unsigned robot_faults, uint32
     vi_plant_node_status(&l->node, k, &ps);
     ps.Faults = (double)vi_robot_link_faults(l);
     if (l->robot_faults) ps.State = VI_PLANT_STATUS_STATE_FAULT;
+    vi_plant_status_clip(&ps); /* a step beyond the signal's range is still sent, saturated */
     vi_can_frame f;
     return frame_out(vi_plant_status_pack(&ps, l->plant_status++, &f), &f, id, data, len);
 }

@@ -38,26 +38,44 @@ URI = f"udpmc:{GROUP}:{PORT}:0"
 WATCHDOG_MS = 20
 
 
-@pytest.fixture(scope="module")
-def simulator():
-    """franky-sim on 127.0.0.1 (libfranka's command port 1337), for the whole module; stopped by PID."""
-    log = open(ROOT / "build" / "franky-sim.log", "w")
-    sim = subprocess.Popen(
-        [str(VENV / "franky-sim"), "-s", "mujoco", "--hostname", "127.0.0.1"], stdout=log, stderr=log
-    )
-    try:
+class Simulator:
+    """franky-sim on 127.0.0.1 (libfranka's command port 1337), started when a test needs it and none runs."""
+
+    def __init__(self):
+        self.proc, self.log = None, open(ROOT / "build" / "franky-sim.log", "w")
+
+    def ensure(self):
+        if self.proc is not None and self.proc.poll() is None:
+            return self
+        cmd = [str(VENV / "franky-sim"), "-s", "mujoco", "--hostname", "127.0.0.1"]
+        self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=self.log)
         for _ in range(300):
             with contextlib.suppress(OSError), socket.create_connection(("127.0.0.1", 1337), timeout=0.1):
-                break
-            assert sim.poll() is None, "franky-sim exited: build/franky-sim.log"
+                time.sleep(1.0)  # listening is not yet serving: a client at once was refused now and then
+                return self
+            assert self.proc.poll() is None, "franky-sim exited: build/franky-sim.log"
             time.sleep(0.1)
-        else:
-            pytest.fail("franky-sim did not listen on 127.0.0.1:1337 within 30 s")
+        pytest.fail("franky-sim did not listen on 127.0.0.1:1337 within 30 s")
+
+    def stop(self):
+        if self.proc is not None and self.proc.poll() is None:
+            self.proc.terminate()
+            self.proc.wait(timeout=10)
+
+
+@pytest.fixture(scope="module")
+def simulators():
+    sim = Simulator()
+    try:
         yield sim
     finally:
-        sim.terminate()
-        sim.wait(timeout=10)
-        log.close()
+        sim.stop()  # by the PID this test started
+        sim.log.close()
+
+
+@pytest.fixture
+def simulator(simulators):
+    return simulators.ensure()
 
 
 def controller(config_text, tmp_path):
@@ -91,10 +109,11 @@ def finish(br, ctrl, tmp_path, timeout_s):
     ctrl.communicate(timeout=10)
     assert br.returncode == 0, err
     summary = json.loads((tmp_path / "bridge.json").read_text())
-    lat = summary["latency_us"]
+    lat, cyc = summary["latency_us"], summary["cycle_us"]
     print(
         f"{summary['cycles']} cycles, {summary['missed']} unanswered within the budget; latency state -> command "
-        f"[us]: median {lat['median']:.0f}, p99 {lat['p99']:.0f}, max {lat['max']:.0f}"
+        f"[us]: median {lat['median']:.0f}, p99 {lat['p99']:.0f}, max {lat['max']:.0f}; the bridge's cycle "
+        f"(readOnce -> writeOnce) [us]: median {cyc['median']:.0f}, p99 {cyc['p99']:.0f}, max {cyc['max']:.0f}"
     )
     return summary, err
 
@@ -106,7 +125,7 @@ def assert_answered(summary, steps):
 
 
 def test_hold_for_10_s_every_cycle_answered(simulator, tmp_path):
-    ctrl = controller('[controller]\nmode = "hold"\n', tmp_path)
+    ctrl = controller('[controller]\nmode = "hold"\narm = "fr3"\n', tmp_path)
     summary, _ = finish(bridge(10, tmp_path), ctrl, tmp_path, 60)
     assert_answered(summary, 10000)
     assert summary["q_moved_max_rad"] < 0.01  # held at the start pose
@@ -114,7 +133,7 @@ def test_hold_for_10_s_every_cycle_answered(simulator, tmp_path):
 
 
 def test_guided_with_a_push_for_5_s_moves_the_arm(simulator, tmp_path):
-    ctrl = controller('[controller]\nmode = "guided"\n[guided]\nlaw = "off"\n', tmp_path)
+    ctrl = controller('[controller]\nmode = "guided"\narm = "fr3"\n[guided]\nlaw = "off"\n', tmp_path)
     br = bridge(5, tmp_path)
     time.sleep(1.0)
     push = subprocess.run(
@@ -138,7 +157,7 @@ def send_estop(active):
 
 
 def test_an_emergency_stop_on_the_bus_stops_the_arm(simulator, tmp_path):
-    ctrl = controller('[controller]\nmode = "hold"\n', tmp_path)
+    ctrl = controller('[controller]\nmode = "hold"\narm = "fr3"\n', tmp_path)
     br = bridge(3, tmp_path)
     time.sleep(1.5)
     send_estop(1)
@@ -149,12 +168,28 @@ def test_an_emergency_stop_on_the_bus_stops_the_arm(simulator, tmp_path):
 
 
 def test_a_killed_controller_stops_the_arm_within_the_watchdog(simulator, tmp_path):
-    ctrl = controller('[controller]\nmode = "hold"\n', tmp_path)
+    ctrl = controller('[controller]\nmode = "hold"\narm = "fr3"\n', tmp_path)
     br = bridge(3, tmp_path)
     time.sleep(1.5)
     os.kill(ctrl.pid, signal.SIGKILL)
     summary, err = finish(br, ctrl, tmp_path, 60)
     assert "WATCHDOG" in summary["faults"], summary
     braked = [e["step"] for e in summary["events"] if e["what"].startswith("braked")]
-    assert len(braked) == 1 and braked[0] > 1000, summary  # once, after the kill at 1.5 s
+    assert len(braked) == 1 and braked[0] > 500, summary  # once, after the kill at 1.5 s (the sim: 0.5-0.8 x real time)
     assert braked[0] - summary["last_answered_step"] <= WATCHDOG_MS + 1, summary
+
+
+def test_a_lost_robot_latches_robot_error_and_the_bridge_exits_1(simulators, tmp_path):
+    simulators.stop()  # a fresh simulator: this one is killed
+    simulator = simulators.ensure()
+    ctrl = controller('[controller]\nmode = "hold"\narm = "fr3"\n', tmp_path)
+    br = bridge(8, tmp_path)
+    time.sleep(3.0)
+    simulator.proc.kill()  # the arm's network goes away (a test after this one starts another simulator)
+    out, err = br.communicate(timeout=60)
+    ctrl.send_signal(signal.SIGTERM)
+    ctrl.communicate(timeout=10)
+    assert br.returncode == 1 and "the robot was lost" in err, err
+    summary = json.loads((tmp_path / "bridge.json").read_text())
+    assert "ROBOT_ERROR" in summary["faults"] and summary["cycles"] > 500, summary
+    assert any(e["what"].startswith(("robot error", "robot lost")) for e in summary["events"]), summary

@@ -99,9 +99,38 @@ static void test_clipped_positions_are_out_of_every_range(void **state)
         }
 }
 
+/* The FR3's wrist (joint 6) runs from 0.5445 to 4.5169 rad, the Panda's from -0.0175 to 3.7525 (declared/fr3.toml,
+ * panda.toml): 4.3 rad is plausible on an FR3 only, 0.2 rad on a Panda only; joint 5 at 10 rad/s is within twice the
+ * FR3's 5.26 rad/s and beyond twice the Panda's 2.61. */
+static void test_each_arm_is_checked_against_its_own_limits(void **state)
+{
+    (void)state;
+    const vi_arm_limits *panda = &VI_ARM_LIMITS[VI_ARM_PANDA], *fr3 = &VI_ARM_LIMITS[VI_ARM_FR3];
+    double q[7], dq[7];
+    int j = -1, lim = -1;
+    at_start(q, dq);
+    q[5] = 4.3;
+    assert_int_equal(vi_arm_state_check(fr3, q, dq, &j, &lim), VI_OK);
+    assert_int_equal(vi_arm_state_check(panda, q, dq, &j, &lim), VI_E_RANGE);
+    assert_int_equal(j, 5);
+    assert_int_equal(lim, VI_LIMIT_POSITION_HIGH);
+    q[5] = 0.2;
+    assert_int_equal(vi_arm_state_check(panda, q, dq, NULL, NULL), VI_OK);
+    assert_int_equal(vi_arm_state_check(fr3, q, dq, &j, &lim), VI_E_RANGE);
+    assert_int_equal(lim, VI_LIMIT_POSITION_LOW);
+    at_start(q, dq);
+    dq[4] = 10.0;
+    assert_int_equal(vi_arm_state_check(fr3, q, dq, NULL, NULL), VI_OK);
+    assert_int_equal(vi_arm_state_check(panda, q, dq, &j, &lim), VI_E_RANGE);
+    assert_int_equal(lim, VI_LIMIT_SPEED);
+    /* the Panda's table is the one vi_panda_state_check applies */
+    assert_true(panda->q_max_rad[5] == VI_PANDA_Q_MAX_RAD[5] && panda->tau_rate_max_Nm_s == VI_PANDA_TAU_RATE_MAX_NM_S);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {cmocka_unit_test(test_start_pose_and_edges_pass),
+                                       cmocka_unit_test(test_each_arm_is_checked_against_its_own_limits),
                                        cmocka_unit_test(test_beyond_each_limit_names_the_joint),
                                        cmocka_unit_test(test_nan_and_inf_are_refused),
                                        cmocka_unit_test(test_clipped_positions_are_out_of_every_range)};
