@@ -96,3 +96,12 @@ def test_refused_wrench_brake_silence_and_unfinished_task_each_invalidate():
     tm, gt, at = logs()
     r = rv.check(tm, gt, at, {**HEALTHY_CTRL, "overruns": 3}, HEALTHY_PLANT)
     assert not r["valid"] and "3 deadline misses" in r["invalid_reason"]
+
+
+def test_a_reason_measures_the_joint_against_the_arm_s_rated_speed():
+    tm, gt, at = logs()
+    gt["dq_rad_s"][80] = [0, 0, 0, 0, 5.22, 0, 0]  # joint 5: twice the Panda's 2.61 rad/s, about the FR3's 5.26
+    r = rv.check(tm, gt, at, HEALTHY_CTRL, {**HEALTHY_PLANT, "brake_step": 80})
+    assert "joint 5 at +5.22 rad/s (2.00 x rated)" in r["invalid_reason"], r
+    r = rv.check(tm, gt, at, HEALTHY_CTRL, {**HEALTHY_PLANT, "brake_step": 80}, arm="fr3")
+    assert "joint 5 at +5.22 rad/s (0.99 x rated)" in r["invalid_reason"], r

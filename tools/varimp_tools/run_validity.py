@@ -32,9 +32,9 @@ def fault_names(bits):
     return protocol.bit_names(FAULTS, bits)
 
 
-def joint_at(gt, row):
-    """The joint nearest its rated speed at ground-truth row `row`, as text."""
-    ratio = np.abs(gt["dq_rad_s"][row]) / DQ_MAX_RAD_S
+def joint_at(gt, row, arm="panda"):
+    """The joint nearest its rated speed (the arm's: declared/<arm>.toml) at ground-truth row `row`, as text."""
+    ratio = np.abs(gt["dq_rad_s"][row]) / panda.ARMS[arm]["dq_max_rad_s"]
     j = int(np.argmax(ratio))
     return (
         f"joint {j + 1} at {gt['dq_rad_s'][row][j]:+.2f} rad/s ({ratio[j]:.2f} x rated), "
@@ -42,8 +42,9 @@ def joint_at(gt, row):
     )
 
 
-def check(tm, gt, at, ctrl, plant, finished=(True, "")):
-    """{"valid": bool, "invalid_reason": str | None, ...counts}. finished: (task done, what was not done)."""
+def check(tm, gt, at, ctrl, plant, finished=(True, ""), arm="panda"):
+    """{"valid": bool, "invalid_reason": str | None, ...counts}. finished: (task done, what was not done); arm:
+    whose rated speeds a reason measures a joint against (the simulated arm is the Panda)."""
     reasons = []
     latched = tm["fault_bits"].astype(np.int64)
     if np.any(latched):
@@ -53,7 +54,7 @@ def check(tm, gt, at, ctrl, plant, finished=(True, "")):
         where = (
             f"joint {int(tm['bad_joint'][i])} {BAD_LIMITS[int(tm['bad_limit'][i])]} in the state it was sent"
             if int(tm["bad_joint"][i])
-            else joint_at(gt, row)
+            else joint_at(gt, row, arm)
         )
         reasons.append(f"controller latched {'+'.join(fault_names(latched[i]))} at plant step {step} ({where})")
     status = tm["status_bits"].astype(np.int64)
@@ -78,7 +79,7 @@ def check(tm, gt, at, ctrl, plant, finished=(True, "")):
     if int(plant.get("brake_step", -1)) >= 0:
         k = int(plant["brake_step"])
         rows = np.flatnonzero(gt["step"] == k)
-        reasons.append(f"plant braked at step {k}" + (f" ({joint_at(gt, int(rows[0]))})" if len(rows) else ""))
+        reasons.append(f"plant braked at step {k}" + (f" ({joint_at(gt, int(rows[0]), arm)})" if len(rows) else ""))
     bad_state = np.isin(gt["plant_state"], (PLANT_STATE["BRAKING"], PLANT_STATE["FAULT"]))
     if np.any(bad_state) and int(plant.get("brake_step", -1)) < 0:
         i = int(np.flatnonzero(bad_state)[0])
