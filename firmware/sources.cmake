@@ -17,7 +17,8 @@ set(VARIMP_LAWS_CORE ${_vf}/laws/lqr_gains.cpp ${_vf}/laws/gmr.cpp ${_vf}/laws/e
     ${_vf}/laws/output_chain.c ${_vf}/laws/guided_laws.c)
 set(VARIMP_LAWS_HOSTED ${_vf}/laws/gmr_model.c ${_vf}/laws/ilc_heap.c)
 set(VARIMP_PROTOCOL_CORE ${VARIMP_GEN}/protocol/varimp_dbc.c ${VARIMP_GEN}/protocol/varimp_dbc_table.c
-    ${VARIMP_GEN}/protocol/varimp_frames.c ${_vf}/protocol/dbc_table.c ${_vf}/protocol/frame_guard.c ${_vf}/protocol/frame_codec.c)
+    ${VARIMP_GEN}/protocol/varimp_frames.c ${_vf}/protocol/dbc_table.c ${_vf}/protocol/frame_guard.c ${_vf}/protocol/frame_codec.c
+    ${_vf}/protocol/cmac.c)
 set(VARIMP_SUPERVISOR_CORE ${_vf}/core/supervisor.c)
 set(VARIMP_CONTROL_CORE ${_vf}/core/door_step.c ${_vf}/core/door_task.c ${_vf}/core/door_mode.c ${_vf}/core/guided_step.c)
 set(VARIMP_CONTROL_HOSTED ${_vf}/app/guided_heap.c)

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "common/vi_error.h"
+#include "protocol/cmac.h"
 #include "golden_data.h"
 #include "semihost.h"
 #include "startup.h"
@@ -234,6 +235,35 @@ int main(void)
             }
             toc(&s);
             compare(&s, y, &want_of[l][width[l] * k], width[l], scale);
+        }
+        ok &= report(&s, ipt);
+    }
+
+    /* AES-CMAC (protocol/cmac.h), what an authenticated frame would cost: its key setup once (S-box, round keys,
+     * subkeys), then RFC 4493's example 4, 64 bytes (4 blocks; a frame's ID, payload and freshness of 74 bytes
+     * would be 5), bit for bit against the RFC's MAC */
+    {
+        static vi_cmac cmac;
+        static const uint8_t key[16] = {0x2b, 0x7e, 0x15, 0x16, 0x28, 0xae, 0xd2, 0xa6,
+                                        0xab, 0xf7, 0x15, 0x88, 0x09, 0xcf, 0x4f, 0x3c};
+        static const uint8_t want[16] = {0x51, 0xf0, 0xbe, 0xbf, 0x7e, 0x3b, 0x9d, 0x92,
+                                         0xfc, 0x49, 0x74, 0x17, 0x79, 0x36, 0x3c, 0xfe};
+        static const uint8_t msg[64] = {0x6b, 0xc1, 0xbe, 0xe2, 0x2e, 0x40, 0x9f, 0x96, 0xe9, 0x3d, 0x7e, 0x11, 0x73,
+                                        0x93, 0x17, 0x2a, 0xae, 0x2d, 0x8a, 0x57, 0x1e, 0x03, 0xac, 0x9c, 0x9e, 0xb7,
+                                        0x6f, 0xac, 0x45, 0xaf, 0x8e, 0x51, 0x30, 0xc8, 0x1c, 0x46, 0xa3, 0x5c, 0xe4,
+                                        0x11, 0xe5, 0xfb, 0xc1, 0x19, 0x1a, 0x0a, 0x52, 0xef, 0xf6, 0x9f, 0x24, 0x45,
+                                        0xdf, 0x4f, 0x9b, 0x17, 0xad, 0x2b, 0x41, 0x7b, 0xe6, 0x6c, 0x37, 0x10};
+        double got[16], expect[16], unit[16];
+        for (int i = 0; i < 16; ++i) expect[i] = want[i], unit[i] = 1.0;
+        start(&s, "cmac_key_setup", 1, 0.0);
+        tic(&s), vi_cmac_init(&cmac, key), toc(&s);
+        ok &= report(&s, ipt);
+        start(&s, "cmac_64_bytes", 100, 0.0);
+        for (int k = 0; k < 100; ++k) {
+            uint8_t mac[16];
+            tic(&s), vi_cmac_compute(&cmac, msg, sizeof msg, mac), toc(&s);
+            for (int i = 0; i < 16; ++i) got[i] = mac[i];
+            compare(&s, got, expect, 16, unit);
         }
         ok &= report(&s, ipt);
     }

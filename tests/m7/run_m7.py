@@ -96,6 +96,12 @@ def main():
         "modules": sizes(build),
         "state_bytes": next((d["state_bytes"] for d in lines if "state_bytes" in d), {}),
         "door_step_instructions_target": 48000,
+        # AES-CMAC of one authenticated frame (protocol/cmac.h): the 64-byte set is 4 blocks, a frame's ID, payload
+        # and freshness (74 bytes) 5; a step verifies the state's MAC and signs its command: two of them
+        "cmac_frame_74B_instructions": round(sets.get("cmac_64_bytes", {}).get("instructions_mean", 0) * 5 / 4),
+        "door_step_with_two_macs_instructions": round(
+            door.get("instructions_mean", 0) + 2 * sets.get("cmac_64_bytes", {}).get("instructions_mean", 0) * 5 / 4
+        ),
         "door_step_us_at_480MHz_cpi1": round(door.get("instructions_mean", 0) / M7_HZ * 1e6, 1),
         "door_step_worst_us_at_480MHz_cpi1": round(door.get("instructions_max", 0) / M7_HZ * 1e6, 1),
     }
