@@ -121,8 +121,8 @@ def finish(br, ctrl, tmp_path, timeout_s):
 
 def assert_answered(summary, steps):
     assert summary["cycles"] == steps
-    # every cycle answered but for the VM's stalls: 0 of 10,000 in most runs here, a few in a run where the
-    # hypervisor stalled a process (tests/bus/conftest.py), never a stretch the watchdog counts
+    # every cycle answered but for the VM's stalls: 0-4 of 10,000 unanswered in the runs here (tests/bus/conftest.py
+    # says what the hypervisor does), never a stretch the watchdog counts
     assert summary["missed"] <= 0.001 * steps, summary
     assert summary["faults"] == [] and summary["braked_cycles"] == 0, summary
 
