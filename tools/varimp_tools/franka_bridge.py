@@ -19,7 +19,7 @@ import os
 import signal
 
 from varimp_tools import add_version, panda, strict_json
-from varimp_tools.franka_cycles import Bus, Stats, braked, controlled, fail, first_answer, robot_errors
+from varimp_tools.franka_cycles import Bus, Stats, braked, controlled, fail, first_answer, going_on, robot_errors
 from varimp_tools.robot_link import LinkError, RobotLink
 
 
@@ -48,7 +48,7 @@ def run(a, stop):
         bus.close()
         fail(f"no controller answered the first state within {a.startup_wait_s:g} s", 1)
     k, robot_faults, lost = 1, 0, False
-    while not stop["now"] and (not a.steps or k <= a.steps):
+    while going_on(a, stop, k):
         try:
             k = controlled(link, bus, robot, a, stats, k, stop)
         except robot_errors(pf) as e:  # a reflex, a communication violation: the robot stopped itself

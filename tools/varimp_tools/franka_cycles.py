@@ -10,6 +10,17 @@ import numpy as np
 from varimp_tools import protocol
 from varimp_tools.robot_link import BRAKED, FRAME_COMMAND, REPEAT_STATE, WAIT_OVER
 
+FAULTS = protocol.values(protocol.load_dbc(), "PlantStatus", "Faults")  # the DBC's table, read once
+
+
+def fault_names(link):
+    return protocol.bit_names(FAULTS, link.faults())
+
+
+def going_on(a, stop, k):
+    """Step k is to run: no stop signal, and within --duration-s (0: no end)."""
+    return not stop["now"] and (not a.steps or k <= a.steps)
+
 
 def robot_errors(pf):
     """Every exception libfranka's bindings raise: FrankaException, and RuntimeError, the base of their Network-,
@@ -82,7 +93,7 @@ class Stats:
             "q_moved_max_rad": self.q_moved_rad,
             "latency_us": spread(self.latency_us),  # state out to its command in (the controller and the bus)
             "cycle_us": spread(self.cycle_us),  # readOnce returned to writeOnce returned (of libfranka's 1 ms)
-            "faults": protocol.bit_names(protocol.values(protocol.load_dbc(), "PlantStatus", "Faults"), link.faults()),
+            "faults": fault_names(link),
             "events": self.events,
         }
 
@@ -134,8 +145,7 @@ def controlled(link, bus, robot, a, stats, k, stop):
     import pylibfranka as pf
 
     ctrl = robot.start_torque_control()
-    last = a.steps if a.steps else None
-    while not stop["now"] and (last is None or k <= last):
+    while going_on(a, stop, k):
         s, _ = ctrl.readOnce()
         t_sent = time.perf_counter()
         link.begin(k, float("nan"))
@@ -156,9 +166,7 @@ def controlled(link, bus, robot, a, stats, k, stop):
         if braked:
             t.motion_finished = True
             ctrl.writeOnce(t)
-            stats.event(
-                k, "braked: " + ", ".join(protocol.bit_names(faults_table(), link.faults())) + "; motion stopped"
-            )
+            stats.event(k, "braked: " + ", ".join(fault_names(link)) + "; motion stopped")
             return k + 1
         ctrl.writeOnce(t)
         stats.cycle_us.append((time.perf_counter() - t_sent) * 1e6)
@@ -169,14 +177,9 @@ def controlled(link, bus, robot, a, stats, k, stop):
     return k
 
 
-def faults_table():
-    return protocol.values(protocol.load_dbc(), "PlantStatus", "Faults")
-
-
 def braked(link, bus, robot, a, stats, k, stop, robot_faults):
     """The arm holds itself; the bus sees a braked plant (its state every cycle) until a release or the end."""
-    last = a.steps if a.steps else None
-    while not stop["now"] and (last is None or k <= last):
+    while going_on(a, stop, k):
         s = robot.read_once()
         stats.state(s.q)
         kind = link.begin(k, time.monotonic())

@@ -109,20 +109,24 @@ class RobotLink:
     def faults(self):
         return self._lib.vi_robot_link_faults(self._p)
 
+    def _out(self):
+        """Where a frame's id, bytes and length are written."""
+        return ctypes.byref(self._id), self._data, ctypes.byref(self._len)
+
     def _frame(self, rc, what):
         if rc:
             raise LinkError(f"robot link: packing {what} failed (codec error {rc})")
         return self._id.value, bytes(self._data[: self._len.value])
 
     def state_frame(self, k, q_rad, dq_rad_s, tau_J_Nm):
-        out = (ctypes.byref(self._id), self._data, ctypes.byref(self._len))
+        out = self._out()
         rc = self._lib.vi_robot_link_state_frame(self._p, k, _D7(*q_rad), _D7(*dq_rad_s), _D7(*tau_J_Nm), *out)
         return self._frame(rc, "JointState")
 
     def status_frame(self, k, robot_faults=0):
-        out = (ctypes.byref(self._id), self._data, ctypes.byref(self._len))
+        out = self._out()
         return self._frame(self._lib.vi_robot_link_status_frame(self._p, k, robot_faults, *out), "PlantStatus")
 
     def wrench_frame(self, O_F_ext):
-        out = (ctypes.byref(self._id), self._data, ctypes.byref(self._len))
+        out = self._out()
         return self._frame(self._lib.vi_robot_link_wrench_frame(self._p, _D6(*O_F_ext), *out), "FtWrench")
