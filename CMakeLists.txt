@@ -166,7 +166,7 @@ target_compile_options(varimp_protocol PRIVATE ${VARIMP_STRICT})
 
 add_library(varimp_io STATIC ${VARIMP_IO_HOSTED})
 target_include_directories(varimp_io PUBLIC firmware)
-target_link_libraries(varimp_io PUBLIC varimp_common m)
+target_link_libraries(varimp_io PUBLIC varimp_common varimp_protocol m)
 target_compile_options(varimp_io PRIVATE ${VARIMP_STRICT})
 
 # ---- control math (C++17 subset: Eigen fixed-size types, no exceptions, no RTTI, no heap) ----
@@ -297,6 +297,7 @@ varimp_c_test(test_guided_step varimp_control)
 varimp_c_test(test_supervisor varimp_supervisor)
 varimp_c_test(test_ctrl_node varimp_ctrl_node)
 varimp_c_test(test_cmac varimp_protocol)
+varimp_c_test(test_frame_auth varimp_protocol)
 varimp_c_test(test_plant_guard varimp_plant_guard)
 varimp_c_test(test_plant_node varimp_plant_guard)
 target_include_directories(test_guided_step PRIVATE tests/c)

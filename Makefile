@@ -139,12 +139,14 @@ teach: build
 
 # DOOR_SCENE: any door scene file (radius, hinge offset, friction, ...)
 DOOR_SCENE ?= sim_plant/scenes/door.toml
+# make demo AUTH_KEY=FILE: every run on authenticated frames (varimp-keygen FILE makes a key)
+AUTH := $(if $(AUTH_KEY),--auth-key $(abspath $(AUTH_KEY)))
 demo: build
 	@echo "== door experiment (paper 1): 3 cases + intervention, lock-step on vcan0 (out/door/)"
-	@tests/run_isolated.sh --vcan -- $(VENV_PY) -m varimp_tools.door_experiment run --scene $(DOOR_SCENE) --out out/door --can socketcan:vcan0
+	@tests/run_isolated.sh --vcan -- $(VENV_PY) -m varimp_tools.door_experiment run --scene $(DOOR_SCENE) --out out/door --can socketcan:vcan0 $(AUTH)
 	@$(VENV_PY) -m varimp_tools.door_experiment report --out out/door
 	@echo "== paper 2, non-repetitive virtual field: off / velocity-based / adaptive, 6 subjects x 1 trial (out/demo_field_nonrep/; make experiments: out/field_nonrep/)"
-	@tests/run_isolated.sh --netns -- $(VENV_PY) -m varimp_tools.guided_experiment run --experiment field_nonrep --out out/demo_field_nonrep --trials 1
+	@tests/run_isolated.sh --netns -- $(VENV_PY) -m varimp_tools.guided_experiment run --experiment field_nonrep --out out/demo_field_nonrep --trials 1 $(AUTH)
 	@$(VENV_PY) -m varimp_tools.guided_experiment report --out out/demo_field_nonrep
 	@$(VENV_PY) -m varimp_tools.strict_json check out/door out/demo_field_nonrep
 

@@ -18,11 +18,11 @@ set(VARIMP_LAWS_CORE ${_vf}/laws/lqr_gains.cpp ${_vf}/laws/gmr.cpp ${_vf}/laws/e
 set(VARIMP_LAWS_HOSTED ${_vf}/laws/gmr_model.c ${_vf}/laws/ilc_heap.c)
 set(VARIMP_PROTOCOL_CORE ${VARIMP_GEN}/protocol/varimp_dbc.c ${VARIMP_GEN}/protocol/varimp_dbc_table.c
     ${VARIMP_GEN}/protocol/varimp_frames.c ${_vf}/protocol/dbc_table.c ${_vf}/protocol/frame_guard.c ${_vf}/protocol/frame_codec.c
-    ${_vf}/protocol/cmac.c)
+    ${_vf}/protocol/cmac.c ${_vf}/protocol/frame_auth.c)
 set(VARIMP_SUPERVISOR_CORE ${_vf}/core/supervisor.c)
 set(VARIMP_CONTROL_CORE ${_vf}/core/door_step.c ${_vf}/core/door_task.c ${_vf}/core/door_mode.c ${_vf}/core/guided_step.c)
 set(VARIMP_CONTROL_HOSTED ${_vf}/app/guided_heap.c)
-set(VARIMP_IO_HOSTED ${_vf}/io/can_link.c ${_vf}/io/can_socketcan.c ${_vf}/io/can_udpmc.c ${_vf}/io/can_shm.c ${_vf}/io/udpmc_codec.c)
+set(VARIMP_IO_HOSTED ${_vf}/io/auth_link.c ${_vf}/io/can_link.c ${_vf}/io/can_socketcan.c ${_vf}/io/can_udpmc.c ${_vf}/io/can_shm.c ${_vf}/io/udpmc_codec.c)
 # the controller's node, the protocol's rules (pure, but it fills LCM's telemetry type: hosted targets only)
 set(VARIMP_CTRL_NODE ${_vf}/core/ctrl_node.c)
 set(VARIMP_CTRL_CONFIG ${_vf}/app/ctrl_config.cpp)  # the config file's reader (also fuzzed)

@@ -11,7 +11,11 @@
 
 extern "C" {
 #include "common/run_summary.h"
+#include "common/vi_error.h"
+#include "common/vi_realtime.h"
+#include "io/auth_link.h"
 #include "io/can_link.h"
+#include "protocol/frame_auth.h"
 }
 
 namespace varimp {
@@ -23,7 +27,7 @@ void usage(FILE *out)
         out,
         "usage: varimp_ctrl --can URI [--config FILE.toml] [--lockstep] [--steps N] [--duration-s S]\n"
         "                   [--idle-exit-s S] [--no-lcm] [--damping NMS_RAD] [--offset J:NM ...]\n"
-        "                   [--spin-us US] [--profile] [--rt PRIO]\n"
+        "                   [--spin-us US] [--profile] [--rt PRIO] [--auth-key FILE]\n"
         "       varimp_ctrl --config FILE --check      varimp_ctrl --config-help      varimp_ctrl --version\n"
         "  --can URI           CAN link: %s\n"
         "  --config FILE       controller configuration (TOML; default: mode = hold, defaults below)\n"
@@ -43,6 +47,9 @@ void usage(FILE *out)
         "                      the means in the summary (phase_us_per_step)\n"
         "  --spin-us US        poll the bus for US microseconds before sleeping in a wait (default: 200 in\n"
         "                      lock-step on more than one CPU, else 0)\n"
+        "  --auth-key FILE     authenticated frames: every frame followed by its AES-128-CMAC tag, every frame\n"
+        "                      taken only by its tag (FILE: 16 bytes, owner-only; make one with varimp-keygen);\n"
+        "                      the session is the plant's, taken from its first authentic joint state\n"
         "  --damping B, --offset J:NM   diagnostic mode damping: tau = offset - B dq (joints 5-7: B/5)\n"
         "Prints a JSON summary at the end.\n",
         vi_can_uri_help());
@@ -171,11 +178,51 @@ vi_ctrl_node_params ctrl_node_params(const CtrlOptions &o, const Controller &ctl
     return p;
 }
 
+vi_frame_auth *open_ctrl_auth(const CtrlOptions &o, int &rc)
+{
+    static vi_frame_auth auth;  // the key's context
+    rc = -1;
+    if (!o.bus.auth_key) return nullptr;
+    const int status = vi_auth_open_for(&auth, o.bus.auth_key, VI_AUTH_ADOPT_SESSION, "varimp_ctrl");
+    if (status != 0) rc = status;
+    return status == 0 ? &auth : nullptr;
+}
+
+int open_ctrl_link(const CtrlOptions &o, vi_can_link &link)
+{
+    if (o.bus.rt_prio > 0 && vi_realtime_enter("varimp_ctrl", o.bus.rt_prio) != 0) return 1;
+    const int rc = vi_can_open_for(&link, o.bus.uri, "varimp_ctrl");
+    link.spin_us = vi_bus_spin_us(&o.bus);
+    link.wait_in_read = o.bus.lockstep;  // one system call a wait instead of two (see vi_can_recv)
+    return rc;
+}
+
+int ctrl_auth_at_start(const vi_frame_auth &auth)
+{
+    const vi_frame_auth_stats &s = auth.stats;
+    if (s.bad_mac + s.overwritten < 20) return -1;
+    switch (vi_frame_auth_start_verdict(&auth)) {
+    case VI_E_AUTH:
+        std::fprintf(stderr,
+                     "varimp_ctrl: %llu frames failed authentication and none passed: the plant's --auth-key differs "
+                     "from this one\n",
+                     static_cast<unsigned long long>(s.bad_mac));
+        return 1;
+    case VI_E_PENDING:
+        std::fprintf(stderr,
+                     "varimp_ctrl: %llu frames came without authentication tags: the plant runs without --auth-key\n",
+                     static_cast<unsigned long long>(s.overwritten));
+        return 1;
+    default: return -1;
+    }
+}
+
 void print_ctrl_summary(const Controller &ctl, const vi_ctrl_node &node, const vi_loop_profile &prof, double idle_s,
                         double wall_s, bool profiled)
 {
     const vi_supervisor_state &sup = node.sup;
     const vi_loop_periods &T = node.periods;
+    const vi_frame_auth_stats *auth = node.rx.auth ? &node.rx.auth->stats : nullptr;
     vi_ctrl_summary s{ctrl_mode_name(ctl.cfg.mode),
                       node.answered,
                       static_cast<long long>(vi_ctrl_node_rejected(&node)),
@@ -192,6 +239,10 @@ void print_ctrl_summary(const Controller &ctl, const vi_ctrl_node &node, const v
                       static_cast<long long>(sup.implausible),
                       sup.bad_joint,
                       static_cast<int>(sup.bad_limit),
+                      auth != nullptr,
+                      static_cast<long long>(auth ? auth->bad_mac + auth->stale : 0),
+                      auth != nullptr,
+                      static_cast<long long>(auth ? auth->unauth_stops : 0),
                       profiled,
                       {}};
     const double per_step = node.answered > 1 ? 1e6 / static_cast<double>(node.answered - 1) : 0.0;

@@ -22,6 +22,7 @@ extern "C" {
 #include "common/vi_error.h"
 #include "common/vi_loop_stats.h"
 #include "common/vi_realtime.h"
+#include "io/auth_link.h"
 #include "io/can_link.h"
 }
 
@@ -39,6 +40,7 @@ struct Loop {
     Controller &ctl;
     vi_can_link &link;
     lcm_t *lcm;
+    vi_frame_auth *auth;  // --auth-key: frames out with their tags, frames in by their tags (NULL: without)
     vi_ctrl_node node{};
     uint8_t tc_counter = 0, cs_counter = 0;
     double t0 = 0.0;
@@ -52,10 +54,12 @@ struct Loop {
         if (o.profile) vi_loop_profile_lap(&prof, phase, vi_monotonic_s());
     }
 
-    Loop(const varimp::CtrlOptions &opt, Controller &c, vi_can_link &l, lcm_t *lc) : o(opt), ctl(c), link(l), lcm(lc)
+    Loop(const varimp::CtrlOptions &opt, Controller &c, vi_can_link &l, lcm_t *lc, vi_frame_auth *a)
+        : o(opt), ctl(c), link(l), lcm(lc), auth(a)
     {
         const vi_ctrl_node_params p = varimp::ctrl_node_params(o, ctl);
         vi_ctrl_node_init(&node, &p, ctl.as_mode());
+        node.rx.auth = auth;
     }
 
     // one wait for a frame [us]: real time 5 us (the heartbeat and staleness are due between frames); lock-step
@@ -96,10 +100,10 @@ struct Loop {
     int idle()
     {
         const int what = vi_ctrl_node_idle(&node, now_s());
-        if (what & VI_CTRL_IDLE_STATUS) {
+        if ((what & VI_CTRL_IDLE_STATUS) && (!auth || auth->has_session)) {  // no tag without the plant's session
             vi_can_frame sf;
-            const int rc = pack_status(&sf);
-            if ((rc != VI_OK ? rc : vi_can_send(&link, &sf)) != VI_OK) return fail("sending the heartbeat", rc);
+            int rc = pack_status(&sf);
+            if ((rc = rc != VI_OK ? rc : vi_can_send_sealed(&link, auth, &sf, 1)) != VI_OK) return fail("sending", rc);
         }
         return what & VI_CTRL_IDLE_EXIT ? 0 : -1;
     }
@@ -108,7 +112,7 @@ struct Loop {
     {
         const double t_in = vi_ctrl_node_times(&node, frame.id) ? vi_monotonic_s() : kNaN;
         switch (vi_ctrl_node_on_frame(&node, &frame, t_in)) {
-        case VI_CTRL_NONE: return -1;
+        case VI_CTRL_NONE: return node.answered == 0 && auth ? varimp::ctrl_auth_at_start(*auth) : -1;
         case VI_CTRL_REPEAT: return send_command(false);
         case VI_CTRL_COMMAND: return answer(t_in);
         case VI_CTRL_FAILED: break;
@@ -130,7 +134,7 @@ struct Loop {
         vi_can_frame out[2];
         int n = 1, rc = vi_torque_command_pack(&node.tc, tc_counter++, &out[0]);
         if (rc == VI_OK && with_status && vi_ctrl_node_status_due(&node, now_s())) rc = pack_status(&out[n++]);
-        if (rc == VI_OK) rc = vi_can_send_many(&link, out, n);
+        if (rc == VI_OK) rc = vi_can_send_sealed(&link, auth, out, n);
         return rc == VI_OK ? -1 : fail("sending", rc);
     }
 
@@ -175,21 +179,18 @@ int main(int argc, char **argv)
     if (rc >= 0) return rc;
     static Controller ctl;
     if ((rc = varimp::configure_ctrl(o, ctl)) >= 0) return rc;
+    vi_frame_auth *auth = varimp::open_ctrl_auth(o, rc);
+    if (rc >= 0) return rc;
     lcm_t *lcm;
     if (!varimp::open_ctrl_lcm(o, lcm)) return 1;
     vi_can_link link;
-    rc = o.bus.rt_prio > 0 && vi_realtime_enter("varimp_ctrl", o.bus.rt_prio) != 0
-             ? 1
-             : vi_can_open_for(&link, o.bus.uri, "varimp_ctrl");
-    if (rc != 0) {
+    if ((rc = varimp::open_ctrl_link(o, link)) != 0) {
         if (lcm) lcm_destroy(lcm);
         return rc;
     }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    link.spin_us = vi_bus_spin_us(&o.bus);
-    link.wait_in_read = o.bus.lockstep;  // one system call a wait instead of two (see vi_can_recv)
-    static Loop loop(o, ctl, link, lcm);
+    static Loop loop(o, ctl, link, lcm, auth);
     const int status = loop.run();
     vi_can_close(&link);
     if (lcm) lcm_destroy(lcm);

@@ -81,6 +81,7 @@ int vi_next_option(int argc, char **argv, const struct option *options, const ch
         case 'P':
             if (vi_parse_long(prog, "--spin-us", optarg, 0, 100000, &bus->spin_us)) exit(2);
             break;
+        case 'A': bus->auth_key = optarg; break;
         case 'V': printf("%s %s\n", prog, VARIMP_VERSION); exit(0);
         default: return key;
         }

@@ -15,11 +15,12 @@ int vi_parse_double(const char *prog, const char *opt, const char *text, double 
 
 /* The options both 1 kHz processes (varimp_ctrl, varimp_plant) take, parsed in one place. */
 typedef struct vi_bus_options {
-    const char *uri;   /* --can URI */
-    int lockstep;      /* --lockstep */
-    double duration_s; /* --duration-s S (< 0: not given) */
-    long rt_prio;      /* --rt PRIO (0: not given) */
-    long spin_us;      /* --spin-us US (< 0: not given, see vi_bus_spin_us) */
+    const char *uri;      /* --can URI */
+    int lockstep;         /* --lockstep */
+    double duration_s;    /* --duration-s S (< 0: not given) */
+    long rt_prio;         /* --rt PRIO (0: not given) */
+    long spin_us;         /* --spin-us US (< 0: not given, see vi_bus_spin_us) */
+    const char *auth_key; /* --auth-key FILE: authenticated frames (NULL: not given) */
 } vi_bus_options;
 
 /* How long a wait on the bus polls the socket before it sleeps [us]: --spin-us when given; else, in
@@ -28,12 +29,12 @@ typedef struct vi_bus_options {
  * sleep; on one CPU polling only delays the peer). */
 long vi_bus_spin_us(const vi_bus_options *bus);
 
-/* getopt_long entries for them (keys 'c', 'l', 'd', 'R', 'P'), and for --check ('k') and --help ('h'), which
+/* getopt_long entries for them (keys 'c', 'l', 'd', 'R', 'P', 'A'), and for --check ('k') and --help ('h'), which
  * both have too and handle themselves; to put first in a program's own table. */
 #define VI_BUS_LONG_OPTIONS                                                                                           \
     {"can", required_argument, 0, 'c'}, {"lockstep", no_argument, 0, 'l'}, {"duration-s", required_argument, 0, 'd'}, \
         {"rt", required_argument, 0, 'R'}, {"spin-us", required_argument, 0, 'P'}, {"check", no_argument, 0, 'k'},    \
-        {"help", no_argument, 0, 'h'},                                                                                \
+        {"auth-key", required_argument, 0, 'A'}, {"help", no_argument, 0, 'h'},                                       \
     {                                                                                                                 \
         "version", no_argument, 0, 'V'                                                                                \
     }

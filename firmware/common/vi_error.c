@@ -15,6 +15,9 @@ const char *vi_strerror(int code)
     case VI_E_RANGE: return "VI_E_RANGE";
     case VI_E_NONFINITE: return "VI_E_NONFINITE";
     case VI_E_CLOSED: return "VI_E_CLOSED";
+    case VI_E_AUTH: return "VI_E_AUTH";
+    case VI_E_FRESH: return "VI_E_FRESH";
+    case VI_E_PENDING: return "VI_E_PENDING";
     default: return code > 0 ? "VI_OK" : "VI_E_?";
     }
 }

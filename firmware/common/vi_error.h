@@ -19,7 +19,10 @@ enum vi_error {
     VI_E_COUNTER = -8,     /* a repeated or out-of-order rolling counter */
     VI_E_RANGE = -9,       /* a value outside its signal's DBC range */
     VI_E_NONFINITE = -10,  /* NaN or Inf where a finite number is required */
-    VI_E_CLOSED = -11      /* the link is not open */
+    VI_E_CLOSED = -11,     /* the link is not open */
+    VI_E_AUTH = -12,       /* a frame whose authentication tag fails (MAC), or a tag without its frame */
+    VI_E_FRESH = -13,      /* an authentic frame that is not fresh: another run's Session, or a Count taken before */
+    VI_E_PENDING = -14     /* a frame held until its authentication tag comes (not refused yet) */
 };
 
 /* Short constant name of a return code, e.g. "VI_E_CRC"; "VI_E_?" for unknown values. */

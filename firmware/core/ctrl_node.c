@@ -20,7 +20,7 @@ void vi_ctrl_node_init(vi_ctrl_node *n, const vi_ctrl_node_params *p, vi_ctrl_mo
 
 vi_ctrl_answer vi_ctrl_node_on_frame(vi_ctrl_node *n, const vi_can_frame *frame, double t_in_s)
 {
-    const vi_dbc_message *m;
+    const vi_dbc_message *m = NULL;
     double v[VI_DBC_MAX_SIGNALS];
     const int verdict = vi_frame_accept(&n->rx, frame, &m, v);
     if (verdict == VI_OK && m == &vi_dbc_messages[VI_MSG_FT_WRENCH]) {
@@ -29,7 +29,9 @@ vi_ctrl_answer vi_ctrl_node_on_frame(vi_ctrl_node *n, const vi_can_frame *frame,
         vi_ctrl_node_on_wrench(n, &ft, t_in_s);
         return VI_CTRL_NONE;
     }
-    if (frame->id != VI_JOINT_STATE_ID) return VI_CTRL_NONE;
+    /* a state refused by its own checks, or by its tag's (which names it), is answered as a refused state */
+    const int state = m == &vi_dbc_messages[VI_MSG_JOINT_STATE] || (frame->id == VI_JOINT_STATE_ID && !m);
+    if (verdict == VI_E_PENDING || !state) return VI_CTRL_NONE;
     vi_joint_state_msg js;
     memset(&js, 0, sizeof js);
     if (verdict == VI_OK) vi_joint_state_read(v, &js);
@@ -46,7 +48,9 @@ static double clock_s(const vi_ctrl_node *n, double wall_s, double step)
 
 int vi_ctrl_node_times(const vi_ctrl_node *n, uint32_t can_id)
 {
-    return !n->p.sup.lockstep || (can_id == VI_JOINT_STATE_ID && n->answered % VI_CTRL_STATUS_EVERY == 0);
+    /* with authentication the state's tag is what hands the state over (its MAC's check is then in the step) */
+    const int state = can_id == VI_JOINT_STATE_ID || (n->rx.auth && can_id == VI_AUTH_TAG_ID);
+    return !n->p.sup.lockstep || (state && n->answered % VI_CTRL_STATUS_EVERY == 0);
 }
 
 void vi_ctrl_node_on_wrench(vi_ctrl_node *n, const vi_ft_wrench_msg *ft, double t_in_s)

@@ -91,7 +91,8 @@ typedef struct vi_ctrl_node {
 
 void vi_ctrl_node_init(vi_ctrl_node *n, const vi_ctrl_node_params *p, vi_ctrl_mode mode);
 /* 1 when the program should read the wall clock as a frame with this CAN id comes: every frame in real time; in
- * lock-step only the state of every 10th answered step, which times its step (a clock read is a system call). */
+ * lock-step only the state of every 10th answered step, which times its step (a clock read is a system call); with
+ * authentication the state's tag, which hands the state over. */
 int vi_ctrl_node_times(const vi_ctrl_node *n, uint32_t can_id);
 /* A frame from the bus that came at t_in_s (wall clock, NaN when not read), checked by the frame guard (length,
  * CRC, counter) and decoded: an FtWrench is the human's force (vi_ctrl_node_on_wrench), a JointState, refused or

@@ -105,7 +105,7 @@ bool PlantBus::send_state(const vi_joint_state_msg &js)
 
 bool PlantBus::send(const vi_can_frame *frames, int n, const char *names)
 {
-    const int rc = vi_can_send_many(&link, frames, n);
+    const int rc = vi_can_send_sealed(&link, auth, frames, n);
     return rc == VI_OK || fail((std::string("sending ") + names).c_str(), rc);
 }
 
@@ -145,11 +145,23 @@ vi_plant_node_params plant_node_params(const ArmModel &arm, const PlantConfig &c
     return np;
 }
 
+std::string no_answer_hint(const vi_frame_auth *auth)
+{
+    if (!auth) return "";
+    switch (vi_frame_auth_start_verdict(auth)) {
+    case VI_E_AUTH: return " (frames failed authentication: the controller's --auth-key differs from this one)";
+    case VI_E_PENDING: return " (frames came without authentication tags: the controller runs without --auth-key)";
+    default: return " (with --auth-key: a controller with another key cannot answer)";
+    }
+}
+
 void node_report(const vi_plant_node &node, PlantReport &r)
 {
     const vi_plant_guard_state &guard = node.guard;
     r.last_command_step = node.last_command_step;
     r.rx = node.rx.stats;
+    r.authenticated = node.rx.auth != nullptr;
+    if (node.rx.auth) r.auth = node.rx.auth->stats;
     r.commands = guard.commands;
     r.refused_commands = guard.refused;
     r.brake_step = guard.brake_step;

@@ -13,6 +13,7 @@
 #include "varimp_human_force_t.h"
 
 extern "C" {
+#include "io/auth_link.h"
 #include "io/can_link.h"
 #include "plant_guard.h"
 #include "plant_node.h"
@@ -54,6 +55,7 @@ struct PlantBus {
     vi_can_link &link;
     FrameCounters counters;
     std::string &error;
+    vi_frame_auth *auth;  // --auth-key: each frame goes out with its tag (NULL: without)
     // Step k's frames in one system call: JointState, FtWrench (unless the human's wrench comes from CAN itself)
     // and PlantStatus when the node says it is due
     bool send_step(const Sensed &s, long k, HumanSource human, const vi_plant_node &node);
@@ -66,6 +68,9 @@ private:
     bool send(const vi_can_frame *frames, int n, const char *names);
     bool fail(const char *what, int rc);
 };
+
+// Why no controller answered, when authentication can say (with --auth-key; "" without).
+std::string no_answer_hint(const vi_frame_auth *auth);
 
 // A human wrench the plant applies: finite, |F| and |T| within the scene's bounds.
 bool wrench_within(const double F[3], const double T[3], double max_force_N, double max_torque_Nm);

@@ -38,7 +38,7 @@ struct Plant {
 
     Plant(const ArmModel &a, const PlantConfig &c, vi_can_link &l, volatile sig_atomic_t *run, PlantReport &rep,
           std::string &err)
-        : arm(a), cfg(c), link(l), running(run), r(rep), error(err), body(a, c.scene, c.dt_s), bus{l, {}, err}
+        : arm(a), cfg(c), link(l), running(run), r(rep), error(err), body(a, c.scene, c.dt_s), bus{l, {}, err, c.auth}
     {}
 
     bool fail(const std::string &why)
@@ -53,6 +53,7 @@ struct Plant {
         if (!body.init(cfg.practice_out != nullptr, error)) return false;
         const vi_plant_node_params np = plant_node_params(arm, cfg, kRepeatFirstState_s);
         if (vi_plant_node_init(&node, &np) != 0) return fail("the plant's safety parameters are out of range");
+        node.rx.auth = cfg.auth;
         r = PlantReport{};
         external_human = scene.human.source == HumanSource::Can || scene.human.source == HumanSource::Lcm;
         return lcm.open(cfg.lcm_url, scene.human, scene.human.source == HumanSource::Lcm, error);
@@ -130,7 +131,7 @@ struct Plant {
         }
         if (!vi_plant_node_end(&node, node.p.pace > 0.0 ? vi_monotonic_s() : std::nan("")))
             return fail("no controller answered the first joint state within " +
-                        std::to_string(cfg.params.startup_wait_s) + " s");
+                        std::to_string(cfg.params.startup_wait_s) + " s" + no_answer_hint(cfg.auth));
         return true;
     }
 

@@ -24,6 +24,7 @@
 
 extern "C" {
 #include "io/can_link.h"
+#include "protocol/frame_auth.h"
 #include "protocol/frame_codec.h"
 #include "plant_guard.h"
 #include "sim/plant_params.h"
@@ -43,6 +44,7 @@ struct PlantConfig {
                                          // "lcm", human_force_t in on VARIMP_HUMAN_FORCE); NULL: off
     const char *practice_out = nullptr;  // human.source = "model": the feedforward this trial taught the operator
                                          // (scene/human_practice.hpp), written here at the end; NULL: none
+    vi_frame_auth *auth = nullptr;       // --auth-key: every frame sent with its tag, every frame taken by its tag
 };
 
 struct PlantReport {
@@ -58,6 +60,8 @@ struct PlantReport {
     double startup_s = 0.0;       // wall time to the first answered state (the controller's start)
     double running_wall_s = 0.0;  // wall time after it: steps - 1 round trips
     vi_frame_rx_stats rx{};
+    bool authenticated = false;  // --auth-key: auth holds its counts
+    vi_frame_auth_stats auth{};
     vi_can_link_stats link{};
     long human_msgs = 0;  // FtWrench frames (source can) or LCM messages (source lcm) applied
     // wall time per phase of a step, summed over the steps after the first answered one [s]: where a

@@ -21,6 +21,7 @@
 #include "common/vi_args.h"
 #include "common/vi_error.h"
 #include "common/vi_realtime.h"
+#include "io/auth_link.h"
 
 namespace {
 
@@ -47,7 +48,7 @@ void usage(FILE *out)
         "usage: varimp_plant --can URI [--scene FILE] [--lockstep] [--duration-s S] [--lcm URL] [--urdf FILE]\n"
         "                    [--practice-out FILE] [--watchdog-ms MS] [--lockstep-wait-ms MS]\n"
         "                    [--startup-wait-s S] [--pace FACTOR]\n"
-        "                    [--spin-us US] [--profile] [--rt PRIO]\n"
+        "                    [--spin-us US] [--profile] [--rt PRIO] [--auth-key FILE]\n"
         "       varimp_plant --scene FILE --check    varimp_plant --scene-help    varimp_plant --version\n"
         "       varimp_plant --urdf FILE            (check a URDF and exit)\n"
         "  --can URI         CAN link: %s\n"
@@ -65,6 +66,9 @@ void usage(FILE *out)
         "                    the means in the summary (phase_us_per_step; costs a clock read per phase)\n"
         "  --spin-us US      poll the bus for US microseconds before sleeping in a wait (default: 200 in\n"
         "                    lock-step on more than one CPU, else 0)\n"
+        "  --auth-key FILE   authenticated frames: every frame followed by its AES-128-CMAC tag, every frame\n"
+        "                    taken only by its tag (FILE: 16 bytes, owner-only; make one with varimp-keygen);\n"
+        "                    the plant draws the session. Every node on the bus needs the same key\n"
         "  --urdf FILE       the robot (default: share/varimp/models/panda.urdf beside this program's bin/,\n"
         "                    here %s); alone: load it as the plant would\n"
         "                    (urdfdom; serial chain, limits, inertias, TCP link 'panda_tcp'), print it, exit\n"
@@ -100,7 +104,9 @@ int check_urdf(const char *path, const char *tcp_link)
 }
 
 struct Options {
-    vi_bus_options bus{nullptr, 0, -1.0, 0, -1};  // --can, --lockstep, --duration-s (simulated time), --rt, --spin-us
+    vi_bus_options bus{nullptr, 0,  -1.0,
+                       0,       -1, nullptr};  // --can, --lockstep, --duration-s (simulated time), --rt, --spin-us,
+                                               // --auth-key
     const char *urdf_path = nullptr, *scene_path = nullptr;
     bool check_only = false;
 };
@@ -193,6 +199,10 @@ void summary(const varimp::PlantReport &r, bool profiled)
                        r.human_rejected,
                        r.startup_s,
                        r.running_wall_s,
+                       r.authenticated,
+                       static_cast<long long>(r.auth.bad_mac + r.auth.stale),
+                       r.authenticated,
+                       static_cast<long long>(r.auth.unauth_stops),
                        profiled,
                        {},
                        r.human_model,
@@ -227,6 +237,10 @@ int main(int argc, char **argv)
     if (o.bus.rt_prio > 0 && vi_realtime_enter("varimp_plant", o.bus.rt_prio) != 0) return 1;
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
+    static vi_frame_auth auth;  // the key's context: out of the stack frame
+    if (o.bus.auth_key && (rc = vi_auth_open_for(&auth, o.bus.auth_key, VI_AUTH_OWN_SESSION, "varimp_plant")) != 0)
+        return rc;
+    cfg.auth = o.bus.auth_key ? &auth : nullptr;
     vi_can_link link;
     if ((rc = vi_can_open_for(&link, o.bus.uri, "varimp_plant")) != 0) return rc;
     link.spin_us = vi_bus_spin_us(&o.bus);

@@ -8,6 +8,8 @@
 
 #include "common/vi_error.h"
 #include "protocol/cmac.h"
+#include "protocol/frame_auth.h"
+#include "protocol/varimp_frames.h"
 #include "golden_data.h"
 #include "semihost.h"
 #include "startup.h"
@@ -264,6 +266,42 @@ int main(void)
             tic(&s), vi_cmac_compute(&cmac, msg, sizeof msg, mac), toc(&s);
             for (int i = 0; i < 16; ++i) got[i] = mac[i];
             compare(&s, got, expect, 16, unit);
+        }
+        ok &= report(&s, ipt);
+    }
+
+    /* Authenticated frames (protocol/frame_auth.h), what a step costs the controller: the plant's JointState held, its
+     * tag checked (a 74-byte CMAC), and the TorqueCommand's tag made (42 bytes); the plant's frames made here with
+     * the same key, every verdict VI_OK */
+    {
+        static vi_frame_auth plant_auth, ctrl_auth;
+        static const uint8_t key[16] = {0x2b, 0x7e, 0x15, 0x16, 0x28, 0xae, 0xd2, 0xa6,
+                                        0xab, 0xf7, 0x15, 0x88, 0x09, 0xcf, 0x4f, 0x3c};
+        vi_frame_auth_init(&plant_auth, key, VI_AUTH_OWN_SESSION, 0x29292929u);
+        vi_frame_auth_init(&ctrl_auth, key, VI_AUTH_ADOPT_SESSION, 0);
+        start(&s, "auth_state_and_command", 100, 0.0);
+        for (int k = 0; k < 100; ++k) {
+            vi_joint_state_msg js = {0};
+            js.Step = k;
+            js.Q[3] = -2.2;
+            vi_torque_command_msg tc = {0};
+            tc.StateStep = k;
+            tc.Tau[0] = 1.5;
+            vi_can_frame js_f, js_tag, tc_f, tc_tag;
+            const vi_can_frame *held = 0;
+            int index = -1;
+            vi_joint_state_pack(&js, (uint8_t)k, &js_f);
+            vi_frame_auth_tag(&plant_auth, &js_f, &js_tag);
+            vi_torque_command_pack(&tc, (uint8_t)k, &tc_f);
+            double verdict[2], expect[2] = {1.0, 1.0}, unit[2] = {1.0, 1.0};
+            tic(&s);
+            const int held_rc = vi_frame_auth_on_frame(&ctrl_auth, VI_MSG_JOINT_STATE, &js_f);
+            const int tag_rc = vi_frame_auth_on_tag(&ctrl_auth, &js_tag, &held, &index);
+            const int seal_rc = vi_frame_auth_tag(&ctrl_auth, &tc_f, &tc_tag);
+            toc(&s);
+            verdict[0] = held_rc == VI_E_PENDING && tag_rc == VI_OK && index == VI_MSG_JOINT_STATE;
+            verdict[1] = seal_rc == VI_OK;
+            compare(&s, verdict, expect, 2, unit);
         }
         ok &= report(&s, ipt);
     }

@@ -102,6 +102,11 @@ def main():
         "door_step_with_two_macs_instructions": round(
             door.get("instructions_mean", 0) + 2 * sets.get("cmac_64_bytes", {}).get("instructions_mean", 0) * 5 / 4
         ),
+        # measured (protocol/frame_auth.h): the JointState held and its tag checked, the TorqueCommand's tag made;
+        # the worst door step and the worst authentication together against the budget
+        "auth_step_instructions": sets.get("auth_state_and_command", {}).get("instructions_mean", 0),
+        "door_step_with_auth_worst_instructions": door.get("instructions_max", 0)
+        + sets.get("auth_state_and_command", {}).get("instructions_max", 0),
         "door_step_us_at_480MHz_cpi1": round(door.get("instructions_mean", 0) / M7_HZ * 1e6, 1),
         "door_step_worst_us_at_480MHz_cpi1": round(door.get("instructions_max", 0) / M7_HZ * 1e6, 1),
     }

@@ -45,6 +45,13 @@ def test_cycle_load_under_half_of_can_fd(tmp_path):
     assert math.isclose(total, r["fd_load_percent"], rel_tol=1e-12)
     names = {m["name"] for m in r["messages"] if m["cycle_ms"] == 1}
     assert {"JointState", "TorqueCommand", "FtWrench"} <= names
+    # with authentication: a 24-byte AuthTag (89.6 us by hand: 17 + 4 + 13 nominal bits, 1 + 4 + 192 + 49 + 4 + 21
+    # + 7 data bits) after each of the 3,200 periodic frames a second: 3,200 x 89.6 us = 28.672 % more
+    assert busload.fd_frame_bits(24) == (34, 278)
+    assert math.isclose(r["fd_load_with_auth_percent"] - r["fd_load_percent"], 28.672, rel_tol=1e-12)
+    # the README's figures
+    assert (round(r["fd_load_percent"], 1), round(r["classic_load_percent"], 1)) == (38.0, 208.8)
+    assert round(r["fd_load_with_auth_percent"], 1) == 66.7
 
 
 def test_limit_and_bad_file(tmp_path, capsys):

@@ -42,12 +42,14 @@ def test_golden_vectors_replay_on_the_m7():
         "ilc_law_step",
         "cmac_key_setup",
         "cmac_64_bytes",
+        "auth_state_and_command",
     }
     assert set(sets) == expected
     for name, s in sets.items():
         tolerance = math.inf if s["tolerance"] is None else s["tolerance"]  # libm's: no bound, null in strict JSON
         assert s["pass"] and s["max_rel_err"] <= tolerance, name
-        bound = None if name == "libm" else 1e-9 if name.startswith("guided") else 0.0 if "cmac" in name else 1e-12
+        exact = "cmac" in name or name.startswith("auth")  # integer work: bit for bit
+        bound = None if name == "libm" else 1e-9 if name.startswith("guided") else 0.0 if exact else 1e-12
         assert s["tolerance"] == bound, name  # the bounds the README states
     assert sets["door_step"]["calls"] == 11000 and sets["door_step"]["values"] == 11000 * 11
     assert sets["door_step"]["instructions_max"] <= 48000  # the budget: 10 % of 1 ms at 480 MHz, CPI ~1
@@ -55,6 +57,9 @@ def test_golden_vectors_replay_on_the_m7():
     assert sets["cmac_64_bytes"]["bit_identical"] == sets["cmac_64_bytes"]["values"] == 100 * 16
     assert m["cmac_frame_74B_instructions"] == round(sets["cmac_64_bytes"]["instructions_mean"] * 5 / 4)
     assert m["door_step_with_two_macs_instructions"] <= 48000
+    # the real thing: a state's tag checked and a command's tag made, every verdict right, worst case within budget
+    assert sets["auth_state_and_command"]["bit_identical"] == sets["auth_state_and_command"]["values"] == 200
+    assert m["door_step_with_auth_worst_instructions"] <= 48000
     assert sets["lqr_table_init"]["bit_identical"] == sets["lqr_table_init"]["values"] == 2 * 1201
     for law in ("tank_step", "output_chain_step", "velocity_law", "adaptive_law_step", "ilc_law_step"):
         # no libm call and no Eigen kernel inside: the same operations in the same order, bit for bit

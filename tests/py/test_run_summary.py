@@ -46,15 +46,27 @@ def run_pair(tmp_path, *extra):
     return out["plant"][0], out["ctrl"][0]
 
 
-@pytest.mark.parametrize("extra", [(), ("--profile",)])
+AUTH_FIELDS = {"auth_refused", "unauth_stops"}
+
+
+@pytest.mark.parametrize("extra", [(), ("--profile",), ("--auth-key",)])
 def test_both_programs_print_exactly_the_declared_summary(tmp_path, extra):
+    if "--auth-key" in extra:  # authenticated frames: the key file both programs take
+        key = tmp_path / "key"
+        key.write_bytes(bytes(range(16)))
+        key.chmod(0o600)
+        extra = ("--auth-key", str(key))
     p_out, c_out = run_pair(tmp_path, *extra)
     plant, ctrl = run_summary.from_stdout("plant", p_out), run_summary.from_stdout("ctrl", c_out)
     assert plant["steps"] == 50 and plant["commands"] == 50 and ctrl["answered"] == 50 and ctrl["mode"] == "damping"
-    optional = {"phase_us_per_step"} if not extra else set()
+    optional = ({"phase_us_per_step"} if "--profile" not in extra else set()) | (
+        AUTH_FIELDS if "--auth-key" not in extra else set()
+    )
     assert set(ctrl) == {f["name"] for f in run_summary.fields("ctrl")} - optional
     assert set(plant) == {f["name"] for f in run_summary.fields("plant")} - optional - {"human_K_N_m", "human_K_v_Ns_m"}
-    if extra:
+    if "--auth-key" in extra:
+        assert plant["auth_refused"] == ctrl["auth_refused"] == plant["unauth_stops"] == 0
+    if "--profile" in extra:
         assert list(ctrl["phase_us_per_step"]) == ["wait", "accept", "law", "send", "telemetry", "idle"]
         assert list(plant["phase_us_per_step"]) == ["sense", "send", "wait", "ground_truth", "physics"]
     # lock-step: no state period measured, so null (strict JSON), read as None

@@ -87,6 +87,11 @@ def report(dbc, nominal_bps=1e6, data_bps=5e6):
         rows.append(row)
     if not any(r.get("fd_load_percent") is not None for r in rows):
         raise ValueError("no periodic message (GenMsgCycleTime > 0) to compute a cycle load from")
+    # with --auth-key every frame is followed by its AuthTag (firmware/protocol/frame_auth.h): one more frame per
+    # periodic frame, at its rate (a DBC without the tag: nothing added)
+    tag = next((m for m in db.messages if m.name == "AuthTag"), None)
+    tag_us = frame_time_us(tag, nominal_bps, data_bps)[0] if tag else 0.0
+    auth_load = sum(100.0 * tag_us / (r["cycle_ms"] * 1000.0) for r in rows if r["cycle_ms"] > 0)
     return dict(
         dbc=str(dbc),
         nominal_bitrate=nominal_bps,
@@ -94,6 +99,7 @@ def report(dbc, nominal_bps=1e6, data_bps=5e6):
         messages=rows,
         fd_load_percent=fd_load,
         classic_load_percent=classic_load,
+        fd_load_with_auth_percent=fd_load + auth_load,
     )
 
 
@@ -117,6 +123,7 @@ def print_table(r, out=sys.stdout):
         )
     out.write(
         f"\nwhole cycle at 1 kHz: CAN FD {r['fd_load_percent']:.1f} %   classic CAN {r['classic_load_percent']:.1f} %\n"
+        f"with --auth-key (an AuthTag after every frame): CAN FD {r['fd_load_with_auth_percent']:.1f} %\n"
     )
 
 

@@ -18,6 +18,7 @@ class RunFailed(RuntimeError):
 
 
 BUSES = ("shm", "udpmc")
+AUTH_KEY_HELP = "authenticated frames: both programs of every run take this --auth-key file (varimp-keygen makes one)"
 SHM_DIR = pathlib.Path("/dev/shm")  # where shm_open keeps "shm:NAME"'s segment, varimp-can-NAME (firmware/io/can_shm.c)
 
 
@@ -57,18 +58,20 @@ def remove_bus(can_uri):
         (SHM_DIR / f"varimp-can-{can_uri[4:]}").unlink(missing_ok=True)
 
 
-def run_logged(can_uri, scene, config, logs, plant_args=(), timeout_s=900, ctrl_cmd=None):
+def run_logged(can_uri, scene, config, logs, plant_args=(), timeout_s=900, ctrl_cmd=None, auth_key=None):
     """logs: {"telemetry": path, "ground_truth": path}. Returns the plant's and the controller's JSON summaries.
     ctrl_cmd: the controller's command instead of this install's varimp_ctrl (e.g. [qemu-aarch64, a cross build]);
     a wrapper must pass SIGTERM on to the controller (exec does), which ends it after the plant's last step.
+    auth_key: the --auth-key file of both programs (authenticated frames; None: without).
     An shm bus is removed when the run is over."""
+    auth = ("--auth-key", str(auth_key)) if auth_key else ()
     try:
-        return _run_logged(can_uri, scene, config, logs, plant_args, timeout_s, ctrl_cmd)
+        return _run_logged(can_uri, scene, config, logs, (*plant_args, *auth), timeout_s, ctrl_cmd, auth)
     finally:
         remove_bus(can_uri)
 
 
-def _commands(can_uri, scene, config, logs, plant_args, ctrl_cmd):
+def _commands(can_uri, scene, config, logs, plant_args, ctrl_cmd, ctrl_args):
     """The plant's and the controller's command lines of one lock-step run."""
     plant_cmd = [
         str(locations.program("varimp_plant")),
@@ -90,11 +93,12 @@ def _commands(can_uri, scene, config, logs, plant_args, ctrl_cmd):
         str(config),
         "--idle-exit-s",
         "1",
+        *ctrl_args,
     ]
     return plant_cmd, ctrl_cmd
 
 
-def _run_logged(can_uri, scene, config, logs, plant_args, timeout_s, ctrl_cmd):
+def _run_logged(can_uri, scene, config, logs, plant_args, timeout_s, ctrl_cmd, ctrl_args):
     logs = {k: pathlib.Path(logs[k]).resolve() for k in ("telemetry", "ground_truth")}
     for f in logs.values():
         f.unlink(missing_ok=True)
@@ -106,7 +110,7 @@ def _run_logged(can_uri, scene, config, logs, plant_args, timeout_s, ctrl_cmd):
         tempfile.TemporaryFile("w+") as c_out,
         tempfile.TemporaryFile("w+") as c_err,
     ):
-        plant_cmd, ctrl_cmd = _commands(can_uri, scene, config, logs, plant_args, ctrl_cmd)
+        plant_cmd, ctrl_cmd = _commands(can_uri, scene, config, logs, plant_args, ctrl_cmd, ctrl_args)
         try:  # a program that cannot be started fails this run, not the caller's experiment
             plant = subprocess.Popen(plant_cmd, stdout=p_out, stderr=p_err, text=True)
         except OSError as e:

@@ -10,7 +10,10 @@ The plant applies what it receives for its scene's human.can_timeout_ms (sim_pla
 and the controller reads the same frames. Frames go out at --rate-hz (default 100); when the script
 ends the frames stop, and the plant's dead-man drops the push. Forces are bounded at 500 N per axis (the
 plant refuses more than its scene's human.max_force_N, 100 N by default).
-Exit status: 0 sent; 1 a bad profile file or a bus that cannot be opened; 2 a bad argument."""
+With --auth-key FILE (the key of the plant and controller) every frame is followed by its AuthTag
+(firmware/protocol/frame_auth.h); the script first waits for an authentic JointState, whose session it uses.
+Exit status: 0 sent; 1 a bad profile file, a bus that cannot be opened or no authentic JointState; 2 a bad
+argument (a key file that cannot serve is one)."""
 
 import argparse
 import csv
@@ -21,7 +24,7 @@ import time
 
 import numpy as np
 
-from varimp_tools import add_version, protocol, textfile
+from varimp_tools import add_version, frame_auth, protocol, textfile
 
 MAX_FORCE_N = 500.0  # per axis, for every command (the plant's own bound is lower: scene human.max_force_N)
 MAX_DURATION_S = 3600.0
@@ -60,11 +63,38 @@ def open_bus(interface, channel, port, ttl):
 
 
 class Sender:
-    def __init__(self, bus):
+    """FtWrench frames on the bus; with auth (frame_auth.Auth) each followed by its tag, after the plant's Session
+    is heard (wait_session) and following the latest JointState's Count."""
+
+    def __init__(self, bus, auth=None):
         import can
 
-        self.can, self.bus, self.db, self.counter = can, bus, protocol.load_dbc(), 0
+        self.can, self.bus, self.db, self.counter, self.auth = can, bus, protocol.load_dbc(), 0, auth
         self.frame_id = self.db.get_message_by_name("FtWrench").frame_id
+
+    def follow(self, timeout_s=0.0):
+        """What the bus holds (and, the first time, up to timeout_s for it) through the authentication."""
+        msg = self.bus.recv(timeout=timeout_s)
+        while msg is not None:
+            self.auth.observe(msg.arbitration_id, msg.data)
+            msg = self.bus.recv(timeout=0)
+
+    def wait_session(self, wait_s):
+        deadline = time.monotonic() + wait_s
+        while self.auth.session is None and time.monotonic() < deadline:
+            self.follow(0.05)
+        if self.auth.session is None:
+            fail(
+                f"no authentic JointState within {wait_s:g} s: is varimp_plant running on this bus with the same "
+                "--auth-key?",
+                1,
+            )
+
+    def out(self, frame_id, data):
+        msg = self.can.Message(
+            arbitration_id=frame_id, data=data, is_fd=True, bitrate_switch=True, is_extended_id=False
+        )
+        self.bus.send(msg)
 
     def send(self, f):
         if not all(math.isfinite(v) for v in f):
@@ -72,11 +102,10 @@ class Sender:
         data = protocol.encode(
             self.db, "FtWrench", {"Source": 1, "Fx": f[0], "Fy": f[1], "Fz": f[2]}, self.counter % 256
         )
-        self.bus.send(
-            self.can.Message(
-                arbitration_id=self.frame_id, data=data, is_fd=True, bitrate_switch=True, is_extended_id=False
-            )
-        )
+        self.out(self.frame_id, data)
+        if self.auth:
+            self.follow()
+            self.out(*self.auth.tag(self.frame_id, data))
         if self.counter == 0:  # what a script that starts this tool first can wait for
             print("push: sending", flush=True)
         self.counter += 1
@@ -179,6 +208,15 @@ def main(argv=None):
     ap.add_argument("--channel", help="older form of --can: socketcan interface or udp_multicast group (default vcan0)")
     ap.add_argument("--port", type=int, help="older form of --can: udp_multicast port (default 43113)")
     ap.add_argument("--rate-hz", type=float, default=100.0, help="frames per second (default: %(default)s)")
+    ap.add_argument(
+        "--auth-key",
+        metavar="FILE",
+        help="authenticated frames (the plant's and the controller's --auth-key): each frame followed by its tag, "
+        "sent once an authentic JointState brought the plant's session",
+    )
+    ap.add_argument(
+        "--auth-wait-s", type=float, default=10.0, help="--auth-key: how long to wait for it (default: %(default)s)"
+    )
     sub = ap.add_subparsers(dest="cmd", required=True)
     c = sub.add_parser("constant", help="a constant force")
     c.add_argument("--force", type=float, nargs=3, metavar=("FX", "FY", "FZ"), required=True, help="[N], base frame O")
@@ -205,9 +243,17 @@ def main(argv=None):
         0 < a.size_m <= 0.5 and 0.5 <= a.period_s <= 600 and 0 < a.duration_s <= 3600 and a.max_force > 0
     ):
         ap.error("operator: --size-m in (0, 0.5], --period-s in [0.5, 600], --duration-s in (0, 3600], --max-force > 0")
+    auth = None
+    if a.auth_key:
+        try:
+            auth = frame_auth.Auth(frame_auth.load_key(a.auth_key))
+        except frame_auth.KeyFileError as e:
+            fail(str(e))
     bus = open_bus(*bus_args(a, ap))  # only after every argument is checked
-    sender = Sender(bus)
+    sender = Sender(bus, auth)
     try:
+        if auth:
+            sender.wait_session(a.auth_wait_s)
         if a.cmd == "constant":
             for _ in paced(a.rate_hz, a.duration_s):
                 sender.send(a.force)

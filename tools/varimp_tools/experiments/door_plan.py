@@ -56,6 +56,7 @@ class DoorOptions:
     duration_s: float = None  # simulated time per run; None: the opening + 6 s
     runs: tuple = tuple(RUNS)
     rrd: bool = False
+    auth_key: str = None  # both programs' --auth-key file (authenticated frames); None: without
     height: float = _PERSON.height_m
     front: float = _PERSON.front_m
     lateral: float = _PERSON.lateral_m

@@ -16,7 +16,9 @@ def run_one(plan, run, can_uri, o):
     """One run; a program that fails makes the run invalid, it does not stop the others."""
     t0 = time.monotonic()
     try:
-        run.plant, run.ctrl = run_logged(can_uri, run.scene, run.config, run.log, ("--duration-s", repr(o.duration_s)))
+        run.plant, run.ctrl = run_logged(
+            can_uri, run.scene, run.config, run.log, ("--duration-s", repr(o.duration_s)), auth_key=o.auth_key
+        )
     except RunFailed as e:
         run.run_error = str(e)
     run.wall_s = time.monotonic() - t0
