@@ -192,7 +192,7 @@ target_compile_options(varimp_plant_guard PRIVATE ${VARIMP_STRICT})
 # the plant's node for a real arm's cycle, as a shared library with a flat C interface (varimp-franka loads it
 # with ctypes): the same node, guard and codec as varimp_plant, compiled position-independent from their sources
 add_library(varimp_robot_link SHARED sim_plant/bridge/robot_link.c sim_plant/bus/plant_guard.c sim_plant/bus/plant_node.c
-            ${VARIMP_PROTOCOL_CORE} ${VARIMP_COMMON_CORE} ${GEN}/protocol/varimp_codes.h)
+            ${VARIMP_AUTH_KEY_HOSTED} ${VARIMP_PROTOCOL_CORE} ${VARIMP_COMMON_CORE} ${GEN}/protocol/varimp_codes.h)
 target_include_directories(varimp_robot_link PRIVATE sim_plant/bus firmware ${GEN}/protocol ${GEN})
 target_link_libraries(varimp_robot_link PRIVATE m)
 target_compile_options(varimp_robot_link PRIVATE ${VARIMP_STRICT})
@@ -272,6 +272,7 @@ varimp_c_test(test_frame_guard varimp_protocol)
 varimp_c_test(test_udpmc_codec varimp_io)
 varimp_c_test(test_can_uri varimp_io)
 varimp_c_test(test_can_shm varimp_io)
+varimp_c_test(test_can_fault varimp_io)
 # needs a bus (multicast or vcan0): run by tests/bus/test_can_link.py inside tests/run_isolated.sh, not by ctest
 add_executable(test_can_link_batch tests/c/test_can_link_batch.c)
 set_target_properties(test_can_link_batch PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")

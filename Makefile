@@ -27,7 +27,7 @@ export UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1
 VENV_PY := $(CURDIR)/.venv/bin/python
 # the tools and the generated LCM types are installed into the venv (tools/install-deps.sh): no PYTHONPATH
 
-.PHONY: format all deps build install deb test test-c test-py test-bus franka-sim-test bench cross-m7 cross-aarch64 asan fuzz valgrind teach demo experiments stance-study results-readme clean
+.PHONY: format all deps build install deb test test-c test-py test-bus franka-sim-test fault-study bench cross-m7 cross-aarch64 asan fuzz valgrind teach demo experiments stance-study results-readme clean
 
 all: build
 
@@ -139,7 +139,8 @@ teach: build
 
 # DOOR_SCENE: any door scene file (radius, hinge offset, friction, ...)
 DOOR_SCENE ?= sim_plant/scenes/door.toml
-# make demo AUTH_KEY=FILE: every run on authenticated frames (varimp-keygen FILE makes a key)
+# make demo AUTH_KEY=FILE: every run on authenticated frames (varimp-keygen FILE makes a key; keep FILE inside the
+# project, e.g. out/demo.key: the door's runs run in User-Mode Linux, which sees the tree but not the host's /tmp)
 AUTH := $(if $(AUTH_KEY),--auth-key $(abspath $(AUTH_KEY)))
 demo: build
 	@echo "== door experiment (paper 1): 3 cases + intervention, lock-step on vcan0 (out/door/)"
@@ -149,6 +150,12 @@ demo: build
 	@tests/run_isolated.sh --netns -- $(VENV_PY) -m varimp_tools.guided_experiment run --experiment field_nonrep --out out/demo_field_nonrep --trials 1 $(AUTH)
 	@$(VENV_PY) -m varimp_tools.guided_experiment report --out out/demo_field_nonrep
 	@$(VENV_PY) -m varimp_tools.strict_json check out/door out/demo_field_nonrep
+
+# delay and loss against passivity: paper 1's door (Case 1 at two LQR weights) and paper 2's field (off, adaptive)
+# over a grid of state delay and frame loss, lock-step on shm buses with the link's fault model
+# (out/faults/report.md, heatmap.png)
+fault-study: build
+	@$(VENV_PY) -m varimp_tools.fault_study run --out out/faults
 
 # paper 2's experiments (6 subjects x 5 trials; the level sweeps with 1 subject), all their runs on one pool
 # (guided_experiment all), each run's plant and controller on a shared-memory CAN bus of their own (no network:

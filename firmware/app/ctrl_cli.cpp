@@ -8,6 +8,7 @@
 #include <string>
 
 #include "app/ctrl_config.hpp"
+#include "io/link_counts.hpp"
 
 extern "C" {
 #include "common/run_summary.h"
@@ -191,7 +192,8 @@ vi_frame_auth *open_ctrl_auth(const CtrlOptions &o, int &rc)
 int open_ctrl_link(const CtrlOptions &o, vi_can_link &link)
 {
     if (o.bus.rt_prio > 0 && vi_realtime_enter("varimp_ctrl", o.bus.rt_prio) != 0) return 1;
-    const int rc = vi_can_open_for(&link, o.bus.uri, "varimp_ctrl");
+    int rc = vi_can_open_for(&link, o.bus.uri, "varimp_ctrl");
+    if (rc == 0 && o.bus.lockstep && (rc = vi_can_lockstep_check(&link, "varimp_ctrl")) != 0) vi_can_close(&link);
     link.spin_us = vi_bus_spin_us(&o.bus);
     link.wait_in_read = o.bus.lockstep;  // one system call a wait instead of two (see vi_can_recv)
     return rc;
@@ -217,34 +219,30 @@ int ctrl_auth_at_start(const vi_frame_auth &auth)
     }
 }
 
-void print_ctrl_summary(const Controller &ctl, const vi_ctrl_node &node, const vi_loop_profile &prof, double idle_s,
-                        double wall_s, bool profiled)
+void print_ctrl_summary(const Controller &ctl, const vi_ctrl_node &node, const vi_can_link &link,
+                        const vi_loop_profile &prof, double idle_s, double wall_s, bool profiled)
 {
     const vi_supervisor_state &sup = node.sup;
     const vi_loop_periods &T = node.periods;
-    const vi_frame_auth_stats *auth = node.rx.auth ? &node.rx.auth->stats : nullptr;
-    vi_ctrl_summary s{ctrl_mode_name(ctl.cfg.mode),
-                      node.answered,
-                      static_cast<long long>(vi_ctrl_node_rejected(&node)),
-                      static_cast<long long>(sup.overruns),
-                      node.worst_us,
-                      1e6 * vi_loop_periods_mean_s(&T),
-                      1e6 * vi_loop_periods_std_s(&T),
-                      1e6 * vi_loop_periods_max_s(&T),
-                      T.late,
-                      wall_s,
-                      static_cast<int>(ctl.door.task_s.phase),
-                      ctl.door.door_s.tank.T_J,
-                      sup.faults,
-                      static_cast<long long>(sup.implausible),
-                      sup.bad_joint,
-                      static_cast<int>(sup.bad_limit),
-                      auth != nullptr,
-                      static_cast<long long>(auth ? auth->bad_mac + auth->stale : 0),
-                      auth != nullptr,
-                      static_cast<long long>(auth ? auth->unauth_stops : 0),
-                      profiled,
-                      {}};
+    vi_ctrl_summary s{};
+    s.mode = ctrl_mode_name(ctl.cfg.mode);
+    s.answered = node.answered;
+    s.rejected = static_cast<long long>(vi_ctrl_node_rejected(&node));
+    s.overruns = static_cast<long long>(sup.overruns);
+    s.worst_step_us = node.worst_us;
+    s.state_period_mean_us = 1e6 * vi_loop_periods_mean_s(&T);
+    s.state_period_std_us = 1e6 * vi_loop_periods_std_s(&T);
+    s.state_period_max_us = 1e6 * vi_loop_periods_max_s(&T);
+    s.states_late_1p5ms = T.late;
+    s.wall_s = wall_s;
+    s.door_phase = static_cast<int>(ctl.door.task_s.phase);
+    s.tank_J = ctl.door.door_s.tank.T_J;
+    s.faults = sup.faults;
+    s.implausible_states = static_cast<long long>(sup.implausible);
+    s.bad_joint = sup.bad_joint;
+    s.bad_limit = static_cast<int>(sup.bad_limit);
+    put_link_counts(s, node.rx.auth ? &node.rx.auth->stats : nullptr, link.fault ? &link.fault->stats : nullptr);
+    s.has_phase_us_per_step = profiled;
     const double per_step = node.answered > 1 ? 1e6 / static_cast<double>(node.answered - 1) : 0.0;
     for (int ph = 0; ph < VI_CTRL_PHASE_COUNT; ++ph)
         s.phase_us_per_step[ph] = per_step * (ph == VI_CTRL_PHASE_IDLE ? idle_s : prof.phase_s[ph]);

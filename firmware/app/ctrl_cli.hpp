@@ -41,7 +41,7 @@ vi_ctrl_node_params ctrl_node_params(const CtrlOptions &o, const Controller &ctl
 // authenticated (another key, or none); 20 refused in a row first, so that the verdict is not one bad frame's.
 int ctrl_auth_at_start(const vi_frame_auth &auth);
 // The run summary (declared/run_summary.toml) on stdout; prof's phases and idle_s over the steps after the first.
-void print_ctrl_summary(const Controller &ctl, const vi_ctrl_node &node, const vi_loop_profile &prof, double idle_s,
-                        double wall_s, bool profiled);
+void print_ctrl_summary(const Controller &ctl, const vi_ctrl_node &node, const vi_can_link &link,
+                        const vi_loop_profile &prof, double idle_s, double wall_s, bool profiled);
 
 }  // namespace varimp

@@ -4,7 +4,10 @@
  *         seals it (counter, CRC) and sends it; prints one JSON line per frame with the values packed.
  *   recv: prints {"ready": URI} once the link is open, then receives, checks ID, length, CRC and counter,
  *         and prints one JSON line per accepted frame with its decoded values ({"rejected": ...} for the
- *         others); at the end one JSON line {"stats": ...} with link and rejection counts. */
+ *         others); at the end one JSON line {"stats": ...} with link and rejection counts.
+ *   --auth-key FILE: authenticated frames (protocol/frame_auth.h): recv takes a frame only by its tag (and counts
+ *         the tags refused); send first waits for an authentic JointState (the plant's session), then sends each
+ *         frame with its tag. */
 #define _GNU_SOURCE
 #include <errno.h>
 #include <getopt.h>
@@ -17,8 +20,11 @@
 
 #include "common/vi_args.h"
 #include "common/vi_error.h"
+#include "io/auth_link.h"
 #include "io/can_link.h"
+#include "protocol/frame_auth.h"
 #include "protocol/frame_codec.h"
+#include "protocol/varimp_frames.h"
 
 static volatile sig_atomic_t running = 1;
 static void on_signal(int sig)
@@ -32,7 +38,11 @@ static void usage(FILE *out)
     fprintf(out,
             "usage: varimp_canprobe --can URI send [--count N] [--period-us US] [--seed S] [--messages A,B]\n"
             "       varimp_canprobe --can URI recv [--count N] [--timeout-ms MS]      varimp_canprobe --version\n"
+            "       (either with [--auth-key FILE])\n"
             "  --can URI        %s\n"
+            "  --auth-key FILE  authenticated frames: recv takes a frame only by its tag; send waits for an\n"
+            "                   authentic JointState (the plant's session, within --timeout-ms), then sends\n"
+            "                   each frame with its tag\n"
             "  send             send N rounds (default 1) of the chosen DBC messages (default all), one every\n"
             "                   --period-us microseconds (default 1000); values seeded by --seed (default 1)\n"
             "  recv             receive until N frames are accepted (default: until --timeout-ms passes)\n"
@@ -85,6 +95,32 @@ static void sleep_until(struct timespec *t, long period_us)
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, t, NULL) == EINTR && running) {}
 }
 
+static vi_frame_auth auth; /* --auth-key: the key's context */
+static int with_auth;
+
+/* --auth-key send: the plant's session from the first authentic JointState, within timeout_ms */
+static int wait_session(vi_can_link *link, long timeout_ms)
+{
+    vi_frame_rx rx;
+    vi_frame_rx_init(&rx, 16, 8);
+    rx.auth = &auth;
+    int64_t left_us = (int64_t)timeout_ms * 1000;
+    while (running && !auth.has_session && left_us > 0) {
+        vi_can_frame f;
+        const vi_dbc_message *m;
+        double v[VI_DBC_MAX_SIGNALS];
+        const int got = vi_can_recv_within(link, &f, &left_us);
+        if (got < 0) return 1;
+        if (got == 1) (void)vi_frame_accept(&rx, &f, &m, v);
+    }
+    if (auth.has_session) return 0;
+    fprintf(stderr,
+            "varimp_canprobe: no authentic JointState within %ld ms: is varimp_plant running with the same "
+            "--auth-key?\n",
+            timeout_ms);
+    return 1;
+}
+
 static int do_send(vi_can_link *link, long count, long period_us, const char *messages)
 {
     uint8_t counters[VI_FRAME_MAX_MESSAGES] = {0};
@@ -93,7 +129,7 @@ static int do_send(vi_can_link *link, long count, long period_us, const char *me
     for (long round = 0; round < count && running; ++round) {
         for (size_t k = 0; k < vi_dbc_message_count; ++k) {
             const vi_dbc_message *m = &vi_dbc_messages[k];
-            if (!selected(messages, m->name)) continue;
+            if (!selected(messages, m->name) || (with_auth && m->id == VI_AUTH_TAG_ID)) continue; /* tags: sealed */
             double v[VI_DBC_MAX_SIGNALS];
             for (int i = 0; i < m->n_signals; ++i) {
                 const vi_dbc_signal *s = &m->signals[i];
@@ -108,7 +144,7 @@ static int do_send(vi_can_link *link, long count, long period_us, const char *me
             }
             v[0] = (double)(f.data[0] | (f.data[1] << 8));
             v[1] = counters[k]++;
-            rc = vi_can_send(link, &f);
+            rc = vi_can_send_sealed(link, with_auth ? &auth : NULL, &f, 1);
             if (rc != VI_OK) {
                 fprintf(stderr, "varimp_canprobe: sending %s on %s: %s (%s)\n", m->name, link->uri, vi_strerror(rc),
                         rc == VI_E_SYS ? strerror(errno) : "frame refused");
@@ -128,6 +164,7 @@ static int do_recv(vi_can_link *link, long count, long timeout_ms)
 {
     vi_frame_rx rx;
     vi_frame_rx_init(&rx, 16, 8);
+    rx.auth = with_auth ? &auth : NULL;
     struct timespec start, now;
     clock_gettime(CLOCK_MONOTONIC, &start);
     char uri[512];
@@ -153,6 +190,8 @@ static int do_recv(vi_can_link *link, long count, long timeout_ms)
         const vi_dbc_message *m;
         double v[VI_DBC_MAX_SIGNALS];
         const int rc = vi_frame_accept(&rx, &f, &m, v);
+        if (rc == VI_E_PENDING) continue;                                           /* held for its tag */
+        if (rc == VI_OK && m->id != f.id) f = rx.auth->held[m - vi_dbc_messages].f; /* the frame its tag took */
         if (rc != VI_OK) {
             printf("{\"rejected\": \"%s\", \"id\": %u, \"len\": %u}\n", vi_strerror(rc), f.id, f.len);
             continue;
@@ -165,27 +204,25 @@ static int do_recv(vi_can_link *link, long count, long timeout_ms)
     const vi_frame_rx_stats *s = &rx.stats;
     const vi_can_link_stats *l = &link->stats;
     printf("{\"stats\": {\"accepted\": %llu, \"unknown_id\": %llu, \"bad_length\": %llu, \"bad_crc\": %llu, "
-           "\"bad_counter\": %llu, \"lost\": %llu, \"link\": {\"rx_frames\": %llu, \"rx_malformed\": %llu, "
+           "\"bad_counter\": %llu, \"lost\": %llu, \"bad_auth\": %llu, \"link\": {\"rx_frames\": %llu, "
+           "\"rx_malformed\": %llu, "
            "\"rx_unsupported\": %llu, \"rx_own_echo\": %llu, \"tx_frames\": %llu}}}\n",
            (unsigned long long)s->accepted, (unsigned long long)s->unknown_id, (unsigned long long)s->bad_length,
            (unsigned long long)s->bad_crc, (unsigned long long)s->bad_counter, (unsigned long long)s->lost,
-           (unsigned long long)l->rx_frames, (unsigned long long)l->rx_malformed, (unsigned long long)l->rx_unsupported,
-           (unsigned long long)l->rx_own_echo, (unsigned long long)l->tx_frames);
+           (unsigned long long)s->bad_auth, (unsigned long long)l->rx_frames, (unsigned long long)l->rx_malformed,
+           (unsigned long long)l->rx_unsupported, (unsigned long long)l->rx_own_echo, (unsigned long long)l->tx_frames);
     return status;
 }
 
 int main(int argc, char **argv)
 {
-    static const struct option options[] = {{"can", required_argument, NULL, 'c'},
-                                            {"count", required_argument, NULL, 'n'},
-                                            {"period-us", required_argument, NULL, 'p'},
-                                            {"seed", required_argument, NULL, 's'},
-                                            {"messages", required_argument, NULL, 'm'},
-                                            {"timeout-ms", required_argument, NULL, 't'},
-                                            {"help", no_argument, NULL, 'h'},
-                                            {"version", no_argument, NULL, 'V'},
-                                            {NULL, 0, NULL, 0}};
-    const char *uri = NULL, *messages = NULL;
+    static const struct option options[] = {
+        {"can", required_argument, NULL, 'c'},       {"count", required_argument, NULL, 'n'},
+        {"period-us", required_argument, NULL, 'p'}, {"seed", required_argument, NULL, 's'},
+        {"messages", required_argument, NULL, 'm'},  {"timeout-ms", required_argument, NULL, 't'},
+        {"auth-key", required_argument, NULL, 'A'},  {"help", no_argument, NULL, 'h'},
+        {"version", no_argument, NULL, 'V'},         {NULL, 0, NULL, 0}};
+    const char *uri = NULL, *messages = NULL, *key = NULL;
     long count = -1, period_us = 1000, seed = 1, timeout_ms = 5000;
     int c;
     while ((c = getopt_long(argc, argv, "h", options, NULL)) != -1) {
@@ -196,6 +233,7 @@ int main(int argc, char **argv)
         case 'p': bad = vi_parse_long("varimp_canprobe", "--period-us", optarg, 0, 10000000L, &period_us); break;
         case 's': bad = vi_parse_long("varimp_canprobe", "--seed", optarg, 1, 0x7FFFFFFFL, &seed); break;
         case 'm': messages = optarg; break;
+        case 'A': key = optarg; break;
         case 't': bad = vi_parse_long("varimp_canprobe", "--timeout-ms", optarg, 0, 86400000L, &timeout_ms); break;
         case 'h': usage(stdout); return 0;
         case 'V': printf("varimp_canprobe %s\n", VARIMP_VERSION); return 0;
@@ -220,6 +258,11 @@ int main(int argc, char **argv)
             p += n + (e ? 1 : 0);
         }
     }
+    if (key) {
+        const int krc = vi_auth_open_for(&auth, key, VI_AUTH_ADOPT_SESSION, "varimp_canprobe");
+        if (krc != 0) return krc;
+        with_auth = 1;
+    }
     rng_state = 0x9E3779B97F4A7C15ULL ^ (uint64_t)seed;
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
@@ -234,8 +277,10 @@ int main(int argc, char **argv)
                     vi_can_uri_help());
         return rc == VI_E_ARG ? 2 : 1;
     }
-    const int status = strcmp(argv[optind], "send") == 0 ? do_send(&link, count < 0 ? 1 : count, period_us, messages)
-                                                         : do_recv(&link, count, timeout_ms);
+    const int sending = strcmp(argv[optind], "send") == 0;
+    const int status = sending && with_auth && wait_session(&link, timeout_ms) != 0 ? 1
+                       : sending ? do_send(&link, count < 0 ? 1 : count, period_us, messages)
+                                 : do_recv(&link, count, timeout_ms);
     vi_can_close(&link);
     return status;
 }

@@ -166,7 +166,7 @@ struct Loop {
 
     void summary() const
     {
-        varimp::print_ctrl_summary(ctl, node, prof, idle_s_at_last_answer, vi_monotonic_s() - t0, o.profile);
+        varimp::print_ctrl_summary(ctl, node, link, prof, idle_s_at_last_answer, vi_monotonic_s() - t0, o.profile);
     }
 };
 
@@ -192,8 +192,8 @@ int main(int argc, char **argv)
     std::signal(SIGTERM, on_signal);
     static Loop loop(o, ctl, link, lcm, auth);
     const int status = loop.run();
+    loop.summary();  // with the link's counts: before it closes
     vi_can_close(&link);
     if (lcm) lcm_destroy(lcm);
-    loop.summary();
     return status;
 }

@@ -7,17 +7,19 @@
 #include <sched.h>
 #include <sys/socket.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
 
 #include "common/vi_error.h"
+#include "io/can_fault.h"
 
 const char *vi_can_uri_help(void)
 {
     return "socketcan:IFACE (e.g. socketcan:vcan0), udpmc:GROUP:PORT[:TTL] (e.g. udpmc:239.74.163.2:43113; TTL 0 keeps "
            "it on this host, default 1) or shm:NAME (shared memory between programs on this host, NAME of "
-           "[A-Za-z0-9._-])";
+           "[A-Za-z0-9._-]); faulty:OPTIONS:URI adds a seeded fault model (e.g. faulty:drop=0.05,seed=7:shm:run1)";
 }
 
 int64_t vi_can_now_us(void)
@@ -80,12 +82,51 @@ static const vi_can_ops *find_backend(const char *uri, const char **rest)
     return NULL;
 }
 
+/* faulty:OPTIONS:URI's options into *p: the inner URI, or NULL with why[size] */
+static const char *faulty_parse(const char *uri, vi_can_fault_params *p, char *why, int size)
+{
+    const char *options = uri + strlen("faulty:"), *inner = strchr(options, ':');
+    char opts[256];
+    if (!inner || (size_t)(inner - options) >= sizeof opts) {
+        snprintf(why, (size_t)size, "faulty: expected faulty:OPTION=VALUE,...:URI");
+        return NULL;
+    }
+    snprintf(opts, sizeof opts, "%.*s", (int)(inner - options), options);
+    if (vi_can_fault_parse(opts, p, why, size) != VI_OK) return NULL;
+    if (strncmp(inner + 1, "faulty:", 7) == 0) {
+        snprintf(why, (size_t)size, "faulty: one fault model per link, not one inside another");
+        return NULL;
+    }
+    return inner + 1;
+}
+
+/* faulty:OPTIONS:URI: URI opened, and the fault model of its send path allocated (at open, never in a loop) */
+static int open_faulty(vi_can_link *link, const char *uri)
+{
+    vi_can_fault_params p;
+    char why[256];
+    const char *inner = faulty_parse(uri, &p, why, sizeof why);
+    if (!inner) return VI_E_ARG;
+    const int rc = vi_can_open(link, inner);
+    if (rc != VI_OK) return rc;
+    link->fault = malloc(sizeof *link->fault);
+    if (!link->fault) {
+        vi_can_close(link);
+        errno = ENOMEM;
+        return VI_E_SYS;
+    }
+    vi_can_fault_init(link->fault, &p);
+    snprintf(link->uri, sizeof link->uri, "%s", uri);
+    return VI_OK;
+}
+
 int vi_can_open(vi_can_link *link, const char *uri)
 {
     if (!link || !uri) return VI_E_ARG;
     memset(link, 0, sizeof *link);
     link->rx_fd = link->tx_fd = -1;
     if (strlen(uri) >= sizeof link->uri) return VI_E_ARG;
+    if (strncmp(uri, "faulty:", 7) == 0) return open_faulty(link, uri);
     const char *rest = NULL;
     link->ops = find_backend(uri, &rest);
     if (!link->ops) return VI_E_ARG;
@@ -102,12 +143,46 @@ int vi_can_open(vi_can_link *link, const char *uri)
 
 int vi_can_send(vi_can_link *link, const vi_can_frame *f) { return vi_can_send_many(link, f, 1); }
 
+/* out[n] to the backend, VI_CAN_BATCH at a time */
+static int send_all(vi_can_link *link, const vi_can_frame *out, int n)
+{
+    for (int done = 0; done < n; done += VI_CAN_BATCH) {
+        const int k = n - done < VI_CAN_BATCH ? n - done : VI_CAN_BATCH;
+        const int rc = link->ops->send(link, out + done, k);
+        if (rc != VI_OK) return rc;
+        link->stats.tx_frames += (uint64_t)k;
+    }
+    return VI_OK;
+}
+
+/* the delayed frames whose time has come */
+static int send_due(vi_can_link *link)
+{
+    if (!link->fault->held) return VI_OK;
+    vi_can_frame out[VI_CAN_FAULT_HELD];
+    int n = 0;
+    vi_can_fault_due(link->fault, 1e-3 * (double)vi_can_now_us(), out, VI_CAN_FAULT_HELD, &n);
+    return send_all(link, out, n);
+}
+
+/* f[n] through the fault model: what survives it now, then what was held and is due */
+static int send_faulty(vi_can_link *link, const vi_can_frame *f, int n)
+{
+    vi_can_frame out[VI_CAN_BATCH + 2];
+    int m = 0;
+    const double now_ms = link->fault->p.clock_steps ? 0.0 : 1e-3 * (double)vi_can_now_us();
+    vi_can_fault_apply(link->fault, now_ms, f, n, out, VI_CAN_BATCH + 2, &m);
+    const int rc = send_all(link, out, m);
+    return rc != VI_OK ? rc : send_due(link);
+}
+
 int vi_can_send_many(vi_can_link *link, const vi_can_frame *f, int n)
 {
     if (!link || !f || n < 1 || n > VI_CAN_BATCH) return VI_E_ARG;
     for (int i = 0; i < n; ++i)
         if (!vi_can_frame_valid(&f[i])) return VI_E_MALFORMED;
     if (!link->ops) return VI_E_CLOSED;
+    if (link->fault) return send_faulty(link, f, n);
     const int rc = link->ops->send(link, f, n);
     if (rc == VI_OK) link->stats.tx_frames += (uint64_t)n;
     return rc;
@@ -221,6 +296,7 @@ int vi_can_recv_within(vi_can_link *link, vi_can_frame *f, int64_t *left_us)
     if (!link || !f || !left_us) return VI_E_ARG;
     if (!link->ops) return VI_E_CLOSED;
     if (*left_us < -1) *left_us = -1;
+    if (link->fault && send_due(link) != VI_OK) return VI_E_SYS;
     int rc = read_one(link, f, 0); /* queued by an earlier read: no system call */
     if (rc != 0) return rc;
     if (link->spin_us > 0 && *left_us != 0) {
@@ -247,6 +323,16 @@ int vi_can_recv_within(vi_can_link *link, vi_can_frame *f, int64_t *left_us)
     }
 }
 
+int vi_can_lockstep_check(const vi_can_link *link, const char *prog)
+{
+    if (!link->fault || (link->fault->p.delay_ms <= 0.0 && link->fault->p.jitter_ms <= 0.0)) return 0;
+    fprintf(stderr,
+            "%s: --can %s: delay_ms and jitter_ms hold frames by the wall clock, and in lock-step every held command "
+            "is stale: delay the loop with varimp_plant --state-delay-ms instead\n",
+            prog, link->uri);
+    return 2;
+}
+
 vi_can_backend vi_can_backend_of(const vi_can_link *link)
 {
     return link && link->ops ? link->ops->backend : VI_CAN_CLOSED;
@@ -261,6 +347,8 @@ void vi_can_close(vi_can_link *link)
     link->rx_fd = link->tx_fd = -1;
     link->ops = NULL;
     link->rxq.count = link->rxq.next = 0;
+    free(link->fault);
+    link->fault = NULL;
 }
 
 int vi_can_open_for(vi_can_link *link, const char *uri, const char *prog)
@@ -271,6 +359,11 @@ int vi_can_open_for(vi_can_link *link, const char *uri, const char *prog)
     const char *rest = NULL;
     const vi_can_ops *ops = rc == VI_E_SYS ? find_backend(uri, &rest) : NULL;
     char hint[256];
+    vi_can_fault_params p;
+    if (rc == VI_E_ARG && strncmp(uri, "faulty:", 7) == 0 && !faulty_parse(uri, &p, hint, sizeof hint)) {
+        fprintf(stderr, "%s: cannot open --can %s: %s\n", prog, uri, hint);
+        return 2;
+    }
     if (ops && ops->explain && ops->explain(rest, err, hint, sizeof hint)) {
         fprintf(stderr, "%s: cannot open --can %s: %s\n", prog, uri, hint);
         return 1;

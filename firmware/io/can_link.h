@@ -7,6 +7,8 @@
  *   shm:NAME               a bus in shared memory (/dev/shm/varimp-can-NAME) between programs on this host:
  *                          the same frames without the kernel's network path, for lock-step co-simulation
  *                          (can_shm.c). Frames this link sent are not returned to it.
+ *   faulty:OPTIONS:URI     URI with a seeded fault model in this node's send path: loss and bursts, bit errors
+ *                          with ISO 11898 error counting and bus-off, reordering, delay and jitter (can_fault.h)
  *
  * No allocation: a vi_can_link is plain storage the caller owns. Errors are return codes; a malformed
  * frame or datagram is counted in the stats and skipped, never returned and never fatal.
@@ -27,7 +29,7 @@
 extern "C" {
 #endif
 
-enum { VI_CAN_URI_MAX = 96, VI_CAN_BATCH = 8, VI_CAN_RAW_MAX = VI_UDPMC_MAX_DATAGRAM + 1, VI_CAN_SHM_SLOTS = 4096 };
+enum { VI_CAN_URI_MAX = 320, VI_CAN_BATCH = 8, VI_CAN_RAW_MAX = VI_UDPMC_MAX_DATAGRAM + 1, VI_CAN_SHM_SLOTS = 4096 };
 
 typedef struct vi_can_link_stats {
     uint64_t tx_frames;      /* frames sent */
@@ -42,6 +44,7 @@ typedef enum { VI_CAN_CLOSED = 0, VI_CAN_SOCKETCAN, VI_CAN_UDPMC, VI_CAN_SHM } v
 
 struct vi_can_shm_bus;
 struct vi_can_ops;
+struct vi_can_fault;
 
 /* What one read took off the socket, not yet handed out: datagrams (udpmc, one spare byte shows an
  * oversized one) or struct canfd_frame (socketcan), as read. */
@@ -67,6 +70,7 @@ typedef struct vi_can_link {
     struct vi_can_shm_bus *shm; /* shm: the mapped segment */
     uint32_t shm_id;            /* shm: this link's id on the bus */
     uint64_t shm_cursor;        /* shm: the next ring index this link reads */
+    struct vi_can_fault *fault; /* faulty: the fault model of what this link sends (allocated at open; else NULL) */
     char uri[VI_CAN_URI_MAX];
 } vi_can_link;
 
@@ -102,6 +106,10 @@ int vi_can_recv_within(vi_can_link *link, vi_can_frame *f, int64_t *left_us);
 /* vi_can_open for a program: 0, or the exit code (2 for a bad URI, 1 for a system error) after printing
  * "PROG: cannot open --can URI: why" to stderr. */
 int vi_can_open_for(vi_can_link *link, const char *uri, const char *prog);
+
+/* For a lock-step program: 0, or 2 after printing why a faulty link that holds frames by the wall clock (delay_ms,
+ * jitter_ms) cannot serve (every held command would be stale): the plant's --state-delay-ms delays the loop. */
+int vi_can_lockstep_check(const vi_can_link *link, const char *prog);
 
 /* Which backend the link is open on (VI_CAN_CLOSED when it is not). */
 vi_can_backend vi_can_backend_of(const vi_can_link *link);

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "common/vi_error.h"
+#include "io/auth_key.h"
 #include "plant_node.h"
 
 typedef struct robot_link {
@@ -12,6 +13,7 @@ typedef struct robot_link {
     unsigned robot_faults;                        /* latched ROBOT_ERROR (the node's guard has no such bit) */
     long answered_step;                           /* the last step whose command was accepted in its own wait */
     uint8_t joint_state, plant_status, ft_wrench; /* frame counters */
+    vi_frame_auth auth;                           /* --auth-key: the key's context (node.rx.auth points here) */
 } robot_link;
 
 unsigned vi_robot_link_robot_error_bit(void) { return VI_PLANT_FAULT_ROBOT_ERROR; }
@@ -164,4 +166,31 @@ int vi_robot_link_wrench_frame(void *link, const double O_F_ext_N_Nm[6], uint32_
     vi_ft_wrench_clip(&ft);
     vi_can_frame f;
     return frame_out(vi_ft_wrench_pack(&ft, l->ft_wrench++, &f), &f, id, data, len);
+}
+
+int vi_robot_link_auth(void *link, const char *key_path, char *why, size_t size)
+{
+    robot_link *l = (robot_link *)link;
+    if (vi_auth_key_open(&l->auth, key_path, VI_AUTH_OWN_SESSION, why, size) != VI_OK) return 1;
+    l->node.rx.auth = &l->auth;
+    return 0;
+}
+
+int vi_robot_link_tag_frame(void *link, uint32_t id, const uint8_t *data, unsigned len, uint32_t *tag_id, uint8_t *tag,
+                            unsigned *tag_len)
+{
+    robot_link *l = (robot_link *)link;
+    if (!l->node.rx.auth || len > VI_CAN_MAX_DATA) return VI_E_ARG;
+    vi_can_frame f = {.id = id, .len = (uint8_t)len, .flags = (uint8_t)(VI_CAN_FLAG_FD | VI_CAN_FLAG_BRS)};
+    memcpy(f.data, data, len);
+    vi_can_frame t;
+    return frame_out(vi_frame_auth_tag(&l->auth, &f, &t), &t, tag_id, tag, tag_len);
+}
+
+void vi_robot_link_auth_counts(const void *link, uint64_t counts[2])
+{
+    const robot_link *l = (const robot_link *)link;
+    const vi_frame_auth_stats *s = &l->auth.stats;
+    counts[0] = l->node.rx.auth ? s->bad_mac + s->stale : 0;
+    counts[1] = l->node.rx.auth ? s->unauth_stops : 0;
 }

@@ -65,6 +65,16 @@ int vi_robot_link_state_frame(void *link, long k, const double q_rad[VI_ROBOT_LI
 int vi_robot_link_status_frame(void *link, long k, unsigned robot_faults, uint32_t *id, uint8_t *data, unsigned *len);
 int vi_robot_link_wrench_frame(void *link, const double O_F_ext_N_Nm[6], uint32_t *id, uint8_t *data, unsigned *len);
 
+/* Authenticated frames (--auth-key, protocol/frame_auth.h), after init: the arm's side draws the session, as
+ * varimp_plant does, and takes a frame only by its tag. 0, or 1 with why[size] naming the key file and its fault. */
+int vi_robot_link_auth(void *link, const char *key_path, char *why, size_t size);
+/* With authentication: the AuthTag that goes out right after the frame (id, data, len) just made, written like a
+ * frame; 0, or the codec's error (VI_E_ARG without authentication). */
+int vi_robot_link_tag_frame(void *link, uint32_t id, const uint8_t *data, unsigned len, uint32_t *tag_id, uint8_t *tag,
+                            unsigned *tag_len);
+/* With authentication: counts[0] frames refused by their tags, counts[1] stops that acted without one. */
+void vi_robot_link_auth_counts(const void *link, uint64_t counts[2]);
+
 #ifdef __cplusplus
 }
 #endif

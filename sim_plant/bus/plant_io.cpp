@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 
 #include "door.hpp"
 #include "plant_loop.hpp"
@@ -78,6 +79,16 @@ vi_ft_wrench_msg ft_wrench_of(const SceneWrenches &wr, HumanSource source)
     ft.Tz = wr.human[5];
     vi_ft_wrench_clip(&ft);
     return ft;
+}
+
+void StateDelay::apply(long k, vi_joint_state_msg &js)
+{
+    if (steps <= 0) return;
+    past[k % (steps + 1)] = js;
+    const vi_joint_state_msg &old = past[(k < steps ? 0 : k - steps) % (steps + 1)];
+    std::copy(std::begin(old.Q), std::end(old.Q), js.Q);
+    std::copy(std::begin(old.Qd), std::end(old.Qd), js.Qd);
+    std::copy(std::begin(old.TauJ), std::end(old.TauJ), js.TauJ);
 }
 
 bool PlantBus::send_step(const Sensed &s, long k, HumanSource human, const vi_plant_node &node)

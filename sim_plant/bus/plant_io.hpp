@@ -46,6 +46,17 @@ void ground_truth_of(const ArmModel &arm, const Sensed &s, const SceneWorld &wor
 // The F/T sensor's frame for the human's wrench this step (source: who pushed).
 vi_ft_wrench_msg ft_wrench_of(const SceneWrenches &wr, HumanSource source);
 
+// The joint state as the controller sees it, delay_steps old (--state-delay-ms): q, dq and tau_J of step k - D
+// in the frame of step k (the first state until step D), so the lock-step answer rule holds and the loop has a
+// delay of exactly D steps. Fixed storage: no allocation in the loop.
+struct StateDelay {
+    static constexpr int kMaxSteps = 100;
+    int steps = 0;
+    vi_joint_state_msg past[kMaxSteps + 1]{};
+    // js of step k out as the state of step k - steps
+    void apply(long k, vi_joint_state_msg &js);
+};
+
 // Each message's frame counter (frame_codec seals it into the frame).
 struct FrameCounters {
     uint8_t joint_state = 0, ft_wrench = 0, plant_status = 0;

@@ -34,6 +34,7 @@ struct Plant {
     PlantLcm lcm;
     vi_loop_profile prof{};
     PlantBus bus;
+    StateDelay delay;             // --state-delay-ms: the state the controller sees, that many steps old
     bool external_human = false;  // the human's wrench comes from CAN or LCM (and is timed by the wall clock)
 
     Plant(const ArmModel &a, const PlantConfig &c, vi_can_link &l, volatile sig_atomic_t *run, PlantReport &rep,
@@ -54,6 +55,8 @@ struct Plant {
         const vi_plant_node_params np = plant_node_params(arm, cfg, kRepeatFirstState_s);
         if (vi_plant_node_init(&node, &np) != 0) return fail("the plant's safety parameters are out of range");
         node.rx.auth = cfg.auth;
+        delay.steps = static_cast<int>(std::lround(1e-3 * cfg.params.state_delay_ms / cfg.dt_s));
+        if (delay.steps > StateDelay::kMaxSteps) return fail("--state-delay-ms: more than 100 steps");
         r = PlantReport{};
         external_human = scene.human.source == HumanSource::Can || scene.human.source == HumanSource::Lcm;
         return lcm.open(cfg.lcm_url, scene.human, scene.human.source == HumanSource::Lcm, error);
@@ -101,6 +104,7 @@ struct Plant {
         if (lcm.take_human(w, valid_s)) body.world.set_external_human(w, vi_monotonic_s() + valid_s);  // holds valid_s
         body.sense(k, external_human ? vi_monotonic_s() : 0.0, s);  // the clock times only an external human's force
         s.js.PlantMode = vi_plant_node_mode_bits(&node, cfg.scene.gravity_compensation);
+        delay.apply(k, s.js);
         vi_joint_state_clip(&s.js);  // a state beyond a signal's range is still sent, saturated
     }
 
@@ -171,6 +175,8 @@ struct Plant {
     {
         node_report(node, r);
         r.link = link.stats;
+        r.faulty = link.fault != nullptr;
+        if (link.fault) r.fault = link.fault->stats;
         std::memcpy(r.phase_s, prof.phase_s, sizeof r.phase_s);
         if (cfg.scene.human.source == HumanSource::Lcm) {
             r.human_msgs = lcm.accepted;

@@ -24,6 +24,7 @@
 
 extern "C" {
 #include "io/can_link.h"
+#include "io/can_fault.h"
 #include "protocol/frame_auth.h"
 #include "protocol/frame_codec.h"
 #include "plant_guard.h"
@@ -62,6 +63,8 @@ struct PlantReport {
     vi_frame_rx_stats rx{};
     bool authenticated = false;  // --auth-key: auth holds its counts
     vi_frame_auth_stats auth{};
+    bool faulty = false;  // a faulty: link: fault holds what its model did
+    vi_can_fault_stats fault{};
     vi_can_link_stats link{};
     long human_msgs = 0;  // FtWrench frames (source can) or LCM messages (source lcm) applied
     // wall time per phase of a step, summed over the steps after the first answered one [s]: where a

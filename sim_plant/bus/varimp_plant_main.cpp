@@ -16,6 +16,7 @@
 
 #include "arm_model.hpp"
 #include "plant_loop.hpp"
+#include "io/link_counts.hpp"
 
 #include "common/run_summary.h"
 #include "common/vi_args.h"
@@ -186,29 +187,23 @@ int configure(const Options &o, varimp::PlantConfig &cfg)
 
 void summary(const varimp::PlantReport &r, bool profiled)
 {
-    vi_plant_summary s{r.steps,
-                       r.commands,
-                       r.last_command_step,
-                       r.brake_step,
-                       r.resets,
-                       r.faults,
-                       r.wall_s,
-                       r.human_msgs,
-                       static_cast<long long>(vi_frame_rx_refused(&r.rx)),
-                       r.refused_commands,
-                       r.human_rejected,
-                       r.startup_s,
-                       r.running_wall_s,
-                       r.authenticated,
-                       static_cast<long long>(r.auth.bad_mac + r.auth.stale),
-                       r.authenticated,
-                       static_cast<long long>(r.auth.unauth_stops),
-                       profiled,
-                       {},
-                       r.human_model,
-                       {},
-                       r.human_model,
-                       {}};
+    vi_plant_summary s{};
+    s.steps = r.steps;
+    s.commands = r.commands;
+    s.last_command_step = r.last_command_step;
+    s.brake_step = r.brake_step;
+    s.resets = r.resets;
+    s.faults = r.faults;
+    s.wall_s = r.wall_s;
+    s.human_msgs = r.human_msgs;
+    s.rx_rejected = static_cast<long long>(vi_frame_rx_refused(&r.rx));
+    s.refused_commands = r.refused_commands;
+    s.human_rejected = r.human_rejected;
+    s.startup_s = r.startup_s;
+    s.running_wall_s = r.running_wall_s;
+    varimp::put_link_counts(s, r.authenticated ? &r.auth : nullptr, r.faulty ? &r.fault : nullptr);
+    s.has_phase_us_per_step = profiled;
+    s.has_human_K_N_m = s.has_human_K_v_Ns_m = r.human_model;
     for (int ph = 0; ph < VI_PLANT_PHASE_COUNT; ++ph)
         s.phase_us_per_step[ph] = r.steps > 1 ? 1e6 * r.phase_s[ph] / static_cast<double>(r.steps - 1) : 0.0;
     std::memcpy(s.human_K_N_m, r.human_K_N_m, sizeof s.human_K_N_m);
@@ -243,6 +238,10 @@ int main(int argc, char **argv)
     cfg.auth = o.bus.auth_key ? &auth : nullptr;
     vi_can_link link;
     if ((rc = vi_can_open_for(&link, o.bus.uri, "varimp_plant")) != 0) return rc;
+    if (o.bus.lockstep && (rc = vi_can_lockstep_check(&link, "varimp_plant")) != 0) {
+        vi_can_close(&link);
+        return rc;
+    }
     link.spin_us = vi_bus_spin_us(&o.bus);
     link.wait_in_read = o.bus.lockstep;  // one system call a wait instead of two (see vi_can_recv)
     varimp::PlantReport r;

@@ -177,6 +177,10 @@ def test_a_rogue_without_the_key_cannot_move_the_arm(tmp_path, authenticated):
     finally:
         rogue.close()
     moved = np.max(np.abs(q - q[0]), axis=0)
+    print(
+        f"rogue: {sent} commands sent; plant: {s['commands']} accepted, {s.get('auth_refused')} refused by tags; "
+        f"joint 1 moved {moved[0]:.2e} rad"
+    )
     if authenticated:
         assert s["commands"] == 0 and s["auth_refused"] >= sent > 300, (s, sent)
         assert np.all(moved < 1e-3), moved

@@ -79,23 +79,23 @@ def simulator(simulators):
     return simulators.ensure()
 
 
-def controller(config_text, tmp_path):
+def controller(config_text, tmp_path, *extra):
     path = tmp_path / "ctrl.toml"
     path.write_text(config_text)
     return subprocess.Popen(
-        [str(BIN / "varimp_ctrl"), "--can", URI, "--config", str(path), "--no-lcm", "--rt", "80"],
+        [str(BIN / "varimp_ctrl"), "--can", URI, "--config", str(path), "--no-lcm", "--rt", "80", *extra],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
 
 
-def bridge(duration_s, tmp_path):
+def bridge(duration_s, tmp_path, *extra):
     return subprocess.Popen(
         [
             *(str(VENV / "varimp-franka"), "--robot", "127.0.0.1", "--can", URI, "--realtime", "ignore"),
             *("--duration-s", str(duration_s), "--watchdog-ms", str(WATCHDOG_MS), "--rt", "80"),
-            *("--summary", str(tmp_path / "bridge.json")),
+            *("--summary", str(tmp_path / "bridge.json"), *extra),
         ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
@@ -133,6 +133,19 @@ def test_hold_for_10_s_every_cycle_answered(simulator, tmp_path):
     assert_answered(summary, 10000)
     assert summary["q_moved_max_rad"] < 0.01  # held at the start pose
     assert 0 < summary["latency_us"]["median"] < 600
+
+
+def test_hold_on_authenticated_frames(simulator, tmp_path):
+    """--auth-key on the bridge and the controller: every cycle answered within the budget as without, every frame
+    taken by its tag (the bridge verifies the commands' tags in C, the Python sends its frames' tags)."""
+    key = tmp_path / "key"
+    key.write_bytes(bytes(range(16)))
+    key.chmod(0o600)
+    ctrl = controller('[controller]\nmode = "hold"\narm = "fr3"\n', tmp_path, "--auth-key", str(key))
+    summary, _ = finish(bridge(5, tmp_path, "--auth-key", str(key)), ctrl, tmp_path, 60)
+    assert_answered(summary, 5000)
+    assert summary["auth_refused"] == summary["unauth_stops"] == 0, summary
+    assert summary["q_moved_max_rad"] < 0.01
 
 
 def test_guided_with_a_push_for_5_s_moves_the_arm(simulator, tmp_path):

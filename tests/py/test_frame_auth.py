@@ -5,6 +5,7 @@ closed loop with authentication gives the same logs as without, byte for byte (s
 The rogue node, replays and the stop: tests/bus/test_auth.py."""
 
 import ctypes
+import json
 import os
 import pathlib
 import random
@@ -249,3 +250,74 @@ def test_a_run_with_a_bad_key_file_fails_naming_it(tmp_path):
     bad = key_file(tmp_path, "open", mode=0o644)
     with pytest.raises(RunFailed, match="open: readable or writable by others"):
         logged(tmp_path, "badkey", bad)
+
+
+def probe_a_run(tmp_path, name, probe_key, run_key):
+    """varimp_canprobe recv (with probe_key) on the shm bus of a paced hold run whose programs have run_key."""
+    uri = f"shm:probe-{os.getpid()}-{name}"
+    prog = locations.program
+    probe = subprocess.Popen(
+        [
+            str(prog("varimp_canprobe")),
+            "--can",
+            uri,
+            "recv",
+            "--count",
+            "40",
+            "--timeout-ms",
+            "5000",
+            "--auth-key",
+            str(probe_key),
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert probe.stdout.readline().startswith('{"ready"')  # the link is open: the run may start
+        plant = subprocess.Popen(
+            [
+                str(prog("varimp_plant")),
+                "--can",
+                uri,
+                "--lockstep",
+                "--pace",
+                "1",
+                "--duration-s",
+                "1",
+                "--auth-key",
+                str(run_key),
+            ],
+            stdout=subprocess.DEVNULL,
+        )
+        ctrl = subprocess.run(
+            [
+                str(prog("varimp_ctrl")),
+                "--can",
+                uri,
+                "--lockstep",
+                "--no-lcm",
+                "--idle-exit-s",
+                "1",
+                "--auth-key",
+                str(run_key),
+            ],
+            capture_output=True,
+            timeout=60,
+        )
+        assert plant.wait(timeout=60) == 0 and ctrl.returncode == 0
+        out, _ = probe.communicate(timeout=60)
+    finally:
+        remove_bus(uri)
+    return [json.loads(line) for line in out.splitlines()]
+
+
+def test_the_probe_reads_an_authenticated_bus_by_its_tags(tmp_path):
+    key, other = key_file(tmp_path, "k"), key_file(tmp_path, "o")
+    lines = probe_a_run(tmp_path, "same", key, key)
+    frames, stats = [x for x in lines if "name" in x], lines[-1]["stats"]
+    assert len(frames) == stats["accepted"] == 40 and stats["bad_auth"] == 0
+    assert {f["name"] for f in frames} >= {"JointState", "TorqueCommand"} and "AuthTag" not in {
+        f["name"] for f in frames
+    }
+    stats = probe_a_run(tmp_path, "other", other, key)[-1]["stats"]
+    assert stats["accepted"] == 0 and stats["bad_auth"] > 1000, stats

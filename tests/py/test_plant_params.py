@@ -20,7 +20,13 @@ def test_the_generated_header_is_the_build_s():
 def test_help_lists_every_declared_flag_with_its_range_and_default():
     text = subprocess.run([str(PLANT), "--help"], capture_output=True, text=True).stdout
     params = plant_params.params()
-    assert [p["name"] for p in params] == ["watchdog_ms", "lockstep_wait_ms", "startup_wait_s", "pace"]
+    assert [p["name"] for p in params] == [
+        "watchdog_ms",
+        "lockstep_wait_ms",
+        "startup_wait_s",
+        "pace",
+        "state_delay_ms",
+    ]
     for p in params:
         assert f"--{p['flag']}" in text and p["help"] in text, p["flag"]
         tail = f"unset: {p['unset']}" if "unset" in p else f"default {p['default']:g}"

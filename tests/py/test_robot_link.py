@@ -122,3 +122,33 @@ def test_bad_parameters_are_refused():
     with pytest.raises(LinkError, match="positive"):
         RobotLink(TAU_MAX, float("nan"), DT, 3e-3, 6e-4, 1.0)
     assert panda.TAU_RATE_MAX_NM_S == RATE and list(panda.TAU_MAX_NM) == TAU_MAX
+
+
+def test_with_a_key_the_link_takes_a_command_only_by_its_tag(tmp_path):
+    """varimp-franka --auth-key: the link draws the session, tags its frames as varimp_plant does (the tools' Auth
+    takes the session from its state), and takes a command only with a valid tag; a bad key file is refused by name."""
+    from varimp_tools import frame_auth
+
+    key = tmp_path / "key"
+    key.write_bytes(bytes(range(16)))
+    key.chmod(0o600)
+    lnk = link()
+    lnk.authenticate(key)
+    ctrl = frame_auth.Auth(frame_auth.load_key(key), db=DB)
+    state = lnk.state_frame(0, [0.0] * 7, [0.0] * 7, [0.0] * 7)
+    assert ctrl.observe(*state) is None and ctrl.observe(*lnk.tag(state)) == state  # the session is the link's
+    assert lnk.begin(0, 0.0) == START
+    frame_id, data, fd = command(0, [1.0] + [0] * 6, 0)
+    assert lnk.on_frame(frame_id, data, fd) == (0, False)  # held for its tag
+    forged = bytearray(ctrl.tag(frame_id, data)[1])
+    forged[20] ^= 1
+    forged = protocol.seal(0x7F0, forged, forged[2])
+    assert lnk.on_frame(0x7F0, forged, True) == (0, False)  # refused: the wait goes on
+    assert lnk.on_frame(frame_id, data, fd) == (0, False)
+    assert lnk.on_frame(*ctrl.tag(frame_id, data), True) == (FRAME_COMMAND, True)
+    assert lnk.end(0.0) and lnk.auth_counts() == (1, 0)
+    bad = tmp_path / "open"
+    bad.write_bytes(bytes(16))
+    bad.chmod(0o644)
+    with pytest.raises(LinkError, match="readable or writable by others"):
+        link().authenticate(bad)

@@ -36,9 +36,11 @@ def run(a, stop):
             a.budget_us * 1e-6,
             a.startup_wait_s,
         )
+        if a.auth_key:
+            link.authenticate(a.auth_key)
     except LinkError as e:
-        fail(str(e), 1)
-    bus, stats = Bus(a.can), Stats()
+        fail(str(e), 2 if a.auth_key and "--auth-key" in str(e) else 1)
+    bus, stats = Bus(a.can, link.tag if a.auth_key else None), Stats()
     try:
         robot = pf.Robot(a.robot, pf.RealtimeConfig.kEnforce if a.realtime == "enforce" else pf.RealtimeConfig.kIgnore)
     except robot_errors(pf) as e:
@@ -110,6 +112,12 @@ def main(argv=None):
         help="run SCHED_FIFO at this priority (1-99; root or CAP_SYS_NICE), as varimp_ctrl --rt",
     )
     ap.add_argument("--summary", metavar="FILE", help="write the run's summary (cycles, answers, latency) as JSON")
+    ap.add_argument(
+        "--auth-key",
+        metavar="FILE",
+        help="authenticated frames, as varimp_plant --auth-key: the bridge draws the session, sends each frame "
+        "with its tag and takes a command only by its tag",
+    )
     a = ap.parse_args(argv)
     if not (0 < a.budget_us < 1000 and 1 <= a.watchdog_ms <= 1000 and a.startup_wait_s > 0 and a.duration_s >= 0):
         fail("need 0 < --budget-us < 1000, 1 <= --watchdog-ms <= 1000, --startup-wait-s > 0, --duration-s >= 0")

@@ -36,10 +36,10 @@ def fail(msg, status=2):
 class Bus:
     """python-can under the C programs' --can URI: frames as (id, bytes, fd)."""
 
-    def __init__(self, uri):
+    def __init__(self, uri, tag=None):
         import can
 
-        self.can = can
+        self.can, self.tag = can, tag  # tag: with --auth-key, the AuthTag of a frame (RobotLink.tag)
         try:
             interface, channel, port, ttl = protocol.parse_can_uri(uri)
         except ValueError as e:
@@ -55,6 +55,9 @@ class Bus:
     def send(self, frame):
         frame_id, data = frame  # the arm's frames: JointState, PlantStatus, FtWrench, all CAN FD
         self.bus.send(self.can.Message(arbitration_id=frame_id, data=data, is_fd=True, is_extended_id=False))
+        if self.tag:
+            tag_id, tag = self.tag(frame)
+            self.bus.send(self.can.Message(arbitration_id=tag_id, data=tag, is_fd=True, is_extended_id=False))
 
     def recv(self, timeout_s):
         m = self.bus.recv(max(0.0, timeout_s))
@@ -84,7 +87,9 @@ class Stats:
         self.events.append({"step": k, "what": what})
 
     def summary(self, link):
+        auth = dict(zip(("auth_refused", "unauth_stops"), link.auth_counts())) if link.authenticated else {}
         return {
+            **auth,
             "cycles": self.cycles,
             "answered": self.answered,
             "missed": self.missed,

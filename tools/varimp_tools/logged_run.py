@@ -53,20 +53,25 @@ def map_on_buses(fn, items, workers, kind, first_slot=0):
 
 
 def remove_bus(can_uri):
-    """The shm segment of a run that is over (its two programs are gone); other buses leave nothing behind."""
+    """The shm segment of a run that is over (its two programs are gone); other buses leave nothing behind. A
+    faulty:OPTIONS:URI is its URI's bus."""
+    if can_uri.startswith("faulty:"):
+        can_uri = can_uri.split(":", 2)[2]
     if can_uri.startswith("shm:"):
         (SHM_DIR / f"varimp-can-{can_uri[4:]}").unlink(missing_ok=True)
 
 
-def run_logged(can_uri, scene, config, logs, plant_args=(), timeout_s=900, ctrl_cmd=None, auth_key=None):
+def run_logged(can_uri, scene, config, logs, plant_args=(), timeout_s=900, ctrl_cmd=None, auth_key=None, ctrl_uri=None):
     """logs: {"telemetry": path, "ground_truth": path}. Returns the plant's and the controller's JSON summaries.
     ctrl_cmd: the controller's command instead of this install's varimp_ctrl (e.g. [qemu-aarch64, a cross build]);
     a wrapper must pass SIGTERM on to the controller (exec does), which ends it after the plant's last step.
-    auth_key: the --auth-key file of both programs (authenticated frames; None: without).
+    auth_key: the --auth-key file of both programs (authenticated frames; None: without). ctrl_uri: the
+    controller's link when it differs from the plant's (e.g. another fault model on the same bus).
     An shm bus is removed when the run is over."""
     auth = ("--auth-key", str(auth_key)) if auth_key else ()
+    ctrl_args = (*auth, "--can", ctrl_uri) if ctrl_uri else auth  # a later --can wins
     try:
-        return _run_logged(can_uri, scene, config, logs, (*plant_args, *auth), timeout_s, ctrl_cmd, auth)
+        return _run_logged(can_uri, scene, config, logs, (*plant_args, *auth), timeout_s, ctrl_cmd, ctrl_args)
     finally:
         remove_bus(can_uri)
 

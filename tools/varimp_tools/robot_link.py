@@ -5,6 +5,7 @@ them. Units: rad, rad/s, Nm, N, s."""
 
 import ctypes
 import math
+import os
 
 from varimp_tools import locations
 
@@ -49,6 +50,9 @@ def _signatures(lib):
         "vi_robot_link_state_frame": (ctypes.c_int, [vp, ll, _D7, _D7, _D7, u32p, u8p, up]),
         "vi_robot_link_status_frame": (ctypes.c_int, [vp, ll, ctypes.c_uint, u32p, u8p, up]),
         "vi_robot_link_wrench_frame": (ctypes.c_int, [vp, _D6, u32p, u8p, up]),
+        "vi_robot_link_auth": (ctypes.c_int, [vp, ctypes.c_char_p, ctypes.c_char_p, ctypes.c_size_t]),
+        "vi_robot_link_tag_frame": (ctypes.c_int, [vp, ctypes.c_uint32, u8p, ctypes.c_uint, u32p, u8p, up]),
+        "vi_robot_link_auth_counts": (None, [vp, ctypes.POINTER(ctypes.c_uint64)]),
     }
     for name, (res, args) in table.items():
         f = getattr(lib, name)
@@ -76,6 +80,7 @@ class RobotLink:
         ):
             raise LinkError("robot link: a parameter is out of range")
         self.robot_error_bit = self._lib.vi_robot_link_robot_error_bit()
+        self.authenticated = False
         self._id, self._data, self._len = ctypes.c_uint32(), _BYTES(), ctypes.c_uint()
 
     def begin(self, k, now_s):
@@ -108,6 +113,28 @@ class RobotLink:
 
     def faults(self):
         return self._lib.vi_robot_link_faults(self._p)
+
+    def authenticate(self, key_path):
+        """Authenticated frames (--auth-key): the arm's side draws the session; LinkError naming the file."""
+        why = ctypes.create_string_buffer(512)
+        if self._lib.vi_robot_link_auth(self._p, os.fsencode(key_path), why, len(why)):
+            raise LinkError(why.value.decode())
+        self.authenticated = True
+
+    def tag(self, frame):
+        """The AuthTag (id, bytes) that follows frame (id, bytes) on the bus."""
+        frame_id, data = frame
+        buf = (ctypes.c_uint8 * len(data)).from_buffer_copy(bytes(data))
+        rc = self._lib.vi_robot_link_tag_frame(self._p, frame_id, buf, len(data), *self._out())
+        if rc:
+            raise LinkError(f"robot link: no tag for frame 0x{frame_id:x} (code {rc})")
+        return self._id.value, bytes(self._data[: self._len.value])
+
+    def auth_counts(self):
+        """(frames refused by their tags, stops that acted without one)."""
+        counts = (ctypes.c_uint64 * 2)()
+        self._lib.vi_robot_link_auth_counts(self._p, counts)
+        return int(counts[0]), int(counts[1])
 
     def _out(self):
         """Where a frame's id, bytes and length are written."""
