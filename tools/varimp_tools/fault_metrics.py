@@ -12,6 +12,7 @@ import subprocess
 import numpy as np
 
 from varimp_tools import locations, protocol
+from varimp_tools.experiments.door_analysis import opened_angle
 
 DT_S = 1e-3
 _W = np.linspace(1e-4, math.pi, 20000)  # wT over (0, pi]
@@ -99,8 +100,6 @@ def cell_metrics(cell, run):
     m["D_rot_mean"] = _mean_matrix(np.asarray(tm["D_rot_Nms_rad"])[answered]).tolist()
     m["q0_rad"] = np.asarray(gt["q_rad"])[0].tolist()
     if cell.study == "door":
-        from varimp_tools.experiments.door_analysis import opened_angle
-
         depleted = protocol.values(db, "CtrlStatus", "Status")["TANK_DEPLETED"]
         m["tank_min_J"] = float(np.min(tm["tank_energy_J"])) if len(tm["tank_energy_J"]) else math.nan
         m["tank_depleted_steps"] = int(np.count_nonzero(np.asarray(tm["status_bits"]) & depleted))

@@ -11,7 +11,7 @@ import numpy as np
 from varimp_tools.fault_metrics import DT_S, joint_delay_limits_ms, required_damping, stiffness_bound
 
 
-def _grid(cells, study, variant, grid):
+def _grid(cells, study, variant):
     """{(delay, loss): cell} of one study's variant."""
     return {(c["delay_ms"], c["loss"]): c for c in cells if c["study"] == study and c["variant"] == variant}
 
@@ -56,7 +56,7 @@ def door_bound_lines(cells, grid):
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in grid["door_r"]:
-        g = _grid(cells, "door", f"{r:g}", grid)
+        g = _grid(cells, "door", f"{r:g}")
         base = g.get((0.0, 0.0))
         if not base or "K_trans_N_m" not in base["metrics"]:
             continue
@@ -92,7 +92,7 @@ def delay_lines(cells, grid):
         "|---|---|---|---|---|---|",
     ]
     for study, variant, title in variants(grid):
-        g = _grid(cells, study, variant, grid)
+        g = _grid(cells, study, variant)
         base = g.get((0.0, 0.0))
         if not base or "D_rot_mean" not in base["metrics"]:
             continue
@@ -118,7 +118,7 @@ def figure(cells, grid, path):
     panels = [(st, v, t, "tank_min_J" if st == "door" else "tracking_rms_m") for st, v, t in variants(grid)]
     fig, axes = plt.subplots(1, len(panels), figsize=(3.2 * len(panels), 3.2), squeeze=False)
     for ax, (study, variant, title, value) in zip(axes[0], panels):
-        g = _grid(cells, study, variant, grid)
+        g = _grid(cells, study, variant)
         ok = np.array(
             [[1.0 if g.get((d, x), {}).get("valid") else 0.0 for x in grid["losses"]] for d in grid["delays"]]
         )
@@ -175,18 +175,12 @@ def write(out):
         "## Every cell",
         "",
     ]
-    for r in grid["door_r"]:
-        lines += _table(
-            f"Door, Case 1, r = {r:g}: tank's lowest level",
-            _grid(cells, "door", f"{r:g}", grid),
-            grid,
-            "tank_min_J",
-            "J",
+    for study, variant, title in variants(grid):
+        what = (
+            ("tank's lowest level", "tank_min_J", "J") if study == "door" else ("tracking rms", "tracking_rms_m", "m")
         )
-    for law in grid["laws"]:
-        lines += _table(
-            f"field_nonrep, {law}: tracking rms", _grid(cells, "field", law, grid), grid, "tracking_rms_m", "m"
-        )
+        name = f"Door, Case 1, r = {variant}" if study == "door" else title
+        lines += _table(f"{name}: {what[0]}", _grid(cells, study, variant), grid, what[1], what[2])
     lines += ["## Reasons", ""]
     lines += [f"- {c['name']}: {c['invalid_reason']}" for c in cells if not c["valid"]] or ["- every run valid"]
     (out / "report.md").write_text("\n".join(lines) + "\n")

@@ -20,7 +20,7 @@ import pathlib
 import sys
 import time
 
-from varimp_tools import add_version, strict_json
+from varimp_tools import add_version, fault_metrics, fault_report, strict_json
 from varimp_tools.experiments import door_analysis, door_plan, guided_plan, guided_run
 from varimp_tools.logged_run import RunFailed, map_on_buses, run_logged
 from varimp_tools.run_log import LogError, read_run
@@ -111,8 +111,6 @@ def run_cell(cell, uri):
 
 def check_cell(cell, plans, jobs):
     """Validity as the experiments decide it, and the cell's metrics (fault_metrics)."""
-    from varimp_tools import fault_metrics
-
     if cell.study == "door":
         v = door_analysis.validity(plans[cell.variant], cell)
     else:
@@ -161,8 +159,6 @@ def run(a):
 
 
 def report(a):
-    from varimp_tools import fault_report
-
     out = pathlib.Path(a.out)
     if not (out / "cells.json").is_file():
         print(f"fault_study: {out / 'cells.json'}: no runs yet (fault_study run)", file=sys.stderr)
