@@ -179,6 +179,7 @@ void vi_can_fault_apply(vi_can_fault *m, double now_ms, const vi_can_frame *in, 
 
 void vi_can_fault_due(vi_can_fault *m, double now_ms, vi_can_frame *out, int out_max, int *n_out)
 {
+    if (m->p.clock_steps) now_ms = m->now_ms; /* the model's own clock, as the frames were held by it */
     *n_out = 0;
     int kept = 0;
     for (int i = 0; i < m->held; ++i) {

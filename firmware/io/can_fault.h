@@ -89,7 +89,8 @@ void vi_can_fault_init(vi_can_fault *m, const vi_can_fault_params *p);
  * (out_max >= n + 2), in the order they go on the bus. Pure. */
 void vi_can_fault_apply(vi_can_fault *m, double now_ms, const vi_can_frame *in, int n, vi_can_frame *out, int out_max,
                         int *n_out);
-/* Delayed frames whose time has come at now_ms, into out[*n_out] (at most out_max). Pure. */
+/* Delayed frames whose time has come at now_ms (wall clock [ms]; with clock = steps the model's own, the batches
+ * sent), into out[*n_out] (at most out_max). Pure. */
 void vi_can_fault_due(vi_can_fault *m, double now_ms, vi_can_frame *out, int out_max, int *n_out);
 
 #ifdef __cplusplus

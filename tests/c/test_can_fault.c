@@ -202,6 +202,19 @@ static void test_a_delay_holds_frames_by_the_clock(void **state)
         hi = fmax(hi, j.held_due_ms[j.held - 1]);
     }
     assert_true(lo >= 1.0 && hi <= 3.0 && hi - lo > 1.0);
+    /* clock = steps: held for 2 batches of 1 ms, whatever the wall clock says when they are asked for */
+    vi_can_fault s = model("delay_ms=2,clock=steps");
+    const vi_can_frame first = frame(7), later = frame(8);
+    vi_can_fault_apply(&s, 0.0, &first, 1, out, 4, &k); /* batch 1: due at 3 ms */
+    vi_can_fault_due(&s, 1e9, out, 4, &k);
+    assert_int_equal(k, 0);
+    vi_can_fault_apply(&s, 0.0, &later, 1, out, 4, &k); /* batch 2 */
+    vi_can_fault_due(&s, 1e9, out, 4, &k);
+    assert_int_equal(k, 0);
+    vi_can_fault_apply(&s, 0.0, &later, 1, out, 4, &k); /* batch 3 (a repeat: passes) */
+    vi_can_fault_due(&s, 1e9, out, 4, &k);
+    assert_int_equal(k, 1);
+    assert_int_equal(out[0].id, 7);
 }
 
 int main(void)
