@@ -218,9 +218,28 @@ target_link_libraries(varimp_canprobe PRIVATE varimp_io varimp_protocol)
 target_compile_options(varimp_canprobe PRIVATE ${VARIMP_STRICT})
 
 
-# the simulated Panda, by responsibility: physics (URDF arm in ODE), scene (door, human, fields, contact),
-# bus (the step loop on CAN and the plant's guard)
-add_library(varimp_sim STATIC sim_plant/physics/arm_model.cpp sim_plant/physics/ode_arm.cpp sim_plant/physics/joint_friction.cpp
+# MuJoCo, the plant's second engine: its C headers and shared library from the pinned PyPI wheel in the venv
+# (tools/requirements.txt: mujoco==4.0.0; Debian 12's libmujoco-dev is 2.2.2, without the site-based connect
+# and the log handler the engine uses). Without it the plant builds with ODE alone and says so.
+execute_process(COMMAND "${VARIMP_PYTHON}" -c "import mujoco, os; print(os.path.dirname(mujoco.__file__))"
+  OUTPUT_VARIABLE VARIMP_MUJOCO_DIR OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE _mj_rc)
+file(GLOB VARIMP_MUJOCO_LIB "${VARIMP_MUJOCO_DIR}/libmujoco.so.*")
+if(_mj_rc EQUAL 0 AND VARIMP_MUJOCO_LIB AND EXISTS "${VARIMP_MUJOCO_DIR}/include/mujoco/mujoco.h")
+  list(GET VARIMP_MUJOCO_LIB 0 VARIMP_MUJOCO_LIB)
+  add_library(varimp_mujoco SHARED IMPORTED)
+  set_target_properties(varimp_mujoco PROPERTIES IMPORTED_LOCATION "${VARIMP_MUJOCO_LIB}"
+    INTERFACE_INCLUDE_DIRECTORIES "${VARIMP_MUJOCO_DIR}/include" INTERFACE_COMPILE_DEFINITIONS VARIMP_HAVE_MUJOCO)
+  set(VARIMP_ENGINE_SOURCES sim_plant/physics/mujoco_engine.cpp)
+  set(VARIMP_ENGINE_LIBS varimp_mujoco)
+  message(STATUS "varimp: MuJoCo engine from ${VARIMP_MUJOCO_LIB}")
+else()
+  message(WARNING "varimp: no mujoco wheel in ${VARIMP_PYTHON}'s venv: varimp_plant is built with ODE only (--engine mujoco refused)")
+endif()
+
+# the simulated Panda, by responsibility: physics (the engine interface, ODE and MuJoCo behind it), scene (door,
+# human, fields, contact), bus (the step loop on CAN and the plant's guard)
+add_library(varimp_sim STATIC sim_plant/physics/arm_model.cpp sim_plant/physics/engine.cpp sim_plant/physics/ode_engine.cpp
+  ${VARIMP_ENGINE_SOURCES} sim_plant/physics/joint_friction.cpp
   sim_plant/scene/scene.cpp sim_plant/scene/scene_world.cpp sim_plant/scene/door.cpp sim_plant/scene/virtual_field.cpp
   sim_plant/scene/surface_contact.cpp sim_plant/scene/human_operator.cpp sim_plant/scene/human_practice.cpp
   sim_plant/bus/plant_io.cpp sim_plant/bus/plant_body.cpp sim_plant/bus/plant_loop.cpp ${GEN}/sim/plant_params.h)
@@ -231,7 +250,7 @@ target_link_libraries(varimp_toml PUBLIC tomlplusplus::tomlplusplus)
 target_compile_options(varimp_toml PRIVATE ${VARIMP_STRICT})
 target_include_directories(varimp_sim PUBLIC sim_plant/physics sim_plant/scene sim_plant/bus)
 target_link_libraries(varimp_sim PUBLIC varimp_plant_guard varimp_io varimp_protocol varimp_lcmtypes PkgConfig::ODE urdfdom::urdfdom_model console_bridge::console_bridge Eigen3::Eigen
-  varimp_toml)
+  varimp_toml ${VARIMP_ENGINE_LIBS})
 target_compile_options(varimp_sim PRIVATE ${VARIMP_STRICT})
 
 add_executable(varimp_ctrl ${VARIMP_CTRL_PROGRAM})
@@ -361,6 +380,10 @@ target_compile_options(bench_laws PRIVATE ${VARIMP_STRICT})
 
 # ---- make install PREFIX=...: the programs and the data they find beside their bin/ ----
 install(TARGETS varimp_ctrl varimp_plant varimp_canprobe varimp_math RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(VARIMP_ENGINE_LIBS)  # the plant's MuJoCo beside the programs, found by its RPATH (not the venv's)
+  install(FILES ${VARIMP_MUJOCO_LIB} DESTINATION ${CMAKE_INSTALL_LIBDIR}/varimp)
+  set_target_properties(varimp_plant PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}/varimp")
+endif()
 install(TARGETS varimp_robot_link LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})  # varimp-franka
 install(FILES firmware/protocol/varimp.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/varimp)
 install(FILES sim_plant/models/panda.urdf DESTINATION ${CMAKE_INSTALL_DATADIR}/varimp/models)

@@ -3,6 +3,7 @@
 #                 and the intervention run, lock-step over real SocketCAN (inside User-Mode Linux where the
 #                 kernel has no CAN), logged to LCM logs; summary table, out/door/report.md and figures
 #   make experiments  paper 2's experiments (virtual fields, levels, carving, grinding): out/<experiment>/
+#                 (make demo ENGINE=mujoco, make experiments ENGINE=mujoco: the same on MuJoCo, out/mujoco/)
 #   make stance-study paper 1 over the demonstrator's stance: out/stance/report.md
 #   make results-readme the README's results section from those reports
 #   make          build everything into build/
@@ -139,17 +140,21 @@ teach: build
 
 # DOOR_SCENE: any door scene file (radius, hinge offset, friction, ...)
 DOOR_SCENE ?= sim_plant/scenes/door.toml
+# ENGINE=mujoco: demo and experiments on the plant's MuJoCo engine (varimp_plant --engine), their reports under
+# out/mujoco/ (ode, the default: under out/), so that both engines' results stand side by side
+ENGINE ?= ode
+OUT_ENGINE := $(if $(filter ode,$(ENGINE)),out,out/$(ENGINE))
 # make demo AUTH_KEY=FILE: every run on authenticated frames (varimp-keygen FILE makes a key; keep FILE inside the
 # project, e.g. out/demo.key: the door's runs run in User-Mode Linux, which sees the tree but not the host's /tmp)
 AUTH := $(if $(AUTH_KEY),--auth-key $(abspath $(AUTH_KEY)))
 demo: build
-	@echo "== door experiment (paper 1): 3 cases + intervention, lock-step on vcan0 (out/door/)"
-	@tests/run_isolated.sh --vcan -- $(VENV_PY) -m varimp_tools.door_experiment run --scene $(DOOR_SCENE) --out out/door --can socketcan:vcan0 $(AUTH)
-	@$(VENV_PY) -m varimp_tools.door_experiment report --out out/door
-	@echo "== paper 2, non-repetitive virtual field: off / velocity-based / adaptive, 6 subjects x 1 trial (out/demo_field_nonrep/; make experiments: out/field_nonrep/)"
-	@tests/run_isolated.sh --netns -- $(VENV_PY) -m varimp_tools.guided_experiment run --experiment field_nonrep --out out/demo_field_nonrep --trials 1 $(AUTH)
-	@$(VENV_PY) -m varimp_tools.guided_experiment report --out out/demo_field_nonrep
-	@$(VENV_PY) -m varimp_tools.strict_json check out/door out/demo_field_nonrep
+	@echo "== door experiment (paper 1): 3 cases + intervention, lock-step on vcan0, $(ENGINE) ($(OUT_ENGINE)/door/)"
+	@tests/run_isolated.sh --vcan -- $(VENV_PY) -m varimp_tools.door_experiment run --scene $(DOOR_SCENE) --out $(OUT_ENGINE)/door --can socketcan:vcan0 --engine $(ENGINE) $(AUTH)
+	@$(VENV_PY) -m varimp_tools.door_experiment report --out $(OUT_ENGINE)/door
+	@echo "== paper 2, non-repetitive virtual field: off / velocity-based / adaptive, 6 subjects x 1 trial, $(ENGINE) ($(OUT_ENGINE)/demo_field_nonrep/; make experiments: $(OUT_ENGINE)/field_nonrep/)"
+	@tests/run_isolated.sh --netns -- $(VENV_PY) -m varimp_tools.guided_experiment run --experiment field_nonrep --out $(OUT_ENGINE)/demo_field_nonrep --trials 1 --engine $(ENGINE) $(AUTH)
+	@$(VENV_PY) -m varimp_tools.guided_experiment report --out $(OUT_ENGINE)/demo_field_nonrep
+	@$(VENV_PY) -m varimp_tools.strict_json check $(OUT_ENGINE)/door $(OUT_ENGINE)/demo_field_nonrep
 
 # delay and loss against passivity: paper 1's door (Case 1 at two LQR weights) and paper 2's field (off, adaptive)
 # over a grid of state delay and frame loss, lock-step on shm buses with the link's fault model
@@ -164,10 +169,10 @@ fault-study: build
 EXPERIMENTS := field_nonrep field_rep levels_nonrep levels_rep carving grinding
 # every experiment runs and reports; an experiment with invalid runs (listed in its report) fails make at the end
 experiments: build
-	@echo "== paper 2: $(EXPERIMENTS) (out/<experiment>/)"
-	@$(VENV_PY) -m varimp_tools.guided_experiment all --out out --allow-invalid
+	@echo "== paper 2: $(EXPERIMENTS), $(ENGINE) ($(OUT_ENGINE)/<experiment>/)"
+	@$(VENV_PY) -m varimp_tools.guided_experiment all --out $(OUT_ENGINE) --engine $(ENGINE) --allow-invalid
 	@rc=0; for e in $(EXPERIMENTS); do \
-	  $(VENV_PY) -m varimp_tools.guided_experiment report --out out/$$e || rc=1; \
+	  $(VENV_PY) -m varimp_tools.guided_experiment report --out $(OUT_ENGINE)/$$e || rc=1; \
 	done; exit $$rc
 
 # paper 1 over the demonstrator's stance (body height, where they stand, elbow swivel): out/stance/report.md;

@@ -9,10 +9,13 @@ namespace varimp {
 
 bool PlantBody::init(bool practice, std::string &error)
 {
-    if (!sim.init(arm, scene.q0_rad, dt_s, 9.81, error)) return false;
     Eigen::Isometry3d T[kMaxJoints], tcp;
     arm_fk(arm, scene.q0_rad, T, tcp);
-    if (!world.init(scene, sim, tcp.translation(), error)) return false;
+    WorldSpec bodies;
+    if (!world.plan(scene, tcp.translation(), bodies, error)) return false;
+    sim = make_engine(engine_kind, error);
+    if (!sim || !sim->init(arm, scene.q0_rad, dt_s, 9.81, bodies, error)) return false;
+    world.attach(*sim);
     if (practice && scene.human.source != HumanSource::Model) {
         error = "--practice-out needs the operator model (scene human.source = \"model\")";
         return false;
@@ -23,7 +26,7 @@ bool PlantBody::init(bool practice, std::string &error)
 
 void PlantBody::sense(long k, double wall_s, Sensed &s)
 {
-    sim.state(s.q, s.dq);
+    sim->state(s.q, s.dq);
     s.gt = varimp_ground_truth_t{};
     arm_fk(arm, s.q, s.T_joint, s.T_tcp);
     tcp_state(arm, s.T_joint, s.T_tcp, s.dq, s.gt);
@@ -39,7 +42,7 @@ void PlantBody::sense(long k, double wall_s, Sensed &s)
 
 void PlantBody::command(const Sensed &s, const double *tau_motor, bool held)
 {
-    sim.brake(held, arm.tau_max_Nm);
+    sim->brake(held, arm.tau_max_Nm);
     double g[kMaxJoints] = {0};
     if (scene.gravity_compensation) arm_gravity_at(arm, s.T_joint, 9.81, g);
     joint_friction(scene.friction, arm.dof, s.dq, tau_friction_Nm);
@@ -54,7 +57,7 @@ void PlantBody::step(long k, const Sensed &s)
     world.apply(s.wr, Eigen::Vector3d(s.gt.O_p_TCP_m), static_cast<double>(k) * dt_s);
     double tau_net[kMaxJoints];
     for (int i = 0; i < arm.dof; ++i) tau_net[i] = tau_applied_Nm[i] + tau_friction_Nm[i];
-    sim.step(tau_net);
+    sim->step(tau_net);
 }
 
 void PlantBody::human_impedance(PlantReport &r) const

@@ -39,7 +39,8 @@ struct Plant {
 
     Plant(const ArmModel &a, const PlantConfig &c, vi_can_link &l, volatile sig_atomic_t *run, PlantReport &rep,
           std::string &err)
-        : arm(a), cfg(c), link(l), running(run), r(rep), error(err), body(a, c.scene, c.dt_s), bus{l, {}, err, c.auth}
+        : arm(a), cfg(c), link(l), running(run), r(rep), error(err),
+          body(a, c.scene, c.dt_s, c.engine), bus{l, {}, err, c.auth}
     {}
 
     bool fail(const std::string &why)

@@ -1,5 +1,5 @@
 // The plant process's step loop on the CAN bus: JointState k out (and PlantStatus every 10 steps), the
-// TorqueCommand for k in, one ODE step. Two clocks on the same code path:
+// TorqueCommand for k in, one step of the physics engine (ODE or MuJoCo). Two clocks on the same code path:
 //  - lock-step: waits for the command that answers state k (StateStep == k), then steps; no wall clock.
 //    Braked, it waits for each answer only up to one step's dt_s of wall time, then steps on (no longer
 //    than a 1 kHz clock, never running ahead unanswered), so a controller can always answer it and
@@ -9,7 +9,7 @@
 // repeated every 10 ms until a controller answers. What brakes the arm and what a release clears is the
 // plant guard's (bus/plant_guard.h): the torque-limit and rate reflex, the watchdog (watchdog_ms of
 // simulated time without a valid command), EmergencyStop Active = 1 (brake) and Active = 0 (the explicit
-// reset: clears every latched fault). Braked, the hinge motors hold the arm, gravity still compensated.
+// reset: clears every latched fault). Braked, a dry friction at each joint holds the arm, gravity still compensated.
 // With lcm_url set, the plant's ground truth goes out on LCM every step (encoded into a fixed buffer).
 // The scene's wrenches (human, virtual field, contact) act at the TCP; the human's goes out as the F/T
 // sensor's FtWrench frame every step unless it comes from CAN FtWrench frames itself (human.source = "can").
@@ -20,6 +20,7 @@
 
 #include "arm_model.hpp"
 #include "door.hpp"
+#include "engine.hpp"
 #include "scene.hpp"
 
 extern "C" {
@@ -36,7 +37,8 @@ namespace varimp {
 struct PlantConfig {
     bool lockstep = true;
     double dt_s = VI_CONTROL_PERIOD_S;
-    Scene scene{};  // duration, start posture, gravity compensation, friction, the world
+    EngineKind engine = EngineKind::Ode;  // --engine: the physics under the scene
+    Scene scene{};                        // duration, start posture, gravity compensation, friction, the world
     double rate_max_Nm_s = VI_PANDA_TAU_RATE_MAX_NM_S;  // a faster-changing command is refused
     // watchdog_ms, lockstep_wait_ms, startup_wait_s, pace (< 0: the program's default): declared/plant.toml
     vi_plant_params params = VI_PLANT_PARAMS_DEFAULTS;

@@ -1,6 +1,6 @@
-// varimp_plant: the simulated Panda on the CAN bus (sim_plant/bus/plant_loop.hpp): ODE arm from the URDF,
-// gravity compensated as the real robot is, lock-step or real-time clock, watchdog brake, the scene of a
-// TOML file (door, virtual fields, carving and grinding contact, the human operator), LCM ground truth.
+// varimp_plant: the simulated Panda on the CAN bus (sim_plant/bus/plant_loop.hpp): the arm from the URDF in ODE or
+// MuJoCo, gravity compensated as the real robot is, lock-step or real-time clock, watchdog brake, the scene of a TOML
+// file (door, virtual fields, carving and grinding contact, the human operator), LCM ground truth.
 #include <getopt.h>
 
 #include <algorithm>
@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "arm_model.hpp"
+#include "plant_body.hpp"
 #include "plant_loop.hpp"
 #include "io/link_counts.hpp"
 
@@ -46,8 +47,9 @@ void usage(FILE *out)
 {
     std::fprintf(
         out,
-        "usage: varimp_plant --can URI [--scene FILE] [--lockstep] [--duration-s S] [--lcm URL] [--urdf FILE]\n"
-        "                    [--practice-out FILE] [--watchdog-ms MS] [--lockstep-wait-ms MS]\n"
+        "usage: varimp_plant --can URI [--scene FILE] [--engine ode|mujoco] [--lockstep] [--duration-s S]\n"
+        "                    [--lcm URL] [--urdf FILE] [--practice-out FILE] [--watchdog-ms MS] [--lockstep-wait-ms "
+        "MS]\n"
         "                    [--startup-wait-s S] [--pace FACTOR]\n"
         "                    [--spin-us US] [--profile] [--rt PRIO] [--auth-key FILE]\n"
         "       varimp_plant --scene FILE --check    varimp_plant --scene-help    varimp_plant --version\n"
@@ -58,6 +60,8 @@ void usage(FILE *out)
         "  --lcm URL         publish the ground truth (varimp_ground_truth_t, channel VARIMP_GROUND_TRUTH)\n"
         "                    every step, e.g. udpm://239.255.76.67:7667?ttl=0 (default: off)\n"
         "  --scene FILE      the world around the robot (TOML; default: an empty scene, defaults below)\n"
+        "  --engine E        the physics under the scene: ode (default) or mujoco%s\n"
+        "  --engine-xml      with --engine mujoco: print the MJCF the engine builds for the scene and exit\n"
         "  --check           with --scene: validate it, print the resolved scene as TOML and exit\n"
         "  --scene-help      print every scene key with its default, range and unit, and exit\n"
         "  --rt PRIO         real-time: mlockall and SCHED_FIFO at PRIO (1..99; needs root or CAP_SYS_NICE)\n"
@@ -77,7 +81,7 @@ void usage(FILE *out)
         "compensated.\n"
         "Braked by the watchdog or an EmergencyStop, it recovers on an EmergencyStop frame with Active = 0.\n"
         "Prints a JSON summary at the end.\n",
-        vi_can_uri_help(), default_urdf().c_str());
+        vi_can_uri_help(), varimp::have_mujoco() ? "" : " (not in this build)", default_urdf().c_str());
     std::fprintf(out, "The plant's own parameters (tools/varimp_tools/declared/plant.toml):\n");
     for (const vi_plant_param_info &p : VI_PLANT_PARAM_INFO) {
         std::fprintf(out, "  --%-17s %s\n%20s[%s] %g .. %g, ", p.flag, p.help, "", p.unit, p.min, p.max);
@@ -104,12 +108,26 @@ int check_urdf(const char *path, const char *tcp_link)
     return 0;
 }
 
+// --engine-xml: the world the MuJoCo engine builds for the scene, as MJCF
+int print_engine_xml(const varimp::ArmModel &arm, const varimp::PlantConfig &cfg)
+{
+    varimp::PlantBody body(arm, cfg.scene, cfg.dt_s, cfg.engine);
+    std::string error;
+    if (cfg.engine != varimp::EngineKind::Mujoco || !body.init(false, error)) {
+        std::fprintf(stderr, "varimp_plant: --engine-xml: %s\n",
+                     cfg.engine != varimp::EngineKind::Mujoco ? "needs --engine mujoco" : error.c_str());
+        return 2;
+    }
+    std::fputs(body.sim->model_xml().c_str(), stdout);
+    return 0;
+}
+
 struct Options {
     vi_bus_options bus{nullptr, 0,  -1.0,
                        0,       -1, nullptr};  // --can, --lockstep, --duration-s (simulated time), --rt, --spin-us,
                                                // --auth-key
     const char *urdf_path = nullptr, *scene_path = nullptr;
-    bool check_only = false;
+    bool check_only = false, engine_xml = false;
 };
 
 // --flag VALUE of a declared parameter, within its range; false after saying why
@@ -128,6 +146,8 @@ int parse_options(int argc, char **argv, Options &o, varimp::PlantConfig &cfg)
                                    {"lcm", required_argument, nullptr, 'm'},
                                    {"scene", required_argument, nullptr, 's'},
                                    {"scene-help", no_argument, nullptr, 'H'},
+                                   {"engine", required_argument, nullptr, 'E'},
+                                   {"engine-xml", no_argument, nullptr, 'X'},
                                    {"profile", no_argument, nullptr, 'p'},
                                    {"practice-out", required_argument, nullptr, 'F'}};
     constexpr int kFixed = sizeof fixed / sizeof fixed[0], kParam = 1000;  // a declared parameter's code: kParam + i
@@ -144,6 +164,13 @@ int parse_options(int argc, char **argv, Options &o, varimp::PlantConfig &cfg)
         case 'p': cfg.profile = true; break;
         case 'F': cfg.practice_out = optarg; break;
         case 's': o.scene_path = optarg; break;
+        case 'E':
+            if (!varimp::parse_engine(optarg, cfg.engine)) {
+                std::fprintf(stderr, "varimp_plant: --engine %s: not an engine (ode, mujoco)\n", optarg);
+                return 2;
+            }
+            break;
+        case 'X': o.engine_xml = true; break;
         case 'k': o.check_only = true; break;
         case 'H': std::fputs(varimp::scene_help().c_str(), stdout); return 0;
         case 'h': usage(stdout); return 0;
@@ -155,7 +182,7 @@ int parse_options(int argc, char **argv, Options &o, varimp::PlantConfig &cfg)
             if (!parse_param(VI_PLANT_PARAM_INFO[c - kParam], cfg.params)) return 2;
         }
     }
-    if (!o.check_only && (optind != argc || (!o.bus.uri && !o.urdf_path))) {
+    if (!o.check_only && !o.engine_xml && (optind != argc || (!o.bus.uri && !o.urdf_path))) {
         usage(stderr);
         return 2;
     }
@@ -185,9 +212,11 @@ int configure(const Options &o, varimp::PlantConfig &cfg)
     return 0;
 }
 
-void summary(const varimp::PlantReport &r, bool profiled)
+void summary(const varimp::PlantReport &r, const varimp::PlantConfig &cfg)
 {
+    const bool profiled = cfg.profile;
     vi_plant_summary s{};
+    s.engine = varimp::engine_name(cfg.engine);
     s.steps = r.steps;
     s.commands = r.commands;
     s.last_command_step = r.last_command_step;
@@ -221,7 +250,7 @@ int main(int argc, char **argv)
     int rc = parse_options(argc, argv, o, cfg);
     if (rc >= 0) return rc;
     if ((rc = configure(o, cfg)) >= 0) return rc;
-    if (!o.bus.uri) return check_urdf(o.urdf_path, "panda_tcp");
+    if (!o.bus.uri && !o.engine_xml) return check_urdf(o.urdf_path, "panda_tcp");
     static varimp::ArmModel arm;
     std::string error;
     const std::string urdf = o.urdf_path ? o.urdf_path : default_urdf();
@@ -229,6 +258,7 @@ int main(int argc, char **argv)
         std::fprintf(stderr, "varimp_plant: %s\n", error.c_str());
         return 1;
     }
+    if (o.engine_xml) return print_engine_xml(arm, cfg);
     if (o.bus.rt_prio > 0 && vi_realtime_enter("varimp_plant", o.bus.rt_prio) != 0) return 1;
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
@@ -251,6 +281,6 @@ int main(int argc, char **argv)
         std::fprintf(stderr, "varimp_plant: %s\n", error.c_str());
         return 1;
     }
-    summary(r, cfg.profile);
+    summary(r, cfg);
     return 0;
 }

@@ -5,10 +5,9 @@
 
 namespace varimp {
 
-bool SceneWorld::init(const Scene &scene, OdeArm &sim, const Eigen::Vector3d &start_tcp_m, std::string &error)
+bool SceneWorld::plan(const Scene &scene, const Eigen::Vector3d &start_tcp_m, WorldSpec &world, std::string &error)
 {
     scene_ = scene;
-    sim_ = &sim;
     const bool contact = scene.kind == SceneKind::Carving || scene.kind == SceneKind::Grinding;
     const bool curved = scene.kind == SceneKind::Grinding;
     human_.init(scene.human, contact ? &scene_.contact : nullptr, curved,
@@ -23,11 +22,16 @@ bool SceneWorld::init(const Scene &scene, OdeArm &sim, const Eigen::Vector3d &st
         origin_ = start_tcp_m;
     }
     if (scene.kind == SceneKind::Door) {
-        if (!door_.init(sim.world(), sim.dt_s(), sim.body(sim.arm().dof - 1), start_tcp_m, scene.door, error))
-            return false;
+        if (!door_.plan(start_tcp_m, scene.door, world, error)) return false;
         has_door_ = true;
     }
     return true;
+}
+
+void SceneWorld::attach(PhysicsEngine &engine)
+{
+    engine_ = &engine;
+    door_.attach(engine);
 }
 
 void SceneWorld::start_practice()
@@ -83,11 +87,9 @@ SceneWrenches SceneWorld::evaluate(double t, const Eigen::Vector3d &p, const Eig
 
 void SceneWorld::apply(const SceneWrenches &w, const Eigen::Vector3d &p, double t)
 {
-    dBodyID hand = sim_->body(sim_->arm().dof - 1);
     Eigen::Matrix<double, 6, 1> total = w.human + w.disturbance;
-    if (!has_door_) total += w.contact;  // the door's contact is a joint, already in the world
-    dBodyAddForceAtPos(hand, total[0], total[1], total[2], p[0], p[1], p[2]);
-    dBodyAddTorque(hand, total[3], total[4], total[5]);
+    if (!has_door_) total += w.contact;  // the door's contact is the grasp, already in the engine
+    engine_->add_hand_wrench(total.head<3>(), p, total.tail<3>());
     if (has_door_) door_.apply(t);
 }
 

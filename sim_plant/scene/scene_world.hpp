@@ -1,4 +1,4 @@
-// The scene's world around the arm, step by step: the door (bodies in the ODE world) and the wrenches on
+// The scene's world around the arm, step by step: the door (a body the engine builds) and the wrenches on
 // the TCP (the human, the virtual field, the surface contact), all evaluated at the TCP state of the step.
 #pragma once
 
@@ -9,7 +9,7 @@
 
 #include "door.hpp"
 #include "human_operator.hpp"
-#include "ode_arm.hpp"
+#include "engine.hpp"
 #include "scene.hpp"
 
 namespace varimp {
@@ -25,13 +25,16 @@ struct SceneWrenches {
 
 class SceneWorld {
 public:
-    // start_tcp_m: the TCP at the start posture (the door handle, the default task origin).
-    bool init(const Scene &scene, OdeArm &sim, const Eigen::Vector3d &start_tcp_m, std::string &error);
+    // start_tcp_m: the TCP at the start posture (the door handle, the default task origin). The bodies the
+    // engine is to build besides the arm go into world; false + message.
+    bool plan(const Scene &scene, const Eigen::Vector3d &start_tcp_m, WorldSpec &world, std::string &error);
+    // The engine that built them (after its init).
+    void attach(PhysicsEngine &engine);
     // Wrenches for the step at time t from the TCP position and linear velocity (O frame). The external
     // human wrench (CAN or LCM source) is what set_external_human gave last, or zero once it has expired.
     SceneWrenches evaluate(double t_s, const Eigen::Vector3d &p_m, const Eigen::Vector3d &v_m_s, double wall_s);
     void set_external_human(const Eigen::Matrix<double, 6, 1> &w, double valid_until_wall_s);
-    // Puts the wrenches on the hand at the TCP and the door's torques into the world, for the next step.
+    // Puts the wrenches on the hand at the TCP and the door's torques on its hinge, for the next step.
     void apply(const SceneWrenches &w, const Eigen::Vector3d &p_m, double t_s);
     const Door *door() const { return has_door_ ? &door_ : nullptr; }
     const HumanOperator &human() const { return human_; }
@@ -43,7 +46,7 @@ public:
 
 private:
     Scene scene_{};
-    OdeArm *sim_ = nullptr;
+    PhysicsEngine *engine_ = nullptr;
     Door door_;
     bool has_door_ = false;
     HumanOperator human_;

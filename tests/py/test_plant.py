@@ -1,7 +1,8 @@
-"""The ODE plant built from sim_plant/models/panda.urdf against pinocchio (test-only reference): gravity
-torques and one-step accelerations at 100 random configurations; energy of a passive swing; a
-gravity-compensated arm at rest; joint 6 through pi; bad URDFs refused by element; the controller's joint-limit
-tables (firmware/robot/panda_limits.c) equal the URDF's."""
+"""The plant built from sim_plant/models/panda.urdf, on each of its engines (ODE and MuJoCo), against pinocchio
+(test-only reference): gravity torques and one-step accelerations at 100 random configurations; energy of a
+passive swing; a gravity-compensated arm at rest; joint 6 through pi; bad URDFs refused by element; the
+controller's joint-limit tables (firmware/robot/panda_limits.c) equal the URDF's. The scene's physics on both
+engines: tests/py/test_engines.py."""
 
 import subprocess
 
@@ -20,10 +21,17 @@ Q_MAX = np.array([2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973])
 MODEL = pin.buildModelFromUrdf(str(URDF))
 
 
-def probe(lines):
-    p = subprocess.run([str(PROBE), str(URDF)], input="".join(lines), capture_output=True, text=True, timeout=300)
+ENGINES = ("ode", "mujoco")
+
+
+def probe(lines, engine="ode"):
+    """plant_probe's answers to lines, stepped by engine."""
+    text = f"engine {engine}\n" + "".join(lines)
+    p = subprocess.run([str(PROBE), str(URDF)], input=text, capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr
-    return [np.array([float(v) for v in line.split()]) for line in p.stdout.splitlines()]
+    answers = p.stdout.splitlines()
+    assert answers[0] == "ok"
+    return [np.array([float(v) for v in line.split()]) for line in answers[1:]]
 
 
 def fmt(*arrays):
@@ -56,7 +64,8 @@ def test_model_matches_the_reference_masses():
     assert out.returncode == 0 and '"dof": 7' in out.stdout and '"moving_mass_kg": 16.822' in out.stdout
 
 
-def test_gravity_and_one_step_accelerations_match_pinocchio():
+@pytest.mark.parametrize("engine", ENGINES)
+def test_gravity_and_one_step_accelerations_match_pinocchio(engine):
     rng = np.random.default_rng(7)
     qs = rng.uniform(Q_MIN, Q_MAX, size=(100, 7))
     g_out = probe([f"gravity {fmt(q)}\n" for q in qs])
@@ -75,17 +84,18 @@ def test_gravity_and_one_step_accelerations_match_pinocchio():
         ("full range, 1 ms", full, 1e-3),
         ("full range, 0.1 ms", full, 1e-4),
     ):
-        out = probe([f"accel {dt} {fmt(q, t)}\n" for q, t in zip(qs, taus)])
+        out = probe([f"accel {dt} {fmt(q, t)}\n" for q, t in zip(qs, taus)], engine)
         errs[name] = max(np.abs(a - pin.aba(MODEL, data, q, np.zeros(7), t)).max() for q, t, a in zip(qs, taus, out))
     print(
-        f"gravity max error {g_err:.2e} Nm; one-step acceleration max error "
+        f"{engine}: gravity max error {g_err:.2e} Nm; one-step acceleration max error "
         + ", ".join(f"{k}: {v:.1e} rad/s^2" for k, v in errs.items())
     )
     assert g_err < 1e-6
     assert errs["moderate, 1 ms"] < 1e-4 and errs["full range, 0.1 ms"] < 1e-4
 
 
-def test_passive_swing_energy_and_a_compensated_arm_at_rest():
+@pytest.mark.parametrize("engine", ENGINES)
+def test_passive_swing_energy_and_a_compensated_arm_at_rest(engine):
     gentle = [0.0, 3.0, 0.0, -0.15, 0.0, 0.2, 0.0]  # hanging down, a little off its rest
     home = [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]
     swing_1ms, swing_01ms, hold_home, hold_other = probe(
@@ -94,22 +104,26 @@ def test_passive_swing_energy_and_a_compensated_arm_at_rest():
             f"swing 0.0001 5 {fmt(gentle)}\n",
             f"hold 10 {fmt(home)}\n",
             "hold 10 0.5 0.2 -0.3 -1.5 0.4 2.5 -0.5\n",
-        ]
+        ],
+        engine,
     )
     loss_1ms = swing_1ms[1] / swing_1ms[0]
     loss_01ms = swing_01ms[1] / swing_01ms[0]
     print(
-        f"passive swing over 5 s: peak KE {swing_1ms[0]:.2f} J; largest |E - E0| {100 * loss_1ms:.2f} % of it at "
-        f"1 ms, {100 * loss_01ms:.2f} % at 0.1 ms"
+        f"{engine}: passive swing over 5 s: peak KE {swing_1ms[0]:.2f} J; largest |E - E0| {100 * loss_1ms:.2f} % of "
+        f"it at 1 ms, {100 * loss_01ms:.2f} % at 0.1 ms"
     )
-    assert loss_1ms < 0.03 and loss_01ms < loss_1ms / 5
+    # first-order steps both: ODE's dWorldStep drifts 1.6 % at 1 ms, MuJoCo's semi-implicit Euler 3.1 % (its own
+    # energy, mjENBL_ENERGY, says the same); a tenth of the step cuts either by more than 5
+    assert loss_1ms < {"ode": 0.03, "mujoco": 0.04}[engine] and loss_01ms < loss_1ms / 5
     assert swing_1ms[0] > 1.0  # it did swing
     print(f"gravity-compensated arm at rest for 10 s: drift {hold_home[0]:.1e} and {hold_other[0]:.1e} rad")
     assert hold_home[0] < 1e-5 and hold_other[0] < 1e-5
 
 
-def test_joint6_crosses_pi_without_a_jump():
-    ((step_max, q6_end),) = probe(["cross6 0.6 0.2 0 -0.3 0 -2.2 0 3.0 0.785\n"])
+@pytest.mark.parametrize("engine", ENGINES)
+def test_joint6_crosses_pi_without_a_jump(engine):
+    ((step_max, q6_end),) = probe(["cross6 0.6 0.2 0 -0.3 0 -2.2 0 3.0 0.785\n"], engine)
     assert q6_end > np.pi + 0.05 and step_max < 0.01
 
 

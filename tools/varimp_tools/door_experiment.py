@@ -37,7 +37,7 @@ from varimp_tools.experiments.door_plan import (
     run_from_record,
 )
 from varimp_tools.experiments.door_run import invalid_exit, run_all
-from varimp_tools.logged_run import AUTH_KEY_HELP
+from varimp_tools.logged_run import AUTH_KEY_HELP, ENGINE_HELP, ENGINES
 from varimp_tools.run_log import LogError
 
 
@@ -96,6 +96,7 @@ def parser():
         help="no rerun recording per run (default: OUT/RUN.rrd beside the logs, about 1 s and 8 MB each)",
     )
     r.add_argument("--auth-key", metavar="FILE", help=AUTH_KEY_HELP)
+    r.add_argument("--engine", choices=ENGINES, default="ode", help=ENGINE_HELP)
     demonstrations.add_person_arguments(r)
     r.add_argument("--runs", default=",".join(RUNS), help="runs to make, of %(default)s (default: all)")
     r.add_argument(

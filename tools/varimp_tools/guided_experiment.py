@@ -31,7 +31,7 @@ from varimp_tools.experiments.guided_analysis import job_metrics
 from varimp_tools.experiments.guided_plan import ALL_SUBJECTS, EXPERIMENTS, PRACTICE_TRIALS, PlanError, plan
 from varimp_tools.experiments.guided_run import execute, finish, invalid_exit
 from varimp_tools.experiments.paper2_claims import ERROR_KEY
-from varimp_tools.logged_run import AUTH_KEY_HELP, BUSES
+from varimp_tools.logged_run import AUTH_KEY_HELP, BUSES, ENGINE_HELP, ENGINES
 
 
 def fail(msg):
@@ -43,7 +43,8 @@ def cmd_run(a):
     """One experiment: plan, practice, the recorded runs, plan.json."""
     t0 = time.monotonic()
     jobs, rounds, meta = plan(a.experiment, a.out, a.subjects, a.trials, a.seed, a.scene, a.configs, a.practice_trials)
-    execute(jobs, rounds, a.workers, a.rrd, a.experiment, a.bus, a.auth_key)
+    meta["engine"] = a.engine
+    execute(jobs, rounds, a.workers, a.rrd, a.experiment, a.bus, a.auth_key, a.engine)
     print(
         f"guided_experiment: {len(jobs)} runs after {sum(map(len, rounds))} practice runs in "
         f"{time.monotonic() - t0:.0f} s",
@@ -70,7 +71,9 @@ def cmd_all(a):
     }
     jobs = [j for js, _, _ in planned.values() for j in js]
     rounds = [[j for _, rs, _ in planned.values() if len(rs) > k for j in rs[k]] for k in range(a.practice_trials)]
-    execute(jobs, rounds, a.workers, a.rrd, "all", a.bus, a.auth_key)
+    for _, _, meta in planned.values():
+        meta["engine"] = a.engine
+    execute(jobs, rounds, a.workers, a.rrd, "all", a.bus, a.auth_key, a.engine)
     wall_s = time.monotonic() - t0
     for e, (js, rs, meta) in planned.items():
         finish(pathlib.Path(a.out) / e, meta, js, rs, wall_s)
@@ -171,6 +174,7 @@ def parser():
             help="runs in parallel (default: the cores, %(default)s)",
         )
         x.add_argument("--auth-key", metavar="FILE", help=AUTH_KEY_HELP)
+        x.add_argument("--engine", choices=ENGINES, default="ode", help=ENGINE_HELP)
     w = sub.add_parser(
         "sweep",
         help="a grid of runs on Dask distributed (varimp_tools.sweep)",

@@ -19,6 +19,8 @@ class RunFailed(RuntimeError):
 
 BUSES = ("shm", "udpmc")
 AUTH_KEY_HELP = "authenticated frames: both programs of every run take this --auth-key file (varimp-keygen makes one)"
+ENGINES = ("ode", "mujoco")
+ENGINE_HELP = "the plant's physics engine of every run (varimp_plant --engine; default: %(default)s)"
 SHM_DIR = pathlib.Path("/dev/shm")  # where shm_open keeps "shm:NAME"'s segment, varimp-can-NAME (firmware/io/can_shm.c)
 
 
@@ -61,14 +63,17 @@ def remove_bus(can_uri):
         (SHM_DIR / f"varimp-can-{can_uri[4:]}").unlink(missing_ok=True)
 
 
-def run_logged(can_uri, scene, config, logs, plant_args=(), timeout_s=900, ctrl_cmd=None, auth_key=None, ctrl_uri=None):
+def run_logged(
+    can_uri, scene, config, logs, plant_args=(), timeout_s=900, ctrl_cmd=None, auth_key=None, ctrl_uri=None, engine=None
+):
     """logs: {"telemetry": path, "ground_truth": path}. Returns the plant's and the controller's JSON summaries.
     ctrl_cmd: the controller's command instead of this install's varimp_ctrl (e.g. [qemu-aarch64, a cross build]);
     a wrapper must pass SIGTERM on to the controller (exec does), which ends it after the plant's last step.
     auth_key: the --auth-key file of both programs (authenticated frames; None: without). ctrl_uri: the
-    controller's link when it differs from the plant's (e.g. another fault model on the same bus).
-    An shm bus is removed when the run is over."""
+    controller's link when it differs from the plant's (e.g. another fault model on the same bus). engine: the
+    plant's --engine (None: its default, ode). An shm bus is removed when the run is over."""
     auth = ("--auth-key", str(auth_key)) if auth_key else ()
+    plant_args = (*plant_args, "--engine", engine) if engine else tuple(plant_args)
     ctrl_args = (*auth, "--can", ctrl_uri) if ctrl_uri else auth  # a later --can wins
     try:
         return _run_logged(can_uri, scene, config, logs, (*plant_args, *auth), timeout_s, ctrl_cmd, ctrl_args)

@@ -57,6 +57,7 @@ class DoorOptions:
     runs: tuple = tuple(RUNS)
     rrd: bool = False
     auth_key: str = None  # both programs' --auth-key file (authenticated frames); None: without
+    engine: str = "ode"  # the plant's --engine
     height: float = _PERSON.height_m
     front: float = _PERSON.front_m
     lateral: float = _PERSON.lateral_m
@@ -256,6 +257,7 @@ def prepare(o):
         "door.law": o.law,
     }
     plan = {
+        "engine": o.engine,
         "hinge_planner": o.hinge,
         "law": o.law,
         "open_s": o.open_s,

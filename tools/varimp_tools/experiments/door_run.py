@@ -17,7 +17,13 @@ def run_one(plan, run, can_uri, o):
     t0 = time.monotonic()
     try:
         run.plant, run.ctrl = run_logged(
-            can_uri, run.scene, run.config, run.log, ("--duration-s", repr(o.duration_s)), auth_key=o.auth_key
+            can_uri,
+            run.scene,
+            run.config,
+            run.log,
+            ("--duration-s", repr(o.duration_s)),
+            auth_key=o.auth_key,
+            engine=o.engine,
         )
     except RunFailed as e:
         run.run_error = str(e)

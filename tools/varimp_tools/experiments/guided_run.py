@@ -12,10 +12,10 @@ from varimp_tools.progress import Progress
 from varimp_tools.run_log import LogError, read_run, select_rows
 
 
-def run_one(job, can_uri, rrd=False, auth_key=None):
+def run_one(job, can_uri, rrd=False, auth_key=None, engine=None):
     """One logged run over can_uri; a program that fails makes the run invalid, it does not stop the experiment.
     rrd: also a rerun recording beside the logs (varimp-view). A practice run (job.practice_out) writes the
-    feedforward it taught the operator there."""
+    feedforward it taught the operator there. engine: the plant's --engine (None: ode)."""
     bad = next((f for f in job.practised_after if not f.valid), None)
     if bad:  # a subject whose practice went wrong is not a practised subject: the first bad trial says why
         job.run_error = (
@@ -26,7 +26,9 @@ def run_one(job, can_uri, rrd=False, auth_key=None):
         return
     try:
         args = ("--practice-out", job.practice_out) if job.practice_out else ()
-        job.plant, job.ctrl = run_logged(can_uri, job.scene, job.config, job.log, args, auth_key=auth_key)
+        job.plant, job.ctrl = run_logged(
+            can_uri, job.scene, job.config, job.log, args, auth_key=auth_key, engine=engine
+        )
     except RunFailed as e:
         job.run_error = str(e)
         return
@@ -91,14 +93,14 @@ def check(job):
     job.valid, job.invalid_reason, job.wrench_refused_steps = v["valid"], v["invalid_reason"], v["wrench_refused_steps"]
 
 
-def execute(jobs, rounds, workers, rrd, label, bus="shm", auth_key=None):
+def execute(jobs, rounds, workers, rrd, label, bus="shm", auth_key=None, engine=None):
     """The practice rounds one after the other, then the recorded runs, each set on one pool of `workers` runs at a
     time, each run on its own bus (logged_run.map_on_buses), checked as it ends (the longest first, so that no long
     run starts last and runs alone). A practice run's logs go once it is checked."""
     bar = Progress(len(jobs) + sum(map(len, rounds)), "run", label)
 
     def work(job, can_uri):
-        run_one(job, can_uri, rrd and not job.practice_out, auth_key)
+        run_one(job, can_uri, rrd and not job.practice_out, auth_key, engine)
         check(job)
         if job.practice_out:
             for f in job.log.values():

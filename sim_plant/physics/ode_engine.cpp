@@ -1,4 +1,4 @@
-#include "ode_arm.hpp"
+#include "ode_engine.hpp"
 
 #include <cmath>
 #include <mutex>
@@ -22,12 +22,12 @@ double wrap_pi(double a)
 
 }  // namespace
 
-OdeArm::~OdeArm()
+OdeEngine::~OdeEngine()
 {
     if (world_) dWorldDestroy(world_);
 }
 
-void OdeArm::place(const double *q_rad)
+void OdeEngine::place(const double *q_rad)
 {
     Eigen::Isometry3d T[kMaxJoints], tcp;
     arm_fk(arm_, q_rad, T, tcp);
@@ -45,12 +45,10 @@ void OdeArm::place(const double *q_rad)
     }
 }
 
-bool OdeArm::init(const ArmModel &arm, const double *q0_rad, double dt_s, double g_m_s2, std::string &error)
+bool OdeEngine::init(const ArmModel &arm, const double *q0_rad, double dt_s, double g_m_s2, const WorldSpec &world,
+                     std::string &error)
 {
-    if (!(dt_s > 0.0) || !(dt_s <= 0.01)) {
-        error = "plant step must be in (0, 0.01] s";
-        return false;
-    }
+    if (!engine_step_ok(dt_s, error)) return false;
     ode_init_once();
     arm_ = arm;
     dt_s_ = dt_s;
@@ -92,10 +90,61 @@ bool OdeArm::init(const ArmModel &arm, const double *q0_rad, double dt_s, double
         q_[i] = q0_rad[i];
         last_angle_[i] = dJointGetHingeAngle(hinge_[i]);
     }
+    if (world.hinged_body) build_hinged_body(world);
     return true;
 }
 
-void OdeArm::read_angles()
+void OdeEngine::build_hinged_body(const WorldSpec &w)
+{
+    const HingedBody &b = w.body;
+    panel_ = dBodyCreate(world_);
+    dBodySetPosition(panel_, b.com_m.x(), b.com_m.y(), b.com_m.z());
+    dMass m;
+    const Eigen::Matrix3d &I = b.inertia_kgm2;
+    dMassSetParameters(&m, b.mass_kg, 0, 0, 0, I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2));
+    dBodySetMass(panel_, &m);
+    panel_hinge_ = dJointCreateHinge(world_, nullptr);
+    dJointAttach(panel_hinge_, panel_, nullptr);
+    dJointSetHingeAnchor(panel_hinge_, b.hinge_m.x(), b.hinge_m.y(), b.hinge_m.z());
+    dJointSetHingeAxis(panel_hinge_, b.axis.x(), b.axis.y(), b.axis.z());
+    dJointSetHingeParam(panel_hinge_, dParamVel, 0.0);
+    dJointSetHingeParam(panel_hinge_, dParamFMax, b.friction_Nm);
+    dJointSetHingeParam(panel_hinge_, dParamLoStop, b.lo_rad);
+    dJointSetHingeParam(panel_hinge_, dParamHiStop, b.hi_rad);
+    if (!w.grasped) return;
+    const GraspSpec &g = w.grasp;
+    grasp_ = dJointCreateBall(world_, nullptr);
+    dJointAttach(grasp_, body_[arm_.dof - 1], panel_);  // feedback f1: the force on the hand
+    dJointSetBallAnchor(grasp_, g.point_m.x(), g.point_m.y(), g.point_m.z());
+    dJointSetFeedback(grasp_, &grasp_feedback_);
+    if (g.compliant) {
+        const double hk = dt_s_ * g.stiffness_N_m, c = g.damping_Ns_m;
+        dJointSetBallParam(grasp_, dParamERP, hk / (hk + c));
+        dJointSetBallParam(grasp_, dParamCFM, 1.0 / (hk + c));
+    }
+}
+
+void OdeEngine::add_hand_wrench(const Eigen::Vector3d &f, const Eigen::Vector3d &at, const Eigen::Vector3d &t)
+{
+    dBodyID hand = body_[arm_.dof - 1];
+    dBodyAddForceAtPos(hand, f.x(), f.y(), f.z(), at.x(), at.y(), at.z());
+    dBodyAddTorque(hand, t.x(), t.y(), t.z());
+}
+
+void OdeEngine::add_hinge_torque(double tau_Nm)
+{
+    if (panel_hinge_) dJointAddHingeTorque(panel_hinge_, tau_Nm);
+}
+
+double OdeEngine::hinge_angle_rad() const { return panel_hinge_ ? dJointGetHingeAngle(panel_hinge_) : 0.0; }
+double OdeEngine::hinge_rate_rad_s() const { return panel_hinge_ ? dJointGetHingeAngleRate(panel_hinge_) : 0.0; }
+
+Eigen::Vector3d OdeEngine::grasp_force_on_hand_N() const
+{
+    return Eigen::Vector3d(grasp_feedback_.f1[0], grasp_feedback_.f1[1], grasp_feedback_.f1[2]);
+}
+
+void OdeEngine::read_angles()
 {
     for (int i = 0; i < arm_.dof; ++i) {
         const double a = dJointGetHingeAngle(hinge_[i]);
@@ -104,14 +153,14 @@ void OdeArm::read_angles()
     }
 }
 
-void OdeArm::step(const double *tau_Nm)
+void OdeEngine::step(const double *tau_Nm)
 {
     for (int i = 0; i < arm_.dof; ++i) dJointAddHingeTorque(hinge_[i], tau_Nm[i]);
     dWorldStep(world_, dt_s_);
     read_angles();
 }
 
-void OdeArm::brake(bool on, const double *tau_max_Nm)
+void OdeEngine::brake(bool on, const double *tau_max_Nm)
 {
     for (int i = 0; i < arm_.dof; ++i) {
         dJointSetHingeParam(hinge_[i], dParamVel, 0.0);
@@ -119,7 +168,7 @@ void OdeArm::brake(bool on, const double *tau_max_Nm)
     }
 }
 
-void OdeArm::state(double *q_rad, double *dq_rad_s) const
+void OdeEngine::state(double *q_rad, double *dq_rad_s) const
 {
     for (int i = 0; i < arm_.dof; ++i) {
         if (q_rad) q_rad[i] = q_[i];
@@ -127,7 +176,7 @@ void OdeArm::state(double *q_rad, double *dq_rad_s) const
     }
 }
 
-double OdeArm::kinetic_energy_J() const
+double OdeEngine::kinetic_energy_J() const
 {
     double ke = 0.0;
     for (int i = 0; i < arm_.dof; ++i) {
@@ -143,7 +192,7 @@ double OdeArm::kinetic_energy_J() const
     return ke;
 }
 
-double OdeArm::potential_energy_J() const
+double OdeEngine::potential_energy_J() const
 {
     double pe = 0.0;
     for (int i = 0; i < arm_.dof; ++i) pe += arm_.link[i].mass_kg * g_ * dBodyGetPosition(body_[i])[2];
