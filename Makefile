@@ -6,6 +6,7 @@
 #                 (make demo ENGINE=mujoco, make experiments ENGINE=mujoco: the same on MuJoCo, out/mujoco/)
 #   make stance-study paper 1 over the demonstrator's stance: out/stance/report.md
 #   make results-readme the README's results section from those reports
+#   make engines-readme the README's cross-engine section (demo and experiments run with ENGINE=ode and =mujoco)
 #   make          build everything into build/
 #   make test     every test suite: C unit tests, Python tests, and the bus tests on real SocketCAN
 #                 (inside User-Mode Linux where the kernel has no CAN) and udp_multicast (network namespace)
@@ -28,7 +29,7 @@ export UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1
 VENV_PY := $(CURDIR)/.venv/bin/python
 # the tools and the generated LCM types are installed into the venv (tools/install-deps.sh): no PYTHONPATH
 
-.PHONY: format all deps build install deb test test-c test-py test-bus franka-sim-test fault-study bench cross-m7 cross-aarch64 asan fuzz valgrind teach demo experiments stance-study results-readme clean
+.PHONY: format all deps build install deb test test-c test-py test-bus franka-sim-test fault-study bench cross-m7 cross-aarch64 asan fuzz valgrind teach demo experiments stance-study results-readme engines-readme clean
 
 all: build
 
@@ -184,6 +185,11 @@ stance-study: build
 # make experiments and make stance-study
 results-readme:
 	@$(VENV_PY) -m varimp_tools.results_readme --out out --readme README.md --figures docs/results
+
+# the README's cross-engine section: every claim's verdict on ODE (out/) and MuJoCo (out/mujoco/), from make demo and
+# make experiments run with each ENGINE
+engines-readme:
+	@$(VENV_PY) -m varimp_tools.engine_table --out out --readme README.md
 
 clean:
 	rm -rf build

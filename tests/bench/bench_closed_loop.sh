@@ -2,7 +2,8 @@
 # Closed-loop benchmarks of varimp_ctrl with varimp_plant: lock-step control steps per second in door mode
 # (Case 3: LQR gains, door task, tank, output chain; 10 s of simulated time) over udp_multicast in a network
 # namespace, over SocketCAN vcan0 (inside User-Mode Linux where the host has no CAN) and over the shared-memory
-# bus (shm:NAME, what make experiments uses; in a netns here only to reuse run()); and 60 s in real
+# bus (shm:NAME, what make experiments uses; in a netns here only to reuse run()), that one with the plant on
+# each engine (ODE, MuJoCo: shm_host, shm_host_mujoco); and 60 s in real
 # time (hold mode, udp_multicast in a network namespace, both processes SCHED_FIFO): deadline misses,
 # joint-state period jitter, and whether the plant's 3 ms watchdog ever braked. Writes JSON to $1.
 #
@@ -45,6 +46,9 @@ run --netns udpmc "$door_plant --profile" "$door_ctrl --profile" door-udpmc-prof
 run --vcan socketcan:vcan0 "$door_plant" "$door_ctrl" door-vcan
 run --netns "shm:bench-$$" "$door_plant" "$door_ctrl" door-shm
 run --netns "shm:bench-$$" "$door_plant --profile" "$door_ctrl --profile" door-shm-profile
+# the same on the plant's MuJoCo engine, in this run beside ODE's
+run --netns "shm:bench-$$" "$door_plant --engine mujoco" "$door_ctrl" door-shm-mujoco
+run --netns "shm:bench-$$" "$door_plant --engine mujoco --profile" "$door_ctrl --profile" door-shm-mujoco-profile
 rm -f "/dev/shm/varimp-can-bench-$$"
 run --vcan socketcan:vcan0 "$door_plant --profile" "$door_ctrl --profile" door-vcan-profile
 # real time with both processes SCHED_FIFO (plant 80, controller 90) and memory locked
@@ -55,7 +59,8 @@ tmp, out = sys.argv[1], sys.argv[2]
 load = lambda n: json.load(open(os.path.join(tmp, n)))
 res = {"benchmark": "closed_loop", "lockstep_door_case3_steps_per_s": {}, "lockstep_startup_s": {},
        "lockstep_phase_us_per_step": {}, "targets": {"udpmc_netns": 20000, "socketcan_vcan0": 3000}}
-for name, key in (("door-udpmc", "udpmc_netns"), ("door-vcan", "socketcan_vcan0"), ("door-shm", "shm_host")):
+for name, key in (("door-udpmc", "udpmc_netns"), ("door-vcan", "socketcan_vcan0"), ("door-shm", "shm_host"),
+                  ("door-shm-mujoco", "shm_host_mujoco")):
     p, c = load(name + "-plant.json"), load(name + "-ctrl.json")
     assert c["answered"] == p["steps"] == p["commands"], (name, c["answered"], p["steps"], p["commands"])
     res["lockstep_door_case3_steps_per_s"][key] = round((p["steps"] - 1) / p["running_wall_s"], 1)
@@ -64,6 +69,8 @@ for name, key in (("door-udpmc", "udpmc_netns"), ("door-vcan", "socketcan_vcan0"
     pp, cp = load(name + "-profile-plant.json"), load(name + "-profile-ctrl.json")
     res["lockstep_phase_us_per_step"][key] = {"plant": pp["phase_us_per_step"], "ctrl": cp["phase_us_per_step"],
                                               "steps_per_s_while_profiled": round((pp["steps"] - 1) / pp["running_wall_s"], 1)}
+steps = res["lockstep_door_case3_steps_per_s"]
+res["shm_mujoco_over_ode"] = round(steps["shm_host_mujoco"] / steps["shm_host"], 2)
 p, c = load("rt-udpmc-plant.json"), load("rt-udpmc-ctrl.json")
 res["realtime_60s_hold_udpmc"] = {
     "steps": p["steps"], "wall_s": p["wall_s"], "deadline_us": 500, "deadline_misses": c["overruns"],

@@ -170,3 +170,27 @@ def test_the_start_order_changes_no_byte(tmp_path):
     state (it started later) changes nothing: wrenches count from step 1's on in lock-step."""
     early, late = run_ordered(tmp_path, "early", True), run_ordered(tmp_path, "late", False)
     assert_same_logs(early, late, "controller first against plant first")
+
+
+@pytest.mark.netns_only  # shm needs /dev/shm, which the UML guest of the vcan pass does not have
+def test_a_mujoco_run_is_the_same_run_twice_and_follows_the_ode_run(tmp_path):
+    """Lock-step on the plant's MuJoCo engine is as reproducible as on ODE (the same logs twice), and the closed loop
+    on it stays with ODE's: paper 2's field with the ILC law, the TCP within 1 mm of the ODE run's over 5 s."""
+    scene = ROOT / "sim_plant" / "scenes" / "field_linear.toml"
+    config = ROOT / "firmware" / "app" / "configs" / "paper2" / "field_rep_ilc.toml"
+    logs = {}
+    for name, engine in (("mujoco_a", "mujoco"), ("mujoco_b", "mujoco"), ("ode", "ode")):
+        logs[name] = {k: tmp_path / f"{name}.{k}.lcmlog" for k in ("telemetry", "ground_truth")}
+        plant, ctrl = run_logged(
+            f"shm:engines-{os.getpid()}", scene, config, logs[name], ("--duration-s", "5"), engine=engine
+        )
+        assert plant["engine"] == engine
+        assert plant["commands"] == plant["steps"] == ctrl["answered"] == 5000 and plant["brake_step"] == -1
+    assert_same_logs(logs["mujoco_a"], logs["mujoco_b"], "mujoco twice")
+    tcp = {n: records(logs[n]["ground_truth"], "ground_truth")["O_p_TCP_m"] for n in ("mujoco_a", "ode")}
+    apart = np.abs(tcp["mujoco_a"] - tcp["ode"]).max()
+    travel = np.abs(tcp["ode"] - tcp["ode"][0]).max()
+    print(
+        f"closed loop, MuJoCo against ODE: TCP within {1e3 * apart:.3f} mm over 5 s (it travels {1e3 * travel:.0f} mm)"
+    )
+    assert travel > 0.02 and apart < 1e-3

@@ -80,3 +80,21 @@ def test_installed_tree_runs_a_lockstep_second_from_anywhere(tmp_path):
     assert c["answered"] >= 995 and c["faults"] == 0, c
     help_text = subprocess.run([str(prefix / "bin" / "varimp_plant"), "--help"], capture_output=True, text=True).stdout
     assert f"{prefix}/share/varimp/models/panda.urdf" in help_text  # found beside bin/, not in the source tree
+    # the plant's MuJoCo engine is the copy beside the programs (its RPATH), not the build's venv
+    libs = subprocess.run(["ldd", str(prefix / "bin" / "varimp_plant")], capture_output=True, text=True).stdout
+    mujoco = next(l for l in libs.splitlines() if "libmujoco" in l)
+    assert str(prefix) in mujoco and ".venv" not in mujoco, mujoco
+    xml = subprocess.run(
+        [
+            str(prefix / "bin" / "varimp_plant"),
+            "--engine",
+            "mujoco",
+            "--engine-xml",
+            "--scene",
+            str(prefix / "share" / "varimp" / "scenes" / "door.toml"),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=elsewhere,
+    )
+    assert xml.returncode == 0 and "<connect" not in xml.stdout and 'name="hinged"' in xml.stdout, xml.stderr

@@ -184,15 +184,28 @@ def section(out, figure_dir):
     return lines
 
 
-def splice(readme, lines):
-    """The README's text with the section between the markers replaced (or appended when there is none)."""
+def splice(readme, lines, begin=BEGIN, end=END):
+    """The README's text with the section between the markers begin and end replaced (or appended when there is
+    none); lines start with begin and end with end."""
     body = "\n".join(lines)
-    if BEGIN in readme:
-        if END not in readme.split(BEGIN, 1)[1]:
-            raise ValueError(f"README has the line {BEGIN!r} but not {END!r} after it")
-        head, rest = readme.split(BEGIN, 1)
-        return head + body + rest.split(END, 1)[1]
+    if begin in readme:
+        if end not in readme.split(begin, 1)[1]:
+            raise ValueError(f"README has the line {begin!r} but not {end!r} after it")
+        head, rest = readme.split(begin, 1)
+        return head + body + rest.split(end, 1)[1]
     return readme.rstrip("\n") + "\n\n" + body + "\n"
+
+
+def rewrite(tool, readme, lines_of, begin=BEGIN, end=END):
+    """The README with lines_of()'s section spliced between begin and end; 1 after naming what is missing or wrong
+    (nothing written), else 0."""
+    try:
+        text = splice(readme.read_text(), lines_of(), begin, end)
+    except (ReportMissing, ValueError, OSError, KeyError) as e:
+        print(f"{tool}: {e}", file=sys.stderr)
+        return 1
+    atomic.write_text(readme, text)
+    return 0
 
 
 def main(argv=None):
@@ -203,12 +216,8 @@ def main(argv=None):
     ap.add_argument("--figures", default="docs/results", help="where the README's figures go (default: %(default)s)")
     a = ap.parse_args(argv)
     readme = pathlib.Path(a.readme)
-    try:
-        text = splice(readme.read_text(), section(a.out, pathlib.Path(a.figures)))
-    except (ReportMissing, ValueError, OSError) as e:
-        print(f"results_readme: {e}", file=sys.stderr)
+    if rewrite("results_readme", readme, lambda: section(a.out, pathlib.Path(a.figures))):
         return 1
-    atomic.write_text(readme, text)
     print(f"results_readme: {readme} updated from {a.out}/")
     return 0
 
