@@ -141,8 +141,9 @@ teach: build
 
 # DOOR_SCENE: any door scene file (radius, hinge offset, friction, ...)
 DOOR_SCENE ?= sim_plant/scenes/door.toml
-# ENGINE=mujoco: demo and experiments on the plant's MuJoCo engine (varimp_plant --engine), their reports under
-# out/mujoco/ (ode, the default: under out/), so that both engines' results stand side by side
+# ENGINE=mujoco: demo, experiments, stance-study and fault-study on the plant's MuJoCo engine (varimp_plant
+# --engine), their reports under out/mujoco/ (ode, the default: under out/), so that both engines' results stand
+# side by side
 ENGINE ?= ode
 OUT_ENGINE := $(if $(filter ode,$(ENGINE)),out,out/$(ENGINE))
 # make demo AUTH_KEY=FILE: every run on authenticated frames (varimp-keygen FILE makes a key; keep FILE inside the
@@ -161,7 +162,7 @@ demo: build
 # over a grid of state delay and frame loss, lock-step on shm buses with the link's fault model
 # (out/faults/report.md, heatmap.png)
 fault-study: build
-	@$(VENV_PY) -m varimp_tools.fault_study run --out out/faults
+	@$(VENV_PY) -m varimp_tools.fault_study run --out $(OUT_ENGINE)/faults --engine $(ENGINE)
 
 # paper 2's experiments (6 subjects x 5 trials; the level sweeps with 1 subject), all their runs on one pool
 # (guided_experiment all), each run's plant and controller on a shared-memory CAN bus of their own (no network:
@@ -179,7 +180,7 @@ experiments: build
 # paper 1 over the demonstrator's stance (body height, where they stand, elbow swivel): out/stance/report.md;
 # each run on a shared-memory CAN bus of its own (no network)
 stance-study: build
-	@$(VENV_PY) -m varimp_tools.stance_study --out out/stance
+	@$(VENV_PY) -m varimp_tools.stance_study --out $(OUT_ENGINE)/stance --engine $(ENGINE)
 
 # the README's results section and its figures (docs/results/), from the reports of make demo,
 # make experiments and make stance-study

@@ -69,3 +69,36 @@ def test_a_missing_report_is_named_and_nothing_is_written(tmp_path, capsys):
     assert et.main(["--out", str(out), "--readme", str(readme)]) == 1
     assert "mujoco/grinding/claims.json: missing" in capsys.readouterr().err
     assert readme.read_text() == "# varimp\n"
+
+
+def test_the_stance_study_counted_on_both_engines(tmp_path):
+    """With make stance-study on both engines: per claim the stances where it holds on each, and a sentence for each
+    stance whose verdict differs, from that stance's claims.json; without it on both, a line says so."""
+    out = make_out(tmp_path / "out")
+    readme = tmp_path / "README.md"
+    readme.write_text("# varimp\n")
+    assert et.main(["--out", str(out), "--readme", str(readme)]) == 0
+    assert "#### stance (make stance-study): not run on both engines" in readme.read_text()
+    stances = [dict(height_m=1.75, front_m=0.3, lateral_m=l, swivel_deg=15.0) for l in (0.0, 0.15)]
+    first = next(iter(et.CASE_CLAIMS))
+    for engine, c in (("ode", 0.5), ("mujoco", 0.995)):
+        base = out / et.ENGINES[engine] / "stance"
+        rows = []
+        for k, s in enumerate(stances):
+            # the second stance's first claim is the one c decides: it differs between the engines
+            below = stats.single(c if k else 0.5, 1.0, "c", "d", unit="mm")
+            claim = registry.Claim(first, "paper 1", "w", "c below d", "any measurable difference")
+            record = registry.verdict(claim, [below], below.outcome(-1), "").record()
+            (base / et.stance_name(s)).mkdir(parents=True)
+            (base / et.stance_name(s) / "claims.json").write_text(json.dumps([record]))
+            rows.append({**s, "ran": True, "verdicts": [record["verdict"]] + ["holds"] * (len(et.CASE_CLAIMS) - 1)})
+        rows.append({**stances[0], "lateral_m": 0.3, "ran": False, "reason": "out of reach"})
+        (base / "stance.json").write_text(json.dumps(rows))
+    assert et.main(["--out", str(out), "--readme", str(readme)]) == 0
+    text = readme.read_text()
+    assert "#### stance (out/stance/, out/mujoco/stance/): 2 stances within reach on both engines" in text
+    assert f"| `{first}` | 2 of 2 | 1 of 2 | 1 |" in text
+    assert (
+        f"- `{first}` at H1.75_f0.30_l0.15_s15: holds on ODE, no measurable difference on MuJoCo: c vs d: on ODE "
+        "-0.5 mm [-0.52, -0.48] lies below 0"
+    ) in text

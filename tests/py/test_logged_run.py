@@ -52,3 +52,19 @@ def test_a_pool_gives_each_concurrent_call_a_bus_of_its_own():
     assert logged_run.map_on_buses(call, range(12), 3, "udpmc", first_slot=100) == [i * 10 for i in range(12)]
     assert seen == {logged_run.bus_uri("udpmc", 100 + w) for w in range(3)}
     assert max(overlap) == 3  # the calls did overlap: the test saw three at once
+
+
+def test_the_engine_goes_to_the_plant_alone(monkeypatch):
+    """engine= is the plant's --engine (the runners' --engine, make ... ENGINE=); the controller's command is the same
+    on either engine."""
+    seen = {}
+
+    def capture(can_uri, scene, config, logs, plant_args, timeout_s, ctrl_cmd, ctrl_args):
+        seen.update(plant=plant_args, ctrl=ctrl_args)
+        return {}, {}
+
+    monkeypatch.setattr(logged_run, "_run_logged", capture)
+    logged_run.run_logged("shm:engine-arg", "s.toml", "c.toml", {}, ("--duration-s", "3"), engine="mujoco")
+    assert seen == {"plant": ("--duration-s", "3", "--engine", "mujoco"), "ctrl": ()}
+    logged_run.run_logged("shm:engine-arg", "s.toml", "c.toml", {}, ("--duration-s", "3"))
+    assert seen["plant"] == ("--duration-s", "3")

@@ -22,7 +22,7 @@ import time
 
 from varimp_tools import add_version, fault_metrics, fault_report, strict_json
 from varimp_tools.experiments import door_analysis, door_plan, guided_plan, guided_run
-from varimp_tools.logged_run import RunFailed, map_on_buses, run_logged
+from varimp_tools.logged_run import ENGINE_HELP, ENGINES, RunFailed, map_on_buses, run_logged
 from varimp_tools.run_log import LogError, read_run
 
 DELAYS_MS = (0.0, 1.0, 2.0, 3.0, 5.0, 10.0)
@@ -97,13 +97,19 @@ def field_cells(out, grid):
     return cells, {j.law: j for j in jobs}
 
 
-def run_cell(cell, uri):
+def run_cell(cell, uri, engine=None):
     plant_args = (*PLANT_ARGS, "--state-delay-ms", repr(cell.delay_ms))
     if cell.duration_s:
         plant_args += ("--duration-s", repr(cell.duration_s))
     try:
         cell.plant, cell.ctrl = run_logged(
-            cell.faulty(uri, 0), cell.scene, cell.config, cell.log, plant_args, ctrl_uri=cell.faulty(uri, 1)
+            cell.faulty(uri, 0),
+            cell.scene,
+            cell.config,
+            cell.log,
+            plant_args,
+            ctrl_uri=cell.faulty(uri, 1),
+            engine=engine,
         )
     except RunFailed as e:
         cell.run_error = str(e)
@@ -138,7 +144,7 @@ def run(a):
     print(f"fault_study: {len(cells)} runs ({len(door)} door, {len(field)} field), {a.workers} at a time", flush=True)
 
     def work(cell, uri):
-        run_cell(cell, uri)
+        run_cell(cell, uri, a.engine)
         check_cell(cell, plans, jobs)
         verdict = "valid" if cell.valid else f"INVALID: {cell.invalid_reason}"
         print(f"fault_study: {cell.name}: {verdict}", flush=True)
@@ -149,6 +155,7 @@ def run(a):
         out / "cells.json",
         {
             "grid": {k: list(v) for k, v in grid.items()},
+            "engine": a.engine,
             "wall_s": wall_s,
             "door_plans": {r: {k: p[k] for k in ("K_c_N_m", "target_rad", "open_s")} for r, p in plans.items()},
             "cells": [dataclasses.asdict(c) for c in cells],
@@ -176,6 +183,7 @@ def main(argv=None):
     r.add_argument("--out", default="out/faults", help="output folder (default: %(default)s)")
     r.add_argument("--quick", action="store_true", help="a 2 x 2 grid of the door at r = 1e-6 and the field off")
     r.add_argument("--workers", type=int, default=2, help="runs at a time (default: %(default)s)")
+    r.add_argument("--engine", choices=ENGINES, default="ode", help=ENGINE_HELP)
     p = sub.add_parser("report", help="report.md and heatmap.png from the runs")
     p.add_argument("--out", default="out/faults", help="folder of the runs (default: %(default)s)")
     a = ap.parse_args(argv)

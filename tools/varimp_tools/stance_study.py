@@ -25,7 +25,7 @@ from varimp_tools.experiments.door_analysis import measure
 from varimp_tools.experiments.door_plan import CASES, DoorError, DoorOptions, prepare
 from varimp_tools.experiments.door_report import door_claims
 from varimp_tools.experiments.door_run import run_all
-from varimp_tools.logged_run import BUSES, map_on_buses
+from varimp_tools.logged_run import BUSES, ENGINE_HELP, ENGINES, map_on_buses
 from varimp_tools.progress import Progress
 from varimp_tools.run_log import LogError
 
@@ -57,7 +57,7 @@ def stance_name(s):
     return f"H{s['height_m']:.2f}_f{s['front_m']:.2f}_l{s['lateral_m']:.2f}_s{s['swivel_deg']:.0f}"
 
 
-def door_verdicts(stance, d, can_uri, scene):
+def door_verdicts(stance, d, can_uri, scene, engine="ode"):
     """Cases 1-3 of the door experiment for one stance, in this process (door_plan, door_run, door_analysis: no
     figures): (plan, metrics, {claim id: verdict record}). metrics.json and claims.json are written under d."""
     o = DoorOptions(
@@ -68,6 +68,7 @@ def door_verdicts(stance, d, can_uri, scene):
         front=stance["front_m"],
         lateral=stance["lateral_m"],
         swivel_deg=stance["swivel_deg"],
+        engine=engine,
     )
     plan = prepare(o)
     run_all(plan, can_uri, o, quiet=True)
@@ -81,10 +82,10 @@ def door_verdicts(stance, d, can_uri, scene):
     return plan, m, {c["id"]: c for c in claims}
 
 
-def run_stance(stance, out, can_uri, scene):
+def run_stance(stance, out, can_uri, scene, engine="ode"):
     """One stance: teach + Cases 1-3 + their claims. Returns its record (or why it could not be run)."""
     try:
-        plan, m, claims = door_verdicts(stance, out / stance_name(stance), can_uri, scene)
+        plan, m, claims = door_verdicts(stance, out / stance_name(stance), can_uri, scene, engine)
     except (DoorError, LogError) as e:
         reason = (str(e).strip().splitlines() or ["failed"])[-1]
         if "teach: " in reason:  # the person cannot reach the handle from there: say that, not the command line
@@ -217,6 +218,7 @@ def main(argv=None):
         help="each run's CAN link: shm (shared memory, no network; default) or udpmc (udp_multicast: run "
         "inside a network namespace); lock-step runs give the same logs on either",
     )
+    ap.add_argument("--engine", choices=ENGINES, default="ode", help=ENGINE_HELP)
     ap.add_argument("--report-only", action="store_true", help="remake report.md and the figure from stance.json")
     a = ap.parse_args(argv)
     if not 1 <= a.workers <= 8:
@@ -250,7 +252,7 @@ def main(argv=None):
 
     def work(s, can_uri):
         try:
-            return run_stance(s, out, can_uri, a.scene)
+            return run_stance(s, out, can_uri, a.scene, a.engine)
         finally:
             bar.step()
 
@@ -258,7 +260,7 @@ def main(argv=None):
         rows = map_on_buses(work, stances, a.workers, a.bus, first_slot=100)
     print(f"stance_study: {len(stances)} stances in {time.monotonic() - t0:.0f} s", file=sys.stderr, flush=True)
     strict_json.write(out / "stance.json", rows)
-    strict_json.write(out / "study.json", {"wall_s": time.monotonic() - t0, "workers": a.workers})
+    strict_json.write(out / "study.json", {"wall_s": time.monotonic() - t0, "workers": a.workers, "engine": a.engine})
     figure(rows, out)
     lines = report(rows, out, default, time.monotonic() - t0)
     print("\n".join(l for l in lines if l.startswith("- ")))
