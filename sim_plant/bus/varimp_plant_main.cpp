@@ -111,11 +111,10 @@ int check_urdf(const char *path, const char *tcp_link)
 // --engine-xml: the world the MuJoCo engine builds for the scene, as MJCF
 int print_engine_xml(const varimp::ArmModel &arm, const varimp::PlantConfig &cfg)
 {
+    std::string error = "needs --engine mujoco";
     varimp::PlantBody body(arm, cfg.scene, cfg.dt_s, cfg.engine);
-    std::string error;
     if (cfg.engine != varimp::EngineKind::Mujoco || !body.init(false, error)) {
-        std::fprintf(stderr, "varimp_plant: --engine-xml: %s\n",
-                     cfg.engine != varimp::EngineKind::Mujoco ? "needs --engine mujoco" : error.c_str());
+        std::fprintf(stderr, "varimp_plant: --engine-xml: %s\n", error.c_str());
         return 2;
     }
     std::fputs(body.sim->model_xml().c_str(), stdout);

@@ -1,11 +1,18 @@
 #include "engine.hpp"
 
+#include <iterator>
+
 #include "ode_engine.hpp"
 #ifdef VARIMP_HAVE_MUJOCO
 #include "mujoco_engine.hpp"
 #endif
 
 namespace varimp {
+namespace {
+
+constexpr const char *kEngineNames[] = {"ode", "mujoco"};  // by EngineKind
+
+}  // namespace
 
 bool have_mujoco()
 {
@@ -41,15 +48,14 @@ std::unique_ptr<PhysicsEngine> make_engine(EngineKind kind, std::string &error)
 
 bool parse_engine(const std::string &name, EngineKind &kind)
 {
-    if (name == "ode")
-        kind = EngineKind::Ode;
-    else if (name == "mujoco")
-        kind = EngineKind::Mujoco;
-    else
-        return false;
-    return true;
+    for (int i = 0; i < static_cast<int>(std::size(kEngineNames)); ++i)
+        if (name == kEngineNames[i]) {
+            kind = static_cast<EngineKind>(i);
+            return true;
+        }
+    return false;
 }
 
-const char *engine_name(EngineKind kind) { return kind == EngineKind::Mujoco ? "mujoco" : "ode"; }
+const char *engine_name(EngineKind kind) { return kEngineNames[static_cast<int>(kind)]; }
 
 }  // namespace varimp

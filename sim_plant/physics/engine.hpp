@@ -50,7 +50,6 @@ struct WorldSpec {
 class PhysicsEngine {
 public:
     virtual ~PhysicsEngine() = default;
-    virtual const char *name() const = 0;
     // The arm at rest at q0 [rad], step dt [s], gravity g [m/s^2], and the world's bodies. false + message.
     virtual bool init(const ArmModel &arm, const double *q0_rad, double dt_s, double g_m_s2, const WorldSpec &world,
                       std::string &error) = 0;

@@ -24,7 +24,6 @@ public:
     MujocoEngine &operator=(const MujocoEngine &) = delete;
     ~MujocoEngine() override;
 
-    const char *name() const override { return "mujoco"; }
     bool init(const ArmModel &arm, const double *q0_rad, double dt_s, double g_m_s2, const WorldSpec &world,
               std::string &error) override;
     void add_hand_wrench(const Eigen::Vector3d &f_N, const Eigen::Vector3d &at_m, const Eigen::Vector3d &t_Nm) override;

@@ -18,7 +18,6 @@ public:
     OdeEngine &operator=(const OdeEngine &) = delete;
     ~OdeEngine() override;
 
-    const char *name() const override { return "ode"; }
     bool init(const ArmModel &arm, const double *q0_rad, double dt_s, double g_m_s2, const WorldSpec &world,
               std::string &error) override;
     void add_hand_wrench(const Eigen::Vector3d &f_N, const Eigen::Vector3d &at_m, const Eigen::Vector3d &t_Nm) override;

@@ -1,9 +1,23 @@
 import pathlib
+import subprocess
 import zlib
 
 import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]  # varimp_tools and the LCM types come from the venv (make)
+URDF = ROOT / "sim_plant" / "models" / "panda.urdf"
+PLANT_PROBE = ROOT / "build" / "tests" / "plant_probe"
+ENGINES = ("ode", "mujoco")  # varimp_plant --engine
+
+
+def plant_probe(lines, engine="ode"):
+    """tests/plant/plant_probe's answers to lines (its "ok" lines left out), stepped by engine."""
+    text = f"engine {engine}\n" + "".join(lines)
+    p = subprocess.run([str(PLANT_PROBE), str(URDF)], input=text, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    answers = p.stdout.splitlines()
+    assert answers[0] == "ok"
+    return [np.array([float(v) for v in line.split()]) for line in answers[1:] if line != "ok"]
 
 
 def assert_refused(run, path, text, message):

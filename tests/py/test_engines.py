@@ -11,33 +11,16 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from conftest import ROOT
+from conftest import ENGINES, PLANT_PROBE, ROOT, URDF, plant_probe
 
-URDF = ROOT / "sim_plant" / "models" / "panda.urdf"
-PROBE = ROOT / "build" / "tests" / "plant_probe"
-ENGINES = ("ode", "mujoco")
 Q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785])
 DT = 1e-3
 
 
-def probe(engine, lines):
-    p = subprocess.run(
-        [str(PROBE), str(URDF)],
-        input=f"engine {engine}\n" + "".join(lines),
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert p.returncode == 0, p.stderr
-    out = p.stdout.splitlines()
-    assert out[0] == "ok"
-    return [np.array([float(v) for v in line.split()]) for line in out[1:] if line != "ok"]
-
-
 def plant(engine, scene_path, steps, held=False, tau=np.zeros(7)):
     """The plant body on the scene for `steps` 1 ms steps under motor torque tau: a dict of what it reports."""
-    (v,) = probe(
-        engine, [f"scene {scene_path}\n", f"plant {steps} {int(held)} " + " ".join(repr(float(x)) for x in tau) + "\n"]
+    (v,) = plant_probe(
+        [f"scene {scene_path}\n", f"plant {steps} {int(held)} " + " ".join(repr(float(x)) for x in tau) + "\n"], engine
     )
     return {"q": v[:7], "dq": v[7:14], "door": v[14], "door_rate": v[15], "grasp_N": v[16:19], "contact0": v[19:25]}
 
@@ -82,7 +65,7 @@ def test_the_free_arm_runs_alike_on_both_engines():
     amp = [0.1, 0.1, 0.05, 0.05, 0.005, 0.005, 0.002]
     freq = [0.5, 0.7, 0.9, 1.1, 1.3, 1.5, 1.7]
     line = "torques 5000 0 " + " ".join(repr(float(x)) for x in [*Q0, *amp, *freq]) + "\n"
-    ode, mujoco = (probe(e, [line])[0] for e in ENGINES)
+    ode, mujoco = (plant_probe([line], e)[0] for e in ENGINES)
     at_1s, at_5s = np.abs(ode[:7] - mujoco[:7]).max(), np.abs(ode[7:14] - mujoco[7:14]).max()
     moved = np.abs(ode[7:14] - Q0).max()
     print(
@@ -208,10 +191,10 @@ def test_mujoco_refuses_a_grasp_spring_its_step_cannot_carry(tmp_path):
     """The MuJoCo engine's compliant grasp is an explicit spring: one too stiff and damped for the step at the least
     effective mass at the grasp is refused at the start, naming the keys (ODE integrates it implicitly: it runs)."""
     stiff = door_scene(tmp_path, grasp="compliant", k=1e6, c=1e4)
-    (ok,) = probe("ode", [f"scene {stiff}\n", "plant 10 1 0 0 0 0 0 0 0\n"])
+    (ok,) = plant_probe([f"scene {stiff}\n", "plant 10 1 0 0 0 0 0 0 0\n"], "ode")
     assert np.isfinite(ok).all()
     p = subprocess.run(
-        [str(PROBE), str(URDF)],
+        [str(PLANT_PROBE), str(URDF)],
         input=f"engine mujoco\nscene {stiff}\nplant 10 1 0 0 0 0 0 0 0\n",
         capture_output=True,
         text=True,

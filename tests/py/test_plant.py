@@ -10,28 +10,13 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from conftest import ROOT
+from conftest import ENGINES, ROOT, URDF, plant_probe
 from varimp_tools import panda
 
-URDF = ROOT / "sim_plant" / "models" / "panda.urdf"
-PROBE = ROOT / "build" / "tests" / "plant_probe"
 PLANT = ROOT / "build" / "bin" / "varimp_plant"
 Q_MIN = np.array([-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973])
 Q_MAX = np.array([2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973])
 MODEL = pin.buildModelFromUrdf(str(URDF))
-
-
-ENGINES = ("ode", "mujoco")
-
-
-def probe(lines, engine="ode"):
-    """plant_probe's answers to lines, stepped by engine."""
-    text = f"engine {engine}\n" + "".join(lines)
-    p = subprocess.run([str(PROBE), str(URDF)], input=text, capture_output=True, text=True, timeout=300)
-    assert p.returncode == 0, p.stderr
-    answers = p.stdout.splitlines()
-    assert answers[0] == "ok"
-    return [np.array([float(v) for v in line.split()]) for line in answers[1:]]
 
 
 def fmt(*arrays):
@@ -68,7 +53,7 @@ def test_model_matches_the_reference_masses():
 def test_gravity_and_one_step_accelerations_match_pinocchio(engine):
     rng = np.random.default_rng(7)
     qs = rng.uniform(Q_MIN, Q_MAX, size=(100, 7))
-    g_out = probe([f"gravity {fmt(q)}\n" for q in qs])
+    g_out = plant_probe([f"gravity {fmt(q)}\n" for q in qs])
     data = MODEL.createData()
     g_ref = np.array([pin.computeGeneralizedGravity(MODEL, data, q).copy() for q in qs])
     g_err = np.abs(np.array(g_out) - g_ref).max()
@@ -84,7 +69,7 @@ def test_gravity_and_one_step_accelerations_match_pinocchio(engine):
         ("full range, 1 ms", full, 1e-3),
         ("full range, 0.1 ms", full, 1e-4),
     ):
-        out = probe([f"accel {dt} {fmt(q, t)}\n" for q, t in zip(qs, taus)], engine)
+        out = plant_probe([f"accel {dt} {fmt(q, t)}\n" for q, t in zip(qs, taus)], engine)
         errs[name] = max(np.abs(a - pin.aba(MODEL, data, q, np.zeros(7), t)).max() for q, t, a in zip(qs, taus, out))
     print(
         f"{engine}: gravity max error {g_err:.2e} Nm; one-step acceleration max error "
@@ -98,7 +83,7 @@ def test_gravity_and_one_step_accelerations_match_pinocchio(engine):
 def test_passive_swing_energy_and_a_compensated_arm_at_rest(engine):
     gentle = [0.0, 3.0, 0.0, -0.15, 0.0, 0.2, 0.0]  # hanging down, a little off its rest
     home = [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]
-    swing_1ms, swing_01ms, hold_home, hold_other = probe(
+    swing_1ms, swing_01ms, hold_home, hold_other = plant_probe(
         [
             f"swing 0.001 5 {fmt(gentle)}\n",
             f"swing 0.0001 5 {fmt(gentle)}\n",
@@ -123,7 +108,7 @@ def test_passive_swing_energy_and_a_compensated_arm_at_rest(engine):
 
 @pytest.mark.parametrize("engine", ENGINES)
 def test_joint6_crosses_pi_without_a_jump(engine):
-    ((step_max, q6_end),) = probe(["cross6 0.6 0.2 0 -0.3 0 -2.2 0 3.0 0.785\n"], engine)
+    ((step_max, q6_end),) = plant_probe(["cross6 0.6 0.2 0 -0.3 0 -2.2 0 3.0 0.785\n"], engine)
     assert q6_end > np.pi + 0.05 and step_max < 0.01
 
 
